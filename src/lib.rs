@@ -1,0 +1,8 @@
+//! silentblock: design-space exploration of the rod-bushing stiffnesses of a 5-rod front
+//! suspension, with a CPU reference (f64, rayon) and a WGSL kernel (wgpu) for large batches.
+//!
+//! Layers, lowest first: [`model`] (physics, CPU reference) -> [`backend`] (batch evaluation
+//! on CPU or GPU) -> [`report`] (tables, traces, plots) -> `cli`. Nothing lower imports
+//! anything higher.
+
+pub mod model;

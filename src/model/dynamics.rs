@@ -1,0 +1,500 @@
+//! H1, the bump event (MODEL.md section 4): the 17-state right-hand side and fixed-step RK4,
+//! generic over the float type. `shaders/bump.wgsl` follows this file function by function.
+//!
+//! State layout: body X_a, Z_a, their rates; carrier B0 displacement q, rotation vector theta,
+//! velocity v_B, world angular velocity omega; damper stroke s_d.
+
+use super::outcome::{Outcome, Stats, Status};
+use super::params::{MODULE, RODS};
+use super::real::{M3, Real, V3};
+use super::tire::{RoadT, TireT};
+use super::{Design, Model};
+
+pub const N_STATE: usize = 17;
+pub const X_A: usize = 0;
+pub const Z_A: usize = 1;
+pub const VX_A: usize = 2;
+pub const VZ_A: usize = 3;
+pub const Q: usize = 4;
+pub const THETA: usize = 7;
+pub const V_B: usize = 10;
+pub const OMEGA: usize = 13;
+pub const S_D: usize = 16;
+
+pub type State<T> = [T; N_STATE];
+
+/// One branch of the piecewise-linear damper in the run's float type.
+#[derive(Clone, Copy, Debug)]
+pub struct BranchT<T> {
+    pub knee: T,
+    pub low: T,
+    pub high: T,
+}
+
+/// The candidate-independent constants of the bump event in the float type of a run.
+#[derive(Clone, Debug)]
+pub struct ModelT<T> {
+    /// Carrier points P_j in the carrier frame, m.
+    pub carrier: [V3<T>; 6],
+    /// Design element vectors d0 = A_j - P_j and lengths l0, m.
+    pub d0: [V3<T>; 6],
+    pub l0: [T; 6],
+    /// Rod preloads T_i0, N (the module's lives in `spring_preload`).
+    pub preload: [T; RODS],
+    pub beta_b: T,
+    pub coil_rate: T,
+    pub spring_preload: T,
+    pub bumper_gap: T,
+    pub bumper_k1: T,
+    pub bumper_k2: T,
+    pub rebound_gap: T,
+    pub rebound_rate: T,
+    pub top_mount_rate: T,
+    pub extension: BranchT<T>,
+    pub compression: BranchT<T>,
+    /// 1 with the damper branch present, 0 with it removed (energy check).
+    pub damper_on: T,
+    pub body_mass: T,
+    pub carrier_mass: T,
+    /// Carrier centre of mass c and inertia about B0, carrier frame.
+    pub centre: V3<T>,
+    pub inertia_b0: M3<T>,
+    /// Inverse inertia about the centre of mass, carrier frame.
+    pub inertia_cm_inv: M3<T>,
+    /// Wheel spin angular momentum I_yy v / r_w, N m s.
+    pub spin_momentum: T,
+    pub gravity: T,
+    pub tire: TireT<T>,
+    pub road: RoadT<T>,
+    pub dt: T,
+    pub steps: u32,
+    pub limit_extension: T,
+    pub limit_rotation: T,
+    pub limit_vertical: T,
+}
+
+impl<T: Real> ModelT<T> {
+    pub fn new(m: &Model) -> Self {
+        let p = &m.params;
+        let md = &p.module;
+        let el = &m.elements;
+        let branch = |b: &super::params::DamperBranch| BranchT {
+            knee: T::c(b.knee),
+            low: T::c(b.low),
+            high: T::c(b.high),
+        };
+        Self {
+            carrier: el.map(|e| V3::from_f64(e.carrier)),
+            d0: el.map(|e| {
+                V3::from_f64([
+                    e.body[0] - e.carrier[0],
+                    e.body[1] - e.carrier[1],
+                    e.body[2] - e.carrier[2],
+                ])
+            }),
+            l0: el.map(|e| T::c(e.length)),
+            preload: [0, 1, 2, 3, 4].map(|i| T::c(m.preload[i])),
+            beta_b: T::c(p.bushings.loss_factor),
+            coil_rate: T::c(md.coil_rate),
+            spring_preload: T::c(m.spring_preload()),
+            bumper_gap: T::c(md.bumper_gap),
+            bumper_k1: T::c(md.bumper_k1),
+            bumper_k2: T::c(md.bumper_k2),
+            rebound_gap: T::c(md.rebound_gap),
+            rebound_rate: T::c(md.rebound_rate),
+            top_mount_rate: T::c(md.top_mount_rate),
+            extension: branch(&md.damper_extension),
+            compression: branch(&md.damper_compression),
+            damper_on: T::one(),
+            body_mass: T::c(m.mass.body),
+            carrier_mass: T::c(m.mass.carrier),
+            centre: V3::from_f64(m.mass.centre),
+            inertia_b0: M3::from_f64(m.mass.inertia_b0),
+            inertia_cm_inv: M3::from_f64(m.mass.inertia_cm_inv),
+            spin_momentum: T::c(p.vehicle.wheel_inertia_yy * m.spin_rate),
+            gravity: T::c(p.vehicle.gravity),
+            tire: TireT::new(&p.tire, m.tire.k_r, m.tire.h0),
+            road: RoadT::new(&p.event),
+            dt: T::c(p.event.step),
+            steps: p.event.steps,
+            limit_extension: T::c(p.limits.extension),
+            limit_rotation: T::c(p.limits.rotation),
+            limit_vertical: T::c(p.limits.vertical_travel),
+        }
+    }
+}
+
+/// Per-candidate constants: rod stiffnesses and damping.
+#[derive(Clone, Copy, Debug)]
+pub struct Candidate<T> {
+    pub k: [T; RODS],
+    pub c: [T; RODS],
+}
+
+impl<T: Real> Candidate<T> {
+    pub fn new(model: &Model, d: &Design) -> Self {
+        let c = model.rod_damping(d);
+        Self {
+            k: d.k().map(T::c),
+            c: c.map(T::c),
+        }
+    }
+}
+
+/// Quantities of one right-hand-side evaluation that the outputs are made of.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Aux<T> {
+    /// Body accelerations, m/s^2.
+    pub a_x: T,
+    pub a_z: T,
+    /// Hub force of the tire (x, z), N.
+    pub tire: [T; 2],
+    /// Element extensions e_j, m, and tensions T_j, N.
+    pub ext: [T; 6],
+    pub tension: [T; 6],
+}
+
+/// Receives every sample (the state at each step, t = 0 and t = T included).
+pub trait Observer<T> {
+    fn sample(&mut self, step: u32, t: T, y: &State<T>, aux: &Aux<T>);
+}
+
+#[inline(always)]
+fn get3<T: Real>(y: &State<T>, i: usize) -> V3<T> {
+    V3::new(y[i], y[i + 1], y[i + 2])
+}
+
+#[inline(always)]
+fn set3<T: Real>(y: &mut State<T>, i: usize, v: V3<T>) {
+    y[i] = v.x;
+    y[i + 1] = v.y;
+    y[i + 2] = v.z;
+}
+
+/// R - I for the rotation vector theta, R = exp([theta]x), without cancellation:
+/// R - I = a [theta]x + b [theta]x^2, a = sin|t|/|t|, b = (1 - cos|t|)/|t|^2 = sinc(|t|/2)^2 / 2.
+#[inline(always)]
+pub fn rotation_minus_identity<T: Real>(th: V3<T>) -> M3<T> {
+    let t2 = th.norm2();
+    let t = t2.sqrt();
+    let sinc = |x: T| {
+        if x < T::c(1e-4) {
+            T::one() - x * x / T::c(6.0)
+        } else {
+            x.sin() / x
+        }
+    };
+    let a = sinc(t);
+    let h = sinc(t * T::c(0.5));
+    let b = T::c(0.5) * h * h;
+    let (x, y, z) = (th.x, th.y, th.z);
+    M3 {
+        r: [
+            V3::new(-b * (y * y + z * z), -a * z + b * x * y, a * y + b * x * z),
+            V3::new(a * z + b * x * y, -b * (x * x + z * z), -a * x + b * y * z),
+            V3::new(-a * y + b * x * z, a * x + b * y * z, -b * (x * x + y * y)),
+        ],
+    }
+}
+
+/// d theta / dt for a world-frame angular velocity omega (exact rotation-vector kinematics).
+#[inline(always)]
+pub fn rotation_rate<T: Real>(th: V3<T>, omega: V3<T>) -> V3<T> {
+    let t2 = th.norm2();
+    let f = if t2 < T::c(1e-2) {
+        T::c(1.0 / 12.0) + t2 / T::c(720.0) + t2 * t2 / T::c(30240.0)
+    } else {
+        let h = t2.sqrt() * T::c(0.5);
+        (T::one() - h * h.cos() / h.sin()) / t2
+    };
+    omega - th.cross(omega).scale(T::c(0.5)) + th.cross(th.cross(omega)).scale(f)
+}
+
+/// Inverse of the damper characteristic: stroke rate for a damper force (extension positive).
+#[inline(always)]
+pub fn damper_rate<T: Real>(m: &ModelT<T>, force: T) -> T {
+    if force >= T::zero() {
+        let b = &m.extension;
+        let f_knee = b.low * b.knee;
+        if force <= f_knee {
+            force / b.low
+        } else {
+            b.knee + (force - f_knee) / b.high
+        }
+    } else {
+        let b = &m.compression;
+        let f_knee = b.low * b.knee;
+        if force >= -f_knee {
+            force / b.low
+        } else {
+            -b.knee + (force + f_knee) / b.high
+        }
+    }
+}
+
+/// Spring path force of the module for a compression x, N (compression positive).
+#[inline(always)]
+pub fn spring_force<T: Real>(m: &ModelT<T>, x: T) -> T {
+    let mut f = m.spring_preload + m.coil_rate * x;
+    let xb = x - m.bumper_gap;
+    if xb > T::zero() {
+        f += m.bumper_k1 * xb + m.bumper_k2 * xb * xb;
+    }
+    let xr = -x - m.rebound_gap;
+    if xr > T::zero() {
+        f -= m.rebound_rate * xr;
+    }
+    f
+}
+
+/// Extension of a line element without cancellation: e = (2 d0.D + D.D) / (l + l0).
+#[inline(always)]
+pub fn extension<T: Real>(d0: V3<T>, disp: V3<T>, l: T, l0: T) -> T {
+    (T::c(2.0) * d0.dot(disp) + disp.dot(disp)) / (l + l0)
+}
+
+/// The tire's hub force (x, z) at time t for the hub's displacement and velocity.
+#[inline(always)]
+pub fn tire_force<T: Real>(m: &ModelT<T>, t: T, hub: [T; 2], hub_vel: [T; 2]) -> [T; 2] {
+    let tp = &m.tire;
+    let road = &m.road;
+    let bump_start = road.lead - road.speed * t;
+    let bump_end = bump_start + road.half_base + road.half_base;
+    let near = bump_start < hub[0] + tp.reach && bump_end > hub[0] - tp.reach;
+    let top = if near { road.height } else { T::zero() };
+    let (lo, hi) = tp.contact_range(hub[1], top);
+    tp.hub_force(lo, hi, |j| {
+        tp.ray_contact(road, j, hub, hub_vel, bump_start, near)
+    })
+}
+
+/// The right-hand side dy/dt at time t; fills `aux` with the element, tire and body values.
+#[inline(always)]
+pub fn rhs<T: Real>(
+    m: &ModelT<T>,
+    cand: &Candidate<T>,
+    t: T,
+    y: &State<T>,
+    dy: &mut State<T>,
+    aux: &mut Aux<T>,
+) {
+    let zero = T::zero();
+    let q = get3(y, Q);
+    let th = get3(y, THETA);
+    let v_b = get3(y, V_B);
+    let omega = get3(y, OMEGA);
+    let body = V3::new(y[X_A], zero, y[Z_A]);
+    let v_body = V3::new(y[VX_A], zero, y[VZ_A]);
+    let s_d = y[S_D];
+
+    let rm = rotation_minus_identity(th);
+
+    // Line elements: tension T_j pulls the carrier point towards the body point.
+    let mut force = V3::zero();
+    let mut moment = V3::zero();
+    let mut s_d_rate = zero;
+    for j in 0..6 {
+        let p = m.carrier[j];
+        let rp = rm.mul_vec(p);
+        let arm = p + rp;
+        let disp = body - q - rp;
+        let d = m.d0[j] + disp;
+        let l = d.norm();
+        let e = extension(m.d0[j], disp, l, m.l0[j]);
+        let n = d / l;
+        let e_rate = n.dot(v_body - v_b - omega.cross(arm));
+        let tension = if j < RODS {
+            m.preload[j] + cand.k[j] * e + cand.c[j] * e_rate
+        } else {
+            let top_mount = m.top_mount_rate * (e - s_d) * m.damper_on;
+            s_d_rate = damper_rate(m, top_mount) * m.damper_on;
+            top_mount - spring_force(m, -e)
+        };
+        let f = n * tension;
+        force += f;
+        moment += arm.cross(f);
+        aux.ext[j] = e;
+        aux.tension[j] = tension;
+    }
+    // The body takes -sum f; its y-forces are reactions of the rest of the car.
+    aux.a_x = -force.x / m.body_mass;
+    aux.a_z = -force.z / m.body_mass - m.gravity;
+
+    let tire = tire_force(m, t, [q.x, q.z], [v_b.x, v_b.z]);
+    aux.tire = tire;
+
+    // Carrier: gravity at the centre of mass, tire at B0, gyroscopic moment of the wheel spin.
+    let centre_w = m.centre + rm.mul_vec(m.centre);
+    let weight = V3::new(zero, zero, -m.carrier_mass * m.gravity);
+    force += V3::new(tire[0], zero, tire[1]) + weight;
+    moment += centre_w.cross(weight);
+    let spin_axis = V3::new(rm.r[0].y, T::one() + rm.r[1].y, rm.r[2].y);
+    moment += -omega.cross(spin_axis * m.spin_momentum);
+
+    // Newton-Euler about the moving B0, reduced to the 3x3 inertia about the centre of mass:
+    // alpha = I_cm^-1 (M' - c x F'), a_B = F'/m + c x alpha.
+    let f_eff = force - omega.cross(omega.cross(centre_w)) * m.carrier_mass;
+    let omega_b = omega + rm.tmul_vec(omega); // R^T omega
+    let i_omega_b = m.inertia_b0.mul_vec(omega_b);
+    let i_omega = i_omega_b + rm.mul_vec(i_omega_b); // R I0 R^T omega
+    let m_eff = moment - omega.cross(i_omega);
+    let rhs_b = m_eff - centre_w.cross(f_eff);
+    let rhs_body = rhs_b + rm.tmul_vec(rhs_b);
+    let alpha_body = m.inertia_cm_inv.mul_vec(rhs_body);
+    let alpha = alpha_body + rm.mul_vec(alpha_body);
+    let a_b = f_eff / m.carrier_mass + centre_w.cross(alpha);
+
+    dy[X_A] = y[VX_A];
+    dy[Z_A] = y[VZ_A];
+    dy[VX_A] = aux.a_x;
+    dy[VZ_A] = aux.a_z;
+    set3(dy, Q, v_b);
+    set3(dy, THETA, rotation_rate(th, omega));
+    set3(dy, V_B, a_b);
+    set3(dy, OMEGA, alpha);
+    dy[S_D] = s_d_rate;
+}
+
+/// Whether a sampled state is past the divergence limits or not finite.
+#[inline(always)]
+fn diverged<T: Real>(m: &ModelT<T>, y: &State<T>, aux: &Aux<T>) -> bool {
+    if !y.iter().all(|v| v.is_finite()) {
+        return true;
+    }
+    let ext_ok = aux.ext.iter().all(|e| e.abs() < m.limit_extension);
+    let rot_ok = get3(y, THETA).norm() < m.limit_rotation;
+    let vert_ok = y[Z_A].abs() < m.limit_vertical && y[Q + 2].abs() < m.limit_vertical;
+    !(ext_ok && rot_ok && vert_ok && aux.a_x.is_finite())
+}
+
+/// Integrates the event from the design state with classic RK4, sampling every step
+/// (t = step * dt) into `obs`. Returns `Diverged` at the first bad sample.
+pub fn integrate<T: Real, O: Observer<T>>(
+    m: &ModelT<T>,
+    cand: &Candidate<T>,
+    y0: State<T>,
+    obs: &mut O,
+) -> Status {
+    let dt = m.dt;
+    let half = dt * T::c(0.5);
+    let sixth = dt / T::c(6.0);
+    let two = T::c(2.0);
+    let mut y = y0;
+    let mut k1 = [T::zero(); N_STATE];
+    let mut k2 = k1;
+    let mut k3 = k1;
+    let mut k4 = k1;
+    let mut tmp = k1;
+    let mut aux = Aux::default();
+    let mut scratch = Aux::default();
+    for n in 0..=m.steps {
+        let t = T::c(n as f64) * dt;
+        rhs(m, cand, t, &y, &mut k1, &mut aux);
+        if diverged(m, &y, &aux) {
+            return Status::Diverged { step: n };
+        }
+        obs.sample(n, t, &y, &aux);
+        if n == m.steps {
+            break;
+        }
+        let t_half = T::c(n as f64 + 0.5) * dt;
+        let t_next = T::c((n + 1) as f64) * dt;
+        for i in 0..N_STATE {
+            tmp[i] = y[i] + half * k1[i];
+        }
+        rhs(m, cand, t_half, &tmp, &mut k2, &mut scratch);
+        for i in 0..N_STATE {
+            tmp[i] = y[i] + half * k2[i];
+        }
+        rhs(m, cand, t_half, &tmp, &mut k3, &mut scratch);
+        for i in 0..N_STATE {
+            tmp[i] = y[i] + dt * k3[i];
+        }
+        rhs(m, cand, t_next, &tmp, &mut k4, &mut scratch);
+        for i in 0..N_STATE {
+            y[i] += sixth * (k1[i] + two * (k2[i] + k3[i]) + k4[i]);
+        }
+    }
+    Status::Ok
+}
+
+/// Runs one bump event from the design state and returns its outcome.
+pub fn simulate<T: Real>(m: &ModelT<T>, cand: &Candidate<T>) -> Outcome {
+    simulate_observed(m, cand, &mut ())
+}
+
+impl<T> Observer<T> for () {
+    #[inline(always)]
+    fn sample(&mut self, _: u32, _: T, _: &State<T>, _: &Aux<T>) {}
+}
+
+/// Runs one bump event, passing every sample to `extra` besides the statistics.
+pub fn simulate_observed<T: Real, O: Observer<T>>(
+    m: &ModelT<T>,
+    cand: &Candidate<T>,
+    extra: &mut O,
+) -> Outcome {
+    struct Both<'a, T, O> {
+        stats: Stats<T>,
+        extra: &'a mut O,
+    }
+    impl<T: Real, O: Observer<T>> Observer<T> for Both<'_, T, O> {
+        #[inline(always)]
+        fn sample(&mut self, step: u32, t: T, y: &State<T>, aux: &Aux<T>) {
+            self.stats.sample(step, t, y, aux);
+            self.extra.sample(step, t, y, aux);
+        }
+    }
+    let mut both = Both {
+        stats: Stats::new(m.bumper_gap, m.rebound_gap),
+        extra,
+    };
+    match integrate(m, cand, [T::zero(); N_STATE], &mut both) {
+        Status::Ok => both.stats.finish(),
+        Status::Diverged { step } => Outcome::diverged(step),
+    }
+}
+
+/// A sampled time history of one event (MODEL.md 4.7: a_x, module stroke, tire forces).
+#[derive(Clone, Debug, Default)]
+pub struct Trace {
+    /// Keep every `every`-th step.
+    pub every: u32,
+    pub t: Vec<f64>,
+    pub a_x: Vec<f64>,
+    pub a_z: Vec<f64>,
+    pub module_ext: Vec<f64>,
+    pub tire_fx: Vec<f64>,
+    pub tire_fz: Vec<f64>,
+}
+
+impl Trace {
+    pub fn every(every: u32) -> Self {
+        Self {
+            every: every.max(1),
+            ..Default::default()
+        }
+    }
+}
+
+impl<T: Real> Observer<T> for Trace {
+    fn sample(&mut self, step: u32, t: T, _y: &State<T>, aux: &Aux<T>) {
+        if step % self.every == 0 {
+            self.t.push(t.f64());
+            self.a_x.push(aux.a_x.f64());
+            self.a_z.push(aux.a_z.f64());
+            self.module_ext.push(aux.ext[MODULE].f64());
+            self.tire_fx.push(aux.tire[0].f64());
+            self.tire_fz.push(aux.tire[1].f64());
+        }
+    }
+}
+
+/// One design's bump event in f64 (the reference) with its trace.
+pub fn simulate_traced(model: &Model, design: &Design, every: u32) -> (Outcome, Trace) {
+    let m = ModelT::<f64>::new(model);
+    let c = Candidate::new(model, design);
+    let mut trace = Trace::every(every);
+    let out = simulate_observed(&m, &c, &mut trace);
+    (out, trace)
+}

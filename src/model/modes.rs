@@ -1,0 +1,1 @@
+//! Linearized modes at the design state (placeholder filled below).

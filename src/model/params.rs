@@ -1,0 +1,347 @@
+//! Every physical constant of the model, in SI, with the paper's car and bump as the default.
+//!
+//! This is the one place where a value of `shared/MODEL.md` lives in the code. Scenario files
+//! (`crate::scenario`) override these fields in user units; nothing else defines a constant.
+
+/// Millimetres to metres.
+pub const MM: f64 = 1e-3;
+/// kN/mm to N/m.
+pub const KN_PER_MM: f64 = 1e6;
+/// N/mm to N/m.
+pub const N_PER_MM: f64 = 1e3;
+
+/// Index of the spring-damper module among the six line elements (rods are 0..5).
+pub const MODULE: usize = 5;
+/// Number of rods, and of design variables.
+pub const RODS: usize = 5;
+
+/// Complete parameter set of one scenario (SI units throughout).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Params {
+    pub vehicle: Vehicle,
+    pub module: SpringDamperModule,
+    pub tire: Tire,
+    pub bushings: Bushings,
+    pub event: BumpEvent,
+    pub kc: KcSpec,
+    pub design: DesignSpace,
+    pub limits: Limits,
+}
+
+/// Bounds past which a bump-event state counts as diverged (numerically, not physically
+/// plausible). A candidate that crosses one is flagged with the step, not a crash.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Limits {
+    /// Largest |extension| of any element, m. Default 0.25 (about half the shortest rod).
+    pub extension: f64,
+    /// Largest carrier rotation |theta|, rad. Default 1.
+    pub rotation: f64,
+    /// Largest |Z_a| and |q_z|, m. Default 0.5.
+    pub vertical_travel: f64,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Self {
+            extension: 0.25,
+            rotation: 1.0,
+            vertical_travel: 0.5,
+        }
+    }
+}
+
+/// Geometry, masses and inertias of the quarter car (MODEL.md sections 1, 4.1).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Vehicle {
+    /// Body-side joint centres A1..A5 of the rods and A6 of the module top mount, m, relative to
+    /// the wheel centre B0 in the design position.
+    pub body_points: [[f64; 3]; 6],
+    /// Carrier-side joint centres B1..B5 of the rods and C1 of the module, m.
+    pub carrier_points: [[f64; 3]; 6],
+    /// Wheel-carrier centre of gravity Bcg, m.
+    pub carrier_cg: [f64; 3],
+    /// Sprung mass m_a (quarter body), kg. Default 450.
+    pub sprung_mass: f64,
+    /// Tire and rim m_w, kg, at B0. Default 16.
+    pub wheel_mass: f64,
+    /// Wheel carrier m_b, kg, at Bcg. Default 18.
+    pub carrier_mass: f64,
+    /// Rod masses m_1..m_5, kg, split half to each end. Default [3, 3, 1.8, 1, 1].
+    pub rod_masses: [f64; 5],
+    /// Wheel I_xx = I_zz, kg m^2. Default 0.7.
+    pub wheel_inertia_xx_zz: f64,
+    /// Wheel spin inertia I_yy, kg m^2 (gyroscopic moment only). Default 1.4.
+    pub wheel_inertia_yy: f64,
+    /// Carrier inertia about Bcg: [Ixx, Iyy, Izz, Ixy, Ixz, Iyz], kg m^2; the tensor is
+    /// [[Ixx,-Ixy,-Ixz],[-Ixy,Iyy,-Iyz],[-Ixz,-Iyz,Izz]].
+    pub carrier_inertia: [f64; 6],
+    /// Moment arm of the contact forces r_w, m. Default 0.31.
+    pub moment_arm: f64,
+    /// Pneumatic trail t, m. Default 0.03.
+    pub pneumatic_trail: f64,
+    /// Gravity g, m/s^2. Default 9.81.
+    pub gravity: f64,
+}
+
+/// Piecewise-linear damper branch: slope `low` up to `knee` speed, `high` beyond.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DamperBranch {
+    /// Knee speed, m/s.
+    pub knee: f64,
+    /// Damping coefficient below the knee, N s/m.
+    pub low: f64,
+    /// Damping coefficient above the knee, N s/m.
+    pub high: f64,
+}
+
+/// Spring-damper module C1-A6 (MODEL.md section 4.3; values assumed there).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SpringDamperModule {
+    /// Coil spring rate k_c, N/m. Default 32 N/mm.
+    pub coil_rate: f64,
+    /// Jounce bumper gap g_b (compression), m. Default 50 mm.
+    pub bumper_gap: f64,
+    /// Jounce bumper linear rate k_b1, N/m. Default 100 N/mm.
+    pub bumper_k1: f64,
+    /// Jounce bumper quadratic rate k_b2, N/m^2. Default 20 N/mm^2.
+    pub bumper_k2: f64,
+    /// Rebound spring gap g_r (extension), m. Default 70 mm.
+    pub rebound_gap: f64,
+    /// Rebound spring rate k_rb, N/m. Default 200 N/mm.
+    pub rebound_rate: f64,
+    /// Top-mount bushing rate k_tm in series with the damper, N/m. Default 2000 N/mm.
+    pub top_mount_rate: f64,
+    /// Damper in extension (positive force and speed).
+    pub damper_extension: DamperBranch,
+    /// Damper in compression.
+    pub damper_compression: DamperBranch,
+}
+
+/// Radial-interradial spring tire (MODEL.md section 4.4).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Tire {
+    /// Unloaded radius R0, m. Default 0.316 (205/55 R16).
+    pub unloaded_radius: f64,
+    /// Rays span -half..+half from straight down, rad. Default 60 deg.
+    pub ray_half_angle: f64,
+    /// Number of rays, odd. Default 121 (1 deg spacing).
+    pub ray_count: usize,
+    /// Interradial to radial stiffness ratio k_ir / k_r. Default 0.5 (assumed).
+    pub interradial_ratio: f64,
+    /// Stiffness-proportional ray damping beta_t, s. Default 5.8e-4 (assumed).
+    pub damping: f64,
+    /// Target flat-road tangent vertical stiffness k_tz at the static load, N/m. Default 280 N/mm.
+    pub vertical_rate: f64,
+    /// Half-width of the central difference that defines k_tz, m. Default 1 mm.
+    pub calibration_step: f64,
+}
+
+/// Rod bushing damping (MODEL.md section 2).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Bushings {
+    /// c_i = beta_b k_i, s. Default 5e-4 (assumed).
+    pub loss_factor: f64,
+}
+
+/// The road test: a triangular bump crossed at constant speed (MODEL.md section 4.7).
+#[derive(Clone, Debug, PartialEq)]
+pub struct BumpEvent {
+    /// Forward speed v, m/s. Default 60 km/h.
+    pub speed: f64,
+    /// Bump height, m. Default 0.05.
+    pub bump_height: f64,
+    /// Bump base length, m. Default 0.20.
+    pub bump_base: f64,
+    /// Distance of the bump's start ahead of the hub at t = 0, m. Default 0.5.
+    pub lead: f64,
+    /// Fixed RK4 step dt, s. Default 1e-4.
+    pub step: f64,
+    /// Number of steps; the event lasts steps * dt. Default 10,000 (1 s).
+    pub steps: u32,
+}
+
+/// One K&C criterion: recommended range and target of a response, rad.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Criterion {
+    pub range: [f64; 2],
+    pub target: f64,
+}
+
+impl Criterion {
+    /// A criterion whose target is the middle of its range (assumed by MODEL.md).
+    pub fn mid(lo_deg: f64, hi_deg: f64) -> Self {
+        let (lo, hi) = (lo_deg.to_radians(), hi_deg.to_radians());
+        Self {
+            range: [lo, hi],
+            target: 0.5 * (lo + hi),
+        }
+    }
+}
+
+/// The K&C specification (MODEL.md section 3, paper Table 1). Loads are 1 kN.
+#[derive(Clone, Debug, PartialEq)]
+pub struct KcSpec {
+    /// Magnitude of the load increment of each case, N. Default 1000.
+    pub load: f64,
+    /// r1: eps_z under braking (M1).
+    pub r1: Criterion,
+    /// r2: eps_z under driving (M2).
+    pub r2: Criterion,
+    /// r3: eps_z under cornering (M3).
+    pub r3: Criterion,
+    /// r5: eps_x under cornering (M3).
+    pub r5: Criterion,
+}
+
+/// The design box and the baseline (MODEL.md section 2).
+#[derive(Clone, Debug, PartialEq)]
+pub struct DesignSpace {
+    /// Lower and upper stiffness bound, N/m. Default 0.14 .. 14 kN/mm.
+    pub bounds: [f64; 2],
+    /// The design evaluated when none is given, N/m. Default C0 = [5, 8, 1.5, 3, 1.5] kN/mm.
+    pub baseline: [f64; 5],
+}
+
+/// Table A1 (mm): A1..A6.
+const BODY_POINTS_MM: [[f64; 3]; 6] = [
+    [-103.2, -490.6, -65.6],
+    [309.3, -204.6, -49.6],
+    [200.8, -283.6, -11.6],
+    [205.8, -269.6, 95.4],
+    [-1.7, -349.6, 118.4],
+    [-96.0, -52.9, 156.5],
+];
+/// Table A1 (mm): B1..B5, C1.
+const CARRIER_POINTS_MM: [[f64; 3]; 6] = [
+    [-47.8, -50.1, -87.9],
+    [34.9, -77.3, -133.8],
+    [139.1, -47.4, -42.1],
+    [76.9, -59.7, 85.9],
+    [6.3, -52.2, 119.9],
+    [0.0, 5.6, -302.0],
+];
+const CARRIER_CG_MM: [f64; 3] = [6.3, -52.2, 119.9];
+
+fn mm3(p: [f64; 3]) -> [f64; 3] {
+    p.map(|c| c * MM)
+}
+
+impl Default for Vehicle {
+    fn default() -> Self {
+        Self {
+            body_points: BODY_POINTS_MM.map(mm3),
+            carrier_points: CARRIER_POINTS_MM.map(mm3),
+            carrier_cg: mm3(CARRIER_CG_MM),
+            sprung_mass: 450.0,
+            wheel_mass: 16.0,
+            carrier_mass: 18.0,
+            rod_masses: [3.0, 3.0, 1.8, 1.0, 1.0],
+            wheel_inertia_xx_zz: 0.7,
+            wheel_inertia_yy: 1.4,
+            carrier_inertia: [0.25, 0.3, 0.2, 0.01, 0.015, 0.05],
+            moment_arm: 0.31,
+            pneumatic_trail: 0.03,
+            gravity: 9.81,
+        }
+    }
+}
+
+impl Default for SpringDamperModule {
+    fn default() -> Self {
+        Self {
+            coil_rate: 32.0 * N_PER_MM,
+            bumper_gap: 50.0 * MM,
+            bumper_k1: 100.0 * N_PER_MM,
+            bumper_k2: 20.0 * N_PER_MM / MM,
+            rebound_gap: 70.0 * MM,
+            rebound_rate: 200.0 * N_PER_MM,
+            top_mount_rate: 2000.0 * N_PER_MM,
+            damper_extension: DamperBranch {
+                knee: 0.13,
+                low: 3500.0,
+                high: 1200.0,
+            },
+            damper_compression: DamperBranch {
+                knee: 0.13,
+                low: 1300.0,
+                high: 500.0,
+            },
+        }
+    }
+}
+
+impl Default for Tire {
+    fn default() -> Self {
+        Self {
+            unloaded_radius: 0.316,
+            ray_half_angle: 60f64.to_radians(),
+            ray_count: 121,
+            interradial_ratio: 0.5,
+            damping: 5.8e-4,
+            vertical_rate: 280.0 * N_PER_MM,
+            calibration_step: 1.0 * MM,
+        }
+    }
+}
+
+impl Default for Bushings {
+    fn default() -> Self {
+        Self { loss_factor: 5e-4 }
+    }
+}
+
+impl Default for BumpEvent {
+    fn default() -> Self {
+        Self {
+            speed: 60.0 / 3.6,
+            bump_height: 0.05,
+            bump_base: 0.20,
+            lead: 0.5,
+            step: 1e-4,
+            steps: 10_000,
+        }
+    }
+}
+
+impl BumpEvent {
+    /// Event duration steps * dt, s.
+    pub fn duration(&self) -> f64 {
+        self.steps as f64 * self.step
+    }
+}
+
+impl Default for KcSpec {
+    fn default() -> Self {
+        Self {
+            load: 1000.0,
+            r1: Criterion::mid(-0.1, 0.0),
+            r2: Criterion::mid(0.0, 0.15),
+            r3: Criterion::mid(-0.05, 0.0),
+            r5: Criterion::mid(-0.3, 0.0),
+        }
+    }
+}
+
+impl Default for DesignSpace {
+    fn default() -> Self {
+        Self {
+            bounds: [0.14 * KN_PER_MM, 14.0 * KN_PER_MM],
+            baseline: [5.0, 8.0, 1.5, 3.0, 1.5].map(|k| k * KN_PER_MM),
+        }
+    }
+}
+
+impl Default for Params {
+    fn default() -> Self {
+        Self {
+            vehicle: Vehicle::default(),
+            module: SpringDamperModule::default(),
+            tire: Tire::default(),
+            bushings: Bushings::default(),
+            event: BumpEvent::default(),
+            kc: KcSpec::default(),
+            design: DesignSpace::default(),
+            limits: Limits::default(),
+        }
+    }
+}

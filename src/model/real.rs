@@ -1,0 +1,154 @@
+//! The float type the model is generic over (f64 reference, f32 like the GPU kernel) and a small 3-vector.
+
+use std::fmt::Debug;
+use std::ops::{Add, AddAssign, Div, Mul, Neg, Sub, SubAssign};
+
+/// A float the dynamic model can run in. f64 is the reference; f32 runs the same code as the
+/// WGSL kernel does, so the two can be compared to separate rounding from translation errors.
+pub trait Real:
+    num_traits::Float + Debug + Default + Send + Sync + AddAssign + SubAssign + 'static
+{
+    /// Converts a model constant (always held in f64) to this type.
+    fn c(x: f64) -> Self;
+    fn f64(self) -> f64;
+}
+
+impl Real for f64 {
+    #[inline(always)]
+    fn c(x: f64) -> Self {
+        x
+    }
+    #[inline(always)]
+    fn f64(self) -> f64 {
+        self
+    }
+}
+
+impl Real for f32 {
+    #[inline(always)]
+    fn c(x: f64) -> Self {
+        x as f32
+    }
+    #[inline(always)]
+    fn f64(self) -> f64 {
+        self as f64
+    }
+}
+
+/// A plain 3-vector; the inner loop uses it instead of nalgebra to keep the CPU reference
+/// line-by-line comparable with the WGSL kernel.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct V3<T> {
+    pub x: T,
+    pub y: T,
+    pub z: T,
+}
+
+impl<T: Real> V3<T> {
+    #[inline(always)]
+    pub fn new(x: T, y: T, z: T) -> Self {
+        Self { x, y, z }
+    }
+    #[inline(always)]
+    pub fn zero() -> Self {
+        Self::new(T::zero(), T::zero(), T::zero())
+    }
+    pub fn from_f64(v: [f64; 3]) -> Self {
+        Self::new(T::c(v[0]), T::c(v[1]), T::c(v[2]))
+    }
+    pub fn to_f64(self) -> [f64; 3] {
+        [self.x.f64(), self.y.f64(), self.z.f64()]
+    }
+    #[inline(always)]
+    pub fn dot(self, o: Self) -> T {
+        self.x * o.x + self.y * o.y + self.z * o.z
+    }
+    #[inline(always)]
+    pub fn cross(self, o: Self) -> Self {
+        Self::new(
+            self.y * o.z - self.z * o.y,
+            self.z * o.x - self.x * o.z,
+            self.x * o.y - self.y * o.x,
+        )
+    }
+    #[inline(always)]
+    pub fn norm2(self) -> T {
+        self.dot(self)
+    }
+    #[inline(always)]
+    pub fn norm(self) -> T {
+        self.norm2().sqrt()
+    }
+    #[inline(always)]
+    pub fn scale(self, s: T) -> Self {
+        Self::new(self.x * s, self.y * s, self.z * s)
+    }
+    pub fn is_finite(self) -> bool {
+        self.x.is_finite() && self.y.is_finite() && self.z.is_finite()
+    }
+}
+
+impl<T: Real> Add for V3<T> {
+    type Output = Self;
+    #[inline(always)]
+    fn add(self, o: Self) -> Self {
+        Self::new(self.x + o.x, self.y + o.y, self.z + o.z)
+    }
+}
+impl<T: Real> Sub for V3<T> {
+    type Output = Self;
+    #[inline(always)]
+    fn sub(self, o: Self) -> Self {
+        Self::new(self.x - o.x, self.y - o.y, self.z - o.z)
+    }
+}
+impl<T: Real> Neg for V3<T> {
+    type Output = Self;
+    #[inline(always)]
+    fn neg(self) -> Self {
+        Self::new(-self.x, -self.y, -self.z)
+    }
+}
+impl<T: Real> Mul<T> for V3<T> {
+    type Output = Self;
+    #[inline(always)]
+    fn mul(self, s: T) -> Self {
+        self.scale(s)
+    }
+}
+impl<T: Real> Div<T> for V3<T> {
+    type Output = Self;
+    #[inline(always)]
+    fn div(self, s: T) -> Self {
+        Self::new(self.x / s, self.y / s, self.z / s)
+    }
+}
+impl<T: Real> AddAssign for V3<T> {
+    #[inline(always)]
+    fn add_assign(&mut self, o: Self) {
+        *self = *self + o;
+    }
+}
+
+/// A 3x3 matrix stored by rows.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct M3<T> {
+    pub r: [V3<T>; 3],
+}
+
+impl<T: Real> M3<T> {
+    pub fn from_f64(m: [[f64; 3]; 3]) -> Self {
+        Self {
+            r: [V3::from_f64(m[0]), V3::from_f64(m[1]), V3::from_f64(m[2])],
+        }
+    }
+    #[inline(always)]
+    pub fn mul_vec(&self, v: V3<T>) -> V3<T> {
+        V3::new(self.r[0].dot(v), self.r[1].dot(v), self.r[2].dot(v))
+    }
+    /// M^T v
+    #[inline(always)]
+    pub fn tmul_vec(&self, v: V3<T>) -> V3<T> {
+        self.r[0] * v.x + self.r[1] * v.y + self.r[2] * v.z
+    }
+}
