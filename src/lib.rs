@@ -6,3 +6,5 @@
 //! anything higher.
 
 pub mod model;
+pub mod report;
+pub mod scenario;

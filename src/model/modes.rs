@@ -1,1 +1,192 @@
-//! Linearized modes at the design state (placeholder filled below).
+//! Modes of the bump-event model linearized at the design state (MODEL.md section 6): the
+//! Jacobian by central differences, its eigenvalues, and a label for each mode by where its
+//! kinetic energy lies.
+
+use nalgebra::{Complex, DMatrix, DVector};
+
+use super::dynamics::{
+    Aux, Candidate, ModelT, N_STATE, OMEGA, S_D, State, V_B, VX_A, VZ_A, rhs,
+};
+use super::{Design, Model};
+
+/// One oscillatory mode (a complex pair) or a real one.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Mode {
+    pub label: &'static str,
+    /// Damped frequency |Im lambda| / 2 pi, Hz (0 for a real mode).
+    pub frequency_hz: f64,
+    /// -Re lambda / |lambda| (NaN for lambda = 0).
+    pub damping_ratio: f64,
+    /// The eigenvalue, 1/s (the one with Im >= 0 of a pair).
+    pub eigenvalue: Complex<f64>,
+    /// Share of the mode's kinetic energy in each motion, in the order of `ENERGY_PARTS`.
+    pub energy: [f64; 8],
+}
+
+/// The motions kinetic energy is split into, and the label a mode gets when one dominates.
+pub const ENERGY_PARTS: [(&str, &str); 8] = [
+    ("body_x", "body longitudinal"),
+    ("body_z", "body bounce"),
+    ("carrier_x", "carrier longitudinal"),
+    ("carrier_y", "carrier lateral"),
+    ("carrier_z", "wheel hop"),
+    ("carrier_rot_x", "carrier rotation x (camber)"),
+    ("carrier_rot_y", "carrier rotation y (wind-up)"),
+    ("carrier_rot_z", "carrier rotation z (steer)"),
+];
+
+/// The result of the modal analysis.
+#[derive(Clone, Debug)]
+pub struct Modes {
+    /// Oscillatory modes, one per complex pair, by frequency.
+    pub oscillatory: Vec<Mode>,
+    /// Real eigenvalues (free drift, first-order damper stroke), by magnitude.
+    pub real: Vec<Mode>,
+}
+
+/// Jacobian of the 17-state right-hand side at state `y`, time 0, by central differences of
+/// step `h` in every state.
+pub fn jacobian(model: &Model, design: &Design, y: &State<f64>, h: f64) -> DMatrix<f64> {
+    let m = ModelT::<f64>::new(model);
+    let c = Candidate::new(model, design);
+    let mut jac = DMatrix::zeros(N_STATE, N_STATE);
+    let mut aux = Aux::default();
+    let (mut fp, mut fm) = ([0.0; N_STATE], [0.0; N_STATE]);
+    for j in 0..N_STATE {
+        let (mut yp, mut ym) = (*y, *y);
+        yp[j] += h;
+        ym[j] -= h;
+        rhs(&m, &c, 0.0, &yp, &mut fp, &mut aux);
+        rhs(&m, &c, 0.0, &ym, &mut fm, &mut aux);
+        for i in 0..N_STATE {
+            jac[(i, j)] = (fp[i] - fm[i]) / (2.0 * h);
+        }
+    }
+    jac
+}
+
+/// Kinetic-energy shares of a (complex) eigenvector, at the design orientation.
+fn energy_shares(model: &Model, v: &DVector<Complex<f64>>) -> [f64; 8] {
+    let mb = model.mass.body;
+    let mc = model.mass.carrier;
+    let c = model.mass.centre;
+    let icm = model.mass.inertia_cm;
+    let vb: [Complex<f64>; 3] = [v[V_B], v[V_B + 1], v[V_B + 2]];
+    let w: [Complex<f64>; 3] = [v[OMEGA], v[OMEGA + 1], v[OMEGA + 2]];
+    // Centre-of-mass velocity v_B + omega x c.
+    let vcm = [
+        vb[0] + w[1] * c[2] - w[2] * c[1],
+        vb[1] + w[2] * c[0] - w[0] * c[2],
+        vb[2] + w[0] * c[1] - w[1] * c[0],
+    ];
+    let iw: Vec<Complex<f64>> = (0..3)
+        .map(|i| (0..3).map(|j| w[j] * icm[i][j]).sum())
+        .collect();
+    let mut e = [
+        mb * v[VX_A].norm_sqr(),
+        mb * v[VZ_A].norm_sqr(),
+        mc * vcm[0].norm_sqr(),
+        mc * vcm[1].norm_sqr(),
+        mc * vcm[2].norm_sqr(),
+        (w[0].conj() * iw[0]).re,
+        (w[1].conj() * iw[1]).re,
+        (w[2].conj() * iw[2]).re,
+    ];
+    let total: f64 = e.iter().map(|x| x.max(0.0)).sum();
+    if total > 0.0 {
+        for x in e.iter_mut() {
+            *x = x.max(0.0) / total;
+        }
+    }
+    e
+}
+
+/// Whether the damper stroke is the largest displacement-like component of a real mode.
+fn is_damper_mode(v: &DVector<Complex<f64>>) -> bool {
+    use super::dynamics::{Q, THETA, X_A, Z_A};
+    let others = [X_A, Z_A, Q, Q + 1, Q + 2, THETA, THETA + 1, THETA + 2];
+    others.iter().all(|&i| v[i].norm() < v[S_D].norm())
+}
+
+/// An eigenvector for eigenvalue `lambda` by inverse iteration.
+fn eigenvector(jac: &DMatrix<f64>, lambda: Complex<f64>) -> DVector<Complex<f64>> {
+    let n = jac.nrows();
+    let shift = lambda + Complex::new(1e-9 * (1.0 + lambda.norm()), 1e-9 * (1.0 + lambda.norm()));
+    let a = DMatrix::from_fn(n, n, |i, j| {
+        Complex::new(jac[(i, j)], 0.0) - if i == j { shift } else { Complex::new(0.0, 0.0) }
+    });
+    let lu = a.lu();
+    let mut x = DVector::from_fn(n, |i, _| Complex::new(1.0 + 0.1 * i as f64, 0.3));
+    for _ in 0..4 {
+        match lu.solve(&x) {
+            Some(y) => {
+                let norm = y.norm();
+                x = y / Complex::new(norm, 0.0);
+            }
+            None => break,
+        }
+    }
+    x
+}
+
+/// The modes of `design` linearized at the design state (t = 0, flat road, at rest).
+pub fn analyse(model: &Model, design: &Design) -> Modes {
+    let jac = jacobian(model, design, &[0.0; N_STATE], 1e-6);
+    let eig = jac.complex_eigenvalues();
+    let scale = eig.iter().map(|l| l.norm()).fold(0.0, f64::max);
+    let mut oscillatory = Vec::new();
+    let mut real = Vec::new();
+    for &lambda in eig.iter() {
+        let is_real = lambda.im.abs() <= 1e-9 * scale;
+        if !is_real && lambda.im < 0.0 {
+            continue;
+        }
+        let v = eigenvector(&jac, lambda);
+        let energy = energy_shares(model, &v);
+        let label = if is_real {
+            if lambda.norm() < 1e-6 * scale {
+                "free longitudinal drift"
+            } else if is_damper_mode(&v) {
+                "damper stroke (first order)"
+            } else {
+                "overdamped"
+            }
+        } else {
+            let (k, _) = energy
+                .iter()
+                .enumerate()
+                .fold((0, -1.0), |b, (i, &e)| if e > b.1 { (i, e) } else { b });
+            ENERGY_PARTS[k].1
+        };
+        let mode = Mode {
+            label,
+            frequency_hz: lambda.im.abs() / (2.0 * std::f64::consts::PI),
+            damping_ratio: if lambda.norm() > 0.0 {
+                -lambda.re / lambda.norm()
+            } else {
+                f64::NAN
+            },
+            eigenvalue: if is_real {
+                Complex::new(lambda.re, 0.0)
+            } else {
+                lambda
+            },
+            energy,
+        };
+        if is_real {
+            real.push(mode);
+        } else {
+            oscillatory.push(mode);
+        }
+    }
+    oscillatory.sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
+    real.sort_by(|a, b| a.eigenvalue.norm().total_cmp(&b.eigenvalue.norm()));
+    Modes { oscillatory, real }
+}
+
+impl Modes {
+    /// The lowest-frequency oscillatory mode with this label.
+    pub fn find(&self, label: &str) -> Option<&Mode> {
+        self.oscillatory.iter().find(|m| m.label == label)
+    }
+}

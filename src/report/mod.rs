@@ -1,0 +1,1 @@
+//! Reports: K&C tables, event traces (CSV) and plots (PNG/SVG).

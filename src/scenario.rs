@@ -1,0 +1,1 @@
+//! Scenario files (TOML): the paper's car and bump overridden field by field.
