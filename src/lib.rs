@@ -5,6 +5,7 @@
 //! on CPU or GPU) -> [`report`] (tables, traces, plots) -> `cli`. Nothing lower imports
 //! anything higher.
 
+pub mod backend;
 pub mod model;
 pub mod report;
 pub mod scenario;

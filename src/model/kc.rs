@@ -4,6 +4,7 @@
 use nalgebra::{Matrix6, Vector6};
 
 use super::params::{Criterion, MODULE, RODS};
+use super::real::Real;
 use super::{Design, Model};
 
 /// One criterion's evaluation.
@@ -121,6 +122,93 @@ impl KcResult {
     }
 }
 
+/// The K&C rig in the basis of twists dual to the element wrenches, for batch evaluation in
+/// f32 (the GPU kernel): with T = W^-T, W = [s_1 .. s_5, s_6], the stiffness becomes
+/// T^T K T = diag(k_1..k_5, k_c) + k_tz b b^T (b = T^T s_c), whose solve by Sherman-Morrison
+/// has no cancellation. Everything here is candidate independent and computed once in f64.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DualBasis {
+    /// T^T w of the three load cases.
+    pub loads: [[f64; 6]; 3],
+    /// b = T^T s_c, the tire's vertical support in the dual basis.
+    pub support: [f64; 6],
+    /// Rows 0 (q_x), 3 (eps_x) and 5 (eps_z) of T, mapping dual coordinates to displacements.
+    pub rows: [[f64; 6]; 3],
+    /// Coil rate k_c and tire rate k_tz, N/m.
+    pub coil_rate: f64,
+    pub vertical_rate: f64,
+}
+
+/// Responses of the dual-basis solve: [eps_z brake, eps_z drive, eps_z corner, eps_x corner,
+/// q_x drive].
+pub type DualResponses<T> = [T; 5];
+
+impl DualBasis {
+    /// None where the six element lines are linearly dependent.
+    pub fn new(model: &Model) -> Option<Self> {
+        let w = Matrix6::from_fn(|i, j| model.elements[j].wrench[i]);
+        let t = w.transpose().try_inverse()?;
+        let sc = Vector6::new(0.0, 0.0, 1.0, 0.0, 0.0, 0.0);
+        let to6 = |v: Vector6<f64>| [v[0], v[1], v[2], v[3], v[4], v[5]];
+        let loads = load_cases(model).map(|l| to6(t.transpose() * Vector6::from(l)));
+        let row = |r: usize| [0, 1, 2, 3, 4, 5].map(|c| t[(r, c)]);
+        Some(Self {
+            loads,
+            support: to6(t.transpose() * sc),
+            rows: [row(0), row(3), row(5)],
+            coil_rate: model.params.module.coil_rate,
+            vertical_rate: model.tire.vertical_rate,
+        })
+    }
+
+    /// The responses for rod stiffnesses k (N/m), in any float type.
+    pub fn solve<T: Real>(&self, k: &[T; RODS]) -> DualResponses<T> {
+        let c = |x: f64| T::c(x);
+        let diag = [k[0], k[1], k[2], k[3], k[4], c(self.coil_rate)];
+        let b = self.support.map(c);
+        let mut b_over_d = [T::zero(); 6];
+        let mut bdb = T::zero();
+        for i in 0..6 {
+            b_over_d[i] = b[i] / diag[i];
+            bdb += b[i] * b_over_d[i];
+        }
+        let kt = c(self.vertical_rate);
+        let beta = kt / (T::one() + kt * bdb);
+        let mut out = [[T::zero(); 3]; 3];
+        for (case, load) in self.loads.iter().enumerate() {
+            let mut x = [T::zero(); 6];
+            let mut by = T::zero();
+            for i in 0..6 {
+                x[i] = c(load[i]) / diag[i];
+                by += b[i] * x[i];
+            }
+            for i in 0..6 {
+                x[i] -= beta * by * b_over_d[i];
+            }
+            for (r, row) in self.rows.iter().enumerate() {
+                let mut v = T::zero();
+                for i in 0..6 {
+                    v += c(row[i]) * x[i];
+                }
+                out[case][r] = v;
+            }
+        }
+        // rows: 0 q_x, 1 eps_x, 2 eps_z
+        [out[0][2], out[1][2], out[2][2], out[2][1], out[1][0]]
+    }
+}
+
+/// The criteria from dual-basis responses.
+pub fn from_dual<T: Real>(model: &Model, r: &DualResponses<T>) -> KcResult {
+    let mut d = [[0.0; 6]; 3];
+    d[0][5] = r[0].f64();
+    d[1][5] = r[1].f64();
+    d[2][5] = r[2].f64();
+    d[2][3] = r[3].f64();
+    d[1][0] = r[4].f64();
+    from_displacements(model, &d)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -154,6 +242,37 @@ mod tests {
         for (w, d) in load_cases(&m).iter().zip(d) {
             let r = k * Vector6::from(d) - Vector6::from(*w);
             assert!(r.norm() < 1e-9 * Vector6::from(*w).norm(), "{r}");
+        }
+    }
+
+    #[test]
+    fn dual_basis_solve_equals_the_cholesky_solve() {
+        let m = Model::paper();
+        let basis = DualBasis::new(&m).unwrap();
+        for u in [[0.0; 5], [1.0; 5], [0.1, 0.9, 0.5, 0.3, 0.7], [0.95, 0.02, 0.6, 0.99, 0.01]] {
+            let d = Design::from_unit(&u, &m.params.design);
+            let a = evaluate(&m, &d);
+            let b = from_dual(&m, &basis.solve::<f64>(d.k()));
+            for (x, y) in [
+                (a.r1.response, b.r1.response),
+                (a.r2.response, b.r2.response),
+                (a.r3.response, b.r3.response),
+                (a.r5.response, b.r5.response),
+                (a.longitudinal_compliance, b.longitudinal_compliance),
+            ] {
+                assert!((x - y).abs() <= 1e-10 * x.abs().max(1e-12), "{x} vs {y}");
+            }
+            // And in f32 it keeps the angles to well under the GPU tolerance of 1e-5 deg.
+            let k32 = d.k().map(|k| k as f32);
+            let c = from_dual(&m, &basis.solve::<f32>(&k32));
+            for (x, y) in [
+                (a.r1.response, c.r1.response),
+                (a.r2.response, c.r2.response),
+                (a.r3.response, c.r3.response),
+                (a.r5.response, c.r5.response),
+            ] {
+                assert!((x - y).abs().to_degrees() < 2e-6, "{} vs {}", x.to_degrees(), y.to_degrees());
+            }
         }
     }
 }

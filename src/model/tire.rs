@@ -13,6 +13,8 @@ pub struct TireT<T> {
     /// R0 cos(theta_j) - h0: the flat-road deflection times cos(theta_j) with the hub at its
     /// design height. Held per ray so the flat-road deflection has no cancellation in f32.
     pub flat: Vec<T>,
+    /// 1 / cos(theta_j).
+    pub inv_cos: Vec<T>,
     pub r0: T,
     pub h0: T,
     /// Ray stiffness k_r, interradial stiffness k_ir, N/m; ray damping beta_t, s.
@@ -55,6 +57,26 @@ impl<T: Real> RoadT<T> {
     }
 }
 
+/// Distance returned by a ray that hits nothing.
+pub const NO_HIT: f64 = 1e30;
+
+/// Distance along the ray o + rho (s, -c) from o = (hub_x, oz) to the bump flank
+/// p0 + lambda e, lambda in [0, 1], or NO_HIT. Heights are above the flat road.
+#[inline(always)]
+fn flank_hit<T: Real>(p0: [T; 2], e: [T; 2], s: T, c: T, hub_x: T, oz: T) -> T {
+    let denom = s * e[1] + c * e[0];
+    if denom.abs() > T::c(1e-12) {
+        let wx = p0[0] - hub_x;
+        let wz = p0[1] - oz;
+        let rho = (wx * e[1] - wz * e[0]) / denom;
+        let lambda = (-wx * c - wz * s) / denom;
+        if rho >= T::zero() && lambda >= T::zero() && lambda <= T::one() {
+            return rho;
+        }
+    }
+    T::c(NO_HIT)
+}
+
 /// Ray angles theta_j, rad, from straight down, positive forward.
 pub fn ray_angles(tire: &Tire) -> Vec<f64> {
     let n = tire.ray_count;
@@ -73,6 +95,7 @@ impl<T: Real> TireT<T> {
             sin: th.iter().map(|t| T::c(t.sin())).collect(),
             cos: th.iter().map(|t| T::c(t.cos())).collect(),
             flat: th.iter().map(|t| T::c(r0 * t.cos() - h0)).collect(),
+            inv_cos: th.iter().map(|t| T::c(1.0 / t.cos())).collect(),
             r0: T::c(r0),
             h0: T::c(h0),
             k_r: T::c(k_r),
@@ -121,52 +144,63 @@ impl<T: Real> TireT<T> {
         bump_start: T,
         near: bool,
     ) -> (T, T) {
-        let (s, c) = (self.sin[j], self.cos[j]);
         let zero = T::zero();
+        let inv_c = self.inv_cos[j];
+        if !near {
+            // Flat road only: the common case, kept short.
+            let delta = (self.flat[j] - hub[1]) * inv_c;
+            return if delta > zero {
+                (delta, -hub_vel[1] * inv_c)
+            } else {
+                (zero, zero)
+            };
+        }
+        let (s, c) = (self.sin[j], self.cos[j]);
         // Hub height above the flat road, and the flat-road hit.
         let oz = hub[1] + self.h0;
-        let rho_flat = oz / c;
+        let rho_flat = oz * inv_c;
         let x_flat = hub[0] + rho_flat * s;
         let bump_end = bump_start + road.half_base + road.half_base;
-        let flat_valid = !near || x_flat <= bump_start || x_flat >= bump_end;
-        let mut rho = T::infinity();
+        let flat_valid = x_flat <= bump_start || x_flat >= bump_end;
+        let mut rho = T::c(NO_HIT);
         let mut normal = [zero, T::one()];
         let mut on_flat = false;
         if flat_valid {
             rho = rho_flat;
             on_flat = true;
         }
-        if near {
-            // Flanks as segments p0 + lambda e, lambda in [0,1]; ray o + rho u, u = (s, -c).
-            let flanks = [
-                (bump_start, zero, road.half_base, road.height, road.n_rise),
-                (
-                    bump_start + road.half_base,
-                    road.height,
-                    road.half_base,
-                    -road.height,
-                    road.n_fall,
-                ),
-            ];
-            for (p0x, p0z, ex, ez, n) in flanks {
-                let denom = s * ez + c * ex;
-                if denom.abs() > T::c(1e-12) {
-                    let wx = p0x - hub[0];
-                    let wz = p0z - oz;
-                    let r = (wx * ez - wz * ex) / denom;
-                    let lambda = (-wx * c - wz * s) / denom;
-                    if r >= zero && lambda >= zero && lambda <= T::one() && r < rho {
-                        rho = r;
-                        normal = n;
-                        on_flat = false;
-                    }
-                }
+        {
+            let rise = flank_hit(
+                [bump_start, zero],
+                [road.half_base, road.height],
+                s,
+                c,
+                hub[0],
+                oz,
+            );
+            if rise < rho {
+                rho = rise;
+                normal = road.n_rise;
+                on_flat = false;
+            }
+            let fall = flank_hit(
+                [bump_start + road.half_base, road.height],
+                [road.half_base, -road.height],
+                s,
+                c,
+                hub[0],
+                oz,
+            );
+            if fall < rho {
+                rho = fall;
+                normal = road.n_fall;
+                on_flat = false;
             }
         }
         if on_flat {
-            let delta = (self.flat[j] - hub[1]) / c;
+            let delta = (self.flat[j] - hub[1]) * inv_c;
             if delta > zero {
-                (delta, -hub_vel[1] / c)
+                (delta, -hub_vel[1] * inv_c)
             } else {
                 (zero, zero)
             }

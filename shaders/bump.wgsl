@@ -1,0 +1,654 @@
+// silentblock kernel: the bump event (MODEL.md section 4) and the K&C rig (section 3), one
+// candidate per invocation, in f32. It follows src/model/dynamics.rs and src/model/tire.rs
+// function by function; the structs match src/backend/gpu/layout.rs (checked by a naga test).
+
+const N_STATE: u32 = 17u;
+const RODS: u32 = 5u;
+const MODULE: u32 = 5u;
+const NO_HIT: f32 = 1e30;
+
+// State layout (dynamics.rs).
+const X_A: u32 = 0u;
+const Z_A: u32 = 1u;
+const VX_A: u32 = 2u;
+const VZ_A: u32 = 3u;
+const Q: u32 = 4u;
+const THETA: u32 = 7u;
+const V_B: u32 = 10u;
+const OMEGA: u32 = 13u;
+const S_D: u32 = 16u;
+
+struct Element {
+    carrier: vec4<f32>,
+    d0: vec4<f32>,
+}
+
+struct Params {
+    elements: array<Element, 6>,
+    inertia_b0: array<vec4<f32>, 3>,
+    inertia_cm_inv: array<vec4<f32>, 3>,
+    centre: vec4<f32>,
+    kc_loads: array<vec4<f32>, 6>,
+    kc_support: array<vec4<f32>, 2>,
+    kc_rows: array<vec4<f32>, 6>,
+    coil_rate: f32,
+    spring_preload: f32,
+    bumper_gap: f32,
+    bumper_k1: f32,
+    bumper_k2: f32,
+    rebound_gap: f32,
+    rebound_rate: f32,
+    top_mount_rate: f32,
+    ext_knee: f32,
+    ext_low: f32,
+    ext_high: f32,
+    damper_on: f32,
+    comp_knee: f32,
+    comp_low: f32,
+    comp_high: f32,
+    beta_b: f32,
+    body_mass: f32,
+    carrier_mass: f32,
+    spin_momentum: f32,
+    gravity: f32,
+    r0: f32,
+    h0: f32,
+    k_r: f32,
+    k_ir: f32,
+    beta_t: f32,
+    half_angle: f32,
+    spacing: f32,
+    reach: f32,
+    speed: f32,
+    bump_height: f32,
+    half_base: f32,
+    lead: f32,
+    n_rise_x: f32,
+    n_rise_z: f32,
+    n_fall_x: f32,
+    n_fall_z: f32,
+    dt: f32,
+    limit_extension: f32,
+    limit_rotation: f32,
+    limit_vertical: f32,
+    tire_on: f32,
+    vertical_rate: f32,
+    steps: u32,
+    ray_count: u32,
+    rays: array<vec4<f32>, 256>,
+}
+
+struct Chunk {
+    first_step: u32,
+    end_step: u32,
+    count: u32,
+    _pad: u32,
+}
+
+struct Design {
+    k: array<f32, 5>,
+    c: array<f32, 5>,
+}
+
+struct Welford {
+    n: f32,
+    mean: f32,
+    m2: f32,
+    c_mean: f32,
+    c_m2: f32,
+}
+
+struct CandidateState {
+    y: array<f32, 17>,
+    a_x: Welford,
+    a_z: Welford,
+    fz: Welford,
+    peak_a_x: f32,
+    fz_min: f32,
+    fz_max: f32,
+    ext_min: f32,
+    ext_max: f32,
+    peak_tension: array<f32, 5>,
+    bumper: u32,
+    rebound: u32,
+    status: u32,
+    diverged_step: u32,
+}
+
+struct KcOut {
+    eps_z_brake: f32,
+    eps_z_drive: f32,
+    eps_z_corner: f32,
+    eps_x_corner: f32,
+    q_x_drive: f32,
+    _pad: array<u32, 3>,
+}
+
+@group(0) @binding(0) var<uniform> P: Params;
+@group(0) @binding(1) var<uniform> chunk: Chunk;
+@group(0) @binding(2) var<storage, read> designs: array<Design>;
+@group(0) @binding(3) var<storage, read_write> states: array<CandidateState>;
+@group(0) @binding(4) var<storage, read_write> kc_out: array<KcOut>;
+
+// ---------------------------------------------------------------- small linear algebra
+
+// A 3x3 matrix by rows (real.rs M3).
+struct M3 {
+    r0: vec3<f32>,
+    r1: vec3<f32>,
+    r2: vec3<f32>,
+}
+
+fn mul_vec(m: M3, v: vec3<f32>) -> vec3<f32> {
+    return vec3<f32>(dot(m.r0, v), dot(m.r1, v), dot(m.r2, v));
+}
+
+// M^T v
+fn tmul_vec(m: M3, v: vec3<f32>) -> vec3<f32> {
+    return m.r0 * v.x + m.r1 * v.y + m.r2 * v.z;
+}
+
+fn uniform_m3(rows: array<vec4<f32>, 3>) -> M3 {
+    return M3(rows[0].xyz, rows[1].xyz, rows[2].xyz);
+}
+
+fn norm(v: vec3<f32>) -> f32 {
+    return sqrt(dot(v, v));
+}
+
+// Inf and NaN have all exponent bits set; WGSL has no isfinite, and x != x may be folded.
+fn is_finite(x: f32) -> bool {
+    return (bitcast<u32>(x) & 0x7f800000u) != 0x7f800000u;
+}
+
+// ---------------------------------------------------------------- rotation (dynamics.rs)
+
+// sin(x)/x; a polynomial below 0.5 (exact in f32 there), because GPU sin has only an absolute
+// error bound, which sin(x)/x would turn into a large relative one for small x.
+fn sinc(x: f32) -> f32 {
+    if (x < 0.5) {
+        let x2 = x * x;
+        return 1.0 - x2 / 6.0 * (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0 * (1.0 - x2 / 72.0)));
+    }
+    return sin(x) / x;
+}
+
+// R - I = a [theta]x + b [theta]x^2, b = sinc(|theta|/2)^2 / 2.
+fn rotation_minus_identity(th: vec3<f32>) -> M3 {
+    let t = sqrt(dot(th, th));
+    let a = sinc(t);
+    let h = sinc(t * 0.5);
+    let b = 0.5 * h * h;
+    let x = th.x;
+    let y = th.y;
+    let z = th.z;
+    return M3(
+        vec3<f32>(-b * (y * y + z * z), -a * z + b * x * y, a * y + b * x * z),
+        vec3<f32>(a * z + b * x * y, -b * (x * x + z * z), -a * x + b * y * z),
+        vec3<f32>(-a * y + b * x * z, a * x + b * y * z, -b * (x * x + y * y)),
+    );
+}
+
+// d theta/dt for a world-frame omega; the factor (1 - (t/2) cot(t/2)) / t^2 as its series
+// below |theta| = 1 (exact in f32 there).
+fn rotation_rate(th: vec3<f32>, omega: vec3<f32>) -> vec3<f32> {
+    let t2 = dot(th, th);
+    var f: f32;
+    if (t2 < 1.0) {
+        f = 1.0 / 12.0 + t2 * (1.0 / 720.0 + t2 * (1.0 / 30240.0 + t2 * (1.0 / 1209600.0 + t2 / 47900160.0)));
+    } else {
+        let h = sqrt(t2) * 0.5;
+        f = (1.0 - h * cos(h) / sin(h)) / t2;
+    }
+    return omega - cross(th, omega) * 0.5 + cross(th, cross(th, omega)) * f;
+}
+
+// ---------------------------------------------------------------- module (dynamics.rs)
+
+fn damper_rate(force: f32) -> f32 {
+    if (force >= 0.0) {
+        let f_knee = P.ext_low * P.ext_knee;
+        if (force <= f_knee) {
+            return force / P.ext_low;
+        }
+        return P.ext_knee + (force - f_knee) / P.ext_high;
+    }
+    let f_knee = P.comp_low * P.comp_knee;
+    if (force >= -f_knee) {
+        return force / P.comp_low;
+    }
+    return -P.comp_knee + (force + f_knee) / P.comp_high;
+}
+
+fn spring_force(x: f32) -> f32 {
+    var f = P.spring_preload + P.coil_rate * x;
+    let xb = x - P.bumper_gap;
+    if (xb > 0.0) {
+        f += P.bumper_k1 * xb + P.bumper_k2 * xb * xb;
+    }
+    let xr = -x - P.rebound_gap;
+    if (xr > 0.0) {
+        f -= P.rebound_rate * xr;
+    }
+    return f;
+}
+
+fn extension(d0: vec3<f32>, disp: vec3<f32>, l: f32, l0: f32) -> f32 {
+    return (2.0 * dot(d0, disp) + dot(disp, disp)) / (l + l0);
+}
+
+// ---------------------------------------------------------------- tire (tire.rs)
+
+fn contact_range(hub_z: f32, top: f32) -> vec2<u32> {
+    let kappa = clamp((P.h0 + hub_z - top) / P.r0, -1.0, 1.0);
+    let theta_c = acos(kappa);
+    let lo = floor((P.half_angle - theta_c) / P.spacing) - 1.0;
+    let hi = ceil((P.half_angle + theta_c) / P.spacing) + 1.0;
+    let last = P.ray_count - 1u;
+    var lo_i = 0u;
+    if (lo > 0.0) {
+        lo_i = u32(lo);
+    }
+    var hi_i = last;
+    if (hi < f32(last)) {
+        hi_i = u32(hi);
+    }
+    return vec2<u32>(lo_i, hi_i);
+}
+
+fn flank_hit(p0: vec2<f32>, e: vec2<f32>, s: f32, c: f32, hub_x: f32, oz: f32) -> f32 {
+    let denom = s * e.y + c * e.x;
+    if (abs(denom) > 1e-12) {
+        let wx = p0.x - hub_x;
+        let wz = p0.y - oz;
+        let rho = (wx * e.y - wz * e.x) / denom;
+        let lambda = (-wx * c - wz * s) / denom;
+        if (rho >= 0.0 && lambda >= 0.0 && lambda <= 1.0) {
+            return rho;
+        }
+    }
+    return NO_HIT;
+}
+
+// (delta_j, d delta_j / dt) of ray j.
+fn ray_contact(j: u32, hub: vec2<f32>, hub_vel: vec2<f32>, bump_start: f32, near: bool) -> vec2<f32> {
+    let ray = P.rays[j];
+    let inv_c = ray.w;
+    if (!near) {
+        let delta = (ray.z - hub.y) * inv_c;
+        if (delta > 0.0) {
+            return vec2<f32>(delta, -hub_vel.y * inv_c);
+        }
+        return vec2<f32>(0.0, 0.0);
+    }
+    let s = ray.x;
+    let c = ray.y;
+    let oz = hub.y + P.h0;
+    let rho_flat = oz * inv_c;
+    let x_flat = hub.x + rho_flat * s;
+    let bump_end = bump_start + P.half_base + P.half_base;
+    let flat_valid = x_flat <= bump_start || x_flat >= bump_end;
+    var rho = NO_HIT;
+    var normal = vec2<f32>(0.0, 1.0);
+    var on_flat = false;
+    if (flat_valid) {
+        rho = rho_flat;
+        on_flat = true;
+    }
+    {
+        let rise = flank_hit(vec2<f32>(bump_start, 0.0), vec2<f32>(P.half_base, P.bump_height), s, c, hub.x, oz);
+        if (rise < rho) {
+            rho = rise;
+            normal = vec2<f32>(P.n_rise_x, P.n_rise_z);
+            on_flat = false;
+        }
+        let fall = flank_hit(vec2<f32>(bump_start + P.half_base, P.bump_height), vec2<f32>(P.half_base, -P.bump_height), s, c, hub.x, oz);
+        if (fall < rho) {
+            rho = fall;
+            normal = vec2<f32>(P.n_fall_x, P.n_fall_z);
+            on_flat = false;
+        }
+    }
+    if (on_flat) {
+        let delta = (ray.z - hub.y) * inv_c;
+        if (delta > 0.0) {
+            return vec2<f32>(delta, -hub_vel.y * inv_c);
+        }
+        return vec2<f32>(0.0, 0.0);
+    }
+    if (rho < P.r0) {
+        let n_dot_u = normal.x * s - normal.y * c;
+        let rate = (normal.x * (hub_vel.x + P.speed) + normal.y * hub_vel.y) / n_dot_u;
+        return vec2<f32>(P.r0 - rho, rate);
+    }
+    return vec2<f32>(0.0, 0.0);
+}
+
+fn ray_force(prev: vec2<f32>, cur: vec2<f32>, next: vec2<f32>) -> f32 {
+    if (cur.x > 0.0) {
+        let spring = P.k_r * cur.x + P.k_ir * (2.0 * cur.x - prev.x - next.x);
+        let damper = P.k_r * cur.y + P.k_ir * (2.0 * cur.y - prev.y - next.y);
+        return max(spring + P.beta_t * damper, 0.0);
+    }
+    return 0.0;
+}
+
+// Hub force (x, z) of the tire at time t (dynamics.rs tire_force + tire.rs hub_force).
+fn tire_force(t: f32, hub: vec2<f32>, hub_vel: vec2<f32>) -> vec2<f32> {
+    let bump_start = P.lead - P.speed * t;
+    let bump_end = bump_start + P.half_base + P.half_base;
+    let near = bump_start < hub.x + P.reach && bump_end > hub.x - P.reach;
+    var top = 0.0;
+    if (near) {
+        top = P.bump_height;
+    }
+    let range = contact_range(hub.y, top);
+    var fx = 0.0;
+    var fz = 0.0;
+    var prev = vec2<f32>(0.0, 0.0);
+    var cur = ray_contact(range.x, hub, hub_vel, bump_start, near);
+    for (var j = range.x; j <= range.y; j++) {
+        var next = vec2<f32>(0.0, 0.0);
+        if (j < range.y) {
+            next = ray_contact(j + 1u, hub, hub_vel, bump_start, near);
+        }
+        let f = ray_force(prev, cur, next);
+        let ray = P.rays[j];
+        fx -= f * ray.x;
+        fz += f * ray.y;
+        prev = cur;
+        cur = next;
+    }
+    return vec2<f32>(fx * P.tire_on, fz * P.tire_on);
+}
+
+// ---------------------------------------------------------------- right-hand side
+
+struct Aux {
+    a_x: f32,
+    a_z: f32,
+    tire: vec2<f32>,
+    ext: array<f32, 6>,
+    tension: array<f32, 6>,
+}
+
+// The 17 states as vectors (dynamics.rs State): body X_a, Z_a, VX_a, VZ_a; q; theta; v_B;
+// omega; s_d. Vectors instead of an array keep RK4 free of dynamic indexing.
+struct St {
+    body: vec4<f32>,
+    q: vec3<f32>,
+    th: vec3<f32>,
+    vb: vec3<f32>,
+    om: vec3<f32>,
+    sd: f32,
+}
+
+// x + a y
+fn axpy(x: St, a: f32, y: St) -> St {
+    return St(x.body + a * y.body, x.q + a * y.q, x.th + a * y.th, x.vb + a * y.vb, x.om + a * y.om, x.sd + a * y.sd);
+}
+
+// k1 + 2 (k2 + k3) + k4
+fn rk4_sum(k1: St, k2: St, k3: St, k4: St) -> St {
+    return St(
+        k1.body + 2.0 * (k2.body + k3.body) + k4.body,
+        k1.q + 2.0 * (k2.q + k3.q) + k4.q,
+        k1.th + 2.0 * (k2.th + k3.th) + k4.th,
+        k1.vb + 2.0 * (k2.vb + k3.vb) + k4.vb,
+        k1.om + 2.0 * (k2.om + k3.om) + k4.om,
+        k1.sd + 2.0 * (k2.sd + k3.sd) + k4.sd,
+    );
+}
+
+fn load_state(y: array<f32, 17>) -> St {
+    return St(
+        vec4<f32>(y[X_A], y[Z_A], y[VX_A], y[VZ_A]),
+        vec3<f32>(y[Q], y[Q + 1u], y[Q + 2u]),
+        vec3<f32>(y[THETA], y[THETA + 1u], y[THETA + 2u]),
+        vec3<f32>(y[V_B], y[V_B + 1u], y[V_B + 2u]),
+        vec3<f32>(y[OMEGA], y[OMEGA + 1u], y[OMEGA + 2u]),
+        y[S_D],
+    );
+}
+
+fn store_state(y: St) -> array<f32, 17> {
+    return array<f32, 17>(
+        y.body.x, y.body.y, y.body.z, y.body.w,
+        y.q.x, y.q.y, y.q.z,
+        y.th.x, y.th.y, y.th.z,
+        y.vb.x, y.vb.y, y.vb.z,
+        y.om.x, y.om.y, y.om.z,
+        y.sd,
+    );
+}
+
+fn rhs(cand: ptr<function, Design>, t: f32, y: St, aux: ptr<function, Aux>) -> St {
+    let q = y.q;
+    let th = y.th;
+    let v_b = y.vb;
+    let omega = y.om;
+    let body = vec3<f32>(y.body.x, 0.0, y.body.y);
+    let v_body = vec3<f32>(y.body.z, 0.0, y.body.w);
+    let s_d = y.sd;
+
+    let rm = rotation_minus_identity(th);
+
+    var force = vec3<f32>(0.0);
+    var moment = vec3<f32>(0.0);
+    var s_d_rate = 0.0;
+    for (var j = 0u; j < 6u; j++) {
+        let el = P.elements[j];
+        let p = el.carrier.xyz;
+        let rp = mul_vec(rm, p);
+        let arm = p + rp;
+        let disp = body - q - rp;
+        let d = el.d0.xyz + disp;
+        let l = norm(d);
+        let e = extension(el.d0.xyz, disp, l, el.carrier.w);
+        let n = d / l;
+        let e_rate = dot(n, v_body - v_b - cross(omega, arm));
+        var tension: f32;
+        if (j < RODS) {
+            tension = el.d0.w + (*cand).k[j] * e + (*cand).c[j] * e_rate;
+        } else {
+            let top_mount = P.top_mount_rate * (e - s_d) * P.damper_on;
+            s_d_rate = damper_rate(top_mount) * P.damper_on;
+            tension = top_mount - spring_force(-e);
+        }
+        let f = n * tension;
+        force += f;
+        moment += cross(arm, f);
+        (*aux).ext[j] = e;
+        (*aux).tension[j] = tension;
+    }
+    (*aux).a_x = -force.x / P.body_mass;
+    (*aux).a_z = -force.z / P.body_mass - P.gravity;
+
+    let tire = tire_force(t, vec2<f32>(q.x, q.z), vec2<f32>(v_b.x, v_b.z));
+    (*aux).tire = tire;
+
+    let centre = P.centre.xyz;
+    let centre_w = centre + mul_vec(rm, centre);
+    let weight = vec3<f32>(0.0, 0.0, -P.carrier_mass * P.gravity);
+    force += vec3<f32>(tire.x, 0.0, tire.y) + weight;
+    moment += cross(centre_w, weight);
+    let spin_axis = vec3<f32>(rm.r0.y, 1.0 + rm.r1.y, rm.r2.y);
+    moment += -cross(omega, spin_axis * P.spin_momentum);
+
+    let f_eff = force - cross(omega, cross(omega, centre_w)) * P.carrier_mass;
+    let omega_b = omega + tmul_vec(rm, omega);
+    let i_omega_b = mul_vec(uniform_m3(P.inertia_b0), omega_b);
+    let i_omega = i_omega_b + mul_vec(rm, i_omega_b);
+    let m_eff = moment - cross(omega, i_omega);
+    let rhs_b = m_eff - cross(centre_w, f_eff);
+    let rhs_body = rhs_b + tmul_vec(rm, rhs_b);
+    let alpha_body = mul_vec(uniform_m3(P.inertia_cm_inv), rhs_body);
+    let alpha = alpha_body + mul_vec(rm, alpha_body);
+    let a_b = f_eff / P.carrier_mass + cross(centre_w, alpha);
+
+    return St(
+        vec4<f32>(y.body.z, y.body.w, (*aux).a_x, (*aux).a_z),
+        v_b,
+        rotation_rate(th, omega),
+        a_b,
+        alpha,
+        s_d_rate,
+    );
+}
+
+fn finite3(v: vec3<f32>) -> bool {
+    return is_finite(v.x) && is_finite(v.y) && is_finite(v.z);
+}
+
+fn diverged(y: St, aux: ptr<function, Aux>) -> bool {
+    var ok = is_finite(y.body.x) && is_finite(y.body.y) && is_finite(y.body.z) && is_finite(y.body.w);
+    ok = ok && finite3(y.q) && finite3(y.th) && finite3(y.vb) && finite3(y.om) && is_finite(y.sd);
+    ok = ok && is_finite((*aux).a_x);
+    for (var j = 0u; j < 6u; j++) {
+        ok = ok && abs((*aux).ext[j]) < P.limit_extension;
+    }
+    ok = ok && norm(y.th) < P.limit_rotation;
+    ok = ok && abs(y.body.y) < P.limit_vertical && abs(y.q.z) < P.limit_vertical;
+    return !ok;
+}
+
+// ---------------------------------------------------------------- statistics (outcome.rs)
+
+// Welford's update with Kahan-compensated sums (by value: naga 29's SPIR-V writer panics on a
+// pointer to a member of a pointer argument).
+fn push(w_in: Welford, x: f32) -> Welford {
+    var w = w_in;
+    w.n += 1.0;
+    let delta = x - w.mean;
+    let y = delta / w.n - w.c_mean;
+    let t = w.mean + y;
+    w.c_mean = (t - w.mean) - y;
+    w.mean = t;
+    let y2 = delta * (x - w.mean) - w.c_m2;
+    let t2 = w.m2 + y2;
+    w.c_m2 = (t2 - w.m2) - y2;
+    w.m2 = t2;
+    return w;
+}
+
+fn sample(st: ptr<function, CandidateState>, aux: ptr<function, Aux>) {
+    let a_x = (*aux).a_x;
+    (*st).a_x = push((*st).a_x, a_x);
+    (*st).a_z = push((*st).a_z, (*aux).a_z);
+    let fz = (*aux).tire.y;
+    (*st).fz = push((*st).fz, fz);
+    (*st).peak_a_x = max((*st).peak_a_x, abs(a_x));
+    (*st).fz_min = min((*st).fz_min, fz);
+    (*st).fz_max = max((*st).fz_max, fz);
+    let e = (*aux).ext[MODULE];
+    (*st).ext_min = min((*st).ext_min, e);
+    (*st).ext_max = max((*st).ext_max, e);
+    if (-e > P.bumper_gap) {
+        (*st).bumper = 1u;
+    }
+    if (e > P.rebound_gap) {
+        (*st).rebound = 1u;
+    }
+    for (var i = 0u; i < RODS; i++) {
+        (*st).peak_tension[i] = max((*st).peak_tension[i], abs((*aux).tension[i]));
+    }
+}
+
+// ---------------------------------------------------------------- entry points
+
+// Samples chunk.first_step .. chunk.end_step of the event (dynamics.rs integrate): at each
+// sample the k1 evaluation gives the outputs, then one RK4 step unless it is the last sample.
+@compute @workgroup_size(64)
+fn bump_main(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
+    if (i >= chunk.count) {
+        return;
+    }
+    var st = states[i];
+    if (st.status != 0u || chunk.first_step > P.steps) {
+        return;
+    }
+    var cand = designs[i];
+    let dt = P.dt;
+    let half = dt * 0.5;
+    let sixth = dt / 6.0;
+    var y = load_state(st.y);
+    var aux: Aux;
+    var scratch: Aux;
+    let end = min(chunk.end_step, P.steps + 1u);
+    for (var n = chunk.first_step; n < end; n++) {
+        let t = f32(n) * dt;
+        let k1 = rhs(&cand, t, y, &aux);
+        if (diverged(y, &aux)) {
+            st.status = 1u;
+            st.diverged_step = n;
+            break;
+        }
+        sample(&st, &aux);
+        if (n == P.steps) {
+            break;
+        }
+        let t_half = (f32(n) + 0.5) * dt;
+        let t_next = f32(n + 1u) * dt;
+        let k2 = rhs(&cand, t_half, axpy(y, half, k1), &scratch);
+        let k3 = rhs(&cand, t_half, axpy(y, half, k2), &scratch);
+        let k4 = rhs(&cand, t_next, axpy(y, dt, k3), &scratch);
+        y = axpy(y, sixth, rk4_sum(k1, k2, k3, k4));
+    }
+    st.y = store_state(y);
+    states[i] = st;
+}
+
+fn six(a: vec4<f32>, b: vec4<f32>) -> array<f32, 6> {
+    return array<f32, 6>(a.x, a.y, a.z, a.w, b.x, b.y);
+}
+
+// The K&C rig in the dual basis (kc.rs DualBasis::solve): T^T K T = diag(k_1..k_5, k_c)
+// + k_tz b b^T, solved by Sherman-Morrison for the three load cases.
+@compute @workgroup_size(64)
+fn kc_main(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
+    if (i >= chunk.count) {
+        return;
+    }
+    let cand = designs[i];
+    var diag = array<f32, 6>(cand.k[0], cand.k[1], cand.k[2], cand.k[3], cand.k[4], P.coil_rate);
+    var b = six(P.kc_support[0], P.kc_support[1]);
+    var b_over_d: array<f32, 6>;
+    var bdb = 0.0;
+    for (var r = 0u; r < 6u; r++) {
+        b_over_d[r] = b[r] / diag[r];
+        bdb += b[r] * b_over_d[r];
+    }
+    let kt = P.vertical_rate;
+    let beta = kt / (1.0 + kt * bdb);
+    var resp: array<f32, 9>;
+    for (var case_ = 0u; case_ < 3u; case_++) {
+        var load = six(P.kc_loads[2u * case_], P.kc_loads[2u * case_ + 1u]);
+        var x: array<f32, 6>;
+        var by = 0.0;
+        for (var r = 0u; r < 6u; r++) {
+            x[r] = load[r] / diag[r];
+            by += b[r] * x[r];
+        }
+        for (var r = 0u; r < 6u; r++) {
+            x[r] -= beta * by * b_over_d[r];
+        }
+        for (var row = 0u; row < 3u; row++) {
+            var t = six(P.kc_rows[2u * row], P.kc_rows[2u * row + 1u]);
+            var v = 0.0;
+            for (var r = 0u; r < 6u; r++) {
+                v += t[r] * x[r];
+            }
+            resp[case_ * 3u + row] = v;
+        }
+    }
+    // rows: 0 q_x, 1 eps_x, 2 eps_z
+    var out: KcOut;
+    out.eps_z_brake = resp[2];
+    out.eps_z_drive = resp[5];
+    out.eps_z_corner = resp[8];
+    out.eps_x_corner = resp[7];
+    out.q_x_drive = resp[3];
+    kc_out[i] = out;
+}
