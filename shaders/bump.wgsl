@@ -239,21 +239,18 @@ fn extension(d0: vec3<f32>, disp: vec3<f32>, l: f32, l0: f32) -> f32 {
 
 // ---------------------------------------------------------------- tire (tire.rs)
 
-fn contact_range(hub_z: f32, top: f32) -> vec2<u32> {
+fn centre_ray() -> u32 {
+    return (P.ray_count - 1u) / 2u;
+}
+
+fn contact_half_width(hub_z: f32, top: f32) -> u32 {
+    let centre = centre_ray();
     let kappa = clamp((P.h0 + hub_z - top) / P.r0, -1.0, 1.0);
-    let theta_c = acos(kappa);
-    let lo = floor((P.half_angle - theta_c) / P.spacing) - 1.0;
-    let hi = ceil((P.half_angle + theta_c) / P.spacing) + 1.0;
-    let last = P.ray_count - 1u;
-    var lo_i = 0u;
-    if (lo > 0.0) {
-        lo_i = u32(lo);
+    let m = ceil(acos(kappa) / P.spacing) + 1.0;
+    if (m < f32(centre)) {
+        return u32(m);
     }
-    var hi_i = last;
-    if (hi < f32(last)) {
-        hi_i = u32(hi);
-    }
-    return vec2<u32>(lo_i, hi_i);
+    return centre;
 }
 
 fn flank_hit(p0: vec2<f32>, e: vec2<f32>, s: f32, c: f32, hub_x: f32, oz: f32) -> f32 {
@@ -342,22 +339,51 @@ fn tire_force(t: f32, hub: vec2<f32>, hub_vel: vec2<f32>) -> vec2<f32> {
     if (near) {
         top = P.bump_height;
     }
-    let range = contact_range(hub.y, top);
+    let m = contact_half_width(hub.y, top);
+    let c = centre_ray();
+    let zero = vec2<f32>(0.0, 0.0);
     var fx = 0.0;
     var fz = 0.0;
-    var prev = vec2<f32>(0.0, 0.0);
-    var cur = ray_contact(range.x, hub, hub_vel, bump_start, near);
-    for (var j = range.x; j <= range.y; j++) {
-        var next = vec2<f32>(0.0, 0.0);
-        if (j < range.y) {
-            next = ray_contact(j + 1u, hub, hub_vel, bump_start, near);
+    let mid = ray_contact(c, hub, hub_vel, bump_start, near);
+    // Flat road under the tire: the left rays equal the right ones exactly (tire.rs).
+    let symmetric = !near;
+    var r_next = zero;
+    var l_next = zero;
+    if (m >= 1u) {
+        r_next = ray_contact(c + 1u, hub, hub_vel, bump_start, near);
+        if (symmetric) {
+            l_next = r_next;
+        } else {
+            l_next = ray_contact(c - 1u, hub, hub_vel, bump_start, near);
         }
-        let f = ray_force(prev, cur, next);
-        let ray = P.rays[j];
-        fx -= f * ray.x;
-        fz += f * ray.y;
-        prev = cur;
-        cur = next;
+    }
+    let f = ray_force(l_next, mid, r_next);
+    fx -= f * P.rays[c].x;
+    fz += f * P.rays[c].y;
+    var r_prev = mid;
+    var l_prev = mid;
+    var r_cur = r_next;
+    var l_cur = l_next;
+    for (var u = 1u; u <= m; u++) {
+        r_next = zero;
+        l_next = zero;
+        if (u < m) {
+            r_next = ray_contact(c + u + 1u, hub, hub_vel, bump_start, near);
+            if (symmetric) {
+                l_next = r_next;
+            } else {
+                l_next = ray_contact(c - u - 1u, hub, hub_vel, bump_start, near);
+            }
+        }
+        let fr = ray_force(r_prev, r_cur, r_next);
+        let fl = ray_force(l_next, l_cur, l_prev);
+        let ray = P.rays[c + u];
+        fx -= (fr - fl) * ray.x;
+        fz += (fr + fl) * ray.y;
+        r_prev = r_cur;
+        l_prev = l_cur;
+        r_cur = r_next;
+        l_cur = l_next;
     }
     return vec2<f32>(fx * P.tire_on, fz * P.tire_on);
 }
@@ -422,6 +448,48 @@ fn store_state(y: St) -> array<f32, 17> {
     );
 }
 
+struct ElementForce {
+    force: vec3<f32>,
+    moment: vec3<f32>,
+    extension: f32,
+    tension: f32,
+    s_d_rate: f32,
+}
+
+fn element(
+    j: u32,
+    cand: ptr<function, Design>,
+    rm: M3,
+    body: vec3<f32>,
+    q: vec3<f32>,
+    v_body: vec3<f32>,
+    v_b: vec3<f32>,
+    omega: vec3<f32>,
+    s_d: f32,
+) -> ElementForce {
+    let el = P.elements[j];
+    let p = el.carrier.xyz;
+    let rp = mul_vec(rm, p);
+    let arm = p + rp;
+    let disp = body - q - rp;
+    let d = el.d0.xyz + disp;
+    let l = norm(d);
+    let e = extension(el.d0.xyz, disp, l, el.carrier.w);
+    let n = d / l;
+    let e_rate = dot(n, v_body - v_b - cross(omega, arm));
+    var tension: f32;
+    var s_d_rate = 0.0;
+    if (j < RODS) {
+        tension = el.d0.w + (*cand).k[j] * e + (*cand).c[j] * e_rate;
+    } else {
+        let top_mount = P.top_mount_rate * (e - s_d) * P.damper_on;
+        tension = top_mount - spring_force(-e);
+        s_d_rate = damper_rate(top_mount) * P.damper_on;
+    }
+    let f = n * tension;
+    return ElementForce(f, cross(arm, f), e, tension, s_d_rate);
+}
+
 fn rhs(cand: ptr<function, Design>, t: f32, y: St, aux: ptr<function, Aux>) -> St {
     let q = y.q;
     let th = y.th;
@@ -437,30 +505,16 @@ fn rhs(cand: ptr<function, Design>, t: f32, y: St, aux: ptr<function, Aux>) -> S
     var moment = vec3<f32>(0.0);
     var s_d_rate = 0.0;
     for (var j = 0u; j < 6u; j++) {
-        let el = P.elements[j];
-        let p = el.carrier.xyz;
-        let rp = mul_vec(rm, p);
-        let arm = p + rp;
-        let disp = body - q - rp;
-        let d = el.d0.xyz + disp;
-        let l = norm(d);
-        let e = extension(el.d0.xyz, disp, l, el.carrier.w);
-        let n = d / l;
-        let e_rate = dot(n, v_body - v_b - cross(omega, arm));
-        var tension: f32;
-        if (j < RODS) {
-            tension = el.d0.w + (*cand).k[j] * e + (*cand).c[j] * e_rate;
-        } else {
-            let top_mount = P.top_mount_rate * (e - s_d) * P.damper_on;
-            s_d_rate = damper_rate(top_mount) * P.damper_on;
-            tension = top_mount - spring_force(-e);
+        let el = element(j, cand, rm, body, q, v_body, v_b, omega, s_d);
+        force += el.force;
+        moment += el.moment;
+        (*aux).ext[j] = el.extension;
+        (*aux).tension[j] = el.tension;
+        if (j == MODULE) {
+            s_d_rate = el.s_d_rate;
         }
-        let f = n * tension;
-        force += f;
-        moment += cross(arm, f);
-        (*aux).ext[j] = e;
-        (*aux).tension[j] = tension;
     }
+
     (*aux).a_x = -force.x / P.body_mass;
     (*aux).a_z = -force.z / P.body_mass - P.gravity;
 

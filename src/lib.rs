@@ -6,6 +6,9 @@
 //! anything higher.
 
 pub mod backend;
+pub mod cli;
 pub mod model;
 pub mod report;
+pub mod run;
 pub mod scenario;
+pub mod search;

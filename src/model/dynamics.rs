@@ -262,10 +262,65 @@ pub fn tire_force<T: Real>(m: &ModelT<T>, t: T, hub: [T; 2], hub_vel: [T; 2]) ->
     let bump_end = bump_start + road.half_base + road.half_base;
     let near = bump_start < hub[0] + tp.reach && bump_end > hub[0] - tp.reach;
     let top = if near { road.height } else { T::zero() };
-    let (lo, hi) = tp.contact_range(hub[1], top);
-    tp.hub_force(lo, hi, |j| {
+    let m = tp.contact_half_width(hub[1], top);
+    tp.hub_force(m, !near, |j| {
         tp.ray_contact(road, j, hub, hub_vel, bump_start, near)
     })
+}
+
+/// What one line element gives the carrier: its force and moment about B0, and its extension
+/// and tension (and, for the module, the damper stroke rate).
+#[derive(Clone, Copy, Debug)]
+pub struct ElementForce<T> {
+    pub force: V3<T>,
+    pub moment: V3<T>,
+    pub extension: T,
+    pub tension: T,
+    pub s_d_rate: T,
+}
+
+/// Line element j (rods 0..5, the module 5) at the current state. The kernel calls its
+/// `element` with constant j, so after inlining nothing is indexed dynamically.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub fn element<T: Real>(
+    m: &ModelT<T>,
+    cand: &Candidate<T>,
+    j: usize,
+    rm: &M3<T>,
+    body: V3<T>,
+    q: V3<T>,
+    v_body: V3<T>,
+    v_b: V3<T>,
+    omega: V3<T>,
+    s_d: T,
+) -> ElementForce<T> {
+    let p = m.carrier[j];
+    let rp = rm.mul_vec(p);
+    let arm = p + rp;
+    let disp = body - q - rp;
+    let d = m.d0[j] + disp;
+    let l = d.norm();
+    let e = extension(m.d0[j], disp, l, m.l0[j]);
+    let n = d / l;
+    let e_rate = n.dot(v_body - v_b - omega.cross(arm));
+    let (tension, s_d_rate) = if j < RODS {
+        (m.preload[j] + cand.k[j] * e + cand.c[j] * e_rate, T::zero())
+    } else {
+        let top_mount = m.top_mount_rate * (e - s_d) * m.damper_on;
+        (
+            top_mount - spring_force(m, -e),
+            damper_rate(m, top_mount) * m.damper_on,
+        )
+    };
+    let f = n * tension;
+    ElementForce {
+        force: f,
+        moment: arm.cross(f),
+        extension: e,
+        tension,
+        s_d_rate,
+    }
 }
 
 /// The right-hand side dy/dt at time t; fills `aux` with the element, tire and body values.
@@ -294,27 +349,14 @@ pub fn rhs<T: Real>(
     let mut moment = V3::zero();
     let mut s_d_rate = zero;
     for j in 0..6 {
-        let p = m.carrier[j];
-        let rp = rm.mul_vec(p);
-        let arm = p + rp;
-        let disp = body - q - rp;
-        let d = m.d0[j] + disp;
-        let l = d.norm();
-        let e = extension(m.d0[j], disp, l, m.l0[j]);
-        let n = d / l;
-        let e_rate = n.dot(v_body - v_b - omega.cross(arm));
-        let tension = if j < RODS {
-            m.preload[j] + cand.k[j] * e + cand.c[j] * e_rate
-        } else {
-            let top_mount = m.top_mount_rate * (e - s_d) * m.damper_on;
-            s_d_rate = damper_rate(m, top_mount) * m.damper_on;
-            top_mount - spring_force(m, -e)
-        };
-        let f = n * tension;
-        force += f;
-        moment += arm.cross(f);
-        aux.ext[j] = e;
-        aux.tension[j] = tension;
+        let el = element(m, cand, j, &rm, body, q, v_body, v_b, omega, s_d);
+        force += el.force;
+        moment += el.moment;
+        aux.ext[j] = el.extension;
+        aux.tension[j] = el.tension;
+        if j == MODULE {
+            s_d_rate = el.s_d_rate;
+        }
     }
     // The body takes -sum f; its y-forces are reactions of the rest of the car.
     aux.a_x = -force.x / m.body_mass;

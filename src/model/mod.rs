@@ -201,8 +201,7 @@ fn preloads(
     cal: &TireCalibration,
 ) -> Result<[f64; 6], ModelError> {
     let tire = TireT::<f64>::new(&p.tire, cal.k_r, cal.h0);
-    let n = tire.sin.len();
-    let hub = tire.hub_force(0, n - 1, |j| {
+    let hub = tire.hub_force(tire.centre(), true, |j| {
         let d = tire.flat[j] / tire.cos[j];
         if d > 0.0 { (d, 0.0) } else { (0.0, 0.0) }
     });

@@ -78,11 +78,13 @@ fn flank_hit<T: Real>(p0: [T; 2], e: [T; 2], s: T, c: T, hub_x: T, oz: T) -> T {
 }
 
 /// Ray angles theta_j, rad, from straight down, positive forward.
+/// Symmetric about the centre ray, exactly: theta_j = (j - centre) * spacing.
 pub fn ray_angles(tire: &Tire) -> Vec<f64> {
     let n = tire.ray_count;
+    let centre = (n - 1) / 2;
     let spacing = 2.0 * tire.ray_half_angle / (n - 1) as f64;
     (0..n)
-        .map(|j| -tire.ray_half_angle + j as f64 * spacing)
+        .map(|j| (j as f64 - centre as f64) * spacing)
         .collect()
 }
 
@@ -108,27 +110,25 @@ impl<T: Real> TireT<T> {
         }
     }
 
-    /// Rays that can touch a road whose top is `top` above the flat level, with the hub
-    /// `hub_z` above its design height: those with R0 cos(theta) >= h0 + hub_z - top, widened
-    /// by one ray each side. Rays outside the range have exactly zero deflection.
+    /// Index of the centre ray (straight down; the ray count is odd).
+    pub fn centre(&self) -> usize {
+        (self.sin.len() - 1) / 2
+    }
+
+    /// Half-width m of the rays that can touch a road whose top is `top` above the flat level,
+    /// with the hub `hub_z` above its design height: rays centre-m..=centre+m are those with
+    /// R0 cos(theta) >= h0 + hub_z - top, widened by one ray each side. Rays outside have
+    /// exactly zero deflection.
     #[inline(always)]
-    pub fn contact_range(&self, hub_z: T, top: T) -> (usize, usize) {
-        let n = self.sin.len();
+    pub fn contact_half_width(&self, hub_z: T, top: T) -> usize {
+        let centre = self.centre();
         let kappa = ((self.h0 + hub_z - top) / self.r0).max(-T::one()).min(T::one());
-        let theta_c = kappa.acos();
-        let lo = ((self.half_angle - theta_c) / self.spacing).floor() - T::one();
-        let hi = ((self.half_angle + theta_c) / self.spacing).ceil() + T::one();
-        let lo = if lo > T::zero() {
-            lo.to_usize().unwrap_or(0)
+        let m = (kappa.acos() / self.spacing).ceil() + T::one();
+        if m < T::c(centre as f64) {
+            m.to_usize().unwrap_or(centre)
         } else {
-            0
-        };
-        let hi = if hi < T::c((n - 1) as f64) {
-            hi.to_usize().unwrap_or(n - 1)
-        } else {
-            n - 1
-        };
-        (lo, hi)
+            centre
+        }
     }
 
     /// Deflection delta_j and its rate for ray j. `hub` and `hub_vel` are the hub's (x, z)
@@ -227,26 +227,52 @@ impl<T: Real> TireT<T> {
         }
     }
 
-    /// Hub force (x, z) of the rays lo..=hi, given each ray's contact by `contact(j)`. The
-    /// force on the hub is -sum F_j u_j, applied at B0.
+    /// Hub force (x, z) of the rays centre-m..=centre+m, given each ray's contact by
+    /// `contact(j)`; the force on the hub is -sum F_j u_j, applied at B0. The walk goes outward
+    /// from the centre ray on both sides at once, so the ray index is the same for every
+    /// candidate of a SIMD batch (the kernel does the same): only the trip count differs.
+    /// With `symmetric` (flat road under the tire) the left rays equal the right ones exactly
+    /// (the angle grid is symmetric), so only the right side is evaluated.
     #[inline(always)]
     pub fn hub_force(
         &self,
-        lo: usize,
-        hi: usize,
+        m: usize,
+        symmetric: bool,
         mut contact: impl FnMut(usize) -> (T, T),
     ) -> [T; 2] {
         let zero = (T::zero(), T::zero());
+        let c = self.centre();
         let (mut fx, mut fz) = (T::zero(), T::zero());
-        let mut prev = zero;
-        let mut cur = contact(lo);
-        for j in lo..=hi {
-            let next = if j < hi { contact(j + 1) } else { zero };
-            let f = self.ray_force(prev, cur, next);
-            fx -= f * self.sin[j];
-            fz += f * self.cos[j];
-            prev = cur;
-            cur = next;
+        let mid = contact(c);
+        let mut r_next = zero;
+        let mut l_next = zero;
+        if m >= 1 {
+            r_next = contact(c + 1);
+            l_next = if symmetric { r_next } else { contact(c - 1) };
+        }
+        let f = self.ray_force(l_next, mid, r_next);
+        fx -= f * self.sin[c];
+        fz += f * self.cos[c];
+        let (mut r_prev, mut l_prev) = (mid, mid);
+        let (mut r_cur, mut l_cur) = (r_next, l_next);
+        for u in 1..=m {
+            r_next = zero;
+            l_next = zero;
+            if u < m {
+                r_next = contact(c + u + 1);
+                l_next = if symmetric {
+                    r_next
+                } else {
+                    contact(c - u - 1)
+                };
+            }
+            let fr = self.ray_force(r_prev, r_cur, r_next);
+            let fl = self.ray_force(l_next, l_cur, l_prev);
+            // sin(theta_{c-u}) = -sin(theta_{c+u}), cos equal: exact on the symmetric grid.
+            fx -= (fr - fl) * self.sin[c + u];
+            fz += (fr + fl) * self.cos[c + u];
+            (r_prev, l_prev) = (r_cur, l_cur);
+            (r_cur, l_cur) = (r_next, l_next);
         }
         [fx * self.on, fz * self.on]
     }
@@ -255,10 +281,9 @@ impl<T: Real> TireT<T> {
     /// touch-down height, at rest.
     pub fn flat_force(&self, deflection: T) -> T {
         let hub_height = self.r0 - deflection;
-        let n = self.sin.len();
         let c = &self.cos;
         let r0 = self.r0;
-        self.hub_force(0, n - 1, |j| {
+        self.hub_force(self.centre(), true, |j| {
             let d = r0 - hub_height / c[j];
             if d > T::zero() {
                 (d, T::zero())

@@ -1,0 +1,245 @@
+//! The command line: flags are parsed into raw values, validated into a scenario, a model and
+//! designs before any work starts, then each command runs and prints a table or one JSON
+//! object on stdout. Exit codes: 0 done, 1 failed (verification, device), 2 bad input.
+
+mod bench;
+mod kc;
+mod modes;
+mod simulate;
+mod verify;
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Args, Parser, Subcommand};
+
+use crate::backend::{self, Backend, BackendChoice, Progress};
+use crate::model::{Design, Model, Params};
+use crate::scenario;
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "silentblock",
+    version,
+    about = "Bushing stiffness design space of a 5-rod front suspension: K&C criteria, bump event, modes"
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+    /// Scenario file (TOML, the format of sweeps/paper.toml); the paper's car and bump if absent.
+    #[arg(long, global = true, value_name = "FILE")]
+    pub scenario: Option<PathBuf>,
+    /// Print one JSON object on stdout instead of a table.
+    #[arg(long, global = true)]
+    pub json: bool,
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct DesignArg {
+    /// Rod stiffnesses k1..k5, kN/mm, comma separated (default: the scenario's baseline C0).
+    #[arg(long, value_name = "K1,K2,K3,K4,K5", value_parser = parse_k)]
+    pub k: Option<KList>,
+}
+
+/// The raw numbers of `--k`, checked against the design box once the scenario is known.
+#[derive(Clone, Debug)]
+pub struct KList(pub Vec<f64>);
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// K&C table: compliance steer and camber under braking, driving and cornering.
+    Kc {
+        #[command(flatten)]
+        design: DesignArg,
+    },
+    /// One bump event: r4 and the other dynamic outputs; optional trace and plot.
+    Simulate {
+        #[command(flatten)]
+        design: DesignArg,
+        #[arg(long, value_enum, default_value = "auto")]
+        backend: BackendChoice,
+        /// Write the time history (t, a_x, a_z, module extension, tire forces) as CSV.
+        #[arg(long, value_name = "FILE.csv")]
+        trace: Option<PathBuf>,
+        /// Plot a_x(t) and the module stroke s(t) (PNG or SVG by extension).
+        #[arg(long, value_name = "FILE.png|FILE.svg")]
+        plot: Option<PathBuf>,
+    },
+    /// Damped frequencies and damping ratios of the system linearized at the design state.
+    Modes {
+        #[command(flatten)]
+        design: DesignArg,
+    },
+    /// GPU (f32) against the CPU reference (f64) on random designs across the whole box.
+    Verify {
+        #[arg(long, default_value_t = 1000)]
+        n: usize,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+    },
+    /// Throughput, candidates per second: GPU against CPU, or (`--backend cpu`) the CPU on
+    /// one thread against all threads.
+    Bench {
+        #[arg(long, default_value_t = 1024)]
+        n: usize,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// `cpu`: thread scaling of the CPU reference; `gpu`/`auto`: GPU against CPU.
+        #[arg(long, value_enum, default_value = "gpu")]
+        backend: BackendChoice,
+    },
+}
+
+/// How a command failed.
+#[derive(Debug, thiserror::Error)]
+pub enum CliError {
+    /// Bad input: exit code 2.
+    #[error("{0}")]
+    Input(String),
+    /// The work could not be done or did not pass: exit code 1.
+    #[error("{0}")]
+    Failed(String),
+}
+
+impl CliError {
+    fn code(&self) -> u8 {
+        match self {
+            CliError::Input(_) => 2,
+            CliError::Failed(_) => 1,
+        }
+    }
+}
+
+fn parse_k(s: &str) -> Result<KList, String> {
+    s.split(',')
+        .map(|part| {
+            let t = part.trim();
+            t.parse::<f64>()
+                .map_err(|_| format!("`{t}` is not a number (expected 5 stiffnesses in kN/mm)"))
+        })
+        .collect::<Result<Vec<f64>, String>>()
+        .map(KList)
+}
+
+/// Parses the arguments, runs the command, maps errors to exit codes.
+pub fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(&cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(e.code())
+        }
+    }
+}
+
+/// The validated inputs every command starts from.
+pub(crate) struct Inputs {
+    pub model: Model,
+    pub json: bool,
+}
+
+impl Inputs {
+    fn new(cli: &Cli) -> Result<Self, CliError> {
+        let params = match &cli.scenario {
+            Some(path) => scenario::load(path).map_err(|e| CliError::Input(e.to_string()))?,
+            None => Params::default(),
+        };
+        let model = Model::new(params).map_err(|e| {
+            CliError::Input(format!(
+                "{}: {e}",
+                cli.scenario
+                    .as_ref()
+                    .map_or("built-in scenario".into(), |p| p.display().to_string())
+            ))
+        })?;
+        Ok(Self {
+            model,
+            json: cli.json,
+        })
+    }
+
+    /// The design of `--k`, or the baseline.
+    pub fn design(&self, arg: &DesignArg) -> Result<Design, CliError> {
+        match &arg.k {
+            None => Ok(Design::baseline(&self.model.params.design)),
+            Some(k) => Design::from_kn_per_mm(&k.0, &self.model.params.design)
+                .map_err(|e| CliError::Input(format!("--k: {e}"))),
+        }
+    }
+
+    /// Prints a JSON value as the one object on stdout.
+    pub fn print_json(&self, v: &serde_json::Value) {
+        println!("{v}");
+    }
+}
+
+fn run(cli: &Cli) -> Result<(), CliError> {
+    let inputs = Inputs::new(cli)?;
+    match &cli.command {
+        Command::Kc { design } => kc::run(&inputs, &inputs.design(design)?),
+        Command::Simulate {
+            design,
+            backend,
+            trace,
+            plot,
+        } => simulate::run(
+            &inputs,
+            &inputs.design(design)?,
+            *backend,
+            trace.as_deref(),
+            plot.as_deref(),
+        ),
+        Command::Modes { design } => modes::run(&inputs, &inputs.design(design)?),
+        Command::Verify { n, seed } => verify::run(&inputs, *n, *seed),
+        Command::Bench { n, seed, backend } => bench::run(&inputs, *n, *seed, *backend),
+    }
+}
+
+/// A progress bar on stderr (hidden when stderr is not a terminal).
+pub(crate) struct Bar(indicatif::ProgressBar);
+
+impl Bar {
+    pub fn new(label: &str) -> Self {
+        let pb = if std::io::stderr().is_terminal() {
+            indicatif::ProgressBar::new(1)
+        } else {
+            indicatif::ProgressBar::hidden()
+        };
+        pb.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{prefix:>12} [{bar:40}] {percent:>3}% {elapsed_precise} eta {eta}",
+            )
+            .expect("valid template")
+            .progress_chars("=> "),
+        );
+        pb.set_prefix(label.to_string());
+        Self(pb)
+    }
+}
+
+impl Progress for Bar {
+    fn update(&self, done: u64, total: u64) {
+        self.0.set_length(total.max(1));
+        self.0.set_position(done);
+    }
+}
+
+impl Drop for Bar {
+    fn drop(&mut self) {
+        self.0.finish_and_clear();
+    }
+}
+
+/// Builds the backend a command asked for and says which one runs (stderr).
+pub(crate) fn open_backend(choice: BackendChoice) -> Result<Box<dyn Backend>, CliError> {
+    let b = backend::select(choice).map_err(|e| CliError::Failed(format!("--backend: {e}")))?;
+    eprintln!("backend: {}", b.describe());
+    Ok(b)
+}
+
+/// Degrees with a sign, fixed width.
+pub(crate) fn deg(x: f64) -> String {
+    format!("{:+.4}", x.to_degrees())
+}

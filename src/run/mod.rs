@@ -1,0 +1,33 @@
+//! Loops over batches: verification of the GPU kernel against the CPU reference, and the
+//! throughput measurements of the `bench` command.
+
+pub mod verify;
+
+use std::time::Instant;
+
+use crate::backend::{Backend, BackendError, Evaluation, Progress};
+use crate::model::{Design, Model};
+
+/// A timed batch: its evaluations and the throughput, candidates per second.
+pub struct Timed {
+    pub evaluations: Vec<Evaluation>,
+    pub seconds: f64,
+    pub candidates_per_s: f64,
+}
+
+/// Evaluates `designs` once on `backend` and times it (wall clock).
+pub fn timed(
+    backend: &mut dyn Backend,
+    model: &Model,
+    designs: &[Design],
+    progress: &dyn Progress,
+) -> Result<Timed, BackendError> {
+    let t0 = Instant::now();
+    let evaluations = backend.evaluate(model, designs, progress)?;
+    let seconds = t0.elapsed().as_secs_f64();
+    Ok(Timed {
+        evaluations,
+        seconds,
+        candidates_per_s: designs.len() as f64 / seconds.max(1e-12),
+    })
+}

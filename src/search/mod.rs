@@ -1,0 +1,3 @@
+//! Search over the design box: samplers now; the optimizers build on them.
+
+pub mod sample;
