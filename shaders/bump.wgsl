@@ -94,8 +94,9 @@ struct Welford {
     n: f32,
     mean: f32,
     m2: f32,
-    c_mean: f32,
-    c_m2: f32,
+    block_n: f32,
+    block_mean: f32,
+    block_m2: f32,
 }
 
 struct CandidateState {
@@ -568,20 +569,26 @@ fn diverged(y: St, aux: ptr<function, Aux>) -> bool {
 
 // ---------------------------------------------------------------- statistics (outcome.rs)
 
-// Welford's update with Kahan-compensated sums (by value: naga 29's SPIR-V writer panics on a
-// pointer to a member of a pointer argument).
+const WELFORD_BLOCK: f32 = 100.0;
+
+// Blocked Welford (outcome.rs): Welford inside blocks, blocks merged by Chan's formula. By
+// value: naga 29's SPIR-V writer panics on a pointer to a member of a pointer argument.
 fn push(w_in: Welford, x: f32) -> Welford {
     var w = w_in;
-    w.n += 1.0;
-    let delta = x - w.mean;
-    let y = delta / w.n - w.c_mean;
-    let t = w.mean + y;
-    w.c_mean = (t - w.mean) - y;
-    w.mean = t;
-    let y2 = delta * (x - w.mean) - w.c_m2;
-    let t2 = w.m2 + y2;
-    w.c_m2 = (t2 - w.m2) - y2;
-    w.m2 = t2;
+    w.block_n += 1.0;
+    let delta = x - w.block_mean;
+    w.block_mean += delta / w.block_n;
+    w.block_m2 += delta * (x - w.block_mean);
+    if (w.block_n >= WELFORD_BLOCK) {
+        let n = w.n + w.block_n;
+        let d = w.block_mean - w.mean;
+        w.mean += d * (w.block_n / n);
+        w.m2 += w.block_m2 + d * d * (w.n * w.block_n / n);
+        w.n = n;
+        w.block_n = 0.0;
+        w.block_mean = 0.0;
+        w.block_m2 = 0.0;
+    }
     return w;
 }
 

@@ -83,33 +83,60 @@ impl Outcome {
     }
 }
 
-/// Population mean and variance, accumulated online (Welford) with Kahan compensation of both
-/// running sums, so that an f32 run keeps the variance to a few ulps over 10,001 samples.
+/// Samples per block of [`Welford`]: about the square root of an event's 10,001 samples,
+/// which balances the rounding inside blocks against that of the merges.
+pub const WELFORD_BLOCK: u32 = 100;
+
+/// Population mean and variance, accumulated online: Welford's update inside blocks of
+/// `WELFORD_BLOCK` samples, each full block merged into the total by Chan's formula. This keeps
+/// an f32 variance of 10,001 samples to a few 1e-6 without compensated sums, whose cancellation
+/// identities a GPU driver's optimizer may fold away (llvmpipe does: its Kahan terms came out 0).
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Welford<T> {
     pub n: T,
     pub mean: T,
     pub m2: T,
-    pub c_mean: T,
-    pub c_m2: T,
+    pub block_n: T,
+    pub block_mean: T,
+    pub block_m2: T,
 }
 
 impl<T: Real> Welford<T> {
     #[inline(always)]
     pub fn push(&mut self, x: T) {
-        self.n += T::one();
-        let delta = x - self.mean;
-        let y = delta / self.n - self.c_mean;
-        let t = self.mean + y;
-        self.c_mean = (t - self.mean) - y;
-        self.mean = t;
-        let y2 = delta * (x - self.mean) - self.c_m2;
-        let t2 = self.m2 + y2;
-        self.c_m2 = (t2 - self.m2) - y2;
-        self.m2 = t2;
+        self.block_n += T::one();
+        let delta = x - self.block_mean;
+        self.block_mean += delta / self.block_n;
+        self.block_m2 += delta * (x - self.block_mean);
+        if self.block_n >= T::c(WELFORD_BLOCK as f64) {
+            self.merge_block();
+        }
     }
+
+    /// Chan's pairwise merge of the block into the total.
+    #[inline(always)]
+    pub fn merge_block(&mut self) {
+        if self.block_n > T::zero() {
+            let n = self.n + self.block_n;
+            let delta = self.block_mean - self.mean;
+            self.mean += delta * (self.block_n / n);
+            self.m2 += self.block_m2 + delta * delta * (self.n * self.block_n / n);
+            self.n = n;
+            self.block_n = T::zero();
+            self.block_mean = T::zero();
+            self.block_m2 = T::zero();
+        }
+    }
+
+    /// Samples pushed so far.
+    pub fn count(&self) -> T {
+        self.n + self.block_n
+    }
+
     pub fn variance(&self) -> T {
-        self.m2 / self.n
+        let mut w = *self;
+        w.merge_block();
+        w.m2 / w.n
     }
 }
 

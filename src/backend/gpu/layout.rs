@@ -111,15 +111,16 @@ pub struct GpuDesign {
     pub c: [f32; RODS],
 }
 
-/// Welford accumulator with Kahan compensation (mirrors `model::outcome::Welford`).
+/// Blocked Welford accumulator (mirrors `model::outcome::Welford`).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
 pub struct GpuWelford {
     pub n: f32,
     pub mean: f32,
     pub m2: f32,
-    pub c_mean: f32,
-    pub c_m2: f32,
+    pub block_n: f32,
+    pub block_mean: f32,
+    pub block_m2: f32,
 }
 
 /// Per-candidate integration state and output accumulators (storage, binding 3), carried
@@ -163,8 +164,8 @@ const _: () = {
     assert!(std::mem::offset_of!(GpuParams, rays) % 16 == 0);
     assert!(std::mem::size_of::<GpuChunk>() == 16);
     assert!(std::mem::size_of::<GpuDesign>() == 40);
-    assert!(std::mem::size_of::<GpuWelford>() == 20);
-    assert!(std::mem::size_of::<GpuState>() == 184);
+    assert!(std::mem::size_of::<GpuWelford>() == 24);
+    assert!(std::mem::size_of::<GpuState>() == 196);
     assert!(std::mem::size_of::<GpuKc>() == 32);
 };
 
@@ -284,8 +285,9 @@ impl GpuWelford {
             n: self.n,
             mean: self.mean,
             m2: self.m2,
-            c_mean: self.c_mean,
-            c_m2: self.c_m2,
+            block_n: self.block_n,
+            block_mean: self.block_mean,
+            block_m2: self.block_m2,
         }
     }
 }
@@ -390,7 +392,7 @@ mod tests {
         ]);
         check_layout!(&module, "Chunk", GpuChunk, [first_step, end_step, count, _pad]);
         check_layout!(&module, "Design", GpuDesign, [k, c]);
-        check_layout!(&module, "Welford", GpuWelford, [n, mean, m2, c_mean, c_m2]);
+        check_layout!(&module, "Welford", GpuWelford, [n, mean, m2, block_n, block_mean, block_m2]);
         check_layout!(&module, "CandidateState", GpuState, [
             y, a_x, a_z, fz, peak_a_x, fz_min, fz_max, ext_min, ext_max, peak_tension,
             bumper, rebound, status, diverged_step,
