@@ -124,6 +124,56 @@ impl<T: Real> ModelT<T> {
     }
 }
 
+impl<T: Real> ModelT<T> {
+    /// The same model with gravity, every damper, the preloads and the road removed: a
+    /// conservative system, for the energy check of MODEL.md section 6 (the gyroscopic
+    /// moment stays: it does no work).
+    pub fn conservative(mut self) -> Self {
+        self.gravity = T::zero();
+        self.damper_on = T::zero();
+        self.tire.on = T::zero();
+        self.preload = [T::zero(); RODS];
+        self.spring_preload = T::zero();
+        self
+    }
+}
+
+/// Kinetic plus elastic energy of state `y`, J: body and carrier kinetic energy, rod springs,
+/// and the module's spring path. Gravity and preloads are not included, so it is conserved
+/// only by a `ModelT::conservative` model with an undamped candidate.
+pub fn energy<T: Real>(m: &ModelT<T>, cand: &Candidate<T>, y: &State<T>) -> T {
+    let half = T::c(0.5);
+    let mut dy = [T::zero(); N_STATE];
+    let mut aux = Aux::default();
+    rhs(m, cand, T::zero(), y, &mut dy, &mut aux);
+    let v_b = get3(y, V_B);
+    let omega = get3(y, OMEGA);
+    let rm = rotation_minus_identity(get3(y, THETA));
+    let centre_w = m.centre + rm.mul_vec(m.centre);
+    let omega_b = omega + rm.tmul_vec(omega);
+    let i_omega_b = m.inertia_b0.mul_vec(omega_b);
+    let i_omega = i_omega_b + rm.mul_vec(i_omega_b);
+    let kinetic = half * m.body_mass * (y[VX_A] * y[VX_A] + y[VZ_A] * y[VZ_A])
+        + half * m.carrier_mass * v_b.norm2()
+        + m.carrier_mass * v_b.dot(omega.cross(centre_w))
+        + half * omega.dot(i_omega);
+    let mut elastic = T::zero();
+    for i in 0..RODS {
+        elastic += half * cand.k[i] * aux.ext[i] * aux.ext[i];
+    }
+    let x = -aux.ext[MODULE];
+    elastic += half * m.coil_rate * x * x;
+    let xb = x - m.bumper_gap;
+    if xb > T::zero() {
+        elastic += half * m.bumper_k1 * xb * xb + m.bumper_k2 * xb * xb * xb / T::c(3.0);
+    }
+    let xr = -x - m.rebound_gap;
+    if xr > T::zero() {
+        elastic += half * m.rebound_rate * xr * xr;
+    }
+    kinetic + elastic
+}
+
 /// Per-candidate constants: rod stiffnesses and damping.
 #[derive(Clone, Copy, Debug)]
 pub struct Candidate<T> {

@@ -1,0 +1,150 @@
+//! The command line, run as a user runs it: JSON outputs, exit codes, files written.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+use serde_json::Value;
+
+fn run(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_silentblock"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn json(args: &[&str]) -> Value {
+    let out = run(args);
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        out.status.success(),
+        "{args:?} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_str(stdout.trim()).unwrap_or_else(|e| panic!("{args:?}: {e}: {stdout}"))
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("silentblock-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+#[test]
+fn kc_json_at_c0_matches_model_md() {
+    let v = json(&["kc", "--json"]);
+    let r = |k: &str| v["criteria"][k]["response_deg"].as_f64().unwrap();
+    assert!((r("r1") - 0.1542).abs() < 5e-5);
+    assert!((r("r2") - 0.0255).abs() < 5e-5);
+    assert!((r("r3") + 0.0837).abs() < 5e-5);
+    assert!((r("r5") + 0.3110).abs() < 5e-5);
+    assert_eq!(v["criteria"]["r2"]["in_range"], true);
+    assert_eq!(v["criteria"]["r1"]["in_range"], false);
+    assert_eq!(v["criteria"]["r1"]["range_deg"][0].as_f64(), Some(-0.1));
+    let lc = v["longitudinal_compliance_mm_per_kN"].as_f64().unwrap();
+    assert!((lc - 0.936).abs() < 5e-4);
+    assert_eq!(v["design_kN_per_mm"][1].as_f64(), Some(8.0));
+}
+
+#[test]
+fn simulate_json_trace_and_plot() {
+    let csv = tmp("c0.csv");
+    let svg = tmp("c0.svg");
+    let v = json(&[
+        "simulate",
+        "--json",
+        "--backend",
+        "cpu",
+        "--trace",
+        csv.to_str().unwrap(),
+        "--plot",
+        svg.to_str().unwrap(),
+    ]);
+    assert_eq!(v["status"], "ok");
+    assert!((v["r4"].as_f64().unwrap() / 0.4099 - 1.0).abs() < 0.01);
+    assert!(v["backend"].as_str().unwrap().starts_with("cpu"));
+    assert_eq!(v["rod_peak_tension_N"].as_array().unwrap().len(), 5);
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert!(text.starts_with("t_s,a_x_m_s2,a_z_m_s2,module_extension_m,tire_fx_N,tire_fz_N"));
+    assert_eq!(text.lines().count(), 10_002);
+    assert!(std::fs::read_to_string(&svg).unwrap().contains("<svg"));
+}
+
+#[test]
+fn modes_json_shows_bounce_and_wheel_hop() {
+    let v = json(&["modes", "--json"]);
+    let modes = v["modes"].as_array().unwrap();
+    let f = |label: &str| {
+        modes
+            .iter()
+            .find(|m| m["label"] == label)
+            .unwrap_or_else(|| panic!("no {label}"))["frequency_hz"]
+            .as_f64()
+            .unwrap()
+    };
+    assert!((f("body bounce") - 1.3).abs() < 0.05);
+    assert!((f("wheel hop") - 14.0).abs() < 0.1);
+}
+
+#[test]
+fn bench_cpu_json_has_both_rates_and_their_ratio() {
+    let v = json(&["bench", "--backend", "cpu", "--n", "4", "--json"]);
+    assert_eq!(v["backend"], "cpu");
+    assert_eq!(v["n"], 4);
+    let one = v["candidates_per_s_1_thread"].as_f64().unwrap();
+    let all = v["candidates_per_s_all_threads"].as_f64().unwrap();
+    assert!(one > 0.0 && all > 0.0);
+    assert!((v["ratio"].as_f64().unwrap() - all / one).abs() < 1e-9 * all / one);
+}
+
+/// Runs a command that must be refused as bad input: exit code 2, a message naming `needles`,
+/// nothing on stdout.
+fn refused(args: &[&str], needles: &[&str]) {
+    let out = run(args);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+    assert!(out.stdout.is_empty(), "{args:?} printed to stdout");
+    for n in needles {
+        assert!(err.contains(n), "{args:?}: `{n}` not in: {err}");
+    }
+}
+
+#[test]
+fn bad_input_is_refused_with_exit_code_2() {
+    refused(&["kc", "--k", "1,2,3"], &["expected 5", "got 3"]);
+    refused(&["kc", "--k", "1,2,x,3,4"], &["`x` is not a number"]);
+    refused(&["kc", "--k", "1,2,NaN,3,4"], &["k3", "NaN", "not a finite"]);
+    refused(&["kc", "--k", "5,8,1.5,3,30"], &["k5 = 30", "0.14..14"]);
+    refused(&["kc", "--k", "5,8,0.1,3,3"], &["k3 = 0.1", "outside the design box"]);
+    refused(&["--scenario", "/no/such/file.toml", "kc"], &["/no/such/file.toml"]);
+    let bad = tmp("bad.toml");
+    std::fs::write(&bad, "[module]\ncoil_rat_n_per_mm = 40\n").unwrap();
+    refused(
+        &["--scenario", bad.to_str().unwrap(), "kc"],
+        &["bad.toml:2", "coil_rat_n_per_mm"],
+    );
+    std::fs::write(&bad, "[tire]\nray_count = 120\n").unwrap();
+    refused(
+        &["--scenario", bad.to_str().unwrap(), "simulate"],
+        &["ray_count", "120"],
+    );
+    refused(&["simulate", "--plot", "/tmp/x.jpg"], &["x.jpg"]);
+}
+
+#[test]
+fn the_paper_scenario_file_gives_the_built_in_results() {
+    let paper = concat!(env!("CARGO_MANIFEST_DIR"), "/sweeps/paper.toml");
+    assert_eq!(json(&["kc", "--json"]), json(&["--scenario", paper, "kc", "--json"]));
+}
+
+#[test]
+fn verify_passes_on_the_gpu() {
+    let Some(_g) = super::common::gpu("verify_passes_on_the_gpu") else {
+        return;
+    };
+    let v = json(&["verify", "--n", "24", "--json"]);
+    assert_eq!(v["pass"], true, "{v}");
+    assert_eq!(v["n"], 24);
+    assert!(v["r4_max_rel_err"].as_f64().unwrap() < 1e-4);
+    assert!(v["kc_max_abs_err_deg"].as_f64().unwrap() < 1e-5);
+    assert!(v["device"].as_str().is_some());
+}

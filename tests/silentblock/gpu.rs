@@ -1,0 +1,154 @@
+//! The WGSL kernel on a real adapter (lavapipe in CI): agreement with the CPU reference, odd
+//! batch shapes, split submissions, diverging candidates.
+
+use silentblock::backend::gpu::GpuError;
+use silentblock::backend::{Backend, BackendError, CpuBackend, Evaluation, NoProgress, Precision};
+use silentblock::model::{Design, Model, Params, Status};
+use silentblock::run::verify::agreement;
+use silentblock::search::sample::uniform_log;
+
+use super::batch::batch_with_bad_candidates;
+use super::common::gpu;
+
+fn bits(e: &Evaluation) -> Vec<u64> {
+    let mut v: Vec<u64> = e
+        .dynamic
+        .dynamic_outputs()
+        .iter()
+        .map(|(_, x)| x.to_bits())
+        .collect();
+    v.push(e.kc.r1.response.to_bits());
+    v.push(e.kc.r5.response.to_bits());
+    v
+}
+
+/// A shorter event (0.1 s, through the bump) for the tests of batch shapes.
+fn short_model() -> Model {
+    let mut p = Params::default();
+    p.event.steps = 1000;
+    Model::new(p).unwrap()
+}
+
+#[test]
+fn gpu_agrees_with_the_cpu_reference_on_200_random_designs() {
+    let Some(mut g) = gpu("gpu_agrees_with_the_cpu_reference_on_200_random_designs") else {
+        return;
+    };
+    let m = Model::paper();
+    let designs = uniform_log(&m.params.design, 200, 2024);
+    let ge = g.evaluate(&m, &designs, &NoProgress).unwrap();
+    let c64 = CpuBackend::new(Precision::F64)
+        .evaluate(&m, &designs, &NoProgress)
+        .unwrap();
+    let c32 = CpuBackend::new(Precision::F32)
+        .evaluate(&m, &designs, &NoProgress)
+        .unwrap();
+    let a = agreement(&ge, &c64);
+    assert_eq!(a.compared, 200, "every candidate completes");
+    assert!(
+        a.passes(),
+        "r4 max rel {:e}, kc max {:e} deg",
+        a.r4_max_rel_err,
+        a.kc_max()
+    );
+    // Against the same code in f32 the kernel differs by rounding only.
+    let b = agreement(&ge, &c32);
+    assert!(b.r4_max_rel_err < 2e-5, "gpu vs cpu f32: {:e}", b.r4_max_rel_err);
+    for o in &a.outputs {
+        // The tire's minimum force comes near zero for designs that almost lift the wheel
+        // (measured: 6e-4 relative there, milli-newtons absolute); every other output 1e-4.
+        let tol = if o.name == "tire_fz_min" { 1e-3 } else { 1e-4 };
+        assert!(o.max < tol, "{}: max rel err {:e}", o.name, o.max);
+    }
+}
+
+#[test]
+fn gpu_batch_shapes_empty_one_and_not_a_multiple_of_the_workgroup() {
+    let Some(mut g) = gpu("gpu_batch_shapes_empty_one_and_not_a_multiple_of_the_workgroup") else {
+        return;
+    };
+    let m = short_model();
+    assert!(g.evaluate(&m, &[], &NoProgress).unwrap().is_empty());
+    let designs = uniform_log(&m.params.design, 67, 9);
+    let all = g.evaluate(&m, &designs, &NoProgress).unwrap();
+    assert_eq!(all.len(), 67);
+    let one = g.evaluate(&m, &designs[66..], &NoProgress).unwrap();
+    assert_eq!(one.len(), 1);
+    // The last candidate of a partial workgroup is the same alone.
+    assert_eq!(bits(&one[0]), bits(&all[66]));
+    let cpu = CpuBackend::new(Precision::F64)
+        .evaluate(&m, &designs, &NoProgress)
+        .unwrap();
+    assert!(agreement(&all, &cpu).passes());
+}
+
+#[test]
+fn gpu_batch_split_across_submissions_and_sub_batches_is_unchanged() {
+    let Some(mut g) = gpu("gpu_batch_split_across_submissions_and_sub_batches_is_unchanged") else {
+        return;
+    };
+    let m = short_model();
+    let designs = uniform_log(&m.params.design, 40, 4);
+    let whole = g.evaluate(&m, &designs, &NoProgress).unwrap();
+    g.options.steps_per_submit = Some(7);
+    g.options.max_batch = Some(16);
+    assert_eq!(g.batch_limit(), 16);
+    let split = g.evaluate(&m, &designs, &NoProgress).unwrap();
+    for (a, b) in whole.iter().zip(&split) {
+        assert_eq!(bits(a), bits(b));
+    }
+}
+
+#[test]
+fn gpu_flags_diverging_candidates_and_leaves_their_neighbours_unchanged() {
+    let Some(mut g) = gpu("gpu_flags_diverging_candidates_and_leaves_their_neighbours_unchanged")
+    else {
+        return;
+    };
+    let m = short_model();
+    let (designs, bad) = batch_with_bad_candidates(&m);
+    let out = g.evaluate(&m, &designs, &NoProgress).unwrap();
+    for (i, e) in out.iter().enumerate() {
+        if bad.contains(&i) {
+            assert!(
+                matches!(e.dynamic.status, Status::Diverged { .. }),
+                "candidate {i}: {:?}",
+                e.dynamic.status
+            );
+        } else {
+            assert_eq!(e.dynamic.status, Status::Ok);
+            let alone = g.evaluate(&m, &designs[i..=i], &NoProgress).unwrap();
+            assert_eq!(bits(e), bits(&alone[0]), "candidate {i}");
+        }
+    }
+    assert_eq!(out[5].dynamic.status, Status::Diverged { step: 0 });
+}
+
+/// Regression: llvmpipe leaves a loop silently once an invocation has run 65535 loop
+/// iterations in one dispatch, so a long chunk came back with ~215 of 301 samples. The backend
+/// caps chunks on software adapters and checks every candidate's sample count.
+#[test]
+fn a_kernel_run_cut_short_by_the_device_is_an_error_not_a_result() {
+    let Some(mut g) = gpu("a_kernel_run_cut_short_by_the_device_is_an_error_not_a_result") else {
+        return;
+    };
+    if !g.ctx.is_software() {
+        eprintln!("skipping: the loop limiter is llvmpipe's; this adapter is hardware");
+        return;
+    }
+    let m = short_model();
+    let designs = [Design::baseline(&m.params.design)];
+    g.options.ignore_software_limit = true;
+    g.options.steps_per_submit = Some(1000);
+    match g.evaluate(&m, &designs, &NoProgress) {
+        Err(BackendError::Gpu(GpuError::Incomplete { got, want, .. })) => {
+            assert_eq!(want, 1001);
+            assert!(got < want);
+        }
+        other => panic!("expected an incomplete run, got {:?}", other.map(|v| v.len())),
+    }
+    // With the cap (the default) the same run is complete.
+    g.options.ignore_software_limit = false;
+    let ok = g.evaluate(&m, &designs, &NoProgress).unwrap();
+    assert_eq!(ok[0].dynamic.status, Status::Ok);
+}

@@ -1,0 +1,7 @@
+//! silentblock's integration tests: one binary, one module per area.
+
+mod batch;
+mod cli;
+mod common;
+mod gpu;
+mod physics;

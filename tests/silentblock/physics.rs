@@ -1,0 +1,194 @@
+//! The checks of MODEL.md section 6 that need no GPU, with its tolerances.
+
+use rand::{RngExt, SeedableRng};
+use silentblock::model::dynamics::{
+    Aux, Candidate, ModelT, OMEGA, Observer, State, V_B, VX_A, VZ_A, energy, integrate,
+    simulate, simulate_traced,
+};
+use silentblock::model::modes::{self, jacobian};
+use silentblock::model::{Design, Model, Params, Status};
+use silentblock::report::trace::read_trace_csv;
+
+fn c0(m: &Model) -> Design {
+    Design::baseline(&m.params.design)
+}
+
+struct MaxAx(f64);
+impl Observer<f64> for MaxAx {
+    fn sample(&mut self, _: u32, _: f64, _: &State<f64>, aux: &Aux<f64>) {
+        self.0 = self.0.max(aux.a_x.abs());
+    }
+}
+
+#[test]
+fn rest_state_stays_at_rest() {
+    // Flat road: the bump is moved out of the event's reach.
+    let mut p = Params::default();
+    p.event.lead = 1e3;
+    let m = Model::new(p).unwrap();
+    let mt = ModelT::<f64>::new(&m);
+    let mut obs = MaxAx(0.0);
+    let status = integrate(&mt, &Candidate::new(&m, &c0(&m)), [0.0; 17], &mut obs);
+    assert_eq!(status, Status::Ok);
+    assert!(obs.0 < 1e-9, "max |a_x| at rest = {:e} m/s^2", obs.0);
+}
+
+#[test]
+fn c0_matches_the_independent_implementation() {
+    let m = Model::paper();
+    let (o, _) = simulate_traced(&m, &c0(&m), 10);
+    assert_eq!(o.status, Status::Ok);
+    assert!((o.r4 / 0.4099 - 1.0).abs() < 0.01, "r4 = {}", o.r4);
+    assert!((o.peak_abs_a_x - 2.02).abs() < 0.01, "peak |a_x| = {}", o.peak_abs_a_x);
+    assert!((o.tire_fz_min - 180.0).abs() < 2.0, "Fz min = {}", o.tire_fz_min);
+    assert!((o.tire_fz_max - 9710.0).abs() < 10.0, "Fz max = {}", o.tire_fz_max);
+    assert!((o.module_ext_min * 1e3 + 23.1).abs() < 0.05, "ext min = {}", o.module_ext_min);
+    assert!(!o.bumper_engaged && !o.rebound_engaged);
+}
+
+#[test]
+fn c0_trace_matches_the_golden_time_history() {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let path = ["shared/golden/c0_trace.csv", "../shared/golden/c0_trace.csv"]
+        .iter()
+        .map(|p| std::path::Path::new(root).join(p))
+        .find(|p| p.exists())
+        .expect("shared/golden/c0_trace.csv next to the checkout");
+    let golden = read_trace_csv(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let m = Model::paper();
+    let (_, tr) = simulate_traced(&m, &c0(&m), 10);
+    assert_eq!(golden.len(), tr.t.len());
+    let (mut ax, mut ext, mut fz) = (0f64, 0f64, 0f64);
+    for (i, g) in golden.iter().enumerate() {
+        assert!((g[0] - tr.t[i]).abs() < 1e-9);
+        ax = ax.max((g[1] - tr.a_x[i]).abs());
+        ext = ext.max((g[2] - tr.module_ext[i]).abs());
+        fz = fz.max((g[3] - tr.tire_fz[i]).abs());
+    }
+    // Measured: 5e-9 m/s^2, 5e-11 m, 5e-6 N. The bounds leave room for reordered sums only.
+    assert!(ax < 1e-6, "max |a_x - golden| = {ax:e} m/s^2");
+    assert!(ext < 1e-8, "max |ext - golden| = {ext:e} m");
+    assert!(fz < 1e-3, "max |Fz - golden| = {fz:e} N");
+}
+
+#[test]
+fn modes_match_the_independent_implementation() {
+    let m = Model::paper();
+    let md = modes::analyse(&m, &c0(&m));
+    let f = |label: &str| md.find(label).unwrap_or_else(|| panic!("no {label} mode"));
+    let check = |label: &str, hz: f64, zeta: Option<(f64, f64)>| {
+        let x = f(label);
+        assert!((x.frequency_hz - hz).abs() < 0.05, "{label}: {} Hz vs {hz}", x.frequency_hz);
+        if let Some((z, tol)) = zeta {
+            assert!((x.damping_ratio - z).abs() < tol, "{label}: zeta {} vs {z}", x.damping_ratio);
+        }
+    };
+    check("body bounce", 1.26, Some((0.22, 0.01)));
+    check("wheel hop", 14.04, Some((0.34, 0.01)));
+    check("carrier longitudinal", 15.8, Some((0.027, 0.002)));
+    // The two carrier rotations of MODEL.md.
+    let rot: Vec<f64> = md
+        .oscillatory
+        .iter()
+        .filter(|x| x.frequency_hz > 20.0 && x.frequency_hz < 60.0)
+        .map(|x| x.frequency_hz)
+        .collect();
+    assert_eq!(rot.len(), 2, "{rot:?}");
+    assert!((rot[0] - 25.8).abs() < 0.05 && (rot[1] - 48.8).abs() < 0.05, "{rot:?}");
+}
+
+#[test]
+fn jacobian_has_bounce_near_1_3_hz_wheel_hop_near_14_hz_and_a_drift_pair() {
+    let m = Model::paper();
+    let jac = jacobian(&m, &c0(&m), &[0.0; 17], 1e-6);
+    let eig = jac.complex_eigenvalues();
+    let md = modes::analyse(&m, &c0(&m));
+    let bounce = md.find("body bounce").unwrap();
+    let hop = md.find("wheel hop").unwrap();
+    assert!((bounce.frequency_hz - 1.3).abs() < 0.15);
+    assert!((hop.frequency_hz - 14.0).abs() < 1.5);
+    // Told apart by kinetic energy: the bounce lives in the body, the hop in the carrier.
+    assert!(bounce.energy[1] > 0.9, "{:?}", bounce.energy);
+    assert!(hop.energy[4] > 0.8, "{:?}", hop.energy);
+    let zero = eig.iter().filter(|l| l.norm() < 1e-3).count();
+    assert_eq!(zero, 2, "free longitudinal drift gives a zero pair: {eig}");
+}
+
+#[test]
+fn halving_dt_changes_r4_by_less_than_0_3_percent() {
+    let m = Model::paper();
+    let mut p = Params::default();
+    p.event.step /= 2.0;
+    p.event.steps *= 2;
+    let half = Model::new(p).unwrap();
+    let a = simulate(&ModelT::<f64>::new(&m), &Candidate::new(&m, &c0(&m)));
+    let b = simulate(&ModelT::<f64>::new(&half), &Candidate::new(&half, &c0(&half)));
+    let change = (a.r4 - b.r4).abs() / b.r4;
+    assert!(change < 3e-3, "r4 {} vs {} at dt/2: {change:e}", a.r4, b.r4);
+}
+
+struct EnergyDrift<'a> {
+    m: &'a ModelT<f64>,
+    c: &'a Candidate<f64>,
+    e0: f64,
+    max_rel: f64,
+}
+impl Observer<f64> for EnergyDrift<'_> {
+    fn sample(&mut self, _: u32, _: f64, y: &State<f64>, _: &Aux<f64>) {
+        let e = energy(self.m, self.c, y);
+        self.max_rel = self.max_rel.max((e - self.e0).abs() / self.e0);
+    }
+}
+
+/// Largest relative energy change over 1 s of the conservative model from `y0` at step dt.
+fn energy_drift(design: &Design, y0: State<f64>, dt: f64) -> f64 {
+    let mut p = Params::default();
+    p.event.step = dt;
+    p.event.steps = (1.0 / dt).round() as u32;
+    let m = Model::new(p).unwrap();
+    let mt = ModelT::<f64>::new(&m).conservative();
+    let mut c = Candidate::new(&m, design);
+    c.c = [0.0; 5];
+    let e0 = energy(&mt, &c, &y0);
+    let mut obs = EnergyDrift {
+        m: &mt,
+        c: &c,
+        e0,
+        max_rel: 0.0,
+    };
+    assert_eq!(integrate(&mt, &c, y0, &mut obs), Status::Ok);
+    obs.max_rel
+}
+
+#[test]
+fn energy_is_conserved_without_dissipation_and_drift_falls_with_dt() {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+    let mut y0 = [0.0; 17];
+    for i in [VX_A, VZ_A, V_B, V_B + 1, V_B + 2] {
+        y0[i] = 0.02 * (rng.random::<f64>() - 0.5);
+    }
+    for i in OMEGA..OMEGA + 3 {
+        y0[i] = 0.2 * (rng.random::<f64>() - 0.5);
+    }
+    let m = Model::paper();
+    for design in [c0(&m), Design::from_kn_per_mm(&[12.0, 0.3, 7.0, 1.0, 14.0], &m.params.design).unwrap()] {
+        let d1 = energy_drift(&design, y0, 1e-4);
+        let d2 = energy_drift(&design, y0, 5e-5);
+        assert!(d1 < 1e-5, "energy drift {d1:e} at dt = 1e-4");
+        assert!(d2 * 10.0 < d1, "drift {d1:e} -> {d2:e} on halving dt");
+    }
+}
+
+#[test]
+fn an_absurd_step_size_flags_every_candidate_without_panicking() {
+    let mut p = Params::default();
+    p.event.step = 2e-3;
+    p.event.steps = 500;
+    let m = Model::new(p).unwrap();
+    let designs = silentblock::search::sample::uniform_log(&m.params.design, 8, 5);
+    let out = silentblock::backend::cpu::simulate_batch::<f64>(&m, &designs, &silentblock::backend::NoProgress);
+    for o in out {
+        assert!(matches!(o.status, Status::Diverged { step } if step > 0 && step < 500), "{:?}", o.status);
+        assert!(o.r4.is_nan());
+    }
+}
