@@ -32,8 +32,13 @@ pub(super) fn run(
         let one = pool
             .install(|| timed(&mut cpu, model, &designs, &Bar::new("1 thread")))
             .map_err(fail)?;
-        let all = timed(&mut cpu, model, &designs, &Bar::new(&format!("{threads} threads")))
-            .map_err(fail)?;
+        let all = timed(
+            &mut cpu,
+            model,
+            &designs,
+            &Bar::new(&format!("{threads} threads")),
+        )
+        .map_err(fail)?;
         let ratio = all.candidates_per_s / one.candidates_per_s;
         if inputs.json {
             inputs.print_json(&json!({
@@ -47,7 +52,10 @@ pub(super) fn run(
         } else {
             println!("cpu f64 reference, {n} designs");
             println!("1 thread     {:>12.1} candidates/s", one.candidates_per_s);
-            println!("{threads} threads    {:>12.1} candidates/s", all.candidates_per_s);
+            println!(
+                "{threads} threads    {:>12.1} candidates/s",
+                all.candidates_per_s
+            );
             println!("ratio        {ratio:>12.3}");
         }
         return Ok(());
@@ -92,7 +100,11 @@ pub(super) fn run(
             "agreement: r4 max rel err {:.2e}, K&C max abs err {:.2e} deg ({})",
             agree.r4_max_rel_err,
             agree.kc_max(),
-            if agree.passes() { "within tolerance" } else { "OUTSIDE tolerance" }
+            if agree.passes() {
+                "within tolerance"
+            } else {
+                "OUTSIDE tolerance"
+            }
         );
     }
     Ok(())

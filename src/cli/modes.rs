@@ -60,7 +60,10 @@ pub(super) fn run(inputs: &Inputs, design: &Design) -> Result<(), CliError> {
         );
     }
     for x in &m.real {
-        println!("{:<30} real eigenvalue {:+.4e} 1/s", x.label, x.eigenvalue.re);
+        println!(
+            "{:<30} real eigenvalue {:+.4e} 1/s",
+            x.label, x.eigenvalue.re
+        );
     }
     Ok(())
 }

@@ -89,8 +89,14 @@ fn print_table(design: &Design, o: &Outcome) {
         }
     }
     println!("r4 = var(a_x)                   {:>12.6} (m/s^2)^2", o.r4);
-    println!("var(a_z)                        {:>12.6} (m/s^2)^2", o.var_a_z);
-    println!("peak |a_x|                      {:>12.4} m/s^2", o.peak_abs_a_x);
+    println!(
+        "var(a_z)                        {:>12.6} (m/s^2)^2",
+        o.var_a_z
+    );
+    println!(
+        "peak |a_x|                      {:>12.4} m/s^2",
+        o.peak_abs_a_x
+    );
     println!(
         "tire vertical force             {:>12.1} .. {:.1} N (std {:.1} N)",
         o.tire_fz_min, o.tire_fz_max, o.tire_fz_std

@@ -17,7 +17,9 @@ pub(super) fn run(inputs: &Inputs, n: usize, seed: u64) -> Result<(), CliError> 
     let device = gpu.ctx.describe();
     eprintln!("backend: {}", gpu.describe());
     let fail = |e: crate::backend::BackendError| CliError::Failed(e.to_string());
-    let g = gpu.evaluate(model, &designs, &Bar::new("gpu f32")).map_err(fail)?;
+    let g = gpu
+        .evaluate(model, &designs, &Bar::new("gpu f32"))
+        .map_err(fail)?;
     let c64 = CpuBackend::new(Precision::F64)
         .evaluate(model, &designs, &Bar::new("cpu f64"))
         .map_err(fail)?;
@@ -75,7 +77,10 @@ pub(super) fn run(inputs: &Inputs, n: usize, seed: u64) -> Result<(), CliError> 
         );
         println!(
             "gpu f32 vs cpu f32: r4 max {:.3e}, p99 {:.3e}; cpu f32 vs cpu f64: r4 max {:.3e}, p99 {:.3e}",
-            vs32.r4_max_rel_err, vs32.r4_p99_rel_err, f32_vs_64.r4_max_rel_err, f32_vs_64.r4_p99_rel_err
+            vs32.r4_max_rel_err,
+            vs32.r4_p99_rel_err,
+            f32_vs_64.r4_max_rel_err,
+            f32_vs_64.r4_p99_rel_err
         );
         println!(
             "status mismatches: {}; {}",

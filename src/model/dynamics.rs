@@ -571,7 +571,7 @@ impl Trace {
 
 impl<T: Real> Observer<T> for Trace {
     fn sample(&mut self, step: u32, t: T, _y: &State<T>, aux: &Aux<T>) {
-        if step % self.every == 0 {
+        if step.is_multiple_of(self.every) {
             self.t.push(t.f64());
             self.a_x.push(aux.a_x.f64());
             self.a_z.push(aux.a_z.f64());

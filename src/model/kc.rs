@@ -219,10 +219,26 @@ mod tests {
         let c0 = Design::baseline(&m.params.design);
         let r = evaluate(&m, &c0);
         let deg = |x: f64| x.to_degrees();
-        assert!((deg(r.r1.response) - 0.1542).abs() < 5e-5, "{}", deg(r.r1.response));
-        assert!((deg(r.r2.response) - 0.0255).abs() < 5e-5, "{}", deg(r.r2.response));
-        assert!((deg(r.r3.response) + 0.0837).abs() < 5e-5, "{}", deg(r.r3.response));
-        assert!((deg(r.r5.response) + 0.3110).abs() < 5e-5, "{}", deg(r.r5.response));
+        assert!(
+            (deg(r.r1.response) - 0.1542).abs() < 5e-5,
+            "{}",
+            deg(r.r1.response)
+        );
+        assert!(
+            (deg(r.r2.response) - 0.0255).abs() < 5e-5,
+            "{}",
+            deg(r.r2.response)
+        );
+        assert!(
+            (deg(r.r3.response) + 0.0837).abs() < 5e-5,
+            "{}",
+            deg(r.r3.response)
+        );
+        assert!(
+            (deg(r.r5.response) + 0.3110).abs() < 5e-5,
+            "{}",
+            deg(r.r5.response)
+        );
         assert!((r.longitudinal_compliance * 1e6 - 0.936).abs() < 5e-4);
         assert_eq!(
             [r.r1.in_range, r.r2.in_range, r.r3.in_range, r.r5.in_range],
@@ -249,7 +265,12 @@ mod tests {
     fn dual_basis_solve_equals_the_cholesky_solve() {
         let m = Model::paper();
         let basis = DualBasis::new(&m).unwrap();
-        for u in [[0.0; 5], [1.0; 5], [0.1, 0.9, 0.5, 0.3, 0.7], [0.95, 0.02, 0.6, 0.99, 0.01]] {
+        for u in [
+            [0.0; 5],
+            [1.0; 5],
+            [0.1, 0.9, 0.5, 0.3, 0.7],
+            [0.95, 0.02, 0.6, 0.99, 0.01],
+        ] {
             let d = Design::from_unit(&u, &m.params.design);
             let a = evaluate(&m, &d);
             let b = from_dual(&m, &basis.solve::<f64>(d.k()));
@@ -271,7 +292,12 @@ mod tests {
                 (a.r3.response, c.r3.response),
                 (a.r5.response, c.r5.response),
             ] {
-                assert!((x - y).abs().to_degrees() < 2e-6, "{} vs {}", x.to_degrees(), y.to_degrees());
+                assert!(
+                    (x - y).abs().to_degrees() < 2e-6,
+                    "{} vs {}",
+                    x.to_degrees(),
+                    y.to_degrees()
+                );
             }
         }
     }

@@ -178,10 +178,7 @@ fn mass_properties(p: &Params) -> Result<MassProperties, ModelError> {
     }
     let c = [centre.x, centre.y, centre.z];
     let i_cm = i_b0 - point_inertia(c) * carrier;
-    let inv = i_cm
-        .cholesky()
-        .ok_or(ModelError::BadInertia)?
-        .inverse();
+    let inv = i_cm.cholesky().ok_or(ModelError::BadInertia)?.inverse();
     Ok(MassProperties {
         body,
         carrier,
@@ -237,7 +234,13 @@ mod tests {
         assert!((m.tire.vertical_rate - 280e3).abs() < 1.0);
         assert!((m.tire.load - 4844.2).abs() < 0.1);
         let t = TireT::<f64>::new(&m.params.tire, m.tire.k_r, m.tire.h0);
-        for (d_mm, f_kn) in [(5.0, 0.41), (10.0, 1.16), (20.0, 3.27), (30.0, 6.01), (40.0, 9.26)] {
+        for (d_mm, f_kn) in [
+            (5.0, 0.41),
+            (10.0, 1.16),
+            (20.0, 3.27),
+            (30.0, 6.01),
+            (40.0, 9.26),
+        ] {
             let f = t.flat_force(d_mm * 1e-3) / 1e3;
             assert!((f - f_kn).abs() < 0.006, "{d_mm} mm: {f} kN vs {f_kn}");
         }

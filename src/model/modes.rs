@@ -4,9 +4,7 @@
 
 use nalgebra::{Complex, DMatrix, DVector};
 
-use super::dynamics::{
-    Aux, Candidate, ModelT, N_STATE, OMEGA, S_D, State, V_B, VX_A, VZ_A, rhs,
-};
+use super::dynamics::{Aux, Candidate, ModelT, N_STATE, OMEGA, S_D, State, V_B, VX_A, VZ_A, rhs};
 use super::{Design, Model};
 
 /// One oscillatory mode (a complex pair) or a real one.
@@ -113,7 +111,12 @@ fn eigenvector(jac: &DMatrix<f64>, lambda: Complex<f64>) -> DVector<Complex<f64>
     let n = jac.nrows();
     let shift = lambda + Complex::new(1e-9 * (1.0 + lambda.norm()), 1e-9 * (1.0 + lambda.norm()));
     let a = DMatrix::from_fn(n, n, |i, j| {
-        Complex::new(jac[(i, j)], 0.0) - if i == j { shift } else { Complex::new(0.0, 0.0) }
+        Complex::new(jac[(i, j)], 0.0)
+            - if i == j {
+                shift
+            } else {
+                Complex::new(0.0, 0.0)
+            }
     });
     let lu = a.lu();
     let mut x = DVector::from_fn(n, |i, _| Complex::new(1.0 + 0.1 * i as f64, 0.3));

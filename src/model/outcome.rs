@@ -10,7 +10,9 @@ use super::real::Real;
 pub enum Status {
     Ok,
     /// A non-finite state or a state past `params::Limits` at this step (0-based).
-    Diverged { step: u32 },
+    Diverged {
+        step: u32,
+    },
 }
 
 impl Status {

@@ -16,7 +16,7 @@ pub const MODULE: usize = 5;
 pub const RODS: usize = 5;
 
 /// Complete parameter set of one scenario (SI units throughout).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct Params {
     pub vehicle: Vehicle,
     pub module: SpringDamperModule,
@@ -327,21 +327,6 @@ impl Default for DesignSpace {
         Self {
             bounds: [0.14 * KN_PER_MM, 14.0 * KN_PER_MM],
             baseline: [5.0, 8.0, 1.5, 3.0, 1.5].map(|k| k * KN_PER_MM),
-        }
-    }
-}
-
-impl Default for Params {
-    fn default() -> Self {
-        Self {
-            vehicle: Vehicle::default(),
-            module: SpringDamperModule::default(),
-            tire: Tire::default(),
-            bushings: Bushings::default(),
-            event: BumpEvent::default(),
-            kc: KcSpec::default(),
-            design: DesignSpace::default(),
-            limits: Limits::default(),
         }
     }
 }

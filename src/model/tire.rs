@@ -122,7 +122,9 @@ impl<T: Real> TireT<T> {
     #[inline(always)]
     pub fn contact_half_width(&self, hub_z: T, top: T) -> usize {
         let centre = self.centre();
-        let kappa = ((self.h0 + hub_z - top) / self.r0).max(-T::one()).min(T::one());
+        let kappa = ((self.h0 + hub_z - top) / self.r0)
+            .max(-T::one())
+            .min(T::one());
         let m = (kappa.acos() / self.spacing).ceil() + T::one();
         if m < T::c(centre as f64) {
             m.to_usize().unwrap_or(centre)

@@ -52,7 +52,6 @@ pub fn check_extension(path: &Path) -> Result<(), PlotError> {
 
 /// The bump event of one design: body longitudinal acceleration a_x (top) and module extension
 /// s in mm (bottom) against time, sharing the time axis; `title` is the caption.
-
 pub fn plot_event(path: &Path, trace: &Trace, title: &str) -> Result<(), PlotError> {
     let ext_mm: Vec<f64> = trace.module_ext.iter().map(|s| s * 1000.0).collect();
     let figure = EventFigure {

@@ -70,7 +70,9 @@ pub fn agreement(test: &[Evaluation], reference: &[Evaluation]) -> Agreement {
     let r4_p99 = percentile(&mut r4, 0.99);
 
     let out = |e: &Evaluation, k: usize| e.dynamic.dynamic_outputs()[k].1;
-    let names = crate::model::Outcome::diverged(0).dynamic_outputs().map(|(n, _)| n);
+    let names = crate::model::Outcome::diverged(0)
+        .dynamic_outputs()
+        .map(|(n, _)| n);
     let mut outputs = Vec::new();
     for (k, name) in names.iter().enumerate().skip(1) {
         let refs: Vec<f64> = both.iter().map(|(_, b)| out(b, k)).collect();

@@ -7,7 +7,11 @@ use silentblock::search::sample::uniform_log;
 
 /// Every number of an outcome as bits, so equality means bitwise equality.
 fn bits(o: &Outcome) -> Vec<u64> {
-    let mut v: Vec<u64> = o.dynamic_outputs().iter().map(|(_, x)| x.to_bits()).collect();
+    let mut v: Vec<u64> = o
+        .dynamic_outputs()
+        .iter()
+        .map(|(_, x)| x.to_bits())
+        .collect();
     v.extend(o.rod_peak_tension.iter().map(|x| x.to_bits()));
     v.push(o.bumper_engaged as u64);
     v.push(o.rebound_engaged as u64);

@@ -112,10 +112,19 @@ fn refused(args: &[&str], needles: &[&str]) {
 fn bad_input_is_refused_with_exit_code_2() {
     refused(&["kc", "--k", "1,2,3"], &["expected 5", "got 3"]);
     refused(&["kc", "--k", "1,2,x,3,4"], &["`x` is not a number"]);
-    refused(&["kc", "--k", "1,2,NaN,3,4"], &["k3", "NaN", "not a finite"]);
+    refused(
+        &["kc", "--k", "1,2,NaN,3,4"],
+        &["k3", "NaN", "not a finite"],
+    );
     refused(&["kc", "--k", "5,8,1.5,3,30"], &["k5 = 30", "0.14..14"]);
-    refused(&["kc", "--k", "5,8,0.1,3,3"], &["k3 = 0.1", "outside the design box"]);
-    refused(&["--scenario", "/no/such/file.toml", "kc"], &["/no/such/file.toml"]);
+    refused(
+        &["kc", "--k", "5,8,0.1,3,3"],
+        &["k3 = 0.1", "outside the design box"],
+    );
+    refused(
+        &["--scenario", "/no/such/file.toml", "kc"],
+        &["/no/such/file.toml"],
+    );
     let bad = tmp("bad.toml");
     std::fs::write(&bad, "[module]\ncoil_rat_n_per_mm = 40\n").unwrap();
     refused(
@@ -133,7 +142,10 @@ fn bad_input_is_refused_with_exit_code_2() {
 #[test]
 fn the_paper_scenario_file_gives_the_built_in_results() {
     let paper = concat!(env!("CARGO_MANIFEST_DIR"), "/sweeps/paper.toml");
-    assert_eq!(json(&["kc", "--json"]), json(&["--scenario", paper, "kc", "--json"]));
+    assert_eq!(
+        json(&["kc", "--json"]),
+        json(&["--scenario", paper, "kc", "--json"])
+    );
 }
 
 #[test]

@@ -14,7 +14,10 @@ static GPU: OnceLock<Option<Mutex<GpuBackend>>> = OnceLock::new();
 /// SILENTBLOCK_REQUIRE_GPU is not 1.
 pub fn gpu(test: &str) -> Option<MutexGuard<'static, GpuBackend>> {
     let slot = GPU.get_or_init(|| match GpuContext::new(AdapterPolicy::AnyAdapter) {
-        Ok(ctx) => Some(Mutex::new(GpuBackend::with_context(ctx, GpuOptions::default()))),
+        Ok(ctx) => Some(Mutex::new(GpuBackend::with_context(
+            ctx,
+            GpuOptions::default(),
+        ))),
         Err(e) => {
             if std::env::var(REQUIRE_GPU).as_deref() == Ok("1") {
                 panic!("{REQUIRE_GPU}=1 but no GPU adapter is available: {e}");
@@ -29,7 +32,9 @@ pub fn gpu(test: &str) -> Option<MutexGuard<'static, GpuBackend>> {
             Some(g)
         }
         None => {
-            eprintln!("skipping {test}: no GPU adapter (install a Vulkan driver, e.g. mesa-vulkan-drivers; set {REQUIRE_GPU}=1 to fail instead)");
+            eprintln!(
+                "skipping {test}: no GPU adapter (install a Vulkan driver, e.g. mesa-vulkan-drivers; set {REQUIRE_GPU}=1 to fail instead)"
+            );
             None
         }
     }

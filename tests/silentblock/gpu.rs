@@ -53,7 +53,11 @@ fn gpu_agrees_with_the_cpu_reference_on_200_random_designs() {
     );
     // Against the same code in f32 the kernel differs by rounding only.
     let b = agreement(&ge, &c32);
-    assert!(b.r4_max_rel_err < 2e-5, "gpu vs cpu f32: {:e}", b.r4_max_rel_err);
+    assert!(
+        b.r4_max_rel_err < 2e-5,
+        "gpu vs cpu f32: {:e}",
+        b.r4_max_rel_err
+    );
     for o in &a.outputs {
         // The tire's minimum force comes near zero for designs that almost lift the wheel
         // (measured: 6e-4 relative there, milli-newtons absolute); every other output 1e-4.
@@ -145,7 +149,10 @@ fn a_kernel_run_cut_short_by_the_device_is_an_error_not_a_result() {
             assert_eq!(want, 1001);
             assert!(got < want);
         }
-        other => panic!("expected an incomplete run, got {:?}", other.map(|v| v.len())),
+        other => panic!(
+            "expected an incomplete run, got {:?}",
+            other.map(|v| v.len())
+        ),
     }
     // With the cap (the default) the same run is complete.
     g.options.ignore_software_limit = false;

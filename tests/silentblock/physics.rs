@@ -2,8 +2,8 @@
 
 use rand::{RngExt, SeedableRng};
 use silentblock::model::dynamics::{
-    Aux, Candidate, ModelT, OMEGA, Observer, State, V_B, VX_A, VZ_A, energy, integrate,
-    simulate, simulate_traced,
+    Aux, Candidate, ModelT, OMEGA, Observer, State, V_B, VX_A, VZ_A, energy, integrate, simulate,
+    simulate_traced,
 };
 use silentblock::model::modes::{self, jacobian};
 use silentblock::model::{Design, Model, Params, Status};
@@ -39,21 +39,40 @@ fn c0_matches_the_independent_implementation() {
     let (o, _) = simulate_traced(&m, &c0(&m), 10);
     assert_eq!(o.status, Status::Ok);
     assert!((o.r4 / 0.4099 - 1.0).abs() < 0.01, "r4 = {}", o.r4);
-    assert!((o.peak_abs_a_x - 2.02).abs() < 0.01, "peak |a_x| = {}", o.peak_abs_a_x);
-    assert!((o.tire_fz_min - 180.0).abs() < 2.0, "Fz min = {}", o.tire_fz_min);
-    assert!((o.tire_fz_max - 9710.0).abs() < 10.0, "Fz max = {}", o.tire_fz_max);
-    assert!((o.module_ext_min * 1e3 + 23.1).abs() < 0.05, "ext min = {}", o.module_ext_min);
+    assert!(
+        (o.peak_abs_a_x - 2.02).abs() < 0.01,
+        "peak |a_x| = {}",
+        o.peak_abs_a_x
+    );
+    assert!(
+        (o.tire_fz_min - 180.0).abs() < 2.0,
+        "Fz min = {}",
+        o.tire_fz_min
+    );
+    assert!(
+        (o.tire_fz_max - 9710.0).abs() < 10.0,
+        "Fz max = {}",
+        o.tire_fz_max
+    );
+    assert!(
+        (o.module_ext_min * 1e3 + 23.1).abs() < 0.05,
+        "ext min = {}",
+        o.module_ext_min
+    );
     assert!(!o.bumper_engaged && !o.rebound_engaged);
 }
 
 #[test]
 fn c0_trace_matches_the_golden_time_history() {
     let root = env!("CARGO_MANIFEST_DIR");
-    let path = ["shared/golden/c0_trace.csv", "../shared/golden/c0_trace.csv"]
-        .iter()
-        .map(|p| std::path::Path::new(root).join(p))
-        .find(|p| p.exists())
-        .expect("shared/golden/c0_trace.csv next to the checkout");
+    let path = [
+        "shared/golden/c0_trace.csv",
+        "../shared/golden/c0_trace.csv",
+    ]
+    .iter()
+    .map(|p| std::path::Path::new(root).join(p))
+    .find(|p| p.exists())
+    .expect("shared/golden/c0_trace.csv next to the checkout");
     let golden = read_trace_csv(&std::fs::read_to_string(path).unwrap()).unwrap();
     let m = Model::paper();
     let (_, tr) = simulate_traced(&m, &c0(&m), 10);
@@ -78,9 +97,17 @@ fn modes_match_the_independent_implementation() {
     let f = |label: &str| md.find(label).unwrap_or_else(|| panic!("no {label} mode"));
     let check = |label: &str, hz: f64, zeta: Option<(f64, f64)>| {
         let x = f(label);
-        assert!((x.frequency_hz - hz).abs() < 0.05, "{label}: {} Hz vs {hz}", x.frequency_hz);
+        assert!(
+            (x.frequency_hz - hz).abs() < 0.05,
+            "{label}: {} Hz vs {hz}",
+            x.frequency_hz
+        );
         if let Some((z, tol)) = zeta {
-            assert!((x.damping_ratio - z).abs() < tol, "{label}: zeta {} vs {z}", x.damping_ratio);
+            assert!(
+                (x.damping_ratio - z).abs() < tol,
+                "{label}: zeta {} vs {z}",
+                x.damping_ratio
+            );
         }
     };
     check("body bounce", 1.26, Some((0.22, 0.01)));
@@ -94,7 +121,10 @@ fn modes_match_the_independent_implementation() {
         .map(|x| x.frequency_hz)
         .collect();
     assert_eq!(rot.len(), 2, "{rot:?}");
-    assert!((rot[0] - 25.8).abs() < 0.05 && (rot[1] - 48.8).abs() < 0.05, "{rot:?}");
+    assert!(
+        (rot[0] - 25.8).abs() < 0.05 && (rot[1] - 48.8).abs() < 0.05,
+        "{rot:?}"
+    );
 }
 
 #[test]
@@ -122,7 +152,10 @@ fn halving_dt_changes_r4_by_less_than_0_3_percent() {
     p.event.steps *= 2;
     let half = Model::new(p).unwrap();
     let a = simulate(&ModelT::<f64>::new(&m), &Candidate::new(&m, &c0(&m)));
-    let b = simulate(&ModelT::<f64>::new(&half), &Candidate::new(&half, &c0(&half)));
+    let b = simulate(
+        &ModelT::<f64>::new(&half),
+        &Candidate::new(&half, &c0(&half)),
+    );
     let change = (a.r4 - b.r4).abs() / b.r4;
     assert!(change < 3e-3, "r4 {} vs {} at dt/2: {change:e}", a.r4, b.r4);
 }
@@ -167,11 +200,14 @@ fn energy_is_conserved_without_dissipation_and_drift_falls_with_dt() {
     for i in [VX_A, VZ_A, V_B, V_B + 1, V_B + 2] {
         y0[i] = 0.02 * (rng.random::<f64>() - 0.5);
     }
-    for i in OMEGA..OMEGA + 3 {
-        y0[i] = 0.2 * (rng.random::<f64>() - 0.5);
+    for w in &mut y0[OMEGA..OMEGA + 3] {
+        *w = 0.2 * (rng.random::<f64>() - 0.5);
     }
     let m = Model::paper();
-    for design in [c0(&m), Design::from_kn_per_mm(&[12.0, 0.3, 7.0, 1.0, 14.0], &m.params.design).unwrap()] {
+    for design in [
+        c0(&m),
+        Design::from_kn_per_mm(&[12.0, 0.3, 7.0, 1.0, 14.0], &m.params.design).unwrap(),
+    ] {
         let d1 = energy_drift(&design, y0, 1e-4);
         let d2 = energy_drift(&design, y0, 5e-5);
         assert!(d1 < 1e-5, "energy drift {d1:e} at dt = 1e-4");
@@ -186,9 +222,17 @@ fn an_absurd_step_size_flags_every_candidate_without_panicking() {
     p.event.steps = 500;
     let m = Model::new(p).unwrap();
     let designs = silentblock::search::sample::uniform_log(&m.params.design, 8, 5);
-    let out = silentblock::backend::cpu::simulate_batch::<f64>(&m, &designs, &silentblock::backend::NoProgress);
+    let out = silentblock::backend::cpu::simulate_batch::<f64>(
+        &m,
+        &designs,
+        &silentblock::backend::NoProgress,
+    );
     for o in out {
-        assert!(matches!(o.status, Status::Diverged { step } if step > 0 && step < 500), "{:?}", o.status);
+        assert!(
+            matches!(o.status, Status::Diverged { step } if step > 0 && step < 500),
+            "{:?}",
+            o.status
+        );
         assert!(o.r4.is_nan());
     }
 }

@@ -352,14 +352,14 @@ mod tests {
     /// (member name, byte offset) of a WGSL struct, and its span, read by naga.
     fn wgsl_struct(module: &naga::Module, name: &str) -> (Vec<(String, u32)>, u32) {
         for (_, ty) in module.types.iter() {
-            if ty.name.as_deref() == Some(name) {
-                if let naga::TypeInner::Struct { members, span } = &ty.inner {
-                    let m = members
-                        .iter()
-                        .map(|m| (m.name.clone().unwrap_or_default(), m.offset))
-                        .collect();
-                    return (m, *span);
-                }
+            if ty.name.as_deref() == Some(name)
+                && let naga::TypeInner::Struct { members, span } = &ty.inner
+            {
+                let m = members
+                    .iter()
+                    .map(|m| (m.name.clone().unwrap_or_default(), m.offset))
+                    .collect();
+                return (m, *span);
             }
         }
         panic!("struct {name} not in the shader");
@@ -381,25 +381,112 @@ mod tests {
         let module = naga::front::wgsl::parse_str(crate::backend::gpu::SHADER)
             .unwrap_or_else(|e| panic!("{}", e.emit_to_string(crate::backend::gpu::SHADER)));
         check_layout!(&module, "Element", GpuElement, [carrier, d0]);
-        check_layout!(&module, "Params", GpuParams, [
-            elements, inertia_b0, inertia_cm_inv, centre, kc_loads, kc_support, kc_rows, coil_rate, spring_preload,
-            bumper_gap, bumper_k1, bumper_k2, rebound_gap, rebound_rate, top_mount_rate,
-            ext_knee, ext_low, ext_high, damper_on, comp_knee, comp_low, comp_high, beta_b,
-            body_mass, carrier_mass, spin_momentum, gravity, r0, h0, k_r, k_ir, beta_t,
-            half_angle, spacing, reach, speed, bump_height, half_base, lead, n_rise_x,
-            n_rise_z, n_fall_x, n_fall_z, dt, limit_extension, limit_rotation, limit_vertical,
-            tire_on, vertical_rate, steps, ray_count, rays,
-        ]);
-        check_layout!(&module, "Chunk", GpuChunk, [first_step, end_step, count, _pad]);
+        check_layout!(
+            &module,
+            "Params",
+            GpuParams,
+            [
+                elements,
+                inertia_b0,
+                inertia_cm_inv,
+                centre,
+                kc_loads,
+                kc_support,
+                kc_rows,
+                coil_rate,
+                spring_preload,
+                bumper_gap,
+                bumper_k1,
+                bumper_k2,
+                rebound_gap,
+                rebound_rate,
+                top_mount_rate,
+                ext_knee,
+                ext_low,
+                ext_high,
+                damper_on,
+                comp_knee,
+                comp_low,
+                comp_high,
+                beta_b,
+                body_mass,
+                carrier_mass,
+                spin_momentum,
+                gravity,
+                r0,
+                h0,
+                k_r,
+                k_ir,
+                beta_t,
+                half_angle,
+                spacing,
+                reach,
+                speed,
+                bump_height,
+                half_base,
+                lead,
+                n_rise_x,
+                n_rise_z,
+                n_fall_x,
+                n_fall_z,
+                dt,
+                limit_extension,
+                limit_rotation,
+                limit_vertical,
+                tire_on,
+                vertical_rate,
+                steps,
+                ray_count,
+                rays,
+            ]
+        );
+        check_layout!(
+            &module,
+            "Chunk",
+            GpuChunk,
+            [first_step, end_step, count, _pad]
+        );
         check_layout!(&module, "Design", GpuDesign, [k, c]);
-        check_layout!(&module, "Welford", GpuWelford, [n, mean, m2, block_n, block_mean, block_m2]);
-        check_layout!(&module, "CandidateState", GpuState, [
-            y, a_x, a_z, fz, peak_a_x, fz_min, fz_max, ext_min, ext_max, peak_tension,
-            bumper, rebound, status, diverged_step,
-        ]);
-        check_layout!(&module, "KcOut", GpuKc, [
-            eps_z_brake, eps_z_drive, eps_z_corner, eps_x_corner, q_x_drive, _pad,
-        ]);
+        check_layout!(
+            &module,
+            "Welford",
+            GpuWelford,
+            [n, mean, m2, block_n, block_mean, block_m2]
+        );
+        check_layout!(
+            &module,
+            "CandidateState",
+            GpuState,
+            [
+                y,
+                a_x,
+                a_z,
+                fz,
+                peak_a_x,
+                fz_min,
+                fz_max,
+                ext_min,
+                ext_max,
+                peak_tension,
+                bumper,
+                rebound,
+                status,
+                diverged_step,
+            ]
+        );
+        check_layout!(
+            &module,
+            "KcOut",
+            GpuKc,
+            [
+                eps_z_brake,
+                eps_z_drive,
+                eps_z_corner,
+                eps_x_corner,
+                q_x_drive,
+                _pad,
+            ]
+        );
     }
 
     #[test]

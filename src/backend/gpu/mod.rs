@@ -32,7 +32,9 @@ pub enum AdapterPolicy {
 pub enum GpuError {
     #[error("no GPU adapter found (is a Vulkan driver installed? on Debian: mesa-vulkan-drivers)")]
     NoAdapter,
-    #[error("only a software adapter is available ({0}); `--backend gpu` accepts it, `auto` does not")]
+    #[error(
+        "only a software adapter is available ({0}); `--backend gpu` accepts it, `auto` does not"
+    )]
     SoftwareOnly(String),
     #[error("requesting the GPU device failed: {0}")]
     Device(String),
@@ -249,11 +251,11 @@ impl GpuContext {
     /// Most candidates one sub-batch can hold on this device.
     pub fn device_batch_limit(&self) -> usize {
         let per = std::mem::size_of::<GpuState>() as u64;
-        let binding = self.limits.max_storage_buffer_binding_size as u64;
+        let binding = self.limits.max_storage_buffer_binding_size;
         let buffer = self.limits.max_buffer_size;
         let by_memory = (binding.min(buffer) / per) as usize;
-        let by_dispatch = self.limits.max_compute_workgroups_per_dimension as usize
-            * WORKGROUP_SIZE as usize;
+        let by_dispatch =
+            self.limits.max_compute_workgroups_per_dimension as usize * WORKGROUP_SIZE as usize;
         by_memory.min(by_dispatch).max(1)
     }
 }
@@ -282,7 +284,10 @@ pub struct GpuBackend {
 
 impl GpuBackend {
     pub fn new(policy: AdapterPolicy) -> Result<Self, GpuError> {
-        Ok(Self::with_context(GpuContext::new(policy)?, GpuOptions::default()))
+        Ok(Self::with_context(
+            GpuContext::new(policy)?,
+            GpuOptions::default(),
+        ))
     }
 
     pub fn with_context(ctx: GpuContext, options: GpuOptions) -> Self {
@@ -376,7 +381,10 @@ impl GpuBackend {
     }
 
     fn dispatch(&self, pipeline: &wgpu::ComputePipeline, chunk: GpuChunk) -> Result<(), GpuError> {
-        let b = self.buffers.as_ref().expect("buffers allocated before dispatch");
+        let b = self
+            .buffers
+            .as_ref()
+            .expect("buffers allocated before dispatch");
         self.ctx
             .queue
             .write_buffer(&self.chunk, 0, bytemuck::bytes_of(&chunk));
