@@ -29,10 +29,20 @@ fn kc_1000(c: &mut Criterion) {
     let mut g = c.benchmark_group("kc_1000");
     g.throughput(Throughput::Elements(1000));
     g.bench_function("cholesky_f64", |b| {
-        b.iter(|| designs.iter().map(|d| kc::evaluate(&m, d).r1.residual).sum::<f64>())
+        b.iter(|| {
+            designs
+                .iter()
+                .map(|d| kc::evaluate(&m, d).r1.residual)
+                .sum::<f64>()
+        })
     });
     g.bench_function("dual_basis_f64", |b| {
-        b.iter(|| designs.iter().map(|d| basis.solve::<f64>(d.k())[0]).sum::<f64>())
+        b.iter(|| {
+            designs
+                .iter()
+                .map(|d| basis.solve::<f64>(d.k())[0])
+                .sum::<f64>()
+        })
     });
     g.finish();
 }
