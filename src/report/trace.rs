@@ -1,5 +1,5 @@
 //! Event traces as CSV: one row per sample of a [`Trace`], and a generic reader for numeric
-//! CSV files (the golden traces of `shared/golden/`).
+//! CSV files (the golden trace in `tests/golden/`).
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -158,13 +158,7 @@ mod tests {
 
     #[test]
     fn reads_the_golden_trace() {
-        // `shared/` sits next to the crate (/work/shared) or, in some checkouts, inside it.
-        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-        let path = [root.join("shared"), root.join("../shared")]
-            .iter()
-            .map(|dir| dir.join("golden/c0_trace.csv"))
-            .find(|p| p.is_file())
-            .expect("shared/golden/c0_trace.csv not found next to or inside the crate");
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden/c0_trace.csv");
         let text = std::fs::read_to_string(&path).unwrap();
         assert!(text.starts_with("t_s,a_x_m_s2,module_extension_m,tire_Fz_N"));
         let rows = read_trace_csv(&text).unwrap();

@@ -64,15 +64,8 @@ fn c0_matches_the_independent_implementation() {
 
 #[test]
 fn c0_trace_matches_the_golden_time_history() {
-    let root = env!("CARGO_MANIFEST_DIR");
-    let path = [
-        "shared/golden/c0_trace.csv",
-        "../shared/golden/c0_trace.csv",
-    ]
-    .iter()
-    .map(|p| std::path::Path::new(root).join(p))
-    .find(|p| p.exists())
-    .expect("shared/golden/c0_trace.csv next to the checkout");
+    // A copy of shared/golden/c0_trace.csv: the independent implementation's trace at C0.
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/golden/c0_trace.csv");
     let golden = read_trace_csv(&std::fs::read_to_string(path).unwrap()).unwrap();
     let m = Model::paper();
     let (_, tr) = simulate_traced(&m, &c0(&m), 10);
