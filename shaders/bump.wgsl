@@ -268,17 +268,29 @@ fn flank_hit(p0: vec2<f32>, e: vec2<f32>, s: f32, c: f32, hub_x: f32, oz: f32) -
     return NO_HIT;
 }
 
-// (delta_j, d delta_j / dt) of ray j.
-fn ray_contact(j: u32, hub: vec2<f32>, hub_vel: vec2<f32>, bump_start: f32, near: bool) -> vec2<f32> {
+// Runs the body of a `for (var k = once(c); k < 1u; k++)` loop once where c holds, else not.
+// The bump walk is written as such a loop rather than an `if`: a SIMD CPU driver (llvmpipe)
+// executes both sides of a divergent `if` for every lane, but leaves a loop at once when no
+// lane runs it; on a GPU the two forms are the same.
+fn once(c: bool) -> u32 {
+    return select(1u, 0u, c);
+}
+
+// (delta_j, d delta_j / dt) of ray j on flat road (tire.rs ray_contact, `near` false).
+fn ray_flat(j: u32, hub: vec2<f32>, hub_vel: vec2<f32>) -> vec2<f32> {
+    let ray = P.rays[j];
+    let delta = (ray.z - hub.y) * ray.w;
+    if (delta > 0.0) {
+        return vec2<f32>(delta, -hub_vel.y * ray.w);
+    }
+    return vec2<f32>(0.0, 0.0);
+}
+
+// (delta_j, d delta_j / dt) of ray j with the bump under the tire (tire.rs ray_contact,
+// `near` true): the first hit among the flat road and the two flanks.
+fn ray_bump(j: u32, hub: vec2<f32>, hub_vel: vec2<f32>, bump_start: f32) -> vec2<f32> {
     let ray = P.rays[j];
     let inv_c = ray.w;
-    if (!near) {
-        let delta = (ray.z - hub.y) * inv_c;
-        if (delta > 0.0) {
-            return vec2<f32>(delta, -hub_vel.y * inv_c);
-        }
-        return vec2<f32>(0.0, 0.0);
-    }
     let s = ray.x;
     let c = ray.y;
     let oz = hub.y + P.h0;
@@ -293,19 +305,17 @@ fn ray_contact(j: u32, hub: vec2<f32>, hub_vel: vec2<f32>, bump_start: f32, near
         rho = rho_flat;
         on_flat = true;
     }
-    {
-        let rise = flank_hit(vec2<f32>(bump_start, 0.0), vec2<f32>(P.half_base, P.bump_height), s, c, hub.x, oz);
-        if (rise < rho) {
-            rho = rise;
-            normal = vec2<f32>(P.n_rise_x, P.n_rise_z);
-            on_flat = false;
-        }
-        let fall = flank_hit(vec2<f32>(bump_start + P.half_base, P.bump_height), vec2<f32>(P.half_base, -P.bump_height), s, c, hub.x, oz);
-        if (fall < rho) {
-            rho = fall;
-            normal = vec2<f32>(P.n_fall_x, P.n_fall_z);
-            on_flat = false;
-        }
+    let rise = flank_hit(vec2<f32>(bump_start, 0.0), vec2<f32>(P.half_base, P.bump_height), s, c, hub.x, oz);
+    if (rise < rho) {
+        rho = rise;
+        normal = vec2<f32>(P.n_rise_x, P.n_rise_z);
+        on_flat = false;
+    }
+    let fall = flank_hit(vec2<f32>(bump_start + P.half_base, P.bump_height), vec2<f32>(P.half_base, -P.bump_height), s, c, hub.x, oz);
+    if (fall < rho) {
+        rho = fall;
+        normal = vec2<f32>(P.n_fall_x, P.n_fall_z);
+        on_flat = false;
     }
     if (on_flat) {
         let delta = (ray.z - hub.y) * inv_c;
@@ -331,32 +341,47 @@ fn ray_force(prev: vec2<f32>, cur: vec2<f32>, next: vec2<f32>) -> f32 {
     return 0.0;
 }
 
-// Hub force (x, z) of the tire at time t (dynamics.rs tire_force + tire.rs hub_force).
-fn tire_force(t: f32, hub: vec2<f32>, hub_vel: vec2<f32>) -> vec2<f32> {
-    let bump_start = P.lead - P.speed * t;
-    let bump_end = bump_start + P.half_base + P.half_base;
-    let near = bump_start < hub.x + P.reach && bump_end > hub.x - P.reach;
-    var top = 0.0;
-    if (near) {
-        top = P.bump_height;
+// The walks of tire.rs hub_force, outward from the centre ray on both sides at once (the ray
+// index is the same in every lane). WGSL has no closures, so the flat-road walk (`symmetric`:
+// the left rays equal the right ones, only the right side is evaluated) and the bump walk
+// (both sides, full contact) are two functions of the same shape.
+fn walk_flat(m: u32, hub: vec2<f32>, hub_vel: vec2<f32>) -> vec2<f32> {
+    let c = centre_ray();
+    let zero = vec2<f32>(0.0, 0.0);
+    // fx stays exactly 0: sin of the centre ray is 0 and each pair's (fr - fl) is 0.
+    var fz = 0.0;
+    let mid = ray_flat(c, hub, hub_vel);
+    var next = zero;
+    if (m >= 1u) {
+        next = ray_flat(c + 1u, hub, hub_vel);
     }
-    let m = contact_half_width(hub.y, top);
+    fz += ray_force(next, mid, next) * P.rays[c].y;
+    var prev = mid;
+    var cur = next;
+    for (var u = 1u; u <= m; u++) {
+        next = zero;
+        if (u < m) {
+            next = ray_flat(c + u + 1u, hub, hub_vel);
+        }
+        let fr = ray_force(prev, cur, next);
+        fz += (fr + fr) * P.rays[c + u].y;
+        prev = cur;
+        cur = next;
+    }
+    return vec2<f32>(0.0, fz);
+}
+
+fn walk_bump(m: u32, hub: vec2<f32>, hub_vel: vec2<f32>, bump_start: f32) -> vec2<f32> {
     let c = centre_ray();
     let zero = vec2<f32>(0.0, 0.0);
     var fx = 0.0;
     var fz = 0.0;
-    let mid = ray_contact(c, hub, hub_vel, bump_start, near);
-    // Flat road under the tire: the left rays equal the right ones exactly (tire.rs).
-    let symmetric = !near;
+    let mid = ray_bump(c, hub, hub_vel, bump_start);
     var r_next = zero;
     var l_next = zero;
     if (m >= 1u) {
-        r_next = ray_contact(c + 1u, hub, hub_vel, bump_start, near);
-        if (symmetric) {
-            l_next = r_next;
-        } else {
-            l_next = ray_contact(c - 1u, hub, hub_vel, bump_start, near);
-        }
+        r_next = ray_bump(c + 1u, hub, hub_vel, bump_start);
+        l_next = ray_bump(c - 1u, hub, hub_vel, bump_start);
     }
     let f = ray_force(l_next, mid, r_next);
     fx -= f * P.rays[c].x;
@@ -369,12 +394,8 @@ fn tire_force(t: f32, hub: vec2<f32>, hub_vel: vec2<f32>) -> vec2<f32> {
         r_next = zero;
         l_next = zero;
         if (u < m) {
-            r_next = ray_contact(c + u + 1u, hub, hub_vel, bump_start, near);
-            if (symmetric) {
-                l_next = r_next;
-            } else {
-                l_next = ray_contact(c - u - 1u, hub, hub_vel, bump_start, near);
-            }
+            r_next = ray_bump(c + u + 1u, hub, hub_vel, bump_start);
+            l_next = ray_bump(c - u - 1u, hub, hub_vel, bump_start);
         }
         let fr = ray_force(r_prev, r_cur, r_next);
         let fl = ray_force(l_next, l_cur, l_prev);
@@ -386,7 +407,27 @@ fn tire_force(t: f32, hub: vec2<f32>, hub_vel: vec2<f32>) -> vec2<f32> {
         r_cur = r_next;
         l_cur = l_next;
     }
-    return vec2<f32>(fx * P.tire_on, fz * P.tire_on);
+    return vec2<f32>(fx, fz);
+}
+
+// Hub force (x, z) of the tire at time t (dynamics.rs tire_force).
+fn tire_force(t: f32, hub: vec2<f32>, hub_vel: vec2<f32>) -> vec2<f32> {
+    let bump_start = P.lead - P.speed * t;
+    let bump_end = bump_start + P.half_base + P.half_base;
+    let near = bump_start < hub.x + P.reach && bump_end > hub.x - P.reach;
+    var top = 0.0;
+    if (near) {
+        top = P.bump_height;
+    }
+    let m = contact_half_width(hub.y, top);
+    var f = vec2<f32>(0.0, 0.0);
+    if (!near) {
+        f = walk_flat(m, hub, hub_vel);
+    }
+    for (var k = once(near); k < 1u; k++) {
+        f = walk_bump(m, hub, hub_vel, bump_start);
+    }
+    return f * P.tire_on;
 }
 
 // ---------------------------------------------------------------- right-hand side

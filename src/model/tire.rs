@@ -269,7 +269,11 @@ impl<T: Real> TireT<T> {
                 };
             }
             let fr = self.ray_force(r_prev, r_cur, r_next);
-            let fl = self.ray_force(l_next, l_cur, l_prev);
+            let fl = if symmetric {
+                fr
+            } else {
+                self.ray_force(l_next, l_cur, l_prev)
+            };
             // sin(theta_{c-u}) = -sin(theta_{c+u}), cos equal: exact on the symmetric grid.
             fx -= (fr - fl) * self.sin[c + u];
             fz += (fr + fl) * self.cos[c + u];

@@ -87,15 +87,14 @@ impl Default for GpuOptions {
 const SOFTWARE_LOOP_BUDGET: u32 = 65_535;
 
 /// Most steps one submission may hold on a software adapter: the loop iterations of one step
-/// (four right-hand sides, each with the tire loop over at most every ray and the element
-/// loop, the RK4 state loops, the divergence check and the sample) must fit the budget, with
-/// a margin of 2.
+/// must fit the budget, with a margin of 2. Per right-hand side (four a step): the flat-road
+/// walk and the bump walk over at most every ray of one side, the `once` loop between them and
+/// the element loop; per sample the divergence check and the statistics loops.
 pub fn software_steps_limit(ray_count: usize) -> u32 {
-    let per_step = 4 * (ray_count as u32 + 2 + 6) + 4 * N_STATE_U32 + N_STATE_U32 + 6 + 5 + 4;
+    let per_rhs = 2 * (ray_count as u32 / 2 + 2) + 1 + 6;
+    let per_step = 4 * per_rhs + 6 + 5 + 1;
     (SOFTWARE_LOOP_BUDGET / per_step / 2).max(1)
 }
-
-const N_STATE_U32: u32 = crate::model::dynamics::N_STATE as u32;
 
 /// Device, queue and pipelines, built once.
 pub struct GpuContext {
