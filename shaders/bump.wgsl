@@ -85,6 +85,13 @@ struct Chunk {
     _pad: u32,
 }
 
+struct Clock {
+    t: f32,
+    t_half: f32,
+    t_next: f32,
+    _pad: f32,
+}
+
 struct Design {
     k: array<f32, 5>,
     c: array<f32, 5>,
@@ -130,6 +137,9 @@ struct KcOut {
 @group(0) @binding(2) var<storage, read> designs: array<Design>;
 @group(0) @binding(3) var<storage, read_write> states: array<CandidateState>;
 @group(0) @binding(4) var<storage, read_write> kc_out: array<KcOut>;
+// The chunk's clock, written by the host per submission (dynamics.rs time): the kernel does
+// no time arithmetic a compiler could reassociate.
+@group(0) @binding(5) var<storage, read> clock: array<Clock>;
 
 // ---------------------------------------------------------------- small linear algebra
 
@@ -679,7 +689,8 @@ fn bump_main(@builtin(global_invocation_id) gid: vec3<u32>) {
     var scratch: Aux;
     let end = min(chunk.end_step, P.steps + 1u);
     for (var n = chunk.first_step; n < end; n++) {
-        let t = f32(n) * dt;
+        let tc = clock[n - chunk.first_step];
+        let t = tc.t;
         let k1 = rhs(&cand, t, y, &aux);
         if (diverged(y, &aux)) {
             st.status = 1u;
@@ -690,8 +701,8 @@ fn bump_main(@builtin(global_invocation_id) gid: vec3<u32>) {
         if (n == P.steps) {
             break;
         }
-        let t_half = (f32(n) + 0.5) * dt;
-        let t_next = f32(n + 1u) * dt;
+        let t_half = tc.t_half;
+        let t_next = tc.t_next;
         let k2 = rhs(&cand, t_half, axpy(y, half, k1), &scratch);
         let k3 = rhs(&cand, t_half, axpy(y, half, k2), &scratch);
         let k4 = rhs(&cand, t_next, axpy(y, dt, k3), &scratch);

@@ -67,6 +67,8 @@ pub struct ModelT<T> {
     pub tire: TireT<T>,
     pub road: RoadT<T>,
     pub dt: T,
+    /// dt in f64, for the clock (`time`).
+    pub dt64: f64,
     pub steps: u32,
     pub limit_extension: T,
     pub limit_rotation: T,
@@ -116,6 +118,7 @@ impl<T: Real> ModelT<T> {
             tire: TireT::new(&p.tire, m.tire.k_r, m.tire.h0),
             road: RoadT::new(&p.event),
             dt: T::c(p.event.step),
+            dt64: p.event.step,
             steps: p.event.steps,
             limit_extension: T::c(p.limits.extension),
             limit_rotation: T::c(p.limits.rotation),
@@ -459,6 +462,18 @@ fn diverged<T: Real>(m: &ModelT<T>, y: &State<T>, aux: &Aux<T>) -> bool {
     !(ext_ok && rot_ok && vert_ok && aux.a_x.is_finite())
 }
 
+/// The time of (fractional) step `step`: step * dt, never accumulated, computed in f64 and
+/// rounded once to T. In f32 the product f32(n) * f32(dt) is biased (f32(1e-4) is 2.5e-8
+/// low), and a split product is no cure on a GPU, whose compiler may factor it back; the bias
+/// moved the road by about 1e-8 m at the bump, enough to move a ray's touchdown (where its
+/// damping force jumps, MODEL.md 4.4) across an RK4 stage time and change r4 by 1.3e-4
+/// against f64 for some designs. The kernel reads these same values from a table the host
+/// writes for each chunk (`backend::gpu::layout::GpuClock`).
+#[inline(always)]
+pub fn time<T: Real>(dt: f64, step: f64) -> T {
+    T::c(step * dt)
+}
+
 /// Integrates the event from the design state with classic RK4, sampling every step
 /// (t = step * dt) into `obs`. Returns `Diverged` at the first bad sample.
 pub fn integrate<T: Real, O: Observer<T>>(
@@ -480,7 +495,7 @@ pub fn integrate<T: Real, O: Observer<T>>(
     let mut aux = Aux::default();
     let mut scratch = Aux::default();
     for n in 0..=m.steps {
-        let t = T::c(n as f64) * dt;
+        let t = time(m.dt64, n as f64);
         rhs(m, cand, t, &y, &mut k1, &mut aux);
         if diverged(m, &y, &aux) {
             return Status::Diverged { step: n };
@@ -489,8 +504,8 @@ pub fn integrate<T: Real, O: Observer<T>>(
         if n == m.steps {
             break;
         }
-        let t_half = T::c(n as f64 + 0.5) * dt;
-        let t_next = T::c((n + 1) as f64) * dt;
+        let t_half = time(m.dt64, n as f64 + 0.5);
+        let t_next = time(m.dt64, (n + 1) as f64);
         for i in 0..N_STATE {
             tmp[i] = y[i] + half * k1[i];
         }

@@ -128,6 +128,24 @@ fn gpu_flags_diverging_candidates_and_leaves_their_neighbours_unchanged() {
     assert_eq!(out[5].dynamic.status, Status::Diverged { step: 0 });
 }
 
+/// Regression: the kernel's clock was step * dt in f32 (biased 2.5e-8 low, and a split
+/// product was factored back by the driver's compiler), which moved this design's r4 by
+/// 1.3e-4 from f64. The host now writes each chunk's clock.
+#[test]
+fn gpu_clock_tracks_f64_through_a_touchdown() {
+    let Some(mut g) = gpu("gpu_clock_tracks_f64_through_a_touchdown") else {
+        return;
+    };
+    let m = Model::paper();
+    let d = [super::physics::touchdown_sensitive_design(&m)];
+    let a = g.evaluate(&m, &d, &NoProgress).unwrap();
+    let b = CpuBackend::new(Precision::F64)
+        .evaluate(&m, &d, &NoProgress)
+        .unwrap();
+    let rel = (a[0].dynamic.r4 - b[0].dynamic.r4).abs() / b[0].dynamic.r4;
+    assert!(rel < 1e-5, "gpu r4 off by {rel:e}");
+}
+
 /// Regression: llvmpipe leaves a loop silently once an invocation has run 65535 loop
 /// iterations in one dispatch, so a long chunk came back with ~215 of 301 samples. The backend
 /// caps chunks on software adapters and checks every candidate's sample count.

@@ -229,3 +229,39 @@ fn an_absurd_step_size_flags_every_candidate_without_panicking() {
         assert!(o.r4.is_nan());
     }
 }
+
+/// A design whose r4 jumps by 1.3e-4 when the bump moves by 1e-7 m: a ray's touchdown on the
+/// rising flank (where its damping force jumps, MODEL.md 4.4) falls next to an RK4 stage time.
+pub fn touchdown_sensitive_design(m: &Model) -> Design {
+    Design::from_kn_per_mm(
+        &[
+            3.32091703714515,
+            3.079575952113663,
+            0.3865312036516425,
+            0.1844824584989749,
+            1.4582567713488852,
+        ],
+        &m.params.design,
+    )
+    .unwrap()
+}
+
+/// Regression: the f32 clock was f32(n) * f32(dt), 2.5e-8 low (f32(1e-4) is), which moved
+/// the road by 1e-8 m at the bump and this design's f32 r4 by 1.3e-4 from f64. Time is now
+/// n * dt in f64 rounded once (`dynamics::time`).
+#[test]
+fn f32_clock_has_no_bias_and_tracks_f64_through_a_touchdown() {
+    use silentblock::model::dynamics::time;
+    for n in [1u32, 3, 300, 4567, 10_000] {
+        for f in [0.0, 0.5] {
+            let t = time::<f32>(1e-4, n as f64 + f);
+            assert_eq!(t, ((n as f64 + f) * 1e-4) as f32);
+        }
+    }
+    let m = Model::paper();
+    let d = touchdown_sensitive_design(&m);
+    let a = simulate(&ModelT::<f64>::new(&m), &Candidate::new(&m, &d));
+    let b = simulate(&ModelT::<f32>::new(&m), &Candidate::new(&m, &d));
+    let rel = (b.r4 - a.r4).abs() / a.r4;
+    assert!(rel < 1e-5, "f32 r4 off by {rel:e}");
+}

@@ -101,6 +101,33 @@ pub struct GpuChunk {
     pub _pad: u32,
 }
 
+/// The clock of one step of a chunk (storage, binding 5, written per submission): t(n),
+/// t(n + 1/2), t(n + 1), each `dynamics::time`, so the kernel does no time arithmetic that a
+/// compiler could reassociate.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub struct GpuClock {
+    pub t: f32,
+    pub t_half: f32,
+    pub t_next: f32,
+    pub _pad: f32,
+}
+
+impl GpuClock {
+    /// The clock of steps first..end.
+    pub fn chunk(dt: f64, first: u32, end: u32) -> Vec<Self> {
+        use crate::model::dynamics::time;
+        (first..end)
+            .map(|n| Self {
+                t: time(dt, n as f64),
+                t_half: time(dt, n as f64 + 0.5),
+                t_next: time(dt, (n + 1) as f64),
+                _pad: 0.0,
+            })
+            .collect()
+    }
+}
+
 /// Per-candidate constants (storage, binding 2).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
@@ -164,6 +191,7 @@ const _: () = {
     assert!(std::mem::offset_of!(GpuParams, rays) % 16 == 0);
     assert!(std::mem::size_of::<GpuChunk>() == 16);
     assert!(std::mem::size_of::<GpuDesign>() == 40);
+    assert!(std::mem::size_of::<GpuClock>() == 16);
     assert!(std::mem::size_of::<GpuWelford>() == 24);
     assert!(std::mem::size_of::<GpuState>() == 196);
     assert!(std::mem::size_of::<GpuKc>() == 32);
@@ -440,6 +468,7 @@ mod tests {
                 rays,
             ]
         );
+        check_layout!(&module, "Clock", GpuClock, [t, t_half, t_next, _pad]);
         check_layout!(
             &module,
             "Chunk",

@@ -13,7 +13,10 @@ use wgpu::util::DeviceExt;
 
 use super::{Backend, BackendError, Evaluation, Progress};
 use crate::model::{Design, Model, kc};
-use layout::{GpuChunk, GpuDesign, GpuKc, GpuParams, GpuState, MAX_RAYS, WORKGROUP_SIZE};
+use layout::{GpuChunk, GpuClock, GpuDesign, GpuKc, GpuParams, GpuState, MAX_RAYS, WORKGROUP_SIZE};
+
+/// Most steps one submission holds (the size of the clock buffer).
+pub const MAX_STEPS_PER_SUBMIT: u32 = 10_000;
 
 /// The kernel source, compiled into the binary.
 pub const SHADER: &str = include_str!("../../../shaders/bump.wgsl");
@@ -187,6 +190,7 @@ impl GpuContext {
                 entry(2, storage(true)),
                 entry(3, storage(false)),
                 entry(4, storage(false)),
+                entry(5, storage(true)),
             ],
         });
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -276,6 +280,7 @@ pub struct GpuBackend {
     pub options: GpuOptions,
     params: wgpu::Buffer,
     chunk: wgpu::Buffer,
+    clock: wgpu::Buffer,
     buffers: Option<Buffers>,
     /// Steps per submission found by the last adaptive run (kept as the next start).
     adapted_steps: u32,
@@ -303,11 +308,18 @@ impl GpuBackend {
                 contents: bytemuck::bytes_of(&GpuChunk::default()),
                 usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             });
+        let clock = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("clock"),
+            size: MAX_STEPS_PER_SUBMIT as u64 * std::mem::size_of::<GpuClock>() as u64,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
         Self {
             ctx,
             options,
             params,
             chunk,
+            clock,
             buffers: None,
             adapted_steps: 16,
         }
@@ -365,6 +377,10 @@ impl GpuBackend {
                 wgpu::BindGroupEntry {
                     binding: 4,
                     resource: kc.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 5,
+                    resource: self.clock.as_entire_binding(),
                 },
             ],
         });
@@ -465,7 +481,7 @@ impl GpuBackend {
         let cap = if self.ctx.is_software() && !self.options.ignore_software_limit {
             software_steps_limit(model.params.tire.ray_count)
         } else {
-            u32::MAX
+            MAX_STEPS_PER_SUBMIT
         };
         let mut first = 0u32;
         let mut steps = self
@@ -475,6 +491,10 @@ impl GpuBackend {
             .clamp(1, cap);
         while first < samples {
             let end = first.saturating_add(steps).min(samples);
+            let clock = GpuClock::chunk(model.params.event.step, first, end);
+            self.ctx
+                .queue
+                .write_buffer(&self.clock, 0, bytemuck::cast_slice(&clock));
             let t0 = Instant::now();
             let bump = &self.ctx.bump;
             self.dispatch(
@@ -491,7 +511,7 @@ impl GpuBackend {
             progress.update(*done, total);
             if self.options.steps_per_submit.is_none() {
                 let rate = (end - first) as f64 / elapsed.max(1e-6);
-                let next = (rate * self.options.target_submit_s).clamp(1.0, 10_000.0);
+                let next = (rate * self.options.target_submit_s).clamp(1.0, cap as f64);
                 // Grow at most 4x per submission so one slow chunk is never a surprise.
                 steps = (next as u32).min(steps.saturating_mul(4)).clamp(1, cap);
                 self.adapted_steps = steps;
