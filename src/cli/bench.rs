@@ -14,9 +14,13 @@ pub(super) fn run(
     n: usize,
     seed: u64,
     choice: BackendChoice,
+    rounds: usize,
 ) -> Result<(), CliError> {
     if n == 0 {
         return Err(CliError::Input("--n: must be at least 1".into()));
+    }
+    if rounds == 0 {
+        return Err(CliError::Input("--rounds: must be at least 1".into()));
     }
     let model = &inputs.model;
     let designs = uniform_log(&model.params.design, n, seed);
@@ -29,33 +33,34 @@ pub(super) fn run(
             .num_threads(1)
             .build()
             .map_err(|e| CliError::Failed(e.to_string()))?;
-        let one = pool
-            .install(|| timed(&mut cpu, model, &designs, &Bar::new("1 thread")))
-            .map_err(fail)?;
-        let all = timed(
-            &mut cpu,
-            model,
-            &designs,
-            &Bar::new(&format!("{threads} threads")),
-        )
-        .map_err(fail)?;
-        let ratio = all.candidates_per_s / one.candidates_per_s;
+        // Rounds alternate so that load from elsewhere on a shared machine hits both alike;
+        // the best round of each counts.
+        let (mut one, mut all) = (0.0f64, 0.0f64);
+        for round in 1..=rounds {
+            let label = format!("1 thread {round}/{rounds}");
+            let r = pool
+                .install(|| timed(&mut cpu, model, &designs, &Bar::new(&label)))
+                .map_err(fail)?;
+            one = one.max(r.candidates_per_s);
+            let label = format!("{threads} threads {round}/{rounds}");
+            let r = timed(&mut cpu, model, &designs, &Bar::new(&label)).map_err(fail)?;
+            all = all.max(r.candidates_per_s);
+        }
+        let ratio = all / one;
         if inputs.json {
             inputs.print_json(&json!({
                 "backend": "cpu",
                 "n": n,
                 "threads": threads,
-                "candidates_per_s_1_thread": one.candidates_per_s,
-                "candidates_per_s_all_threads": all.candidates_per_s,
+                "candidates_per_s_1_thread": one,
+                "candidates_per_s_all_threads": all,
+                "rounds": rounds,
                 "ratio": ratio,
             }));
         } else {
-            println!("cpu f64 reference, {n} designs");
-            println!("1 thread     {:>12.1} candidates/s", one.candidates_per_s);
-            println!(
-                "{threads} threads    {:>12.1} candidates/s",
-                all.candidates_per_s
-            );
+            println!("cpu f64 reference, {n} designs, best of {rounds} alternating rounds");
+            println!("1 thread     {one:>12.1} candidates/s");
+            println!("{threads} threads    {all:>12.1} candidates/s");
             println!("ratio        {ratio:>12.3}");
         }
         return Ok(());

@@ -88,6 +88,9 @@ pub enum Command {
         /// `cpu`: thread scaling of the CPU reference; `gpu`/`auto`: GPU against CPU.
         #[arg(long, value_enum, default_value = "gpu")]
         backend: BackendChoice,
+        /// Alternating rounds of the CPU thread-scaling measurement (the best of each counts).
+        #[arg(long, default_value_t = 3)]
+        rounds: usize,
     },
 }
 
@@ -193,7 +196,12 @@ fn run(cli: &Cli) -> Result<(), CliError> {
         ),
         Command::Modes { design } => modes::run(&inputs, &inputs.design(design)?),
         Command::Verify { n, seed } => verify::run(&inputs, *n, *seed),
-        Command::Bench { n, seed, backend } => bench::run(&inputs, *n, *seed, *backend),
+        Command::Bench {
+            n,
+            seed,
+            backend,
+            rounds,
+        } => bench::run(&inputs, *n, *seed, *backend, *rounds),
     }
 }
 
