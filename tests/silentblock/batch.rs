@@ -6,7 +6,7 @@ use silentblock::model::{Design, Model, Outcome, Status};
 use silentblock::search::sample::uniform_log;
 
 /// Every number of an outcome as bits, so equality means bitwise equality.
-fn bits(o: &Outcome) -> Vec<u64> {
+pub fn bits(o: &Outcome) -> Vec<u64> {
     let mut v: Vec<u64> = o
         .dynamic_outputs()
         .iter()
@@ -58,27 +58,34 @@ pub fn batch_with_bad_candidates(m: &Model) -> (Vec<Design>, [usize; 2]) {
     (designs, [2, 5])
 }
 
-#[test]
-fn diverging_candidates_are_flagged_and_leave_their_neighbours_unchanged() {
-    let m = Model::paper();
-    let (designs, bad) = batch_with_bad_candidates(&m);
-    let out = CpuBackend::new(Precision::F64)
-        .evaluate(&m, &designs, &NoProgress)
-        .unwrap();
+/// The one test body of diverging candidates, run against every backend: each bad candidate
+/// is flagged diverged (NaN outputs), the NaN one at its first sample, and every healthy
+/// neighbour is bitwise what the same backend gives for it alone.
+pub fn check_bad_candidates_are_isolated(backend: &mut dyn Backend, m: &Model) {
+    let (designs, bad) = batch_with_bad_candidates(m);
+    let out = backend.evaluate(m, &designs, &NoProgress).unwrap();
     for (i, e) in out.iter().enumerate() {
         if bad.contains(&i) {
             assert!(
                 matches!(e.dynamic.status, Status::Diverged { .. }),
-                "candidate {i}: {:?}",
+                "{}: candidate {i}: {:?}",
+                backend.describe(),
                 e.dynamic.status
             );
             assert!(e.dynamic.r4.is_nan());
         } else {
-            let alone = simulate_batch::<f64>(&m, &designs[i..=i], &NoProgress);
-            assert_eq!(bits(&e.dynamic), bits(&alone[0]), "candidate {i}");
+            assert_eq!(e.dynamic.status, Status::Ok);
+            let alone = backend.evaluate(m, &designs[i..=i], &NoProgress).unwrap();
+            assert_eq!(bits(&e.dynamic), bits(&alone[0].dynamic), "candidate {i}");
         }
     }
-    // The NaN candidate is caught at its first sample; the stiff one within a few steps.
     assert_eq!(out[5].dynamic.status, Status::Diverged { step: 0 });
+    // The stiff one within a few steps.
     assert!(matches!(out[2].dynamic.status, Status::Diverged { step } if step < 100));
+}
+
+#[test]
+fn diverging_candidates_are_flagged_and_leave_their_neighbours_unchanged() {
+    let m = Model::paper();
+    check_bad_candidates_are_isolated(&mut CpuBackend::new(Precision::F64), &m);
 }

@@ -7,16 +7,11 @@ use silentblock::model::{Design, Model, Params, Status};
 use silentblock::run::verify::agreement;
 use silentblock::search::sample::uniform_log;
 
-use super::batch::batch_with_bad_candidates;
+use super::batch::check_bad_candidates_are_isolated;
 use super::common::gpu;
 
 fn bits(e: &Evaluation) -> Vec<u64> {
-    let mut v: Vec<u64> = e
-        .dynamic
-        .dynamic_outputs()
-        .iter()
-        .map(|(_, x)| x.to_bits())
-        .collect();
+    let mut v = super::batch::bits(&e.dynamic);
     v.push(e.kc.r1.response.to_bits());
     v.push(e.kc.r5.response.to_bits());
     v
@@ -109,23 +104,7 @@ fn gpu_flags_diverging_candidates_and_leaves_their_neighbours_unchanged() {
     else {
         return;
     };
-    let m = short_model();
-    let (designs, bad) = batch_with_bad_candidates(&m);
-    let out = g.evaluate(&m, &designs, &NoProgress).unwrap();
-    for (i, e) in out.iter().enumerate() {
-        if bad.contains(&i) {
-            assert!(
-                matches!(e.dynamic.status, Status::Diverged { .. }),
-                "candidate {i}: {:?}",
-                e.dynamic.status
-            );
-        } else {
-            assert_eq!(e.dynamic.status, Status::Ok);
-            let alone = g.evaluate(&m, &designs[i..=i], &NoProgress).unwrap();
-            assert_eq!(bits(e), bits(&alone[0]), "candidate {i}");
-        }
-    }
-    assert_eq!(out[5].dynamic.status, Status::Diverged { step: 0 });
+    check_bad_candidates_are_isolated(&mut *g, &short_model());
 }
 
 /// Regression: the kernel's clock was step * dt in f32 (biased 2.5e-8 low, and a split
