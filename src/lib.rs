@@ -2,8 +2,9 @@
 //! suspension, with a CPU reference (f64, rayon) and a WGSL kernel (wgpu) for large batches.
 //!
 //! Layers, lowest first: [`model`] (physics, CPU reference) -> [`backend`] (batch evaluation
-//! on CPU or GPU) -> [`report`] (tables, traces, plots) -> `cli`. Nothing lower imports
-//! anything higher.
+//! on CPU or GPU) -> [`search`] (samplers) -> [`run`] (verification, timed runs) ->
+//! [`report`] (traces, plots) -> [`cli`]. [`scenario`] reads parameter files for the model.
+//! Nothing lower imports anything higher.
 
 pub mod backend;
 pub mod cli;

@@ -15,6 +15,9 @@ use super::{Backend, BackendError, Evaluation, Progress};
 use crate::model::{Design, Model, kc};
 use layout::{GpuChunk, GpuClock, GpuDesign, GpuKc, GpuParams, GpuState, MAX_RAYS, WORKGROUP_SIZE};
 
+/// Samples an event may have on the GPU: its statistics count them in f32, exact below 2^24.
+pub const MAX_SAMPLES: u32 = 1 << 24;
+
 /// Most steps one submission holds (the size of the clock buffer).
 pub const MAX_STEPS_PER_SUBMIT: u32 = 10_000;
 
@@ -53,6 +56,10 @@ pub enum GpuError {
     Incomplete { index: usize, got: u64, want: u64 },
     #[error("the six element lines are linearly dependent: the K&C rig has no dual basis")]
     DependentLines,
+    #[error(
+        "the event has {0} steps; the f32 kernel counts samples exactly only below {MAX_SAMPLES}"
+    )]
+    TooManySteps(u32),
 }
 
 /// Tuning of the submission pattern; the defaults suit any device.
@@ -543,28 +550,15 @@ impl GpuBackend {
         if rays > MAX_RAYS {
             return Err(GpuError::TooManyRays(rays));
         }
+        if model.params.event.steps >= MAX_SAMPLES {
+            return Err(GpuError::TooManySteps(model.params.event.steps));
+        }
         let basis = kc::DualBasis::new(model).ok_or(GpuError::DependentLines)?;
         let params = GpuParams::new(model, &basis);
         self.ctx
             .queue
             .write_buffer(&self.params, 0, bytemuck::bytes_of(&params));
         Ok(())
-    }
-
-    /// The kernel's raw final states of one sub-batch (for tests that compare trajectories
-    /// with the CPU's f32 run).
-    pub fn final_states(
-        &mut self,
-        model: &Model,
-        designs: &[Design],
-    ) -> Result<Vec<GpuState>, GpuError> {
-        self.upload_params(model)?;
-        let mut done = 0;
-        let total = designs.len() as u64 * (model.params.event.steps as u64 + 1);
-        let sub = &designs[..designs.len().min(self.batch_limit())];
-        Ok(self
-            .run_sub_batch(model, sub, &mut done, total, &super::NoProgress)?
-            .0)
     }
 
     /// Candidates per sub-batch: the device's limit, or the option's cap.
