@@ -328,11 +328,7 @@ fn ray_bump(j: u32, hub: vec2<f32>, hub_vel: vec2<f32>, bump_start: f32) -> vec2
         on_flat = false;
     }
     if (on_flat) {
-        let delta = (ray.z - hub.y) * inv_c;
-        if (delta > 0.0) {
-            return vec2<f32>(delta, -hub_vel.y * inv_c);
-        }
-        return vec2<f32>(0.0, 0.0);
+        return ray_flat(j, hub, hub_vel);
     }
     if (rho < P.r0) {
         let n_dot_u = normal.x * s - normal.y * c;

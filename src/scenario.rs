@@ -976,7 +976,7 @@ pub fn validate(p: &Params, origin: &str) -> Result<(), ScenarioError> {
     let baseline_ok = c.array("baseline_kn_per_mm", &d.baseline, KnPerMm, Positive);
     if baseline_ok && bounds_ok {
         for (i, &ki) in d.baseline.iter().enumerate() {
-            if !(lo <= ki && ki <= hi) {
+            if !d.contains(ki) {
                 c.fail(
                     &["baseline_kn_per_mm"],
                     user_array(KnPerMm, &d.baseline),

@@ -42,8 +42,7 @@ impl Design {
                     value: v,
                 });
             }
-            // A tolerance of a part in 1e12 lets the bounds themselves round-trip through kN/mm.
-            if v < lo * (1.0 - 1e-12) || v > hi * (1.0 + 1e-12) {
+            if !space.contains(v * KN_PER_MM) {
                 return Err(DesignError::OutOfBounds {
                     index: i + 1,
                     value: v,

@@ -322,6 +322,15 @@ impl Default for KcSpec {
     }
 }
 
+impl DesignSpace {
+    /// Whether a stiffness (N/m) lies in the box. A tolerance of a part in 1e12 lets the
+    /// bounds themselves round-trip through kN/mm; NaN is outside.
+    pub fn contains(&self, k: f64) -> bool {
+        let [lo, hi] = self.bounds;
+        k >= lo * (1.0 - 1e-12) && k <= hi * (1.0 + 1e-12)
+    }
+}
+
 impl Default for DesignSpace {
     fn default() -> Self {
         Self {

@@ -147,16 +147,11 @@ impl<T: Real> TireT<T> {
         near: bool,
     ) -> (T, T) {
         let zero = T::zero();
-        let inv_c = self.inv_cos[j];
         if !near {
             // Flat road only: the common case, kept short.
-            let delta = (self.flat[j] - hub[1]) * inv_c;
-            return if delta > zero {
-                (delta, -hub_vel[1] * inv_c)
-            } else {
-                (zero, zero)
-            };
+            return self.flat_contact(j, hub[1], hub_vel[1]);
         }
+        let inv_c = self.inv_cos[j];
         let (s, c) = (self.sin[j], self.cos[j]);
         // Hub height above the flat road, and the flat-road hit.
         let oz = hub[1] + self.h0;
@@ -171,47 +166,53 @@ impl<T: Real> TireT<T> {
             rho = rho_flat;
             on_flat = true;
         }
-        {
-            let rise = flank_hit(
-                [bump_start, zero],
-                [road.half_base, road.height],
-                s,
-                c,
-                hub[0],
-                oz,
-            );
-            if rise < rho {
-                rho = rise;
-                normal = road.n_rise;
-                on_flat = false;
-            }
-            let fall = flank_hit(
-                [bump_start + road.half_base, road.height],
-                [road.half_base, -road.height],
-                s,
-                c,
-                hub[0],
-                oz,
-            );
-            if fall < rho {
-                rho = fall;
-                normal = road.n_fall;
-                on_flat = false;
-            }
+        let rise = flank_hit(
+            [bump_start, zero],
+            [road.half_base, road.height],
+            s,
+            c,
+            hub[0],
+            oz,
+        );
+        if rise < rho {
+            rho = rise;
+            normal = road.n_rise;
+            on_flat = false;
+        }
+        let fall = flank_hit(
+            [bump_start + road.half_base, road.height],
+            [road.half_base, -road.height],
+            s,
+            c,
+            hub[0],
+            oz,
+        );
+        if fall < rho {
+            rho = fall;
+            normal = road.n_fall;
+            on_flat = false;
         }
         if on_flat {
-            let delta = (self.flat[j] - hub[1]) * inv_c;
-            if delta > zero {
-                (delta, -hub_vel[1] * inv_c)
-            } else {
-                (zero, zero)
-            }
+            self.flat_contact(j, hub[1], hub_vel[1])
         } else if rho < self.r0 {
             let n_dot_u = normal[0] * s - normal[1] * c;
             let rate = (normal[0] * (hub_vel[0] + road.speed) + normal[1] * hub_vel[1]) / n_dot_u;
             (self.r0 - rho, rate)
         } else {
             (zero, zero)
+        }
+    }
+
+    /// Deflection and rate of ray j on the flat road, without cancellation in f32:
+    /// (R0 cos - h0 - hub_z) / cos.
+    #[inline(always)]
+    pub fn flat_contact(&self, j: usize, hub_z: T, hub_vz: T) -> (T, T) {
+        let inv_c = self.inv_cos[j];
+        let delta = (self.flat[j] - hub_z) * inv_c;
+        if delta > T::zero() {
+            (delta, -hub_vz * inv_c)
+        } else {
+            (T::zero(), T::zero())
         }
     }
 

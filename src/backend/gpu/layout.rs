@@ -332,6 +332,11 @@ impl GpuState {
         }
     }
 
+    /// Samples this candidate has taken.
+    pub fn samples(&self) -> u64 {
+        self.a_x.host().count() as u64
+    }
+
     /// The outcome, finished exactly as the CPU finishes its statistics.
     pub fn outcome(&self, model: &Model) -> Outcome {
         if self.status != 0 {

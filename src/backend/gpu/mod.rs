@@ -529,10 +529,10 @@ impl GpuBackend {
         let states = self.read_back::<GpuState>(&b.states, &b.read_states, n)?;
         // Every candidate that did not diverge must have taken every sample.
         for (index, s) in states.iter().enumerate() {
-            if s.status == 0 && (s.a_x.n + s.a_x.block_n) as u64 != samples as u64 {
+            if s.status == 0 && s.samples() != samples as u64 {
                 return Err(GpuError::Incomplete {
                     index,
-                    got: (s.a_x.n + s.a_x.block_n) as u64,
+                    got: s.samples(),
                     want: samples as u64,
                 });
             }
