@@ -8,6 +8,7 @@ pub mod design;
 pub mod dynamics;
 pub mod kc;
 pub mod modes;
+pub mod objectives;
 pub mod outcome;
 pub mod params;
 pub mod real;

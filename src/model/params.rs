@@ -15,6 +15,13 @@ pub const MODULE: usize = 5;
 /// Number of rods, and of design variables.
 pub const RODS: usize = 5;
 
+/// Most tire rays a scenario may have: the GPU kernel's uniform holds this many (one
+/// definition for the scenario's rule and the kernel's buffer).
+pub const MAX_RAYS: usize = 255;
+/// Most RK4 steps of one event: its steps + 1 samples are counted exactly in f32 (below 2^24)
+/// by the kernel's statistics. The scenario's rule and the GPU backend both read this.
+pub const MAX_STEPS: u32 = (1 << 24) - 1;
+
 /// Complete parameter set of one scenario (SI units throughout).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Params {
@@ -134,6 +141,9 @@ pub struct Tire {
     pub vertical_rate: f64,
     /// Half-width of the central difference that defines k_tz, m. Default 1 mm.
     pub calibration_step: f64,
+    /// Contact ramp delta_s, m: a ray's damping grows from nothing at touchdown to its full
+    /// value over this deflection, c_j = min(1, delta_j / delta_s). Default 1 mm (MODEL.md 1.1).
+    pub contact_ramp: f64,
 }
 
 /// Rod bushing damping (MODEL.md section 2).
@@ -152,6 +162,9 @@ pub struct BumpEvent {
     pub bump_height: f64,
     /// Bump base length, m. Default 0.20.
     pub bump_base: f64,
+    /// Radius r_f of the arcs that round the bump's two feet and its apex, m. Default 10 mm
+    /// (MODEL.md 1.1); 0 gives sharp corners.
+    pub fillet_radius: f64,
     /// Distance of the bump's start ahead of the hub at t = 0, m. Default 0.5.
     pub lead: f64,
     /// Fixed RK4 step dt, s. Default 1e-4.
@@ -280,6 +293,7 @@ impl Default for Tire {
             damping: 5.8e-4,
             vertical_rate: 280.0 * N_PER_MM,
             calibration_step: 1.0 * MM,
+            contact_ramp: 1.0 * MM,
         }
     }
 }
@@ -296,6 +310,7 @@ impl Default for BumpEvent {
             speed: 60.0 / 3.6,
             bump_height: 0.05,
             bump_base: 0.20,
+            fillet_radius: 10.0 * MM,
             lead: 0.5,
             step: 1e-4,
             steps: 10_000,
