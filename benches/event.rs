@@ -2,7 +2,8 @@
 //! in candidates per second.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use silentblock::model::dynamics::{Candidate, ModelT, simulate};
+use silentblock::model::dynamics::{Candidate, ModelT};
+use silentblock::model::event::simulate;
 use silentblock::model::kc::{self, DualBasis};
 use silentblock::model::{Design, Model};
 use silentblock::search::sample::uniform_log;

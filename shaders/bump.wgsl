@@ -6,6 +6,8 @@ const N_STATE: u32 = 17u;
 const RODS: u32 = 5u;
 const MODULE: u32 = 5u;
 const NO_HIT: f32 = 1e30;
+// Steps between the folds of the state's increments into the state (dynamics.rs FOLD_STEPS).
+const FOLD_STEPS: u32 = 32u;
 
 // State layout (dynamics.rs).
 const X_A: u32 = 0u;
@@ -31,6 +33,9 @@ struct Params {
     kc_loads: array<vec4<f32>, 6>,
     kc_support: array<vec4<f32>, 2>,
     kc_rows: array<vec4<f32>, 6>,
+    arcs: array<vec4<f32>, 3>,
+    flank_spans: vec4<f32>,
+    flank_normals: vec4<f32>,
     coil_rate: f32,
     spring_preload: f32,
     bumper_gap: f32,
@@ -42,11 +47,9 @@ struct Params {
     ext_knee: f32,
     ext_low: f32,
     ext_high: f32,
-    damper_on: f32,
     comp_knee: f32,
     comp_low: f32,
     comp_high: f32,
-    beta_b: f32,
     body_mass: f32,
     carrier_mass: f32,
     spin_momentum: f32,
@@ -56,26 +59,29 @@ struct Params {
     k_r: f32,
     k_ir: f32,
     beta_t: f32,
-    half_angle: f32,
+    inv_ramp: f32,
     spacing: f32,
-    reach: f32,
     speed: f32,
     bump_height: f32,
-    half_base: f32,
-    lead: f32,
-    n_rise_x: f32,
-    n_rise_z: f32,
-    n_fall_x: f32,
-    n_fall_z: f32,
+    slope: f32,
+    base: f32,
+    foot_reach: f32,
+    near_lo: f32,
+    near_hi: f32,
+    fillet: f32,
+    fillet2: f32,
+    rounded: u32,
+    flat_first: u32,
     dt: f32,
     limit_extension: f32,
     limit_rotation: f32,
     limit_vertical: f32,
-    tire_on: f32,
     vertical_rate: f32,
     steps: u32,
     ray_count: u32,
+    _pad: u32,
     rays: array<vec4<f32>, 256>,
+    rays_flat: array<vec4<f32>, 256>,
 }
 
 struct Chunk {
@@ -85,10 +91,11 @@ struct Chunk {
     _pad: u32,
 }
 
-struct Clock {
-    t: f32,
-    t_half: f32,
-    t_next: f32,
+// The bump's start at a step's three RK4 stage times (layout.rs GpuStep).
+struct Step {
+    road: f32,
+    road_half: f32,
+    road_next: f32,
     _pad: f32,
 }
 
@@ -108,6 +115,7 @@ struct Welford {
 
 struct CandidateState {
     y: array<f32, 17>,
+    y_acc: array<f32, 17>,
     a_x: Welford,
     a_z: Welford,
     fz: Welford,
@@ -137,9 +145,9 @@ struct KcOut {
 @group(0) @binding(2) var<storage, read> designs: array<Design>;
 @group(0) @binding(3) var<storage, read_write> states: array<CandidateState>;
 @group(0) @binding(4) var<storage, read_write> kc_out: array<KcOut>;
-// The chunk's clock, written by the host per submission (dynamics.rs time): the kernel does
-// no time arithmetic a compiler could reassociate.
-@group(0) @binding(5) var<storage, read> clock: array<Clock>;
+// The chunk's road positions, written by the host per submission in f64 rounded once
+// (dynamics.rs road_position): the kernel does no time or position arithmetic.
+@group(0) @binding(5) var<storage, read> step_table: array<Step>;
 
 // ---------------------------------------------------------------- small linear algebra
 
@@ -174,8 +182,8 @@ fn is_finite(x: f32) -> bool {
 
 // ---------------------------------------------------------------- rotation (dynamics.rs)
 
-// sin(x)/x; a polynomial below 0.5 (exact in f32 there), because GPU sin has only an absolute
-// error bound, which sin(x)/x would turn into a large relative one for small x.
+// sin(x)/x (dynamics.rs sinc); its series below 0.5 (exact in f32 there), because GPU sin has
+// only an absolute error bound, which sin(x)/x would turn into a large relative one for small x.
 fn sinc(x: f32) -> f32 {
     if (x < 0.5) {
         let x2 = x * x;
@@ -264,18 +272,40 @@ fn contact_half_width(hub_z: f32, top: f32) -> u32 {
     return centre;
 }
 
-fn flank_hit(p0: vec2<f32>, e: vec2<f32>, s: f32, c: f32, hub_x: f32, oz: f32) -> f32 {
-    let denom = s * e.y + c * e.x;
-    if (abs(denom) > 1e-12) {
-        let wx = p0.x - hub_x;
-        let wz = p0.y - oz;
-        let rho = (wx * e.y - wz * e.x) / denom;
-        let lambda = (-wx * c - wz * s) / denom;
-        if (rho >= 0.0 && lambda >= 0.0 && lambda <= 1.0) {
-            return rho;
+// The lift of a ray over the line z = slope (x - x0), rho_flat - rho, within `span`
+// (tire.rs line_lift).
+fn line_lift(slope: f32, x0: f32, span: vec2<f32>, s: f32, c: f32, x_flat: f32, rho_flat: f32) -> f32 {
+    let den = c + slope * s;
+    if (den > 0.0) {
+        let lift = slope * (x_flat - x0) / den;
+        let x = x_flat - lift * s;
+        if (lift <= rho_flat && x >= span.x && x <= span.y) {
+            return lift;
         }
     }
-    return NO_HIT;
+    return -NO_HIT;
+}
+
+// The lift of a ray over an arc (centre arc.xy, span arc.zw, radius^2 P.fillet2): the larger
+// root on the convex apex, the smaller on a concave foot (tire.rs arc_lift).
+fn arc_lift(arc: vec4<f32>, convex: bool, s: f32, c: f32, x_flat: f32, rho_flat: f32) -> f32 {
+    let dx = x_flat - arc.x;
+    let cz = arc.y;
+    let along = s * dx + c * cz;
+    let across = s * cz - c * dx;
+    let disc = P.fillet2 - across * across;
+    if (disc >= 0.0) {
+        let root = sqrt(disc);
+        var lift = along - root;
+        if (convex) {
+            lift = along + root;
+        }
+        let x = x_flat - lift * s;
+        if (lift <= rho_flat && x >= arc.z && x <= arc.w) {
+            return lift;
+        }
+    }
+    return -NO_HIT;
 }
 
 // Runs the body of a `for (var k = once(c); k < 1u; k++)` loop once where c holds, else not.
@@ -286,54 +316,90 @@ fn once(c: bool) -> u32 {
     return select(1u, 0u, c);
 }
 
-// (delta_j, d delta_j / dt) of ray j on flat road (tire.rs ray_contact, `near` false).
+// The contact ramp c = min(1, delta / delta_s) (tire.rs ramp).
+fn ramp(delta: f32) -> f32 {
+    return min(delta * P.inv_ramp, 1.0);
+}
+
+// (delta_j, w_j) of ray j on flat road (tire.rs flat_contact).
 fn ray_flat(j: u32, hub: vec2<f32>, hub_vel: vec2<f32>) -> vec2<f32> {
     let ray = P.rays[j];
     let delta = (ray.z - hub.y) * ray.w;
     if (delta > 0.0) {
-        return vec2<f32>(delta, -hub_vel.y * ray.w);
+        return vec2<f32>(delta, -ramp(delta) * hub_vel.y * ray.w);
     }
     return vec2<f32>(0.0, 0.0);
 }
 
-// (delta_j, d delta_j / dt) of ray j with the bump under the tire (tire.rs ray_contact,
-// `near` true): the first hit among the flat road and the two flanks.
-fn ray_bump(j: u32, hub: vec2<f32>, hub_vel: vec2<f32>, bump_start: f32) -> vec2<f32> {
+// One arc as a candidate: where it lifts the ray more than `best.x`, the new (lift,
+// normal x, normal z).
+fn arc_candidate(best: vec3<f32>, k: u32, convex: bool, s: f32, c: f32, x_flat: f32, rho_flat: f32) -> vec3<f32> {
+    let arc = P.arcs[k];
+    let l = arc_lift(arc, convex, s, c, x_flat, rho_flat);
+    if (l > best.x) {
+        let hx = x_flat - l * s - arc.x;
+        let hz = l * c - arc.y;
+        var sign = -1.0;
+        if (convex) {
+            sign = 1.0;
+        }
+        return vec3<f32>(l, sign * hx / P.fillet, sign * hz / P.fillet);
+    }
+    return best;
+}
+
+// (delta_j, w_j) of ray j with the bump under the tire (tire.rs ray_contact, `near` true):
+// the flat road's deflection plus the largest lift among the flat road, the two flanks and
+// the three arcs. `px` is the hub's x relative to the bump's start.
+fn ray_bump(j: u32, hub: vec2<f32>, hub_vel: vec2<f32>, px: f32) -> vec2<f32> {
     let ray = P.rays[j];
-    let inv_c = ray.w;
+    let flat = P.rays_flat[j];
     let s = ray.x;
     let c = ray.y;
-    let oz = hub.y + P.h0;
-    let rho_flat = oz * inv_c;
-    let x_flat = hub.x + rho_flat * s;
-    let bump_end = bump_start + P.half_base + P.half_base;
-    let flat_valid = x_flat <= bump_start || x_flat >= bump_end;
-    var rho = NO_HIT;
+    let x_flat = px + (hub.y * flat.x + flat.y);
+    let rho_flat = (hub.y + P.h0) * ray.w;
+    let flat_valid = x_flat <= -P.foot_reach || x_flat >= P.base + P.foot_reach;
+    if (flat_valid && P.flat_first != 0u) {
+        return ray_flat(j, hub, hub_vel);
+    }
+    var lift = -NO_HIT;
     var normal = vec2<f32>(0.0, 1.0);
     var on_flat = false;
     if (flat_valid) {
-        rho = rho_flat;
+        lift = 0.0;
         on_flat = true;
     }
-    let rise = flank_hit(vec2<f32>(bump_start, 0.0), vec2<f32>(P.half_base, P.bump_height), s, c, hub.x, oz);
-    if (rise < rho) {
-        rho = rise;
-        normal = vec2<f32>(P.n_rise_x, P.n_rise_z);
+    let rise = line_lift(P.slope, 0.0, P.flank_spans.xy, s, c, x_flat, rho_flat);
+    if (rise > lift) {
+        lift = rise;
+        normal = P.flank_normals.xy;
         on_flat = false;
     }
-    let fall = flank_hit(vec2<f32>(bump_start + P.half_base, P.bump_height), vec2<f32>(P.half_base, -P.bump_height), s, c, hub.x, oz);
-    if (fall < rho) {
-        rho = fall;
-        normal = vec2<f32>(P.n_fall_x, P.n_fall_z);
+    let fall = line_lift(-P.slope, P.base, P.flank_spans.zw, s, c, x_flat, rho_flat);
+    if (fall > lift) {
+        lift = fall;
+        normal = P.flank_normals.zw;
         on_flat = false;
+    }
+    if (P.rounded != 0u) {
+        var best = vec3<f32>(lift, normal);
+        best = arc_candidate(best, 0u, false, s, c, x_flat, rho_flat);
+        best = arc_candidate(best, 1u, true, s, c, x_flat, rho_flat);
+        best = arc_candidate(best, 2u, false, s, c, x_flat, rho_flat);
+        if (best.x > lift) {
+            lift = best.x;
+            normal = best.yz;
+            on_flat = false;
+        }
     }
     if (on_flat) {
         return ray_flat(j, hub, hub_vel);
     }
-    if (rho < P.r0) {
+    let delta = (ray.z - hub.y) * ray.w + lift;
+    if (delta > 0.0) {
         let n_dot_u = normal.x * s - normal.y * c;
         let rate = (normal.x * (hub_vel.x + P.speed) + normal.y * hub_vel.y) / n_dot_u;
-        return vec2<f32>(P.r0 - rho, rate);
+        return vec2<f32>(delta, ramp(delta) * rate);
     }
     return vec2<f32>(0.0, 0.0);
 }
@@ -342,7 +408,7 @@ fn ray_force(prev: vec2<f32>, cur: vec2<f32>, next: vec2<f32>) -> f32 {
     if (cur.x > 0.0) {
         let spring = P.k_r * cur.x + P.k_ir * (2.0 * cur.x - prev.x - next.x);
         let damper = P.k_r * cur.y + P.k_ir * (2.0 * cur.y - prev.y - next.y);
-        return max(spring + P.beta_t * damper, 0.0);
+        return max(spring + ramp(cur.x) * P.beta_t * damper, 0.0);
     }
     return 0.0;
 }
@@ -377,17 +443,17 @@ fn walk_flat(m: u32, hub: vec2<f32>, hub_vel: vec2<f32>) -> vec2<f32> {
     return vec2<f32>(0.0, fz);
 }
 
-fn walk_bump(m: u32, hub: vec2<f32>, hub_vel: vec2<f32>, bump_start: f32) -> vec2<f32> {
+fn walk_bump(m: u32, hub: vec2<f32>, hub_vel: vec2<f32>, px: f32) -> vec2<f32> {
     let c = centre_ray();
     let zero = vec2<f32>(0.0, 0.0);
     var fx = 0.0;
     var fz = 0.0;
-    let mid = ray_bump(c, hub, hub_vel, bump_start);
+    let mid = ray_bump(c, hub, hub_vel, px);
     var r_next = zero;
     var l_next = zero;
     if (m >= 1u) {
-        r_next = ray_bump(c + 1u, hub, hub_vel, bump_start);
-        l_next = ray_bump(c - 1u, hub, hub_vel, bump_start);
+        r_next = ray_bump(c + 1u, hub, hub_vel, px);
+        l_next = ray_bump(c - 1u, hub, hub_vel, px);
     }
     let f = ray_force(l_next, mid, r_next);
     fx -= f * P.rays[c].x;
@@ -400,8 +466,8 @@ fn walk_bump(m: u32, hub: vec2<f32>, hub_vel: vec2<f32>, bump_start: f32) -> vec
         r_next = zero;
         l_next = zero;
         if (u < m) {
-            r_next = ray_bump(c + u + 1u, hub, hub_vel, bump_start);
-            l_next = ray_bump(c - u - 1u, hub, hub_vel, bump_start);
+            r_next = ray_bump(c + u + 1u, hub, hub_vel, px);
+            l_next = ray_bump(c - u - 1u, hub, hub_vel, px);
         }
         let fr = ray_force(r_prev, r_cur, r_next);
         let fl = ray_force(l_next, l_cur, l_prev);
@@ -416,11 +482,10 @@ fn walk_bump(m: u32, hub: vec2<f32>, hub_vel: vec2<f32>, bump_start: f32) -> vec
     return vec2<f32>(fx, fz);
 }
 
-// Hub force (x, z) of the tire at time t (dynamics.rs tire_force).
-fn tire_force(t: f32, hub: vec2<f32>, hub_vel: vec2<f32>) -> vec2<f32> {
-    let bump_start = P.lead - P.speed * t;
-    let bump_end = bump_start + P.half_base + P.half_base;
-    let near = bump_start < hub.x + P.reach && bump_end > hub.x - P.reach;
+// Hub force (x, z) of the tire with the bump's start at road_x (dynamics.rs tire_force).
+fn tire_force(road_x: f32, hub: vec2<f32>, hub_vel: vec2<f32>) -> vec2<f32> {
+    let px = hub.x - road_x;
+    let near = px > P.near_lo && px < P.near_hi;
     var top = 0.0;
     if (near) {
         top = P.bump_height;
@@ -431,9 +496,9 @@ fn tire_force(t: f32, hub: vec2<f32>, hub_vel: vec2<f32>) -> vec2<f32> {
         f = walk_flat(m, hub, hub_vel);
     }
     for (var k = once(near); k < 1u; k++) {
-        f = walk_bump(m, hub, hub_vel, bump_start);
+        f = walk_bump(m, hub, hub_vel, px);
     }
-    return f * P.tire_on;
+    return f;
 }
 
 // ---------------------------------------------------------------- right-hand side
@@ -460,6 +525,15 @@ struct St {
 // x + a y
 fn axpy(x: St, a: f32, y: St) -> St {
     return St(x.body + a * y.body, x.q + a * y.q, x.th + a * y.th, x.vb + a * y.vb, x.om + a * y.om, x.sd + a * y.sd);
+}
+
+// x + y
+fn add_states(x: St, y: St) -> St {
+    return St(x.body + y.body, x.q + y.q, x.th + y.th, x.vb + y.vb, x.om + y.om, x.sd + y.sd);
+}
+
+fn zero_state() -> St {
+    return St(vec4<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0), 0.0);
 }
 
 // k1 + 2 (k2 + k3) + k4
@@ -530,15 +604,15 @@ fn element(
     if (j < RODS) {
         tension = el.d0.w + (*cand).k[j] * e + (*cand).c[j] * e_rate;
     } else {
-        let top_mount = P.top_mount_rate * (e - s_d) * P.damper_on;
+        let top_mount = P.top_mount_rate * (e - s_d);
         tension = top_mount - spring_force(-e);
-        s_d_rate = damper_rate(top_mount) * P.damper_on;
+        s_d_rate = damper_rate(top_mount);
     }
     let f = n * tension;
     return ElementForce(f, cross(arm, f), e, tension, s_d_rate);
 }
 
-fn rhs(cand: ptr<function, Design>, t: f32, y: St, aux: ptr<function, Aux>) -> St {
+fn rhs(cand: ptr<function, Design>, road_x: f32, y: St, aux: ptr<function, Aux>) -> St {
     let q = y.q;
     let th = y.th;
     let v_b = y.vb;
@@ -566,7 +640,7 @@ fn rhs(cand: ptr<function, Design>, t: f32, y: St, aux: ptr<function, Aux>) -> S
     (*aux).a_x = -force.x / P.body_mass;
     (*aux).a_z = -force.z / P.body_mass - P.gravity;
 
-    let tire = tire_force(t, vec2<f32>(q.x, q.z), vec2<f32>(v_b.x, v_b.z));
+    let tire = tire_force(road_x, vec2<f32>(q.x, q.z), vec2<f32>(v_b.x, v_b.z));
     (*aux).tire = tire;
 
     let centre = P.centre.xyz;
@@ -598,20 +672,34 @@ fn rhs(cand: ptr<function, Design>, t: f32, y: St, aux: ptr<function, Aux>) -> S
     );
 }
 
-fn finite3(v: vec3<f32>) -> bool {
-    return is_finite(v.x) && is_finite(v.y) && is_finite(v.z);
-}
-
-fn diverged(y: St, aux: ptr<function, Aux>) -> bool {
-    var ok = is_finite(y.body.x) && is_finite(y.body.y) && is_finite(y.body.z) && is_finite(y.body.w);
-    ok = ok && finite3(y.q) && finite3(y.th) && finite3(y.vb) && finite3(y.om) && is_finite(y.sd);
-    ok = ok && is_finite((*aux).a_x);
-    for (var j = 0u; j < 6u; j++) {
-        ok = ok && abs((*aux).ext[j]) < P.limit_extension;
+// Why a sampled state counts as diverged, as a code, 0 if it does not (dynamics.rs
+// divergence; outcome.rs DivergenceReason::code): the first non-finite state, a non-finite
+// acceleration, an element past the extension limit, the rotation, the vertical travels.
+fn divergence(y: St, aux: ptr<function, Aux>) -> u32 {
+    let v = store_state(y);
+    for (var i = 0u; i < N_STATE; i++) {
+        if (!is_finite(v[i])) {
+            return 1u + i;
+        }
     }
-    ok = ok && norm(y.th) < P.limit_rotation;
-    ok = ok && abs(y.body.y) < P.limit_vertical && abs(y.q.z) < P.limit_vertical;
-    return !ok;
+    if (!is_finite((*aux).a_x)) {
+        return 18u;
+    }
+    for (var j = 0u; j < 6u; j++) {
+        if (!(abs((*aux).ext[j]) < P.limit_extension)) {
+            return 20u + j;
+        }
+    }
+    if (!(norm(y.th) < P.limit_rotation)) {
+        return 30u;
+    }
+    if (!(abs(y.body.y) < P.limit_vertical)) {
+        return 31u;
+    }
+    if (!(abs(y.q.z) < P.limit_vertical)) {
+        return 32u;
+    }
+    return 0u;
 }
 
 // ---------------------------------------------------------------- statistics (outcome.rs)
@@ -680,16 +768,20 @@ fn bump_main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let dt = P.dt;
     let half = dt * 0.5;
     let sixth = dt / 6.0;
-    var y = load_state(st.y);
+    // The state as base + acc (dynamics.rs integrate): increments fold into base every
+    // FOLD_STEPS steps.
+    var base = load_state(st.y);
+    var acc = load_state(st.y_acc);
+    var y = add_states(base, acc);
     var aux: Aux;
     var scratch: Aux;
     let end = min(chunk.end_step, P.steps + 1u);
     for (var n = chunk.first_step; n < end; n++) {
-        let tc = clock[n - chunk.first_step];
-        let t = tc.t;
-        let k1 = rhs(&cand, t, y, &aux);
-        if (diverged(y, &aux)) {
-            st.status = 1u;
+        let road = step_table[n - chunk.first_step];
+        let k1 = rhs(&cand, road.road, y, &aux);
+        let code = divergence(y, &aux);
+        if (code != 0u) {
+            st.status = code;
             st.diverged_step = n;
             break;
         }
@@ -697,14 +789,18 @@ fn bump_main(@builtin(global_invocation_id) gid: vec3<u32>) {
         if (n == P.steps) {
             break;
         }
-        let t_half = tc.t_half;
-        let t_next = tc.t_next;
-        let k2 = rhs(&cand, t_half, axpy(y, half, k1), &scratch);
-        let k3 = rhs(&cand, t_half, axpy(y, half, k2), &scratch);
-        let k4 = rhs(&cand, t_next, axpy(y, dt, k3), &scratch);
-        y = axpy(y, sixth, rk4_sum(k1, k2, k3, k4));
+        let k2 = rhs(&cand, road.road_half, axpy(y, half, k1), &scratch);
+        let k3 = rhs(&cand, road.road_half, axpy(y, half, k2), &scratch);
+        let k4 = rhs(&cand, road.road_next, axpy(y, dt, k3), &scratch);
+        acc = axpy(acc, sixth, rk4_sum(k1, k2, k3, k4));
+        if ((n + 1u) % FOLD_STEPS == 0u) {
+            base = add_states(base, acc);
+            acc = zero_state();
+        }
+        y = add_states(base, acc);
     }
-    st.y = store_state(y);
+    st.y = store_state(base);
+    st.y_acc = store_state(acc);
     states[i] = st;
 }
 

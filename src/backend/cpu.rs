@@ -1,22 +1,16 @@
-//! The CPU reference backend: one candidate per rayon task, f64 (or f32 to mirror the kernel).
+//! The CPU backends: one candidate per rayon task, in f64 (the reference) or in f32 as the
+//! exact mirror of the kernel (its K&C by the kernel's dual basis, in f32).
 
 use std::sync::atomic::{AtomicU64, Ordering};
 
 use rayon::prelude::*;
 
-use super::{Backend, BackendError, Evaluation, Progress};
-use crate::model::dynamics::{Candidate, ModelT, simulate};
+use super::{Backend, BackendError, Evaluation, Precision, Progress};
+use crate::model::dynamics::{Candidate, ModelT};
+use crate::model::event::simulate;
+use crate::model::kc::{self, DualBasis};
 use crate::model::real::Real;
 use crate::model::{Design, Model, Outcome};
-
-/// Float type of the bump-event integration.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Precision {
-    /// The reference.
-    F64,
-    /// The same code in f32, to separate the kernel's rounding from translation errors.
-    F32,
-}
 
 /// Evaluates batches on the current rayon pool (all cores unless run inside another pool).
 #[derive(Clone, Debug)]
@@ -52,11 +46,15 @@ pub fn simulate_batch<T: Real>(
 
 impl Backend for CpuBackend {
     fn describe(&self) -> String {
-        let p = match self.precision {
-            Precision::F64 => "f64",
-            Precision::F32 => "f32",
-        };
-        format!("cpu (rayon, {p}, {} threads)", rayon::current_num_threads())
+        format!(
+            "cpu (rayon, {}, {} threads)",
+            self.precision.name(),
+            rayon::current_num_threads()
+        )
+    }
+
+    fn precision(&self) -> Precision {
+        self.precision
     }
 
     fn evaluate(
@@ -65,11 +63,20 @@ impl Backend for CpuBackend {
         designs: &[Design],
         progress: &dyn Progress,
     ) -> Result<Vec<Evaluation>, BackendError> {
-        let dynamic = match self.precision {
-            Precision::F64 => simulate_batch::<f64>(model, designs, progress),
-            Precision::F32 => simulate_batch::<f32>(model, designs, progress),
+        let (dynamic, kc) = match self.precision {
+            Precision::F64 => (
+                simulate_batch::<f64>(model, designs, progress),
+                super::kc_batch(model, designs),
+            ),
+            Precision::F32 => {
+                let basis = DualBasis::new(model).ok_or(BackendError::DependentLines)?;
+                let kc = designs
+                    .iter()
+                    .map(|d| kc::from_dual(model, &basis.solve::<f32>(&d.k().map(|k| k as f32))))
+                    .collect();
+                (simulate_batch::<f32>(model, designs, progress), kc)
+            }
         };
-        let kc = super::kc_batch(model, designs);
         Ok(designs
             .iter()
             .zip(kc)

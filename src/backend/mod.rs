@@ -7,8 +7,8 @@ pub mod gpu;
 use crate::model::kc::{self, KcResult};
 use crate::model::{Design, Model, Outcome};
 
-pub use cpu::{CpuBackend, Precision};
-pub use gpu::{GpuBackend, GpuError};
+pub use cpu::CpuBackend;
+pub use gpu::{AdapterPolicy, GpuBackend, GpuError};
 
 /// One design's full evaluation: the K&C criteria and the bump event.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -19,10 +19,33 @@ pub struct Evaluation {
 }
 
 impl Evaluation {
-    /// The criteria vector r = [r1, r2, r3, r4, r5] (deg^2, deg^2, deg^2, (m/s^2)^2, deg^2).
-    pub fn criteria(&self) -> [f64; 5] {
+    /// The criteria vector r = [r1, r2, r3, r4, r5] (deg^2, deg^2, deg^2, (m/s^2)^2, deg^2);
+    /// None for a candidate whose event diverged or whose K&C solve failed, so a failed
+    /// candidate never enters an optimizer or a statistic as a number.
+    pub fn criteria(&self) -> Option<[f64; 5]> {
+        let r4 = self.dynamic.outputs()?.r4;
         let [r1, r2, r3, r5] = self.kc.residuals();
-        [r1, r2, r3, self.dynamic.r4, r5]
+        let r = [r1, r2, r3, r4, r5];
+        r.iter().all(|x| x.is_finite()).then_some(r)
+    }
+}
+
+/// Float type of an evaluation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Precision {
+    /// The reference.
+    F64,
+    /// The GPU kernel's, and the CPU's mirror of it.
+    F32,
+}
+
+impl Precision {
+    pub fn name(self) -> &'static str {
+        match self {
+            Precision::F64 => "f64",
+            Precision::F32 => "f32",
+        }
     }
 }
 
@@ -45,12 +68,17 @@ impl Progress for NoProgress {
 pub enum BackendError {
     #[error(transparent)]
     Gpu(#[from] GpuError),
+    #[error("the six element lines are linearly dependent: the K&C rig has no dual basis")]
+    DependentLines,
 }
 
 /// Evaluates batches of designs; one outcome per design, in order.
 pub trait Backend {
     /// What runs the batch, e.g. `cpu (rayon, f64, 2 threads)` or the GPU adapter.
     fn describe(&self) -> String;
+
+    /// The float type of its results.
+    fn precision(&self) -> Precision;
 
     /// Evaluates every design of `designs` for `model`.
     fn evaluate(
@@ -62,7 +90,7 @@ pub trait Backend {
 }
 
 /// Which backend a command should use.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum BackendChoice {
     /// A hardware GPU when there is one, else the CPU.
     Auto,
@@ -72,14 +100,26 @@ pub enum BackendChoice {
     Cpu,
 }
 
-/// Builds the chosen backend. `auto` never takes a software adapter.
+impl BackendChoice {
+    /// The adapters a choice accepts; None for the CPU. `auto` never takes a software adapter.
+    pub fn adapter_policy(self) -> Option<AdapterPolicy> {
+        match self {
+            BackendChoice::Auto => Some(AdapterPolicy::HardwareOnly),
+            BackendChoice::Gpu => Some(AdapterPolicy::AnyAdapter),
+            BackendChoice::Cpu => None,
+        }
+    }
+}
+
+/// Builds the chosen backend: `auto` falls back to the CPU when no hardware GPU exists.
 pub fn select(choice: BackendChoice) -> Result<Box<dyn Backend>, GpuError> {
-    match choice {
-        BackendChoice::Cpu => Ok(Box::new(CpuBackend::new(Precision::F64))),
-        BackendChoice::Gpu => Ok(Box::new(GpuBackend::new(gpu::AdapterPolicy::AnyAdapter)?)),
-        BackendChoice::Auto => match GpuBackend::new(gpu::AdapterPolicy::HardwareOnly) {
+    let cpu = || Box::new(CpuBackend::new(Precision::F64)) as Box<dyn Backend>;
+    match choice.adapter_policy() {
+        None => Ok(cpu()),
+        Some(policy) => match GpuBackend::new(policy) {
             Ok(g) => Ok(Box::new(g)),
-            Err(_) => Ok(Box::new(CpuBackend::new(Precision::F64))),
+            Err(_) if choice == BackendChoice::Auto => Ok(cpu()),
+            Err(e) => Err(e),
         },
     }
 }

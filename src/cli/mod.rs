@@ -12,7 +12,7 @@ use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use clap::{Args, Parser, Subcommand};
+use clap::{Args, Parser, Subcommand, ValueEnum};
 
 use crate::backend::{self, Backend, BackendChoice, Progress};
 use crate::model::{Design, Model, Params};
@@ -46,6 +46,27 @@ pub struct DesignArg {
 #[derive(Clone, Debug)]
 pub struct KList(pub Vec<f64>);
 
+/// `--backend`: which backend evaluates.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum BackendArg {
+    /// A hardware GPU when there is one, else the CPU.
+    Auto,
+    /// A GPU adapter, software (lavapipe) accepted; an error when none exists.
+    Gpu,
+    /// The CPU reference (f64, rayon).
+    Cpu,
+}
+
+impl From<BackendArg> for BackendChoice {
+    fn from(a: BackendArg) -> Self {
+        match a {
+            BackendArg::Auto => BackendChoice::Auto,
+            BackendArg::Gpu => BackendChoice::Gpu,
+            BackendArg::Cpu => BackendChoice::Cpu,
+        }
+    }
+}
+
 #[derive(Subcommand, Debug)]
 pub enum Command {
     /// K&C table: compliance steer and camber under braking, driving and cornering.
@@ -58,7 +79,7 @@ pub enum Command {
         #[command(flatten)]
         design: DesignArg,
         #[arg(long, value_enum, default_value = "auto")]
-        backend: BackendChoice,
+        backend: BackendArg,
         /// Write the time history (t, a_x, a_z, module extension, tire forces) as CSV.
         #[arg(long, value_name = "FILE.csv")]
         trace: Option<PathBuf>,
@@ -87,7 +108,7 @@ pub enum Command {
         seed: u64,
         /// `cpu`: thread scaling of the CPU reference; `gpu`/`auto`: GPU against CPU.
         #[arg(long, value_enum, default_value = "gpu")]
-        backend: BackendChoice,
+        backend: BackendArg,
         /// Alternating rounds of the CPU thread-scaling measurement (the best of each counts).
         #[arg(long, default_value_t = 3)]
         rounds: usize,
@@ -190,7 +211,7 @@ fn run(cli: &Cli) -> Result<(), CliError> {
         } => simulate::run(
             &inputs,
             &inputs.design(design)?,
-            *backend,
+            (*backend).into(),
             trace.as_deref(),
             plot.as_deref(),
         ),
@@ -201,7 +222,7 @@ fn run(cli: &Cli) -> Result<(), CliError> {
             seed,
             backend,
             rounds,
-        } => bench::run(&inputs, *n, *seed, *backend, *rounds),
+        } => bench::run(&inputs, *n, *seed, (*backend).into(), *rounds),
     }
 }
 
@@ -238,6 +259,11 @@ impl Drop for Bar {
     fn drop(&mut self) {
         self.0.finish_and_clear();
     }
+}
+
+/// A progress bar by label, for the run layer's timed and verified batches.
+pub(crate) fn bars(label: &str) -> Box<dyn Progress> {
+    Box::new(Bar::new(label))
 }
 
 /// Builds the backend a command asked for and says which one runs (stderr).

@@ -2,13 +2,12 @@
 
 use std::path::Path;
 
-use serde_json::json;
-
 use super::{CliError, Inputs, open_backend};
 use crate::backend::{BackendChoice, NoProgress};
-use crate::model::dynamics::simulate_traced;
-use crate::model::{Design, Outcome, Status};
+use crate::model::event::simulate_traced;
+use crate::model::{Design, EventOutputs};
 use crate::report::{plot, trace};
+use crate::run::row::{ResultRow, Source};
 
 pub(super) fn run(
     inputs: &Inputs,
@@ -23,12 +22,10 @@ pub(super) fn run(
     }
     let model = &inputs.model;
     let mut backend = open_backend(choice)?;
-    let device = backend.describe();
     let eval = backend
         .evaluate(model, std::slice::from_ref(design), &NoProgress)
         .map_err(|e| CliError::Failed(e.to_string()))?
         .remove(0);
-    let out = eval.dynamic;
     if trace_path.is_some() || plot_path.is_some() {
         // Traces come from the f64 CPU reference whatever the backend.
         let (_, tr) = simulate_traced(model, design, 1);
@@ -39,55 +36,41 @@ pub(super) fn run(
         }
         if let Some(p) = plot_path {
             let k = design.kn_per_mm().map(|v| format!("{v:.2}")).join(", ");
-            let title = format!("bump event, k = [{k}] kN/mm, r4 = {:.4} (m/s²)²", out.r4);
+            let r4 = eval
+                .dynamic
+                .outputs()
+                .map_or("diverged".into(), |o| format!("{:.4} (m/s²)²", o.r4));
+            let title = format!("bump event, k = [{k}] kN/mm, r4 = {r4}");
             plot::plot_event(p, &tr, &title)
                 .map_err(|e| CliError::Failed(format!("--plot: {e}")))?;
             eprintln!("plot: {}", p.display());
         }
     }
     if inputs.json {
-        inputs.print_json(&outcome_json(design, &out, &device));
-    } else {
-        print_table(design, &out);
+        let source = Source {
+            backend: backend.describe(),
+            precision: backend.precision(),
+        };
+        let row = ResultRow::new(0, &eval, &model.params.design, &source);
+        inputs.print_json(&row.to_json());
+        return Ok(());
+    }
+    let k = design.kn_per_mm().map(|v| format!("{v:.3}")).join(", ");
+    println!("design k = [{k}] kN/mm");
+    match eval.dynamic.outputs() {
+        Some(o) => {
+            println!("status: ok");
+            print_table(o);
+        }
+        None => {
+            let d = eval.dynamic.divergence().expect("not ok: diverged");
+            println!("status: diverged at step {} ({})", d.step, d.describe());
+        }
     }
     Ok(())
 }
 
-/// The outputs of one event as JSON, units in the names.
-pub(crate) fn outcome_json(design: &Design, o: &Outcome, device: &str) -> serde_json::Value {
-    let step = match o.status {
-        Status::Diverged { step } => Some(step),
-        Status::Ok => None,
-    };
-    json!({
-        "design_kN_per_mm": design.kn_per_mm(),
-        "backend": device,
-        "status": o.status.word(),
-        "diverged_at_step": step,
-        "r4": o.r4,
-        "var_a_z_m2_per_s4": o.var_a_z,
-        "peak_abs_a_x_m_per_s2": o.peak_abs_a_x,
-        "tire_fz_min_N": o.tire_fz_min,
-        "tire_fz_max_N": o.tire_fz_max,
-        "tire_fz_std_N": o.tire_fz_std,
-        "module_extension_min_mm": o.module_ext_min * 1e3,
-        "module_extension_max_mm": o.module_ext_max * 1e3,
-        "bumper_engaged": o.bumper_engaged,
-        "rebound_engaged": o.rebound_engaged,
-        "rod_peak_tension_N": o.rod_peak_tension,
-    })
-}
-
-fn print_table(design: &Design, o: &Outcome) {
-    let k = design.kn_per_mm().map(|v| format!("{v:.3}")).join(", ");
-    println!("design k = [{k}] kN/mm");
-    match o.status {
-        Status::Ok => println!("status: ok"),
-        Status::Diverged { step } => {
-            println!("status: diverged at step {step}");
-            return;
-        }
-    }
+fn print_table(o: &EventOutputs) {
     println!("r4 = var(a_x)                   {:>12.6} (m/s^2)^2", o.r4);
     println!(
         "var(a_z)                        {:>12.6} (m/s^2)^2",

@@ -4,8 +4,8 @@
 //! State layout: body X_a, Z_a, their rates; carrier B0 displacement q, rotation vector theta,
 //! velocity v_B, world angular velocity omega; damper stroke s_d.
 
-use super::outcome::{Outcome, Stats, Status};
-use super::params::{MODULE, RODS};
+use super::outcome::{Divergence, DivergenceReason};
+use super::params::{BumpEvent, MODULE, RODS};
 use super::real::{M3, Real, V3};
 use super::tire::{RoadT, TireT};
 use super::{Design, Model};
@@ -52,8 +52,6 @@ pub struct ModelT<T> {
     pub top_mount_rate: T,
     pub extension: BranchT<T>,
     pub compression: BranchT<T>,
-    /// 1 with the damper branch present, 0 with it removed (energy check).
-    pub damper_on: T,
     pub body_mass: T,
     pub carrier_mass: T,
     /// Carrier centre of mass c and inertia about B0, carrier frame.
@@ -67,8 +65,8 @@ pub struct ModelT<T> {
     pub tire: TireT<T>,
     pub road: RoadT<T>,
     pub dt: T,
-    /// dt in f64, for the clock (`time`).
-    pub dt64: f64,
+    /// The event in f64, for the clock and the road's position (`time`, `road_position`).
+    pub event: BumpEvent,
     pub steps: u32,
     pub limit_extension: T,
     pub limit_rotation: T,
@@ -85,6 +83,8 @@ impl<T: Real> ModelT<T> {
             low: T::c(b.low),
             high: T::c(b.high),
         };
+        let tire = TireT::new(&p.tire, m.tire.k_r, m.tire.h0);
+        let road = RoadT::new(&p.event, p.tire.ray_half_angle, tire.reach);
         Self {
             carrier: el.map(|e| V3::from_f64(e.carrier)),
             d0: el.map(|e| {
@@ -107,7 +107,6 @@ impl<T: Real> ModelT<T> {
             top_mount_rate: T::c(md.top_mount_rate),
             extension: branch(&md.damper_extension),
             compression: branch(&md.damper_compression),
-            damper_on: T::one(),
             body_mass: T::c(m.mass.body),
             carrier_mass: T::c(m.mass.carrier),
             centre: V3::from_f64(m.mass.centre),
@@ -115,10 +114,10 @@ impl<T: Real> ModelT<T> {
             inertia_cm_inv: M3::from_f64(m.mass.inertia_cm_inv),
             spin_momentum: T::c(p.vehicle.wheel_inertia_yy * m.spin_rate),
             gravity: T::c(p.vehicle.gravity),
-            tire: TireT::new(&p.tire, m.tire.k_r, m.tire.h0),
-            road: RoadT::new(&p.event),
+            tire,
+            road,
             dt: T::c(p.event.step),
-            dt64: p.event.step,
+            event: p.event.clone(),
             steps: p.event.steps,
             limit_extension: T::c(p.limits.extension),
             limit_rotation: T::c(p.limits.rotation),
@@ -131,13 +130,28 @@ impl<T: Real> ModelT<T> {
     /// The same model with gravity, every damper, the preloads and the road removed: a
     /// conservative system, for the energy check of MODEL.md section 6 (the gyroscopic
     /// moment stays: it does no work).
+    /// The damper leaves the module with the top mount that carries its force (k_tm = 0: no
+    /// force, no stroke), the road with the tire's rays (k_r = k_ir = 0: no force). Constants
+    /// set to zero, so the hot loop carries no switches.
     pub fn conservative(mut self) -> Self {
         self.gravity = T::zero();
-        self.damper_on = T::zero();
-        self.tire.on = T::zero();
+        self.top_mount_rate = T::zero();
+        self.tire.k_r = T::zero();
+        self.tire.k_ir = T::zero();
+        self.tire.beta_t = T::zero();
         self.preload = [T::zero(); RODS];
         self.spring_preload = T::zero();
         self
+    }
+
+    /// The bump's start in the model frame at (fractional) step `step`
+    /// (`BumpEvent::road_position`), formed in f64 and rounded once. In f32, lead - v t would
+    /// carry about 5e-8 m of rounding that a GPU's fused multiply-adds round differently
+    /// again; the kernel reads these same values from a table the host writes for each chunk
+    /// (`backend::gpu::layout::GpuStep`).
+    #[inline(always)]
+    pub fn road_position(&self, step: f64) -> T {
+        T::c(self.event.road_position(step))
     }
 }
 
@@ -148,7 +162,7 @@ pub fn energy<T: Real>(m: &ModelT<T>, cand: &Candidate<T>, y: &State<T>) -> T {
     let half = T::c(0.5);
     let mut dy = [T::zero(); N_STATE];
     let mut aux = Aux::default();
-    rhs(m, cand, T::zero(), y, &mut dy, &mut aux);
+    rhs(m, cand, m.road_position(0.0), y, &mut dy, &mut aux);
     let v_b = get3(y, V_B);
     let omega = get3(y, OMEGA);
     let rm = rotation_minus_identity(get3(y, THETA));
@@ -224,19 +238,25 @@ fn set3<T: Real>(y: &mut State<T>, i: usize, v: V3<T>) {
     y[i + 2] = v.z;
 }
 
+/// sin(x)/x, from its series below `T::SINC_SERIES_BELOW` (the kernel's `sinc`).
+#[inline(always)]
+pub fn sinc<T: Real>(x: T) -> T {
+    if x < T::c(T::SINC_SERIES_BELOW) {
+        let x2 = x * x;
+        let c = T::c;
+        T::one()
+            - x2 / c(6.0)
+                * (T::one() - x2 / c(20.0) * (T::one() - x2 / c(42.0) * (T::one() - x2 / c(72.0))))
+    } else {
+        x.sin() / x
+    }
+}
+
 /// R - I for the rotation vector theta, R = exp([theta]x), without cancellation:
 /// R - I = a [theta]x + b [theta]x^2, a = sin|t|/|t|, b = (1 - cos|t|)/|t|^2 = sinc(|t|/2)^2 / 2.
 #[inline(always)]
 pub fn rotation_minus_identity<T: Real>(th: V3<T>) -> M3<T> {
-    let t2 = th.norm2();
-    let t = t2.sqrt();
-    let sinc = |x: T| {
-        if x < T::c(1e-4) {
-            T::one() - x * x / T::c(6.0)
-        } else {
-            x.sin() / x
-        }
-    };
+    let t = th.norm2().sqrt();
     let a = sinc(t);
     let h = sinc(t * T::c(0.5));
     let b = T::c(0.5) * h * h;
@@ -250,17 +270,22 @@ pub fn rotation_minus_identity<T: Real>(th: V3<T>) -> M3<T> {
     }
 }
 
-/// d theta / dt for a world-frame angular velocity omega (exact rotation-vector kinematics).
+/// d theta / dt for a world-frame angular velocity omega (exact rotation-vector kinematics);
+/// the factor (1 - (t/2) cot(t/2)) / t^2 from its series below `T::RATE_SERIES_BELOW` (the
+/// kernel's `rotation_rate`).
 #[inline(always)]
 pub fn rotation_rate<T: Real>(th: V3<T>, omega: V3<T>) -> V3<T> {
     let t2 = th.norm2();
-    let f = if t2 < T::c(1e-2) {
-        T::c(1.0 / 12.0) + t2 / T::c(720.0) + t2 * t2 / T::c(30240.0)
+    let c = T::c;
+    let f = if t2 < c(T::RATE_SERIES_BELOW) {
+        c(1.0 / 12.0)
+            + t2 * (c(1.0 / 720.0)
+                + t2 * (c(1.0 / 30240.0) + t2 * (c(1.0 / 1209600.0) + t2 / c(47900160.0))))
     } else {
-        let h = t2.sqrt() * T::c(0.5);
+        let h = t2.sqrt() * c(0.5);
         (T::one() - h * h.cos() / h.sin()) / t2
     };
-    omega - th.cross(omega).scale(T::c(0.5)) + th.cross(th.cross(omega)).scale(f)
+    omega - th.cross(omega).scale(c(0.5)) + th.cross(th.cross(omega)).scale(f)
 }
 
 /// Inverse of the damper characteristic: stroke rate for a damper force (extension positive).
@@ -306,18 +331,18 @@ pub fn extension<T: Real>(d0: V3<T>, disp: V3<T>, l: T, l0: T) -> T {
     (T::c(2.0) * d0.dot(disp) + disp.dot(disp)) / (l + l0)
 }
 
-/// The tire's hub force (x, z) at time t for the hub's displacement and velocity.
+/// The tire's hub force (x, z) with the bump's start at `road_x` (model frame), for the hub's
+/// displacement and velocity.
 #[inline(always)]
-pub fn tire_force<T: Real>(m: &ModelT<T>, t: T, hub: [T; 2], hub_vel: [T; 2]) -> [T; 2] {
+pub fn tire_force<T: Real>(m: &ModelT<T>, road_x: T, hub: [T; 2], hub_vel: [T; 2]) -> [T; 2] {
     let tp = &m.tire;
     let road = &m.road;
-    let bump_start = road.lead - road.speed * t;
-    let bump_end = bump_start + road.half_base + road.half_base;
-    let near = bump_start < hub[0] + tp.reach && bump_end > hub[0] - tp.reach;
+    let px = hub[0] - road_x;
+    let near = px > road.near[0] && px < road.near[1];
     let top = if near { road.height } else { T::zero() };
-    let m = tp.contact_half_width(hub[1], top);
-    tp.hub_force(m, !near, |j| {
-        tp.ray_contact(road, j, hub, hub_vel, bump_start, near)
+    let half_width = tp.contact_half_width(hub[1], top);
+    tp.hub_force(half_width, !near, |j| {
+        tp.ray_contact(road, j, hub, hub_vel, px, near)
     })
 }
 
@@ -360,11 +385,8 @@ pub fn element<T: Real>(
     let (tension, s_d_rate) = if j < RODS {
         (m.preload[j] + cand.k[j] * e + cand.c[j] * e_rate, T::zero())
     } else {
-        let top_mount = m.top_mount_rate * (e - s_d) * m.damper_on;
-        (
-            top_mount - spring_force(m, -e),
-            damper_rate(m, top_mount) * m.damper_on,
-        )
+        let top_mount = m.top_mount_rate * (e - s_d);
+        (top_mount - spring_force(m, -e), damper_rate(m, top_mount))
     };
     let f = n * tension;
     ElementForce {
@@ -376,12 +398,13 @@ pub fn element<T: Real>(
     }
 }
 
-/// The right-hand side dy/dt at time t; fills `aux` with the element, tire and body values.
+/// The right-hand side dy/dt with the bump's start at `road_x`; fills `aux` with the
+/// element, tire and body values.
 #[inline(always)]
 pub fn rhs<T: Real>(
     m: &ModelT<T>,
     cand: &Candidate<T>,
-    t: T,
+    road_x: T,
     y: &State<T>,
     dy: &mut State<T>,
     aux: &mut Aux<T>,
@@ -415,7 +438,7 @@ pub fn rhs<T: Real>(
     aux.a_x = -force.x / m.body_mass;
     aux.a_z = -force.z / m.body_mass - m.gravity;
 
-    let tire = tire_force(m, t, [q.x, q.z], [v_b.x, v_b.z]);
+    let tire = tire_force(m, road_x, [q.x, q.z], [v_b.x, v_b.z]);
     aux.tire = tire;
 
     // Carrier: gravity at the centre of mass, tire at B0, gyroscopic moment of the wheel spin.
@@ -450,43 +473,68 @@ pub fn rhs<T: Real>(
     dy[S_D] = s_d_rate;
 }
 
-/// Whether a sampled state is past the divergence limits or not finite.
+/// Why a sampled state counts as diverged, as a code (0: it does not): the first non-finite
+/// state, a non-finite acceleration, an element past the extension limit, the rotation or a
+/// vertical travel past its limit (`DivergenceReason::code`, the kernel's `divergence`).
 #[inline(always)]
-fn diverged<T: Real>(m: &ModelT<T>, y: &State<T>, aux: &Aux<T>) -> bool {
-    if !y.iter().all(|v| v.is_finite()) {
-        return true;
+pub fn divergence<T: Real>(m: &ModelT<T>, y: &State<T>, aux: &Aux<T>) -> u32 {
+    for (i, v) in y.iter().enumerate() {
+        if !v.is_finite() {
+            return DivergenceReason::NonFinite { state: i }.code();
+        }
     }
-    let ext_ok = aux.ext.iter().all(|e| e.abs() < m.limit_extension);
-    let rot_ok = get3(y, THETA).norm() < m.limit_rotation;
-    let vert_ok = y[Z_A].abs() < m.limit_vertical && y[Q + 2].abs() < m.limit_vertical;
-    !(ext_ok && rot_ok && vert_ok && aux.a_x.is_finite())
+    if !aux.a_x.is_finite() {
+        return DivergenceReason::Acceleration.code();
+    }
+    for (j, e) in aux.ext.iter().enumerate() {
+        if !(e.abs() < m.limit_extension) {
+            return DivergenceReason::Extension { element: j }.code();
+        }
+    }
+    if !(get3(y, THETA).norm() < m.limit_rotation) {
+        return DivergenceReason::Rotation.code();
+    }
+    if !(y[Z_A].abs() < m.limit_vertical) {
+        return DivergenceReason::BodyTravel.code();
+    }
+    if !(y[Q + 2].abs() < m.limit_vertical) {
+        return DivergenceReason::CarrierTravel.code();
+    }
+    0
 }
 
 /// The time of (fractional) step `step`: step * dt, never accumulated, computed in f64 and
-/// rounded once to T. In f32 the product f32(n) * f32(dt) is biased (f32(1e-4) is 2.5e-8
-/// low), and a split product is no cure on a GPU, whose compiler may factor it back; the bias
-/// moved the road by about 1e-8 m at the bump, enough to move a ray's touchdown (where its
-/// damping force jumps, MODEL.md 4.4) across an RK4 stage time and change r4 by 1.3e-4
-/// against f64 for some designs. The kernel reads these same values from a table the host
-/// writes for each chunk (`backend::gpu::layout::GpuClock`).
+/// rounded once to T (f32(n) * f32(dt) would be biased: f32(1e-4) is 2.5e-8 low).
 #[inline(always)]
 pub fn time<T: Real>(dt: f64, step: f64) -> T {
     T::c(step * dt)
 }
 
-/// Integrates the event from the design state with classic RK4, sampling every step
-/// (t = step * dt) into `obs`. Returns `Diverged` at the first bad sample.
+/// Steps between the folds of the state's increments into the state (`integrate`; the
+/// kernel's `bump_main`): about the square root of the ratio of a position to its increment
+/// per step. Measured on 200 random designs in f32: r4's p99 error from the integration 4.6e-6
+/// without (1), 3.0e-6 at 8, 2.6e-6 at 32, 3.0e-6 at 128.
+pub const FOLD_STEPS: u32 = 32;
+
+/// Integrates the event from state `y0` with classic RK4, sampling every step
+/// (t = step * dt) into `obs`; stops at the first sample past the divergence limits.
 pub fn integrate<T: Real, O: Observer<T>>(
     m: &ModelT<T>,
     cand: &Candidate<T>,
     y0: State<T>,
     obs: &mut O,
-) -> Status {
+) -> Result<(), Divergence> {
     let dt = m.dt;
     let half = dt * T::c(0.5);
     let sixth = dt / T::c(6.0);
     let two = T::c(2.0);
+    // The state is held as base + acc: each step's increment goes to acc, which is folded into
+    // base every FOLD_STEPS steps, so the increments are rounded against their own sum rather
+    // than against the state (in f32 that halves r4's error from the integration). Plain
+    // sums, with no identity a compiler could fold away.
     let mut y = y0;
+    let mut base = y0;
+    let mut acc = [T::zero(); N_STATE];
     let mut k1 = [T::zero(); N_STATE];
     let mut k2 = k1;
     let mut k3 = k1;
@@ -495,39 +543,44 @@ pub fn integrate<T: Real, O: Observer<T>>(
     let mut aux = Aux::default();
     let mut scratch = Aux::default();
     for n in 0..=m.steps {
-        let t = time(m.dt64, n as f64);
-        rhs(m, cand, t, &y, &mut k1, &mut aux);
-        if diverged(m, &y, &aux) {
-            return Status::Diverged { step: n };
+        let step = n as f64;
+        rhs(m, cand, m.road_position(step), &y, &mut k1, &mut aux);
+        let code = divergence(m, &y, &aux);
+        if code != 0 {
+            return Err(Divergence::from_code(n, code));
         }
-        obs.sample(n, t, &y, &aux);
+        obs.sample(n, time(m.event.step, step), &y, &aux);
         if n == m.steps {
             break;
         }
-        let t_half = time(m.dt64, n as f64 + 0.5);
-        let t_next = time(m.dt64, (n + 1) as f64);
+        let road_half = m.road_position(step + 0.5);
+        let road_next = m.road_position(step + 1.0);
         for i in 0..N_STATE {
             tmp[i] = y[i] + half * k1[i];
         }
-        rhs(m, cand, t_half, &tmp, &mut k2, &mut scratch);
+        rhs(m, cand, road_half, &tmp, &mut k2, &mut scratch);
         for i in 0..N_STATE {
             tmp[i] = y[i] + half * k2[i];
         }
-        rhs(m, cand, t_half, &tmp, &mut k3, &mut scratch);
+        rhs(m, cand, road_half, &tmp, &mut k3, &mut scratch);
         for i in 0..N_STATE {
             tmp[i] = y[i] + dt * k3[i];
         }
-        rhs(m, cand, t_next, &tmp, &mut k4, &mut scratch);
+        rhs(m, cand, road_next, &tmp, &mut k4, &mut scratch);
         for i in 0..N_STATE {
-            y[i] += sixth * (k1[i] + two * (k2[i] + k3[i]) + k4[i]);
+            acc[i] += sixth * (k1[i] + two * (k2[i] + k3[i]) + k4[i]);
+        }
+        if (n + 1) % FOLD_STEPS == 0 {
+            for i in 0..N_STATE {
+                base[i] += acc[i];
+                acc[i] = T::zero();
+            }
+        }
+        for i in 0..N_STATE {
+            y[i] = base[i] + acc[i];
         }
     }
-    Status::Ok
-}
-
-/// Runs one bump event from the design state and returns its outcome.
-pub fn simulate<T: Real>(m: &ModelT<T>, cand: &Candidate<T>) -> Outcome {
-    simulate_observed(m, cand, &mut ())
+    Ok(())
 }
 
 impl<T> Observer<T> for () {
@@ -535,73 +588,137 @@ impl<T> Observer<T> for () {
     fn sample(&mut self, _: u32, _: T, _: &State<T>, _: &Aux<T>) {}
 }
 
-/// Runs one bump event, passing every sample to `extra` besides the statistics.
-pub fn simulate_observed<T: Real, O: Observer<T>>(
-    m: &ModelT<T>,
-    cand: &Candidate<T>,
-    extra: &mut O,
-) -> Outcome {
-    struct Both<'a, T, O> {
-        stats: Stats<T>,
-        extra: &'a mut O,
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{Matrix3, Rotation3, Vector3};
+
+    fn v3(a: [f64; 3]) -> V3<f64> {
+        V3::new(a[0], a[1], a[2])
     }
-    impl<T: Real, O: Observer<T>> Observer<T> for Both<'_, T, O> {
-        #[inline(always)]
-        fn sample(&mut self, step: u32, t: T, y: &State<T>, aux: &Aux<T>) {
-            self.stats.sample(step, t, y, aux);
-            self.extra.sample(step, t, y, aux);
+
+    #[test]
+    fn rotation_minus_identity_matches_rodrigues() {
+        for th in [
+            [1e-7, -2e-7, 3e-8],
+            [1e-3, 2e-4, -5e-4],
+            [0.2, -0.1, 0.05],
+            [0.7, 0.4, -0.3],
+            [-1.5, 1.2, 0.9],
+        ] {
+            let want =
+                Rotation3::from_scaled_axis(Vector3::from(th)).into_inner() - Matrix3::identity();
+            let got = rotation_minus_identity(v3(th));
+            let got32 = rotation_minus_identity(V3::new(th[0] as f32, th[1] as f32, th[2] as f32));
+            let scale = Vector3::from(th).norm();
+            for i in 0..3 {
+                let (r, r32) = (got.r[i].to_f64(), got32.r[i].to_f64());
+                for j in 0..3 {
+                    let w = want[(i, j)];
+                    assert!((r[j] - w).abs() < 1e-15 + 1e-15 * scale, "{th:?} ({i},{j})");
+                    assert!(
+                        (r32[j] - w).abs() < 3e-7 * scale.max(1e-3),
+                        "f32 {th:?} ({i},{j})"
+                    );
+                }
+            }
         }
     }
-    let mut both = Both {
-        stats: Stats::new(m.bumper_gap, m.rebound_gap),
-        extra,
-    };
-    match integrate(m, cand, [T::zero(); N_STATE], &mut both) {
-        Status::Ok => both.stats.finish(),
-        Status::Diverged { step } => Outcome::diverged(step),
-    }
-}
 
-/// A sampled time history of one event (MODEL.md 4.7: a_x, module stroke, tire forces).
-#[derive(Clone, Debug, Default)]
-pub struct Trace {
-    /// Keep every `every`-th step.
-    pub every: u32,
-    pub t: Vec<f64>,
-    pub a_x: Vec<f64>,
-    pub a_z: Vec<f64>,
-    pub module_ext: Vec<f64>,
-    pub tire_fx: Vec<f64>,
-    pub tire_fz: Vec<f64>,
-}
-
-impl Trace {
-    pub fn every(every: u32) -> Self {
-        Self {
-            every: every.max(1),
-            ..Default::default()
+    #[test]
+    fn rotation_rate_is_the_derivative_of_the_rotation_vector() {
+        // theta(t) with R(theta(t)) = exp(t [omega]) R(theta0) for a world-frame omega;
+        // theta-dot by a central difference of nalgebra's logarithm.
+        let omega = [0.3, -1.1, 0.7];
+        for th in [
+            [1e-4, 0.0, -2e-4],
+            [0.05, 0.02, -0.03],
+            [0.6, -0.4, 0.2],
+            [1.3, 0.9, -1.0],
+        ] {
+            let r0 = Rotation3::from_scaled_axis(Vector3::from(th));
+            let at =
+                |h: f64| (Rotation3::from_scaled_axis(Vector3::from(omega) * h) * r0).scaled_axis();
+            // nalgebra's logarithm goes through acos, good to about 1e-16 / |theta| absolute:
+            // a step of 1e-4 keeps that and the difference's own error near 1e-9.
+            let h = 1e-4;
+            let fd = (at(h) - at(-h)) / (2.0 * h);
+            for (got, tol) in [
+                (rotation_rate(v3(th), v3(omega)).to_f64(), 2e-8),
+                (
+                    rotation_rate(
+                        V3::new(th[0] as f32, th[1] as f32, th[2] as f32),
+                        V3::new(omega[0] as f32, omega[1] as f32, omega[2] as f32),
+                    )
+                    .to_f64(),
+                    2e-6,
+                ),
+            ] {
+                for k in 0..3 {
+                    assert!((got[k] - fd[k]).abs() < tol, "{th:?}: {got:?} vs {fd:?}");
+                }
+            }
         }
     }
-}
 
-impl<T: Real> Observer<T> for Trace {
-    fn sample(&mut self, step: u32, t: T, _y: &State<T>, aux: &Aux<T>) {
-        if step.is_multiple_of(self.every) {
-            self.t.push(t.f64());
-            self.a_x.push(aux.a_x.f64());
-            self.a_z.push(aux.a_z.f64());
-            self.module_ext.push(aux.ext[MODULE].f64());
-            self.tire_fx.push(aux.tire[0].f64());
-            self.tire_fz.push(aux.tire[1].f64());
+    fn paper() -> ModelT<f64> {
+        ModelT::new(&Model::paper())
+    }
+
+    #[test]
+    fn damper_inverse_inverts_each_branch_of_the_damper() {
+        // The damper force D(v) of MODEL.md 4.3, written out: 3500 N s/m up to 0.13 m/s in
+        // extension, then 1200; 1300 up to 0.13 m/s in compression, then 500.
+        let d = |v: f64| {
+            if v >= 0.0 {
+                if v <= 0.13 {
+                    3500.0 * v
+                } else {
+                    3500.0 * 0.13 + 1200.0 * (v - 0.13)
+                }
+            } else if v >= -0.13 {
+                1300.0 * v
+            } else {
+                -1300.0 * 0.13 + 500.0 * (v + 0.13)
+            }
+        };
+        let m = paper();
+        for v in [0.0, 0.05, 0.13, 0.2, 1.5, -0.05, -0.13, -0.4, -2.0] {
+            let back = damper_rate(&m, d(v));
+            assert!((back - v).abs() < 1e-12, "v {v}: {back}");
         }
     }
-}
 
-/// One design's bump event in f64 (the reference) with its trace.
-pub fn simulate_traced(model: &Model, design: &Design, every: u32) -> (Outcome, Trace) {
-    let m = ModelT::<f64>::new(model);
-    let c = Candidate::new(model, design);
-    let mut trace = Trace::every(every);
-    let out = simulate_observed(&m, &c, &mut trace);
-    (out, trace)
+    #[test]
+    fn spring_path_force_in_each_branch() {
+        // MODEL.md 4.3: F = F_sp0 + k_c x, plus k_b1 (x - g_b) + k_b2 (x - g_b)^2 past the
+        // 50 mm bumper gap, minus k_rb (-x - g_r) past the 70 mm rebound gap.
+        let m = paper();
+        let f0 = m.spring_preload;
+        let cases = [
+            (0.0, f0),
+            (0.03, f0 + 32e3 * 0.03),
+            (-0.05, f0 - 32e3 * 0.05),
+            (0.06, f0 + 32e3 * 0.06 + 100e3 * 0.01 + 20e6 * 0.01 * 0.01),
+            (-0.08, f0 - 32e3 * 0.08 - 200e3 * 0.01),
+        ];
+        for (x, want) in cases {
+            let got = spring_force(&m, x);
+            assert!(
+                (got - want).abs() < 1e-9 * want.abs(),
+                "x {x}: {got} vs {want}"
+            );
+        }
+    }
+
+    #[test]
+    fn extension_without_cancellation_equals_the_length_change() {
+        let d0 = v3([0.1, -0.4, 0.05]);
+        for disp in [[1e-3, 2e-4, -3e-4], [0.02, -0.01, 0.03], [-0.05, 0.0, 0.01]] {
+            let d = d0 + v3(disp);
+            let want = d.norm() - d0.norm();
+            let got = extension(d0, v3(disp), d.norm(), d0.norm());
+            assert!((got - want).abs() < 1e-15, "{got} vs {want}");
+        }
+    }
 }

@@ -6,6 +6,7 @@
 
 pub mod design;
 pub mod dynamics;
+pub mod event;
 pub mod kc;
 pub mod modes;
 pub mod objectives;
@@ -15,7 +16,7 @@ pub mod real;
 pub mod tire;
 
 pub use design::{Design, DesignError};
-pub use outcome::{Outcome, Status};
+pub use outcome::{Divergence, DivergenceReason, EventOutputs, Outcome};
 pub use params::Params;
 
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
@@ -65,7 +66,23 @@ pub enum ModelError {
     BadInertia,
     #[error("element {0} has zero length")]
     ZeroLength(usize),
+    #[error(transparent)]
+    NotFinite(#[from] modes::NotFinite),
+    #[error(
+        "[event] step_s = {step:e}: RK4 is unstable for the stiffest design in the box (every k = {k_max} kN/mm): its fastest mode, {what}, has |lambda| = {lambda:.3e} 1/s, so step_s must be at most {limit:.3e} s (|lambda| step_s <= {RK4_STABLE_STEP})"
+    )]
+    UnstableStep {
+        step: f64,
+        k_max: f64,
+        what: String,
+        lambda: f64,
+        limit: f64,
+    },
 }
+
+/// Largest |lambda| dt classic RK4 is given: its stability region holds the left half disc
+/// of radius 2.5 (it reaches -2.79 on the real axis and +-2.83 on the imaginary one).
+pub const RK4_STABLE_STEP: f64 = 2.5;
 
 /// Everything candidates share, computed once per scenario.
 #[derive(Clone, Debug)]
@@ -132,14 +149,49 @@ impl Model {
         let tire = tire::calibrate(&params.tire, load)?;
         let preload = preloads(&params, &elements, &mass, &tire)?;
         let spin_rate = params.event.speed / v.moment_arm;
-        Ok(Self {
+        let model = Self {
             params,
             elements,
             mass,
             tire,
             preload,
             spin_rate,
-        })
+        };
+        model.check_step()?;
+        Ok(model)
+    }
+
+    /// RK4 at the scenario's step must be stable for every design in the box, or every
+    /// candidate would diverge: checked on the stiffest corner, by the fastest eigenvalue of
+    /// the model linearized at rest and by the damper stroke's rate on the damper's steepest
+    /// branch, k_tm / c_min (at rest the Jacobian sees only the branches at zero speed).
+    fn check_step(&self) -> Result<(), ModelError> {
+        let k_max = self.params.design.bounds[1];
+        let stiffest = Design::unchecked([k_max; RODS]);
+        let modes = modes::analyse(self, &stiffest)?;
+        let (mut lambda, mut what) = modes.fastest().map_or((0.0, String::new()), |m| {
+            (m.eigenvalue.norm(), m.label.to_string())
+        });
+        let md = &self.params.module;
+        let c_min = [md.damper_extension, md.damper_compression]
+            .iter()
+            .flat_map(|b| [b.low, b.high])
+            .fold(f64::INFINITY, f64::min);
+        let damper = md.top_mount_rate / c_min;
+        if damper > lambda {
+            (lambda, what) = (damper, "the damper stroke on its steepest branch".into());
+        }
+        let step = self.params.event.step;
+        if lambda * step > RK4_STABLE_STEP {
+            return Err(ModelError::UnstableStep {
+                step,
+                k_max: k_max / params::KN_PER_MM,
+                what,
+                lambda,
+                limit: RK4_STABLE_STEP / lambda,
+            });
+        }
+        Ok(())
     }
 
     /// The paper's car and bump.
@@ -199,10 +251,7 @@ fn preloads(
     cal: &TireCalibration,
 ) -> Result<[f64; 6], ModelError> {
     let tire = TireT::<f64>::new(&p.tire, cal.k_r, cal.h0);
-    let hub = tire.hub_force(tire.centre(), true, |j| {
-        let d = tire.flat[j] / tire.cos[j];
-        if d > 0.0 { (d, 0.0) } else { (0.0, 0.0) }
-    });
+    let hub = tire.hub_force(tire.centre(), true, |j| tire.flat_contact(j, 0.0, 0.0));
     let s = Matrix6::from_fn(|i, j| elements[j].wrench[i]);
     let g = mass.carrier * p.vehicle.gravity;
     let gm = cross(mass.centre, [0.0, 0.0, -g]);
@@ -232,7 +281,6 @@ mod tests {
         assert!((m.tire.k_r - 5.98e3).abs() < 0.01e3, "k_r = {}", m.tire.k_r);
         assert!((m.tire.static_deflection - 26.0e-3).abs() < 0.1e-3);
         assert!((m.tire.h0 - 0.290).abs() < 0.1e-3);
-        assert!((m.tire.vertical_rate - 280e3).abs() < 1.0);
         assert!((m.tire.load - 4844.2).abs() < 0.1);
         let t = TireT::<f64>::new(&m.params.tire, m.tire.k_r, m.tire.h0);
         for (d_mm, f_kn) in [

@@ -47,6 +47,7 @@ pub struct Modes {
 pub fn jacobian(model: &Model, design: &Design, y: &State<f64>, h: f64) -> DMatrix<f64> {
     let m = ModelT::<f64>::new(model);
     let c = Candidate::new(model, design);
+    let road = m.road_position(0.0);
     let mut jac = DMatrix::zeros(N_STATE, N_STATE);
     let mut aux = Aux::default();
     let (mut fp, mut fm) = ([0.0; N_STATE], [0.0; N_STATE]);
@@ -54,8 +55,8 @@ pub fn jacobian(model: &Model, design: &Design, y: &State<f64>, h: f64) -> DMatr
         let (mut yp, mut ym) = (*y, *y);
         yp[j] += h;
         ym[j] -= h;
-        rhs(&m, &c, 0.0, &yp, &mut fp, &mut aux);
-        rhs(&m, &c, 0.0, &ym, &mut fm, &mut aux);
+        rhs(&m, &c, road, &yp, &mut fp, &mut aux);
+        rhs(&m, &c, road, &ym, &mut fm, &mut aux);
         for i in 0..N_STATE {
             jac[(i, j)] = (fp[i] - fm[i]) / (2.0 * h);
         }
@@ -132,9 +133,26 @@ fn eigenvector(jac: &DMatrix<f64>, lambda: Complex<f64>) -> DVector<Complex<f64>
     x
 }
 
-/// The modes of `design` linearized at the design state (t = 0, flat road, at rest).
-pub fn analyse(model: &Model, design: &Design) -> Modes {
+/// Why there are no modes.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error(
+    "the model linearized at the design state is not finite (entry {row},{col} of its Jacobian is {value}): a parameter makes a force or rate infinite"
+)]
+pub struct NotFinite {
+    pub row: usize,
+    pub col: usize,
+    pub value: f64,
+}
+
+/// The modes of `design` linearized at the design state (t = 0, flat road, at rest). An
+/// eigen solver given a NaN does not return, so a Jacobian that is not finite is an error.
+pub fn analyse(model: &Model, design: &Design) -> Result<Modes, NotFinite> {
     let jac = jacobian(model, design, &[0.0; N_STATE], 1e-6);
+    if let Some((i, &value)) = jac.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        // Column-major storage.
+        let (row, col) = (i % N_STATE, i / N_STATE);
+        return Err(NotFinite { row, col, value });
+    }
     let eig = jac.complex_eigenvalues();
     let scale = eig.iter().map(|l| l.norm()).fold(0.0, f64::max);
     let mut oscillatory = Vec::new();
@@ -184,12 +202,20 @@ pub fn analyse(model: &Model, design: &Design) -> Modes {
     }
     oscillatory.sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
     real.sort_by(|a, b| a.eigenvalue.norm().total_cmp(&b.eigenvalue.norm()));
-    Modes { oscillatory, real }
+    Ok(Modes { oscillatory, real })
 }
 
 impl Modes {
     /// The lowest-frequency oscillatory mode with this label.
     pub fn find(&self, label: &str) -> Option<&Mode> {
         self.oscillatory.iter().find(|m| m.label == label)
+    }
+
+    /// The mode with the largest |lambda|, 1/s.
+    pub fn fastest(&self) -> Option<&Mode> {
+        self.oscillatory
+            .iter()
+            .chain(&self.real)
+            .max_by(|a, b| a.eigenvalue.norm().total_cmp(&b.eigenvalue.norm()))
     }
 }

@@ -1,36 +1,13 @@
-//! What one bump event gives: the dynamic criterion r4, the extra outputs of MODEL.md 4.7, a
-//! status, and the compensated online statistics they are accumulated with.
+//! What one bump event gives: the dynamic criterion r4 and the other outputs of MODEL.md 4.7,
+//! or the divergence that ended it; and the blocked online statistics the outputs are
+//! accumulated with.
 
-use super::dynamics::{Aux, N_STATE, Observer};
-use super::params::{MODULE, RODS};
+use super::params::RODS;
 use super::real::Real;
 
-/// How a candidate's event ended.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Status {
-    Ok,
-    /// A non-finite state or a state past `params::Limits` at this step (0-based).
-    Diverged {
-        step: u32,
-    },
-}
-
-impl Status {
-    pub fn word(&self) -> &'static str {
-        match self {
-            Status::Ok => "ok",
-            Status::Diverged { .. } => "diverged",
-        }
-    }
-    pub fn is_ok(&self) -> bool {
-        matches!(self, Status::Ok)
-    }
-}
-
-/// The outputs of one bump event. All NaN (and flags false) for a diverged candidate.
+/// The outputs of one bump event that ran to its end.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Outcome {
-    pub status: Status,
+pub struct EventOutputs {
     /// r4: population variance of the body's longitudinal acceleration a_x over every step,
     /// (m/s^2)^2.
     pub r4: f64,
@@ -52,26 +29,10 @@ pub struct Outcome {
     pub rod_peak_tension: [f64; RODS],
 }
 
-impl Outcome {
-    pub fn diverged(step: u32) -> Self {
-        Self {
-            status: Status::Diverged { step },
-            r4: f64::NAN,
-            var_a_z: f64::NAN,
-            peak_abs_a_x: f64::NAN,
-            tire_fz_min: f64::NAN,
-            tire_fz_max: f64::NAN,
-            tire_fz_std: f64::NAN,
-            module_ext_min: f64::NAN,
-            module_ext_max: f64::NAN,
-            bumper_engaged: false,
-            rebound_engaged: false,
-            rod_peak_tension: [f64::NAN; RODS],
-        }
-    }
-
-    /// The dynamic outputs that verification compares, with their names.
-    pub fn dynamic_outputs(&self) -> [(&'static str, f64); 8] {
+impl EventOutputs {
+    /// Every number among the outputs, with its name: what verification compares.
+    pub fn numbers(&self) -> [(&'static str, f64); 13] {
+        let t = self.rod_peak_tension;
         [
             ("r4", self.r4),
             ("var_a_z", self.var_a_z),
@@ -81,7 +42,145 @@ impl Outcome {
             ("tire_fz_std", self.tire_fz_std),
             ("module_ext_min", self.module_ext_min),
             ("module_ext_max", self.module_ext_max),
+            ("rod1_peak_tension", t[0]),
+            ("rod2_peak_tension", t[1]),
+            ("rod3_peak_tension", t[2]),
+            ("rod4_peak_tension", t[3]),
+            ("rod5_peak_tension", t[4]),
         ]
+    }
+}
+
+/// Which state or limit a diverged event crossed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DivergenceReason {
+    /// State `state` (0-based, in the layout of `dynamics`) is not finite.
+    NonFinite { state: usize },
+    /// The body's longitudinal acceleration is not finite.
+    Acceleration,
+    /// Element `element` (0-based: rods 0..5, the module 5) is past the extension limit.
+    Extension { element: usize },
+    /// The carrier's rotation is past its limit.
+    Rotation,
+    /// The body's vertical travel is past its limit.
+    BodyTravel,
+    /// The carrier's vertical travel is past its limit.
+    CarrierTravel,
+}
+
+/// Names of the 17 states, in the layout of `dynamics`.
+pub const STATE_NAMES: [&str; 17] = [
+    "X_a", "Z_a", "dX_a/dt", "dZ_a/dt", "q_x", "q_y", "q_z", "theta_x", "theta_y", "theta_z",
+    "v_Bx", "v_By", "v_Bz", "omega_x", "omega_y", "omega_z", "s_d",
+];
+
+const CODE_ACCELERATION: u32 = 18;
+const CODE_EXTENSION: u32 = 20;
+const CODE_ROTATION: u32 = 30;
+const CODE_BODY_TRAVEL: u32 = 31;
+const CODE_CARRIER_TRAVEL: u32 = 32;
+
+impl DivergenceReason {
+    /// The reason as the code the kernel writes (never 0, which means "not diverged").
+    pub fn code(self) -> u32 {
+        match self {
+            Self::NonFinite { state } => 1 + state as u32,
+            Self::Acceleration => CODE_ACCELERATION,
+            Self::Extension { element } => CODE_EXTENSION + element as u32,
+            Self::Rotation => CODE_ROTATION,
+            Self::BodyTravel => CODE_BODY_TRAVEL,
+            Self::CarrierTravel => CODE_CARRIER_TRAVEL,
+        }
+    }
+
+    /// The reason of a code; None for 0 and for codes no reason has.
+    pub fn from_code(code: u32) -> Option<Self> {
+        Some(match code {
+            1..=17 => Self::NonFinite {
+                state: code as usize - 1,
+            },
+            CODE_ACCELERATION => Self::Acceleration,
+            c if (CODE_EXTENSION..CODE_EXTENSION + 6).contains(&c) => Self::Extension {
+                element: (c - CODE_EXTENSION) as usize,
+            },
+            CODE_ROTATION => Self::Rotation,
+            CODE_BODY_TRAVEL => Self::BodyTravel,
+            CODE_CARRIER_TRAVEL => Self::CarrierTravel,
+            _ => return None,
+        })
+    }
+
+    /// The reason in words, e.g. `rod 3 extension past its limit`.
+    pub fn describe(&self) -> String {
+        match *self {
+            Self::NonFinite { state } => format!("state {} not finite", STATE_NAMES[state]),
+            Self::Acceleration => "body acceleration a_x not finite".into(),
+            Self::Extension { element } if element < RODS => {
+                format!("rod {} extension past its limit", element + 1)
+            }
+            Self::Extension { .. } => "module extension past its limit".into(),
+            Self::Rotation => "carrier rotation past its limit".into(),
+            Self::BodyTravel => "body vertical travel past its limit".into(),
+            Self::CarrierTravel => "carrier vertical travel past its limit".into(),
+        }
+    }
+}
+
+/// Where and why an event diverged.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Divergence {
+    /// The first bad sample (0-based step).
+    pub step: u32,
+    /// What it crossed; None only for a code from a device that no reason has.
+    pub reason: Option<DivergenceReason>,
+}
+
+impl Divergence {
+    pub fn from_code(step: u32, code: u32) -> Self {
+        Self {
+            step,
+            reason: DivergenceReason::from_code(code),
+        }
+    }
+
+    /// The reason in words.
+    pub fn describe(&self) -> String {
+        self.reason
+            .map_or_else(|| "unknown reason".into(), |r| r.describe())
+    }
+}
+
+/// How one candidate's event ended: its outputs, or where it diverged. A diverged event has
+/// no numbers, so none can be used by accident.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Outcome {
+    Ok(EventOutputs),
+    Diverged(Divergence),
+}
+
+impl Outcome {
+    /// The outputs of an event that ran to its end.
+    pub fn outputs(&self) -> Option<&EventOutputs> {
+        match self {
+            Self::Ok(o) => Some(o),
+            Self::Diverged(_) => None,
+        }
+    }
+
+    pub fn divergence(&self) -> Option<&Divergence> {
+        match self {
+            Self::Ok(_) => None,
+            Self::Diverged(d) => Some(d),
+        }
+    }
+
+    pub fn is_ok(&self) -> bool {
+        matches!(self, Self::Ok(_))
+    }
+
+    /// `ok` or `diverged`.
+    pub fn status_word(&self) -> &'static str {
+        if self.is_ok() { "ok" } else { "diverged" }
     }
 }
 
@@ -142,79 +241,74 @@ impl<T: Real> Welford<T> {
     }
 }
 
-/// Accumulates the outputs of 4.7 sample by sample.
-#[derive(Clone, Copy, Debug)]
-pub struct Stats<T> {
-    pub a_x: Welford<T>,
-    pub a_z: Welford<T>,
-    pub fz: Welford<T>,
-    pub peak_a_x: T,
-    pub fz_min: T,
-    pub fz_max: T,
-    pub ext_min: T,
-    pub ext_max: T,
-    pub bumper: bool,
-    pub rebound: bool,
-    pub peak_tension: [T; RODS],
-    /// Module compression past which the bumper / extension past which the rebound spring acts.
-    bumper_gap: T,
-    rebound_gap: T,
-}
+#[cfg(test)]
+mod tests {
+    use super::*;
 
-impl<T: Real> Stats<T> {
-    pub fn new(bumper_gap: T, rebound_gap: T) -> Self {
-        Self {
-            a_x: Welford::default(),
-            a_z: Welford::default(),
-            fz: Welford::default(),
-            peak_a_x: T::zero(),
-            fz_min: T::infinity(),
-            fz_max: T::neg_infinity(),
-            ext_min: T::infinity(),
-            ext_max: T::neg_infinity(),
-            bumper: false,
-            rebound: false,
-            peak_tension: [T::zero(); RODS],
-            bumper_gap,
-            rebound_gap,
-        }
+    /// Population variance by the two-pass formula, in f64.
+    fn two_pass(x: &[f64]) -> f64 {
+        let mean = x.iter().sum::<f64>() / x.len() as f64;
+        x.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / x.len() as f64
     }
 
-    pub fn finish(&self) -> Outcome {
-        Outcome {
-            status: Status::Ok,
-            r4: self.a_x.variance().f64(),
-            var_a_z: self.a_z.variance().f64(),
-            peak_abs_a_x: self.peak_a_x.f64(),
-            tire_fz_min: self.fz_min.f64(),
-            tire_fz_max: self.fz_max.f64(),
-            tire_fz_std: self.fz.variance().max(T::zero()).sqrt().f64(),
-            module_ext_min: self.ext_min.f64(),
-            module_ext_max: self.ext_max.f64(),
-            bumper_engaged: self.bumper,
-            rebound_engaged: self.rebound,
-            rod_peak_tension: self.peak_tension.map(|t| t.f64()),
+    #[test]
+    fn blocked_welford_equals_the_two_pass_variance() {
+        // 10,001 samples like a_x over an event: a decaying 16 Hz ring on an offset.
+        let x: Vec<f64> = (0..=10_000)
+            .map(|n| {
+                let t = n as f64 * 1e-4;
+                0.3 + 2.0 * (-4.0 * t).exp() * (2.0 * std::f64::consts::PI * 15.8 * t).sin()
+            })
+            .collect();
+        let want = two_pass(&x);
+        let mut w64 = Welford::<f64>::default();
+        let mut w32 = Welford::<f32>::default();
+        for &v in &x {
+            w64.push(v);
+            w32.push(v as f32);
         }
+        assert_eq!(w64.count(), 10_001.0);
+        assert!(
+            (w64.variance() - want).abs() < 1e-13 * want,
+            "{}",
+            w64.variance()
+        );
+        // In f32 against the f64 variance of the same f32 samples: a few 1e-6.
+        let x32: Vec<f64> = x.iter().map(|&v| v as f32 as f64).collect();
+        let want32 = two_pass(&x32);
+        let rel = (w32.variance() as f64 - want32).abs() / want32;
+        assert!(rel < 5e-6, "f32 blocked Welford off by {rel:e}");
+        // A count that is not a multiple of the block: merged at the end.
+        let mut w = Welford::<f64>::default();
+        for &v in &x[..257] {
+            w.push(v);
+        }
+        assert!((w.variance() - two_pass(&x[..257])).abs() < 1e-13 * want);
     }
-}
 
-impl<T: Real> Observer<T> for Stats<T> {
-    #[inline(always)]
-    fn sample(&mut self, _step: u32, _t: T, _y: &[T; N_STATE], aux: &Aux<T>) {
-        self.a_x.push(aux.a_x);
-        self.a_z.push(aux.a_z);
-        let fz = aux.tire[1];
-        self.fz.push(fz);
-        self.peak_a_x = self.peak_a_x.max(aux.a_x.abs());
-        self.fz_min = self.fz_min.min(fz);
-        self.fz_max = self.fz_max.max(fz);
-        let e = aux.ext[MODULE];
-        self.ext_min = self.ext_min.min(e);
-        self.ext_max = self.ext_max.max(e);
-        self.bumper |= -e > self.bumper_gap;
-        self.rebound |= e > self.rebound_gap;
-        for i in 0..RODS {
-            self.peak_tension[i] = self.peak_tension[i].max(aux.tension[i].abs());
+    #[test]
+    fn divergence_codes_round_trip() {
+        let reasons = (0..17)
+            .map(|state| DivergenceReason::NonFinite { state })
+            .chain((0..6).map(|element| DivergenceReason::Extension { element }))
+            .chain([
+                DivergenceReason::Acceleration,
+                DivergenceReason::Rotation,
+                DivergenceReason::BodyTravel,
+                DivergenceReason::CarrierTravel,
+            ]);
+        let mut codes = std::collections::HashSet::new();
+        for r in reasons {
+            let code = r.code();
+            assert_ne!(code, 0);
+            assert!(codes.insert(code), "code {code} used twice");
+            assert_eq!(DivergenceReason::from_code(code), Some(r));
         }
+        assert_eq!(DivergenceReason::from_code(0), None);
+        assert_eq!(DivergenceReason::from_code(99), None);
+        assert_eq!(
+            DivergenceReason::Extension { element: 2 }.describe(),
+            "rod 3 extension past its limit"
+        );
     }
 }

@@ -323,6 +323,12 @@ impl BumpEvent {
     pub fn duration(&self) -> f64 {
         self.steps as f64 * self.step
     }
+
+    /// The bump's start in the model frame at (fractional) step `step`, m: lead - v step dt,
+    /// the time never accumulated. Every backend forms it here in f64 and rounds it once.
+    pub fn road_position(&self, step: f64) -> f64 {
+        self.lead - self.speed * (step * self.step)
+    }
 }
 
 impl Default for KcSpec {

@@ -11,9 +11,19 @@ pub trait Real:
     /// Converts a model constant (always held in f64) to this type.
     fn c(x: f64) -> Self;
     fn f64(self) -> f64;
+    /// Below this argument sin(x)/x is taken from its five-term series (`dynamics::sinc`),
+    /// whose first dropped term is there under half an ulp. In f32 it is the kernel's 0.5, which
+    /// a GPU needs because its sin has only an absolute error bound.
+    const SINC_SERIES_BELOW: f64;
+    /// Below this |theta|^2 the rotation-rate factor is taken from its five-term series
+    /// (`dynamics::rotation_rate`), which is there more accurate in this type than the closed
+    /// form (whose 1 - h cot h cancels); in f32 the kernel's 1.
+    const RATE_SERIES_BELOW: f64;
 }
 
 impl Real for f64 {
+    const SINC_SERIES_BELOW: f64 = 1e-3;
+    const RATE_SERIES_BELOW: f64 = 1e-2;
     #[inline(always)]
     fn c(x: f64) -> Self {
         x
@@ -25,6 +35,8 @@ impl Real for f64 {
 }
 
 impl Real for f32 {
+    const SINC_SERIES_BELOW: f64 = 0.5;
+    const RATE_SERIES_BELOW: f64 = 1.0;
     #[inline(always)]
     fn c(x: f64) -> Self {
         x as f32

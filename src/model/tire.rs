@@ -4,7 +4,7 @@
 use super::params::{BumpEvent, Tire};
 use super::real::Real;
 
-/// Tire and road constants in the float type of a run. Built once per model.
+/// Tire constants in the float type of a run. Built once per model.
 #[derive(Clone, Debug)]
 pub struct TireT<T> {
     /// sin(theta_j), cos(theta_j) per ray.
@@ -15,44 +15,191 @@ pub struct TireT<T> {
     pub flat: Vec<T>,
     /// 1 / cos(theta_j).
     pub inv_cos: Vec<T>,
+    /// tan(theta_j) and h0 tan(theta_j), m: where ray j meets the flat road's level,
+    /// relative to the hub, without h0's rounding in f32.
+    pub tan: Vec<T>,
+    pub h0_tan: Vec<T>,
     pub r0: T,
     pub h0: T,
     /// Ray stiffness k_r, interradial stiffness k_ir, N/m; ray damping beta_t, s.
     pub k_r: T,
     pub k_ir: T,
     pub beta_t: T,
-    /// First ray angle (-half angle) and spacing, rad.
-    pub half_angle: T,
+    /// 1 / delta_s, 1/m: the contact ramp c_j = min(1, delta_j / delta_s) (MODEL.md 4.4).
+    pub inv_ramp: T,
+    /// Ray spacing, rad.
     pub spacing: T,
-    /// Horizontal reach of the outermost rays, R0 sin(half), m.
-    pub reach: T,
-    /// 1 with the tire on the road, 0 with it lifted off (energy check).
-    pub on: T,
+    /// Horizontal reach of the outermost rays, R0 sin(half angle), m.
+    pub reach: f64,
 }
 
-/// The road: flat at -h0 with an isosceles triangular bump moving at -v in the model frame.
+/// One circular arc of the road: a rounded corner of the bump.
+#[derive(Clone, Copy, Debug)]
+pub struct ArcT<T> {
+    /// Centre (x, z), m, relative to the bump's start and the flat road's level.
+    pub centre: [T; 2],
+    /// The x-range of road it covers, m.
+    pub span: [T; 2],
+    /// Convex (the apex: the road is the top of the circle, a ray meets it at the nearer root)
+    /// or concave (a foot: the road is the bottom, the farther root).
+    pub convex: bool,
+}
+
+/// The road (MODEL.md 4.4, 4.7), in coordinates relative to the bump's start and the flat
+/// road's level: flat at z = 0, an isosceles bump of height h on a base b starting at x = 0,
+/// its two feet and its apex rounded by arcs of radius r_f tangent to both sides. In the
+/// model frame the bump's start is at `lead - v t` (`ModelT::road_position`).
 #[derive(Clone, Copy, Debug)]
 pub struct RoadT<T> {
+    /// Forward speed v, m/s (the road moves at -v).
     pub speed: T,
+    /// Height of the unrounded apex h, m: a bound on the road's top.
     pub height: T,
-    pub half_base: T,
-    pub lead: T,
+    /// Slope of the rising flank, h / (b/2) (the falling flank has the opposite slope).
+    pub slope: T,
+    /// Base b, m.
+    pub base: T,
+    /// The x-ranges of the straight parts of the rising and falling flanks, m.
+    pub rise_span: [T; 2],
+    pub fall_span: [T; 2],
     /// Upward unit normals (x, z) of the rising and falling flanks.
     pub n_rise: [T; 2],
     pub n_fall: [T; 2],
+    /// Where the road leaves the flat: x < -foot_reach and x > b + foot_reach are flat.
+    pub foot_reach: T,
+    /// The arcs: the foot at the start, the apex, the foot at the end.
+    pub arcs: [ArcT<T>; 3],
+    /// Fillet radius r_f and its square, m, m^2; `rounded` is false for r_f = 0 (sharp
+    /// corners, MODEL.md 1.0), where the arcs have no extent and are skipped.
+    pub fillet: T,
+    pub fillet2: T,
+    pub rounded: bool,
+    /// Whether a ray whose flat-road hit lies off the bump's footprint meets nothing before
+    /// it: true when the flanks are flatter than the outermost rays are steep,
+    /// slope tan(half angle) < 1 (the paper's bump: 0.87), so those rays skip the bump.
+    pub flat_first: bool,
+    /// The hub's x relative to the bump's start between which rays can reach the bump:
+    /// the bump's footprint widened by the tire's reach R0 sin(half angle), m.
+    pub near: [T; 2],
 }
 
 impl<T: Real> RoadT<T> {
-    pub fn new(ev: &BumpEvent) -> Self {
-        let (h, b) = (ev.bump_height, 0.5 * ev.bump_base);
-        let len = (h * h + b * b).sqrt();
+    /// The road of an event for a tire whose rays span +-`half_angle` and reach `reach` m
+    /// ahead and behind.
+    pub fn new(ev: &BumpEvent, half_angle: f64, reach: f64) -> Self {
+        let g = RoadGeometry::new(ev);
+        let c = |x: f64| T::c(x);
+        let c2 = |v: [f64; 2]| v.map(c);
+        let arc = |a: &ArcGeometry| ArcT {
+            centre: c2(a.centre),
+            span: c2(a.span),
+            convex: a.convex,
+        };
         Self {
-            speed: T::c(ev.speed),
-            height: T::c(h),
-            half_base: T::c(b),
-            lead: T::c(ev.lead),
-            n_rise: [T::c(-h / len), T::c(b / len)],
-            n_fall: [T::c(h / len), T::c(b / len)],
+            speed: c(ev.speed),
+            height: c(ev.bump_height),
+            slope: c(g.slope),
+            base: c(ev.bump_base),
+            rise_span: c2(g.rise_span),
+            fall_span: c2(g.fall_span),
+            n_rise: c2(g.n_rise),
+            n_fall: c2(g.n_fall),
+            foot_reach: c(g.foot_reach),
+            arcs: g.arcs.each_ref().map(arc),
+            fillet: c(ev.fillet_radius),
+            fillet2: c(ev.fillet_radius * ev.fillet_radius),
+            rounded: ev.fillet_radius > 0.0,
+            flat_first: g.slope * half_angle.tan() < 1.0,
+            near: [
+                c(-g.foot_reach - reach),
+                c(ev.bump_base + g.foot_reach + reach),
+            ],
+        }
+    }
+}
+
+/// One arc of [`RoadGeometry`], f64.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ArcGeometry {
+    pub centre: [f64; 2],
+    pub span: [f64; 2],
+    pub convex: bool,
+}
+
+/// The rounded bump's geometry in f64, computed once per model (MODEL.md 4.7). With the flank
+/// angle a = atan(h / (b/2)), a foot's arc meets the flat and the flank r_f tan(a/2) from the
+/// corner, the apex's arc meets each flank r_f tan(a) from the apex.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RoadGeometry {
+    pub slope: f64,
+    pub rise_span: [f64; 2],
+    pub fall_span: [f64; 2],
+    pub n_rise: [f64; 2],
+    pub n_fall: [f64; 2],
+    pub foot_reach: f64,
+    pub arcs: [ArcGeometry; 3],
+    /// Height of the rounded apex, m.
+    pub top: f64,
+}
+
+impl RoadGeometry {
+    pub fn new(ev: &BumpEvent) -> Self {
+        let (h, b, r) = (ev.bump_height, ev.bump_base, ev.fillet_radius);
+        let half = 0.5 * b;
+        let a = h.atan2(half);
+        let (sin_a, cos_a) = a.sin_cos();
+        let foot = r * (0.5 * a).tan();
+        // The apex arc's centre lies r / cos(a) below the apex corner, on the axis.
+        let apex_z = h - r / cos_a;
+        Self {
+            slope: h / half,
+            rise_span: [foot * cos_a, half - r * sin_a],
+            fall_span: [half + r * sin_a, b - foot * cos_a],
+            n_rise: [-sin_a, cos_a],
+            n_fall: [sin_a, cos_a],
+            foot_reach: foot,
+            arcs: [
+                ArcGeometry {
+                    centre: [-foot, r],
+                    span: [-foot, foot * cos_a],
+                    convex: false,
+                },
+                ArcGeometry {
+                    centre: [half, apex_z],
+                    span: [half - r * sin_a, half + r * sin_a],
+                    convex: true,
+                },
+                ArcGeometry {
+                    centre: [b + foot, r],
+                    span: [b - foot * cos_a, b + foot],
+                    convex: false,
+                },
+            ],
+            top: apex_z + r,
+        }
+    }
+
+    /// The road's height at x (relative to the bump's start), m: the road as a function,
+    /// for tests and plots.
+    pub fn height_at(&self, ev: &BumpEvent, x: f64) -> f64 {
+        let r = ev.fillet_radius;
+        for arc in &self.arcs {
+            if r > 0.0 && x >= arc.span[0] && x <= arc.span[1] {
+                let dx = x - arc.centre[0];
+                let dz = (r * r - dx * dx).max(0.0).sqrt();
+                return if arc.convex {
+                    arc.centre[1] + dz
+                } else {
+                    arc.centre[1] - dz
+                };
+            }
+        }
+        if x <= 0.0 || x >= ev.bump_base {
+            0.0
+        } else if x <= 0.5 * ev.bump_base {
+            self.slope * x
+        } else {
+            self.slope * (ev.bump_base - x)
         }
     }
 }
@@ -60,21 +207,48 @@ impl<T: Real> RoadT<T> {
 /// Distance returned by a ray that hits nothing.
 pub const NO_HIT: f64 = 1e30;
 
-/// Distance along the ray o + rho (s, -c) from o = (hub_x, oz) to the bump flank
-/// p0 + lambda e, lambda in [0, 1], or NO_HIT. Heights are above the flat road.
+/// The lift of a ray over the line z = slope (x - x0): rho_flat - rho, how much nearer than
+/// the flat level (met at x_flat, rho_flat from the hub) the ray (s, -c) meets the line, where
+/// that hit lies within `span`; -NO_HIT where it does not. The ray meets the line's upper side
+/// only where c + slope s > 0 (MODEL.md 4.7). From the flat-road hit F: the line stands
+/// slope (x_flat - x0) above it, and the ray climbs back c + slope s of that per unit length.
 #[inline(always)]
-fn flank_hit<T: Real>(p0: [T; 2], e: [T; 2], s: T, c: T, hub_x: T, oz: T) -> T {
-    let denom = s * e[1] + c * e[0];
-    if denom.abs() > T::c(1e-12) {
-        let wx = p0[0] - hub_x;
-        let wz = p0[1] - oz;
-        let rho = (wx * e[1] - wz * e[0]) / denom;
-        let lambda = (-wx * c - wz * s) / denom;
-        if rho >= T::zero() && lambda >= T::zero() && lambda <= T::one() {
-            return rho;
+fn line_lift<T: Real>(slope: T, x0: T, span: [T; 2], s: T, c: T, x_flat: T, rho_flat: T) -> T {
+    let den = c + slope * s;
+    if den > T::zero() {
+        let lift = slope * (x_flat - x0) / den;
+        let x = x_flat - lift * s;
+        if lift <= rho_flat && x >= span[0] && x <= span[1] {
+            return lift;
         }
     }
-    T::c(NO_HIT)
+    T::c(-NO_HIT)
+}
+
+/// The lift of a ray over an arc of radius^2 `r2` (see [`line_lift`]), or -NO_HIT: with
+/// w = F - centre, the ray F - lift u meets the circle where lift = u.w +- sqrt(r^2 - (w x u)^2),
+/// the larger root (nearer the hub) on a convex arc, the smaller on a concave one, within the
+/// arc's span. The discriminant is formed as r^2 - (w x u)^2, which has no cancellation in f32.
+#[inline(always)]
+fn arc_lift<T: Real>(arc: &ArcT<T>, r2: T, s: T, c: T, x_flat: T, rho_flat: T) -> T {
+    let dx = x_flat - arc.centre[0];
+    let cz = arc.centre[1];
+    let along = s * dx + c * cz;
+    let across = s * cz - c * dx;
+    let disc = r2 - across * across;
+    if disc >= T::zero() {
+        let root = disc.sqrt();
+        let lift = if arc.convex {
+            along + root
+        } else {
+            along - root
+        };
+        let x = x_flat - lift * s;
+        if lift <= rho_flat && x >= arc.span[0] && x <= arc.span[1] {
+            return lift;
+        }
+    }
+    T::c(-NO_HIT)
 }
 
 /// Ray angles theta_j, rad, from straight down, positive forward.
@@ -98,15 +272,16 @@ impl<T: Real> TireT<T> {
             cos: th.iter().map(|t| T::c(t.cos())).collect(),
             flat: th.iter().map(|t| T::c(r0 * t.cos() - h0)).collect(),
             inv_cos: th.iter().map(|t| T::c(1.0 / t.cos())).collect(),
+            tan: th.iter().map(|t| T::c(t.tan())).collect(),
+            h0_tan: th.iter().map(|t| T::c(h0 * t.tan())).collect(),
             r0: T::c(r0),
             h0: T::c(h0),
             k_r: T::c(k_r),
             k_ir: T::c(tire.interradial_ratio * k_r),
             beta_t: T::c(tire.damping),
-            half_angle: T::c(tire.ray_half_angle),
+            inv_ramp: T::c(1.0 / tire.contact_ramp),
             spacing: T::c(2.0 * tire.ray_half_angle / (tire.ray_count - 1) as f64),
-            reach: T::c(r0 * tire.ray_half_angle.sin()),
-            on: T::one(),
+            reach: r0 * tire.ray_half_angle.sin(),
         }
     }
 
@@ -133,9 +308,10 @@ impl<T: Real> TireT<T> {
         }
     }
 
-    /// Deflection delta_j and its rate for ray j. `hub` and `hub_vel` are the hub's (x, z)
-    /// displacement from design and velocity; `bump_start` the bump's x now; `near` whether
-    /// the bump lies under the rays' reach.
+    /// Deflection delta_j and damped rate w_j = c_j d delta_j/dt of ray j (MODEL.md 4.4).
+    /// `hub` and `hub_vel` are the hub's (x, z) displacement from design and velocity; `px`
+    /// the hub's x relative to the bump's start; `near` whether the bump lies under the rays'
+    /// reach.
     #[inline(always)]
     pub fn ray_contact(
         &self,
@@ -143,88 +319,109 @@ impl<T: Real> TireT<T> {
         j: usize,
         hub: [T; 2],
         hub_vel: [T; 2],
-        bump_start: T,
+        px: T,
         near: bool,
     ) -> (T, T) {
-        let zero = T::zero();
         if !near {
             // Flat road only: the common case, kept short.
             return self.flat_contact(j, hub[1], hub_vel[1]);
         }
-        let inv_c = self.inv_cos[j];
         let (s, c) = (self.sin[j], self.cos[j]);
-        // Hub height above the flat road, and the flat-road hit.
-        let oz = hub[1] + self.h0;
-        let rho_flat = oz * inv_c;
-        let x_flat = hub[0] + rho_flat * s;
-        let bump_end = bump_start + road.half_base + road.half_base;
-        let flat_valid = x_flat <= bump_start || x_flat >= bump_end;
-        let mut rho = T::c(NO_HIT);
+        // Where the ray meets the flat road's level, and how far it is from there to the hub.
+        let x_flat = px + (hub[1] * self.tan[j] + self.h0_tan[j]);
+        let rho_flat = (hub[1] + self.h0) * self.inv_cos[j];
+        let flat_valid = x_flat <= -road.foot_reach || x_flat >= road.base + road.foot_reach;
+        if flat_valid && road.flat_first {
+            return self.flat_contact(j, hub[1], hub_vel[1]);
+        }
+        // The bump is found as its lift: how much nearer than the flat level the ray meets
+        // it, rho_flat - rho, so the deflection is the flat road's plus the lift and carries
+        // no R0 - rho cancellation (which in f32 biased every bump hit by the rounding of R0
+        // and h0, 1e-6 of the deflection).
+        let zero = T::zero();
+        let mut lift = T::c(-NO_HIT);
         let mut normal = [zero, T::one()];
         let mut on_flat = false;
         if flat_valid {
-            rho = rho_flat;
+            lift = zero;
             on_flat = true;
         }
-        let rise = flank_hit(
-            [bump_start, zero],
-            [road.half_base, road.height],
-            s,
-            c,
-            hub[0],
-            oz,
-        );
-        if rise < rho {
-            rho = rise;
+        let rise = line_lift(road.slope, zero, road.rise_span, s, c, x_flat, rho_flat);
+        if rise > lift {
+            lift = rise;
             normal = road.n_rise;
             on_flat = false;
         }
-        let fall = flank_hit(
-            [bump_start + road.half_base, road.height],
-            [road.half_base, -road.height],
+        let fall = line_lift(
+            -road.slope,
+            road.base,
+            road.fall_span,
             s,
             c,
-            hub[0],
-            oz,
+            x_flat,
+            rho_flat,
         );
-        if fall < rho {
-            rho = fall;
+        if fall > lift {
+            lift = fall;
             normal = road.n_fall;
             on_flat = false;
         }
+        if road.rounded {
+            for arc in &road.arcs {
+                let l = arc_lift(arc, road.fillet2, s, c, x_flat, rho_flat);
+                if l > lift {
+                    lift = l;
+                    on_flat = false;
+                    // The road's upward normal at the hit, x_flat - lift u.
+                    let hx = x_flat - l * s - arc.centre[0];
+                    let hz = l * c - arc.centre[1];
+                    let sign = if arc.convex { T::one() } else { -T::one() };
+                    normal = [sign * hx / road.fillet, sign * hz / road.fillet];
+                }
+            }
+        }
         if on_flat {
-            self.flat_contact(j, hub[1], hub_vel[1])
-        } else if rho < self.r0 {
+            return self.flat_contact(j, hub[1], hub_vel[1]);
+        }
+        let delta = (self.flat[j] - hub[1]) * self.inv_cos[j] + lift;
+        if delta > zero {
             let n_dot_u = normal[0] * s - normal[1] * c;
             let rate = (normal[0] * (hub_vel[0] + road.speed) + normal[1] * hub_vel[1]) / n_dot_u;
-            (self.r0 - rho, rate)
+            (delta, self.ramp(delta) * rate)
         } else {
             (zero, zero)
         }
     }
 
-    /// Deflection and rate of ray j on the flat road, without cancellation in f32:
-    /// (R0 cos - h0 - hub_z) / cos.
+    /// The contact ramp c = min(1, delta / delta_s).
+    #[inline(always)]
+    pub fn ramp(&self, delta: T) -> T {
+        (delta * self.inv_ramp).min(T::one())
+    }
+
+    /// Deflection and damped rate of ray j on the flat road, without cancellation in f32:
+    /// delta = (R0 cos - h0 - hub_z) / cos, rate -v_z / cos.
     #[inline(always)]
     pub fn flat_contact(&self, j: usize, hub_z: T, hub_vz: T) -> (T, T) {
         let inv_c = self.inv_cos[j];
         let delta = (self.flat[j] - hub_z) * inv_c;
         if delta > T::zero() {
-            (delta, -hub_vz * inv_c)
+            (delta, -self.ramp(delta) * hub_vz * inv_c)
         } else {
             (T::zero(), T::zero())
         }
     }
 
-    /// One ray's force from its deflection and rate and its neighbours' (one-sided; a ray out
-    /// of contact carries none).
+    /// One ray's force from its (delta, w) and its neighbours' (one-sided; a ray out of
+    /// contact carries none): the damping part, its neighbours' share included, is scaled by
+    /// the ray's own ramp c_j, so the force is continuous when any of them touches down.
     #[inline(always)]
     pub fn ray_force(&self, prev: (T, T), cur: (T, T), next: (T, T)) -> T {
         if cur.0 > T::zero() {
             let two = T::c(2.0);
             let spring = self.k_r * cur.0 + self.k_ir * (two * cur.0 - prev.0 - next.0);
             let damper = self.k_r * cur.1 + self.k_ir * (two * cur.1 - prev.1 - next.1);
-            (spring + self.beta_t * damper).max(T::zero())
+            (spring + self.ramp(cur.0) * self.beta_t * damper).max(T::zero())
         } else {
             T::zero()
         }
@@ -281,7 +478,7 @@ impl<T: Real> TireT<T> {
             (r_prev, l_prev) = (r_cur, l_cur);
             (r_cur, l_cur) = (r_next, l_next);
         }
-        [fx * self.on, fz * self.on]
+        [fx, fz]
     }
 
     /// Flat-road vertical force with the hub lowered by `deflection` from the unloaded
@@ -363,4 +560,178 @@ pub fn calibrate(tire: &Tire, load: f64) -> Result<TireCalibration, CalibrationE
         vertical_rate: rate(d0),
         load,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::Model;
+
+    fn paper() -> (Model, TireT<f64>, RoadT<f64>) {
+        let m = Model::paper();
+        let t = TireT::<f64>::new(&m.params.tire, m.tire.k_r, m.tire.h0);
+        let r = RoadT::<f64>::new(&m.params.event, m.params.tire.ray_half_angle, t.reach);
+        (m, t, r)
+    }
+
+    #[test]
+    fn rounded_bump_has_the_dimensions_of_model_md() {
+        // MODEL.md 4.7: the apex stands 48.8 mm high; each foot's arc spans 4.5 mm of road,
+        // from 2.4 mm before the corner; the apex's arc spans 8.9 mm.
+        let ev = BumpEvent::default();
+        let g = RoadGeometry::new(&ev);
+        assert!((g.top * 1e3 - 48.8).abs() < 0.05, "top {} mm", g.top * 1e3);
+        let [foot, apex, end] = g.arcs;
+        assert!((foot.span[0] * 1e3 + 2.4).abs() < 0.05);
+        assert!(((foot.span[1] - foot.span[0]) * 1e3 - 4.5).abs() < 0.05);
+        assert!(((apex.span[1] - apex.span[0]) * 1e3 - 8.9).abs() < 0.05);
+        assert!(((end.span[1] - end.span[0]) * 1e3 - 4.5).abs() < 0.05);
+        // The road is continuous with a continuous slope: each arc meets its straight
+        // neighbours at the same height and slope (checked as a function of x).
+        let h = |x: f64| g.height_at(&ev, x);
+        for x in [
+            foot.span[0],
+            foot.span[1],
+            apex.span[0],
+            apex.span[1],
+            end.span[0],
+            end.span[1],
+        ] {
+            let e = 1e-9;
+            assert!((h(x - e) - h(x + e)).abs() < 1e-8, "height jumps at {x}");
+            let slope = |x: f64| (h(x + 1e-7) - h(x - 1e-7)) / 2e-7;
+            assert!(
+                (slope(x - 1e-6) - slope(x + 1e-6)).abs() < 1e-3,
+                "slope jumps at {x}"
+            );
+        }
+    }
+
+    /// The first hit of ray j from (px, oz) found independently: march along the ray until it
+    /// is below the road (as a height function of x), then bisect.
+    fn first_hit_by_marching(ev: &BumpEvent, s: f64, c: f64, px: f64, oz: f64) -> f64 {
+        let g = RoadGeometry::new(ev);
+        let below = |rho: f64| oz - rho * c <= g.height_at(ev, px + rho * s);
+        let (mut lo, mut hi) = (0.0, 0.0);
+        while !below(hi) {
+            lo = hi;
+            hi += 2e-5;
+        }
+        for _ in 0..100 {
+            let mid = 0.5 * (lo + hi);
+            if below(mid) { hi = mid } else { lo = mid }
+        }
+        0.5 * (lo + hi)
+    }
+
+    #[test]
+    fn ray_lengths_over_the_flanks_and_apex_match_an_independent_intersection() {
+        let (m, t, r) = paper();
+        let ev = &m.params.event;
+        let h0 = m.tire.h0;
+        let (half, base) = (0.5 * ev.bump_base, ev.bump_base);
+        let mut seen = 0;
+        // Hub positions over the bump's approach, flanks and apex; every ray.
+        for px in [
+            -0.25, -0.1, -0.02, 0.0, 0.03, 0.07, half, 0.13, 0.18, base, 0.3,
+        ] {
+            for hub_z in [0.0, 0.02, 0.04] {
+                let oz = hub_z + h0;
+                for j in 0..t.sin.len() {
+                    let (delta, _) = t.ray_contact(&r, j, [0.0, hub_z], [0.0, 0.0], px, true);
+                    let rho = first_hit_by_marching(ev, t.sin[j], t.cos[j], px, oz);
+                    let want = (t.r0 - rho).max(0.0);
+                    assert!(
+                        (delta - want).abs() < 1e-9,
+                        "px {px}, hub_z {hub_z}, ray {j}: {delta} vs {want}"
+                    );
+                    seen += (want > 0.0 && px > 0.0 && px < base) as usize;
+                }
+            }
+        }
+        assert!(seen > 100, "few rays touched the bump: {seen}");
+        // By hand: straight down over the rising flank, the apex and the falling flank.
+        let c = t.centre();
+        let down = |px: f64| t.r0 - t.ray_contact(&r, c, [0.0, 0.0], [0.0, 0.0], px, true).0;
+        let slope = ev.bump_height / half;
+        assert!((down(0.05) - (h0 - slope * 0.05)).abs() < 1e-12);
+        assert!((down(0.15) - (h0 - slope * (base - 0.15))).abs() < 1e-12);
+        let top = RoadGeometry::new(ev).top;
+        assert!((down(half) - (h0 - top)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn ray_rate_is_the_time_derivative_of_its_deflection() {
+        // d delta/dt from the road's normal at the hit against a central difference in time:
+        // the road moves at -v, the hub at (vx, vz). Hub and ray chosen so the hits lie on
+        // the flanks and on each arc.
+        let (m, t, r) = paper();
+        let v = m.params.event.speed;
+        let (vx, vz) = (0.3, -0.7);
+        let mut arcs = 0;
+        for px in [
+            -0.012, 0.0, 0.02, 0.095, 0.1, 0.105, 0.15, 0.198, 0.2, 0.203,
+        ] {
+            for j in [t.centre() - 7, t.centre(), t.centre() + 5] {
+                let at = |dt: f64| {
+                    let hub = [vx * dt, 0.01 + vz * dt];
+                    t.ray_contact(&r, j, hub, [vx, vz], px + (vx + v) * dt, true)
+                };
+                let (delta, w) = at(0.0);
+                if delta <= 1e-3 {
+                    continue; // the ramp: w = rate only past delta_s
+                }
+                let e = 1e-7;
+                let fd = (at(e).0 - at(-e).0) / (2.0 * e);
+                assert!(
+                    (w - fd).abs() < 1e-5 * (1.0 + fd.abs()),
+                    "px {px}, ray {j}: {w} vs {fd}"
+                );
+                arcs += 1;
+            }
+        }
+        assert!(arcs > 15, "{arcs}");
+    }
+
+    #[test]
+    fn symmetric_flat_walk_equals_the_general_walk() {
+        let (_, t, _) = paper();
+        for (hub_z, vz) in [(0.0, 0.0), (-0.01, -0.4), (0.012, 0.8), (-0.035, 1.5)] {
+            let m = t.contact_half_width(hub_z, 0.0);
+            let contact = |j| t.flat_contact(j, hub_z, vz);
+            let fast = t.hub_force(m, true, contact);
+            let general = t.hub_force(m, false, contact);
+            assert_eq!(fast[0], 0.0);
+            assert!(general[0].abs() < 1e-9, "{general:?}");
+            assert!(
+                (fast[1] - general[1]).abs() < 1e-9 * general[1].abs(),
+                "{fast:?} {general:?}"
+            );
+            // And no ray beyond the half-width touches.
+            let c = t.centre();
+            assert_eq!(t.flat_contact(c + m + 1, hub_z, vz).0, 0.0);
+        }
+    }
+
+    #[test]
+    fn tire_force_is_continuous_when_rays_touch_down() {
+        // MODEL.md 1.1: with the contact ramp, lowering the hub through a ray's touchdown
+        // height at speed changes the force smoothly (in 1.0 it jumped by the ray's damping
+        // force, about k_r beta_t (1 + 2 k_ir/k_r) v / cos).
+        let (_, t, _) = paper();
+        let vz = -0.8;
+        let force = |z: f64| {
+            let m = t.contact_half_width(z, 0.0);
+            t.hub_force(m, true, |j| t.flat_contact(j, z, vz))[1]
+        };
+        let c = t.centre();
+        for j in [c + 20, c + 30, c + 40] {
+            // Ray j touches down where flat[j] = hub_z.
+            let z = t.flat[j];
+            let e = 1e-9;
+            let jump = (force(z - e) - force(z + e)).abs();
+            let one_1_0 = t.k_r * t.beta_t * vz.abs() * t.inv_cos[j];
+            assert!(jump < 1e-3 * one_1_0, "ray {j}: force jumps by {jump} N");
+        }
+    }
 }

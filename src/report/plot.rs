@@ -14,7 +14,7 @@ use plotters::drawing::DrawingAreaErrorKind;
 use plotters::prelude::*;
 
 use super::{atomic_write, temp_sibling};
-use crate::model::dynamics::Trace;
+use crate::model::event::Trace;
 
 /// Pixel size of every figure.
 pub const FIGURE_SIZE: (u32, u32) = (1200, 800);
@@ -414,7 +414,7 @@ fn finite_runs(x: &[f64], y: &[f64]) -> Vec<Vec<(f64, f64)>> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::dynamics::simulate_traced;
+    use crate::model::event::simulate_traced;
     use crate::model::{Design, Model};
 
     const PNG_SIGNATURE: [u8; 8] = [0x89, b'P', b'N', b'G', 0x0d, 0x0a, 0x1a, 0x0a];

@@ -5,7 +5,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use super::atomic_write;
-use crate::model::dynamics::Trace;
+use crate::model::event::Trace;
 
 /// The header line of [`trace_csv`] (without the newline).
 pub const TRACE_HEADER: &str = "t_s,a_x_m_s2,a_z_m_s2,module_extension_m,tire_fx_N,tire_fz_N";

@@ -1,6 +1,8 @@
-//! Loops over batches: verification of the GPU kernel against the CPU reference, and the
-//! throughput measurements of the `bench` command.
+//! Loops over batches: the result row every output is made of, verification of the GPU
+//! kernel against the CPU reference, and the throughput measurements of `bench`.
 
+pub mod bench;
+pub mod row;
 pub mod verify;
 
 use std::time::Instant;

@@ -1,38 +1,135 @@
-//! Agreement of two batches of evaluations of the same designs (GPU f32 against CPU f64, or
-//! against CPU f32), against the tolerances of MODEL.md section 6.
+//! Agreement of two batches of result rows of the same designs (GPU f32 against CPU f64, or
+//! against CPU f32), against the tolerances of MODEL.md section 6, and the three-way
+//! verification of the kernel. Verification cannot pass vacuously: a batch in which nothing
+//! was compared, a candidate ok in one run and diverged in the other, and a non-finite output
+//! of an ok candidate are each a failure of its own.
 
-use crate::backend::Evaluation;
+use std::fmt;
+
+use serde::Serialize;
+
+use super::row::{ResultRow, Source};
+use crate::backend::{Backend, BackendError, CpuBackend, Precision, Progress};
+use crate::model::{Design, Model};
 
 /// r4 may differ from the f64 reference by this much, relative (MODEL.md section 6).
 pub const R4_REL_TOL: f64 = 1e-4;
 /// Each K&C angle may differ by this much, degrees (MODEL.md section 6).
 pub const KC_ABS_TOL_DEG: f64 = 1e-5;
 
-/// Error statistics of one output over a batch.
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+/// The row outputs of the K&C angles (absolute errors in degrees), r1, r2, r3, r5.
+pub const KC_ANGLES: [&str; 4] = [
+    "criteria_r1_response_deg",
+    "criteria_r2_response_deg",
+    "criteria_r3_response_deg",
+    "criteria_r5_response_deg",
+];
+
+/// Error statistics of one output over the compared candidates.
+#[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ErrorStats {
+    /// The row's column name.
     pub name: String,
+    /// Largest and 99th-percentile error: absolute degrees for the K&C angles, else relative
+    /// (r4 to the reference itself; the others to max(|ref|, 1e-3 of the batch's largest
+    /// |ref|), so outputs that cross zero do not blow up).
     pub max: f64,
     pub p99: f64,
+    /// Index of the candidate with the largest error.
+    pub worst: Option<usize>,
 }
 
-/// How two batches of evaluations of the same designs agree.
-#[derive(Clone, Debug, serde::Serialize)]
+/// Why two batches do not agree.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Failure {
+    /// No candidate finished in both runs (an empty batch, or every one diverged).
+    NothingCompared { n: usize },
+    /// Candidates that finished in one run and diverged in the other.
+    StatusMismatch {
+        count: usize,
+        first: usize,
+        test: String,
+        reference: String,
+    },
+    /// An output of candidates with status ok that is not a finite number (the first such
+    /// candidate, and how many).
+    NonFinite {
+        index: usize,
+        run: &'static str,
+        output: String,
+        count: usize,
+    },
+    /// An output beyond its tolerance.
+    Tolerance {
+        output: String,
+        max: f64,
+        tolerance: f64,
+        index: usize,
+    },
+}
+
+impl fmt::Display for Failure {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Failure::NothingCompared { n } => write!(
+                f,
+                "nothing was compared: none of the {n} candidates finished in both runs"
+            ),
+            Failure::StatusMismatch {
+                count,
+                first,
+                test,
+                reference,
+            } => write!(
+                f,
+                "{count} candidates finished in one run and diverged in the other (first: \
+                 candidate {first}, {test} against {reference})"
+            ),
+            Failure::NonFinite {
+                index,
+                run,
+                output,
+                count,
+            } => write!(
+                f,
+                "{output} is not a finite number for {count} candidates with status ok (first: \
+                 candidate {index} in the {run} run)"
+            ),
+            Failure::Tolerance {
+                output,
+                max,
+                tolerance,
+                index,
+            } => write!(
+                f,
+                "{output}: max error {max:.3e} beyond the tolerance {tolerance:e} (candidate \
+                 {index})"
+            ),
+        }
+    }
+}
+
+/// How two batches of rows of the same designs agree.
+#[derive(Clone, Debug, Serialize)]
 pub struct Agreement {
     pub n: usize,
-    /// Candidates both runs completed (the others are excluded from the statistics).
+    /// Candidates both runs finished (only they enter the dynamic statistics).
     pub compared: usize,
-    /// Candidates whose status differs between the runs (one diverged, the other not).
+    /// Candidates diverged in both runs.
+    pub diverged: usize,
+    /// Candidates whose status differs between the runs.
     pub status_mismatches: usize,
     pub r4_max_rel_err: f64,
     pub r4_p99_rel_err: f64,
-    /// Relative errors of the other dynamic outputs, each scaled by max(|ref|, 1e-3 of the
-    /// batch's largest |ref|) so outputs that cross zero do not blow up.
-    pub outputs: Vec<ErrorStats>,
-    /// Max absolute error of each K&C angle, degrees: r1, r2, r3, r5.
-    pub kc_max_abs_err_deg: [f64; 4],
     /// Index of the candidate with the largest r4 error.
     pub worst_r4: Option<usize>,
+    /// Max absolute error of each K&C angle over every candidate, degrees: r1, r2, r3, r5.
+    pub kc_max_abs_err_deg: [f64; 4],
+    /// Every numeric output of the row.
+    pub outputs: Vec<ErrorStats>,
+    /// Empty when the batches agree.
+    pub failures: Vec<Failure>,
 }
 
 fn percentile(v: &mut [f64], q: f64) -> f64 {
@@ -44,76 +141,160 @@ fn percentile(v: &mut [f64], q: f64) -> f64 {
     v[idx]
 }
 
-/// Compares `test` against `reference`, candidate by candidate (same designs, same order).
-pub fn agreement(test: &[Evaluation], reference: &[Evaluation]) -> Agreement {
-    assert_eq!(test.len(), reference.len(), "batches of different sizes");
-    let both: Vec<(&Evaluation, &Evaluation)> = test
-        .iter()
-        .zip(reference)
-        .filter(|(a, b)| a.dynamic.status.is_ok() && b.dynamic.status.is_ok())
-        .collect();
-    let mismatches = test
-        .iter()
-        .zip(reference)
-        .filter(|(a, b)| a.dynamic.status.is_ok() != b.dynamic.status.is_ok())
-        .count();
-    let mut r4: Vec<f64> = both
-        .iter()
-        .map(|(a, b)| ((a.dynamic.r4 - b.dynamic.r4) / b.dynamic.r4).abs())
-        .collect();
-    let worst_r4 = r4
-        .iter()
-        .enumerate()
-        .max_by(|x, y| x.1.total_cmp(y.1))
-        .map(|(i, _)| i);
-    let r4_max = r4.iter().copied().fold(0.0, f64::max);
-    let r4_p99 = percentile(&mut r4, 0.99);
+fn is_ok(r: &ResultRow) -> bool {
+    r.dynamic.as_ref().is_some_and(|d| d.status == "ok")
+}
 
-    let out = |e: &Evaluation, k: usize| e.dynamic.dynamic_outputs()[k].1;
-    let names = crate::model::Outcome::diverged(0)
-        .dynamic_outputs()
-        .map(|(n, _)| n);
-    let mut outputs = Vec::new();
-    for (k, name) in names.iter().enumerate().skip(1) {
-        let refs: Vec<f64> = both.iter().map(|(_, b)| out(b, k)).collect();
-        let scale = refs.iter().fold(0.0f64, |m, v| m.max(v.abs())) * 1e-3;
-        let mut errs: Vec<f64> = both
-            .iter()
-            .map(|(a, b)| {
-                let (x, y) = (out(a, k), out(b, k));
-                (x - y).abs() / y.abs().max(scale).max(f64::MIN_POSITIVE)
-            })
-            .collect();
-        outputs.push(ErrorStats {
-            name: name.to_string(),
-            max: errs.iter().copied().fold(0.0, f64::max),
-            p99: percentile(&mut errs, 0.99),
+fn status(r: &ResultRow) -> String {
+    match &r.dynamic {
+        None => "no event".into(),
+        Some(d) => match (&d.diverged_at_step, &d.diverged_reason) {
+            (Some(step), Some(why)) => format!("diverged at step {step}: {why}"),
+            _ => d.status.clone(),
+        },
+    }
+}
+
+/// Compares `test` against `reference`, candidate by candidate (same designs, same order).
+pub fn agreement(test: &[ResultRow], reference: &[ResultRow]) -> Agreement {
+    assert_eq!(test.len(), reference.len(), "batches of different sizes");
+    let n = test.len();
+    let mut failures = Vec::new();
+    let pairs: Vec<(usize, &ResultRow, &ResultRow)> = test
+        .iter()
+        .zip(reference)
+        .enumerate()
+        .map(|(i, (a, b))| (i, a, b))
+        .collect();
+    let compared: Vec<usize> = pairs
+        .iter()
+        .filter(|(_, a, b)| is_ok(a) && is_ok(b))
+        .map(|(i, _, _)| *i)
+        .collect();
+    let mismatched: Vec<usize> = pairs
+        .iter()
+        .filter(|(_, a, b)| is_ok(a) != is_ok(b))
+        .map(|(i, _, _)| *i)
+        .collect();
+    let diverged = n - compared.len() - mismatched.len();
+    if compared.is_empty() {
+        failures.push(Failure::NothingCompared { n });
+    }
+    if let Some(&first) = mismatched.first() {
+        failures.push(Failure::StatusMismatch {
+            count: mismatched.len(),
+            first,
+            test: status(&test[first]),
+            reference: status(&reference[first]),
         });
     }
 
-    let mut kc = [0.0f64; 4];
-    for (a, b) in test.iter().zip(reference) {
-        let pairs = [
-            (a.kc.r1.response, b.kc.r1.response),
-            (a.kc.r2.response, b.kc.r2.response),
-            (a.kc.r3.response, b.kc.r3.response),
-            (a.kc.r5.response, b.kc.r5.response),
-        ];
-        for (m, (x, y)) in kc.iter_mut().zip(pairs) {
-            let e = (x - y).abs().to_degrees();
-            // NaN (a failed solve) counts as an infinite error.
-            *m = m.max(if e.is_nan() { f64::INFINITY } else { e });
+    let outputs_of: Vec<(Vec<(&str, Option<f64>)>, Vec<(&str, Option<f64>)>)> = pairs
+        .iter()
+        .map(|(_, a, b)| (a.outputs(), b.outputs()))
+        .collect();
+    let names: Vec<&str> = outputs_of
+        .first()
+        .map(|(a, _)| a.iter().map(|(name, _)| *name).collect())
+        .unwrap_or_default();
+    let is_angle = |name: &str| KC_ANGLES.contains(&name);
+    let is_kc = |name: &str| name.starts_with("criteria_") || name.starts_with("longitudinal_");
+    let mut stats = Vec::new();
+    for (k, &name) in names.iter().enumerate() {
+        // K&C outputs do not depend on the event: every candidate is compared.
+        let rows: Vec<usize> = if is_kc(name) {
+            (0..n).collect()
+        } else {
+            compared.clone()
+        };
+        let mut values = Vec::with_capacity(rows.len());
+        let mut bad: Option<Failure> = None;
+        for &i in &rows {
+            let (a, b) = (outputs_of[i].0[k].1, outputs_of[i].1[k].1);
+            let finite = |v: Option<f64>| v.is_some_and(f64::is_finite);
+            let run = match (finite(a), finite(b)) {
+                (true, true) => None,
+                (false, _) => Some("test"),
+                (true, false) => Some("reference"),
+            };
+            if let Some(run) = run {
+                match &mut bad {
+                    Some(Failure::NonFinite { count, .. }) => *count += 1,
+                    _ => {
+                        bad = Some(Failure::NonFinite {
+                            index: i,
+                            run,
+                            output: name.to_string(),
+                            count: 1,
+                        })
+                    }
+                }
+            }
+            if let (Some(a), Some(b)) = (a, b) {
+                values.push((i, a, b));
+            }
+        }
+        failures.extend(bad);
+        let scale = values.iter().fold(0.0f64, |m, (_, _, b)| m.max(b.abs())) * 1e-3;
+        let mut errs: Vec<(usize, f64)> = values
+            .iter()
+            .map(|&(i, a, b)| {
+                let e = if is_angle(name) {
+                    (a - b).abs()
+                } else if name == "r4" {
+                    if a == b { 0.0 } else { (a - b).abs() / b.abs() }
+                } else {
+                    (a - b).abs() / b.abs().max(scale).max(f64::MIN_POSITIVE)
+                };
+                // A NaN error (inf against inf) counts as infinite.
+                (i, if e.is_nan() { f64::INFINITY } else { e })
+            })
+            .collect();
+        let worst = errs
+            .iter()
+            .max_by(|x, y| x.1.total_cmp(&y.1))
+            .map(|&(i, _)| i);
+        let max = errs.iter().map(|e| e.1).fold(0.0, f64::max);
+        let mut just: Vec<f64> = errs.drain(..).map(|e| e.1).collect();
+        stats.push(ErrorStats {
+            name: name.to_string(),
+            max,
+            p99: percentile(&mut just, 0.99),
+            worst,
+        });
+    }
+    let find = |name: &str| stats.iter().find(|s| s.name == name);
+    let r4 = find("r4");
+    let (r4_max, r4_p99, worst_r4) = r4.map_or((0.0, 0.0, None), |s| (s.max, s.p99, s.worst));
+    let kc = KC_ANGLES.map(|a| find(a).map_or(0.0, |s| s.max));
+    for s in &stats {
+        let tolerance = if s.name == "r4" {
+            R4_REL_TOL
+        } else if is_angle(&s.name) {
+            KC_ABS_TOL_DEG
+        } else {
+            continue;
+        };
+        if s.max > tolerance {
+            failures.push(Failure::Tolerance {
+                output: s.name.clone(),
+                max: s.max,
+                tolerance,
+                index: s.worst.unwrap_or(0),
+            });
         }
     }
     Agreement {
-        n: test.len(),
-        compared: both.len(),
-        status_mismatches: mismatches,
+        n,
+        compared: compared.len(),
+        diverged,
+        status_mismatches: mismatched.len(),
         r4_max_rel_err: r4_max,
         r4_p99_rel_err: r4_p99,
-        outputs,
-        kc_max_abs_err_deg: kc,
         worst_r4,
+        kc_max_abs_err_deg: kc,
+        outputs: stats,
+        failures,
     }
 }
 
@@ -123,11 +304,205 @@ impl Agreement {
         self.kc_max_abs_err_deg.iter().copied().fold(0.0, f64::max)
     }
 
-    /// Whether MODEL.md section 6's tolerances hold: r4 within 1e-4 relative and each K&C
-    /// angle within 1e-5 deg for every candidate, and no candidate diverged in one run only.
+    /// Whether MODEL.md section 6's tolerances hold for a batch that compared something: r4
+    /// within 1e-4 relative and each K&C angle within 1e-5 deg for every candidate, no
+    /// candidate diverged in one run only, every output of an ok candidate finite.
     pub fn passes(&self) -> bool {
-        self.status_mismatches == 0
-            && self.r4_max_rel_err <= R4_REL_TOL
-            && self.kc_max() <= KC_ABS_TOL_DEG
+        self.failures.is_empty()
+    }
+}
+
+/// The kernel's three-way verification on one batch of designs.
+#[derive(Clone, Debug, Serialize)]
+pub struct Verification {
+    /// The GPU's rows, and those of the CPU in f64 (the reference) and in f32 (the kernel's
+    /// mirror), candidate by candidate.
+    #[serde(skip)]
+    pub gpu: Vec<ResultRow>,
+    #[serde(skip)]
+    pub cpu_f64: Vec<ResultRow>,
+    #[serde(skip)]
+    pub cpu_f32: Vec<ResultRow>,
+    /// GPU against the reference: what passes or fails.
+    pub gpu_vs_cpu_f64: Agreement,
+    /// GPU against the same code in f32 on the CPU: translation errors only.
+    pub gpu_vs_cpu_f32: Agreement,
+    /// The CPU's f32 against its f64: rounding only.
+    pub cpu_f32_vs_cpu_f64: Agreement,
+}
+
+/// Evaluates `designs` on `gpu`, on the CPU in f64 and on the CPU in f32, and compares them.
+/// `progress` gives a progress sink for each of the three runs by name.
+pub fn verify(
+    model: &Model,
+    designs: &[Design],
+    gpu: &mut dyn Backend,
+    progress: &dyn Fn(&str) -> Box<dyn Progress>,
+) -> Result<Verification, BackendError> {
+    let space = &model.params.design;
+    let run = |b: &mut dyn Backend, label: &str| -> Result<Vec<ResultRow>, BackendError> {
+        let evals = b.evaluate(model, designs, &*progress(label))?;
+        let source = Source {
+            backend: b.describe(),
+            precision: b.precision(),
+        };
+        Ok(ResultRow::batch(&evals, space, &source))
+    };
+    let g = run(gpu, "gpu f32")?;
+    let c64 = run(&mut CpuBackend::new(Precision::F64), "cpu f64")?;
+    let c32 = run(&mut CpuBackend::new(Precision::F32), "cpu f32")?;
+    Ok(Verification {
+        gpu_vs_cpu_f64: agreement(&g, &c64),
+        gpu_vs_cpu_f32: agreement(&g, &c32),
+        cpu_f32_vs_cpu_f64: agreement(&c32, &c64),
+        gpu: g,
+        cpu_f64: c64,
+        cpu_f32: c32,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::backend::Evaluation;
+    use crate::model::kc::{CriterionResult, KcResult};
+    use crate::model::params::DesignSpace;
+    use crate::model::{Divergence, EventOutputs, Outcome};
+
+    fn eval(r4: f64, angle_deg: f64, ok: bool) -> Evaluation {
+        let c = CriterionResult {
+            response: angle_deg.to_radians(),
+            range: [-0.1f64.to_radians(), 0.0],
+            in_range: false,
+            residual: 0.01,
+        };
+        let out = EventOutputs {
+            r4,
+            var_a_z: 0.5,
+            peak_abs_a_x: 2.0,
+            tire_fz_min: 180.0,
+            tire_fz_max: 9700.0,
+            tire_fz_std: 900.0,
+            module_ext_min: -0.023,
+            module_ext_max: 0.01,
+            bumper_engaged: false,
+            rebound_engaged: false,
+            rod_peak_tension: [3000.0; 5],
+        };
+        Evaluation {
+            design: Design::baseline(&DesignSpace::default()),
+            kc: KcResult {
+                r1: c,
+                r2: c,
+                r3: c,
+                r5: c,
+                longitudinal_compliance: 0.9e-6,
+            },
+            dynamic: if ok {
+                Outcome::Ok(out)
+            } else {
+                Outcome::Diverged(Divergence::from_code(12, 30))
+            },
+        }
+    }
+
+    fn rows(e: &[Evaluation]) -> Vec<ResultRow> {
+        let source = Source {
+            backend: "test".into(),
+            precision: Precision::F64,
+        };
+        ResultRow::batch(e, &DesignSpace::default(), &source)
+    }
+
+    fn kinds(a: &Agreement) -> Vec<String> {
+        a.failures
+            .iter()
+            .map(|f| {
+                let v = serde_json::to_value(f).unwrap();
+                v["kind"].as_str().unwrap().to_string()
+            })
+            .collect()
+    }
+
+    #[test]
+    fn agreeing_batches_pass() {
+        let a = rows(&[eval(0.4, 0.15, true), eval(0.2, -0.05, true)]);
+        let b = rows(&[
+            eval(0.4 * (1.0 + 5e-5), 0.15 + 5e-6, true),
+            eval(0.2, -0.05, true),
+        ]);
+        let ag = agreement(&a, &b);
+        assert!(ag.passes(), "{:?}", ag.failures);
+        assert_eq!(ag.compared, 2);
+        assert!((ag.r4_max_rel_err - 5e-5).abs() < 1e-8);
+        assert_eq!(ag.worst_r4, Some(0));
+        // Every numeric output of the row is compared, K&C angles in degrees.
+        assert!(ag.outputs.iter().any(|o| o.name == "rod_peak_tension_N_5"));
+        assert!((ag.kc_max() - 5e-6).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_nan_output_of_an_ok_candidate_fails() {
+        // f64::max drops NaN: folding with it let such a candidate pass.
+        let good = rows(&[eval(0.4, 0.15, true), eval(0.2, 0.1, true)]);
+        let nan = rows(&[eval(f64::NAN, 0.15, true), eval(0.2, 0.1, true)]);
+        let ag = agreement(&nan, &good);
+        assert!(!ag.passes());
+        assert_eq!(kinds(&ag), ["non_finite"]);
+        let text = ag.failures[0].to_string();
+        assert!(
+            text.contains("r4") && text.contains("candidate 0"),
+            "{text}"
+        );
+        // In any output, and in the reference too.
+        let mut e = eval(0.4, 0.15, true);
+        if let Outcome::Ok(o) = &mut e.dynamic {
+            o.rod_peak_tension[3] = f64::INFINITY;
+        }
+        let ag = agreement(&good[..1], &rows(&[e]));
+        assert_eq!(kinds(&ag), ["non_finite"]);
+        assert!(ag.failures[0].to_string().contains("rod_peak_tension_N_4"));
+        let ag = agreement(&rows(&[eval(0.4, f64::NAN, true)]), &good[..1]);
+        assert!(kinds(&ag).contains(&"non_finite".to_string()));
+    }
+
+    #[test]
+    fn ok_on_one_side_and_diverged_on_the_other_fails() {
+        let a = rows(&[eval(0.4, 0.15, true), eval(0.2, 0.1, true)]);
+        let b = rows(&[eval(0.4, 0.15, true), eval(0.2, 0.1, false)]);
+        let ag = agreement(&a, &b);
+        assert_eq!(kinds(&ag), ["status_mismatch"]);
+        assert_eq!(ag.status_mismatches, 1);
+        let text = ag.failures[0].to_string();
+        assert!(
+            text.contains("candidate 1") && text.contains("carrier rotation"),
+            "{text}"
+        );
+    }
+
+    #[test]
+    fn nothing_compared_fails() {
+        let ag = agreement(&[], &[]);
+        assert_eq!(kinds(&ag), ["nothing_compared"]);
+        let d = rows(&[eval(0.4, 0.15, false), eval(0.2, 0.1, false)]);
+        let ag = agreement(&d, &d);
+        assert_eq!(kinds(&ag), ["nothing_compared"]);
+        assert_eq!(ag.diverged, 2);
+    }
+
+    #[test]
+    fn errors_beyond_the_tolerances_fail() {
+        let a = rows(&[eval(0.4, 0.15, true)]);
+        let r4 = rows(&[eval(0.4 * (1.0 + 2e-4), 0.15, true)]);
+        assert_eq!(kinds(&agreement(&r4, &a)), ["tolerance"]);
+        let kc = rows(&[eval(0.4, 0.15 + 2e-5, true)]);
+        let ag = agreement(&kc, &a);
+        // All four angles (they are equal in this batch).
+        assert_eq!(kinds(&ag), ["tolerance"; 4]);
+        assert!(
+            ag.failures[0]
+                .to_string()
+                .contains("criteria_r1_response_deg")
+        );
     }
 }

@@ -2,20 +2,25 @@
 
 use silentblock::backend::cpu::simulate_batch;
 use silentblock::backend::{Backend, CpuBackend, NoProgress, Precision};
-use silentblock::model::{Design, Model, Outcome, Status};
+use silentblock::model::{Design, DivergenceReason, Model, Outcome};
 use silentblock::search::sample::uniform_log;
 
-/// Every number of an outcome as bits, so equality means bitwise equality.
+/// Every number of an outcome as bits, so equality means bitwise equality (a diverged one:
+/// its step and reason).
 pub fn bits(o: &Outcome) -> Vec<u64> {
-    let mut v: Vec<u64> = o
-        .dynamic_outputs()
-        .iter()
-        .map(|(_, x)| x.to_bits())
-        .collect();
-    v.extend(o.rod_peak_tension.iter().map(|x| x.to_bits()));
-    v.push(o.bumper_engaged as u64);
-    v.push(o.rebound_engaged as u64);
-    v
+    match o {
+        Outcome::Ok(e) => {
+            let mut v: Vec<u64> = e.numbers().iter().map(|(_, x)| x.to_bits()).collect();
+            v.push(e.bumper_engaged as u64);
+            v.push(e.rebound_engaged as u64);
+            v
+        }
+        Outcome::Diverged(d) => vec![
+            u64::MAX,
+            d.step as u64,
+            d.reason.map_or(0, |r| r.code()) as u64,
+        ],
+    }
 }
 
 fn in_pool<R: Send>(threads: usize, f: impl FnOnce() -> R + Send) -> R {
@@ -34,7 +39,7 @@ fn cpu_batch_is_bitwise_identical_on_one_and_two_threads() {
     let two = in_pool(2, || simulate_batch::<f64>(&m, &designs, &NoProgress));
     assert_eq!(one.len(), 12);
     for (a, b) in one.iter().zip(&two) {
-        assert_eq!(a.status, Status::Ok);
+        assert!(a.is_ok());
         assert_eq!(bits(a), bits(b));
     }
     // The f32 path too.
@@ -59,29 +64,37 @@ pub fn batch_with_bad_candidates(m: &Model) -> (Vec<Design>, [usize; 2]) {
 }
 
 /// The one test body of diverging candidates, run against every backend: each bad candidate
-/// is flagged diverged (NaN outputs), the NaN one at its first sample, and every healthy
-/// neighbour is bitwise what the same backend gives for it alone.
+/// is flagged diverged with no outputs, and no criteria, the NaN one at its first sample with
+/// its reason (a non-finite state), and every healthy neighbour is bitwise what the same
+/// backend gives for it alone.
 pub fn check_bad_candidates_are_isolated(backend: &mut dyn Backend, m: &Model) {
     let (designs, bad) = batch_with_bad_candidates(m);
     let out = backend.evaluate(m, &designs, &NoProgress).unwrap();
     for (i, e) in out.iter().enumerate() {
         if bad.contains(&i) {
             assert!(
-                matches!(e.dynamic.status, Status::Diverged { .. }),
+                e.dynamic.divergence().is_some(),
                 "{}: candidate {i}: {:?}",
                 backend.describe(),
-                e.dynamic.status
+                e.dynamic
             );
-            assert!(e.dynamic.r4.is_nan());
+            assert!(e.dynamic.outputs().is_none() && e.criteria().is_none());
         } else {
-            assert_eq!(e.dynamic.status, Status::Ok);
+            assert!(e.dynamic.is_ok(), "candidate {i}: {:?}", e.dynamic);
+            assert!(e.criteria().is_some());
             let alone = backend.evaluate(m, &designs[i..=i], &NoProgress).unwrap();
             assert_eq!(bits(&e.dynamic), bits(&alone[0].dynamic), "candidate {i}");
         }
     }
-    assert_eq!(out[5].dynamic.status, Status::Diverged { step: 0 });
-    // The stiff one within a few steps.
-    assert!(matches!(out[2].dynamic.status, Status::Diverged { step } if step < 100));
+    let nan = out[5].dynamic.divergence().unwrap();
+    assert_eq!(nan.step, 0);
+    // k5 = NaN makes the rod's tension, so the carrier's acceleration, NaN at once: the first
+    // state it reaches is the velocity after one step, but at step 0 the state is finite and
+    // the acceleration a_x of the body already is not.
+    assert_eq!(nan.reason, Some(DivergenceReason::Acceleration), "{nan:?}");
+    // The stiff one within a few steps, with a reason.
+    let stiff = out[2].dynamic.divergence().unwrap();
+    assert!(stiff.step < 100 && stiff.reason.is_some(), "{stiff:?}");
 }
 
 #[test]

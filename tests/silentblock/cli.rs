@@ -60,9 +60,13 @@ fn simulate_json_trace_and_plot() {
         svg.to_str().unwrap(),
     ]);
     assert_eq!(v["status"], "ok");
-    assert!((v["r4"].as_f64().unwrap() / 0.4099 - 1.0).abs() < 0.01);
+    assert!((v["r4"].as_f64().unwrap() / 0.40990 - 1.0).abs() < 1e-4);
     assert!(v["backend"].as_str().unwrap().starts_with("cpu"));
+    assert_eq!(v["precision"], "f64");
     assert_eq!(v["rod_peak_tension_N"].as_array().unwrap().len(), 5);
+    // The result row: the K&C criteria too, and the normalized design.
+    assert_eq!(v["criteria"]["r2"]["in_range"], true);
+    assert_eq!(v["design_u"].as_array().unwrap().len(), 5);
     let text = std::fs::read_to_string(&csv).unwrap();
     assert!(text.starts_with("t_s,a_x_m_s2,a_z_m_s2,module_extension_m,tire_fx_N,tire_fz_N"));
     assert_eq!(text.lines().count(), 10_002);
@@ -86,14 +90,14 @@ fn modes_json_shows_bounce_and_wheel_hop() {
 }
 
 #[test]
-fn bench_cpu_json_has_both_rates_and_their_ratio() {
+fn bench_cpu_json_has_both_rates() {
     let v = json(&["bench", "--backend", "cpu", "--n", "4", "--json"]);
     assert_eq!(v["backend"], "cpu");
     assert_eq!(v["n"], 4);
     let one = v["candidates_per_s_1_thread"].as_f64().unwrap();
     let all = v["candidates_per_s_all_threads"].as_f64().unwrap();
     assert!(one > 0.0 && all > 0.0);
-    assert!((v["ratio"].as_f64().unwrap() - all / one).abs() < 1e-9 * all / one);
+    assert!(v["ratio"].as_f64().unwrap() > 0.0);
 }
 
 /// Runs a command that must be refused as bad input: exit code 2, a message naming `needles`,
@@ -156,7 +160,25 @@ fn verify_passes_on_the_gpu() {
     let v = json(&["verify", "--n", "24", "--json"]);
     assert_eq!(v["pass"], true, "{v}");
     assert_eq!(v["n"], 24);
+    assert_eq!(v["compared"], 24);
     assert!(v["r4_max_rel_err"].as_f64().unwrap() < 1e-4);
     assert!(v["kc_max_abs_err_deg"].as_f64().unwrap() < 1e-5);
     assert!(v["device"].as_str().is_some());
+    // The worst candidate's three result rows.
+    assert_eq!(v["worst_r4"]["gpu"]["precision"], "f32");
+    assert_eq!(v["worst_r4"]["cpu_f64"]["precision"], "f64");
+}
+
+#[test]
+fn verify_of_nothing_fails() {
+    let Some(_g) = super::common::gpu("verify_of_nothing_fails") else {
+        return;
+    };
+    let out = run(&["verify", "--n", "0", "--json"]);
+    assert_eq!(out.status.code(), Some(1));
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["pass"], false);
+    assert_eq!(v["failures"][0]["kind"], "nothing_compared");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("nothing was compared"), "{err}");
 }

@@ -3,9 +3,25 @@
 
 use silentblock::backend::gpu::GpuError;
 use silentblock::backend::{Backend, BackendError, CpuBackend, Evaluation, NoProgress, Precision};
-use silentblock::model::{Design, Model, Params, Status};
-use silentblock::run::verify::agreement;
+use silentblock::model::{Design, Model, Params};
+use silentblock::run::row::{ResultRow, Source};
+use silentblock::run::verify::{Agreement, agreement};
 use silentblock::search::sample::uniform_log;
+
+/// The agreement of two backends' evaluations of the same designs, through their rows.
+fn agree(m: &Model, test: &[Evaluation], reference: &[Evaluation]) -> Agreement {
+    let rows = |e: &[Evaluation], p: Precision| {
+        let source = Source {
+            backend: String::new(),
+            precision: p,
+        };
+        ResultRow::batch(e, &m.params.design, &source)
+    };
+    agreement(
+        &rows(test, Precision::F32),
+        &rows(reference, Precision::F64),
+    )
+}
 
 use super::batch::check_bad_candidates_are_isolated;
 use super::common::gpu;
@@ -38,26 +54,32 @@ fn gpu_agrees_with_the_cpu_reference_on_200_random_designs() {
     let c32 = CpuBackend::new(Precision::F32)
         .evaluate(&m, &designs, &NoProgress)
         .unwrap();
-    let a = agreement(&ge, &c64);
+    let a = agree(&m, &ge, &c64);
     assert_eq!(a.compared, 200, "every candidate completes");
+    assert!(a.passes(), "{:?}", a.failures);
+    // The targets of MODEL.md 1.1 with margin (the full check is `verify --n 4096`).
+    assert!(a.r4_max_rel_err < 3e-5, "r4 max rel {:e}", a.r4_max_rel_err);
+    // Against the same code in f32 the kernel differs by rounding only, K&C not at all.
+    let b = agree(&m, &ge, &c32);
     assert!(
-        a.passes(),
-        "r4 max rel {:e}, kc max {:e} deg",
-        a.r4_max_rel_err,
-        a.kc_max()
-    );
-    // Against the same code in f32 the kernel differs by rounding only.
-    let b = agreement(&ge, &c32);
-    assert!(
-        b.r4_max_rel_err < 2e-5,
+        b.r4_max_rel_err < 1e-5,
         "gpu vs cpu f32: {:e}",
         b.r4_max_rel_err
     );
+    assert!(
+        b.kc_max() < 1e-9,
+        "gpu vs cpu f32 K&C: {:e} deg",
+        b.kc_max()
+    );
     for o in &a.outputs {
         // The tire's minimum force comes near zero for designs that almost lift the wheel
-        // (measured: 6e-4 relative there, milli-newtons absolute); every other output 1e-4.
-        let tol = if o.name == "tire_fz_min" { 1e-3 } else { 1e-4 };
-        assert!(o.max < tol, "{}: max rel err {:e}", o.name, o.max);
+        // (milli-newtons absolute); every other output 1e-4.
+        let tol = if o.name == "tire_fz_min_N" {
+            1e-3
+        } else {
+            1e-4
+        };
+        assert!(o.max < tol, "{}: max err {:e}", o.name, o.max);
     }
 }
 
@@ -78,7 +100,7 @@ fn gpu_batch_shapes_empty_one_and_not_a_multiple_of_the_workgroup() {
     let cpu = CpuBackend::new(Precision::F64)
         .evaluate(&m, &designs, &NoProgress)
         .unwrap();
-    assert!(agreement(&all, &cpu).passes());
+    assert!(agree(&m, &all, &cpu).passes());
 }
 
 #[test]
@@ -108,11 +130,12 @@ fn gpu_flags_diverging_candidates_and_leaves_their_neighbours_unchanged() {
 }
 
 /// Regression: the kernel's clock was step * dt in f32 (biased 2.5e-8 low, and a split
-/// product was factored back by the driver's compiler), which moved this design's r4 by
-/// 1.3e-4 from f64. The host now writes each chunk's clock.
+/// product was factored back by the driver's compiler) and it formed the road's position
+/// lead - v t in f32, which moved this design's r4 by 1.3e-4 from f64. The host now writes
+/// the road's position at each stage of each step, from f64.
 #[test]
-fn gpu_clock_tracks_f64_through_a_touchdown() {
-    let Some(mut g) = gpu("gpu_clock_tracks_f64_through_a_touchdown") else {
+fn gpu_road_position_tracks_f64_through_a_touchdown() {
+    let Some(mut g) = gpu("gpu_road_position_tracks_f64_through_a_touchdown") else {
         return;
     };
     let m = Model::paper();
@@ -121,7 +144,8 @@ fn gpu_clock_tracks_f64_through_a_touchdown() {
     let b = CpuBackend::new(Precision::F64)
         .evaluate(&m, &d, &NoProgress)
         .unwrap();
-    let rel = (a[0].dynamic.r4 - b[0].dynamic.r4).abs() / b[0].dynamic.r4;
+    let r4 = |e: &Evaluation| super::physics::ok(&e.dynamic).r4;
+    let rel = (r4(&a[0]) - r4(&b[0])).abs() / r4(&b[0]);
     assert!(rel < 1e-5, "gpu r4 off by {rel:e}");
 }
 
@@ -154,5 +178,5 @@ fn a_kernel_run_cut_short_by_the_device_is_an_error_not_a_result() {
     // With the cap (the default) the same run is complete.
     g.options.ignore_software_limit = false;
     let ok = g.evaluate(&m, &designs, &NoProgress).unwrap();
-    assert_eq!(ok[0].dynamic.status, Status::Ok);
+    assert!(ok[0].dynamic.is_ok());
 }

@@ -1,13 +1,19 @@
-//! The checks of MODEL.md section 6 that need no GPU, with its tolerances.
+//! The checks of MODEL.md section 6 (version 1.1) that need no GPU, with its tolerances.
 
 use rand::{RngExt, SeedableRng};
 use silentblock::model::dynamics::{
-    Aux, Candidate, ModelT, OMEGA, Observer, State, V_B, VX_A, VZ_A, energy, integrate, simulate,
-    simulate_traced,
+    Aux, Candidate, ModelT, OMEGA, Observer, State, V_B, VX_A, VZ_A, energy, integrate,
 };
+use silentblock::model::event::{simulate, simulate_traced};
 use silentblock::model::modes::{self, jacobian};
-use silentblock::model::{Design, Model, Params, Status};
+use silentblock::model::{Design, EventOutputs, Model, ModelError, Outcome, Params};
 use silentblock::report::trace::read_trace_csv;
+
+/// The outputs of an event that must have finished.
+pub fn ok(o: &Outcome) -> &EventOutputs {
+    o.outputs()
+        .unwrap_or_else(|| panic!("the event diverged: {:?}", o.divergence()))
+}
 
 fn c0(m: &Model) -> Design {
     Design::baseline(&m.params.design)
@@ -29,7 +35,7 @@ fn rest_state_stays_at_rest() {
     let mt = ModelT::<f64>::new(&m);
     let mut obs = MaxAx(0.0);
     let status = integrate(&mt, &Candidate::new(&m, &c0(&m)), [0.0; 17], &mut obs);
-    assert_eq!(status, Status::Ok);
+    assert_eq!(status, Ok(()));
     assert!(obs.0 < 1e-9, "max |a_x| at rest = {:e} m/s^2", obs.0);
 }
 
@@ -37,25 +43,26 @@ fn rest_state_stays_at_rest() {
 fn c0_matches_the_independent_implementation() {
     let m = Model::paper();
     let (o, _) = simulate_traced(&m, &c0(&m), 10);
-    assert_eq!(o.status, Status::Ok);
-    assert!((o.r4 / 0.4099 - 1.0).abs() < 0.01, "r4 = {}", o.r4);
+    let o = ok(&o);
+    // MODEL.md 1.1: r4 = 0.40990, within 1e-4 relative.
+    assert!((o.r4 / 0.40990 - 1.0).abs() < 1e-4, "r4 = {}", o.r4);
     assert!(
-        (o.peak_abs_a_x - 2.02).abs() < 0.01,
+        (o.peak_abs_a_x - 2.018).abs() < 0.001,
         "peak |a_x| = {}",
         o.peak_abs_a_x
     );
     assert!(
-        (o.tire_fz_min - 180.0).abs() < 2.0,
+        (o.tire_fz_min - 184.4).abs() < 0.1,
         "Fz min = {}",
         o.tire_fz_min
     );
     assert!(
-        (o.tire_fz_max - 9710.0).abs() < 10.0,
+        (o.tire_fz_max - 9691.0).abs() < 1.0,
         "Fz max = {}",
         o.tire_fz_max
     );
     assert!(
-        (o.module_ext_min * 1e3 + 23.1).abs() < 0.05,
+        (o.module_ext_min * 1e3 + 23.05).abs() < 0.01,
         "ext min = {}",
         o.module_ext_min
     );
@@ -64,7 +71,8 @@ fn c0_matches_the_independent_implementation() {
 
 #[test]
 fn c0_trace_matches_the_golden_time_history() {
-    // A copy of shared/golden/c0_trace.csv: the independent implementation's trace at C0.
+    // A copy of shared/golden/c0_trace.csv (MODEL.md 1.1): the independent implementation's
+    // trace at C0.
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/golden/c0_trace.csv");
     let golden = read_trace_csv(&std::fs::read_to_string(path).unwrap()).unwrap();
     let m = Model::paper();
@@ -86,7 +94,7 @@ fn c0_trace_matches_the_golden_time_history() {
 #[test]
 fn modes_match_the_independent_implementation() {
     let m = Model::paper();
-    let md = modes::analyse(&m, &c0(&m));
+    let md = modes::analyse(&m, &c0(&m)).unwrap();
     let f = |label: &str| md.find(label).unwrap_or_else(|| panic!("no {label} mode"));
     let check = |label: &str, hz: f64, zeta: Option<(f64, f64)>| {
         let x = f(label);
@@ -125,7 +133,7 @@ fn jacobian_has_bounce_near_1_3_hz_wheel_hop_near_14_hz_and_a_drift_pair() {
     let m = Model::paper();
     let jac = jacobian(&m, &c0(&m), &[0.0; 17], 1e-6);
     let eig = jac.complex_eigenvalues();
-    let md = modes::analyse(&m, &c0(&m));
+    let md = modes::analyse(&m, &c0(&m)).unwrap();
     let bounce = md.find("body bounce").unwrap();
     let hop = md.find("wheel hop").unwrap();
     assert!((bounce.frequency_hz - 1.3).abs() < 0.15);
@@ -137,20 +145,53 @@ fn jacobian_has_bounce_near_1_3_hz_wheel_hop_near_14_hz_and_a_drift_pair() {
     assert_eq!(zero, 2, "free longitudinal drift gives a zero pair: {eig}");
 }
 
+/// r4 at C0 with the scenario's step divided by `div`.
+fn r4_at_step_over(div: u32) -> f64 {
+    let mut p = Params::default();
+    p.event.step /= div as f64;
+    p.event.steps *= div;
+    let m = Model::new(p).unwrap();
+    ok(&simulate(
+        &ModelT::<f64>::new(&m),
+        &Candidate::new(&m, &c0(&m)),
+    ))
+    .r4
+}
+
 #[test]
 fn halving_dt_changes_r4_by_less_than_0_3_percent() {
+    let (a, b) = (r4_at_step_over(1), r4_at_step_over(2));
+    let change = (a - b).abs() / b;
+    assert!(change < 3e-3, "r4 {a} vs {b} at dt/2: {change:e}");
+    // MODEL.md 1.1: 4e-5 (1.0, with forces jumping in time: 1.5e-4).
+    assert!(change < 1e-4, "r4 {a} vs {b} at dt/2: {change:e}");
+}
+
+/// Regression: in MODEL.md 1.0 a ray's damping force jumped by about 28 N when it touched the
+/// bump's flank, and its rate by about 8 m/s when its hit crossed a sharp corner of the bump.
+/// RK4 jumps whenever such an instant crosses a stage time, so r4 had steps of up to 9e-5
+/// relative along this scan, which f32 rounding of positions then turned into f32-vs-f64
+/// errors above 1e-4. With the contact ramp and rounded corners of 1.1, r4 is smooth.
+#[test]
+fn r4_has_no_steps_in_k1_from_forces_jumping_at_touchdown() {
     let m = Model::paper();
-    let mut p = Params::default();
-    p.event.step /= 2.0;
-    p.event.steps *= 2;
-    let half = Model::new(p).unwrap();
-    let a = simulate(&ModelT::<f64>::new(&m), &Candidate::new(&m, &c0(&m)));
-    let b = simulate(
-        &ModelT::<f64>::new(&half),
-        &Candidate::new(&half, &c0(&half)),
+    let mt = ModelT::<f64>::new(&m);
+    let k = |i: usize| 4.5 + 0.01 * i as f64;
+    let r4: Vec<f64> = (0..=100)
+        .map(|i| {
+            let d = Design::from_kn_per_mm(&[k(i), 8.0, 1.5, 3.0, 1.5], &m.params.design).unwrap();
+            ok(&simulate(&mt, &Candidate::new(&m, &d))).r4
+        })
+        .collect();
+    let (worst, at) = (1..100)
+        .map(|i| ((r4[i - 1] - 2.0 * r4[i] + r4[i + 1]).abs() / r4[i], i))
+        .fold((0.0f64, 0), |a, b| if b.0 > a.0 { b } else { a });
+    // MODEL.md 1.1: below 1e-5 (the curve's own curvature gives 2.5e-6).
+    assert!(
+        worst < 1e-5,
+        "second difference {worst:e} of r4 at k1 = {} kN/mm",
+        k(at)
     );
-    let change = (a.r4 - b.r4).abs() / b.r4;
-    assert!(change < 3e-3, "r4 {} vs {} at dt/2: {change:e}", a.r4, b.r4);
 }
 
 struct EnergyDrift<'a> {
@@ -182,7 +223,7 @@ fn energy_drift(design: &Design, y0: State<f64>, dt: f64) -> f64 {
         e0,
         max_rel: 0.0,
     };
-    assert_eq!(integrate(&mt, &c, y0, &mut obs), Status::Ok);
+    assert_eq!(integrate(&mt, &c, y0, &mut obs), Ok(()));
     obs.max_rel
 }
 
@@ -209,29 +250,38 @@ fn energy_is_conserved_without_dissipation_and_drift_falls_with_dt() {
 }
 
 #[test]
-fn an_absurd_step_size_flags_every_candidate_without_panicking() {
+fn a_step_too_long_for_rk4_is_refused_before_any_candidate_runs() {
+    // At 2 ms every candidate diverged (the damper stroke on its 500 N s/m branch is a
+    // 4000 1/s mode); the model now refuses such a step, naming it and the longest that works.
     let mut p = Params::default();
     p.event.step = 2e-3;
     p.event.steps = 500;
+    match Model::new(p) {
+        Err(e @ ModelError::UnstableStep { limit, .. }) => {
+            assert!((limit - 6.25e-4).abs() < 1e-9, "{e}");
+            let text = e.to_string();
+            assert!(
+                text.contains("[event] step_s") && text.contains("damper"),
+                "{text}"
+            );
+        }
+        other => panic!("expected an unstable step, got {:?}", other.map(|_| ())),
+    }
+    // The longest step it allows runs every corner of the box without diverging.
+    let mut p = Params::default();
+    p.event.step = 5e-4;
+    p.event.steps = 2000;
     let m = Model::new(p).unwrap();
-    let designs = silentblock::search::sample::uniform_log(&m.params.design, 8, 5);
-    let out = silentblock::backend::cpu::simulate_batch::<f64>(
-        &m,
-        &designs,
-        &silentblock::backend::NoProgress,
-    );
-    for o in out {
-        assert!(
-            matches!(o.status, Status::Diverged { step } if step > 0 && step < 500),
-            "{:?}",
-            o.status
-        );
-        assert!(o.r4.is_nan());
+    let corners = [[0.14; 5], [14.0; 5], [14.0, 0.14, 14.0, 0.14, 14.0]];
+    for k in corners {
+        let d = Design::from_kn_per_mm(&k, &m.params.design).unwrap();
+        let o = simulate(&ModelT::<f64>::new(&m), &Candidate::new(&m, &d));
+        assert!(o.is_ok(), "{k:?}: {:?}", o.divergence());
     }
 }
 
-/// A design whose r4 jumps by 1.3e-4 when the bump moves by 1e-7 m: a ray's touchdown on the
-/// rising flank (where its damping force jumps, MODEL.md 4.4) falls next to an RK4 stage time.
+/// A design whose r4 jumped by 1.3e-4 under MODEL.md 1.0 when the bump moved by 1e-7 m: a
+/// ray's touchdown on the rising flank fell next to an RK4 stage time.
 pub fn touchdown_sensitive_design(m: &Model) -> Design {
     Design::from_kn_per_mm(
         &[
@@ -246,22 +296,16 @@ pub fn touchdown_sensitive_design(m: &Model) -> Design {
     .unwrap()
 }
 
-/// Regression: the f32 clock was f32(n) * f32(dt), 2.5e-8 low (f32(1e-4) is), which moved
-/// the road by 1e-8 m at the bump and this design's f32 r4 by 1.3e-4 from f64. Time is now
-/// n * dt in f64 rounded once (`dynamics::time`).
+/// Regression: the f32 clock was f32(n) * f32(dt), 2.5e-8 low (f32(1e-4) is), and the road's
+/// position lead - v t was formed in f32; together they moved the road by 1e-8 m at the bump
+/// and this design's f32 r4 by 1.3e-4 from f64. The road's position is now formed in f64 and
+/// rounded once (`ModelT::road_position`).
 #[test]
-fn f32_clock_has_no_bias_and_tracks_f64_through_a_touchdown() {
-    use silentblock::model::dynamics::time;
-    for n in [1u32, 3, 300, 4567, 10_000] {
-        for f in [0.0, 0.5] {
-            let t = time::<f32>(1e-4, n as f64 + f);
-            assert_eq!(t, ((n as f64 + f) * 1e-4) as f32);
-        }
-    }
+fn f32_road_position_tracks_f64_through_a_touchdown() {
     let m = Model::paper();
     let d = touchdown_sensitive_design(&m);
-    let a = simulate(&ModelT::<f64>::new(&m), &Candidate::new(&m, &d));
-    let b = simulate(&ModelT::<f32>::new(&m), &Candidate::new(&m, &d));
-    let rel = (b.r4 - a.r4).abs() / a.r4;
+    let a = ok(&simulate(&ModelT::<f64>::new(&m), &Candidate::new(&m, &d))).r4;
+    let b = ok(&simulate(&ModelT::<f32>::new(&m), &Candidate::new(&m, &d))).r4;
+    let rel = (b - a).abs() / a;
     assert!(rel < 1e-5, "f32 r4 off by {rel:e}");
 }

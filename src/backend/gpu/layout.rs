@@ -5,13 +5,14 @@
 use bytemuck::{Pod, Zeroable};
 
 use crate::model::dynamics::{ModelT, N_STATE};
+use crate::model::event::Stats;
 use crate::model::kc;
-use crate::model::outcome::{Stats, Welford};
-use crate::model::params::RODS;
-use crate::model::{Design, Model, Outcome, Status};
+use crate::model::outcome::{Divergence, Welford};
+use crate::model::params::{MAX_RAYS, RODS};
+use crate::model::{Design, Model, Outcome};
 
-/// Most rays the uniform holds.
-pub const MAX_RAYS: usize = 256;
+/// Rays the uniform holds: the scenario's limit, rounded up to an even count.
+pub const RAY_SLOTS: usize = MAX_RAYS + 1;
 /// Invocations per workgroup of both entry points (`@workgroup_size` in the WGSL).
 pub const WORKGROUP_SIZE: u32 = 64;
 
@@ -25,7 +26,8 @@ pub struct GpuElement {
     pub d0: [f32; 4],
 }
 
-/// Everything that is the same for all candidates (uniform buffer, binding 0).
+/// Everything that is the same for all candidates (uniform buffer, binding 0). Every field
+/// is read by the kernel.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub struct GpuParams {
@@ -41,6 +43,13 @@ pub struct GpuParams {
     pub kc_loads: [[f32; 4]; 6],
     pub kc_support: [[f32; 4]; 2],
     pub kc_rows: [[f32; 4]; 6],
+    /// The road's arcs (`model::tire::RoadT`): centre x, z, span lo, hi, relative to the
+    /// bump's start; the foot at the start, the apex, the foot at the end.
+    pub arcs: [[f32; 4]; 3],
+    /// x-spans of the straight flanks: rising lo, hi, falling lo, hi.
+    pub flank_spans: [f32; 4],
+    /// Upward normals of the flanks: rising x, z, falling x, z.
+    pub flank_normals: [f32; 4],
     pub coil_rate: f32,
     pub spring_preload: f32,
     pub bumper_gap: f32,
@@ -52,11 +61,9 @@ pub struct GpuParams {
     pub ext_knee: f32,
     pub ext_low: f32,
     pub ext_high: f32,
-    pub damper_on: f32,
     pub comp_knee: f32,
     pub comp_low: f32,
     pub comp_high: f32,
-    pub beta_b: f32,
     pub body_mass: f32,
     pub carrier_mass: f32,
     pub spin_momentum: f32,
@@ -66,28 +73,34 @@ pub struct GpuParams {
     pub k_r: f32,
     pub k_ir: f32,
     pub beta_t: f32,
-    pub half_angle: f32,
+    pub inv_ramp: f32,
     pub spacing: f32,
-    pub reach: f32,
     pub speed: f32,
     pub bump_height: f32,
-    pub half_base: f32,
-    pub lead: f32,
-    pub n_rise_x: f32,
-    pub n_rise_z: f32,
-    pub n_fall_x: f32,
-    pub n_fall_z: f32,
+    pub slope: f32,
+    pub base: f32,
+    pub foot_reach: f32,
+    pub near_lo: f32,
+    pub near_hi: f32,
+    pub fillet: f32,
+    pub fillet2: f32,
+    /// 1 where the bump's corners are rounded (r_f > 0), else 0.
+    pub rounded: u32,
+    /// 1 where a flat-road hit off the bump's footprint is always the first (`RoadT`).
+    pub flat_first: u32,
     pub dt: f32,
     pub limit_extension: f32,
     pub limit_rotation: f32,
     pub limit_vertical: f32,
-    pub tire_on: f32,
     /// Tangent vertical tire stiffness k_tz for the K&C rig, N/m.
     pub vertical_rate: f32,
     pub steps: u32,
     pub ray_count: u32,
+    pub _pad: u32,
     /// Per ray: sin, cos, R0 cos - h0, 1 / cos.
-    pub rays: [[f32; 4]; MAX_RAYS],
+    pub rays: [[f32; 4]; RAY_SLOTS],
+    /// Per ray: tan, h0 tan (where it meets the flat road's level), 0, 0.
+    pub rays_flat: [[f32; 4]; RAY_SLOTS],
 }
 
 /// Per-submission range (uniform buffer, binding 1): samples first_step..end_step of
@@ -101,28 +114,32 @@ pub struct GpuChunk {
     pub _pad: u32,
 }
 
-/// The clock of one step of a chunk (storage, binding 5, written per submission): t(n),
-/// t(n + 1/2), t(n + 1), each `dynamics::time`, so the kernel does no time arithmetic that a
-/// compiler could reassociate.
+/// One step of a chunk (storage, binding 5, written per submission): the bump's start at
+/// the step's three RK4 stage times, each `ModelT::road_position` (f64 rounded once), so the
+/// kernel does no time or position arithmetic that f32 or a compiler could round otherwise.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
-pub struct GpuClock {
-    pub t: f32,
-    pub t_half: f32,
-    pub t_next: f32,
+pub struct GpuStep {
+    pub road: f32,
+    pub road_half: f32,
+    pub road_next: f32,
     pub _pad: f32,
 }
 
-impl GpuClock {
-    /// The clock of steps first..end.
-    pub fn chunk(dt: f64, first: u32, end: u32) -> Vec<Self> {
-        use crate::model::dynamics::time;
+impl GpuStep {
+    /// The steps first..end of `model`'s event.
+    pub fn chunk(model: &Model, first: u32, end: u32) -> Vec<Self> {
+        let ev = &model.params.event;
+        let at = |n: f64| ev.road_position(n) as f32;
         (first..end)
-            .map(|n| Self {
-                t: time(dt, n as f64),
-                t_half: time(dt, n as f64 + 0.5),
-                t_next: time(dt, (n + 1) as f64),
-                _pad: 0.0,
+            .map(|n| {
+                let n = n as f64;
+                Self {
+                    road: at(n),
+                    road_half: at(n + 0.5),
+                    road_next: at(n + 1.0),
+                    _pad: 0.0,
+                }
             })
             .collect()
     }
@@ -155,7 +172,9 @@ pub struct GpuWelford {
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
 pub struct GpuState {
+    /// The state as base + increments since the last fold (`dynamics::FOLD_STEPS`).
     pub y: [f32; N_STATE],
+    pub y_acc: [f32; N_STATE],
     pub a_x: GpuWelford,
     pub a_z: GpuWelford,
     pub fz: GpuWelford,
@@ -167,7 +186,7 @@ pub struct GpuState {
     pub peak_tension: [f32; RODS],
     pub bumper: u32,
     pub rebound: u32,
-    /// 0 running or finished ok, 1 diverged.
+    /// 0 running or finished ok, else the divergence code (`DivergenceReason::code`).
     pub status: u32,
     pub diverged_step: u32,
 }
@@ -187,13 +206,15 @@ pub struct GpuKc {
 
 const _: () = {
     assert!(std::mem::size_of::<GpuElement>() == 32);
-    assert!(std::mem::size_of::<GpuParams>() == 192 + 112 + 224 + 44 * 4 + 16 * MAX_RAYS);
     assert!(std::mem::offset_of!(GpuParams, rays) % 16 == 0);
+    assert!(
+        std::mem::size_of::<GpuParams>() == std::mem::offset_of!(GpuParams, rays) + 32 * RAY_SLOTS
+    );
     assert!(std::mem::size_of::<GpuChunk>() == 16);
     assert!(std::mem::size_of::<GpuDesign>() == 40);
-    assert!(std::mem::size_of::<GpuClock>() == 16);
+    assert!(std::mem::size_of::<GpuStep>() == 16);
     assert!(std::mem::size_of::<GpuWelford>() == 24);
-    assert!(std::mem::size_of::<GpuState>() == 196);
+    assert!(std::mem::size_of::<GpuState>() == 264);
     assert!(std::mem::size_of::<GpuKc>() == 32);
 };
 
@@ -236,10 +257,17 @@ impl GpuParams {
             };
         }
         let t = &m.tire;
-        let mut rays = [[0f32; 4]; MAX_RAYS];
-        for (j, r) in rays.iter_mut().enumerate().take(t.sin.len()) {
-            *r = [t.sin[j], t.cos[j], t.flat[j], t.inv_cos[j]];
+        let mut rays = [[0f32; 4]; RAY_SLOTS];
+        let mut rays_flat = [[0f32; 4]; RAY_SLOTS];
+        for j in 0..t.sin.len() {
+            rays[j] = [t.sin[j], t.cos[j], t.flat[j], t.inv_cos[j]];
+            rays_flat[j] = [t.tan[j], t.h0_tan[j], 0.0, 0.0];
         }
+        let road = &m.road;
+        let arcs = road
+            .arcs
+            .map(|a| [a.centre[0], a.centre[1], a.span[0], a.span[1]]);
+        debug_assert!(!road.arcs[0].convex && road.arcs[1].convex && !road.arcs[2].convex);
         Self {
             elements,
             inertia_b0: rows(model.mass.inertia_b0),
@@ -248,6 +276,19 @@ impl GpuParams {
             kc_loads: six_x3(&basis.loads),
             kc_support: six(&basis.support),
             kc_rows: six_x3(&basis.rows),
+            arcs,
+            flank_spans: [
+                road.rise_span[0],
+                road.rise_span[1],
+                road.fall_span[0],
+                road.fall_span[1],
+            ],
+            flank_normals: [
+                road.n_rise[0],
+                road.n_rise[1],
+                road.n_fall[0],
+                road.n_fall[1],
+            ],
             coil_rate: m.coil_rate,
             spring_preload: m.spring_preload,
             bumper_gap: m.bumper_gap,
@@ -259,11 +300,9 @@ impl GpuParams {
             ext_knee: m.extension.knee,
             ext_low: m.extension.low,
             ext_high: m.extension.high,
-            damper_on: m.damper_on,
             comp_knee: m.compression.knee,
             comp_low: m.compression.low,
             comp_high: m.compression.high,
-            beta_b: m.beta_b,
             body_mass: m.body_mass,
             carrier_mass: m.carrier_mass,
             spin_momentum: m.spin_momentum,
@@ -273,26 +312,29 @@ impl GpuParams {
             k_r: t.k_r,
             k_ir: t.k_ir,
             beta_t: t.beta_t,
-            half_angle: t.half_angle,
+            inv_ramp: t.inv_ramp,
             spacing: t.spacing,
-            reach: t.reach,
-            speed: m.road.speed,
-            bump_height: m.road.height,
-            half_base: m.road.half_base,
-            lead: m.road.lead,
-            n_rise_x: m.road.n_rise[0],
-            n_rise_z: m.road.n_rise[1],
-            n_fall_x: m.road.n_fall[0],
-            n_fall_z: m.road.n_fall[1],
+            speed: road.speed,
+            bump_height: road.height,
+            slope: road.slope,
+            base: road.base,
+            foot_reach: road.foot_reach,
+            near_lo: road.near[0],
+            near_hi: road.near[1],
+            fillet: road.fillet,
+            fillet2: road.fillet2,
+            rounded: road.rounded as u32,
+            flat_first: road.flat_first as u32,
             dt: m.dt,
             limit_extension: m.limit_extension,
             limit_rotation: m.limit_rotation,
             limit_vertical: m.limit_vertical,
-            tire_on: t.on,
             vertical_rate: model.tire.vertical_rate as f32,
             steps: m.steps,
             ray_count: t.sin.len() as u32,
+            _pad: 0,
             rays,
+            rays_flat,
         }
     }
 }
@@ -340,7 +382,7 @@ impl GpuState {
     /// The outcome, finished exactly as the CPU finishes its statistics.
     pub fn outcome(&self, model: &Model) -> Outcome {
         if self.status != 0 {
-            return Outcome::diverged(self.diverged_step);
+            return Outcome::Diverged(Divergence::from_code(self.diverged_step, self.status));
         }
         let m = &model.params.module;
         let mut s = Stats::<f32>::new(m.bumper_gap as f32, m.rebound_gap as f32);
@@ -355,9 +397,7 @@ impl GpuState {
         s.bumper = self.bumper != 0;
         s.rebound = self.rebound != 0;
         s.peak_tension = self.peak_tension;
-        let out = s.finish();
-        debug_assert_eq!(out.status, Status::Ok);
-        out
+        Outcome::Ok(s.finish())
     }
 }
 
@@ -411,8 +451,10 @@ mod tests {
 
     #[test]
     fn wgsl_structs_match_the_host_layout() {
-        let module = naga::front::wgsl::parse_str(crate::backend::gpu::SHADER)
-            .unwrap_or_else(|e| panic!("{}", e.emit_to_string(crate::backend::gpu::SHADER)));
+        let module = naga::front::wgsl::parse_str(crate::backend::gpu::context::SHADER)
+            .unwrap_or_else(|e| {
+                panic!("{}", e.emit_to_string(crate::backend::gpu::context::SHADER))
+            });
         check_layout!(&module, "Element", GpuElement, [carrier, d0]);
         check_layout!(
             &module,
@@ -426,6 +468,9 @@ mod tests {
                 kc_loads,
                 kc_support,
                 kc_rows,
+                arcs,
+                flank_spans,
+                flank_normals,
                 coil_rate,
                 spring_preload,
                 bumper_gap,
@@ -437,11 +482,9 @@ mod tests {
                 ext_knee,
                 ext_low,
                 ext_high,
-                damper_on,
                 comp_knee,
                 comp_low,
                 comp_high,
-                beta_b,
                 body_mass,
                 carrier_mass,
                 spin_momentum,
@@ -451,29 +494,32 @@ mod tests {
                 k_r,
                 k_ir,
                 beta_t,
-                half_angle,
+                inv_ramp,
                 spacing,
-                reach,
                 speed,
                 bump_height,
-                half_base,
-                lead,
-                n_rise_x,
-                n_rise_z,
-                n_fall_x,
-                n_fall_z,
+                slope,
+                base,
+                foot_reach,
+                near_lo,
+                near_hi,
+                fillet,
+                fillet2,
+                rounded,
+                flat_first,
                 dt,
                 limit_extension,
                 limit_rotation,
                 limit_vertical,
-                tire_on,
                 vertical_rate,
                 steps,
                 ray_count,
+                _pad,
                 rays,
+                rays_flat,
             ]
         );
-        check_layout!(&module, "Clock", GpuClock, [t, t_half, t_next, _pad]);
+        check_layout!(&module, "Step", GpuStep, [road, road_half, road_next, _pad]);
         check_layout!(
             &module,
             "Chunk",
@@ -493,6 +539,7 @@ mod tests {
             GpuState,
             [
                 y,
+                y_acc,
                 a_x,
                 a_z,
                 fz,
@@ -525,7 +572,7 @@ mod tests {
 
     #[test]
     fn shader_validates() {
-        let module = naga::front::wgsl::parse_str(crate::backend::gpu::SHADER).unwrap();
+        let module = naga::front::wgsl::parse_str(crate::backend::gpu::context::SHADER).unwrap();
         naga::valid::Validator::new(
             naga::valid::ValidationFlags::all(),
             naga::valid::Capabilities::empty(),

@@ -1,0 +1,142 @@
+//! The buffers the kernel reads and writes: those of fixed size made once (parameters, chunk
+//! range, step table), those per candidate grown as batches need, and the read-back path.
+
+use std::sync::mpsc;
+
+use wgpu::util::DeviceExt;
+
+use super::GpuError;
+use super::context::GpuContext;
+use super::layout::{GpuChunk, GpuDesign, GpuKc, GpuParams, GpuState, GpuStep};
+
+/// Most steps one submission holds (the size of the step table).
+pub const MAX_STEPS_PER_SUBMIT: u32 = 10_000;
+
+/// Buffers of fixed size, made with the backend.
+pub(super) struct Fixed {
+    pub params: wgpu::Buffer,
+    pub chunk: wgpu::Buffer,
+    pub steps: wgpu::Buffer,
+}
+
+impl Fixed {
+    pub fn new(ctx: &GpuContext) -> Self {
+        let params = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("params"),
+            size: std::mem::size_of::<GpuParams>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let chunk = ctx
+            .device
+            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("chunk"),
+                contents: bytemuck::bytes_of(&GpuChunk::default()),
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            });
+        let steps = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("steps"),
+            size: MAX_STEPS_PER_SUBMIT as u64 * std::mem::size_of::<GpuStep>() as u64,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        Self {
+            params,
+            chunk,
+            steps,
+        }
+    }
+}
+
+/// Per-candidate buffers for up to `capacity` candidates, and their bind group.
+pub(super) struct PerCandidate {
+    pub capacity: usize,
+    pub designs: wgpu::Buffer,
+    pub states: wgpu::Buffer,
+    pub kc: wgpu::Buffer,
+    pub read_states: wgpu::Buffer,
+    pub read_kc: wgpu::Buffer,
+    pub bind_group: wgpu::BindGroup,
+}
+
+impl PerCandidate {
+    pub fn new(ctx: &GpuContext, fixed: &Fixed, capacity: usize) -> Self {
+        let dev = &ctx.device;
+        let buf = |label: &str, size: usize, usage: wgpu::BufferUsages| {
+            dev.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: size as u64,
+                usage,
+                mapped_at_creation: false,
+            })
+        };
+        use wgpu::BufferUsages as U;
+        let s_state = capacity * std::mem::size_of::<GpuState>();
+        let s_kc = capacity * std::mem::size_of::<GpuKc>();
+        let designs = buf(
+            "designs",
+            capacity * std::mem::size_of::<GpuDesign>(),
+            U::STORAGE | U::COPY_DST,
+        );
+        let states = buf("states", s_state, U::STORAGE | U::COPY_DST | U::COPY_SRC);
+        let kc = buf("kc", s_kc, U::STORAGE | U::COPY_SRC);
+        let read_states = buf("read states", s_state, U::MAP_READ | U::COPY_DST);
+        let read_kc = buf("read kc", s_kc, U::MAP_READ | U::COPY_DST);
+        let entries = [
+            fixed.params.as_entire_binding(),
+            fixed.chunk.as_entire_binding(),
+            designs.as_entire_binding(),
+            states.as_entire_binding(),
+            kc.as_entire_binding(),
+            fixed.steps.as_entire_binding(),
+        ];
+        let entries: Vec<wgpu::BindGroupEntry> = entries
+            .into_iter()
+            .enumerate()
+            .map(|(binding, resource)| wgpu::BindGroupEntry {
+                binding: binding as u32,
+                resource,
+            })
+            .collect();
+        let bind_group = dev.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("silentblock"),
+            layout: &ctx.layout,
+            entries: &entries,
+        });
+        Self {
+            capacity,
+            designs,
+            states,
+            kc,
+            read_states,
+            read_kc,
+            bind_group,
+        }
+    }
+}
+
+/// Copies the first `n` items of `src` into the mappable `dst` and reads them back.
+pub(super) fn read_back<T: bytemuck::Pod>(
+    ctx: &GpuContext,
+    src: &wgpu::Buffer,
+    dst: &wgpu::Buffer,
+    n: usize,
+) -> Result<Vec<T>, GpuError> {
+    let size = (n * std::mem::size_of::<T>()) as u64;
+    let mut enc = ctx
+        .device
+        .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
+    enc.copy_buffer_to_buffer(src, 0, dst, 0, size);
+    ctx.queue.submit([enc.finish()]);
+    let (tx, rx) = mpsc::channel();
+    dst.map_async(wgpu::MapMode::Read, 0..size, move |r| {
+        let _ = tx.send(r);
+    });
+    ctx.wait()?;
+    rx.recv()
+        .map_err(|e| GpuError::Map(e.to_string()))?
+        .map_err(|e| GpuError::Map(e.to_string()))?;
+    let out = bytemuck::cast_slice::<u8, T>(&dst.get_mapped_range(0..size)).to_vec();
+    dst.unmap();
+    Ok(out)
+}

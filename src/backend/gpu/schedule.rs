@@ -1,0 +1,127 @@
+//! Scheduling one sub-batch's event on the device: chunks of steps, one submission each,
+//! sized adaptively to about `GpuOptions::target_submit_s` of work and capped where a software
+//! adapter would cut a long invocation short.
+
+use std::time::Instant;
+
+use super::buffers::{Fixed, MAX_STEPS_PER_SUBMIT, PerCandidate};
+use super::context::GpuContext;
+use super::layout::{GpuChunk, GpuStep, WORKGROUP_SIZE};
+use super::{GpuError, GpuOptions};
+use crate::backend::Progress;
+use crate::model::Model;
+
+/// Loop iterations llvmpipe (lavapipe) lets one invocation run per dispatch: its loop limiter
+/// counts every iteration of every loop in a shader invocation against one budget of 65535
+/// and silently leaves the loop when it runs out (Mesa 22). Measured here: a 300-step chunk
+/// stopped after about 215 samples.
+const SOFTWARE_LOOP_BUDGET: u32 = 65_535;
+
+/// Most steps one submission may hold on a software adapter: the loop iterations of one step
+/// must fit the budget, with a margin of 2. Per right-hand side (four a step): the flat-road
+/// walk and the bump walk over at most every ray of one side, the `once` loop between them and
+/// the element loop; per sample the divergence check (17 states, 6 elements) and the
+/// statistics loops.
+pub fn software_steps_limit(ray_count: usize) -> u32 {
+    let per_rhs = 2 * (ray_count as u32 / 2 + 2) + 1 + 6;
+    let per_step = 4 * per_rhs + 17 + 6 + 5 + 1;
+    (SOFTWARE_LOOP_BUDGET / per_step / 2).max(1)
+}
+
+/// Records one dispatch of `pipeline` over the first `chunk.count` candidates and waits for it.
+pub(super) fn dispatch(
+    ctx: &GpuContext,
+    fixed: &Fixed,
+    per: &PerCandidate,
+    pipeline: &wgpu::ComputePipeline,
+    chunk: GpuChunk,
+) -> Result<(), GpuError> {
+    ctx.queue
+        .write_buffer(&fixed.chunk, 0, bytemuck::bytes_of(&chunk));
+    let mut enc = ctx
+        .device
+        .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
+    {
+        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: None,
+            timestamp_writes: None,
+        });
+        pass.set_pipeline(pipeline);
+        pass.set_bind_group(0, &per.bind_group, &[]);
+        pass.dispatch_workgroups(chunk.count.div_ceil(WORKGROUP_SIZE), 1, 1);
+    }
+    ctx.queue.submit([enc.finish()]);
+    ctx.wait()
+}
+
+/// Chunk sizing that carries over from one sub-batch to the next.
+pub(super) struct Scheduler {
+    /// Steps per submission found by the last adaptive chunk (the next one's start).
+    pub adapted_steps: u32,
+}
+
+/// Where a sub-batch's progress is counted: candidate-steps done of the batch's total.
+pub(super) struct Tally<'a> {
+    pub done: u64,
+    pub total: u64,
+    pub progress: &'a dyn Progress,
+}
+
+impl Scheduler {
+    /// Integrates the whole event of the `count` candidates already in `per`, chunk by chunk.
+    #[allow(clippy::too_many_arguments)]
+    pub fn run_event(
+        &mut self,
+        ctx: &GpuContext,
+        fixed: &Fixed,
+        per: &PerCandidate,
+        options: &GpuOptions,
+        model: &Model,
+        count: u32,
+        tally: &mut Tally<'_>,
+    ) -> Result<(), GpuError> {
+        let event = &model.params.event;
+        let samples = event.steps + 1;
+        let cap = if ctx.is_software() && !options.ignore_software_limit {
+            software_steps_limit(model.params.tire.ray_count)
+        } else {
+            MAX_STEPS_PER_SUBMIT
+        };
+        let mut steps = options
+            .steps_per_submit
+            .unwrap_or(self.adapted_steps)
+            .clamp(1, cap);
+        let mut first = 0u32;
+        while first < samples {
+            let end = first.saturating_add(steps).min(samples);
+            let table = GpuStep::chunk(model, first, end);
+            ctx.queue
+                .write_buffer(&fixed.steps, 0, bytemuck::cast_slice(&table));
+            let t0 = Instant::now();
+            dispatch(
+                ctx,
+                fixed,
+                per,
+                &ctx.bump,
+                GpuChunk {
+                    first_step: first,
+                    end_step: end,
+                    count,
+                    _pad: 0,
+                },
+            )?;
+            let elapsed = t0.elapsed().as_secs_f64();
+            tally.done += (end - first) as u64 * count as u64;
+            tally.progress.update(tally.done, tally.total);
+            if options.steps_per_submit.is_none() {
+                let rate = (end - first) as f64 / elapsed.max(1e-6);
+                let next = (rate * options.target_submit_s).clamp(1.0, cap as f64);
+                // Grow at most 4x per submission so one slow chunk is never a surprise.
+                steps = (next as u32).min(steps.saturating_mul(4)).clamp(1, cap);
+                self.adapted_steps = steps;
+            }
+            first = end;
+        }
+        Ok(())
+    }
+}

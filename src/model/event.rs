@@ -1,0 +1,160 @@
+//! One bump event from the design state to its outputs (MODEL.md 4.7): the statistics that
+//! observe every sample, and the optional time history.
+
+use super::dynamics::{Aux, Candidate, ModelT, N_STATE, Observer, State, integrate};
+use super::outcome::{EventOutputs, Outcome, Welford};
+use super::params::{MODULE, RODS};
+use super::real::Real;
+use super::{Design, Model};
+
+/// Accumulates the outputs of 4.7 sample by sample.
+#[derive(Clone, Copy, Debug)]
+pub struct Stats<T> {
+    pub a_x: Welford<T>,
+    pub a_z: Welford<T>,
+    pub fz: Welford<T>,
+    pub peak_a_x: T,
+    pub fz_min: T,
+    pub fz_max: T,
+    pub ext_min: T,
+    pub ext_max: T,
+    pub bumper: bool,
+    pub rebound: bool,
+    pub peak_tension: [T; RODS],
+    /// Module compression past which the bumper / extension past which the rebound spring acts.
+    bumper_gap: T,
+    rebound_gap: T,
+}
+
+impl<T: Real> Stats<T> {
+    pub fn new(bumper_gap: T, rebound_gap: T) -> Self {
+        Self {
+            a_x: Welford::default(),
+            a_z: Welford::default(),
+            fz: Welford::default(),
+            peak_a_x: T::zero(),
+            fz_min: T::infinity(),
+            fz_max: T::neg_infinity(),
+            ext_min: T::infinity(),
+            ext_max: T::neg_infinity(),
+            bumper: false,
+            rebound: false,
+            peak_tension: [T::zero(); RODS],
+            bumper_gap,
+            rebound_gap,
+        }
+    }
+
+    pub fn finish(&self) -> EventOutputs {
+        EventOutputs {
+            r4: self.a_x.variance().f64(),
+            var_a_z: self.a_z.variance().f64(),
+            peak_abs_a_x: self.peak_a_x.f64(),
+            tire_fz_min: self.fz_min.f64(),
+            tire_fz_max: self.fz_max.f64(),
+            tire_fz_std: self.fz.variance().max(T::zero()).sqrt().f64(),
+            module_ext_min: self.ext_min.f64(),
+            module_ext_max: self.ext_max.f64(),
+            bumper_engaged: self.bumper,
+            rebound_engaged: self.rebound,
+            rod_peak_tension: self.peak_tension.map(|t| t.f64()),
+        }
+    }
+}
+
+impl<T: Real> Observer<T> for Stats<T> {
+    #[inline(always)]
+    fn sample(&mut self, _step: u32, _t: T, _y: &[T; N_STATE], aux: &Aux<T>) {
+        self.a_x.push(aux.a_x);
+        self.a_z.push(aux.a_z);
+        let fz = aux.tire[1];
+        self.fz.push(fz);
+        self.peak_a_x = self.peak_a_x.max(aux.a_x.abs());
+        self.fz_min = self.fz_min.min(fz);
+        self.fz_max = self.fz_max.max(fz);
+        let e = aux.ext[MODULE];
+        self.ext_min = self.ext_min.min(e);
+        self.ext_max = self.ext_max.max(e);
+        self.bumper |= -e > self.bumper_gap;
+        self.rebound |= e > self.rebound_gap;
+        for i in 0..RODS {
+            self.peak_tension[i] = self.peak_tension[i].max(aux.tension[i].abs());
+        }
+    }
+}
+
+/// Runs one bump event from the design state and returns its outcome.
+pub fn simulate<T: Real>(m: &ModelT<T>, cand: &Candidate<T>) -> Outcome {
+    simulate_observed(m, cand, &mut ())
+}
+
+/// Runs one bump event, passing every sample to `extra` besides the statistics.
+pub fn simulate_observed<T: Real, O: Observer<T>>(
+    m: &ModelT<T>,
+    cand: &Candidate<T>,
+    extra: &mut O,
+) -> Outcome {
+    struct Both<'a, T, O> {
+        stats: Stats<T>,
+        extra: &'a mut O,
+    }
+    impl<T: Real, O: Observer<T>> Observer<T> for Both<'_, T, O> {
+        #[inline(always)]
+        fn sample(&mut self, step: u32, t: T, y: &State<T>, aux: &Aux<T>) {
+            self.stats.sample(step, t, y, aux);
+            self.extra.sample(step, t, y, aux);
+        }
+    }
+    let mut both = Both {
+        stats: Stats::new(m.bumper_gap, m.rebound_gap),
+        extra,
+    };
+    match integrate(m, cand, [T::zero(); N_STATE], &mut both) {
+        Ok(()) => Outcome::Ok(both.stats.finish()),
+        Err(d) => Outcome::Diverged(d),
+    }
+}
+
+/// A sampled time history of one event (MODEL.md 4.7: a_x, module stroke, tire forces).
+#[derive(Clone, Debug, Default)]
+pub struct Trace {
+    /// Keep every `every`-th step.
+    pub every: u32,
+    pub t: Vec<f64>,
+    pub a_x: Vec<f64>,
+    pub a_z: Vec<f64>,
+    pub module_ext: Vec<f64>,
+    pub tire_fx: Vec<f64>,
+    pub tire_fz: Vec<f64>,
+}
+
+impl Trace {
+    pub fn every(every: u32) -> Self {
+        Self {
+            every: every.max(1),
+            ..Default::default()
+        }
+    }
+}
+
+impl<T: Real> Observer<T> for Trace {
+    fn sample(&mut self, step: u32, t: T, _y: &State<T>, aux: &Aux<T>) {
+        if step.is_multiple_of(self.every) {
+            self.t.push(t.f64());
+            self.a_x.push(aux.a_x.f64());
+            self.a_z.push(aux.a_z.f64());
+            self.module_ext.push(aux.ext[MODULE].f64());
+            self.tire_fx.push(aux.tire[0].f64());
+            self.tire_fz.push(aux.tire[1].f64());
+        }
+    }
+}
+
+/// One design's bump event in f64 (the reference) with its trace.
+pub fn simulate_traced(model: &Model, design: &Design, every: u32) -> (Outcome, Trace) {
+    let m = ModelT::<f64>::new(model);
+    let c = Candidate::new(model, design);
+    let mut trace = Trace::every(every);
+    let out = simulate_observed(&m, &c, &mut trace);
+    (out, trace)
+}

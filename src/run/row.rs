@@ -1,0 +1,386 @@
+//! One evaluated candidate as one result row: the single serde type behind every `--json`
+//! output and every results file (CSV and Parquet columns are its flattened fields).
+//!
+//! JSON of a row (units in the names; a diverged candidate has `null` for every dynamic
+//! number, and an event that was not run, as in `silentblock kc`, has no dynamic fields):
+//!
+//! ```text
+//! { "index": 0, "design_kN_per_mm": [5, 8, 1.5, 3, 1.5], "design_u": [..5],
+//!   "criteria": { "r1": { "response_deg", "range_deg": [lo, hi], "in_range", "residual" },
+//!                 "r2": .., "r3": .., "r5": .. },
+//!   "longitudinal_compliance_mm_per_kN",
+//!   "status": "ok" | "diverged", "diverged_at_step", "diverged_reason",
+//!   "r4", "var_a_z_m2_per_s4", "peak_abs_a_x_m_per_s2", "tire_fz_min_N", "tire_fz_max_N",
+//!   "tire_fz_std_N", "module_extension_min_mm", "module_extension_max_mm",
+//!   "bumper_engaged", "rebound_engaged", "rod_peak_tension_N": [..5],
+//!   "backend", "precision": "f64" | "f32" }
+//! ```
+
+use serde::{Deserialize, Serialize};
+use serde_json::Value;
+
+use crate::backend::{Evaluation, Precision};
+use crate::model::kc::{CriterionResult, KcResult};
+use crate::model::params::DesignSpace;
+use crate::model::{Design, Outcome};
+
+/// One K&C criterion: response, recommended range, whether it is inside, residual.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CriterionRow {
+    pub response_deg: f64,
+    pub range_deg: [f64; 2],
+    pub in_range: bool,
+    /// (target - response)^2, deg^2 (paper eq. 3).
+    pub residual: f64,
+}
+
+impl From<&CriterionResult> for CriterionRow {
+    fn from(c: &CriterionResult) -> Self {
+        Self {
+            response_deg: c.response.to_degrees(),
+            range_deg: c.range.map(f64::to_degrees),
+            in_range: c.in_range,
+            residual: c.residual,
+        }
+    }
+}
+
+/// The four K&C criteria (MODEL.md section 3).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CriteriaRow {
+    pub r1: CriterionRow,
+    pub r2: CriterionRow,
+    pub r3: CriterionRow,
+    pub r5: CriterionRow,
+}
+
+/// The bump event's status and outputs (MODEL.md 4.7); every number None when it diverged.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DynamicRow {
+    /// `ok` or `diverged`.
+    pub status: String,
+    /// The first bad sample of a diverged event.
+    pub diverged_at_step: Option<u32>,
+    /// Which state or limit it crossed, in words.
+    pub diverged_reason: Option<String>,
+    /// r4 = var(a_x), (m/s^2)^2.
+    pub r4: Option<f64>,
+    pub var_a_z_m2_per_s4: Option<f64>,
+    pub peak_abs_a_x_m_per_s2: Option<f64>,
+    #[serde(rename = "tire_fz_min_N")]
+    pub tire_fz_min_n: Option<f64>,
+    #[serde(rename = "tire_fz_max_N")]
+    pub tire_fz_max_n: Option<f64>,
+    #[serde(rename = "tire_fz_std_N")]
+    pub tire_fz_std_n: Option<f64>,
+    pub module_extension_min_mm: Option<f64>,
+    pub module_extension_max_mm: Option<f64>,
+    pub bumper_engaged: Option<bool>,
+    pub rebound_engaged: Option<bool>,
+    #[serde(rename = "rod_peak_tension_N")]
+    pub rod_peak_tension_n: Option<[f64; 5]>,
+}
+
+impl From<&Outcome> for DynamicRow {
+    fn from(o: &Outcome) -> Self {
+        let out = o.outputs();
+        let num = |f: fn(&crate::model::EventOutputs) -> f64| out.map(f);
+        Self {
+            status: o.status_word().into(),
+            diverged_at_step: o.divergence().map(|d| d.step),
+            diverged_reason: o.divergence().map(|d| d.describe()),
+            r4: num(|e| e.r4),
+            var_a_z_m2_per_s4: num(|e| e.var_a_z),
+            peak_abs_a_x_m_per_s2: num(|e| e.peak_abs_a_x),
+            tire_fz_min_n: num(|e| e.tire_fz_min),
+            tire_fz_max_n: num(|e| e.tire_fz_max),
+            tire_fz_std_n: num(|e| e.tire_fz_std),
+            module_extension_min_mm: num(|e| e.module_ext_min * 1e3),
+            module_extension_max_mm: num(|e| e.module_ext_max * 1e3),
+            bumper_engaged: out.map(|e| e.bumper_engaged),
+            rebound_engaged: out.map(|e| e.rebound_engaged),
+            rod_peak_tension_n: out.map(|e| e.rod_peak_tension),
+        }
+    }
+}
+
+/// One evaluated candidate.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ResultRow {
+    /// The candidate's position in its batch (a sweep's sample index).
+    pub index: u64,
+    /// k1..k5, kN/mm.
+    #[serde(rename = "design_kN_per_mm")]
+    pub design_kn_per_mm: [f64; 5],
+    /// The normalized logarithmic design variable u in [0,1]^5 (MODEL.md section 2).
+    pub design_u: [f64; 5],
+    pub criteria: CriteriaRow,
+    /// q_x / f_x in the driving case, mm/kN.
+    #[serde(rename = "longitudinal_compliance_mm_per_kN")]
+    pub longitudinal_compliance_mm_per_kn: f64,
+    /// The bump event; absent where it was not run.
+    #[serde(flatten)]
+    pub dynamic: Option<DynamicRow>,
+    /// What evaluated it, e.g. `cpu (rayon, f64, 2 threads)`.
+    pub backend: String,
+    pub precision: Precision,
+}
+
+/// Where a row's numbers came from.
+#[derive(Clone, Debug)]
+pub struct Source {
+    pub backend: String,
+    pub precision: Precision,
+}
+
+impl ResultRow {
+    /// The row of a K&C evaluation alone (no bump event).
+    pub fn kc_only(
+        index: u64,
+        design: &Design,
+        kc: &KcResult,
+        space: &DesignSpace,
+        source: &Source,
+    ) -> Self {
+        Self {
+            index,
+            design_kn_per_mm: design.kn_per_mm(),
+            design_u: design.to_unit(space),
+            criteria: CriteriaRow {
+                r1: (&kc.r1).into(),
+                r2: (&kc.r2).into(),
+                r3: (&kc.r3).into(),
+                r5: (&kc.r5).into(),
+            },
+            longitudinal_compliance_mm_per_kn: kc.longitudinal_compliance * 1e6,
+            dynamic: None,
+            backend: source.backend.clone(),
+            precision: source.precision,
+        }
+    }
+
+    /// The row of a full evaluation.
+    pub fn new(index: u64, e: &Evaluation, space: &DesignSpace, source: &Source) -> Self {
+        Self {
+            dynamic: Some((&e.dynamic).into()),
+            ..Self::kc_only(index, &e.design, &e.kc, space, source)
+        }
+    }
+
+    /// The rows of a batch, indexed from 0.
+    pub fn batch(evals: &[Evaluation], space: &DesignSpace, source: &Source) -> Vec<Self> {
+        evals
+            .iter()
+            .enumerate()
+            .map(|(i, e)| Self::new(i as u64, e, space, source))
+            .collect()
+    }
+
+    /// The row as one JSON object.
+    pub fn to_json(&self) -> Value {
+        serde_json::to_value(self).expect("a row serializes")
+    }
+
+    /// Every field as a flat column: nested objects joined with `_`
+    /// (`criteria_r1_response_deg`), arrays numbered from 1 (`design_kN_per_mm_1`), in field
+    /// order. The columns of CSV and Parquet results.
+    pub fn columns(&self) -> Vec<(String, Value)> {
+        let mut out = Vec::new();
+        flatten("", &self.to_json(), &mut out);
+        out
+    }
+
+    /// The numeric outputs of the row (not its inputs: index, design, ranges), by column
+    /// name, in column order; None where the row has no such number (a diverged event, or
+    /// NaN, which JSON writes as null). What verification compares, so an output is compared
+    /// as soon as it is a field.
+    pub fn outputs(&self) -> Vec<(&'static str, Option<f64>)> {
+        let columns: std::collections::HashMap<String, Value> =
+            self.columns().into_iter().collect();
+        numeric_outputs()
+            .iter()
+            .map(|name| (name.as_str(), columns.get(name).and_then(Value::as_f64)))
+            .collect()
+    }
+}
+
+/// The names of the numeric output columns, read off a row whose every field is filled.
+fn numeric_outputs() -> &'static [String] {
+    static NAMES: std::sync::OnceLock<Vec<String>> = std::sync::OnceLock::new();
+    NAMES.get_or_init(|| {
+        use crate::model::EventOutputs;
+        let c = CriterionResult {
+            response: 0.0,
+            range: [0.0, 0.0],
+            in_range: false,
+            residual: 0.0,
+        };
+        let space = DesignSpace::default();
+        let full = Evaluation {
+            design: Design::baseline(&space),
+            kc: KcResult {
+                r1: c,
+                r2: c,
+                r3: c,
+                r5: c,
+                longitudinal_compliance: 0.0,
+            },
+            dynamic: Outcome::Ok(EventOutputs {
+                r4: 0.0,
+                var_a_z: 0.0,
+                peak_abs_a_x: 0.0,
+                tire_fz_min: 0.0,
+                tire_fz_max: 0.0,
+                tire_fz_std: 0.0,
+                module_ext_min: 0.0,
+                module_ext_max: 0.0,
+                bumper_engaged: false,
+                rebound_engaged: false,
+                rod_peak_tension: [0.0; 5],
+            }),
+        };
+        let source = Source {
+            backend: String::new(),
+            precision: Precision::F64,
+        };
+        ResultRow::new(0, &full, &space, &source)
+            .columns()
+            .into_iter()
+            .filter(|(name, v)| {
+                v.is_number()
+                    && name != "index"
+                    && !name.starts_with("design_")
+                    && !name.contains("range_deg")
+            })
+            .map(|(name, _)| name)
+            .collect()
+    })
+}
+
+fn flatten(prefix: &str, v: &Value, out: &mut Vec<(String, Value)>) {
+    let join = |k: &str| {
+        if prefix.is_empty() {
+            k.to_string()
+        } else {
+            format!("{prefix}_{k}")
+        }
+    };
+    match v {
+        Value::Object(map) => {
+            for (k, x) in map {
+                flatten(&join(k), x, out);
+            }
+        }
+        Value::Array(items) => {
+            for (i, x) in items.iter().enumerate() {
+                flatten(&join(&(i + 1).to_string()), x, out);
+            }
+        }
+        _ => out.push((prefix.to_string(), v.clone())),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::{Divergence, EventOutputs, Model};
+
+    fn source() -> Source {
+        Source {
+            backend: "cpu".into(),
+            precision: Precision::F64,
+        }
+    }
+
+    fn c0_kc() -> (Model, Design, KcResult) {
+        let m = Model::paper();
+        let d = Design::baseline(&m.params.design);
+        let kc = crate::model::kc::evaluate(&m, &d);
+        (m, d, kc)
+    }
+
+    #[test]
+    fn kc_only_row_has_the_kc_schema_and_no_event() {
+        let (m, d, kc) = c0_kc();
+        let v = ResultRow::kc_only(3, &d, &kc, &m.params.design, &source()).to_json();
+        for key in [
+            "design_kN_per_mm",
+            "criteria",
+            "longitudinal_compliance_mm_per_kN",
+        ] {
+            assert!(v.get(key).is_some(), "{key}");
+        }
+        for key in ["response_deg", "range_deg", "in_range", "residual"] {
+            assert!(v["criteria"]["r5"].get(key).is_some(), "{key}");
+        }
+        assert_eq!(v["index"], 3);
+        assert!(v.get("status").is_none() && v.get("r4").is_none());
+        assert_eq!(v["precision"], "f64");
+    }
+
+    #[test]
+    fn a_diverged_row_has_no_dynamic_numbers() {
+        let (m, d, kc) = c0_kc();
+        let e = Evaluation {
+            design: d,
+            kc,
+            dynamic: Outcome::Diverged(Divergence::from_code(41, 22)),
+        };
+        let row = ResultRow::new(0, &e, &m.params.design, &source());
+        let v = row.to_json();
+        assert_eq!(v["status"], "diverged");
+        assert_eq!(v["diverged_at_step"], 41);
+        assert_eq!(v["diverged_reason"], "rod 3 extension past its limit");
+        assert!(v["r4"].is_null() && v["rod_peak_tension_N"].is_null());
+        assert!(row.outputs().iter().any(|(n, x)| *n == "r4" && x.is_none()));
+        // And it reads back.
+        let back: ResultRow = serde_json::from_value(v).unwrap();
+        assert_eq!(back, row);
+    }
+
+    #[test]
+    fn columns_are_the_flattened_fields_and_outputs_exclude_the_inputs() {
+        let (m, d, kc) = c0_kc();
+        let out = EventOutputs {
+            r4: 0.41,
+            var_a_z: 0.55,
+            peak_abs_a_x: 2.0,
+            tire_fz_min: 184.0,
+            tire_fz_max: 9691.0,
+            tire_fz_std: 919.0,
+            module_ext_min: -0.023,
+            module_ext_max: 0.0097,
+            bumper_engaged: false,
+            rebound_engaged: true,
+            rod_peak_tension: [1.0, 2.0, 3.0, 4.0, 5.0],
+        };
+        let e = Evaluation {
+            design: d,
+            kc,
+            dynamic: Outcome::Ok(out),
+        };
+        let row = ResultRow::new(7, &e, &m.params.design, &source());
+        let cols = row.columns();
+        let names: Vec<&str> = cols.iter().map(|(n, _)| n.as_str()).collect();
+        assert_eq!(names[0], "index");
+        assert!(names.contains(&"design_kN_per_mm_5"));
+        assert!(names.contains(&"criteria_r3_range_deg_2"));
+        assert!(names.contains(&"module_extension_min_mm"));
+        assert_eq!(names.last(), Some(&"precision"));
+        let outputs = row.outputs();
+        let get = |n: &str| outputs.iter().find(|(k, _)| *k == n).map(|(_, v)| *v);
+        assert_eq!(get("r4"), Some(Some(0.41)));
+        assert_eq!(get("rod_peak_tension_N_4"), Some(Some(4.0)));
+        let ext = get("module_extension_min_mm").flatten().unwrap();
+        assert!((ext + 23.0).abs() < 1e-9, "{ext}");
+        assert!(get("criteria_r1_response_deg").is_some());
+        for input in [
+            "index",
+            "design_u_1",
+            "criteria_r1_range_deg_1",
+            "rebound_engaged",
+        ] {
+            assert_eq!(get(input), None, "{input} is not an output");
+        }
+    }
+}
