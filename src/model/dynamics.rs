@@ -473,6 +473,12 @@ pub fn rhs<T: Real>(
     dy[S_D] = s_d_rate;
 }
 
+/// |x| < limit; false for NaN.
+#[inline(always)]
+fn inside<T: Real>(x: T, limit: T) -> bool {
+    x.abs() < limit
+}
+
 /// Why a sampled state counts as diverged, as a code (0: it does not): the first non-finite
 /// state, a non-finite acceleration, an element past the extension limit, the rotation or a
 /// vertical travel past its limit (`DivergenceReason::code`, the kernel's `divergence`).
@@ -487,17 +493,17 @@ pub fn divergence<T: Real>(m: &ModelT<T>, y: &State<T>, aux: &Aux<T>) -> u32 {
         return DivergenceReason::Acceleration.code();
     }
     for (j, e) in aux.ext.iter().enumerate() {
-        if !(e.abs() < m.limit_extension) {
+        if !inside(*e, m.limit_extension) {
             return DivergenceReason::Extension { element: j }.code();
         }
     }
-    if !(get3(y, THETA).norm() < m.limit_rotation) {
+    if !inside(get3(y, THETA).norm(), m.limit_rotation) {
         return DivergenceReason::Rotation.code();
     }
-    if !(y[Z_A].abs() < m.limit_vertical) {
+    if !inside(y[Z_A], m.limit_vertical) {
         return DivergenceReason::BodyTravel.code();
     }
-    if !(y[Q + 2].abs() < m.limit_vertical) {
+    if !inside(y[Q + 2], m.limit_vertical) {
         return DivergenceReason::CarrierTravel.code();
     }
     0

@@ -189,7 +189,8 @@ pub fn agreement(test: &[ResultRow], reference: &[ResultRow]) -> Agreement {
         });
     }
 
-    let outputs_of: Vec<(Vec<(&str, Option<f64>)>, Vec<(&str, Option<f64>)>)> = pairs
+    type Outputs = Vec<(&'static str, Option<f64>)>;
+    let outputs_of: Vec<(Outputs, Outputs)> = pairs
         .iter()
         .map(|(_, a, b)| (a.outputs(), b.outputs()))
         .collect();
