@@ -1,5 +1,5 @@
 //! Figures as PNG or SVG (chosen by the file's extension): the time history of one bump event
-//! (like the paper's Fig. 6) and a generic one-panel line plot.
+//! (like the paper's Fig. 6).
 //!
 //! Files are never left half-written: SVG is rendered into a string and written with
 //! [`atomic_write`]; PNG is rendered to a temporary sibling file and renamed into place.
@@ -19,7 +19,7 @@ use crate::model::event::Trace;
 /// Pixel size of every figure.
 pub const FIGURE_SIZE: (u32, u32) = (1200, 800);
 
-/// The extensions [`plot_event`] and [`plot_series`] accept (case-insensitive).
+/// The extensions [`plot_event`] accepts (case-insensitive).
 pub const EXTENSIONS: [&str; 2] = ["png", "svg"];
 
 /// Why a figure could not be written.
@@ -27,12 +27,6 @@ pub const EXTENSIONS: [&str; 2] = ["png", "svg"];
 pub enum PlotError {
     #[error("{}: unsupported plot file extension (expected .png or .svg)", path.display())]
     UnsupportedExtension { path: PathBuf },
-    #[error("series {name:?}: {x_len} x values but {y_len} y values")]
-    SeriesLength {
-        name: String,
-        x_len: usize,
-        y_len: usize,
-    },
     /// A plotters error (backend, font or text rendering), or a panic inside plotters.
     #[error("{}: drawing failed: {message}", path.display())]
     Draw { path: PathBuf, message: String },
@@ -59,33 +53,6 @@ pub fn plot_event(path: &Path, trace: &Trace, title: &str) -> Result<(), PlotErr
         t: &trace.t,
         a_x: &trace.a_x,
         ext_mm: &ext_mm,
-    };
-    render(path, &figure)
-}
-
-/// A one-panel line plot of `series` (name, x, y) with a legend.
-pub fn plot_series(
-    path: &Path,
-    title: &str,
-    x_label: &str,
-    y_label: &str,
-    series: &[(&str, &[f64], &[f64])],
-) -> Result<(), PlotError> {
-    Format::of(path)?;
-    for &(name, x, y) in series {
-        if x.len() != y.len() {
-            return Err(PlotError::SeriesLength {
-                name: name.to_string(),
-                x_len: x.len(),
-                y_len: y.len(),
-            });
-        }
-    }
-    let figure = SeriesFigure {
-        title,
-        x_label,
-        y_label,
-        series,
     };
     render(path, &figure)
 }
@@ -189,18 +156,6 @@ fn guarded(draw: impl FnOnce() -> Result<(), DrawErr>) -> Result<(), DrawErr> {
 const FONT: &str = "sans-serif";
 const BLUE: RGBColor = RGBColor(31, 119, 180);
 const RED: RGBColor = RGBColor(214, 39, 40);
-/// Line colours of [`plot_series`], in order (matplotlib's tab10).
-const PALETTE: [RGBColor; 8] = [
-    BLUE,
-    RGBColor(255, 127, 14),
-    RGBColor(44, 160, 44),
-    RED,
-    RGBColor(148, 103, 189),
-    RGBColor(140, 86, 75),
-    RGBColor(227, 119, 194),
-    RGBColor(127, 127, 127),
-];
-
 struct EventFigure<'a> {
     title: &'a str,
     t: &'a [f64],
@@ -215,7 +170,6 @@ impl Figure for EventFigure<'_> {
         let panels = body.split_evenly((2, 1));
         let t_range = range(self.t.iter().copied(), false, 0.0);
         let a_x = [Line {
-            name: "a_x",
             points: finite_runs(self.t, self.a_x),
             color: BLUE,
         }];
@@ -227,12 +181,10 @@ impl Figure for EventFigure<'_> {
                 y_label: "a_x (m/s²)",
                 x_range: t_range.clone(),
                 zero_line: true,
-                legend: false,
             },
             &a_x,
         )?;
         let ext = [Line {
-            name: "s",
             points: finite_runs(self.t, self.ext_mm),
             color: RED,
         }];
@@ -244,56 +196,14 @@ impl Figure for EventFigure<'_> {
                 y_label: "s (mm)",
                 x_range: t_range,
                 zero_line: true,
-                legend: false,
             },
             &ext,
         )
     }
 }
 
-struct SeriesFigure<'a> {
-    title: &'a str,
-    x_label: &'a str,
-    y_label: &'a str,
-    series: &'a [(&'a str, &'a [f64], &'a [f64])],
-}
-
-impl Figure for SeriesFigure<'_> {
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawErr> {
-        root.fill(&WHITE)?;
-        let x_range = range(
-            self.series.iter().flat_map(|s| s.1.iter().copied()),
-            false,
-            0.0,
-        );
-        let lines: Vec<Line> = self
-            .series
-            .iter()
-            .enumerate()
-            .map(|(i, &(name, x, y))| Line {
-                name,
-                points: finite_runs(x, y),
-                color: PALETTE[i % PALETTE.len()],
-            })
-            .collect();
-        panel(
-            root,
-            &Axes {
-                caption: self.title,
-                x_label: self.x_label,
-                y_label: self.y_label,
-                x_range,
-                zero_line: false,
-                legend: true,
-            },
-            &lines,
-        )
-    }
-}
-
 /// One polyline, as runs of finite points (a non-finite sample breaks the line).
-struct Line<'a> {
-    name: &'a str,
+struct Line {
     points: Vec<Vec<(f64, f64)>>,
     color: RGBColor,
 }
@@ -304,10 +214,9 @@ struct Axes<'a> {
     y_label: &'a str,
     x_range: Range<f64>,
     zero_line: bool,
-    legend: bool,
 }
 
-/// One chart on `area`: caption, labelled axes, light grid, optional zero line and legend.
+/// One chart on `area`: caption, labelled axes, light grid, optional zero line.
 fn panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     axes: &Axes,
@@ -344,28 +253,13 @@ fn panel<DB: DrawingBackend>(
             BLACK.mix(0.55).stroke_width(1),
         ))?;
     }
-    let mut labelled = false;
     for line in lines {
-        let color = line.color;
-        for (k, run) in line.points.iter().enumerate() {
-            let drawn =
-                chart.draw_series(LineSeries::new(run.iter().copied(), color.stroke_width(2)))?;
-            if axes.legend && k == 0 {
-                drawn.label(line.name).legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(2))
-                });
-                labelled = true;
-            }
+        for run in &line.points {
+            chart.draw_series(LineSeries::new(
+                run.iter().copied(),
+                line.color.stroke_width(2),
+            ))?;
         }
-    }
-    if labelled {
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .label_font((FONT, 16))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK.mix(0.4))
-            .draw()?;
     }
     Ok(())
 }
@@ -487,36 +381,8 @@ mod tests {
             let message = err.to_string();
             assert!(message.contains(name), "{message}");
             assert!(message.contains(".png") && message.contains(".svg"));
-            let err = plot_series(&path, "t", "x", "y", &[]).unwrap_err();
-            assert!(matches!(err, PlotError::UnsupportedExtension { .. }));
         }
         assert!(dir.files().is_empty());
-    }
-
-    #[test]
-    fn series_plot_with_gaps_and_legend() {
-        let dir = TempDir::new("series");
-        let x: Vec<f64> = (0..50).map(|i| i as f64 * 0.1).collect();
-        let y1: Vec<f64> = x.iter().map(|v| v.sin()).collect();
-        let mut y2: Vec<f64> = x.iter().map(|v| 0.5 * v.cos()).collect();
-        y2[10] = f64::NAN;
-        let series: [(&str, &[f64], &[f64]); 2] = [("sin", &x, &y1), ("cos/2", &x, &y2)];
-        let png = dir.0.join("s.png");
-        plot_series(&png, "two lines", "x (-)", "y (-)", &series).unwrap();
-        assert_eq!(fs::read(&png).unwrap()[..8], PNG_SIGNATURE);
-        let svg = dir.0.join("s.svg");
-        plot_series(&svg, "two lines", "x (-)", "y (-)", &series).unwrap();
-        let text = fs::read_to_string(&svg).unwrap();
-        assert!(text.contains("<svg") && text.contains("cos/2"));
-        // Mismatched lengths are an error, before any file is made.
-        let bad = dir.0.join("bad.svg");
-        let err = plot_series(&bad, "t", "x", "y", &[("b", &x, &y1[..3])]).unwrap_err();
-        assert!(matches!(err, PlotError::SeriesLength { .. }));
-        // Empty and all-NaN data still give a figure.
-        let nan = [f64::NAN; 3];
-        plot_series(&bad, "t", "x", "y", &[("n", &nan, &nan)]).unwrap();
-        plot_series(&dir.0.join("empty.png"), "t", "x", "y", &[]).unwrap();
-        assert_eq!(dir.files(), vec!["bad.svg", "empty.png", "s.png", "s.svg"]);
     }
 
     #[test]
