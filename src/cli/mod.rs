@@ -15,7 +15,7 @@ use std::process::ExitCode;
 use clap::{Args, Parser, Subcommand};
 
 use crate::backend::{self, Backend, BackendChoice, Progress};
-use crate::model::{Design, Model, Params};
+use crate::model::{Design, Model};
 use crate::scenario;
 
 #[derive(Parser, Debug)]
@@ -140,16 +140,19 @@ pub fn main() -> ExitCode {
 /// The validated inputs every command starts from.
 pub(crate) struct Inputs {
     pub model: Model,
+    /// The scenario's criteria, goals and weights (MODEL.md section 5).
+    #[allow(dead_code, reason = "read by the optimize command (next issue)")]
+    pub objectives: crate::model::objectives::Objectives,
     pub json: bool,
 }
 
 impl Inputs {
     fn new(cli: &Cli) -> Result<Self, CliError> {
-        let params = match &cli.scenario {
+        let scenario = match &cli.scenario {
             Some(path) => scenario::load(path).map_err(|e| CliError::Input(e.to_string()))?,
-            None => Params::default(),
+            None => scenario::Scenario::default(),
         };
-        let model = Model::new(params).map_err(|e| {
+        let model = Model::new(scenario.params).map_err(|e| {
             CliError::Input(format!(
                 "{}: {e}",
                 cli.scenario
@@ -159,6 +162,7 @@ impl Inputs {
         })?;
         Ok(Self {
             model,
+            objectives: scenario.objectives,
             json: cli.json,
         })
     }

@@ -1,0 +1,106 @@
+//! Why a scenario could not be read: typed errors that name the file, and where the text
+//! allows it the line, column and field.
+
+use std::fmt;
+
+use super::fields::SECTIONS;
+
+/// One value (or set of values, for a rule that relates several fields) that breaks a rule.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Violation {
+    /// The field as written in TOML, e.g. `[tire] ray_count`, or the fields a relation
+    /// involves, e.g. `[event] duration_s, step_s`.
+    pub field: String,
+    /// The offending value in user units, as TOML would write it (one per field, comma
+    /// separated); a value the file does not set is marked `(default, not set in the file)`.
+    pub value: String,
+    /// What must hold, e.g. `must be odd and in 3..=255`.
+    pub rule: String,
+    /// Line and column (1-based) of the first of the fields' keys that the file sets.
+    pub location: Option<(usize, usize)>,
+}
+
+impl fmt::Display for Violation {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{} = {}: {}", self.field, self.value, self.rule)
+    }
+}
+
+/// Why a scenario could not be read.
+#[derive(Debug, thiserror::Error)]
+pub enum ScenarioError {
+    /// The file could not be read.
+    #[error("{path}: cannot read scenario file: {source}")]
+    Read {
+        path: String,
+        #[source]
+        source: std::io::Error,
+    },
+    /// Not valid TOML.
+    #[error("{}: {message}", at(origin, *location))]
+    Syntax {
+        origin: String,
+        location: Option<(usize, usize)>,
+        message: String,
+    },
+    /// A section that the format does not have.
+    #[error(
+        "{}: unknown section [{name}], expected one of {}",
+        at(origin, *location),
+        section_list()
+    )]
+    UnknownSection {
+        origin: String,
+        location: Option<(usize, usize)>,
+        name: String,
+    },
+    /// A key that its section (or inline table) does not have.
+    #[error("{}: unknown field `{name}` in {table}, {expected}", at(origin, *location))]
+    UnknownField {
+        origin: String,
+        location: Option<(usize, usize)>,
+        /// `[module]`, or `[module] damper_extension` for an inline table.
+        table: String,
+        name: String,
+        /// The known fields there: `expected one of `a`, `b``.
+        expected: String,
+    },
+    /// A value of the wrong type or shape (a string for a number, 4 numbers for 3).
+    #[error("{}: {field}: {message}", at(origin, *location))]
+    Type {
+        origin: String,
+        location: Option<(usize, usize)>,
+        field: String,
+        message: String,
+    },
+    /// Values that parse but break a rule (one line each).
+    #[error("{}", invalid_lines(origin, violations))]
+    Invalid {
+        origin: String,
+        violations: Vec<Violation>,
+    },
+}
+
+/// `[vehicle], [module], ...`: every section of the format.
+pub(crate) fn section_list() -> String {
+    SECTIONS
+        .iter()
+        .map(|s| format!("[{}]", s.name))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+fn at(origin: &str, location: Option<(usize, usize)>) -> String {
+    match location {
+        Some((line, column)) => format!("{origin}:{line}:{column}"),
+        None => origin.to_string(),
+    }
+}
+
+fn invalid_lines(origin: &str, violations: &[Violation]) -> String {
+    violations
+        .iter()
+        .map(|v| format!("{}: {v}", at(origin, v.location)))
+        .collect::<Vec<_>>()
+        .join("\n")
+}

@@ -1,0 +1,547 @@
+//! The scenario format as one table: every field once, with its key, unit, rule, doc and the
+//! place it fills. Parsing, checking, error locations and writing are all derived from it.
+//!
+//! A new field is one line in its section's list, e.g.
+//!
+//! ```text
+//! num("contact_ramp_mm", Mm, CONTACT_RAMP, "delta_s, ...", at!(params.tire.contact_ramp)),
+//! ```
+//!
+//! and a new section one line in [`SECTIONS`] plus its list. A dotted key
+//! (`damper_extension.knee_m_s`) is a field of an inline table, written back as one.
+
+use super::Scenario;
+use super::rules::{self, Real, Whole};
+use super::units::{Unit, user, user_array};
+use crate::model::objectives::{CriterionId, Objectives};
+use crate::model::params::Params;
+
+/// A field's place: its section and its (dotted) key.
+pub(crate) type Key = (&'static str, &'static str);
+
+/// A scenario as the fields of its file see it: a [`Scenario`] with the event's duration, s,
+/// which `BumpEvent` holds as a step count (found from duration and step once both are
+/// checked).
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct Draft {
+    pub params: Params,
+    pub objectives: Objectives,
+    pub duration: f64,
+}
+
+impl Draft {
+    pub fn of(s: &Scenario) -> Self {
+        Self {
+            params: s.params.clone(),
+            objectives: s.objectives.clone(),
+            duration: s.params.event.duration(),
+        }
+    }
+
+    /// The scenario, its step count from the duration; call once [`rules::check`] passes.
+    pub fn into_scenario(mut self) -> Scenario {
+        let e = &mut self.params.event;
+        e.steps = rules::steps_of(self.duration, e.step).unwrap_or(e.steps);
+        Scenario {
+            params: self.params,
+            objectives: self.objectives,
+        }
+    }
+}
+
+impl Default for Draft {
+    fn default() -> Self {
+        Self::of(&Scenario::default())
+    }
+}
+
+/// One section of the file.
+pub(crate) struct Section {
+    pub name: &'static str,
+    /// One line: what the section holds.
+    pub doc: &'static str,
+    /// Its fields, in file order.
+    pub fields: &'static [Field],
+}
+
+/// One field of the file.
+pub(crate) struct Field {
+    /// Key in its section, ending in the unit's suffix; dotted for a field of an inline table.
+    pub key: &'static str,
+    pub unit: Unit,
+    /// One line: what the value is.
+    pub doc: &'static str,
+    pub kind: Kind,
+}
+
+type Get<T> = fn(&Draft) -> &T;
+type Set<T> = fn(&mut Draft) -> &mut T;
+
+/// What a field holds, its rule, and where it lives in [`Draft`] (SI values).
+pub(crate) enum Kind {
+    /// A number.
+    Num {
+        rule: Real,
+        get: Get<f64>,
+        set: Set<f64>,
+    },
+    /// An array of numbers, as long as its target.
+    Nums {
+        rule: Real,
+        get: Get<[f64]>,
+        set: Set<[f64]>,
+    },
+    /// A whole number.
+    Whole {
+        rule: Whole,
+        get: Get<usize>,
+        set: Set<usize>,
+    },
+    /// A list of names from `choices`, at least one, none twice; held as indices into them.
+    Names {
+        choices: fn() -> Vec<&'static str>,
+        get: fn(&Draft) -> Vec<usize>,
+        set: fn(&mut Draft, Vec<usize>),
+    },
+}
+
+impl Field {
+    /// The key's first part: the inline table of a dotted key, else the key.
+    pub fn head(&self) -> &'static str {
+        self.key.split('.').next().unwrap_or(self.key)
+    }
+
+    /// The value as the file writes it, in user units.
+    pub fn text(&self, d: &Draft) -> String {
+        match &self.kind {
+            Kind::Num { get, .. } => user(self.unit, *get(d)),
+            Kind::Nums { get, .. } => user_array(self.unit, get(d)),
+            Kind::Whole { get, .. } => get(d).to_string(),
+            Kind::Names { choices, get, .. } => {
+                let choices = choices();
+                let items: Vec<String> = get(d)
+                    .iter()
+                    .map(|&i| format!("{:?}", choices[i]))
+                    .collect();
+                format!("[{}]", items.join(", "))
+            }
+        }
+    }
+
+    /// Whether [`Field::text`] reads back to exactly the value held.
+    pub fn is_exact(&self, d: &Draft) -> bool {
+        match &self.kind {
+            Kind::Num { get, .. } => self.unit.exact_user_value(*get(d)).is_some(),
+            Kind::Nums { get, .. } => get(d)
+                .iter()
+                .all(|&x| self.unit.exact_user_value(x).is_some()),
+            Kind::Whole { .. } | Kind::Names { .. } => true,
+        }
+    }
+
+    /// The field's own rule.
+    pub fn check(&self, d: &Draft) -> Result<(), String> {
+        match &self.kind {
+            Kind::Num { rule, get, .. } => rule.check(self.unit, *get(d)),
+            Kind::Nums { rule, get, .. } => rule.check_all(self.unit, get(d)),
+            Kind::Whole { rule, get, .. } => rule.check(*get(d)),
+            Kind::Names { choices, get, .. } => rules::check_names(&choices(), &get(d)),
+        }
+    }
+}
+
+/// Every field with its section, in file order.
+pub(crate) fn all() -> impl Iterator<Item = (&'static Section, &'static Field)> {
+    SECTIONS
+        .iter()
+        .flat_map(|s| s.fields.iter().map(move |f| (s, f)))
+}
+
+/// The section called `name`.
+pub(crate) fn section(name: &str) -> Option<&'static Section> {
+    SECTIONS.iter().find(|s| s.name == name)
+}
+
+/// The fields that `key` names: the field itself, or every field of the inline table it
+/// heads.
+pub(crate) fn under(key: Key) -> impl Iterator<Item = (&'static Section, &'static Field)> {
+    let (section, name) = key;
+    all().filter(move |(s, f)| {
+        s.name == section
+            && (f.key == name || f.key.strip_prefix(name).is_some_and(|r| r.starts_with('.')))
+    })
+}
+
+/// The value that `key` names as the file writes it: a field's value, or an inline table.
+pub(crate) fn text_of(d: &Draft, key: Key) -> String {
+    let members: Vec<_> = under(key).map(|(_, f)| f).collect();
+    match members.as_slice() {
+        [f] if f.key == key.1 => f.text(d),
+        _ => inline_table(d, key.1, &members),
+    }
+}
+
+/// `{ knee_m_s = 0.13, low_n_s_per_m = 3500.0 }`: the fields of the inline table `head`.
+pub(crate) fn inline_table(d: &Draft, head: &str, members: &[&Field]) -> String {
+    let items: Vec<String> = members
+        .iter()
+        .map(|f| {
+            let leaf = f
+                .key
+                .strip_prefix(head)
+                .unwrap_or(f.key)
+                .trim_start_matches('.');
+            format!("{leaf} = {}", f.text(d))
+        })
+        .collect();
+    format!("{{ {} }}", items.join(", "))
+}
+
+// ------------------------------------------------------------------------------------------
+// The table
+
+use Unit::{Deg, Kg, KgM2, KmH, Kn, KnPerMm, MPerS, MPerS2, Mm, NPerMm, NPerMm2, NSPerM, One, S};
+use rules::{
+    ANGLE, BODY_MASS, BUMP_BASE, CARRIER_INERTIA, CONTACT_RAMP, DAMPING, GAP, GRAVITY, HALF_ANGLE,
+    INTERRADIAL, KNEE, LOAD, LOSS, MOMENT_ARM, PART_MASS, POINT, QUADRATIC_RATE, RADIUS, RATE,
+    RAYS, ROD_MASS, SPEED, STIFFNESS, TIRE_RATE, TRAIL, WHEEL_INERTIA,
+};
+
+const FINITE: Real = Real::FINITE;
+const POSITIVE: Real = Real::POSITIVE;
+const NON_NEGATIVE: Real = Real::NON_NEGATIVE;
+
+/// The place of a field in [`Draft`]: `at!(params.tire.ray_count)`.
+macro_rules! at {
+    ($($path:tt)+) => {
+        (|d: &Draft| &d.$($path)+, |d: &mut Draft| &mut d.$($path)+)
+    };
+}
+
+const fn num(
+    key: &'static str,
+    unit: Unit,
+    rule: Real,
+    doc: &'static str,
+    at: (Get<f64>, Set<f64>),
+) -> Field {
+    Field {
+        key,
+        unit,
+        doc,
+        kind: Kind::Num {
+            rule,
+            get: at.0,
+            set: at.1,
+        },
+    }
+}
+
+const fn nums(
+    key: &'static str,
+    unit: Unit,
+    rule: Real,
+    doc: &'static str,
+    at: (Get<[f64]>, Set<[f64]>),
+) -> Field {
+    Field {
+        key,
+        unit,
+        doc,
+        kind: Kind::Nums {
+            rule,
+            get: at.0,
+            set: at.1,
+        },
+    }
+}
+
+const fn whole(
+    key: &'static str,
+    rule: Whole,
+    doc: &'static str,
+    at: (Get<usize>, Set<usize>),
+) -> Field {
+    Field {
+        key,
+        unit: One,
+        doc,
+        kind: Kind::Whole {
+            rule,
+            get: at.0,
+            set: at.1,
+        },
+    }
+}
+
+/// The names of the criteria, `r1` .. `r5`.
+fn criterion_names() -> Vec<&'static str> {
+    CriterionId::ALL.map(CriterionId::name).to_vec()
+}
+
+/// The sections, in file order. `Params::limits` (the divergence guards) is not part of the
+/// format and keeps its default.
+#[rustfmt::skip]
+pub(crate) static SECTIONS: &[Section] = &[
+    Section { name: "vehicle", doc: "Joint centres (mm, ISO 8855 axes, origin at the wheel centre B0), masses and inertias (MODEL.md 1)", fields: VEHICLE },
+    Section { name: "module", doc: "Spring-damper module C1-A6 (MODEL.md 4.3)", fields: MODULE },
+    Section { name: "tire", doc: "Radial-interradial spring tire (MODEL.md 4.4)", fields: TIRE },
+    Section { name: "bushings", doc: "Rod bushing damping c_i = beta_b k_i (MODEL.md 2)", fields: BUSHINGS },
+    Section { name: "event", doc: "The road test: a triangular bump crossed at constant speed (MODEL.md 4.7)", fields: EVENT },
+    Section { name: "kc", doc: "Elastokinematic criteria (MODEL.md 3); a target left out is the middle of its range", fields: KC },
+    Section { name: "design", doc: "Rod stiffnesses k_1 .. k_5 (MODEL.md 2)", fields: DESIGN },
+    Section { name: "objectives", doc: "The criteria minimized, and the goals and weights of goal attainment (MODEL.md 5)", fields: OBJECTIVES },
+];
+
+#[rustfmt::skip]
+const VEHICLE: &[Field] = &[
+    nums("a1_mm", Mm, POINT, "A1, rod 1, body side", at!(params.vehicle.body_points[0])),
+    nums("a2_mm", Mm, POINT, "A2, rod 2, body side", at!(params.vehicle.body_points[1])),
+    nums("a3_mm", Mm, POINT, "A3, rod 3, body side", at!(params.vehicle.body_points[2])),
+    nums("a4_mm", Mm, POINT, "A4, rod 4, body side", at!(params.vehicle.body_points[3])),
+    nums("a5_mm", Mm, POINT, "A5, rod 5, body side", at!(params.vehicle.body_points[4])),
+    nums("a6_mm", Mm, POINT, "A6, spring-damper module, body side (top mount)", at!(params.vehicle.body_points[5])),
+    nums("b1_mm", Mm, POINT, "B1, rod 1, carrier side", at!(params.vehicle.carrier_points[0])),
+    nums("b2_mm", Mm, POINT, "B2, rod 2, carrier side", at!(params.vehicle.carrier_points[1])),
+    nums("b3_mm", Mm, POINT, "B3, rod 3, carrier side", at!(params.vehicle.carrier_points[2])),
+    nums("b4_mm", Mm, POINT, "B4, rod 4, carrier side", at!(params.vehicle.carrier_points[3])),
+    nums("b5_mm", Mm, POINT, "B5, rod 5, carrier side", at!(params.vehicle.carrier_points[4])),
+    nums("c1_mm", Mm, POINT, "C1, spring-damper module, carrier side", at!(params.vehicle.carrier_points[5])),
+    nums("bcg_mm", Mm, POINT, "Bcg, wheel-carrier centre of gravity", at!(params.vehicle.carrier_cg)),
+    num("sprung_mass_kg", Kg, BODY_MASS, "m_a, quarter body", at!(params.vehicle.sprung_mass)),
+    num("wheel_mass_kg", Kg, PART_MASS, "m_w, tire and rim, at B0", at!(params.vehicle.wheel_mass)),
+    num("carrier_mass_kg", Kg, PART_MASS, "m_b, wheel carrier, at Bcg", at!(params.vehicle.carrier_mass)),
+    nums("rod_masses_kg", Kg, ROD_MASS, "m_1 .. m_5, each split half to each end", at!(params.vehicle.rod_masses)),
+    num("wheel_inertia_xx_zz_kg_m2", KgM2, WHEEL_INERTIA, "wheel I_xx = I_zz", at!(params.vehicle.wheel_inertia_xx_zz)),
+    num("wheel_inertia_yy_kg_m2", KgM2, WHEEL_INERTIA, "wheel spin inertia (gyroscopic moment only, MODEL.md 4.6)", at!(params.vehicle.wheel_inertia_yy)),
+    num("carrier_inertia_kg_m2.xx", KgM2, CARRIER_INERTIA, "carrier I_xx about Bcg", at!(params.vehicle.carrier_inertia[0])),
+    num("carrier_inertia_kg_m2.yy", KgM2, CARRIER_INERTIA, "I_yy", at!(params.vehicle.carrier_inertia[1])),
+    num("carrier_inertia_kg_m2.zz", KgM2, CARRIER_INERTIA, "I_zz", at!(params.vehicle.carrier_inertia[2])),
+    num("carrier_inertia_kg_m2.xy", KgM2, CARRIER_INERTIA, "I_xy", at!(params.vehicle.carrier_inertia[3])),
+    num("carrier_inertia_kg_m2.xz", KgM2, CARRIER_INERTIA, "I_xz", at!(params.vehicle.carrier_inertia[4])),
+    num("carrier_inertia_kg_m2.yz", KgM2, CARRIER_INERTIA, "I_yz; the tensor is [[xx,-xy,-xz],[-xy,yy,-yz],[-xz,-yz,zz]]", at!(params.vehicle.carrier_inertia[5])),
+    num("moment_arm_mm", Mm, MOMENT_ARM, "r_w, moment arm of the contact forces", at!(params.vehicle.moment_arm)),
+    num("pneumatic_trail_mm", Mm, TRAIL, "t, pneumatic trail", at!(params.vehicle.pneumatic_trail)),
+    num("gravity_m_s2", MPerS2, GRAVITY, "g", at!(params.vehicle.gravity)),
+];
+
+#[rustfmt::skip]
+const MODULE: &[Field] = &[
+    num("coil_rate_n_per_mm", NPerMm, RATE, "k_c, coil spring (1.3 Hz ride with the tire below)", at!(params.module.coil_rate)),
+    num("bumper_gap_mm", Mm, GAP, "g_b, jounce bumper gap in compression", at!(params.module.bumper_gap)),
+    num("bumper_k1_n_per_mm", NPerMm, RATE, "k_b1, jounce bumper linear rate", at!(params.module.bumper_k1)),
+    num("bumper_k2_n_per_mm2", NPerMm2, QUADRATIC_RATE, "k_b2, jounce bumper quadratic rate", at!(params.module.bumper_k2)),
+    num("rebound_gap_mm", Mm, GAP, "g_r, rebound spring gap in extension", at!(params.module.rebound_gap)),
+    num("rebound_rate_n_per_mm", NPerMm, RATE, "k_rb, rebound spring rate", at!(params.module.rebound_rate)),
+    num("top_mount_rate_n_per_mm", NPerMm, RATE, "k_tm, top-mount bushing in series with the damper", at!(params.module.top_mount_rate)),
+    num("damper_extension.knee_m_s", MPerS, KNEE, "knee speed of the damper in extension", at!(params.module.damper_extension.knee)),
+    num("damper_extension.low_n_s_per_m", NSPerM, DAMPING, "slope below the knee", at!(params.module.damper_extension.low)),
+    num("damper_extension.high_n_s_per_m", NSPerM, DAMPING, "slope beyond the knee", at!(params.module.damper_extension.high)),
+    num("damper_compression.knee_m_s", MPerS, KNEE, "knee speed of the damper in compression", at!(params.module.damper_compression.knee)),
+    num("damper_compression.low_n_s_per_m", NSPerM, DAMPING, "slope below the knee", at!(params.module.damper_compression.low)),
+    num("damper_compression.high_n_s_per_m", NSPerM, DAMPING, "slope beyond the knee", at!(params.module.damper_compression.high)),
+];
+
+#[rustfmt::skip]
+const TIRE: &[Field] = &[
+    num("unloaded_radius_mm", Mm, RADIUS, "R0 (205/55 R16)", at!(params.tire.unloaded_radius)),
+    num("ray_half_angle_deg", Deg, HALF_ANGLE, "rays span -half .. +half about straight down", at!(params.tire.ray_half_angle)),
+    whole("ray_count", RAYS, "number of rays (121: 1 deg spacing)", at!(params.tire.ray_count)),
+    num("interradial_ratio", One, INTERRADIAL, "k_ir / k_r", at!(params.tire.interradial_ratio)),
+    num("damping_s", S, LOSS, "beta_t, stiffness-proportional ray damping", at!(params.tire.damping)),
+    num("vertical_rate_n_per_mm", NPerMm, TIRE_RATE, "k_tz, flat-road tangent vertical stiffness at the static load", at!(params.tire.vertical_rate)),
+    num("calibration_step_mm", Mm, POSITIVE, "half-width of the central difference that defines k_tz", at!(params.tire.calibration_step)),
+    num("contact_ramp_mm", Mm, CONTACT_RAMP, "delta_s, damping ramp over the first deflection of a ray (MODEL.md 4.4, 1.1)", at!(params.tire.contact_ramp)),
+];
+
+#[rustfmt::skip]
+const BUSHINGS: &[Field] = &[
+    num("loss_factor_s", S, LOSS, "beta_b, rod damping c_i = beta_b k_i", at!(params.bushings.loss_factor)),
+];
+
+#[rustfmt::skip]
+const EVENT: &[Field] = &[
+    num("speed_km_h", KmH, SPEED, "v, forward speed", at!(params.event.speed)),
+    num("bump_height_mm", Mm, NON_NEGATIVE, "height of the isosceles triangular bump", at!(params.event.bump_height)),
+    num("bump_base_mm", Mm, BUMP_BASE, "length of the bump's base", at!(params.event.bump_base)),
+    num("fillet_radius_mm", Mm, NON_NEGATIVE, "r_f, arcs rounding the bump's feet and apex; 0: sharp corners (MODEL.md 4.7, 1.1)", at!(params.event.fillet_radius)),
+    num("lead_mm", Mm, NON_NEGATIVE, "distance of the bump's start ahead of the hub at t = 0", at!(params.event.lead)),
+    num("step_s", S, POSITIVE, "dt, fixed RK4 step", at!(params.event.step)),
+    num("duration_s", S, POSITIVE, "T, a whole number of steps", at!(duration)),
+];
+
+#[rustfmt::skip]
+const KC: &[Field] = &[
+    num("load_kn", Kn, LOAD, "magnitude of the load increment of each case", at!(params.kc.load)),
+    nums("r1_range_deg", Deg, ANGLE, "braking compliance steer, eps_z in M1: recommended [lo, hi]", at!(params.kc.r1.range)),
+    num("r1_target_deg", Deg, ANGLE, "its target", at!(params.kc.r1.target)),
+    nums("r2_range_deg", Deg, ANGLE, "driving compliance steer, eps_z in M2", at!(params.kc.r2.range)),
+    num("r2_target_deg", Deg, ANGLE, "its target", at!(params.kc.r2.target)),
+    nums("r3_range_deg", Deg, ANGLE, "lateral compliance steer, eps_z in M3", at!(params.kc.r3.range)),
+    num("r3_target_deg", Deg, ANGLE, "its target", at!(params.kc.r3.target)),
+    nums("r5_range_deg", Deg, ANGLE, "lateral compliance camber, eps_x in M3", at!(params.kc.r5.range)),
+    num("r5_target_deg", Deg, ANGLE, "its target", at!(params.kc.r5.target)),
+];
+
+#[rustfmt::skip]
+const DESIGN: &[Field] = &[
+    nums("baseline_kn_per_mm", KnPerMm, STIFFNESS, "C0, the design evaluated when none is given", at!(params.design.baseline)),
+    nums("bounds_kn_per_mm", KnPerMm, STIFFNESS, "[lo, hi] of every k_i", at!(params.design.bounds)),
+];
+
+#[rustfmt::skip]
+const OBJECTIVES: &[Field] = &[
+    Field { key: "criteria", unit: One, doc: "the criteria minimized, each once", kind: Kind::Names {
+        choices: criterion_names,
+        get: |d| d.objectives.criteria.iter().map(|c| c.index()).collect(),
+        set: |d, names| d.objectives.criteria = names.into_iter().map(|i| CriterionId::ALL[i]).collect(),
+    } },
+    num("r1_goal", One, FINITE, "goal g_1, relative to C0 (0: reach C0's r1, -0.5: halve it)", at!(objectives.goals[0])),
+    num("r2_goal", One, FINITE, "goal g_2", at!(objectives.goals[1])),
+    num("r3_goal", One, FINITE, "goal g_3", at!(objectives.goals[2])),
+    num("r4_goal", One, FINITE, "goal g_4", at!(objectives.goals[3])),
+    num("r5_goal", One, FINITE, "goal g_5", at!(objectives.goals[4])),
+    num("r1_weight", One, POSITIVE, "weight w_1 of goal attainment", at!(objectives.weights[0])),
+    num("r2_weight", One, POSITIVE, "weight w_2", at!(objectives.weights[1])),
+    num("r3_weight", One, POSITIVE, "weight w_3", at!(objectives.weights[2])),
+    num("r4_weight", One, POSITIVE, "weight w_4", at!(objectives.weights[3])),
+    num("r5_weight", One, POSITIVE, "weight w_5", at!(objectives.weights[4])),
+];
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::rules::{RELATIONS, Relation};
+
+    #[test]
+    fn no_key_twice() {
+        let mut seen: Vec<Key> = Vec::new();
+        for (s, f) in all() {
+            let key = (s.name, f.key);
+            assert!(!seen.contains(&key), "[{}] {} twice", s.name, f.key);
+            seen.push(key);
+        }
+        for (i, s) in SECTIONS.iter().enumerate() {
+            assert!(
+                SECTIONS[..i].iter().all(|t| t.name != s.name),
+                "[{}] twice",
+                s.name
+            );
+        }
+    }
+
+    #[test]
+    fn inline_tables_are_one_level_and_together() {
+        for s in SECTIONS {
+            for (i, f) in s.fields.iter().enumerate() {
+                assert!(f.key.matches('.').count() <= 1, "{}", f.key);
+                // A field's key is not also the head of an inline table.
+                assert!(
+                    s.fields.iter().all(|g| g.key == f.key || g.head() != f.key),
+                    "{}",
+                    f.key
+                );
+                // The fields of an inline table are adjacent, so it is written as one.
+                if f.key.contains('.') && i > 0 && s.fields[i - 1].head() != f.head() {
+                    assert!(
+                        s.fields[..i].iter().all(|g| g.head() != f.head()),
+                        "{}",
+                        f.key
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn keys_end_in_their_unit() {
+        for (s, f) in all() {
+            let parts: Vec<&str> = f.key.split('.').collect();
+            match f.unit.suffix() {
+                Some(suffix) => assert!(
+                    parts.iter().any(|p| p.ends_with(suffix)),
+                    "[{}] {} is in {:?}: its key should end in {suffix}",
+                    s.name,
+                    f.key,
+                    f.unit
+                ),
+                None => {
+                    for u in Unit::ALL.iter().filter_map(|u| u.suffix()) {
+                        // A dimensionless key carries no unit (`interradial_ratio`, `r1_goal`).
+                        assert!(
+                            !parts.iter().any(|p| p.ends_with(u)),
+                            "[{}] {}",
+                            s.name,
+                            f.key
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn every_field_has_a_doc_and_keeps_its_default() {
+        let d = Draft::default();
+        for (s, f) in all() {
+            assert!(
+                !f.doc.is_empty() && !f.doc.contains('\n'),
+                "[{}] {}",
+                s.name,
+                f.key
+            );
+            assert_eq!(
+                f.check(&d),
+                Ok(()),
+                "[{}] {}: the default breaks its rule",
+                s.name,
+                f.key
+            );
+        }
+    }
+
+    #[test]
+    fn relations_name_fields_of_the_table() {
+        let known = |k: Key| under(k).next().is_some();
+        for r in RELATIONS {
+            match r {
+                Relation::Holds { keys, rule } => {
+                    assert!(!keys.is_empty());
+                    for &k in *keys {
+                        assert!(known(k), "{k:?}");
+                    }
+                    assert_eq!(
+                        rule(&Draft::default()),
+                        Ok(()),
+                        "{keys:?}: the default breaks it"
+                    );
+                }
+                Relation::Follows { key, from, .. } => {
+                    assert!(known(*key) && known(*from), "{key:?} {from:?}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn every_field_reaches_its_target() {
+        // Setting a field changes the scenario, and only through that field: two fields that
+        // share a place (a copy-paste slip in `at!`) would fail here.
+        for (s, f) in all() {
+            let mut d = Draft::default();
+            let before = f.text(&d);
+            match &f.kind {
+                Kind::Num { set, .. } => *set(&mut d) += 1.0,
+                Kind::Nums { set, .. } => set(&mut d)[0] += 1.0,
+                Kind::Whole { set, .. } => *set(&mut d) += 2,
+                Kind::Names { set, .. } => set(&mut d, vec![0]),
+            }
+            assert_ne!(f.text(&d), before, "[{}] {}", s.name, f.key);
+            let changed: Vec<&str> = all()
+                .filter(|(_, g)| g.text(&d) != g.text(&Draft::default()))
+                .map(|(_, g)| g.key)
+                .collect();
+            assert_eq!(changed, [f.key], "[{}] {}", s.name, f.key);
+        }
+    }
+}

@@ -1,0 +1,83 @@
+//! Scenario files (TOML): the paper's car, bump and objectives overridden field by field.
+//!
+//! A scenario file is written in the paper's (user) units: mm, kg, N/mm, kN/mm, km/h, degrees,
+//! seconds. Every field is optional; a field that is absent keeps its value of
+//! [`Scenario::default()`]. Field names carry their unit (`coil_rate_n_per_mm`), and the
+//! conversion to SI uses the constants of [`crate::model::params`] exactly as its `Default`
+//! impls do, so `sweeps/paper.toml` (the paper's case written out in full) parses to a
+//! `Scenario` bit-for-bit equal to the default.
+//!
+//! The format is one table of fields (`fields`): each gives its section, key, unit, rule, doc
+//! and the place it fills, and parsing (`parse`), checking (`rules`), error locations and
+//! writing (`write`) are derived from it. Sections: `[vehicle]`, `[module]`, `[tire]`,
+//! `[bushings]`, `[event]`, `[kc]`, `[design]`, `[objectives]`. `Params::limits` (the divergence
+//! guards) is not part of the format and always keeps its default.
+//!
+//! Errors name the file, and where the text allows it the line, column and field, e.g.
+//! `sweeps/x.toml:12:1: unknown field `coil_rat_n_per_mm` in [module], expected one of ...`.
+//! Every value is checked against its rule, and related values against their relations (a
+//! range's lo < hi, the baseline within the bounds, ...); the error lists every violation, one
+//! per line.
+
+mod error;
+mod fields;
+mod parse;
+mod rules;
+mod units;
+mod write;
+
+#[cfg(test)]
+mod tests;
+
+use std::path::Path;
+
+pub use error::{ScenarioError, Violation};
+
+use crate::model::objectives::Objectives;
+use crate::model::params::Params;
+
+/// Everything a scenario file sets: the physics and the multi-criteria problem.
+/// `Default` is the paper's case (`sweeps/paper.toml`).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Scenario {
+    /// The car, the bump event, the K&C specification and the design box (SI).
+    pub params: Params,
+    /// The criteria minimized, their goals and weights (MODEL.md section 5).
+    pub objectives: Objectives,
+}
+
+/// Reads and parses a scenario file; errors name the path.
+pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
+    let origin = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Read {
+        path: origin.clone(),
+        source,
+    })?;
+    parse(&text, &origin)
+}
+
+/// Parses a scenario from `text`; `origin` (the file name) heads every message.
+pub fn parse(text: &str, origin: &str) -> Result<Scenario, ScenarioError> {
+    parse::read(text, origin)
+}
+
+/// Checks every value of `s` against its rule and every relation between values; the error
+/// lists all violations, each naming the field as written in TOML, its value in user units and
+/// the rule.
+pub fn validate(s: &Scenario, origin: &str) -> Result<(), ScenarioError> {
+    let findings = rules::check(&fields::Draft::of(s), &[]);
+    if findings.is_empty() {
+        return Ok(());
+    }
+    Err(ScenarioError::Invalid {
+        origin: origin.into(),
+        violations: findings.into_iter().map(parse::unlocated).collect(),
+    })
+}
+
+/// The scenario file of `s`: every field, in user units and the layout of the format, with
+/// its doc, such that `parse(&to_toml(s), ..) == s` for every `s` that a scenario file can
+/// express.
+pub fn to_toml(s: &Scenario) -> String {
+    write::to_toml(s)
+}

@@ -1,0 +1,391 @@
+//! Reading a scenario file: the TOML tree walked against the field table, so that unknown
+//! sections and keys and values of the wrong type are found from the table itself, and the
+//! locations (line, column) of the keys that break a rule.
+
+use toml::Spanned;
+use toml::de::{DeTable, DeValue};
+
+use super::Scenario;
+use super::error::{ScenarioError, Violation, section_list};
+use super::fields::{self, Draft, Field, Key, Kind, Section};
+use super::rules::{self, Finding};
+
+/// Parses `text` (the file `origin`) into a scenario.
+pub(super) fn read(text: &str, origin: &str) -> Result<Scenario, ScenarioError> {
+    let tree = DeTable::parse(text).map_err(|e| ScenarioError::Syntax {
+        origin: origin.into(),
+        location: e.span().map(|s| line_column(text, s.start)),
+        message: e.message().to_string(),
+    })?;
+    let root = tree.get_ref();
+    let mut reader = Reader {
+        text,
+        origin,
+        draft: Draft::default(),
+        findings: Vec::new(),
+        unstored: Vec::new(),
+    };
+    reader.root(root)?;
+    let Reader {
+        mut draft,
+        mut findings,
+        unstored,
+        ..
+    } = reader;
+    rules::follow(&mut draft, |k| key_span(root, k).is_some());
+    findings.extend(rules::check(&draft, &unstored));
+    if findings.is_empty() {
+        return Ok(draft.into_scenario());
+    }
+    Err(ScenarioError::Invalid {
+        origin: origin.into(),
+        violations: findings
+            .into_iter()
+            .map(|f| located(f, text, root))
+            .collect(),
+    })
+}
+
+/// A finding as a violation of the file: located at the first of its keys that the file sets,
+/// its other values marked as defaults.
+fn located(f: Finding, text: &str, root: &DeTable<'_>) -> Violation {
+    let field = f.field();
+    let location = f
+        .keys
+        .iter()
+        .find_map(|&k| key_span(root, k))
+        .map(|start| line_column(text, start));
+    let values: Vec<String> = f
+        .keys
+        .iter()
+        .zip(f.values)
+        .map(|(&k, v)| match key_span(root, k) {
+            Some(_) => v,
+            None => format!("{v} (default, not set in the file)"),
+        })
+        .collect();
+    Violation {
+        field,
+        value: values.join(", "),
+        rule: f.rule,
+        location,
+    }
+}
+
+/// A finding as a violation of a scenario that has no file.
+pub(super) fn unlocated(f: Finding) -> Violation {
+    Violation {
+        field: f.field(),
+        value: f.values.join(", "),
+        rule: f.rule,
+        location: None,
+    }
+}
+
+/// The walk of one file.
+struct Reader<'a> {
+    text: &'a str,
+    origin: &'a str,
+    draft: Draft,
+    /// Values that parse but cannot be held (a negative count, an unknown name).
+    findings: Vec<Finding>,
+    /// Their keys, which keep their defaults and are not checked again.
+    unstored: Vec<Key>,
+}
+
+impl Reader<'_> {
+    fn location(&self, pos: usize) -> Option<(usize, usize)> {
+        Some(line_column(self.text, pos))
+    }
+
+    fn type_error(&self, pos: usize, field: String, message: String) -> ScenarioError {
+        ScenarioError::Type {
+            origin: self.origin.into(),
+            location: self.location(pos),
+            field,
+            message,
+        }
+    }
+
+    fn root(&mut self, root: &DeTable<'_>) -> Result<(), ScenarioError> {
+        for (key, value) in in_file_order(root) {
+            let name = key.get_ref().as_ref();
+            match (fields::section(name), value.get_ref()) {
+                (Some(section), DeValue::Table(table)) => self.table(section, "", table)?,
+                (Some(_), other) => {
+                    return Err(self.type_error(
+                        value.span().start,
+                        format!("[{name}]"),
+                        format!("invalid type: {}, expected a table", describe(other)),
+                    ));
+                }
+                (None, DeValue::Table(_)) => {
+                    return Err(ScenarioError::UnknownSection {
+                        origin: self.origin.into(),
+                        location: self.location(key.span().start),
+                        name: name.into(),
+                    });
+                }
+                (None, _) => {
+                    return Err(self.type_error(
+                        key.span().start,
+                        format!("`{name}`"),
+                        format!(
+                            "a top-level key is not allowed: every field belongs in one of {}",
+                            section_list()
+                        ),
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The table at `prefix` (`""`: the section itself, else the head of an inline table).
+    fn table(
+        &mut self,
+        section: &'static Section,
+        prefix: &str,
+        table: &DeTable<'_>,
+    ) -> Result<(), ScenarioError> {
+        for (key, value) in in_file_order(table) {
+            let name = key.get_ref().as_ref();
+            let dotted = if prefix.is_empty() {
+                name.to_string()
+            } else {
+                format!("{prefix}.{name}")
+            };
+            if let Some(field) = section.fields.iter().find(|f| f.key == dotted) {
+                self.value(section, field, value)?;
+            } else if section.fields.iter().any(|f| is_below(f.key, &dotted)) {
+                match value.get_ref() {
+                    DeValue::Table(inner) => self.table(section, &dotted, inner)?,
+                    other => {
+                        return Err(self.type_error(
+                            value.span().start,
+                            format!("[{}] {dotted}", section.name),
+                            format!("invalid type: {}, expected a table", describe(other)),
+                        ));
+                    }
+                }
+            } else {
+                return Err(ScenarioError::UnknownField {
+                    origin: self.origin.into(),
+                    location: self.location(key.span().start),
+                    table: if prefix.is_empty() {
+                        format!("[{}]", section.name)
+                    } else {
+                        format!("[{}] {prefix}", section.name)
+                    },
+                    name: name.into(),
+                    expected: expected(section, prefix),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Stores the value of one field, in SI.
+    fn value(
+        &mut self,
+        section: &'static Section,
+        field: &'static Field,
+        value: &Spanned<DeValue<'_>>,
+    ) -> Result<(), ScenarioError> {
+        let name = format!("[{}] {}", section.name, field.key);
+        let pos = value.span().start;
+        let unit = field.unit;
+        match (&field.kind, value.get_ref()) {
+            (Kind::Num { set, .. }, v) => {
+                let x = number(v).map_err(|m| self.type_error(pos, name, m))?;
+                *set(&mut self.draft) = unit.to_si(x);
+            }
+            (Kind::Nums { set, .. }, v) => {
+                let n = set(&mut self.draft).len();
+                let expected = format!("an array of {n} numbers");
+                let DeValue::Array(items) = v else {
+                    let m = format!("invalid type: {}, expected {expected}", describe(v));
+                    return Err(self.type_error(pos, name, m));
+                };
+                if items.len() != n {
+                    let m = format!("invalid length {}, expected {expected}", items.len());
+                    return Err(self.type_error(pos, name, m));
+                }
+                let mut xs = Vec::with_capacity(n);
+                for (i, item) in items.iter().enumerate() {
+                    let x = number(item.get_ref()).map_err(|m| {
+                        self.type_error(item.span().start, format!("{name}[{i}]"), m)
+                    })?;
+                    xs.push(unit.to_si(x));
+                }
+                set(&mut self.draft).copy_from_slice(&xs);
+            }
+            (Kind::Whole { rule, set, .. }, DeValue::Integer(i)) => {
+                let n = i64::from_str_radix(i.as_str(), i.radix())
+                    .ok()
+                    .and_then(|n| usize::try_from(n).ok());
+                match n {
+                    Some(n) => *set(&mut self.draft) = n,
+                    None => self.unstored(section, field, i.to_string(), rule.text()),
+                }
+            }
+            (Kind::Whole { .. }, v) => {
+                let m = format!("invalid type: {}, expected a whole number", describe(v));
+                return Err(self.type_error(pos, name, m));
+            }
+            (Kind::Names { choices, set, .. }, v) => {
+                let choices = choices();
+                let DeValue::Array(items) = v else {
+                    let m = format!("invalid type: {}, expected an array of names", describe(v));
+                    return Err(self.type_error(pos, name, m));
+                };
+                let mut words = Vec::with_capacity(items.len());
+                for (i, item) in items.iter().enumerate() {
+                    let DeValue::String(s) = item.get_ref() else {
+                        let m = format!(
+                            "invalid type: {}, expected a string",
+                            describe(item.get_ref())
+                        );
+                        return Err(self.type_error(item.span().start, format!("{name}[{i}]"), m));
+                    };
+                    words.push(s.as_ref());
+                }
+                let indices: Option<Vec<usize>> = words
+                    .iter()
+                    .map(|w| choices.iter().position(|c| c == w))
+                    .collect();
+                match indices {
+                    Some(indices) => set(&mut self.draft, indices),
+                    None => {
+                        let text = format!(
+                            "[{}]",
+                            words
+                                .iter()
+                                .map(|w| format!("{w:?}"))
+                                .collect::<Vec<_>>()
+                                .join(", ")
+                        );
+                        self.unstored(section, field, text, rules::names_text(&choices));
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// A value that parses but that the scenario cannot hold: a violation, its field kept at
+    /// its default.
+    fn unstored(&mut self, section: &Section, field: &Field, value: String, rule: String) {
+        let key = (section.name, field.key);
+        self.findings.push(Finding {
+            keys: vec![key],
+            values: vec![value],
+            rule,
+        });
+        self.unstored.push(key);
+    }
+}
+
+/// Whether `key` lies in the inline table `head` (`damper_extension.knee_m_s` in
+/// `damper_extension`).
+fn is_below(key: &str, head: &str) -> bool {
+    key.strip_prefix(head)
+        .is_some_and(|rest| rest.starts_with('.'))
+}
+
+/// The entries of a table in the order of the text (the tree holds them sorted by name), so
+/// that the first error of a file is the one reported.
+fn in_file_order<'t, 'i>(
+    table: &'t DeTable<'i>,
+) -> Vec<(
+    &'t Spanned<std::borrow::Cow<'i, str>>,
+    &'t Spanned<DeValue<'i>>,
+)> {
+    let mut entries: Vec<_> = table.iter().collect();
+    entries.sort_by_key(|(k, _)| k.span().start);
+    entries
+}
+
+/// `expected one of `a1_mm`, `a2_mm`, ...`: the names the table at `prefix` has.
+fn expected(section: &Section, prefix: &str) -> String {
+    let mut names: Vec<&str> = Vec::new();
+    for f in section.fields {
+        let rest = if prefix.is_empty() {
+            Some(f.key)
+        } else {
+            f.key.strip_prefix(prefix).and_then(|r| r.strip_prefix('.'))
+        };
+        if let Some(name) = rest.map(|r| r.split('.').next().unwrap_or(r))
+            && !names.contains(&name)
+        {
+            names.push(name);
+        }
+    }
+    let list: Vec<String> = names.iter().map(|n| format!("`{n}`")).collect();
+    match list.as_slice() {
+        [one] => format!("expected {one}"),
+        _ => format!("expected one of {}", list.join(", ")),
+    }
+}
+
+/// A TOML number (a float or an integer) as f64.
+fn number(v: &DeValue<'_>) -> Result<f64, String> {
+    match v {
+        DeValue::Float(f) => {
+            let text = f.as_str();
+            match text.parse::<f64>() {
+                // A literal too large for f64 reads as inf; only `inf` may.
+                Ok(x) if x.is_infinite() && !text.contains("inf") => {
+                    Err(format!("`{text}` is beyond the range of a 64-bit float"))
+                }
+                Ok(x) => Ok(x),
+                Err(_) => Err(format!("`{text}` is not a number")),
+            }
+        }
+        DeValue::Integer(i) => i64::from_str_radix(i.as_str(), i.radix())
+            .map(|n| n as f64)
+            .map_err(|_| format!("`{i}` is beyond the range of a 64-bit integer")),
+        other => Err(format!(
+            "invalid type: {}, expected a number",
+            describe(other)
+        )),
+    }
+}
+
+/// A value's type as serde words it: `string "316"`, `floating point `121.0``.
+fn describe(v: &DeValue<'_>) -> String {
+    match v {
+        DeValue::String(s) => format!("string {:?}", s.as_ref()),
+        DeValue::Integer(i) => format!("integer `{i}`"),
+        DeValue::Float(f) => format!("floating point `{f}`"),
+        DeValue::Boolean(b) => format!("boolean `{b}`"),
+        DeValue::Datetime(d) => format!("datetime `{d}`"),
+        DeValue::Array(_) => "array".into(),
+        DeValue::Table(_) => "table".into(),
+    }
+}
+
+/// Start of `key` (a section and a dotted key, e.g. `carrier_inertia_kg_m2.xx`) in the text,
+/// if the text has it.
+pub(super) fn key_span(root: &DeTable<'_>, key: Key) -> Option<usize> {
+    let (section, dotted) = key;
+    let mut table = root.get(section)?.get_ref().as_table()?;
+    let mut parts = dotted.split('.').peekable();
+    while let Some(part) = parts.next() {
+        let (k, value) = table.get_key_value(part)?;
+        if parts.peek().is_none() {
+            return Some(k.span().start);
+        }
+        table = value.get_ref().as_table()?;
+    }
+    None
+}
+
+/// 1-based line and column (in characters) of byte offset `pos` of `text`.
+fn line_column(text: &str, pos: usize) -> (usize, usize) {
+    let pos = pos.min(text.len());
+    let before = &text[..text.floor_char_boundary(pos)];
+    let line = before.matches('\n').count() + 1;
+    let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+    (line, before[line_start..].chars().count() + 1)
+}

@@ -1,0 +1,692 @@
+//! What the values of a scenario must satisfy: the rule of each field (its range, in the
+//! field's user unit) and the relations between fields, each naming the keys it involves so
+//! that an error can point at the one the file sets.
+//!
+//! Every rule is what the physics needs for every command to end with a result: no accepted
+//! value makes `kc`, `modes`, `simulate` or `bench` hang, panic or fail every candidate. An
+//! upper bound says why a larger value is meaningless. (Whether the RK4 step is stable for a
+//! stiffness is the model's to check, not the file's.)
+
+use super::fields::{self, Draft, Key};
+use super::units::{Unit, num, user, user_array};
+use crate::model::params::{Criterion, MAX_RAYS, MAX_STEPS, MM};
+
+/// Relative tolerance on `duration_s / step_s` being a whole number.
+const STEP_TOLERANCE: f64 = 1e-9;
+/// Closest the two ends of one line element may be, m (1 um: below that its direction is
+/// noise).
+const MIN_ELEMENT_LENGTH: f64 = 1e-6;
+
+// ------------------------------------------------------------------------------------------
+// Rules of single fields
+
+/// The range a number must lie in, in the field's user unit (compared in SI, converted as the
+/// file converts, so that a bound written in the file is itself accepted).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Real {
+    /// Lower limit (-inf: none) and whether it is excluded.
+    min: f64,
+    min_open: bool,
+    /// Upper limit (inf: none) and whether it is excluded.
+    max: f64,
+    max_open: bool,
+    /// Why the limits are what they are ("" where they speak for themselves).
+    why: &'static str,
+}
+
+impl Real {
+    /// Any finite number.
+    pub const FINITE: Real = Real {
+        min: f64::NEG_INFINITY,
+        min_open: false,
+        max: f64::INFINITY,
+        max_open: false,
+        why: "",
+    };
+    /// > 0.
+    pub const POSITIVE: Real = Real {
+        min: 0.0,
+        min_open: true,
+        ..Real::FINITE
+    };
+    /// >= 0 (-0 included).
+    pub const NON_NEGATIVE: Real = Real {
+        min: 0.0,
+        ..Real::FINITE
+    };
+
+    /// The same rule, with `max` as an inclusive upper limit.
+    pub const fn at_most(self, max: f64) -> Real {
+        Real {
+            max,
+            max_open: false,
+            ..self
+        }
+    }
+
+    /// The same rule, with `min` as an inclusive lower limit.
+    pub const fn at_least(self, min: f64) -> Real {
+        Real {
+            min,
+            min_open: false,
+            ..self
+        }
+    }
+
+    /// The same rule, with the reason for its limits.
+    pub const fn because(self, why: &'static str) -> Real {
+        Real { why, ..self }
+    }
+
+    fn holds(&self, unit: Unit, si: f64) -> bool {
+        let (lo, hi) = (unit.to_si(self.min), unit.to_si(self.max));
+        let above = if self.min_open { si > lo } else { si >= lo };
+        let below = if self.max_open { si < hi } else { si <= hi };
+        si.is_finite() && above && below
+    }
+
+    /// What must hold, e.g. `must be in (0, 80]`.
+    pub fn text(&self) -> String {
+        let has_min = self.min > f64::NEG_INFINITY;
+        let has_max = self.max < f64::INFINITY;
+        let body = match (has_min, has_max) {
+            (false, false) => "must be a finite number".to_string(),
+            (true, false) => {
+                let op = if self.min_open { ">" } else { ">=" };
+                format!("must be {op} {}", self.min)
+            }
+            (false, true) => {
+                let op = if self.max_open { "<" } else { "<=" };
+                format!("must be {op} {}", self.max)
+            }
+            (true, true) => format!(
+                "must be in {}{}, {}{}",
+                if self.min_open { '(' } else { '[' },
+                self.min,
+                self.max,
+                if self.max_open { ')' } else { ']' }
+            ),
+        };
+        with_why(body, self.why)
+    }
+
+    /// Checks SI value `si` of a field in `unit`.
+    pub fn check(&self, unit: Unit, si: f64) -> Result<(), String> {
+        if !si.is_finite() {
+            Err("must be a finite number".into())
+        } else if !self.holds(unit, si) {
+            Err(self.text())
+        } else {
+            Ok(())
+        }
+    }
+
+    /// Checks every component of an array.
+    pub fn check_all(&self, unit: Unit, si: &[f64]) -> Result<(), String> {
+        if !si.iter().all(|x| x.is_finite()) {
+            Err("every component must be a finite number".into())
+        } else if !si.iter().all(|&x| self.holds(unit, x)) {
+            Err(format!("every component {}", self.text()))
+        } else {
+            Ok(())
+        }
+    }
+}
+
+/// The range of a whole number.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Whole {
+    pub min: usize,
+    pub max: usize,
+    pub odd: bool,
+    pub why: &'static str,
+}
+
+impl Whole {
+    /// What must hold, e.g. `must be odd and in 3..=255`.
+    pub fn text(&self) -> String {
+        let odd = if self.odd { "odd and " } else { "" };
+        with_why(
+            format!("must be {odd}in {}..={}", self.min, self.max),
+            self.why,
+        )
+    }
+
+    pub fn check(&self, n: usize) -> Result<(), String> {
+        let ok = (self.min..=self.max).contains(&n) && (!self.odd || !n.is_multiple_of(2));
+        if ok { Ok(()) } else { Err(self.text()) }
+    }
+}
+
+/// What a list of names must be: at least one, each of `choices`, none twice.
+pub(crate) fn names_text(choices: &[&str]) -> String {
+    let list: Vec<String> = choices.iter().map(|c| format!("{c:?}")).collect();
+    format!("must name at least one of {}, none twice", list.join(", "))
+}
+
+/// Checks a list of names, given as indices into its choices.
+pub(crate) fn check_names(choices: &[&str], names: &[usize]) -> Result<(), String> {
+    let repeated = names
+        .iter()
+        .enumerate()
+        .any(|(i, n)| names[..i].contains(n));
+    if names.is_empty() || repeated {
+        Err(names_text(choices))
+    } else {
+        Ok(())
+    }
+}
+
+fn with_why(body: String, why: &str) -> String {
+    if why.is_empty() {
+        body
+    } else {
+        format!("{body} ({why})")
+    }
+}
+
+// The rules the table uses more than once, and those whose reason needs saying. Limits are
+// in the field's user unit.
+
+/// Joint coordinates, mm.
+pub(crate) const POINT: Real = Real::FINITE
+    .at_least(-10_000.0)
+    .at_most(10_000.0)
+    .because("a joint 10 m from the wheel centre is not on a quarter car");
+/// The sprung mass, kg.
+pub(crate) const BODY_MASS: Real = Real::POSITIVE
+    .at_most(10_000.0)
+    .because("a quarter car of more than 10 t is no road vehicle");
+/// Wheel and carrier masses, kg: a zero leaves the carrier's 6x6 system without its mass.
+pub(crate) const PART_MASS: Real = Real::POSITIVE
+    .at_most(1_000.0)
+    .because("a wheel or carrier of more than a tonne is no road vehicle's");
+/// Rod masses, kg (a massless rod is allowed).
+pub(crate) const ROD_MASS: Real = Real::NON_NEGATIVE
+    .at_most(1_000.0)
+    .because("a rod of more than a tonne is no road vehicle's");
+/// Wheel inertias, kg m^2.
+pub(crate) const WHEEL_INERTIA: Real = Real::NON_NEGATIVE
+    .at_most(100.0)
+    .because("a wheel of 100 kg m^2 is heavier than a truck's");
+/// Components of the carrier's inertia tensor, kg m^2 (positive definite: a relation).
+pub(crate) const CARRIER_INERTIA: Real = Real::FINITE
+    .at_least(-1_000.0)
+    .at_most(1_000.0)
+    .because("a carrier of 1000 kg m^2 is no road vehicle's");
+/// Moment arm of the contact forces, mm (its limits are a relation to the tire radius).
+pub(crate) const MOMENT_ARM: Real =
+    Real::POSITIVE.because("the wheel spins at v / r_w, so 0 spins it infinitely fast");
+/// Pneumatic trail, mm.
+pub(crate) const TRAIL: Real = Real::FINITE
+    .at_least(-500.0)
+    .at_most(500.0)
+    .because("a trail of half a metre is longer than any tire's contact patch");
+/// Gravity, m/s^2.
+pub(crate) const GRAVITY: Real = Real::POSITIVE.at_most(100.0).because(
+    "the tire is calibrated under the static load, which g = 0 removes; 10 g is beyond any road vehicle",
+);
+/// Spring and bushing rates, N/mm (also kN/mm for the design box: the limit is the same rate
+/// written in kN/mm).
+pub(crate) const RATE: Real = Real::NON_NEGATIVE
+    .at_most(1e6)
+    .because("1000 kN/mm is stiffer than a solid steel rod of the suspension's size");
+/// The tire's vertical rate, N/mm: > 0, the calibration's target.
+pub(crate) const TIRE_RATE: Real = Real::POSITIVE
+    .at_most(1e6)
+    .because("1000 kN/mm is stiffer than a solid steel rod of the suspension's size");
+/// Rod stiffnesses of the design box, kN/mm: > 0 (the optimizers' variable is ln k).
+pub(crate) const STIFFNESS: Real = Real::POSITIVE
+    .at_most(1_000.0)
+    .because("1000 kN/mm is stiffer than a solid steel rod of the suspension's size");
+/// The jounce bumper's quadratic rate, N/mm^2.
+pub(crate) const QUADRATIC_RATE: Real = Real::NON_NEGATIVE
+    .at_most(1e4)
+    .because("50 mm into the bumper that is already 1000 kN/mm");
+/// Free travel before the bumper or rebound spring, mm.
+pub(crate) const GAP: Real = Real::NON_NEGATIVE.at_most(1_000.0).because(
+    "a metre of free travel is more than any suspension has; a rate of 0 removes the stop",
+);
+/// Damper knee speed, m/s.
+pub(crate) const KNEE: Real = Real::POSITIVE
+    .at_most(10.0)
+    .because("no bump drives a damper at 10 m/s");
+/// Damper slopes, N s/m: the stroke rate is the force divided by them.
+pub(crate) const DAMPING: Real = Real::POSITIVE
+    .at_most(1e6)
+    .because("the stroke rate is force / slope; 1000 N s/mm is a rigid strut");
+/// Stiffness-proportional damping (loss factors), s: beta omega is the loss tangent.
+pub(crate) const LOSS: Real = Real::NON_NEGATIVE
+    .at_most(0.1)
+    .because("0.1 s is a loss tangent of 0.6 already at 1 Hz, more than any elastomer's");
+/// The tire's unloaded radius, mm.
+pub(crate) const RADIUS: Real = Real::POSITIVE
+    .at_most(2_000.0)
+    .because("a wheel 4 m across is no road tire");
+/// Half the angle the tire's rays span, deg.
+pub(crate) const HALF_ANGLE: Real = Real::POSITIVE
+    .at_most(80.0)
+    .because("a ray near 90 deg runs along the road and never meets it");
+/// The tire's ray count.
+pub(crate) const RAYS: Whole = Whole {
+    min: 3,
+    max: MAX_RAYS,
+    odd: true,
+    why: "odd, so that one ray points straight down; the upper limit is the GPU kernel's",
+};
+/// Interradial to radial stiffness ratio.
+pub(crate) const INTERRADIAL: Real = Real::NON_NEGATIVE
+    .at_most(100.0)
+    .because("a hundred times the radial spring makes the tread a rigid ring");
+/// Depth of the contact ramp of the ray damping, mm.
+pub(crate) const CONTACT_RAMP: Real = Real::POSITIVE.at_most(100.0).because(
+    "the damping is c_j = min(1, delta_j / delta_s); 100 mm is more than the tire deflects",
+);
+/// Forward speed, km/h.
+pub(crate) const SPEED: Real = Real::POSITIVE
+    .at_most(500.0)
+    .because("the wheel must roll; 500 km/h is beyond any road test");
+/// Length of the bump's base, mm.
+pub(crate) const BUMP_BASE: Real = Real::POSITIVE
+    .at_most(100_000.0)
+    .because("a bump 100 m long is a hill");
+/// The K&C load, kN.
+pub(crate) const LOAD: Real = Real::POSITIVE
+    .at_most(100.0)
+    .because("the rig is linear; 100 kN is twenty times the wheel load");
+/// K&C angles (ranges and targets), deg.
+pub(crate) const ANGLE: Real = Real::FINITE
+    .at_least(-90.0)
+    .at_most(90.0)
+    .because("a compliance angle of the small-displacement rig is far below 90 deg");
+
+// ------------------------------------------------------------------------------------------
+// Relations
+
+/// A rule that relates fields, or a default that follows another field.
+pub(crate) enum Relation {
+    /// `rule` must hold; it is checked once every field of `keys` keeps its own rule, and an
+    /// error names `keys` (in this order: the location is that of the first the file sets).
+    /// A key may name an inline table (`carrier_inertia_kg_m2`), meaning all its fields.
+    Holds {
+        keys: &'static [Key],
+        rule: fn(&Draft) -> Result<(), String>,
+    },
+    /// When the file sets `from` but not `key`, `apply` gives `key` its value from `from`.
+    Follows {
+        key: Key,
+        from: Key,
+        apply: fn(&mut Draft),
+    },
+}
+
+use Relation::{Follows, Holds};
+
+/// Every relation of the format.
+#[rustfmt::skip]
+pub(crate) static RELATIONS: &[Relation] = &[
+    Holds { keys: &[("vehicle", "a1_mm"), ("vehicle", "b1_mm")], rule: |d| ends_apart(d, 0) },
+    Holds { keys: &[("vehicle", "a2_mm"), ("vehicle", "b2_mm")], rule: |d| ends_apart(d, 1) },
+    Holds { keys: &[("vehicle", "a3_mm"), ("vehicle", "b3_mm")], rule: |d| ends_apart(d, 2) },
+    Holds { keys: &[("vehicle", "a4_mm"), ("vehicle", "b4_mm")], rule: |d| ends_apart(d, 3) },
+    Holds { keys: &[("vehicle", "a5_mm"), ("vehicle", "b5_mm")], rule: |d| ends_apart(d, 4) },
+    Holds { keys: &[("vehicle", "a6_mm"), ("vehicle", "c1_mm")], rule: |d| ends_apart(d, 5) },
+    Holds { keys: &[("vehicle", "carrier_inertia_kg_m2")], rule: inertia_positive_definite },
+    Holds {
+        keys: &[("vehicle", "moment_arm_mm"), ("tire", "unloaded_radius_mm")],
+        rule: moment_arm_within_tire,
+    },
+    Holds {
+        keys: &[("tire", "calibration_step_mm"), ("tire", "unloaded_radius_mm")],
+        rule: calibration_step_fits,
+    },
+    Holds {
+        keys: &[("event", "bump_height_mm"), ("tire", "unloaded_radius_mm")],
+        rule: bump_below_tire_radius,
+    },
+    Holds {
+        keys: &[
+            ("event", "fillet_radius_mm"),
+            ("event", "bump_height_mm"),
+            ("event", "bump_base_mm"),
+        ],
+        rule: fillets_fit_on_flanks,
+    },
+    Holds {
+        keys: &[("event", "duration_s"), ("event", "step_s")],
+        rule: |d| steps_of(d.duration, d.params.event.step).map(|_| ()),
+    },
+    Holds {
+        keys: &[
+            ("event", "lead_mm"),
+            ("event", "speed_km_h"),
+            ("event", "duration_s"),
+        ],
+        rule: bump_reached,
+    },
+    Holds { keys: &[("kc", "r1_range_deg")], rule: |d| ordered(&d.params.kc.r1.range, "lo < hi") },
+    Holds { keys: &[("kc", "r2_range_deg")], rule: |d| ordered(&d.params.kc.r2.range, "lo < hi") },
+    Holds { keys: &[("kc", "r3_range_deg")], rule: |d| ordered(&d.params.kc.r3.range, "lo < hi") },
+    Holds { keys: &[("kc", "r5_range_deg")], rule: |d| ordered(&d.params.kc.r5.range, "lo < hi") },
+    Follows { key: ("kc", "r1_target_deg"), from: ("kc", "r1_range_deg"), apply: |d| middle(&mut d.params.kc.r1) },
+    Follows { key: ("kc", "r2_target_deg"), from: ("kc", "r2_range_deg"), apply: |d| middle(&mut d.params.kc.r2) },
+    Follows { key: ("kc", "r3_target_deg"), from: ("kc", "r3_range_deg"), apply: |d| middle(&mut d.params.kc.r3) },
+    Follows { key: ("kc", "r5_target_deg"), from: ("kc", "r5_range_deg"), apply: |d| middle(&mut d.params.kc.r5) },
+    Holds {
+        keys: &[("design", "bounds_kn_per_mm")],
+        rule: |d| ordered(&d.params.design.bounds, "0 < lo < hi"),
+    },
+    Holds {
+        keys: &[("design", "baseline_kn_per_mm"), ("design", "bounds_kn_per_mm")],
+        rule: baseline_within_bounds,
+    },
+];
+
+/// Ends A_j and P_j of line element `j` (0-based) apart.
+fn ends_apart(d: &Draft, j: usize) -> Result<(), String> {
+    let v = &d.params.vehicle;
+    let (a, p) = (v.body_points[j], v.carrier_points[j]);
+    let length = (0..3).map(|i| (a[i] - p[i]).powi(2)).sum::<f64>().sqrt();
+    if length >= MIN_ELEMENT_LENGTH {
+        return Ok(());
+    }
+    Err(format!(
+        "the two ends of element {} must not coincide (at least {} mm apart)",
+        j + 1,
+        num(MIN_ELEMENT_LENGTH / MM)
+    ))
+}
+
+/// Sylvester's criterion on the leading principal minors of the carrier's tensor about Bcg.
+fn inertia_positive_definite(d: &Draft) -> Result<(), String> {
+    let [xx, yy, zz, xy, xz, yz] = d.params.vehicle.carrier_inertia;
+    // [[xx,-xy,-xz],[-xy,yy,-yz],[-xz,-yz,zz]]
+    let m2 = xx * yy - xy * xy;
+    let det = xx * (yy * zz - yz * yz) - xy * (xy * zz + yz * xz) - xz * (xy * yz + yy * xz);
+    if xx > 0.0 && m2 > 0.0 && det > 0.0 {
+        Ok(())
+    } else {
+        Err("the tensor [[xx,-xy,-xz],[-xy,yy,-yz],[-xz,-yz,zz]] must be positive definite".into())
+    }
+}
+
+/// r_w is the loaded radius: between the deepest static deflection the tire calibration
+/// allows (half the radius) and none. A tiny r_w (a denormal passes `> 0`) spins the wheel at
+/// v / r_w = inf.
+fn moment_arm_within_tire(d: &Draft) -> Result<(), String> {
+    let (r_w, r0) = (d.params.vehicle.moment_arm, d.params.tire.unloaded_radius);
+    if (0.5 * r0..=r0).contains(&r_w) {
+        Ok(())
+    } else {
+        Err(
+            "moment_arm_mm must lie between half of unloaded_radius_mm and all of it (the \
+             contact forces act at the contact patch, whose depth below the hub is the loaded \
+             radius)"
+                .into(),
+        )
+    }
+}
+
+fn calibration_step_fits(d: &Draft) -> Result<(), String> {
+    let t = &d.params.tire;
+    if 3.0 * t.calibration_step < t.unloaded_radius {
+        Ok(())
+    } else {
+        Err(
+            "calibration_step_mm must be less than a third of unloaded_radius_mm (the static \
+             deflection is searched from 1.5 steps up to half the radius)"
+                .into(),
+        )
+    }
+}
+
+fn bump_below_tire_radius(d: &Draft) -> Result<(), String> {
+    if d.params.event.bump_height < d.params.tire.unloaded_radius {
+        Ok(())
+    } else {
+        Err(
+            "bump_height_mm must be less than unloaded_radius_mm (a taller bump is a wall the \
+             ray model cannot climb)"
+                .into(),
+        )
+    }
+}
+
+/// The arcs of radius r_f that round the bump's feet and apex fit on its straight flanks: with
+/// the slope angle a, the foot arc takes r tan(a/2) of a flank and the apex arc r tan(a).
+fn fillets_fit_on_flanks(d: &Draft) -> Result<(), String> {
+    let e = &d.params.event;
+    let (h, half) = (e.bump_height, 0.5 * e.bump_base);
+    let a = (h / half).atan();
+    let taken = e.fillet_radius * ((0.5 * a).tan() + a.tan());
+    let flank = h.hypot(half);
+    if taken <= flank {
+        return Ok(());
+    }
+    Err(format!(
+        "the fillet arcs must fit on the bump's flanks: r (tan(a/2) + tan(a)) = {} mm must not \
+         exceed the flank length sqrt(height^2 + (base/2)^2) = {} mm, a = atan(2 height / base)",
+        user(Unit::Mm, taken),
+        user(Unit::Mm, flank)
+    ))
+}
+
+/// Number of steps of an event of `duration` at `step` (both positive and finite), or what
+/// the pair breaks.
+pub(crate) fn steps_of(duration: f64, step: f64) -> Result<u32, String> {
+    let ratio = duration / step;
+    let n = ratio.round();
+    if !ratio.is_finite() || (ratio - n).abs() > STEP_TOLERANCE * ratio {
+        return Err(format!(
+            "duration_s must be a whole number of step_s (duration_s / step_s = {ratio}, to \
+             {STEP_TOLERANCE:e} relative)"
+        ));
+    }
+    if n < 1.0 {
+        return Err("duration_s must be at least one step_s".into());
+    }
+    if n > f64::from(MAX_STEPS) {
+        return Err(format!(
+            "{n} steps: at most {MAX_STEPS} steps per event (the statistics count samples \
+             exactly in f32)"
+        ));
+    }
+    Ok(n as u32)
+}
+
+fn bump_reached(d: &Draft) -> Result<(), String> {
+    let e = &d.params.event;
+    let arrival = e.lead / e.speed;
+    if arrival < d.duration {
+        return Ok(());
+    }
+    Err(format!(
+        "the bump must reach the wheel within the event: lead_mm / speed_km_h = {} s must be \
+         less than duration_s (else the road is flat throughout and r4 measures nothing)",
+        num(arrival)
+    ))
+}
+
+fn ordered(range: &[f64; 2], what: &str) -> Result<(), String> {
+    if range[0] < range[1] {
+        Ok(())
+    } else {
+        Err(format!("must be [lo, hi] with {what}"))
+    }
+}
+
+/// A criterion's target at the middle of its range (MODEL.md section 3).
+fn middle(c: &mut Criterion) {
+    c.target = 0.5 * (c.range[0] + c.range[1]);
+}
+
+fn baseline_within_bounds(d: &Draft) -> Result<(), String> {
+    let design = &d.params.design;
+    let outside: Vec<String> = design
+        .baseline
+        .iter()
+        .enumerate()
+        .filter(|&(_, &k)| !design.contains(k))
+        .map(|(i, &k)| format!("k{} = {}", i + 1, user(Unit::KnPerMm, k)))
+        .collect();
+    if outside.is_empty() {
+        return Ok(());
+    }
+    Err(format!(
+        "{} must lie within bounds_kn_per_mm {}",
+        outside.join(", "),
+        user_array(Unit::KnPerMm, &design.bounds)
+    ))
+}
+
+// ------------------------------------------------------------------------------------------
+// Checking
+
+/// A broken rule: the fields involved, their values as TOML writes them, and what must hold.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct Finding {
+    pub keys: Vec<Key>,
+    pub values: Vec<String>,
+    pub rule: String,
+}
+
+impl Finding {
+    /// A finding of the current values of `keys` in `d`.
+    fn of(d: &Draft, keys: &[Key], rule: String) -> Self {
+        Self {
+            keys: keys.to_vec(),
+            values: keys.iter().map(|&k| fields::text_of(d, k)).collect(),
+            rule,
+        }
+    }
+
+    /// `[event] duration_s, step_s`, `[event] bump_height_mm, [tire] unloaded_radius_mm`.
+    pub fn field(&self) -> String {
+        let mut out = String::new();
+        let mut section = "";
+        for (i, &(s, key)) in self.keys.iter().enumerate() {
+            if i > 0 {
+                out.push_str(", ");
+            }
+            if s != section {
+                out.push_str(&format!("[{s}] "));
+                section = s;
+            }
+            out.push_str(key);
+        }
+        out
+    }
+}
+
+/// Applies every default that follows another field: `in_file` says which keys the file sets.
+pub(crate) fn follow(d: &mut Draft, in_file: impl Fn(Key) -> bool) {
+    for r in RELATIONS {
+        if let Follows { key, from, apply } = r
+            && in_file(*from)
+            && !in_file(*key)
+        {
+            apply(d);
+        }
+    }
+}
+
+/// Every rule that `d` breaks: the fields' own, then the relations whose fields keep theirs.
+/// The fields of `skip` were already found bad (a value that could not be stored) and are not
+/// checked again.
+pub(crate) fn check(d: &Draft, skip: &[Key]) -> Vec<Finding> {
+    let mut out = Vec::new();
+    let mut bad: Vec<Key> = skip.to_vec();
+    for (section, field) in fields::all() {
+        let key = (section.name, field.key);
+        if bad.contains(&key) {
+            continue;
+        }
+        if let Err(rule) = field.check(d) {
+            out.push(Finding::of(d, &[key], rule));
+            bad.push(key);
+        }
+    }
+    for r in RELATIONS {
+        let Holds { keys, rule } = r else { continue };
+        let fields_ok = keys
+            .iter()
+            .all(|&k| fields::under(k).all(|(s, f)| !bad.contains(&(s.name, f.key))));
+        if fields_ok && let Err(text) = rule(d) {
+            out.push(Finding::of(d, keys, text));
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rule_texts_say_what_must_hold() {
+        assert_eq!(Real::POSITIVE.text(), "must be > 0");
+        assert_eq!(Real::NON_NEGATIVE.text(), "must be >= 0");
+        assert_eq!(Real::FINITE.text(), "must be a finite number");
+        assert_eq!(Real::FINITE.at_most(2.5).text(), "must be <= 2.5");
+        assert_eq!(
+            HALF_ANGLE.text(),
+            "must be in (0, 80] (a ray near 90 deg runs along the road and never meets it)"
+        );
+        assert!(RAYS.text().starts_with("must be odd and in 3..=255"));
+        assert_eq!(MAX_RAYS, 255, "the ray rule's text above assumes this");
+    }
+
+    #[test]
+    fn limits_hold_in_the_fields_unit() {
+        // 80 deg converted as the file converts it is allowed, a hair more is not.
+        assert!(HALF_ANGLE.check(Unit::Deg, 80f64.to_radians()).is_ok());
+        assert!(
+            HALF_ANGLE
+                .check(Unit::Deg, 80f64.to_radians().next_up())
+                .is_err()
+        );
+        assert!(Real::POSITIVE.check(Unit::Mm, -0.0).is_err());
+        assert!(Real::NON_NEGATIVE.check(Unit::Mm, -0.0).is_ok());
+        assert!(Real::FINITE.check(Unit::Mm, f64::NAN).is_err());
+        assert!(SPEED.check(Unit::KmH, 500.0 / 3.6).is_ok());
+        let e = Real::POSITIVE.check_all(Unit::Mm, &[1.0, 0.0]).unwrap_err();
+        assert_eq!(e, "every component must be > 0");
+    }
+
+    #[test]
+    fn whole_numbers_and_names() {
+        assert!(RAYS.check(3).is_ok() && RAYS.check(MAX_RAYS).is_ok());
+        for n in [0, 1, 4, MAX_RAYS + 2] {
+            assert!(RAYS.check(n).is_err(), "{n}");
+        }
+        let choices = ["r1", "r2"];
+        assert!(check_names(&choices, &[1, 0]).is_ok());
+        assert!(check_names(&choices, &[]).is_err());
+        assert!(check_names(&choices, &[0, 1, 0]).is_err());
+    }
+
+    #[test]
+    fn steps_of_duration_and_step() {
+        assert_eq!(steps_of(1.0, 1e-4), Ok(10_000));
+        assert_eq!(steps_of(0.35, 5e-5), Ok(7_000));
+        assert!(steps_of(1.0, 3e-4).unwrap_err().contains("whole number"));
+        assert!(steps_of(1.0, 1e-9).unwrap_err().contains("at most"));
+        let max = f64::from(MAX_STEPS);
+        assert_eq!(steps_of(max * 1e-4, 1e-4), Ok(MAX_STEPS));
+        assert!(steps_of((max + 1.0) * 1e-4, 1e-4).is_err());
+    }
+
+    #[test]
+    fn fillets_of_the_paper_fit_and_a_large_one_does_not() {
+        let mut d = Draft::default();
+        assert!(fillets_fit_on_flanks(&d).is_ok());
+        // tan(a/2) + tan(a) = 0.7361 for the paper's 50 x 200 mm bump; its flank is 111.8 mm.
+        d.params.event.fillet_radius = 0.150;
+        assert!(fillets_fit_on_flanks(&d).is_ok());
+        d.params.event.fillet_radius = 0.152;
+        assert!(fillets_fit_on_flanks(&d).is_err());
+        // Flat road: no corner to round.
+        d.params.event.bump_height = 0.0;
+        assert!(fillets_fit_on_flanks(&d).is_ok());
+    }
+}
