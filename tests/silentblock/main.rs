@@ -3,5 +3,6 @@
 mod batch;
 mod cli;
 mod common;
+mod fuzz;
 mod gpu;
 mod physics;
