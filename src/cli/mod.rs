@@ -158,12 +158,10 @@ pub fn main() -> ExitCode {
     }
 }
 
-/// The validated inputs every command starts from.
+/// The validated inputs every command starts from. (The scenario's `[objectives]` are
+/// validated with the file; no command of this version reads them.)
 pub(crate) struct Inputs {
     pub model: Model,
-    /// The scenario's criteria, goals and weights (MODEL.md section 5).
-    #[allow(dead_code, reason = "read by the optimize command (next issue)")]
-    pub objectives: crate::model::objectives::Objectives,
     pub json: bool,
 }
 
@@ -183,7 +181,6 @@ impl Inputs {
         })?;
         Ok(Self {
             model,
-            objectives: scenario.objectives,
             json: cli.json,
         })
     }

@@ -362,7 +362,7 @@ const BUSHINGS: &[Field] = &[
 #[rustfmt::skip]
 const EVENT: &[Field] = &[
     num("speed_km_h", KmH, SPEED, "v, forward speed", at!(params.event.speed)),
-    num("bump_height_mm", Mm, NON_NEGATIVE, "height of the isosceles triangular bump", at!(params.event.bump_height)),
+    num("bump_height_mm", Mm, POSITIVE.because("on a flat road r4 is 0, and the criteria are relative to the baseline's"), "height of the isosceles triangular bump", at!(params.event.bump_height)),
     num("bump_base_mm", Mm, BUMP_BASE, "length of the bump's base", at!(params.event.bump_base)),
     num("fillet_radius_mm", Mm, NON_NEGATIVE, "r_f, arcs rounding the bump's feet and apex; 0: sharp corners (MODEL.md 4.7, 1.1)", at!(params.event.fillet_radius)),
     num("lead_mm", Mm, NON_NEGATIVE, "distance of the bump's start ahead of the hub at t = 0", at!(params.event.lead)),

@@ -685,8 +685,9 @@ mod tests {
         assert!(fillets_fit_on_flanks(&d).is_ok());
         d.params.event.fillet_radius = 0.152;
         assert!(fillets_fit_on_flanks(&d).is_err());
-        // Flat road: no corner to round.
-        d.params.event.bump_height = 0.0;
+        // A low bump has short flanks.
+        d.params.event.bump_height = 0.001;
+        d.params.event.fillet_radius = 0.010;
         assert!(fillets_fit_on_flanks(&d).is_ok());
     }
 }

@@ -572,9 +572,15 @@ fn rules_the_physics_needs() {
     ] {
         assert_has(&err(text), needles);
     }
-    // Limits are inclusive where a bound is sensible (0 rod mass, a flat road, sharp corners).
-    ok(
-        "[vehicle]\nrod_masses_kg = [0, 0, 0, 0, 0]\n[event]\nbump_height_mm = 0\nfillet_radius_mm = 0\nlead_mm = 0\n",
+    // Limits are inclusive where a bound is sensible (0 rod mass, sharp corners, no lead)...
+    ok("[vehicle]\nrod_masses_kg = [0, 0, 0, 0, 0]\n[event]\nfillet_radius_mm = 0\nlead_mm = 0\n");
+    // ... but not for a flat road, whose r4 of 0 the criteria could not be relative to.
+    assert_has(
+        &err("[event]\nbump_height_mm = 0\n"),
+        &[
+            "x.toml:2:1: [event] bump_height_mm = 0.0: must be > 0",
+            "r4 is 0",
+        ],
     );
 }
 
