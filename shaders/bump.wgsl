@@ -62,14 +62,15 @@ struct Params {
     inv_ramp: f32,
     spacing: f32,
     speed: f32,
-    bump_height: f32,
     slope: f32,
     base: f32,
     foot_reach: f32,
     near_lo: f32,
     near_hi: f32,
-    fillet: f32,
+    apex_x: f32,
+    top: f32,
     fillet2: f32,
+    inv_fillet: f32,
     rounded: u32,
     flat_first: u32,
     dt: f32,
@@ -79,7 +80,6 @@ struct Params {
     vertical_rate: f32,
     steps: u32,
     ray_count: u32,
-    _pad: u32,
     rays: array<vec4<f32>, 256>,
     rays_flat: array<vec4<f32>, 256>,
 }
@@ -331,6 +331,18 @@ fn ray_flat(j: u32, hub: vec2<f32>, hub_vel: vec2<f32>) -> vec2<f32> {
     return vec2<f32>(0.0, 0.0);
 }
 
+// Whether the ray meets the falling half of the bump first (tire.rs RoadT::falls_first).
+fn falls_first(px: f32, x_flat: f32, s: f32, c: f32) -> bool {
+    let land = x_flat - P.apex_x;
+    let hub = px - P.apex_x;
+    let land_falls = land > 0.0;
+    let hub_falls = hub > 0.0;
+    if (land_falls != hub_falls && abs(land) * c <= P.top * abs(s)) {
+        return hub_falls;
+    }
+    return land_falls;
+}
+
 // One arc as a candidate: where it lifts the ray more than `best.x`, the new (lift,
 // normal x, normal z).
 fn arc_candidate(best: vec3<f32>, k: u32, convex: bool, s: f32, c: f32, x_flat: f32, rho_flat: f32) -> vec3<f32> {
@@ -339,11 +351,11 @@ fn arc_candidate(best: vec3<f32>, k: u32, convex: bool, s: f32, c: f32, x_flat: 
     if (l > best.x) {
         let hx = x_flat - l * s - arc.x;
         let hz = l * c - arc.y;
-        var sign = -1.0;
+        var sign = -P.inv_fillet;
         if (convex) {
-            sign = 1.0;
+            sign = P.inv_fillet;
         }
-        return vec3<f32>(l, sign * hx / P.fillet, sign * hz / P.fillet);
+        return vec3<f32>(l, sign * hx, sign * hz);
     }
     return best;
 }
@@ -369,23 +381,21 @@ fn ray_bump(j: u32, hub: vec2<f32>, hub_vel: vec2<f32>, px: f32) -> vec2<f32> {
         lift = 0.0;
         on_flat = true;
     }
-    let rise = line_lift(P.slope, 0.0, P.flank_spans.xy, s, c, x_flat, rho_flat);
-    if (rise > lift) {
-        lift = rise;
-        normal = P.flank_normals.xy;
-        on_flat = false;
-    }
-    let fall = line_lift(-P.slope, P.base, P.flank_spans.zw, s, c, x_flat, rho_flat);
-    if (fall > lift) {
-        lift = fall;
-        normal = P.flank_normals.zw;
+    // Only the half of the bump the ray can meet first: its flank, its foot and the apex.
+    let falling = falls_first(px, x_flat, s, c);
+    let slope = select(P.slope, -P.slope, falling);
+    let x0 = select(0.0, P.base, falling);
+    let span = select(P.flank_spans.xy, P.flank_spans.zw, falling);
+    let flank = line_lift(slope, x0, span, s, c, x_flat, rho_flat);
+    if (flank > lift) {
+        lift = flank;
+        normal = select(P.flank_normals.xy, P.flank_normals.zw, falling);
         on_flat = false;
     }
     if (P.rounded != 0u) {
         var best = vec3<f32>(lift, normal);
-        best = arc_candidate(best, 0u, false, s, c, x_flat, rho_flat);
+        best = arc_candidate(best, select(0u, 2u, falling), false, s, c, x_flat, rho_flat);
         best = arc_candidate(best, 1u, true, s, c, x_flat, rho_flat);
-        best = arc_candidate(best, 2u, false, s, c, x_flat, rho_flat);
         if (best.x > lift) {
             lift = best.x;
             normal = best.yz;
@@ -488,7 +498,7 @@ fn tire_force(road_x: f32, hub: vec2<f32>, hub_vel: vec2<f32>) -> vec2<f32> {
     let near = px > P.near_lo && px < P.near_hi;
     var top = 0.0;
     if (near) {
-        top = P.bump_height;
+        top = P.top;
     }
     let m = contact_half_width(hub.y, top);
     var f = vec2<f32>(0.0, 0.0);
@@ -672,15 +682,49 @@ fn rhs(cand: ptr<function, Design>, road_x: f32, y: St, aux: ptr<function, Aux>)
     );
 }
 
+// 1 + the state index of the first non-finite component of v, whose x is state `first`; 0 if
+// all are finite.
+fn first_nonfinite3(v: vec3<f32>, first: u32) -> u32 {
+    var code = 0u;
+    if (!is_finite(v.z)) {
+        code = first + 3u;
+    }
+    if (!is_finite(v.y)) {
+        code = first + 2u;
+    }
+    if (!is_finite(v.x)) {
+        code = first + 1u;
+    }
+    return code;
+}
+
 // Why a sampled state counts as diverged, as a code, 0 if it does not (dynamics.rs
 // divergence; outcome.rs DivergenceReason::code): the first non-finite state, a non-finite
 // acceleration, an element past the extension limit, the rotation, the vertical travels.
 fn divergence(y: St, aux: ptr<function, Aux>) -> u32 {
-    let v = store_state(y);
-    for (var i = 0u; i < N_STATE; i++) {
-        if (!is_finite(v[i])) {
-            return 1u + i;
-        }
+    // The first non-finite state, found without indexing the state dynamically (which makes
+    // llvmpipe keep it in memory).
+    var code = first_nonfinite3(y.body.xyz, 0u);
+    if (code == 0u && !is_finite(y.body.w)) {
+        code = 4u;
+    }
+    if (code == 0u) {
+        code = first_nonfinite3(y.q, 4u);
+    }
+    if (code == 0u) {
+        code = first_nonfinite3(y.th, 7u);
+    }
+    if (code == 0u) {
+        code = first_nonfinite3(y.vb, 10u);
+    }
+    if (code == 0u) {
+        code = first_nonfinite3(y.om, 13u);
+    }
+    if (code == 0u && !is_finite(y.sd)) {
+        code = 17u;
+    }
+    if (code != 0u) {
+        return code;
     }
     if (!is_finite((*aux).a_x)) {
         return 18u;

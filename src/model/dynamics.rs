@@ -339,7 +339,7 @@ pub fn tire_force<T: Real>(m: &ModelT<T>, road_x: T, hub: [T; 2], hub_vel: [T; 2
     let road = &m.road;
     let px = hub[0] - road_x;
     let near = px > road.near[0] && px < road.near[1];
-    let top = if near { road.height } else { T::zero() };
+    let top = if near { road.top } else { T::zero() };
     let half_width = tp.contact_half_width(hub[1], top);
     tp.hub_force(half_width, !near, |j| {
         tp.ray_contact(road, j, hub, hub_vel, px, near)

@@ -53,8 +53,6 @@ pub struct ArcT<T> {
 pub struct RoadT<T> {
     /// Forward speed v, m/s (the road moves at -v).
     pub speed: T,
-    /// Height of the unrounded apex h, m: a bound on the road's top.
-    pub height: T,
     /// Slope of the rising flank, h / (b/2) (the falling flank has the opposite slope).
     pub slope: T,
     /// Base b, m.
@@ -69,10 +67,14 @@ pub struct RoadT<T> {
     pub foot_reach: T,
     /// The arcs: the foot at the start, the apex, the foot at the end.
     pub arcs: [ArcT<T>; 3],
-    /// Fillet radius r_f and its square, m, m^2; `rounded` is false for r_f = 0 (sharp
-    /// corners, MODEL.md 1.0), where the arcs have no extent and are skipped.
-    pub fillet: T,
+    /// The apex's x (b/2) and the rounded apex's height, m: the road rises to it and falls
+    /// after, and nowhere stands higher.
+    pub apex_x: T,
+    pub top: T,
+    /// The fillet radius r_f's square and inverse, m^2, 1/m; `rounded` is false for r_f = 0
+    /// (sharp corners, MODEL.md 1.0), where the arcs have no extent and are skipped.
     pub fillet2: T,
+    pub inv_fillet: T,
     pub rounded: bool,
     /// Whether a ray whose flat-road hit lies off the bump's footprint meets nothing before
     /// it: true when the flanks are flatter than the outermost rays are steep,
@@ -97,7 +99,6 @@ impl<T: Real> RoadT<T> {
         };
         Self {
             speed: c(ev.speed),
-            height: c(ev.bump_height),
             slope: c(g.slope),
             base: c(ev.bump_base),
             rise_span: c2(g.rise_span),
@@ -106,14 +107,40 @@ impl<T: Real> RoadT<T> {
             n_fall: c2(g.n_fall),
             foot_reach: c(g.foot_reach),
             arcs: g.arcs.each_ref().map(arc),
-            fillet: c(ev.fillet_radius),
+            apex_x: c(0.5 * ev.bump_base),
+            top: c(g.top),
             fillet2: c(ev.fillet_radius * ev.fillet_radius),
+            inv_fillet: c(if ev.fillet_radius > 0.0 {
+                1.0 / ev.fillet_radius
+            } else {
+                0.0
+            }),
             rounded: ev.fillet_radius > 0.0,
             flat_first: g.slope * half_angle.tan() < 1.0,
             near: [
                 c(-g.foot_reach - reach),
                 c(ev.bump_base + g.foot_reach + reach),
             ],
+        }
+    }
+}
+
+impl<T: Real> RoadT<T> {
+    /// Whether a ray from the hub (`px` relative to the bump's start) to its flat-road level
+    /// point `x_flat`, direction (s, -c), meets the falling half of the bump first (else the
+    /// rising half; the apex belongs to both). The road rises to the apex and falls after, and
+    /// the ray only descends: the ray meets the hub's half when it crosses the apex's vertical
+    /// at or below the apex's top, else the half it lands in. That height is |x_flat - apex_x|
+    /// c / |s| (the ray crosses only where the two points lie on either side, so s != 0).
+    #[inline(always)]
+    pub fn falls_first(&self, px: T, x_flat: T, s: T, c: T) -> bool {
+        let land = x_flat - self.apex_x;
+        let hub = px - self.apex_x;
+        let (land_falls, hub_falls) = (land > T::zero(), hub > T::zero());
+        if land_falls != hub_falls && land.abs() * c <= self.top * s.abs() {
+            hub_falls
+        } else {
+            land_falls
         }
     }
 }
@@ -346,28 +373,27 @@ impl<T: Real> TireT<T> {
             lift = zero;
             on_flat = true;
         }
-        let rise = line_lift(road.slope, zero, road.rise_span, s, c, x_flat, rho_flat);
-        if rise > lift {
-            lift = rise;
-            normal = road.n_rise;
-            on_flat = false;
-        }
-        let fall = line_lift(
-            -road.slope,
-            road.base,
-            road.fall_span,
-            s,
-            c,
-            x_flat,
-            rho_flat,
-        );
-        if fall > lift {
-            lift = fall;
-            normal = road.n_fall;
+        // Only the half of the bump the ray can meet first: its flank, its foot and the apex.
+        let falling = road.falls_first(px, x_flat, s, c);
+        let (slope, x0, span, n_flank, foot) = if falling {
+            (
+                -road.slope,
+                road.base,
+                road.fall_span,
+                road.n_fall,
+                &road.arcs[2],
+            )
+        } else {
+            (road.slope, zero, road.rise_span, road.n_rise, &road.arcs[0])
+        };
+        let flank = line_lift(slope, x0, span, s, c, x_flat, rho_flat);
+        if flank > lift {
+            lift = flank;
+            normal = n_flank;
             on_flat = false;
         }
         if road.rounded {
-            for arc in &road.arcs {
+            for arc in [foot, &road.arcs[1]] {
                 let l = arc_lift(arc, road.fillet2, s, c, x_flat, rho_flat);
                 if l > lift {
                     lift = l;
@@ -375,8 +401,12 @@ impl<T: Real> TireT<T> {
                     // The road's upward normal at the hit, x_flat - lift u.
                     let hx = x_flat - l * s - arc.centre[0];
                     let hz = l * c - arc.centre[1];
-                    let sign = if arc.convex { T::one() } else { -T::one() };
-                    normal = [sign * hx / road.fillet, sign * hz / road.fillet];
+                    let sign = if arc.convex {
+                        road.inv_fillet
+                    } else {
+                        -road.inv_fillet
+                    };
+                    normal = [sign * hx, sign * hz];
                 }
             }
         }

@@ -20,11 +20,10 @@ const SOFTWARE_LOOP_BUDGET: u32 = 65_535;
 /// Most steps one submission may hold on a software adapter: the loop iterations of one step
 /// must fit the budget, with a margin of 2. Per right-hand side (four a step): the flat-road
 /// walk and the bump walk over at most every ray of one side, the `once` loop between them and
-/// the element loop; per sample the divergence check (17 states, 6 elements) and the
-/// statistics loops.
+/// the element loop; per sample the divergence check's element loop and the statistics loop.
 pub fn software_steps_limit(ray_count: usize) -> u32 {
     let per_rhs = 2 * (ray_count as u32 / 2 + 2) + 1 + 6;
-    let per_step = 4 * per_rhs + 17 + 6 + 5 + 1;
+    let per_step = 4 * per_rhs + 6 + 5 + 1;
     (SOFTWARE_LOOP_BUDGET / per_step / 2).max(1)
 }
 
