@@ -345,8 +345,7 @@ fn falls_first(px: f32, x_flat: f32, s: f32, c: f32) -> bool {
 
 // One arc as a candidate: where it lifts the ray more than `best.x`, the new (lift,
 // normal x, normal z).
-fn arc_candidate(best: vec3<f32>, k: u32, convex: bool, s: f32, c: f32, x_flat: f32, rho_flat: f32) -> vec3<f32> {
-    let arc = P.arcs[k];
+fn arc_candidate(best: vec3<f32>, arc: vec4<f32>, convex: bool, s: f32, c: f32, x_flat: f32, rho_flat: f32) -> vec3<f32> {
     let l = arc_lift(arc, convex, s, c, x_flat, rho_flat);
     if (l > best.x) {
         let hx = x_flat - l * s - arc.x;
@@ -394,8 +393,11 @@ fn ray_bump(j: u32, hub: vec2<f32>, hub_vel: vec2<f32>, px: f32) -> vec2<f32> {
     }
     if (P.rounded != 0u) {
         var best = vec3<f32>(lift, normal);
-        best = arc_candidate(best, select(0u, 2u, falling), false, s, c, x_flat, rho_flat);
-        best = arc_candidate(best, 1u, true, s, c, x_flat, rho_flat);
+        // Both feet loaded at constant indices and selected per lane: a uniform indexed per
+        // lane would be a gather on a SIMD CPU driver.
+        let foot = select(P.arcs[0], P.arcs[2], falling);
+        best = arc_candidate(best, foot, false, s, c, x_flat, rho_flat);
+        best = arc_candidate(best, P.arcs[1], true, s, c, x_flat, rho_flat);
         if (best.x > lift) {
             lift = best.x;
             normal = best.yz;
@@ -423,36 +425,44 @@ fn ray_force(prev: vec2<f32>, cur: vec2<f32>, next: vec2<f32>) -> f32 {
     return 0.0;
 }
 
-// The walks of tire.rs hub_force, outward from the centre ray on both sides at once (the ray
-// index is the same in every lane). WGSL has no closures, so the flat-road walk (`symmetric`:
-// the left rays equal the right ones, only the right side is evaluated) and the bump walk
-// (both sides, full contact) are two functions of the same shape.
+// (delta_j, w_j) of ray c + u on flat road, zero past the last ray.
+fn ray_flat_ring(u: u32, hub: vec2<f32>, hub_vel: vec2<f32>) -> vec2<f32> {
+    let c = centre_ray();
+    if (u > c) {
+        return vec2<f32>(0.0, 0.0);
+    }
+    return ray_flat(c + u, hub, hub_vel);
+}
+
+// The hub's force on flat road (tire.rs flat_road_force): from the edge of contact inward each
+// ray is evaluated until one is past the contact ramp with its outer neighbour and cannot be
+// clamped; the rays within are summed in closed form (rays_flat.zw).
 fn walk_flat(m: u32, hub: vec2<f32>, hub_vel: vec2<f32>) -> vec2<f32> {
     let c = centre_ray();
-    let zero = vec2<f32>(0.0, 0.0);
-    // fx stays exactly 0: sin of the centre ray is 0 and each pair's (fr - fl) is 0.
+    let damped_vz = P.beta_t * max(hub_vel.y, 0.0);
     var fz = 0.0;
-    let mid = ray_flat(c, hub, hub_vel);
-    var next = zero;
-    if (m >= 1u) {
-        next = ray_flat(c + 1u, hub, hub_vel);
-    }
-    fz += ray_force(next, mid, next) * P.rays[c].y;
-    var prev = mid;
-    var cur = next;
-    for (var u = 1u; u <= m; u++) {
-        next = zero;
-        if (u < m) {
-            next = ray_flat(c + u + 1u, hub, hub_vel);
+    var u = m;
+    loop {
+        let outer = ray_flat_ring(u + 1u, hub, hub_vel);
+        let cur = ray_flat_ring(u, hub, hub_vel);
+        if (u < c && outer.x * P.inv_ramp >= 1.0 && cur.x >= damped_vz * P.rays[c + u].w) {
+            let sums = P.rays_flat[c + u];
+            fz += sums.z - (hub.y + P.beta_t * hub_vel.y) * sums.w;
+            break;
         }
-        let fr = ray_force(prev, cur, next);
-        fz += (fr + fr) * P.rays[c + u].y;
-        prev = cur;
-        cur = next;
+        if (u == 0u) {
+            fz += ray_force(outer, cur, outer) * P.rays[c].y;
+            break;
+        }
+        let f = ray_force(ray_flat_ring(u - 1u, hub, hub_vel), cur, outer);
+        fz += (f + f) * P.rays[c + u].y;
+        u -= 1u;
     }
     return vec2<f32>(0.0, fz);
 }
 
+// The bump walk of tire.rs hub_force, outward from the centre ray on both sides at once (the
+// ray index is the same in every lane).
 fn walk_bump(m: u32, hub: vec2<f32>, hub_vel: vec2<f32>, px: f32) -> vec2<f32> {
     let c = centre_ray();
     let zero = vec2<f32>(0.0, 0.0);

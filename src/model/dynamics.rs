@@ -136,9 +136,7 @@ impl<T: Real> ModelT<T> {
     pub fn conservative(mut self) -> Self {
         self.gravity = T::zero();
         self.top_mount_rate = T::zero();
-        self.tire.k_r = T::zero();
-        self.tire.k_ir = T::zero();
-        self.tire.beta_t = T::zero();
+        self.tire = self.tire.without_rays();
         self.preload = [T::zero(); RODS];
         self.spring_preload = T::zero();
         self
@@ -339,10 +337,12 @@ pub fn tire_force<T: Real>(m: &ModelT<T>, road_x: T, hub: [T; 2], hub_vel: [T; 2
     let road = &m.road;
     let px = hub[0] - road_x;
     let near = px > road.near[0] && px < road.near[1];
-    let top = if near { road.top } else { T::zero() };
-    let half_width = tp.contact_half_width(hub[1], top);
-    tp.hub_force(half_width, !near, |j| {
-        tp.ray_contact(road, j, hub, hub_vel, px, near)
+    if !near {
+        return [T::zero(), tp.flat_road_force(hub[1], hub_vel[1])];
+    }
+    let half_width = tp.contact_half_width(hub[1], road.top);
+    tp.hub_force(half_width, false, |j| {
+        tp.ray_contact(road, j, hub, hub_vel, px, true)
     })
 }
 

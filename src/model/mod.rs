@@ -251,7 +251,7 @@ fn preloads(
     cal: &TireCalibration,
 ) -> Result<[f64; 6], ModelError> {
     let tire = TireT::<f64>::new(&p.tire, cal.k_r, cal.h0);
-    let hub = tire.hub_force(tire.centre(), true, |j| tire.flat_contact(j, 0.0, 0.0));
+    let hub = [0.0, tire.flat_road_force(0.0, 0.0)];
     let s = Matrix6::from_fn(|i, j| elements[j].wrench[i]);
     let g = mass.carrier * p.vehicle.gravity;
     let gm = cross(mass.centre, [0.0, 0.0, -g]);

@@ -27,6 +27,12 @@ pub struct TireT<T> {
     pub beta_t: T,
     /// 1 / delta_s, 1/m: the contact ramp c_j = min(1, delta_j / delta_s) (MODEL.md 4.4).
     pub inv_ramp: T,
+    /// The flat-road closed form (`flat_road_force`): for ring u = |j - c| = 0..centre-1, the
+    /// sums over the rays |j - c| <= u of P_j and Q_j, N and N/m, where a ray past the contact
+    /// ramp, with its neighbours, and not clamped carries F_j cos_j = P_j - (z + beta_t v_z) Q_j
+    /// for a hub at height z moving at v_z. Computed once, in f64.
+    pub cum_p: Vec<T>,
+    pub cum_q: Vec<T>,
     /// Ray spacing, rad.
     pub spacing: T,
     /// Horizontal reach of the outermost rays, R0 sin(half angle), m.
@@ -294,7 +300,10 @@ impl<T: Real> TireT<T> {
     pub fn new(tire: &Tire, k_r: f64, h0: f64) -> Self {
         let th = ray_angles(tire);
         let r0 = tire.unloaded_radius;
+        let (cum_p, cum_q) = flat_road_sums(tire, k_r, h0);
         Self {
+            cum_p: cum_p.into_iter().map(T::c).collect(),
+            cum_q: cum_q.into_iter().map(T::c).collect(),
             sin: th.iter().map(|t| T::c(t.sin())).collect(),
             cos: th.iter().map(|t| T::c(t.cos())).collect(),
             flat: th.iter().map(|t| T::c(r0 * t.cos() - h0)).collect(),
@@ -315,6 +324,59 @@ impl<T: Real> TireT<T> {
     /// Index of the centre ray (straight down; the ray count is odd).
     pub fn centre(&self) -> usize {
         (self.sin.len() - 1) / 2
+    }
+
+    /// The tire without its rays (no force at all): for the energy check, which removes the
+    /// road.
+    pub fn without_rays(mut self) -> Self {
+        let zero = T::zero();
+        self.k_r = zero;
+        self.k_ir = zero;
+        self.beta_t = zero;
+        self.cum_p.iter_mut().for_each(|x| *x = zero);
+        self.cum_q.iter_mut().for_each(|x| *x = zero);
+        self
+    }
+
+    /// The hub's vertical force on flat road, N, for the hub `hub_z` above its design height
+    /// moving at `hub_vz`: the symmetric walk of [`TireT::hub_force`] over the flat road, with
+    /// the inner rays summed in closed form. From the edge of contact inward, each ray is
+    /// evaluated until one is past the contact ramp together with its outer neighbour and
+    /// cannot be clamped (its spring force alone, over k_r delta_j, exceeds what the damping
+    /// can take away, k_r beta_t v_z / cos_j): from there inward every ray's force is linear in
+    /// (z, v_z), whose sums `cum_p`, `cum_q` are held. A few rays are evaluated instead of all.
+    #[inline(always)]
+    pub fn flat_road_force(&self, hub_z: T, hub_vz: T) -> T {
+        let c = self.centre();
+        let contact = |u: usize| {
+            if u <= c {
+                self.flat_contact(c + u, hub_z, hub_vz)
+            } else {
+                (T::zero(), T::zero())
+            }
+        };
+        let damped_vz = self.beta_t * hub_vz.max(T::zero());
+        let mut fz = T::zero();
+        let mut u = self.contact_half_width(hub_z, T::zero());
+        loop {
+            let outer = contact(u + 1);
+            let cur = contact(u);
+            if u < c
+                && outer.0 * self.inv_ramp >= T::one()
+                && cur.0 >= damped_vz * self.inv_cos[c + u]
+            {
+                fz += self.cum_p[u] - (hub_z + self.beta_t * hub_vz) * self.cum_q[u];
+                break;
+            }
+            if u == 0 {
+                fz += self.ray_force(outer, cur, outer) * self.cos[c];
+                break;
+            }
+            let f = self.ray_force(contact(u - 1), cur, outer);
+            fz += (f + f) * self.cos[c + u];
+            u -= 1;
+        }
+        fz
     }
 
     /// Half-width m of the rays that can touch a road whose top is `top` above the flat level,
@@ -526,6 +588,35 @@ impl<T: Real> TireT<T> {
             }
         })[1]
     }
+}
+
+/// The sums of the flat-road closed form (`TireT::cum_p`, `cum_q`) for ray stiffness `k_r`
+/// and design hub height `h0`: with A_j = R0 - h0 / cos_j and B_j = 1 / cos_j (a ray's
+/// deflection is A_j - z B_j, its rate -v_z B_j),
+/// P_j = cos_j ((k_r + 2 k_ir) A_j - k_ir (A_{j-1} + A_{j+1})), Q_j likewise with B.
+pub fn flat_road_sums(tire: &Tire, k_r: f64, h0: f64) -> (Vec<f64>, Vec<f64>) {
+    let th = ray_angles(tire);
+    let centre = (th.len() - 1) / 2;
+    let k_ir = tire.interradial_ratio * k_r;
+    let a = |j: usize| tire.unloaded_radius - h0 / th[j].cos();
+    let b = |j: usize| 1.0 / th[j].cos();
+    let ring = |v: &dyn Fn(usize) -> f64, j: usize| {
+        th[j].cos() * ((k_r + 2.0 * k_ir) * v(j) - k_ir * (v(j - 1) + v(j + 1)))
+    };
+    let (mut cum_p, mut cum_q) = (Vec::with_capacity(centre), Vec::with_capacity(centre));
+    for u in 0..centre {
+        let j = centre + u;
+        let (p, q) = (ring(&a, j), ring(&b, j));
+        // Ray c - u is ray c + u mirrored; the centre ray once.
+        let twice = if u == 0 { 1.0 } else { 2.0 };
+        let (p0, q0) = (
+            cum_p.last().copied().unwrap_or(0.0),
+            cum_q.last().copied().unwrap_or(0.0),
+        );
+        cum_p.push(p0 + twice * p);
+        cum_q.push(q0 + twice * q);
+    }
+    (cum_p, cum_q)
 }
 
 /// Result of the tire calibration.
@@ -741,6 +832,38 @@ mod tests {
             let c = t.centre();
             assert_eq!(t.flat_contact(c + m + 1, hub_z, vz).0, 0.0);
         }
+    }
+
+    #[test]
+    fn flat_road_closed_form_equals_the_general_walk() {
+        // Every hub height from deep compression to just touching, every vertical speed from
+        // fast compression to a rebound fast enough to clamp the inner rays, in f64 and f32.
+        let (m, t, _) = paper();
+        let t32 = TireT::<f32>::new(&m.params.tire, m.tire.k_r, m.tire.h0);
+        let mut band = 0;
+        for i in 0..=80 {
+            let z = -0.05 + 0.077 * i as f64 / 80.0;
+            for vz in [-4.0, -1.0, -0.2, 0.0, 0.05, 0.4, 1.3, 3.0, 12.0] {
+                let walk = |j| t.flat_contact(j, z, vz);
+                let general = t.hub_force(t.centre(), false, walk)[1];
+                let closed = t.flat_road_force(z, vz);
+                let scale = general.abs().max(1.0);
+                assert!(
+                    (closed - general).abs() < 1e-11 * scale,
+                    "z {z}, vz {vz}: {closed} vs {general}"
+                );
+                let walk32 = |j| t32.flat_contact(j, z as f32, vz as f32);
+                let general32 = t32.hub_force(t32.centre(), false, walk32)[1] as f64;
+                let closed32 = t32.flat_road_force(z as f32, vz as f32) as f64;
+                assert!(
+                    (closed32 - general).abs() < 2e-6 * scale.max(4844.0),
+                    "f32 z {z}, vz {vz}"
+                );
+                assert!((general32 - general).abs() < 2e-6 * scale.max(4844.0));
+                band += (general > 0.0) as usize;
+            }
+        }
+        assert!(band > 400, "{band}");
     }
 
     #[test]

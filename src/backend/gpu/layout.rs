@@ -99,7 +99,8 @@ pub struct GpuParams {
     pub ray_count: u32,
     /// Per ray: sin, cos, R0 cos - h0, 1 / cos.
     pub rays: [[f32; 4]; RAY_SLOTS],
-    /// Per ray: tan, h0 tan (where it meets the flat road's level), 0, 0.
+    /// Per ray: tan, h0 tan (where it meets the flat road's level); for ray c + u, the
+    /// flat-road sums `TireT::cum_p[u]`, `cum_q[u]` (0 elsewhere).
     pub rays_flat: [[f32; 4]; RAY_SLOTS],
 }
 
@@ -259,9 +260,14 @@ impl GpuParams {
         let t = &m.tire;
         let mut rays = [[0f32; 4]; RAY_SLOTS];
         let mut rays_flat = [[0f32; 4]; RAY_SLOTS];
+        let centre = t.centre();
         for j in 0..t.sin.len() {
             rays[j] = [t.sin[j], t.cos[j], t.flat[j], t.inv_cos[j]];
-            rays_flat[j] = [t.tan[j], t.h0_tan[j], 0.0, 0.0];
+            let sums = j
+                .checked_sub(centre)
+                .filter(|&u| u < t.cum_p.len())
+                .map_or([0.0; 2], |u| [t.cum_p[u], t.cum_q[u]]);
+            rays_flat[j] = [t.tan[j], t.h0_tan[j], sums[0], sums[1]];
         }
         let road = &m.road;
         let arcs = road
