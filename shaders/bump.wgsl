@@ -442,9 +442,9 @@ fn walk_flat(m: u32, hub: vec2<f32>, hub_vel: vec2<f32>) -> vec2<f32> {
     let damped_vz = P.beta_t * max(hub_vel.y, 0.0);
     var fz = 0.0;
     var u = m;
+    var outer = ray_flat_ring(u + 1u, hub, hub_vel);
+    var cur = ray_flat_ring(u, hub, hub_vel);
     loop {
-        let outer = ray_flat_ring(u + 1u, hub, hub_vel);
-        let cur = ray_flat_ring(u, hub, hub_vel);
         if (u < c && outer.x * P.inv_ramp >= 1.0 && cur.x >= damped_vz * P.rays[c + u].w) {
             let sums = P.rays_flat[c + u];
             fz += sums.z - (hub.y + P.beta_t * hub_vel.y) * sums.w;
@@ -454,69 +454,85 @@ fn walk_flat(m: u32, hub: vec2<f32>, hub_vel: vec2<f32>) -> vec2<f32> {
             fz += ray_force(outer, cur, outer) * P.rays[c].y;
             break;
         }
-        let f = ray_force(ray_flat_ring(u - 1u, hub, hub_vel), cur, outer);
+        let inner = ray_flat_ring(u - 1u, hub, hub_vel);
+        let f = ray_force(inner, cur, outer);
         fz += (f + f) * P.rays[c + u].y;
+        outer = cur;
+        cur = inner;
         u -= 1u;
     }
     return vec2<f32>(0.0, fz);
 }
 
-// The bump walk of tire.rs hub_force, outward from the centre ray on both sides at once (the
-// ray index is the same in every lane).
-fn walk_bump(m: u32, hub: vec2<f32>, hub_vel: vec2<f32>, px: f32) -> vec2<f32> {
-    let c = centre_ray();
-    let zero = vec2<f32>(0.0, 0.0);
+// The rays that can meet the bump, widened by one each side (tire.rs bump_band): (lo, hi),
+// lo > hi for none.
+fn bump_band(hub_z: f32, px: f32) -> vec2<u32> {
+    let last = P.ray_count - 1u;
+    let oz = hub_z + P.h0;
+    if (P.flat_first == 0u || !(oz > 0.0)) {
+        return vec2<u32>(0u, last);
+    }
+    let centre = f32(centre_ray());
+    let lo = max(floor(centre + atan((-P.foot_reach - px) / oz) / P.spacing) - 1.0, 0.0);
+    let hi = min(ceil(centre + atan((P.base + P.foot_reach - px) / oz) / P.spacing) + 1.0, f32(last));
+    return vec2<u32>(u32(lo), u32(hi));
+}
+
+// (delta_j, w_j) of ray j on flat road, zero past the last ray.
+fn ray_flat_or_none(j: u32, hub: vec2<f32>, hub_vel: vec2<f32>) -> vec2<f32> {
+    if (j >= P.ray_count) {
+        return vec2<f32>(0.0, 0.0);
+    }
+    return ray_flat(j, hub, hub_vel);
+}
+
+// (delta_j, w_j) of ray j on the road: the bump's within the band, else the flat road's.
+fn ray_on_road(j: u32, band: vec2<u32>, hub: vec2<f32>, hub_vel: vec2<f32>, px: f32) -> vec2<f32> {
+    if (j >= band.x && j <= band.y) {
+        return ray_bump(j, hub, hub_vel, px);
+    }
+    return ray_flat_or_none(j, hub, hub_vel);
+}
+
+// What the bump changes in the hub's force against the flat road's (tire.rs bump_correction):
+// over the band and its neighbours, each ray's force on the road less its force on flat road.
+fn walk_bump(hub: vec2<f32>, hub_vel: vec2<f32>, px: f32) -> vec2<f32> {
+    let band = bump_band(hub.y, px);
+    let first = select(band.x - 1u, 0u, band.x == 0u);
+    let last = min(band.y + 1u, P.ray_count - 1u);
+    var road_prev = vec2<f32>(0.0, 0.0);
+    var flat_prev = vec2<f32>(0.0, 0.0);
+    if (first > 0u) {
+        road_prev = ray_on_road(first - 1u, band, hub, hub_vel, px);
+        flat_prev = ray_flat_or_none(first - 1u, hub, hub_vel);
+    }
+    var road_cur = ray_on_road(first, band, hub, hub_vel, px);
+    var flat_cur = ray_flat_or_none(first, hub, hub_vel);
     var fx = 0.0;
     var fz = 0.0;
-    let mid = ray_bump(c, hub, hub_vel, px);
-    var r_next = zero;
-    var l_next = zero;
-    if (m >= 1u) {
-        r_next = ray_bump(c + 1u, hub, hub_vel, px);
-        l_next = ray_bump(c - 1u, hub, hub_vel, px);
-    }
-    let f = ray_force(l_next, mid, r_next);
-    fx -= f * P.rays[c].x;
-    fz += f * P.rays[c].y;
-    var r_prev = mid;
-    var l_prev = mid;
-    var r_cur = r_next;
-    var l_cur = l_next;
-    for (var u = 1u; u <= m; u++) {
-        r_next = zero;
-        l_next = zero;
-        if (u < m) {
-            r_next = ray_bump(c + u + 1u, hub, hub_vel, px);
-            l_next = ray_bump(c - u - 1u, hub, hub_vel, px);
-        }
-        let fr = ray_force(r_prev, r_cur, r_next);
-        let fl = ray_force(l_next, l_cur, l_prev);
-        let ray = P.rays[c + u];
-        fx -= (fr - fl) * ray.x;
-        fz += (fr + fl) * ray.y;
-        r_prev = r_cur;
-        l_prev = l_cur;
-        r_cur = r_next;
-        l_cur = l_next;
+    for (var j = first; j <= last; j++) {
+        let road_next = ray_on_road(j + 1u, band, hub, hub_vel, px);
+        let flat_next = ray_flat_or_none(j + 1u, hub, hub_vel);
+        let d = ray_force(road_prev, road_cur, road_next) - ray_force(flat_prev, flat_cur, flat_next);
+        let ray = P.rays[j];
+        fx -= d * ray.x;
+        fz += d * ray.y;
+        road_prev = road_cur;
+        flat_prev = flat_cur;
+        road_cur = road_next;
+        flat_cur = flat_next;
     }
     return vec2<f32>(fx, fz);
 }
 
-// Hub force (x, z) of the tire with the bump's start at road_x (dynamics.rs tire_force).
+// Hub force (x, z) of the tire with the bump's start at road_x (dynamics.rs tire_force): the
+// flat road's, and with the bump near what it changes.
 fn tire_force(road_x: f32, hub: vec2<f32>, hub_vel: vec2<f32>) -> vec2<f32> {
     let px = hub.x - road_x;
     let near = px > P.near_lo && px < P.near_hi;
-    var top = 0.0;
-    if (near) {
-        top = P.top;
-    }
-    let m = contact_half_width(hub.y, top);
-    var f = vec2<f32>(0.0, 0.0);
-    if (!near) {
-        f = walk_flat(m, hub, hub_vel);
-    }
+    var f = walk_flat(contact_half_width(hub.y, 0.0), hub, hub_vel);
     for (var k = once(near); k < 1u; k++) {
-        f = walk_bump(m, hub, hub_vel, px);
+        f += walk_bump(hub, hub_vel, px);
     }
     return f;
 }

@@ -337,13 +337,12 @@ pub fn tire_force<T: Real>(m: &ModelT<T>, road_x: T, hub: [T; 2], hub_vel: [T; 2
     let road = &m.road;
     let px = hub[0] - road_x;
     let near = px > road.near[0] && px < road.near[1];
+    let flat = tp.flat_road_force(hub[1], hub_vel[1]);
     if !near {
-        return [T::zero(), tp.flat_road_force(hub[1], hub_vel[1])];
+        return [T::zero(), flat];
     }
-    let half_width = tp.contact_half_width(hub[1], road.top);
-    tp.hub_force(half_width, false, |j| {
-        tp.ray_contact(road, j, hub, hub_vel, px, true)
-    })
+    let [fx, fz] = tp.bump_correction(road, hub, hub_vel, px);
+    [fx, flat + fz]
 }
 
 /// What one line element gives the carrier: its force and moment about B0, and its extension

@@ -358,9 +358,8 @@ impl<T: Real> TireT<T> {
         let damped_vz = self.beta_t * hub_vz.max(T::zero());
         let mut fz = T::zero();
         let mut u = self.contact_half_width(hub_z, T::zero());
+        let (mut outer, mut cur) = (contact(u + 1), contact(u));
         loop {
-            let outer = contact(u + 1);
-            let cur = contact(u);
             if u < c
                 && outer.0 * self.inv_ramp >= T::one()
                 && cur.0 >= damped_vz * self.inv_cos[c + u]
@@ -372,8 +371,10 @@ impl<T: Real> TireT<T> {
                 fz += self.ray_force(outer, cur, outer) * self.cos[c];
                 break;
             }
-            let f = self.ray_force(contact(u - 1), cur, outer);
+            let inner = contact(u - 1);
+            let f = self.ray_force(inner, cur, outer);
             fz += (f + f) * self.cos[c + u];
+            (outer, cur) = (cur, inner);
             u -= 1;
         }
         fz
@@ -517,6 +518,71 @@ impl<T: Real> TireT<T> {
         } else {
             T::zero()
         }
+    }
+
+    /// The rays that can meet the bump, as an index range widened by one ray each side: those
+    /// whose flat-road level point x_flat = px + oz tan(theta_j) lies on the bump's footprint
+    /// (oz the hub's height above the flat road). Every other ray meets the flat road first
+    /// (`RoadT::flat_first`); where that does not hold, every ray.
+    #[inline(always)]
+    pub fn bump_band(&self, road: &RoadT<T>, hub_z: T, px: T) -> (usize, usize) {
+        let last = self.sin.len() - 1;
+        let oz = hub_z + self.h0;
+        // (A hub at or below the road's level, or not a number, only in a diverging state.)
+        let above = oz > T::zero();
+        if !road.flat_first || !above {
+            return (0, last);
+        }
+        // Ray j points at angle (j - centre) spacing; lo > hi where no ray reaches the bump.
+        let centre = T::c(self.centre() as f64);
+        let ray = |x: T| centre + ((x - px) / oz).atan() / self.spacing;
+        let lo = (ray(-road.foot_reach).floor() - T::one()).max(T::zero());
+        let hi = (ray(road.base + road.foot_reach).ceil() + T::one()).min(T::c(last as f64));
+        (lo.to_usize().unwrap_or(0), hi.to_usize().unwrap_or(last))
+    }
+
+    /// What the bump changes in the hub's force (x, z) against the flat road's
+    /// ([`TireT::flat_road_force`]): over the band of rays that can meet it, and their
+    /// neighbours (whose forces share those rays' deflections), each ray's force with its true
+    /// contact less its force on flat road. Outside, both are the same.
+    #[inline(always)]
+    pub fn bump_correction(&self, road: &RoadT<T>, hub: [T; 2], hub_vel: [T; 2], px: T) -> [T; 2] {
+        let n = self.sin.len();
+        let zero = (T::zero(), T::zero());
+        let (lo, hi) = self.bump_band(road, hub[1], px);
+        let flat = |j: usize| {
+            if j < n {
+                self.flat_contact(j, hub[1], hub_vel[1])
+            } else {
+                zero
+            }
+        };
+        let on_road = |j: usize| {
+            if j >= lo && j <= hi {
+                self.ray_contact(road, j, hub, hub_vel, px, true)
+            } else {
+                flat(j)
+            }
+        };
+        let first = lo.saturating_sub(1);
+        let last = (hi + 1).min(n - 1);
+        let (mut road_prev, mut flat_prev) = if first > 0 {
+            (on_road(first - 1), flat(first - 1))
+        } else {
+            (zero, zero)
+        };
+        let (mut road_cur, mut flat_cur) = (on_road(first), flat(first));
+        let (mut fx, mut fz) = (T::zero(), T::zero());
+        for j in first..=last {
+            let (road_next, flat_next) = (on_road(j + 1), flat(j + 1));
+            let d = self.ray_force(road_prev, road_cur, road_next)
+                - self.ray_force(flat_prev, flat_cur, flat_next);
+            fx -= d * self.sin[j];
+            fz += d * self.cos[j];
+            (road_prev, flat_prev) = (road_cur, flat_cur);
+            (road_cur, flat_cur) = (road_next, flat_next);
+        }
+        [fx, fz]
     }
 
     /// Hub force (x, z) of the rays centre-m..=centre+m, given each ray's contact by
@@ -864,6 +930,52 @@ mod tests {
             }
         }
         assert!(band > 400, "{band}");
+    }
+
+    #[test]
+    fn bump_band_correction_equals_the_general_walk() {
+        // The flat road's closed form plus the correction over the band of rays that can meet
+        // the bump, against every ray's contact walked in full, across the bump's approach,
+        // passage and departure.
+        let (m, t, r) = paper();
+        let general = |z: f64, vz: f64, vx: f64, px: f64| {
+            let w = t.contact_half_width(z, r.top);
+            t.hub_force(w, false, |j| {
+                t.ray_contact(&r, j, [0.0, z], [vx, vz], px, true)
+            })
+        };
+        let mut touched = 0;
+        for i in 0..=150 {
+            let px = r.near[0] + (r.near[1] - r.near[0]) * i as f64 / 150.0;
+            for (z, vz, vx) in [
+                (0.0, 0.0, 0.0),
+                (0.015, 0.8, -0.2),
+                (-0.01, -1.5, 0.3),
+                (0.03, 2.5, 0.0),
+            ] {
+                let want = general(z, vz, vx, px);
+                let flat = t.flat_road_force(z, vz);
+                let [fx, fz] = t.bump_correction(&r, [0.0, z], [vx, vz], px);
+                let scale = want[1].abs().max(1.0);
+                assert!(
+                    (fx - want[0]).abs() < 1e-10 * scale,
+                    "px {px} z {z}: fx {fx} vs {}",
+                    want[0]
+                );
+                assert!(
+                    (flat + fz - want[1]).abs() < 1e-10 * scale,
+                    "px {px} z {z}: fz {} vs {}",
+                    flat + fz,
+                    want[1]
+                );
+                touched += (fx.abs() > 1.0) as usize;
+            }
+        }
+        assert!(touched > 100, "{touched}");
+        // The band is narrow away from the bump's footprint.
+        let (lo, hi) = t.bump_band(&r, 0.0, -0.2);
+        assert!(lo > t.centre() && hi - lo < 30, "{lo}..{hi}");
+        let _ = m;
     }
 
     #[test]

@@ -19,10 +19,12 @@ const SOFTWARE_LOOP_BUDGET: u32 = 65_535;
 
 /// Most steps one submission may hold on a software adapter: the loop iterations of one step
 /// must fit the budget, with a margin of 2. Per right-hand side (four a step): the flat-road
-/// walk and the bump walk over at most every ray of one side, the `once` loop between them and
-/// the element loop; per sample the divergence check's element loop and the statistics loop.
+/// walk (at most every ray of one side and the centre), the `once` loop of the bump and its
+/// band (at most every ray), and the element loop; per sample the divergence check's element
+/// loop and the statistics loop.
 pub fn software_steps_limit(ray_count: usize) -> u32 {
-    let per_rhs = 2 * (ray_count as u32 / 2 + 2) + 1 + 6;
+    let rays = ray_count as u32;
+    let per_rhs = (rays / 2 + 1) + 1 + rays + 6;
     let per_step = 4 * per_rhs + 6 + 5 + 1;
     (SOFTWARE_LOOP_BUDGET / per_step / 2).max(1)
 }
