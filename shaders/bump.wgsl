@@ -425,13 +425,12 @@ fn ray_force(prev: vec2<f32>, cur: vec2<f32>, next: vec2<f32>) -> f32 {
     return 0.0;
 }
 
-// (delta_j, w_j) of ray c + u on flat road, zero past the last ray.
-fn ray_flat_ring(u: u32, hub: vec2<f32>, hub_vel: vec2<f32>) -> vec2<f32> {
-    let c = centre_ray();
-    if (u > c) {
+// (delta_j, w_j) of ray j on flat road, zero past the last ray.
+fn ray_flat_or_none(j: u32, hub: vec2<f32>, hub_vel: vec2<f32>) -> vec2<f32> {
+    if (j >= P.ray_count) {
         return vec2<f32>(0.0, 0.0);
     }
-    return ray_flat(c + u, hub, hub_vel);
+    return ray_flat(j, hub, hub_vel);
 }
 
 // The hub's force on flat road (tire.rs flat_road_force): from the edge of contact inward each
@@ -442,8 +441,8 @@ fn walk_flat(m: u32, hub: vec2<f32>, hub_vel: vec2<f32>) -> vec2<f32> {
     let damped_vz = P.beta_t * max(hub_vel.y, 0.0);
     var fz = 0.0;
     var u = m;
-    var outer = ray_flat_ring(u + 1u, hub, hub_vel);
-    var cur = ray_flat_ring(u, hub, hub_vel);
+    var outer = ray_flat_or_none(c + u + 1u, hub, hub_vel);
+    var cur = ray_flat_or_none(c + u, hub, hub_vel);
     loop {
         if (u < c && outer.x * P.inv_ramp >= 1.0 && cur.x >= damped_vz * P.rays[c + u].w) {
             let sums = P.rays_flat[c + u];
@@ -454,7 +453,7 @@ fn walk_flat(m: u32, hub: vec2<f32>, hub_vel: vec2<f32>) -> vec2<f32> {
             fz += ray_force(outer, cur, outer) * P.rays[c].y;
             break;
         }
-        let inner = ray_flat_ring(u - 1u, hub, hub_vel);
+        let inner = ray_flat_or_none(c + u - 1u, hub, hub_vel);
         let f = ray_force(inner, cur, outer);
         fz += (f + f) * P.rays[c + u].y;
         outer = cur;
@@ -476,14 +475,6 @@ fn bump_band(hub_z: f32, px: f32) -> vec2<u32> {
     let lo = max(floor(centre + atan((-P.foot_reach - px) / oz) / P.spacing) - 1.0, 0.0);
     let hi = min(ceil(centre + atan((P.base + P.foot_reach - px) / oz) / P.spacing) + 1.0, f32(last));
     return vec2<u32>(u32(lo), u32(hi));
-}
-
-// (delta_j, w_j) of ray j on flat road, zero past the last ray.
-fn ray_flat_or_none(j: u32, hub: vec2<f32>, hub_vel: vec2<f32>) -> vec2<f32> {
-    if (j >= P.ray_count) {
-        return vec2<f32>(0.0, 0.0);
-    }
-    return ray_flat(j, hub, hub_vel);
 }
 
 // (delta_j, w_j) of ray j on the road: the bump's within the band, else the flat road's.

@@ -398,10 +398,9 @@ impl<T: Real> TireT<T> {
         }
     }
 
-    /// Deflection delta_j and damped rate w_j = c_j d delta_j/dt of ray j (MODEL.md 4.4).
-    /// `hub` and `hub_vel` are the hub's (x, z) displacement from design and velocity; `px`
-    /// the hub's x relative to the bump's start; `near` whether the bump lies under the rays'
-    /// reach.
+    /// Deflection delta_j and damped rate w_j = c_j d delta_j/dt of ray j on the road with the
+    /// bump (MODEL.md 4.4). `hub` and `hub_vel` are the hub's (x, z) displacement from design
+    /// and velocity; `px` the hub's x relative to the bump's start.
     #[inline(always)]
     pub fn ray_contact(
         &self,
@@ -410,12 +409,7 @@ impl<T: Real> TireT<T> {
         hub: [T; 2],
         hub_vel: [T; 2],
         px: T,
-        near: bool,
     ) -> (T, T) {
-        if !near {
-            // Flat road only: the common case, kept short.
-            return self.flat_contact(j, hub[1], hub_vel[1]);
-        }
         let (s, c) = (self.sin[j], self.cos[j]);
         // Where the ray meets the flat road's level, and how far it is from there to the hub.
         let x_flat = px + (hub[1] * self.tan[j] + self.h0_tan[j]);
@@ -559,7 +553,7 @@ impl<T: Real> TireT<T> {
         };
         let on_road = |j: usize| {
             if j >= lo && j <= hi {
-                self.ray_contact(road, j, hub, hub_vel, px, true)
+                self.ray_contact(road, j, hub, hub_vel, px)
             } else {
                 flat(j)
             }
@@ -825,7 +819,7 @@ mod tests {
             for hub_z in [0.0, 0.02, 0.04] {
                 let oz = hub_z + h0;
                 for j in 0..t.sin.len() {
-                    let (delta, _) = t.ray_contact(&r, j, [0.0, hub_z], [0.0, 0.0], px, true);
+                    let (delta, _) = t.ray_contact(&r, j, [0.0, hub_z], [0.0, 0.0], px);
                     let rho = first_hit_by_marching(ev, t.sin[j], t.cos[j], px, oz);
                     let want = (t.r0 - rho).max(0.0);
                     assert!(
@@ -839,7 +833,7 @@ mod tests {
         assert!(seen > 100, "few rays touched the bump: {seen}");
         // By hand: straight down over the rising flank, the apex and the falling flank.
         let c = t.centre();
-        let down = |px: f64| t.r0 - t.ray_contact(&r, c, [0.0, 0.0], [0.0, 0.0], px, true).0;
+        let down = |px: f64| t.r0 - t.ray_contact(&r, c, [0.0, 0.0], [0.0, 0.0], px).0;
         let slope = ev.bump_height / half;
         assert!((down(0.05) - (h0 - slope * 0.05)).abs() < 1e-12);
         assert!((down(0.15) - (h0 - slope * (base - 0.15))).abs() < 1e-12);
@@ -862,7 +856,7 @@ mod tests {
             for j in [t.centre() - 7, t.centre(), t.centre() + 5] {
                 let at = |dt: f64| {
                     let hub = [vx * dt, 0.01 + vz * dt];
-                    t.ray_contact(&r, j, hub, [vx, vz], px + (vx + v) * dt, true)
+                    t.ray_contact(&r, j, hub, [vx, vz], px + (vx + v) * dt)
                 };
                 let (delta, w) = at(0.0);
                 if delta <= 1e-3 {
@@ -940,9 +934,7 @@ mod tests {
         let (m, t, r) = paper();
         let general = |z: f64, vz: f64, vx: f64, px: f64| {
             let w = t.contact_half_width(z, r.top);
-            t.hub_force(w, false, |j| {
-                t.ray_contact(&r, j, [0.0, z], [vx, vz], px, true)
-            })
+            t.hub_force(w, false, |j| t.ray_contact(&r, j, [0.0, z], [vx, vz], px))
         };
         let mut touched = 0;
         for i in 0..=150 {
