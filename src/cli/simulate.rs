@@ -47,10 +47,7 @@ pub(super) fn run(
         }
     }
     if inputs.json {
-        let source = Source {
-            backend: backend.describe(),
-            precision: backend.precision(),
-        };
+        let source = Source::of(&*backend);
         let row = ResultRow::new(0, &eval, &model.params.design, &source);
         inputs.print_json(&row.to_json());
         return Ok(());

@@ -90,10 +90,7 @@ pub fn gpu_vs_cpu(
     let c = timed(&mut cpu, model, designs, &*progress("cpu"))?;
     let space = &model.params.design;
     let rows = |b: &dyn Backend, evals| {
-        let source = Source {
-            backend: b.describe(),
-            precision: b.precision(),
-        };
+        let source = Source::of(b);
         ResultRow::batch(evals, space, &source)
     };
     let agree = agreement(&rows(gpu, &g.evaluations), &rows(&cpu, &c.evaluations));

@@ -133,6 +133,16 @@ pub struct Source {
     pub precision: Precision,
 }
 
+impl Source {
+    /// The source of rows that `backend` evaluated.
+    pub fn of(backend: &dyn crate::backend::Backend) -> Self {
+        Self {
+            backend: backend.describe(),
+            precision: backend.precision(),
+        }
+    }
+}
+
 impl ResultRow {
     /// The row of a K&C evaluation alone (no bump event).
     pub fn kc_only(

@@ -343,10 +343,7 @@ pub fn verify(
     let space = &model.params.design;
     let run = |b: &mut dyn Backend, label: &str| -> Result<Vec<ResultRow>, BackendError> {
         let evals = b.evaluate(model, designs, &*progress(label))?;
-        let source = Source {
-            backend: b.describe(),
-            precision: b.precision(),
-        };
+        let source = Source::of(b);
         Ok(ResultRow::batch(&evals, space, &source))
     };
     let g = run(gpu, "gpu f32")?;
