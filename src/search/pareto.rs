@@ -102,8 +102,9 @@ pub fn crowding_distance(points: &[Vec<f64>], front: &[usize]) -> Vec<f64> {
     }
     let m = points[front[0]].len();
     let mut order: Vec<usize> = (0..n).collect();
-    for obj in 0..m {
-        let val = |k: usize| points[front[k]][obj];
+    let column = |obj: usize| -> Vec<f64> { front.iter().map(|&i| points[i][obj]).collect() };
+    for col in (0..m).map(column) {
+        let val = |k: usize| col[k];
         order.sort_by(|&a, &b| val(a).total_cmp(&val(b)).then(front[a].cmp(&front[b])));
         let lo = val(order[0]);
         let hi = val(order[n - 1]);
