@@ -46,11 +46,13 @@ pub fn simulate_batch<T: Real>(
 
 impl Backend for CpuBackend {
     fn describe(&self) -> String {
-        format!(
-            "cpu (rayon, {}, {} threads)",
-            self.precision.name(),
-            rayon::current_num_threads()
-        )
+        // No thread count: the text goes into every result row, and rows must not depend on
+        // how many threads computed them.
+        format!("cpu (rayon, {})", self.precision.name())
+    }
+
+    fn threads(&self) -> Option<usize> {
+        Some(rayon::current_num_threads())
     }
 
     fn precision(&self) -> Precision {

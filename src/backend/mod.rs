@@ -74,11 +74,17 @@ pub enum BackendError {
 
 /// Evaluates batches of designs; one outcome per design, in order.
 pub trait Backend {
-    /// What runs the batch, e.g. `cpu (rayon, f64, 2 threads)` or the GPU adapter.
+    /// What runs the batch, e.g. `cpu (rayon, f64)` or the GPU adapter; the
+    /// same for any thread count, since it is written into result rows.
     fn describe(&self) -> String;
 
     /// The float type of its results.
     fn precision(&self) -> Precision;
+
+    /// The CPU threads it evaluates on, where that is what it scales with.
+    fn threads(&self) -> Option<usize> {
+        None
+    }
 
     /// Evaluates every design of `designs` for `model`.
     fn evaluate(

@@ -6,6 +6,7 @@ mod bench;
 mod kc;
 mod modes;
 mod simulate;
+mod sweep;
 mod verify;
 
 use std::io::IsTerminal;
@@ -113,6 +114,34 @@ pub enum Command {
         #[arg(long, default_value_t = 3)]
         rounds: usize,
     },
+    /// A sampled design space (a sweep file: a scenario plus [sweep]) evaluated into a Parquet
+    /// dataset, one part per batch; then its summary and figures.
+    Sweep {
+        /// The sweep file (TOML), e.g. sweeps/smoke.toml.
+        file: PathBuf,
+        /// Results directory (default: results/<file stem>).
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        #[arg(long, value_enum, default_value = "auto")]
+        backend: BackendArg,
+        /// Continue a sweep in DIR: parts present are kept, the rest is evaluated.
+        #[arg(long)]
+        resume: bool,
+        /// Evaluate only shard I of N (batch b belongs to shard b mod N), e.g. 0/4.
+        #[arg(long, value_name = "I/N")]
+        shard: Option<String>,
+        /// Also write every row as DIR/_results.csv.
+        #[arg(long)]
+        csv: bool,
+    },
+    /// The summary and figures of a results directory (every shard's parts).
+    Summarize {
+        /// The results directory of a sweep.
+        dir: PathBuf,
+        /// Also write every row as DIR/_results.csv.
+        #[arg(long)]
+        csv: bool,
+    },
 }
 
 /// How a command failed.
@@ -201,6 +230,34 @@ impl Inputs {
 }
 
 fn run(cli: &Cli) -> Result<(), CliError> {
+    // Sweeps read their scenario from the sweep file.
+    match &cli.command {
+        Command::Sweep {
+            file,
+            out,
+            backend,
+            resume,
+            shard,
+            csv,
+        } => {
+            if cli.scenario.is_some() {
+                return Err(CliError::Input(
+                    "--scenario: a sweep file holds its own scenario; edit it there".into(),
+                ));
+            }
+            return sweep::run(&sweep::SweepArgs {
+                file,
+                out: out.as_deref(),
+                backend: (*backend).into(),
+                resume: *resume,
+                shard: shard.as_deref(),
+                csv: *csv,
+                json: cli.json,
+            });
+        }
+        Command::Summarize { dir, csv } => return sweep::summarize(dir, *csv, cli.json),
+        _ => {}
+    }
     let inputs = Inputs::new(cli)?;
     match &cli.command {
         Command::Kc { design } => kc::run(&inputs, &inputs.design(design)?),
@@ -224,6 +281,7 @@ fn run(cli: &Cli) -> Result<(), CliError> {
             backend,
             rounds,
         } => bench::run(&inputs, *n, *seed, (*backend).into(), *rounds),
+        Command::Sweep { .. } | Command::Summarize { .. } => unreachable!("handled above"),
     }
 }
 
@@ -270,7 +328,10 @@ pub(crate) fn bars(label: &str) -> Box<dyn Progress> {
 /// Builds the backend a command asked for and says which one runs (stderr).
 pub(crate) fn open_backend(choice: BackendChoice) -> Result<Box<dyn Backend>, CliError> {
     let b = backend::select(choice).map_err(|e| CliError::Failed(format!("--backend: {e}")))?;
-    eprintln!("backend: {}", b.describe());
+    match b.threads() {
+        Some(n) => eprintln!("backend: {}, {n} threads", b.describe()),
+        None => eprintln!("backend: {}", b.describe()),
+    }
     Ok(b)
 }
 

@@ -1,8 +1,11 @@
-//! Loops over batches: the result row every output is made of, verification of the GPU
-//! kernel against the CPU reference, and the throughput measurements of `bench`.
+//! Loops over batches: the result row every output is made of, the Parquet results store,
+//! global sweeps, verification of the GPU kernel against the CPU reference, and the
+//! throughput measurements of `bench`.
 
 pub mod bench;
 pub mod row;
+pub mod store;
+pub mod sweep;
 pub mod verify;
 
 use std::time::Instant;

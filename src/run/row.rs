@@ -121,7 +121,7 @@ pub struct ResultRow {
     /// The bump event; absent where it was not run.
     #[serde(flatten)]
     pub dynamic: Option<DynamicRow>,
-    /// What evaluated it, e.g. `cpu (rayon, f64, 2 threads)`.
+    /// What evaluated it, e.g. `cpu (rayon, f64)`.
     pub backend: String,
     pub precision: Precision,
 }
@@ -218,53 +218,62 @@ impl ResultRow {
 fn numeric_outputs() -> &'static [String] {
     static NAMES: std::sync::OnceLock<Vec<String>> = std::sync::OnceLock::new();
     NAMES.get_or_init(|| {
-        use crate::model::EventOutputs;
-        let c = CriterionResult {
-            response: 0.0,
-            range: [0.0, 0.0],
-            in_range: false,
-            residual: 0.0,
-        };
-        let space = DesignSpace::default();
-        let full = Evaluation {
-            design: Design::baseline(&space),
-            kc: KcResult {
-                r1: c,
-                r2: c,
-                r3: c,
-                r5: c,
-                longitudinal_compliance: 0.0,
-            },
-            dynamic: Outcome::Ok(EventOutputs {
-                r4: 0.0,
-                var_a_z: 0.0,
-                peak_abs_a_x: 0.0,
-                tire_fz_min: 0.0,
-                tire_fz_max: 0.0,
-                tire_fz_std: 0.0,
-                module_ext_min: 0.0,
-                module_ext_max: 0.0,
-                bumper_engaged: false,
-                rebound_engaged: false,
-                rod_peak_tension: [0.0; 5],
-            }),
-        };
-        let source = Source {
-            backend: String::new(),
-            precision: Precision::F64,
-        };
-        ResultRow::new(0, &full, &space, &source)
+        full_row_template()
             .columns()
             .into_iter()
             .filter(|(name, v)| {
                 v.is_number()
                     && name != "index"
+                    && name != "diverged_at_step"
                     && !name.starts_with("design_")
                     && !name.contains("range_deg")
             })
             .map(|(name, _)| name)
             .collect()
     })
+}
+
+/// A row with every field filled, the dynamic ones included (which no real row has: an event
+/// either diverged or has outputs): the template that column names and types are read from.
+/// Whole numbers are integers in its JSON, every other number a fraction.
+pub(crate) fn full_row_template() -> ResultRow {
+    let c = CriterionRow {
+        response_deg: 0.5,
+        range_deg: [0.5, 0.5],
+        in_range: false,
+        residual: 0.5,
+    };
+    let x = Some(0.5);
+    ResultRow {
+        index: 1,
+        design_kn_per_mm: [0.5; 5],
+        design_u: [0.5; 5],
+        criteria: CriteriaRow {
+            r1: c.clone(),
+            r2: c.clone(),
+            r3: c.clone(),
+            r5: c,
+        },
+        longitudinal_compliance_mm_per_kn: 0.5,
+        dynamic: Some(DynamicRow {
+            status: String::new(),
+            diverged_at_step: Some(1),
+            diverged_reason: Some(String::new()),
+            r4: x,
+            var_a_z_m2_per_s4: x,
+            peak_abs_a_x_m_per_s2: x,
+            tire_fz_min_n: x,
+            tire_fz_max_n: x,
+            tire_fz_std_n: x,
+            module_extension_min_mm: x,
+            module_extension_max_mm: x,
+            bumper_engaged: Some(false),
+            rebound_engaged: Some(false),
+            rod_peak_tension_n: Some([0.5; 5]),
+        }),
+        backend: String::new(),
+        precision: Precision::F64,
+    }
 }
 
 fn flatten(prefix: &str, v: &Value, out: &mut Vec<(String, Value)>) {

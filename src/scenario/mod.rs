@@ -32,6 +32,8 @@ mod tests;
 use std::path::Path;
 
 pub use error::{ScenarioError, Violation};
+/// TOML value helpers shared with the readers of extension tables (`[sweep]`).
+pub(crate) use parse::{describe, number};
 
 use crate::model::objectives::Objectives;
 use crate::model::params::Params;
@@ -58,7 +60,22 @@ pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
 
 /// Parses a scenario from `text`; `origin` (the file name) heads every message.
 pub fn parse(text: &str, origin: &str) -> Result<Scenario, ScenarioError> {
-    parse::read(text, origin)
+    parse::read(text, origin, &[])
+}
+
+/// Parses the scenario part of a file that also holds other top-level tables (a sweep file's
+/// `[sweep]`): the tables named in `extensions` are skipped, for the caller to read.
+pub fn parse_extended(
+    text: &str,
+    origin: &str,
+    extensions: &[&str],
+) -> Result<Scenario, ScenarioError> {
+    parse::read(text, origin, extensions)
+}
+
+/// Line and column (1-based) of byte `pos` of `text`, as scenario errors give them.
+pub fn line_column(text: &str, pos: usize) -> (usize, usize) {
+    parse::line_column(text, pos)
 }
 
 /// Checks every value of `s` against its rule and every relation between values; the error

@@ -10,8 +10,13 @@ use super::error::{ScenarioError, Violation, section_list};
 use super::fields::{self, Draft, Field, Key, Kind, Section};
 use super::rules::{self, Finding};
 
-/// Parses `text` (the file `origin`) into a scenario.
-pub(super) fn read(text: &str, origin: &str) -> Result<Scenario, ScenarioError> {
+/// Parses `text` (the file `origin`) into a scenario; the top-level tables named in
+/// `extensions` are left to the caller (a sweep file's `[sweep]`).
+pub(super) fn read(
+    text: &str,
+    origin: &str,
+    extensions: &[&str],
+) -> Result<Scenario, ScenarioError> {
     let tree = DeTable::parse(text).map_err(|e| ScenarioError::Syntax {
         origin: origin.into(),
         location: e.span().map(|s| line_column(text, s.start)),
@@ -24,6 +29,7 @@ pub(super) fn read(text: &str, origin: &str) -> Result<Scenario, ScenarioError> 
         draft: Draft::default(),
         findings: Vec::new(),
         unstored: Vec::new(),
+        extensions,
     };
     reader.root(root)?;
     let Reader {
@@ -91,6 +97,8 @@ struct Reader<'a> {
     findings: Vec<Finding>,
     /// Their keys, which keep their defaults and are not checked again.
     unstored: Vec<Key>,
+    /// Top-level tables read by someone else.
+    extensions: &'a [&'a str],
 }
 
 impl Reader<'_> {
@@ -110,6 +118,9 @@ impl Reader<'_> {
     fn root(&mut self, root: &DeTable<'_>) -> Result<(), ScenarioError> {
         for (key, value) in in_file_order(root) {
             let name = key.get_ref().as_ref();
+            if self.extensions.contains(&name) {
+                continue;
+            }
             match (fields::section(name), value.get_ref()) {
                 (Some(section), DeValue::Table(table)) => self.table(section, "", table)?,
                 (Some(_), other) => {
@@ -329,7 +340,7 @@ fn expected(section: &Section, prefix: &str) -> String {
 }
 
 /// A TOML number (a float or an integer) as f64.
-fn number(v: &DeValue<'_>) -> Result<f64, String> {
+pub(crate) fn number(v: &DeValue<'_>) -> Result<f64, String> {
     match v {
         DeValue::Float(f) => {
             let text = f.as_str();
@@ -353,7 +364,7 @@ fn number(v: &DeValue<'_>) -> Result<f64, String> {
 }
 
 /// A value's type as serde words it: `string "316"`, `floating point `121.0``.
-fn describe(v: &DeValue<'_>) -> String {
+pub(crate) fn describe(v: &DeValue<'_>) -> String {
     match v {
         DeValue::String(s) => format!("string {:?}", s.as_ref()),
         DeValue::Integer(i) => format!("integer `{i}`"),
@@ -382,7 +393,7 @@ pub(super) fn key_span(root: &DeTable<'_>, key: Key) -> Option<usize> {
 }
 
 /// 1-based line and column (in characters) of byte offset `pos` of `text`.
-fn line_column(text: &str, pos: usize) -> (usize, usize) {
+pub(super) fn line_column(text: &str, pos: usize) -> (usize, usize) {
     let pos = pos.min(text.len());
     let before = &text[..text.floor_char_boundary(pos)];
     let line = before.matches('\n').count() + 1;

@@ -1,0 +1,238 @@
+//! `silentblock sweep FILE` and `silentblock summarize DIR`: a sampled design space evaluated
+//! into a Parquet dataset, then its summary and figures.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+
+use super::{CliError, open_backend};
+use crate::backend::{BackendChoice, Progress};
+use crate::report::atomic_write;
+use crate::run::sweep::summary::{self, Summary};
+use crate::run::sweep::{self, Manifest, RunOptions, Shard, SweepError, spec};
+
+/// What `sweep` was asked.
+pub(super) struct SweepArgs<'a> {
+    pub file: &'a Path,
+    pub out: Option<&'a Path>,
+    pub backend: BackendChoice,
+    pub resume: bool,
+    pub shard: Option<&'a str>,
+    pub csv: bool,
+    pub json: bool,
+}
+
+/// The directory results go to when `--out` is not given: `results/<file stem>`.
+fn default_out(file: &Path) -> PathBuf {
+    let stem = file
+        .file_stem()
+        .map_or("sweep".into(), |s| s.to_string_lossy());
+    Path::new("results").join(stem.as_ref())
+}
+
+pub(super) fn run(a: &SweepArgs) -> Result<(), CliError> {
+    let shard = match a.shard {
+        Some(s) => Shard::parse(s).map_err(CliError::Input)?,
+        None => Shard::ALL,
+    };
+    let file = spec::load(a.file).map_err(|e| CliError::Input(e.to_string()))?;
+    let out = a.out.map_or_else(|| default_out(a.file), Path::to_path_buf);
+    let mut backend = open_backend(a.backend)?;
+    let options = RunOptions {
+        out: out.clone(),
+        resume: a.resume,
+        shard,
+    };
+    let s = &file.spec;
+    eprintln!(
+        "sweep {}: {} designs x {} event(s), {} sampler, {} parts of {}{}",
+        file.origin,
+        s.count,
+        s.events.len(),
+        s.sampler.name(),
+        s.batches(),
+        s.batch,
+        if shard == Shard::ALL {
+            String::new()
+        } else {
+            format!(", shard {}/{}", shard.index, shard.count)
+        }
+    );
+    let bar = DesignBar::new(a.json);
+    let report = sweep::run(&file, backend.as_mut(), &options, &bar).map_err(sweep_error)?;
+    drop(bar);
+    eprintln!(
+        "{} parts written, {} present already; {} candidates in {:.1} s: {:.1} candidates/s",
+        report.parts_written,
+        report.parts_skipped,
+        report.candidates,
+        report.seconds,
+        report.candidates_per_second
+    );
+    if shard != Shard::ALL {
+        // A shard's summary would be of a part of the sweep: `summarize` reads every shard.
+        if a.json {
+            println!("{}", serde_json::json!({ "run": report, "out": out }));
+        } else {
+            println!(
+                "shard {}/{} done in {}; `silentblock summarize {}` once every shard is",
+                shard.index,
+                shard.count,
+                out.display(),
+                out.display()
+            );
+        }
+        return Ok(());
+    }
+    let (summary, files) = summarize_dir(&out, a.csv)?;
+    if a.json {
+        println!(
+            "{}",
+            serde_json::json!({ "run": report, "summary": summary, "files": files })
+        );
+    } else {
+        print!("{}", summary::text(&summary));
+        println!("results in {}", out.display());
+    }
+    Ok(())
+}
+
+pub(super) fn summarize(dir: &Path, csv: bool, json: bool) -> Result<(), CliError> {
+    let (summary, files) = summarize_dir(dir, csv)?;
+    if json {
+        println!(
+            "{}",
+            serde_json::json!({ "summary": summary, "files": files })
+        );
+    } else {
+        print!("{}", summary::text(&summary));
+        if summary.parts_present < summary.parts {
+            println!(
+                "  ({} parts missing: the sweep or one of its shards has not finished)",
+                summary.parts - summary.parts_present
+            );
+        }
+    }
+    Ok(())
+}
+
+/// Reads every part in `dir`, writes `summary.json`, the figures and (with `csv`)
+/// `results.csv` next to them, and returns the summary and the files written.
+fn summarize_dir(dir: &Path, csv: bool) -> Result<(Summary, Vec<PathBuf>), CliError> {
+    let manifest = Manifest::read(dir).map_err(|e| CliError::Input(e.to_string()))?;
+    let layout = sweep::layout();
+    let table = layout
+        .read_dir(dir)
+        .map_err(|e| CliError::Failed(e.to_string()))?;
+    let (present, _) = sweep::coverage(dir, manifest.batches).map_err(sweep_error)?;
+    let (summary, designs, flags) = summary::summarize(&manifest, &table, present)
+        .map_err(|e| CliError::Failed(format!("{}: {e}", dir.display())))?;
+    let mut files = Vec::new();
+    let write = |path: PathBuf, bytes: &[u8], files: &mut Vec<PathBuf>| {
+        atomic_write(&path, bytes)
+            .map_err(|e| CliError::Failed(format!("{}: {e}", path.display())))?;
+        files.push(path);
+        Ok::<(), CliError>(())
+    };
+    let text = serde_json::to_string_pretty(&summary).expect("a summary serializes");
+    write(dir.join("_summary.json"), text.as_bytes(), &mut files)?;
+    if csv {
+        write(
+            dir.join("_results.csv"),
+            table.to_csv().as_bytes(),
+            &mut files,
+        )?;
+    }
+    // PLOTS-PENDING files.extend(figures(dir, &manifest, &summary, &designs, &flags)?);
+    let _ = (&designs, &flags);
+    Ok((summary, files))
+}
+
+/// The sweep's figures, in `dir/plots`.
+#[cfg(any())]
+fn figures(
+    dir: &Path,
+    manifest: &Manifest,
+    summary: &Summary,
+    designs: &[summary::DesignSummary],
+    flags: &[bool],
+) -> Result<Vec<PathBuf>, CliError> {
+    use crate::report::sweep_plots::{PlotPoint, SweepFigures, write_sweep_figures};
+    let plots = dir.join("_plots");
+    std::fs::create_dir_all(&plots)
+        .map_err(|e| CliError::Failed(format!("{}: {e}", plots.display())))?;
+    let points: Vec<PlotPoint> = designs
+        .iter()
+        .zip(flags)
+        .map(|(d, &nd)| PlotPoint {
+            criteria: d.criteria,
+            compliance_mm_per_kn: d.compliance_mm_per_kn,
+            design_kn_per_mm: d.design_kn_per_mm,
+            non_dominated: nd,
+        })
+        .collect();
+    let s = &manifest.sweep;
+    let grid = (s.sampler == crate::search::sample::Sampler::Grid && s.dims() == 2)
+        .then(|| [s.points_per_axis[0], s.points_per_axis[1]]);
+    let title = format!(
+        "{}: {} designs ({} ok){}",
+        manifest.sweep_file,
+        summary.designs,
+        summary.ok,
+        if summary.events > 1 {
+            format!(", r4 worst of {} events", summary.events)
+        } else {
+            String::new()
+        }
+    );
+    let fig = SweepFigures {
+        title: &title,
+        points: &points,
+        varied: &s.vary,
+        grid,
+    };
+    write_sweep_figures(&plots, &fig).map_err(|e| CliError::Failed(e.to_string()))
+}
+
+fn sweep_error(e: SweepError) -> CliError {
+    match e {
+        SweepError::Refused { .. } | SweepError::Exists { .. } | SweepError::Manifest { .. } => {
+            CliError::Input(e.to_string())
+        }
+        other => CliError::Failed(other.to_string()),
+    }
+}
+
+/// The sweep's progress on stderr: designs done of the run's, rate and ETA; hidden when
+/// stderr is not a terminal or the output is JSON.
+struct DesignBar(indicatif::ProgressBar);
+
+impl DesignBar {
+    fn new(json: bool) -> Self {
+        let pb = if std::io::stderr().is_terminal() && !json {
+            indicatif::ProgressBar::new(1)
+        } else {
+            indicatif::ProgressBar::hidden()
+        };
+        pb.set_style(
+            indicatif::ProgressStyle::with_template(
+                "sweep [{bar:40}] {pos}/{len} designs {per_sec} eta {eta}",
+            )
+            .expect("valid template")
+            .progress_chars("=> "),
+        );
+        Self(pb)
+    }
+}
+
+impl Progress for DesignBar {
+    fn update(&self, done: u64, total: u64) {
+        self.0.set_length(total.max(1));
+        self.0.set_position(done);
+    }
+}
+
+impl Drop for DesignBar {
+    fn drop(&mut self) {
+        self.0.finish_and_clear();
+    }
+}

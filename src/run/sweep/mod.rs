@@ -1,0 +1,465 @@
+//! Global sweeps: the samples of a sweep file evaluated batch by batch on a backend, every
+//! design on every event, each finished batch stored as one Parquet part, so that a sweep can
+//! be killed and resumed, and sharded over machines that share the results directory.
+//!
+//! A batch (samples `b * batch ..`) belongs to shard `b mod N`: shards need no coordination,
+//! and a part holds the same rows whichever shard or run wrote it. While the backend computes
+//! batch b + 1, a writer thread builds the rows of batch b and writes its part.
+
+pub mod spec;
+pub mod summary;
+
+use std::path::{Path, PathBuf};
+use std::sync::mpsc;
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
+
+use super::row::{ResultRow, Source};
+use super::store::{Cell, ColType, Layout, StoreError, parts};
+use crate::backend::{Backend, BackendError, Evaluation, Precision, Progress};
+use crate::model::Design;
+use crate::report::atomic_write;
+use crate::search::sample;
+pub use spec::{SweepFile, SweepSpec};
+
+/// The manifest's name in a results directory (a leading `_`, like every file there that is
+/// not a part, so that pyarrow and pandas read the directory as a dataset).
+pub const MANIFEST: &str = "_manifest.json";
+
+/// The format tag of the manifest.
+pub const FORMAT: &str = "silentblock-sweep/1";
+
+/// The columns a sweep puts before the result row's: which event the row is of.
+pub const KEY_COLUMNS: [(&str, ColType); 4] = [
+    ("event", ColType::U64),
+    ("event_speed_km_h", ColType::F64),
+    ("event_bump_height_mm", ColType::F64),
+    ("event_bump_base_mm", ColType::F64),
+];
+
+/// The layout of a sweep's part files.
+pub fn layout() -> Layout {
+    Layout::new(&KEY_COLUMNS)
+}
+
+/// What a results directory holds: everything that decides its rows. A run joins or resumes a
+/// directory only when its own manifest is the same.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Manifest {
+    pub format: String,
+    /// The program's version that wrote it.
+    pub version: String,
+    /// The sweep file as given on the command line.
+    pub sweep_file: String,
+    /// FNV-1a 64 of the scenario (as written back by the scenario format) and the sweep.
+    pub fingerprint: String,
+    pub precision: Precision,
+    /// Number of part files when every shard is done.
+    pub batches: usize,
+    pub sweep: SweepSpec,
+}
+
+impl Manifest {
+    /// The manifest of `file` evaluated at `precision`.
+    pub fn of(file: &SweepFile, precision: Precision) -> Self {
+        Self {
+            format: FORMAT.into(),
+            version: env!("CARGO_PKG_VERSION").into(),
+            sweep_file: file.origin.clone(),
+            fingerprint: fingerprint(file),
+            precision,
+            batches: file.spec.batches(),
+            sweep: file.spec.clone(),
+        }
+    }
+
+    /// Reads `dir`'s manifest.
+    pub fn read(dir: &Path) -> Result<Self, SweepError> {
+        let path = dir.join(MANIFEST);
+        let text = std::fs::read_to_string(&path).map_err(|source| SweepError::Io {
+            path: path.clone(),
+            source,
+        })?;
+        serde_json::from_str(&text).map_err(|e| SweepError::Manifest {
+            path,
+            message: e.to_string(),
+        })
+    }
+
+    /// Why a directory holding `self` cannot take rows of `other`, field by field; empty when
+    /// it can.
+    fn differences(&self, other: &Manifest) -> Vec<String> {
+        let mut out = Vec::new();
+        let mut differ = |what: &str, a: String, b: String| {
+            if a != b {
+                out.push(format!("{what}: {a} in the directory, {b} now"));
+            }
+        };
+        differ("format", self.format.clone(), other.format.clone());
+        differ(
+            "seed",
+            self.sweep.seed.to_string(),
+            other.sweep.seed.to_string(),
+        );
+        differ(
+            "precision",
+            self.precision.name().into(),
+            other.precision.name().into(),
+        );
+        differ(
+            "sampler",
+            self.sweep.sampler.name().into(),
+            other.sweep.sampler.name().into(),
+        );
+        differ(
+            "count",
+            self.sweep.count.to_string(),
+            other.sweep.count.to_string(),
+        );
+        differ(
+            "batch",
+            self.sweep.batch.to_string(),
+            other.sweep.batch.to_string(),
+        );
+        if out.is_empty() && self.fingerprint != other.fingerprint {
+            out.push(format!(
+                "the scenario or [sweep] table changed (fingerprint {} in the directory, {} now)",
+                self.fingerprint, other.fingerprint
+            ));
+        }
+        out
+    }
+}
+
+/// FNV-1a 64 of the canonical scenario text and the sweep spec: equal for files that give the
+/// same rows (comments and layout do not count).
+pub fn fingerprint(file: &SweepFile) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let spec = serde_json::to_string(&file.spec).expect("a spec serializes");
+    for byte in crate::scenario::to_toml(&file.scenario)
+        .bytes()
+        .chain(spec.bytes())
+    {
+        h ^= u64::from(byte);
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    format!("{h:016x}")
+}
+
+/// Shard `index` of `count`: the batches b with b mod count == index.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Shard {
+    pub index: usize,
+    pub count: usize,
+}
+
+impl Shard {
+    /// The whole sweep.
+    pub const ALL: Shard = Shard { index: 0, count: 1 };
+
+    /// Parses `I/N` (0 <= I < N).
+    pub fn parse(s: &str) -> Result<Self, String> {
+        let bad = || format!("--shard {s:?}: expected I/N with 0 <= I < N, e.g. 0/4");
+        let (i, n) = s.split_once('/').ok_or_else(bad)?;
+        let (index, count) = (
+            i.trim().parse::<usize>().map_err(|_| bad())?,
+            n.trim().parse::<usize>().map_err(|_| bad())?,
+        );
+        if count == 0 || index >= count {
+            return Err(bad());
+        }
+        Ok(Self { index, count })
+    }
+
+    /// Whether batch `b` is this shard's.
+    pub fn owns(&self, b: usize) -> bool {
+        b % self.count == self.index
+    }
+}
+
+/// How a sweep is run.
+#[derive(Clone, Debug)]
+pub struct RunOptions {
+    pub out: PathBuf,
+    /// Continue a directory that holds parts of this sweep, skipping them.
+    pub resume: bool,
+    pub shard: Shard,
+}
+
+/// Why a sweep could not run. `Refused` and `Exists` are the user's to fix (exit 2).
+#[derive(Debug, thiserror::Error)]
+pub enum SweepError {
+    #[error("{}: {source}", path.display())]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{}: not a sweep manifest: {message}", path.display())]
+    Manifest { path: PathBuf, message: String },
+    #[error(
+        "{}: holds another sweep, so its rows cannot be added to:\n  {}\n(use another --out, or delete the directory)",
+        dir.display(),
+        differences.join("\n  ")
+    )]
+    Refused {
+        dir: PathBuf,
+        differences: Vec<String>,
+    },
+    #[error(
+        "{}: already holds {present} of this run's {owned} parts; --resume continues it",
+        dir.display()
+    )]
+    Exists {
+        dir: PathBuf,
+        present: usize,
+        owned: usize,
+    },
+    #[error(transparent)]
+    Store(#[from] StoreError),
+    #[error(transparent)]
+    Backend(#[from] BackendError),
+}
+
+/// What a run did.
+#[derive(Clone, Debug, Serialize)]
+pub struct RunReport {
+    /// Parts this run wrote.
+    pub parts_written: usize,
+    /// Parts of this run's share that were present already (resumed).
+    pub parts_skipped: usize,
+    /// Designs evaluated by this run, times the events.
+    pub candidates: usize,
+    pub seconds: f64,
+    /// Evaluated candidates per second of wall time (rows written included).
+    pub candidates_per_second: f64,
+    /// Seconds inside the backend's `evaluate`.
+    pub evaluate_seconds: f64,
+    pub backend: String,
+}
+
+/// The name of batch `b`'s part file.
+pub fn part_name(b: usize) -> String {
+    format!("part-{b:06}.parquet")
+}
+
+/// The designs of a sweep, in sample order.
+pub fn designs(spec: &SweepSpec) -> Vec<Design> {
+    sample::points(
+        spec.sampler,
+        spec.dims(),
+        spec.count,
+        spec.seed,
+        &spec.points_per_axis,
+    )
+    .iter()
+    .map(|u| spec.design(u))
+    .collect()
+}
+
+/// Runs this shard's batches of `file` on `backend` into `options.out`.
+/// `progress` receives (designs done, designs of this run).
+pub fn run(
+    file: &SweepFile,
+    backend: &mut dyn Backend,
+    options: &RunOptions,
+    progress: &dyn Progress,
+) -> Result<RunReport, SweepError> {
+    let t0 = Instant::now();
+    let dir = &options.out;
+    let io = |path: &Path| {
+        let path = path.to_path_buf();
+        move |source| SweepError::Io { path, source }
+    };
+    std::fs::create_dir_all(dir).map_err(io(dir))?;
+    let manifest = Manifest::of(file, backend.precision());
+    let manifest_path = dir.join(MANIFEST);
+    if manifest_path.exists() {
+        let held = Manifest::read(dir)?;
+        let differences = held.differences(&manifest);
+        if !differences.is_empty() {
+            return Err(SweepError::Refused {
+                dir: dir.clone(),
+                differences,
+            });
+        }
+    } else {
+        let text = serde_json::to_string_pretty(&manifest).expect("a manifest serializes");
+        atomic_write(&manifest_path, text.as_bytes()).map_err(io(&manifest_path))?;
+    }
+
+    let spec = &file.spec;
+    let owned: Vec<usize> = (0..spec.batches())
+        .filter(|&b| options.shard.owns(b))
+        .collect();
+    let present: Vec<usize> = owned
+        .iter()
+        .copied()
+        .filter(|&b| dir.join(part_name(b)).exists())
+        .collect();
+    if !options.resume && !present.is_empty() {
+        return Err(SweepError::Exists {
+            dir: dir.clone(),
+            present: present.len(),
+            owned: owned.len(),
+        });
+    }
+    if options.resume && options.shard == Shard::ALL {
+        remove_stale_temporaries(dir);
+    }
+    let todo: Vec<usize> = owned
+        .iter()
+        .copied()
+        .filter(|b| !present.contains(b))
+        .collect();
+    let designs = designs(spec);
+    let total: usize = todo.iter().map(|&b| spec.batch_range(b).len()).sum();
+    progress.update(0, total as u64);
+
+    let source = Source::of(backend);
+    let metadata = vec![
+        (
+            "silentblock.manifest".to_string(),
+            serde_json::to_string(&manifest).expect("a manifest serializes"),
+        ),
+        ("silentblock.backend".to_string(), source.backend.clone()),
+    ];
+    let layout = layout();
+    let mut evaluate_seconds = 0.0;
+    let mut done = 0usize;
+    let (send, receive) = mpsc::sync_channel::<(usize, Vec<Vec<Evaluation>>)>(1);
+    let written = std::thread::scope(|scope| -> Result<usize, SweepError> {
+        let writer = scope.spawn(|| -> Result<usize, SweepError> {
+            let mut n = 0;
+            for (b, per_event) in receive {
+                let rows = batch_rows(file, b, &per_event, &source);
+                let table = layout.table(&rows).map_err(|message| StoreError::Format {
+                    path: dir.join(part_name(b)),
+                    message,
+                })?;
+                layout.write_part(&dir.join(part_name(b)), &table, &metadata)?;
+                n += 1;
+            }
+            Ok(n)
+        });
+        let mut failure = None;
+        for &b in &todo {
+            let range = spec.batch_range(b);
+            let batch = &designs[range.clone()];
+            let mut per_event = Vec::with_capacity(file.models.len());
+            let t = Instant::now();
+            for (e, model) in file.models.iter().enumerate() {
+                let inner = Within {
+                    outer: progress,
+                    done,
+                    size: batch.len(),
+                    part: e,
+                    parts: file.models.len(),
+                    total,
+                };
+                match backend.evaluate(model, batch, &inner) {
+                    Ok(evals) => per_event.push(evals),
+                    Err(err) => {
+                        failure = Some(SweepError::Backend(err));
+                        break;
+                    }
+                }
+            }
+            evaluate_seconds += t.elapsed().as_secs_f64();
+            if failure.is_some() || send.send((b, per_event)).is_err() {
+                // The writer stopped (its error is returned below) or the backend failed.
+                break;
+            }
+            done += batch.len();
+            progress.update(done as u64, total as u64);
+        }
+        drop(send);
+        let written = writer.join().expect("the part writer does not panic");
+        match failure {
+            Some(err) => Err(err),
+            None => written,
+        }
+    })?;
+    let seconds = t0.elapsed().as_secs_f64();
+    let candidates = done * file.models.len();
+    Ok(RunReport {
+        parts_written: written,
+        parts_skipped: present.len(),
+        candidates,
+        seconds,
+        candidates_per_second: candidates as f64 / seconds.max(1e-12),
+        evaluate_seconds,
+        backend: source.backend,
+    })
+}
+
+/// The rows of batch `b`: sample by sample, each on every event.
+fn batch_rows(
+    file: &SweepFile,
+    b: usize,
+    per_event: &[Vec<Evaluation>],
+    source: &Source,
+) -> Vec<(Vec<Cell>, ResultRow)> {
+    let space = &file.scenario.params.design;
+    let range = file.spec.batch_range(b);
+    let mut rows = Vec::with_capacity(range.len() * per_event.len());
+    for (i, sample) in range.enumerate() {
+        for (e, evals) in per_event.iter().enumerate() {
+            let ev = &file.spec.events[e];
+            let keys = vec![
+                Cell::U64(Some(e as u64)),
+                Cell::F64(Some(ev.speed_km_h)),
+                Cell::F64(Some(ev.bump_height_mm)),
+                Cell::F64(Some(ev.bump_base_mm)),
+            ];
+            rows.push((
+                keys,
+                ResultRow::new(sample as u64, &evals[i], space, source),
+            ));
+        }
+    }
+    rows
+}
+
+/// Removes the temporary files of parts that a killed run left behind (only where one
+/// process owns the directory: another shard's part in flight looks the same).
+fn remove_stale_temporaries(dir: &Path) {
+    if let Ok(entries) = std::fs::read_dir(dir) {
+        for e in entries.flatten() {
+            let name = e.file_name();
+            let name = name.to_string_lossy();
+            if name.starts_with(".part-") && name.contains(".parquet.tmp-") {
+                let _ = std::fs::remove_file(e.path());
+            }
+        }
+    }
+}
+
+/// Progress inside one batch as designs of the whole run.
+struct Within<'a> {
+    outer: &'a dyn Progress,
+    done: usize,
+    size: usize,
+    part: usize,
+    parts: usize,
+    total: usize,
+}
+
+impl Progress for Within<'_> {
+    fn update(&self, done: u64, total: u64) {
+        let fraction = (self.part as f64 + done as f64 / total.max(1) as f64) / self.parts as f64;
+        let at = self.done + (fraction * self.size as f64) as usize;
+        self.outer.update(at as u64, self.total as u64);
+    }
+}
+
+/// Every part present in `dir` that belongs to a sweep of `batches` parts, and which are
+/// missing.
+pub fn coverage(dir: &Path, batches: usize) -> Result<(usize, Vec<usize>), SweepError> {
+    let present: std::collections::BTreeSet<PathBuf> = parts(dir)?.into_iter().collect();
+    let missing: Vec<usize> = (0..batches)
+        .filter(|&b| !present.contains(&dir.join(part_name(b))))
+        .collect();
+    Ok((batches - missing.len(), missing))
+}

@@ -1,0 +1,755 @@
+//! Sweep files: a scenario file plus a `[sweep]` table that says which rods vary, over what
+//! bounds and scale, how they are sampled, and on which bump events every design is run.
+//!
+//! ```toml
+//! [sweep]
+//! vary = ["k1", "k2", "k3", "k4", "k5"]  # the design variables sampled (default: all five)
+//! bounds_kn_per_mm = [0.14, 14.0]        # one pair for all, or one pair per variable
+//! fixed_kn_per_mm = [5, 8, 1.5, 3, 1.5]  # the rods not varied (default: [design] baseline)
+//! scale = "log"                          # "log" (default) or "linear"
+//! sampler = "sobol"                      # "sobol", "lhs", "grid" or "random"
+//! count = 4096                           # designs (grid: the product of points_per_axis)
+//! points_per_axis = 9                    # grid only: one count for all, or one per variable
+//! seed = 1
+//! batch = 1024                           # designs per part file
+//! [[sweep.events]]                       # each design runs on every event (default: [event])
+//! speed_km_h = 40.0                      # each key defaults to [event]'s
+//! bump_height_mm = 30.0
+//! bump_base_mm = 200.0
+//! ```
+//!
+//! Every key is listed once in [`KEYS`] and [`EVENT_KEYS`]; errors name the file, line and
+//! column, the field and its value, like the scenario's.
+
+use serde::{Deserialize, Serialize};
+use toml::Spanned;
+use toml::de::{DeTable, DeValue};
+
+use crate::model::params::{KN_PER_MM, MM, RODS};
+use crate::model::{Design, Model};
+use crate::scenario::{self, Scenario, ScenarioError, Violation, describe, line_column, number};
+use crate::search::sample::Sampler;
+
+/// The name of the sweep's table in a sweep file.
+pub const TABLE: &str = "sweep";
+
+/// The most samples one sweep may hold (their points are generated in memory).
+pub const MAX_COUNT: usize = 1 << 24;
+
+/// The keys of `[sweep]` with what each holds, in file order.
+pub const KEYS: &[(&str, &str)] = &[
+    (
+        "vary",
+        "the rods sampled, e.g. [\"k1\", \"k3\"]; default all five",
+    ),
+    (
+        "bounds_kn_per_mm",
+        "[lo, hi] for every varied rod, or one [lo, hi] per varied rod; default [design] bounds",
+    ),
+    (
+        "fixed_kn_per_mm",
+        "k1..k5 of the rods not varied; default [design] baseline",
+    ),
+    (
+        "scale",
+        "\"log\" (default) or \"linear\" between the bounds",
+    ),
+    (
+        "sampler",
+        "\"sobol\" (default), \"lhs\", \"grid\" or \"random\"",
+    ),
+    (
+        "count",
+        "number of designs; for a grid the product of points_per_axis",
+    ),
+    (
+        "points_per_axis",
+        "grid only: one count for all axes or one per varied rod",
+    ),
+    ("seed", "seed of the sampler (whole number >= 0); default 1"),
+    (
+        "batch",
+        "designs per part file (a unit of resumption); default 1024",
+    ),
+    (
+        "events",
+        "[[sweep.events]] tables: the bump events every design runs on",
+    ),
+];
+
+/// The keys of one `[[sweep.events]]` table; each defaults to the file's `[event]` value.
+pub const EVENT_KEYS: &[(&str, &str)] = &[
+    ("speed_km_h", "forward speed, km/h"),
+    ("bump_height_mm", "bump height, mm"),
+    ("bump_base_mm", "bump base length, mm"),
+];
+
+/// How a varied rod's stiffness follows its unit-cube coordinate u.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Scale {
+    /// k = lo (hi/lo)^u: each decade equally likely (MODEL.md section 2).
+    Log,
+    /// k = lo + u (hi - lo).
+    Linear,
+}
+
+/// One bump event of a sweep, in the file's units.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EventSpec {
+    pub speed_km_h: f64,
+    pub bump_height_mm: f64,
+    pub bump_base_mm: f64,
+}
+
+/// A checked `[sweep]` table, in the file's units (kN/mm), as the manifest records it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SweepSpec {
+    /// Varied rods, 0-based, in file order.
+    pub vary: Vec<usize>,
+    /// [lo, hi] per varied rod, kN/mm.
+    pub bounds_kn_per_mm: Vec<[f64; 2]>,
+    /// k1..k5, kN/mm; the varied entries are ignored.
+    pub fixed_kn_per_mm: [f64; RODS],
+    pub scale: Scale,
+    pub sampler: Sampler,
+    pub count: usize,
+    /// Grid only: points per varied rod.
+    pub points_per_axis: Vec<usize>,
+    pub seed: u64,
+    pub batch: usize,
+    /// At least one.
+    pub events: Vec<EventSpec>,
+}
+
+/// A sweep file: its scenario, its sweep, and one model per event.
+#[derive(Clone, Debug)]
+pub struct SweepFile {
+    /// Where it came from (names errors and the manifest).
+    pub origin: String,
+    pub scenario: Scenario,
+    pub spec: SweepSpec,
+    /// The scenario's model with each event's speed and bump, in event order.
+    pub models: Vec<Model>,
+}
+
+/// Reads a sweep file.
+pub fn load(path: &std::path::Path) -> Result<SweepFile, ScenarioError> {
+    let origin = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Read {
+        path: origin.clone(),
+        source,
+    })?;
+    parse(&text, &origin)
+}
+
+/// Parses a sweep file's text; `origin` heads every message.
+pub fn parse(text: &str, origin: &str) -> Result<SweepFile, ScenarioError> {
+    let scenario = scenario::parse_extended(text, origin, &[TABLE])?;
+    let tree = DeTable::parse(text).map_err(|e| ScenarioError::Syntax {
+        origin: origin.into(),
+        location: e.span().map(|s| line_column(text, s.start)),
+        message: e.message().to_string(),
+    })?;
+    let Some((key, table)) = tree.get_ref().get_key_value(TABLE) else {
+        return Err(ScenarioError::Type {
+            origin: origin.into(),
+            location: None,
+            field: format!("[{TABLE}]"),
+            message: "a sweep file needs a [sweep] table (see sweeps/smoke.toml)".into(),
+        });
+    };
+    let reader = Reader {
+        text,
+        origin,
+        table_pos: key.span().start,
+    };
+    let DeValue::Table(table) = table.get_ref() else {
+        return Err(reader.type_error(table.span().start, format!("[{TABLE}]"), "a table"));
+    };
+    let spec = reader.spec(table, &scenario)?;
+    let models = spec
+        .events
+        .iter()
+        .enumerate()
+        .map(|(i, e)| reader.event_model(&scenario, e, i, table))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(SweepFile {
+        origin: origin.into(),
+        scenario,
+        spec,
+        models,
+    })
+}
+
+impl SweepSpec {
+    /// The number of unit-cube dimensions sampled.
+    pub fn dims(&self) -> usize {
+        self.vary.len()
+    }
+
+    /// The design at unit-cube point `u` (one coordinate per varied rod, in [0,1]).
+    pub fn design(&self, u: &[f64]) -> Design {
+        let mut k = self.fixed_kn_per_mm.map(|x| x * KN_PER_MM);
+        for ((&rod, &[lo, hi]), &x) in self.vary.iter().zip(&self.bounds_kn_per_mm).zip(u) {
+            let x = x.clamp(0.0, 1.0);
+            let value = match self.scale {
+                Scale::Log => lo * (hi / lo).powf(x),
+                Scale::Linear => lo + x * (hi - lo),
+            };
+            k[rod] = value * KN_PER_MM;
+        }
+        Design::unchecked(k)
+    }
+
+    /// Number of part files (batches).
+    pub fn batches(&self) -> usize {
+        self.count.div_ceil(self.batch)
+    }
+
+    /// Sample indices of batch `b`.
+    pub fn batch_range(&self, b: usize) -> std::ops::Range<usize> {
+        b * self.batch..((b + 1) * self.batch).min(self.count)
+    }
+}
+
+struct Reader<'a> {
+    text: &'a str,
+    origin: &'a str,
+    /// Where `[sweep]` starts: the location of errors about a key it lacks.
+    table_pos: usize,
+}
+
+type Entry<'t, 'i> = (
+    &'t Spanned<std::borrow::Cow<'i, str>>,
+    &'t Spanned<DeValue<'i>>,
+);
+
+impl Reader<'_> {
+    fn at(&self, pos: usize) -> Option<(usize, usize)> {
+        Some(line_column(self.text, pos))
+    }
+
+    fn type_error(&self, pos: usize, field: String, expected: &str) -> ScenarioError {
+        ScenarioError::Type {
+            origin: self.origin.into(),
+            location: self.at(pos),
+            field,
+            message: format!("expected {expected}"),
+        }
+    }
+
+    fn invalid(&self, pos: usize, field: &str, value: String, rule: String) -> ScenarioError {
+        ScenarioError::Invalid {
+            origin: self.origin.into(),
+            violations: vec![Violation {
+                field: field.into(),
+                value,
+                rule,
+                location: self.at(pos),
+            }],
+        }
+    }
+
+    fn unknown(&self, pos: usize, table: &str, name: &str, keys: &[(&str, &str)]) -> ScenarioError {
+        let names: Vec<String> = keys.iter().map(|(k, _)| format!("`{k}`")).collect();
+        ScenarioError::UnknownField {
+            origin: self.origin.into(),
+            location: self.at(pos),
+            table: table.into(),
+            name: name.into(),
+            expected: format!("expected one of {}", names.join(", ")),
+        }
+    }
+
+    fn num(&self, field: &str, v: &Spanned<DeValue<'_>>) -> Result<f64, ScenarioError> {
+        let x = number(v.get_ref()).map_err(|m| ScenarioError::Type {
+            origin: self.origin.into(),
+            location: self.at(v.span().start),
+            field: field.into(),
+            message: m,
+        })?;
+        if !x.is_finite() {
+            return Err(self.invalid(
+                v.span().start,
+                field,
+                x.to_string(),
+                "must be a finite number".into(),
+            ));
+        }
+        Ok(x)
+    }
+
+    fn whole(&self, field: &str, v: &Spanned<DeValue<'_>>, min: u64) -> Result<u64, ScenarioError> {
+        let DeValue::Integer(i) = v.get_ref() else {
+            let what = describe(v.get_ref());
+            return Err(ScenarioError::Type {
+                origin: self.origin.into(),
+                location: self.at(v.span().start),
+                field: field.into(),
+                message: format!("invalid type: {what}, expected a whole number"),
+            });
+        };
+        let n = i64::from_str_radix(i.as_str(), i.radix()).ok();
+        match n.and_then(|n| u64::try_from(n).ok()) {
+            Some(n) if n >= min => Ok(n),
+            _ => Err(self.invalid(
+                v.span().start,
+                field,
+                i.to_string(),
+                format!("must be a whole number >= {min}"),
+            )),
+        }
+    }
+
+    fn word<'t>(&self, field: &str, v: &'t Spanned<DeValue<'_>>) -> Result<&'t str, ScenarioError> {
+        match v.get_ref() {
+            DeValue::String(s) => Ok(s.as_ref()),
+            other => Err(ScenarioError::Type {
+                origin: self.origin.into(),
+                location: self.at(v.span().start),
+                field: field.into(),
+                message: format!("invalid type: {}, expected a string", describe(other)),
+            }),
+        }
+    }
+
+    fn array<'t, 'i>(
+        &self,
+        field: &str,
+        v: &'t Spanned<DeValue<'i>>,
+    ) -> Result<&'t [Spanned<DeValue<'i>>], ScenarioError> {
+        match v.get_ref() {
+            DeValue::Array(items) => Ok(items),
+            other => Err(ScenarioError::Type {
+                origin: self.origin.into(),
+                location: self.at(v.span().start),
+                field: field.into(),
+                message: format!("invalid type: {}, expected an array", describe(other)),
+            }),
+        }
+    }
+
+    fn entries<'t, 'i>(table: &'t DeTable<'i>) -> Vec<Entry<'t, 'i>> {
+        let mut entries: Vec<_> = table.iter().collect();
+        entries.sort_by_key(|(k, _)| k.span().start);
+        entries
+    }
+
+    fn spec(&self, table: &DeTable<'_>, scenario: &Scenario) -> Result<SweepSpec, ScenarioError> {
+        let space = &scenario.params.design;
+        let box_kn = space.bounds.map(|b| b / KN_PER_MM);
+        let mut vary: Vec<usize> = (0..RODS).collect();
+        let mut bounds: Option<(usize, Vec<[f64; 2]>, bool)> = None;
+        let mut fixed = space.baseline.map(|k| k / KN_PER_MM);
+        let mut scale = Scale::Log;
+        let mut sampler = Sampler::Sobol;
+        let mut count: Option<(usize, u64)> = None;
+        let mut per_axis: Option<(usize, Vec<usize>, bool)> = None;
+        let mut seed = 1;
+        let mut batch = 1024;
+        let mut events = Vec::new();
+        let f = |k: &str| format!("[{TABLE}] {k}");
+        for (key, value) in Self::entries(table) {
+            let name = key.get_ref().as_ref();
+            let pos = value.span().start;
+            match name {
+                "vary" => {
+                    vary.clear();
+                    for (i, item) in self.array(&f(name), value)?.iter().enumerate() {
+                        let field = format!("{}[{i}]", f(name));
+                        let w = self.word(&field, item)?;
+                        let rod = ["k1", "k2", "k3", "k4", "k5"].iter().position(|k| *k == w);
+                        match rod {
+                            Some(r) if !vary.contains(&r) => vary.push(r),
+                            Some(_) => {
+                                return Err(self.invalid(
+                                    item.span().start,
+                                    &field,
+                                    format!("{w:?}"),
+                                    "each rod at most once".into(),
+                                ));
+                            }
+                            None => {
+                                return Err(self.invalid(
+                                    item.span().start,
+                                    &field,
+                                    format!("{w:?}"),
+                                    "must be one of \"k1\" .. \"k5\"".into(),
+                                ));
+                            }
+                        }
+                    }
+                    if vary.is_empty() {
+                        return Err(self.invalid(
+                            pos,
+                            &f(name),
+                            "[]".into(),
+                            "names at least one rod".into(),
+                        ));
+                    }
+                }
+                "bounds_kn_per_mm" => {
+                    let items = self.array(&f(name), value)?;
+                    let nested = items
+                        .first()
+                        .is_some_and(|i| matches!(i.get_ref(), DeValue::Array(_)));
+                    let mut pairs = Vec::new();
+                    if nested {
+                        for (i, item) in items.iter().enumerate() {
+                            pairs.push(self.pair(&format!("{}[{i}]", f(name)), item)?);
+                        }
+                    } else {
+                        pairs.push(self.pair(&f(name), value)?);
+                    }
+                    bounds = Some((pos, pairs, nested));
+                }
+                "fixed_kn_per_mm" => {
+                    let items = self.array(&f(name), value)?;
+                    if items.len() != RODS {
+                        return Err(self.type_error(
+                            pos,
+                            f(name),
+                            "an array of 5 numbers (k1..k5)",
+                        ));
+                    }
+                    for (i, item) in items.iter().enumerate() {
+                        let field = format!("{}[{i}]", f(name));
+                        let x = self.num(&field, item)?;
+                        if !(box_kn[0]..=box_kn[1]).contains(&x) {
+                            return Err(self.invalid(
+                                item.span().start,
+                                &field,
+                                x.to_string(),
+                                format!(
+                                    "must lie in the design box {}..{} kN/mm",
+                                    box_kn[0], box_kn[1]
+                                ),
+                            ));
+                        }
+                        fixed[i] = x;
+                    }
+                }
+                "scale" => {
+                    scale = match self.word(&f(name), value)? {
+                        "log" => Scale::Log,
+                        "linear" => Scale::Linear,
+                        w => {
+                            return Err(self.invalid(
+                                pos,
+                                &f(name),
+                                format!("{w:?}"),
+                                "must be \"log\" or \"linear\"".into(),
+                            ));
+                        }
+                    }
+                }
+                "sampler" => {
+                    let w = self.word(&f(name), value)?;
+                    sampler = Sampler::from_name(w).ok_or_else(|| {
+                        self.invalid(
+                            pos,
+                            &f(name),
+                            format!("{w:?}"),
+                            "must be \"sobol\", \"lhs\", \"grid\" or \"random\"".into(),
+                        )
+                    })?;
+                }
+                "count" => count = Some((pos, self.whole(&f(name), value, 1)?)),
+                "points_per_axis" => {
+                    let list = match value.get_ref() {
+                        DeValue::Array(items) => items
+                            .iter()
+                            .enumerate()
+                            .map(|(i, item)| {
+                                self.whole(&format!("{}[{i}]", f(name)), item, 1)
+                                    .map(|n| n as usize)
+                            })
+                            .collect::<Result<Vec<_>, _>>()?,
+                        _ => vec![self.whole(&f(name), value, 1)? as usize],
+                    };
+                    let each = matches!(value.get_ref(), DeValue::Array(_));
+                    per_axis = Some((pos, list, each));
+                }
+                "seed" => seed = self.whole(&f(name), value, 0)?,
+                "batch" => {
+                    batch = self.whole(&f(name), value, 1)?.min(MAX_COUNT as u64) as usize;
+                }
+                "events" => {
+                    let DeValue::Array(items) = value.get_ref() else {
+                        return Err(self.type_error(
+                            pos,
+                            f(name),
+                            "an array of tables ([[sweep.events]])",
+                        ));
+                    };
+                    for (i, item) in items.iter().enumerate() {
+                        events.push(self.event(item, i, scenario)?);
+                    }
+                    if events.is_empty() {
+                        return Err(self.invalid(
+                            pos,
+                            &f(name),
+                            "[]".into(),
+                            "holds at least one event (or leave it out)".into(),
+                        ));
+                    }
+                }
+                other => {
+                    return Err(self.unknown(key.span().start, &format!("[{TABLE}]"), other, KEYS));
+                }
+            }
+        }
+
+        let bounds_kn_per_mm = match bounds {
+            None => vec![box_kn; vary.len()],
+            Some((pos, pairs, nested)) => {
+                let field = f("bounds_kn_per_mm");
+                if nested && pairs.len() != vary.len() {
+                    return Err(self.invalid(
+                        pos,
+                        &field,
+                        format!("{} pairs", pairs.len()),
+                        format!(
+                            "one [lo, hi] pair per varied rod ({}) or a single pair",
+                            vary.len()
+                        ),
+                    ));
+                }
+                let pairs = if nested {
+                    pairs
+                } else {
+                    vec![pairs[0]; vary.len()]
+                };
+                for p in &pairs {
+                    if !(p[0] < p[1] && p[0] >= box_kn[0] && p[1] <= box_kn[1]) {
+                        return Err(self.invalid(
+                            pos,
+                            &field,
+                            format!("[{}, {}]", p[0], p[1]),
+                            format!(
+                                "needs lo < hi inside the design box {}..{} kN/mm",
+                                box_kn[0], box_kn[1]
+                            ),
+                        ));
+                    }
+                }
+                pairs
+            }
+        };
+
+        let points_per_axis = match (sampler, per_axis) {
+            (Sampler::Grid, None) => {
+                return Err(self.invalid(
+                    0,
+                    &f("points_per_axis"),
+                    "(not set)".into(),
+                    "the grid sampler needs points_per_axis".into(),
+                ));
+            }
+            (Sampler::Grid, Some((pos, list, each))) => {
+                if each && list.len() != vary.len() {
+                    return Err(self.invalid(
+                        pos,
+                        &f("points_per_axis"),
+                        format!("{} entries", list.len()),
+                        format!(
+                            "one count per varied rod ({}) or a single count",
+                            vary.len()
+                        ),
+                    ));
+                }
+                if each {
+                    list
+                } else {
+                    vec![list[0]; vary.len()]
+                }
+            }
+            (_, Some((pos, list, _))) => {
+                return Err(self.invalid(
+                    pos,
+                    &f("points_per_axis"),
+                    format!("{list:?}"),
+                    format!(
+                        "applies to the grid sampler only (this sweep's is {:?})",
+                        sampler.name()
+                    ),
+                ));
+            }
+            (_, None) => Vec::new(),
+        };
+        let count = match (sampler, count) {
+            (Sampler::Grid, given) => {
+                let n = points_per_axis
+                    .iter()
+                    .try_fold(1usize, |acc, &p| acc.checked_mul(p))
+                    .filter(|&n| n <= MAX_COUNT);
+                let Some(n) = n else {
+                    return Err(self.invalid(
+                        per_axis_pos(table).unwrap_or(self.table_pos),
+                        &f("points_per_axis"),
+                        format!("{points_per_axis:?}"),
+                        format!("gives more than {MAX_COUNT} designs"),
+                    ));
+                };
+                if let Some((pos, c)) = given
+                    && c != n as u64
+                {
+                    return Err(self.invalid(
+                        pos,
+                        &f("count"),
+                        c.to_string(),
+                        format!("must equal the product of points_per_axis ({n}), or be left out"),
+                    ));
+                }
+                n
+            }
+            (_, None) => {
+                return Err(self.invalid(
+                    self.table_pos,
+                    &f("count"),
+                    "(not set)".into(),
+                    "the number of designs is required".into(),
+                ));
+            }
+            (_, Some((pos, c))) => {
+                if c > MAX_COUNT as u64 {
+                    return Err(self.invalid(
+                        pos,
+                        &f("count"),
+                        c.to_string(),
+                        format!("must be at most {MAX_COUNT}"),
+                    ));
+                }
+                c as usize
+            }
+        };
+        if events.is_empty() {
+            let e = &scenario.params.event;
+            events.push(EventSpec {
+                speed_km_h: e.speed * 3.6,
+                bump_height_mm: e.bump_height / MM,
+                bump_base_mm: e.bump_base / MM,
+            });
+        }
+        Ok(SweepSpec {
+            vary,
+            bounds_kn_per_mm,
+            fixed_kn_per_mm: fixed,
+            scale,
+            sampler,
+            count,
+            points_per_axis,
+            seed,
+            batch,
+            events,
+        })
+    }
+
+    fn pair(&self, field: &str, v: &Spanned<DeValue<'_>>) -> Result<[f64; 2], ScenarioError> {
+        let items = self.array(field, v)?;
+        if items.len() != 2 {
+            return Err(self.type_error(v.span().start, field.into(), "a pair [lo, hi]"));
+        }
+        Ok([
+            self.num(&format!("{field}[0]"), &items[0])?,
+            self.num(&format!("{field}[1]"), &items[1])?,
+        ])
+    }
+
+    fn event(
+        &self,
+        v: &Spanned<DeValue<'_>>,
+        i: usize,
+        scenario: &Scenario,
+    ) -> Result<EventSpec, ScenarioError> {
+        let table_name = format!("[[{TABLE}.events]] #{}", i + 1);
+        let DeValue::Table(table) = v.get_ref() else {
+            return Err(self.type_error(v.span().start, table_name, "a table"));
+        };
+        let e = &scenario.params.event;
+        // The file's own values, converted back exactly as the scenario wrote them.
+        let mut spec = EventSpec {
+            speed_km_h: e.speed * 3.6,
+            bump_height_mm: e.bump_height / MM,
+            bump_base_mm: e.bump_base / MM,
+        };
+        for (key, value) in Self::entries(table) {
+            let name = key.get_ref().as_ref();
+            let field = format!("{table_name} {name}");
+            let slot = match name {
+                "speed_km_h" => &mut spec.speed_km_h,
+                "bump_height_mm" => &mut spec.bump_height_mm,
+                "bump_base_mm" => &mut spec.bump_base_mm,
+                other => {
+                    return Err(self.unknown(key.span().start, &table_name, other, EVENT_KEYS));
+                }
+            };
+            *slot = self.num(&field, value)?;
+        }
+        Ok(spec)
+    }
+
+    /// The scenario's model on event `i`: its values pass the scenario's own rules.
+    fn event_model(
+        &self,
+        scenario: &Scenario,
+        e: &EventSpec,
+        i: usize,
+        table: &DeTable<'_>,
+    ) -> Result<Model, ScenarioError> {
+        let s = event_scenario(scenario, e);
+        let pos = event_pos(table, i);
+        let located = |violations: Vec<Violation>| ScenarioError::Invalid {
+            origin: self.origin.into(),
+            violations: violations
+                .into_iter()
+                .map(|v| Violation {
+                    field: format!("[[{TABLE}.events]] #{}: {}", i + 1, v.field),
+                    location: pos.and_then(|p| self.at(p)),
+                    ..v
+                })
+                .collect(),
+        };
+        match scenario::validate(&s, self.origin) {
+            Err(ScenarioError::Invalid { violations, .. }) => return Err(located(violations)),
+            Err(other) => return Err(other),
+            Ok(()) => {}
+        }
+        Model::new(s.params).map_err(|err| {
+            located(vec![Violation {
+                field: "[event]".into(),
+                value: format!("{e:?}"),
+                rule: err.to_string(),
+                location: None,
+            }])
+        })
+    }
+}
+
+/// `scenario` with the speed and bump of `e` (converted as the scenario's own fields are).
+pub fn event_scenario(scenario: &Scenario, e: &EventSpec) -> Scenario {
+    let mut s = scenario.clone();
+    let ev = &mut s.params.event;
+    if e.speed_km_h != ev.speed * 3.6 {
+        ev.speed = e.speed_km_h / 3.6;
+    }
+    if e.bump_height_mm != ev.bump_height / MM {
+        ev.bump_height = e.bump_height_mm * MM;
+    }
+    if e.bump_base_mm != ev.bump_base / MM {
+        ev.bump_base = e.bump_base_mm * MM;
+    }
+    s
+}
+
+fn event_pos(table: &DeTable<'_>, i: usize) -> Option<usize> {
+    match table.get("events")?.get_ref() {
+        DeValue::Array(items) => items.get(i).map(|v| v.span().start),
+        _ => None,
+    }
+}
+
+fn per_axis_pos(table: &DeTable<'_>) -> Option<usize> {
+    table.get("points_per_axis").map(|v| v.span().start)
+}
