@@ -100,6 +100,16 @@ impl Values {
         self.len() == 0
     }
 
+    /// Whether row `i` is null.
+    pub fn is_null(&self, i: usize) -> bool {
+        match self {
+            Values::F64(v) => v[i].is_none(),
+            Values::U64(v) => v[i].is_none(),
+            Values::Bool(v) => v[i].is_none(),
+            Values::Str(v) => v[i].is_none(),
+        }
+    }
+
     /// The value of row `i` as a cell.
     pub fn cell(&self, i: usize) -> Cell {
         match self {
@@ -309,6 +319,8 @@ pub struct Layout {
     pub columns: Vec<(String, ColType)>,
     keys: usize,
     schema: SchemaRef,
+    /// [`null_spans`] of the row columns.
+    spans: Vec<usize>,
 }
 
 impl Layout {
@@ -323,10 +335,12 @@ impl Layout {
                 .map(|(n, t)| Field::new(n, t.arrow(), true))
                 .collect::<Vec<_>>(),
         ));
+        let spans = null_spans(&columns[keys.len()..]);
         Self {
             columns,
             keys: keys.len(),
             schema,
+            spans,
         }
     }
 
@@ -345,7 +359,12 @@ impl Layout {
             for (v, c) in values.iter_mut().zip(keys.iter().cloned()) {
                 v.push(c)?;
             }
-            fill_row(&self.columns[self.keys..], &mut values[self.keys..], row)?;
+            fill_row(
+                &self.columns[self.keys..],
+                &self.spans,
+                &mut values[self.keys..],
+                row,
+            )?;
         }
         Ok(Table {
             columns: self
@@ -515,60 +534,435 @@ fn row_columns() -> Vec<(String, ColType)> {
         .collect()
 }
 
-/// Appends the cells of `row` to `values` (the row columns of a layout). A null in the row
-/// (a diverged event) covers every column below its name (`rod_peak_tension_N` stands for
-/// `rod_peak_tension_N_1` .. `_5`).
+/// Appends the cells of `row` to `values` (the row columns of a layout), by serializing the
+/// row straight into them: the same serde fields, in the same order, as its JSON and its
+/// [`ResultRow::columns`], without building either.
 fn fill_row(
     columns: &[(String, ColType)],
+    spans: &[usize],
     values: &mut [Values],
     row: &ResultRow,
 ) -> Result<(), String> {
-    let mut i = 0;
-    for (cell_name, value) in row.columns() {
-        let Some((name, t)) = columns.get(i) else {
-            return Err(format!(
-                "the row has a column {cell_name} beyond the layout's"
-            ));
-        };
-        if *name == cell_name {
-            push_json(&mut values[i], *t, value).map_err(|m| format!("column {name}: {m}"))?;
-            i += 1;
-            continue;
-        }
-        let below = format!("{cell_name}_");
-        let covered = columns[i..]
-            .iter()
-            .take_while(|(n, _)| n.starts_with(&below))
-            .count();
-        if covered == 0 || !value.is_null() {
-            return Err(format!(
-                "the row has {cell_name} where column {name} is expected"
-            ));
-        }
-        for v in &mut values[i..i + covered] {
-            v.push_null();
-        }
-        i += covered;
+    let mut sink = sink::Sink {
+        columns,
+        values,
+        spans,
+        at: 0,
+    };
+    serde::Serialize::serialize(row, &mut sink).map_err(|e| e.0)?;
+    if sink.at != columns.len() {
+        return Err(format!("the row ends before column {}", columns[sink.at].0));
     }
-    match columns.get(i) {
-        None => Ok(()),
-        Some((name, _)) => Err(format!("the row ends before column {name}")),
+    Ok(())
+}
+
+/// For each column, how many columns a null starting there covers: a null array
+/// (`rod_peak_tension_N` of a diverged event) stands for its numbered columns `_1` .. `_n`.
+fn null_spans(columns: &[(String, ColType)]) -> Vec<usize> {
+    columns
+        .iter()
+        .enumerate()
+        .map(|(i, (name, _))| match name.strip_suffix("_1") {
+            Some(base) => {
+                1 + columns[i + 1..]
+                    .iter()
+                    .enumerate()
+                    .take_while(|(j, (n, _))| *n == format!("{base}_{}", j + 2))
+                    .count()
+            }
+            None => 1,
+        })
+        .collect()
+}
+
+/// A serde serializer that writes the leaves of a row into typed columns, in field order.
+mod sink {
+    use serde::ser::{self, Serialize};
+
+    use super::{Cell, ColType, Values};
+
+    #[derive(Debug)]
+    pub struct Error(pub String);
+
+    impl std::fmt::Display for Error {
+        fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+            f.write_str(&self.0)
+        }
+    }
+
+    impl std::error::Error for Error {}
+
+    impl ser::Error for Error {
+        fn custom<T: std::fmt::Display>(msg: T) -> Self {
+            Error(msg.to_string())
+        }
+    }
+
+    pub struct Sink<'a> {
+        pub columns: &'a [(String, ColType)],
+        pub values: &'a mut [Values],
+        pub spans: &'a [usize],
+        pub at: usize,
+    }
+
+    impl Sink<'_> {
+        fn leaf(&mut self, cell: Cell) -> Result<(), Error> {
+            let Some((name, _)) = self.columns.get(self.at) else {
+                return Err(Error(format!(
+                    "the row has more leaves than the layout's {} columns",
+                    self.columns.len()
+                )));
+            };
+            self.values[self.at]
+                .push(cell)
+                .map_err(|m| Error(format!("column {name}: {m}")))?;
+            self.at += 1;
+            Ok(())
+        }
+
+        /// A non-finite number is null, as in the row's JSON.
+        fn float(&mut self, x: f64) -> Result<(), Error> {
+            self.leaf(Cell::F64(x.is_finite().then_some(x)))
+        }
+
+        fn whole(&mut self, x: u64) -> Result<(), Error> {
+            self.leaf(Cell::U64(Some(x)))
+        }
+
+        fn unsupported(&self, what: &str) -> Error {
+            Error(format!("a result row has no {what} (column {})", self.at))
+        }
+    }
+
+    impl<'s> ser::Serializer for &'s mut Sink<'_> {
+        type Ok = ();
+        type Error = Error;
+        type SerializeSeq = Self;
+        type SerializeTuple = Self;
+        type SerializeTupleStruct = Self;
+        type SerializeTupleVariant = ser::Impossible<(), Error>;
+        type SerializeMap = Self;
+        type SerializeStruct = Self;
+        type SerializeStructVariant = ser::Impossible<(), Error>;
+
+        fn serialize_bool(self, v: bool) -> Result<(), Error> {
+            self.leaf(Cell::Bool(Some(v)))
+        }
+        fn serialize_i8(self, v: i8) -> Result<(), Error> {
+            self.serialize_i64(v.into())
+        }
+        fn serialize_i16(self, v: i16) -> Result<(), Error> {
+            self.serialize_i64(v.into())
+        }
+        fn serialize_i32(self, v: i32) -> Result<(), Error> {
+            self.serialize_i64(v.into())
+        }
+        fn serialize_i64(self, v: i64) -> Result<(), Error> {
+            let u = u64::try_from(v).map_err(|_| self.unsupported("negative whole number"))?;
+            self.whole(u)
+        }
+        fn serialize_u8(self, v: u8) -> Result<(), Error> {
+            self.whole(v.into())
+        }
+        fn serialize_u16(self, v: u16) -> Result<(), Error> {
+            self.whole(v.into())
+        }
+        fn serialize_u32(self, v: u32) -> Result<(), Error> {
+            self.whole(v.into())
+        }
+        fn serialize_u64(self, v: u64) -> Result<(), Error> {
+            self.whole(v)
+        }
+        fn serialize_f32(self, v: f32) -> Result<(), Error> {
+            self.float(v.into())
+        }
+        fn serialize_f64(self, v: f64) -> Result<(), Error> {
+            self.float(v)
+        }
+        fn serialize_char(self, v: char) -> Result<(), Error> {
+            self.leaf(Cell::Str(Some(v.to_string())))
+        }
+        fn serialize_str(self, v: &str) -> Result<(), Error> {
+            self.leaf(Cell::Str(Some(v.to_string())))
+        }
+        fn serialize_bytes(self, _: &[u8]) -> Result<(), Error> {
+            Err(self.unsupported("bytes"))
+        }
+        fn serialize_none(self) -> Result<(), Error> {
+            let span = self.spans.get(self.at).copied().unwrap_or(1);
+            let end = (self.at + span).min(self.values.len());
+            for v in &mut self.values[self.at..end] {
+                v.push_null();
+            }
+            self.at = end;
+            Ok(())
+        }
+        fn serialize_some<T: ?Sized + Serialize>(self, v: &T) -> Result<(), Error> {
+            v.serialize(self)
+        }
+        fn serialize_unit(self) -> Result<(), Error> {
+            Err(self.unsupported("unit"))
+        }
+        fn serialize_unit_struct(self, _: &'static str) -> Result<(), Error> {
+            Err(self.unsupported("unit struct"))
+        }
+        fn serialize_unit_variant(
+            self,
+            _: &'static str,
+            _: u32,
+            variant: &'static str,
+        ) -> Result<(), Error> {
+            self.serialize_str(variant)
+        }
+        fn serialize_newtype_struct<T: ?Sized + Serialize>(
+            self,
+            _: &'static str,
+            v: &T,
+        ) -> Result<(), Error> {
+            v.serialize(self)
+        }
+        fn serialize_newtype_variant<T: ?Sized + Serialize>(
+            self,
+            _: &'static str,
+            _: u32,
+            _: &'static str,
+            _: &T,
+        ) -> Result<(), Error> {
+            Err(self.unsupported("enum with data"))
+        }
+        fn serialize_seq(self, _: Option<usize>) -> Result<Self, Error> {
+            Ok(self)
+        }
+        fn serialize_tuple(self, _: usize) -> Result<Self, Error> {
+            Ok(self)
+        }
+        fn serialize_tuple_struct(self, _: &'static str, _: usize) -> Result<Self, Error> {
+            Ok(self)
+        }
+        fn serialize_tuple_variant(
+            self,
+            _: &'static str,
+            _: u32,
+            _: &'static str,
+            _: usize,
+        ) -> Result<Self::SerializeTupleVariant, Error> {
+            Err(self.unsupported("enum with data"))
+        }
+        fn serialize_map(self, _: Option<usize>) -> Result<Self, Error> {
+            Ok(self)
+        }
+        fn serialize_struct(self, _: &'static str, _: usize) -> Result<Self, Error> {
+            Ok(self)
+        }
+        fn serialize_struct_variant(
+            self,
+            _: &'static str,
+            _: u32,
+            _: &'static str,
+            _: usize,
+        ) -> Result<Self::SerializeStructVariant, Error> {
+            Err(self.unsupported("enum with data"))
+        }
+    }
+
+    impl ser::SerializeSeq for &mut Sink<'_> {
+        type Ok = ();
+        type Error = Error;
+        fn serialize_element<T: ?Sized + Serialize>(&mut self, v: &T) -> Result<(), Error> {
+            v.serialize(&mut **self)
+        }
+        fn end(self) -> Result<(), Error> {
+            Ok(())
+        }
+    }
+
+    impl ser::SerializeTuple for &mut Sink<'_> {
+        type Ok = ();
+        type Error = Error;
+        fn serialize_element<T: ?Sized + Serialize>(&mut self, v: &T) -> Result<(), Error> {
+            v.serialize(&mut **self)
+        }
+        fn end(self) -> Result<(), Error> {
+            Ok(())
+        }
+    }
+
+    impl ser::SerializeTupleStruct for &mut Sink<'_> {
+        type Ok = ();
+        type Error = Error;
+        fn serialize_field<T: ?Sized + Serialize>(&mut self, v: &T) -> Result<(), Error> {
+            v.serialize(&mut **self)
+        }
+        fn end(self) -> Result<(), Error> {
+            Ok(())
+        }
+    }
+
+    impl ser::SerializeMap for &mut Sink<'_> {
+        type Ok = ();
+        type Error = Error;
+        /// Keys are the column names, which the layout already knows.
+        fn serialize_key<T: ?Sized + Serialize>(&mut self, _: &T) -> Result<(), Error> {
+            Ok(())
+        }
+        fn serialize_value<T: ?Sized + Serialize>(&mut self, v: &T) -> Result<(), Error> {
+            v.serialize(&mut **self)
+        }
+        fn end(self) -> Result<(), Error> {
+            Ok(())
+        }
+    }
+
+    impl ser::SerializeStruct for &mut Sink<'_> {
+        type Ok = ();
+        type Error = Error;
+        fn serialize_field<T: ?Sized + Serialize>(
+            &mut self,
+            _: &'static str,
+            v: &T,
+        ) -> Result<(), Error> {
+            v.serialize(&mut **self)
+        }
+        fn end(self) -> Result<(), Error> {
+            Ok(())
+        }
     }
 }
 
-fn push_json(v: &mut Values, t: ColType, x: Value) -> Result<(), String> {
-    let cell = match (t, x) {
-        (_, Value::Null) => {
-            v.push_null();
-            return Ok(());
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::backend::{Backend, CpuBackend, NoProgress, Precision};
+    use crate::model::{Design, Model};
+    use crate::run::row::Source;
+
+    fn dir(name: &str) -> PathBuf {
+        let d =
+            std::env::temp_dir().join(format!("silentblock-store-{}-{name}", std::process::id()));
+        let _ = fs::remove_dir_all(&d);
+        fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    /// Rows of real evaluations, a diverged one among them.
+    fn rows() -> Vec<(Vec<Cell>, ResultRow)> {
+        let model = Model::paper();
+        let space = &model.params.design;
+        let mut designs = crate::search::sample::uniform_log(space, 5, 2);
+        // A candidate whose event diverges: absurdly stiff, so RK4 at dt blows up.
+        designs.push(Design::unchecked([1e13; 5]));
+        let mut cpu = CpuBackend::new(Precision::F64);
+        let evals = cpu.evaluate(&model, &designs, &NoProgress).unwrap();
+        assert!(
+            evals.iter().any(|e| e.dynamic.outputs().is_none()),
+            "one diverges"
+        );
+        let source = Source::of(&cpu);
+        evals
+            .iter()
+            .enumerate()
+            .map(|(i, e)| {
+                let keys = vec![
+                    Cell::U64(Some(i as u64 % 2)),
+                    Cell::Str(Some(format!("k{i}"))),
+                ];
+                (keys, ResultRow::new(i as u64, e, space, &source))
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_part_reads_back_with_every_column_type_and_value() {
+        let layout = Layout::new(&[("event", ColType::U64), ("tag", ColType::Str)]);
+        let rows = rows();
+        let table = layout.table(&rows).unwrap();
+        let d = dir("roundtrip");
+        let path = d.join("part-000000.parquet");
+        let meta = vec![("silentblock.manifest".to_string(), "{}".to_string())];
+        layout.write_part(&path, &table, &meta).unwrap();
+        let (back, kv) = layout.read_part(&path).unwrap();
+        assert!(back.identical(&table));
+        assert!(kv.contains(&meta[0]));
+        // Every column of the row is there, with its JSON value.
+        for (i, (_, row)) in rows.iter().enumerate() {
+            for (name, v) in row.columns() {
+                let column = back.column(&name);
+                match (column, &v) {
+                    (Some(Values::F64(c)), Value::Number(n)) => {
+                        assert_eq!(c[i], n.as_f64(), "{name}")
+                    }
+                    (Some(Values::U64(c)), Value::Number(n)) => {
+                        assert_eq!(c[i], n.as_u64(), "{name}")
+                    }
+                    (Some(Values::Bool(c)), Value::Bool(b)) => assert_eq!(c[i], Some(*b), "{name}"),
+                    (Some(Values::Str(c)), Value::String(s)) => {
+                        assert_eq!(c[i].as_deref(), Some(s.as_str()))
+                    }
+                    (Some(c), Value::Null) => assert!(c.is_null(i), "{name}"),
+                    // A null array stands for its numbered columns.
+                    (None, Value::Null) => {
+                        let below: Vec<_> = back
+                            .columns
+                            .iter()
+                            .filter(|(n, _)| n.starts_with(&format!("{name}_")))
+                            .collect();
+                        assert_eq!(below.len(), 5, "{name}");
+                        assert!(below.iter().all(|(_, c)| c.is_null(i)), "{name}");
+                    }
+                    (c, v) => panic!("{name}: {c:?} against {v}"),
+                }
+            }
         }
-        (ColType::F64, Value::Number(n)) => Cell::F64(n.as_f64()),
-        (ColType::U64, Value::Number(n)) => {
-            Cell::U64(Some(n.as_u64().ok_or("not a whole number")?))
-        }
-        (ColType::Bool, Value::Bool(b)) => Cell::Bool(Some(b)),
-        (ColType::Str, Value::String(s)) => Cell::Str(Some(s)),
-        (t, x) => return Err(format!("{x} is not of type {t:?}")),
-    };
-    v.push(cell)
+        let types: Vec<ColType> = layout.columns.iter().map(|(_, t)| *t).collect();
+        let names: Vec<&str> = layout.columns.iter().map(|(n, _)| n.as_str()).collect();
+        let at = |n: &str| types[names.iter().position(|x| *x == n).unwrap()];
+        assert_eq!(at("index"), ColType::U64);
+        assert_eq!(at("diverged_at_step"), ColType::U64);
+        assert_eq!(at("r4"), ColType::F64);
+        assert_eq!(at("criteria_r2_in_range"), ColType::Bool);
+        assert_eq!(at("status"), ColType::Str);
+        assert_eq!(at("precision"), ColType::Str);
+        // Nothing but the part is left in the directory.
+        assert_eq!(parts(&d).unwrap(), vec![path.clone()]);
+        assert_eq!(fs::read_dir(&d).unwrap().count(), 1);
+        // A file of other columns is refused by name.
+        let other = Layout::new(&[("generation", ColType::U64)]);
+        let e = other.read_part(&path).unwrap_err().to_string();
+        assert!(
+            e.contains("part-000000.parquet") && e.contains("columns"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn csv_quotes_what_needs_it() {
+        let layout = Layout::new(&[("event", ColType::U64), ("tag", ColType::Str)]);
+        let table = layout.table(&rows()).unwrap();
+        let csv = table.to_csv();
+        assert_eq!(csv.lines().count(), 7);
+        // The backend column reads "cpu (rayon, f64)": a comma inside, so quoted.
+        assert!(csv.contains("\"cpu (rayon, f64)\""));
+        let header = csv.lines().next().unwrap();
+        assert!(header.starts_with("event,tag,index,design_kN_per_mm_1"));
+    }
+
+    #[test]
+    fn writing_a_part_of_65536_rows() {
+        // Timing is printed, not asserted (benchmarks measure; tests check).
+        let layout = Layout::new(&[("event", ColType::U64), ("tag", ColType::Str)]);
+        let base = rows();
+        let many: Vec<_> = (0..65_536).map(|i| base[i % base.len()].clone()).collect();
+        let d = dir("big");
+        let t = std::time::Instant::now();
+        let table = layout.table(&many).unwrap();
+        let built = t.elapsed().as_secs_f64();
+        layout
+            .write_part(&d.join("part-000000.parquet"), &table, &[])
+            .unwrap();
+        let total = t.elapsed().as_secs_f64();
+        eprintln!("65,536 rows: built in {built:.3} s, built and written in {total:.3} s");
+        let (back, _) = layout.read_part(&d.join("part-000000.parquet")).unwrap();
+        assert_eq!(back.rows(), 65_536);
+        let _ = fs::remove_dir_all(&d);
+    }
 }

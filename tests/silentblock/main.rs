@@ -6,3 +6,4 @@ mod common;
 mod fuzz;
 mod gpu;
 mod physics;
+mod sweep;

@@ -753,3 +753,133 @@ fn event_pos(table: &DeTable<'_>, i: usize) -> Option<usize> {
 fn per_axis_pos(table: &DeTable<'_>) -> Option<usize> {
     table.get("points_per_axis").map(|v| v.span().start)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn err(text: &str) -> String {
+        parse(text, "s.toml").unwrap_err().to_string()
+    }
+
+    #[test]
+    fn defaults_and_a_full_table() {
+        let f = parse("[sweep]\ncount = 10\n", "s.toml").unwrap();
+        let s = &f.spec;
+        assert_eq!(s.vary, vec![0, 1, 2, 3, 4]);
+        assert_eq!(s.bounds_kn_per_mm, vec![[0.14, 14.0]; 5]);
+        assert_eq!(
+            (s.sampler, s.scale, s.seed, s.batch),
+            (Sampler::Sobol, Scale::Log, 1, 1024)
+        );
+        assert_eq!(s.events.len(), 1);
+        assert_eq!(f.models.len(), 1);
+        // One event that equals [event] gives the scenario's own model, bit for bit.
+        assert_eq!(f.models[0].params, f.scenario.params);
+
+        let f = parse(
+            "[event]\nspeed_km_h = 50.0\n[sweep]\nvary = [\"k4\", \"k2\"]\n\
+             bounds_kn_per_mm = [[1.0, 2.0], [3.0, 4.0]]\nfixed_kn_per_mm = [1, 2, 3, 4, 5]\n\
+             scale = \"linear\"\nsampler = \"grid\"\npoints_per_axis = [3, 2]\nbatch = 4\n\
+             [[sweep.events]]\n[[sweep.events]]\nbump_height_mm = 20.0\n",
+            "s.toml",
+        )
+        .unwrap();
+        let s = &f.spec;
+        assert_eq!(s.vary, vec![3, 1]);
+        assert_eq!(s.count, 6);
+        assert_eq!(s.batches(), 2);
+        assert_eq!(s.batch_range(1), 4..6);
+        assert_eq!(s.events.len(), 2);
+        assert_eq!(s.events[1].speed_km_h, s.events[0].speed_km_h);
+        assert_eq!(s.events[1].bump_height_mm, 20.0);
+        assert_eq!(f.models[1].params.event.bump_height, 0.02);
+        assert_eq!(f.models[0].params.event.speed, 50.0 / 3.6);
+        // Linear scale between each variable's own bounds; fixed rods as given.
+        let d = s.design(&[0.5, 1.0]).kn_per_mm();
+        assert!(
+            (d[3] - 1.5).abs() < 1e-12 && (d[1] - 4.0).abs() < 1e-12,
+            "{d:?}"
+        );
+        assert_eq!((d[0], d[2], d[4]), (1.0, 3.0, 5.0));
+    }
+
+    #[test]
+    fn log_scale_is_the_model_md_map() {
+        let f = parse("[sweep]\ncount = 1\n", "s.toml").unwrap();
+        let u = [0.1, 0.2, 0.3, 0.4, 0.5];
+        let space = &f.scenario.params.design;
+        let a = f.spec.design(&u);
+        let b = Design::from_unit(&u, space);
+        for (x, y) in a.k().iter().zip(b.k()) {
+            assert!((x - y).abs() <= 1e-12 * y, "{x} {y}");
+        }
+    }
+
+    #[test]
+    fn errors_name_line_field_and_value() {
+        let e = err("[sweep]\ncount = 8\nsampler = \"halton\"\n");
+        assert!(
+            e.contains("s.toml:3:") && e.contains("[sweep] sampler") && e.contains("halton"),
+            "{e}"
+        );
+        let e = err("[sweep]\ncount = 8\nbatch = 0\n");
+        assert!(
+            e.contains("s.toml:3:") && e.contains("[sweep] batch = 0") && e.contains(">= 1"),
+            "{e}"
+        );
+        let e = err("[sweep]\ncount = 8\ncolour = 1\n");
+        assert!(
+            e.contains("s.toml:3:") && e.contains("unknown field `colour`") && e.contains("`vary`"),
+            "{e}"
+        );
+        let e = err("[sweep]\nsampler = \"lhs\"\n");
+        assert!(e.contains("s.toml:1:") && e.contains("count"), "{e}");
+        let e = err("[sweep]\ncount = 8\nvary = [\"k2\", \"k2\"]\n");
+        assert!(e.contains("vary[1]") && e.contains("at most once"), "{e}");
+        let e = err("[sweep]\ncount = 8\nvary = []\n");
+        assert!(e.contains("at least one"), "{e}");
+        let e = err("[sweep]\ncount = 8\nbounds_kn_per_mm = [2.0, 1.0]\n");
+        assert!(e.contains("lo < hi"), "{e}");
+        let e =
+            err("[sweep]\ncount = 8\nvary = [\"k1\", \"k2\"]\nbounds_kn_per_mm = [[1.0, 2.0]]\n");
+        assert!(e.contains("one [lo, hi] pair per varied rod"), "{e}");
+        let e = err("[sweep]\ncount = 8\nfixed_kn_per_mm = [1, 2, 3, 4, nan]\n");
+        assert!(
+            e.contains("fixed_kn_per_mm[4]") && e.contains("finite"),
+            "{e}"
+        );
+        let e = err("[sweep]\ncount = 8\nfixed_kn_per_mm = [1, 2, 3]\n");
+        assert!(e.contains("5 numbers"), "{e}");
+        let e = err("[sweep]\nsampler = \"grid\"\n");
+        assert!(e.contains("points_per_axis"), "{e}");
+        let e = err("[sweep]\nsampler = \"grid\"\npoints_per_axis = 3\ncount = 10\n");
+        assert!(e.contains("product of points_per_axis (243)"), "{e}");
+        let e = err("[sweep]\ncount = 8\npoints_per_axis = 3\n");
+        assert!(e.contains("grid sampler only"), "{e}");
+        let e = err("[sweep]\ncount = 8\nscale = \"cubic\"\n");
+        assert!(e.contains("[sweep] scale"), "{e}");
+        let e = err("[sweep]\ncount = 8\n[[sweep.events]]\nspeed_kmh = 3.0\n");
+        assert!(
+            e.contains("s.toml:4:")
+                && e.contains("[[sweep.events]] #1")
+                && e.contains("`speed_km_h`"),
+            "{e}"
+        );
+        let e =
+            err("[sweep]\ncount = 8\n[[sweep.events]]\n[[sweep.events]]\nbump_height_mm = 400.0\n");
+        assert!(
+            e.contains("[[sweep.events]] #2") && e.contains("bump_height_mm"),
+            "{e}"
+        );
+        let e = err("[sweep]\ncount = 99999999999\n");
+        assert!(e.contains("at most"), "{e}");
+        let e = err("[vehicle]\ncount = 8\n");
+        assert!(e.contains("count") && e.contains("[vehicle]"), "{e}");
+        let e = err("[event]\nspeed_km_h = 60.0\n");
+        assert!(e.contains("needs a [sweep] table"), "{e}");
+        // Scenario errors keep their own locations.
+        let e = err("[tire]\nray_count = 4\n[sweep]\ncount = 8\n");
+        assert!(e.contains("s.toml:2:") && e.contains("ray_count"), "{e}");
+    }
+}
