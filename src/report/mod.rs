@@ -1,6 +1,7 @@
 //! Reports: K&C tables, event traces (CSV) and plots (PNG/SVG).
 
 pub mod plot;
+pub mod sweep_plots;
 pub mod trace;
 
 use std::fs;

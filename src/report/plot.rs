@@ -80,7 +80,7 @@ impl Format {
 }
 
 /// A plotters error, or a panic message, as text.
-struct DrawErr(String);
+pub(super) struct DrawErr(pub(super) String);
 
 impl<E: std::error::Error + Send + Sync> From<DrawingAreaErrorKind<E>> for DrawErr {
     fn from(e: DrawingAreaErrorKind<E>) -> Self {
@@ -89,13 +89,13 @@ impl<E: std::error::Error + Send + Sync> From<DrawingAreaErrorKind<E>> for DrawE
 }
 
 /// Something drawable on any backend.
-trait Figure {
+pub(super) trait Figure {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawErr>;
 }
 
 /// The one place that picks the backend: checks the extension before drawing anything, then
 /// renders `figure` and puts the file in place atomically.
-fn render(path: &Path, figure: &impl Figure) -> Result<(), PlotError> {
+pub(super) fn render(path: &Path, figure: &impl Figure) -> Result<(), PlotError> {
     let format = Format::of(path)?;
     let draw_err = |DrawErr(message)| PlotError::Draw {
         path: path.to_path_buf(),
@@ -153,9 +153,9 @@ fn guarded(draw: impl FnOnce() -> Result<(), DrawErr>) -> Result<(), DrawErr> {
     }
 }
 
-const FONT: &str = "sans-serif";
-const BLUE: RGBColor = RGBColor(31, 119, 180);
-const RED: RGBColor = RGBColor(214, 39, 40);
+pub(super) const FONT: &str = "sans-serif";
+pub(super) const BLUE: RGBColor = RGBColor(31, 119, 180);
+pub(super) const RED: RGBColor = RGBColor(214, 39, 40);
 struct EventFigure<'a> {
     title: &'a str,
     t: &'a [f64],
@@ -266,7 +266,7 @@ fn panel<DB: DrawingBackend>(
 
 /// The axis range of the finite `values` (0 included if `include_zero`), widened by `pad` of
 /// its span on each side; a degenerate range is widened so that it has a span.
-fn range(values: impl Iterator<Item = f64>, include_zero: bool, pad: f64) -> Range<f64> {
+pub(super) fn range(values: impl Iterator<Item = f64>, include_zero: bool, pad: f64) -> Range<f64> {
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for v in values.filter(|v| v.is_finite()) {
         lo = lo.min(v);
