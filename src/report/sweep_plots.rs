@@ -37,9 +37,14 @@ pub struct SweepFigures<'a> {
     pub grid: Option<[usize; 2]>,
 }
 
-/// Most ordinary (dominated) designs drawn in one scatter panel; every non-dominated design is
-/// drawn on top of these, and at least half this many ordinary ones stay for context.
+/// Most designs drawn in one scatter panel: an evenly strided subsample of the dominated ones,
+/// then every non-dominated one on top (even past this number); at least half of it stays for
+/// dominated designs, for context.
 pub const MAX_SHOWN: usize = 4000;
+
+/// Most dots in one figure: a figure of many panels draws fewer than [`MAX_SHOWN`] in each,
+/// which keeps its SVG to a few MB (about 90 bytes a dot).
+pub const MAX_DOTS: usize = 40_000;
 
 /// The figures, in the order they are written; each is `NAME.png` and `NAME.svg`.
 pub const FIGURE_NAMES: [&str; 5] = [
@@ -62,6 +67,12 @@ pub fn write_sweep_figures(dir: &Path, fig: &SweepFigures) -> Result<Vec<PathBuf
     if let Some(&k) = fig.varied.iter().find(|&&k| k >= 5) {
         return Err(refuse(format!(
             "varied rod index {k} is out of range (k1..k5 are 0..=4)"
+        )));
+    }
+    if let Some(i) = (1..fig.varied.len()).find(|&i| fig.varied[..i].contains(&fig.varied[i])) {
+        return Err(refuse(format!(
+            "rod k{} is listed twice among the varied ones",
+            fig.varied[i] + 1
         )));
     }
     let grid = match fig.grid {
@@ -134,12 +145,14 @@ impl Kind {
         }
     }
 
-    /// Whether the figure draws the subsample of designs rather than all of them.
-    fn subsampled(self) -> bool {
-        matches!(
-            self,
-            Kind::ScatterMatrix | Kind::R4VsCompliance | Kind::CriteriaVsDesign
-        )
+    /// How many panels draw designs as dots (0: the figure bins or grids all of them).
+    fn dot_panels(self, varied: usize) -> usize {
+        match self {
+            Kind::ScatterMatrix => 10,
+            Kind::R4VsCompliance => 1,
+            Kind::CriteriaVsDesign => 5 * varied,
+            Kind::Histograms | Kind::Heatmap => 0,
+        }
     }
 }
 
@@ -209,7 +222,12 @@ struct Scale {
     floor: f64,
     /// How many values were raised to `floor`.
     clamped: usize,
+    /// About how many labelled ticks the axis gets.
+    ticks: usize,
 }
+
+/// Labelled ticks of an axis in a small panel (see [`Scale::with_ticks`] for a large one).
+const TICKS: usize = 4;
 
 impl Scale {
     /// Fits the finite `values`: a log axis if they span more than [`LOG_DECADES`] (or
@@ -230,9 +248,10 @@ impl Scale {
             return Scale::linear_with_data(drawn, data);
         }
         let lowest = min_pos.max(max * 10f64.powf(-MAX_LOG_DECADES));
-        // A decade of room below the smallest value keeps the clamped designs apart from it.
+        // At least a decade of room below the smallest value keeps the clamped designs apart
+        // from it; a power of ten reads well in the note.
         let floor = if finite.iter().any(|&v| v < lowest) {
-            lowest / 10.0
+            10f64.powf((lowest.log10() - 1.0).floor())
         } else {
             lowest
         };
@@ -248,6 +267,7 @@ impl Scale {
             data_hi: data.end,
             floor,
             clamped,
+            ticks: TICKS,
         }
     }
 
@@ -264,6 +284,7 @@ impl Scale {
             data_hi: data.end,
             floor: f64::NEG_INFINITY,
             clamped: 0,
+            ticks: TICKS,
         }
     }
 
@@ -274,6 +295,19 @@ impl Scale {
             hi,
             ..self.clone()
         }
+    }
+
+    /// The same scale with about `ticks` labelled ticks.
+    fn with_ticks(&self, ticks: usize) -> Scale {
+        Scale {
+            ticks,
+            ..self.clone()
+        }
+    }
+
+    /// The step of a linear axis's ticks.
+    fn linear_step(&self) -> f64 {
+        nice_step((self.hi - self.lo) / self.ticks as f64)
     }
 
     /// Where `v` goes on this axis; `None` for a value that is not finite.
@@ -295,7 +329,7 @@ impl Scale {
     fn ticks(&self) -> (Vec<f64>, Vec<f64>) {
         let (lo, hi) = (self.lo, self.hi);
         if !self.log {
-            let step = nice_step((hi - lo) / 5.0);
+            let step = self.linear_step();
             return (multiples(lo, hi, step), multiples(lo, hi, step / 2.0));
         }
         let decades = hi - lo;
@@ -317,7 +351,7 @@ impl Scale {
                 }
             }
         } else {
-            let step = (decades / 6.0).ceil().max(1.0) as i32;
+            let step = (decades / (self.ticks + 2) as f64).ceil().max(1.0) as i32;
             for e in first..=last {
                 let a = f64::from(e);
                 if e.rem_euclid(step) == 0 && inside(a) {
@@ -326,14 +360,18 @@ impl Scale {
                     minor.push(a);
                 }
                 if step == 1 && decades <= 6.0 {
-                    minor.extend((2..=9).map(|m| a + f64::from(m).log10()).filter(|&a| inside(a)));
+                    minor.extend(
+                        (2..=9)
+                            .map(|m| a + f64::from(m).log10())
+                            .filter(|&a| inside(a)),
+                    );
                 }
             }
         }
         if major.len() < 2 {
             // Less than a 1-2-5 interval: ordinary ticks of the value itself.
             let (a, b) = (10f64.powf(lo), 10f64.powf(hi));
-            let step = nice_step((b - a) / 4.0);
+            let step = nice_step((b - a) / self.ticks as f64);
             major = multiples(a, b, step)
                 .into_iter()
                 .filter(|&v| v > 0.0)
@@ -347,7 +385,7 @@ impl Scale {
     /// The text of a tick at `a` (axis units).
     fn label(&self, a: f64) -> String {
         if !self.log {
-            return fmt_linear(a, nice_step((self.hi - self.lo) / 5.0));
+            return fmt_linear(a, self.linear_step());
         }
         if self.hi - self.lo > Self::FINE_LOG_DECADES {
             format!("10{}", superscript(a.round() as i32))
@@ -387,6 +425,17 @@ struct Ticked {
     minor: Vec<f64>,
 }
 
+impl Ticked {
+    /// An axis over `range` with no ticks at all.
+    fn bare(range: std::ops::Range<f64>) -> Ticked {
+        Ticked {
+            linear: range.into(),
+            major: Vec::new(),
+            minor: Vec::new(),
+        }
+    }
+}
+
 impl Ranged for Ticked {
     // The labels come from `Scale::label` through the mesh's formatter.
     type FormatOption = DefaultFormatting;
@@ -409,18 +458,18 @@ impl Ranged for Ticked {
     }
 }
 
-/// 1, 2 or 5 times a power of ten, at least `raw`.
+/// 1, 2 or 5 times a power of ten, the nearest to `raw`.
 fn nice_step(raw: f64) -> f64 {
     if !(raw.is_finite() && raw > 0.0) {
         return 1.0;
     }
     let e = 10f64.powf(raw.log10().floor());
     let f = raw / e;
-    let m = if f <= 1.0 {
+    let m = if f < 1.5 {
         1.0
-    } else if f <= 2.0 {
+    } else if f < 3.5 {
         2.0
-    } else if f <= 5.0 {
+    } else if f < 7.5 {
         5.0
     } else {
         10.0
@@ -446,7 +495,10 @@ fn fmt_linear(v: f64, step: f64) -> String {
         let decimals = (-step.log10().floor()).max(0.0) as usize;
         let s = format!("{v:.decimals$}");
         // "-0.00" would be a negative zero
-        if s.trim_start_matches('-').chars().all(|c| c == '0' || c == '.') {
+        if s.trim_start_matches('-')
+            .chars()
+            .all(|c| c == '0' || c == '.')
+        {
             return s.trim_start_matches('-').to_string();
         }
         s
@@ -518,23 +570,35 @@ fn thousands(n: usize) -> String {
     out
 }
 
-/// Indices of the designs the scatter panels draw: an evenly strided subsample of the ordinary
-/// designs, then every non-dominated one (drawn last, so on top). Returns the indices and how
-/// many of them are ordinary.
-fn subsample(points: &[PlotPoint]) -> (Vec<usize>, usize) {
-    let (front, ordinary): (Vec<usize>, Vec<usize>) =
+/// The designs a figure draws as dots.
+#[derive(Debug, PartialEq)]
+struct Shown {
+    /// Indices into the points: the dominated designs first, then the non-dominated ones
+    /// (drawn last, so on top).
+    indices: Vec<usize>,
+    /// How many of `indices` are dominated designs.
+    dominated: usize,
+}
+
+/// An evenly strided subsample of the dominated designs, then every non-dominated one, about
+/// `budget` in all (see [`MAX_SHOWN`]). Deterministic: the same sweep shows the same designs.
+fn subsample(points: &[PlotPoint], budget: usize) -> Shown {
+    let (front, dominated): (Vec<usize>, Vec<usize>) =
         (0..points.len()).partition(|&i| points[i].non_dominated);
-    let budget = MAX_SHOWN.saturating_sub(front.len()).max(MAX_SHOWN / 2);
-    let mut shown: Vec<usize> = if ordinary.len() > budget {
-        (0..budget)
-            .map(|i| ordinary[i * ordinary.len() / budget])
+    let room = budget.saturating_sub(front.len()).max(budget / 2);
+    let mut indices: Vec<usize> = if dominated.len() > room {
+        (0..room)
+            .map(|i| dominated[i * dominated.len() / room])
             .collect()
     } else {
-        ordinary
+        dominated
     };
-    let n_ordinary = shown.len();
-    shown.extend(front);
-    (shown, n_ordinary)
+    let n_dominated = indices.len();
+    indices.extend(front);
+    Shown {
+        indices,
+        dominated: n_dominated,
+    }
 }
 
 /// Two designs closer than this (relative) sit on the same grid line.
@@ -553,7 +617,13 @@ struct Grid {
     cells: Vec<Option<usize>>,
     /// Designs that landed on a cell already taken (the first one is shown).
     shared: usize,
+    /// Grid points per drawn block along x and y: 1 up to [`MAX_CELLS`] points an axis.
+    block: [usize; 2],
 }
+
+/// Most blocks a heat map draws along an axis: a panel is about 250 pixels wide, and an SVG
+/// of six panels of 256 × 256 cells would run to tens of MB.
+const MAX_CELLS: usize = 100;
 
 impl Grid {
     /// Places each design in the cell given by the rank of its stiffnesses among the distinct
@@ -605,12 +675,14 @@ impl Grid {
                 shared += 1;
             }
         }
+        let block = [0, 1].map(|axis| values[axis].len().div_ceil(MAX_CELLS).max(1));
         Ok(Grid {
             rods,
             size,
             values,
             cells,
             shared,
+            block,
         })
     }
 
@@ -653,6 +725,13 @@ impl Grid {
                 ));
             }
         }
+        if self.block != [1, 1] {
+            let n = [0, 1].map(|axis| self.values[axis].len().div_ceil(self.block[axis]));
+            notes.push(format!(
+                "Drawn in {} × {} blocks of {} × {} grid points, each coloured by the median of its designs (grey where most of its points have none).",
+                n[0], n[1], self.block[0], self.block[1]
+            ));
+        }
         if self.shared > 0 {
             notes.push(format!(
                 "{} designs fell on a cell already taken; the first is shown",
@@ -671,9 +750,6 @@ struct Sweep<'a> {
     compliance: Scale,
     /// Axes of k1..k5 (always log).
     stiffness: [Scale; 5],
-    /// See [`subsample`].
-    shown: Vec<usize>,
-    n_ordinary_shown: usize,
     non_dominated: usize,
     grid: Option<Grid>,
 }
@@ -684,15 +760,13 @@ const PAD: f64 = 0.04;
 impl<'a> Sweep<'a> {
     fn new(fig: &'a SweepFigures<'a>, grid: Option<Grid>) -> Sweep<'a> {
         let points = fig.points;
-        let fit = |q: Quantity, force_log| Scale::fit(points.iter().map(|p| q.of(p)), force_log, PAD);
-        let (shown, n_ordinary_shown) = subsample(points);
+        let fit =
+            |q: Quantity, force_log| Scale::fit(points.iter().map(|p| q.of(p)), force_log, PAD);
         Sweep {
             fig,
             criteria: CRITERIA.map(|q| fit(q, false)),
             compliance: fit(Quantity::Compliance, false),
             stiffness: [0, 1, 2, 3, 4].map(|i| fit(Quantity::Stiffness(i), true)),
-            shown,
-            n_ordinary_shown,
             non_dominated: points.iter().filter(|p| p.non_dominated).count(),
             grid,
         }
@@ -706,13 +780,14 @@ impl<'a> Sweep<'a> {
         }
     }
 
-    fn title(&self, kind: Kind) -> String {
+    /// The figure's title; it says how many designs it shows where that is not all.
+    fn title(&self, kind: Kind, shown: Option<&Shown>) -> String {
         let total = self.fig.points.len();
         let mut title = format!("{} — {}", self.fig.title, kind.caption());
-        if kind.subsampled() && self.shown.len() < total {
+        if let Some(shown) = shown.filter(|s| s.indices.len() < total) {
             title += &format!(
                 " ({} of {} designs shown)",
-                thousands(self.shown.len()),
+                thousands(shown.indices.len()),
                 thousands(total)
             );
         }
@@ -720,26 +795,24 @@ impl<'a> Sweep<'a> {
     }
 
     /// The legend of the figures that draw designs as dots.
-    fn dot_legend(&self, subsampled: bool) -> Vec<LegendItem> {
-        let total = self.fig.points.len();
-        let ordinary = total - self.non_dominated;
-        let designs = if subsampled && self.n_ordinary_shown < ordinary {
+    fn dot_legend(&self, shown: &Shown) -> Vec<LegendItem> {
+        let dominated = self.fig.points.len() - self.non_dominated;
+        let designs = if shown.dominated < dominated {
             format!(
                 "dominated designs ({} of {} shown, evenly strided)",
-                thousands(self.n_ordinary_shown),
-                thousands(ordinary)
+                thousands(shown.dominated),
+                thousands(dominated)
             )
         } else {
-            format!("dominated designs ({})", thousands(ordinary))
+            format!("dominated designs ({})", thousands(dominated))
         };
         vec![
             LegendItem::dot(BLUE, designs),
             LegendItem::dot(
                 RED,
                 format!(
-                    "non-dominated over r1..r5 ({}{})",
-                    thousands(self.non_dominated),
-                    if subsampled { ", all shown" } else { "" }
+                    "non-dominated over r1..r5 ({}, all shown)",
+                    thousands(self.non_dominated)
                 ),
             ),
         ]
@@ -770,18 +843,22 @@ struct Plot<'a> {
 impl Figure for Plot<'_> {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawErr> {
         let s = self.sweep;
-        let title = s.title(self.kind);
+        let panels = self.kind.dot_panels(s.fig.varied.len());
+        let shown =
+            (panels > 0).then(|| subsample(s.fig.points, (MAX_DOTS / panels).min(MAX_SHOWN)));
+        let title = s.title(self.kind, shown.as_ref());
         if s.fig.points.is_empty() {
             return message(root, &title, "no designs");
         }
+        let dots = || shown.as_ref().expect("a dot figure has its designs");
         match self.kind {
-            Kind::ScatterMatrix => scatter_matrix(root, s, &title),
+            Kind::ScatterMatrix => scatter_matrix(root, s, dots(), &title),
             Kind::Histograms => histograms(root, s, &title),
-            Kind::R4VsCompliance => r4_vs_compliance(root, s, &title),
+            Kind::R4VsCompliance => r4_vs_compliance(root, s, dots(), &title),
             Kind::CriteriaVsDesign if s.fig.varied.is_empty() => {
                 message(root, &title, "no rod varies in this sweep")
             }
-            Kind::CriteriaVsDesign => criteria_vs_design(root, s, &title),
+            Kind::CriteriaVsDesign => criteria_vs_design(root, s, dots(), &title),
             Kind::Heatmap => match &s.grid {
                 Some(grid) => heatmap(root, s, grid, &title),
                 None => message(root, &title, "not a grid sweep"),
@@ -795,15 +872,12 @@ const NOTE_COLOR: RGBColor = RGBColor(80, 80, 80);
 const TICK_FONT: u32 = 12;
 const DESC_FONT: u32 = 14;
 
-/// Colours and sizes of the design dots: the dominated ones faint, the non-dominated on top.
-fn dot_styles() -> [ShapeStyle; 2] {
-    [BLUE.mix(0.35).filled(), RED.mix(0.85).filled()]
-}
-
 #[derive(Clone, Copy)]
 enum Marker {
     Dot,
     Square,
+    /// See [`ring`] (the item's colour is not used).
+    Ring,
 }
 
 struct LegendItem {
@@ -887,6 +961,11 @@ fn draw_legend<DB: DrawingBackend>(
         match item.marker {
             Marker::Dot => area.draw(&Circle::new((x + 6, y), 5, fill))?,
             Marker::Square => area.draw(&Rectangle::new([(x, y - 6), (x + 12, y + 6)], fill))?,
+            Marker::Ring => {
+                for circle in ring((x + 6, y)) {
+                    area.draw(&circle)?;
+                }
+            }
         }
         area.draw_text(&item.text, &style, (x + MARK, y))?;
         x += MARK + width + GAP;
@@ -943,21 +1022,26 @@ fn panel_chart<'a, DB: DrawingBackend>(
     Ok(chart)
 }
 
-/// The subsampled designs as dots of `y` against `x`.
+/// The `shown` designs as dots of `y` against `x`; `radius` (pixels) of the dominated ones,
+/// the non-dominated ones a pixel larger.
 fn dots<DB: DrawingBackend>(
     chart: &mut Chart<DB>,
     s: &Sweep,
-    x: Quantity,
-    y: Quantity,
+    shown: &Shown,
+    [x, y]: [Quantity; 2],
     radius: f64,
 ) -> Result<(), DrawErr> {
     let (sx, sy) = (s.scale(x), s.scale(y));
-    let (ordinary, front) = s.shown.split_at(s.n_ordinary_shown);
-    for (indices, style) in [ordinary, front].into_iter().zip(dot_styles()) {
+    let (dominated, front) = shown.indices.split_at(shown.dominated);
+    let styles = [
+        (BLUE.mix(0.35).filled(), radius),
+        (RED.mix(0.8).filled(), radius + 0.5),
+    ];
+    for (indices, (style, r)) in [dominated, front].into_iter().zip(styles) {
         chart.draw_series(indices.iter().filter_map(|&i| {
             let p = &s.fig.points[i];
             let at = (sx.axis(x.of(p))?, sy.axis(y.of(p))?);
-            Some(Circle::new(at, radius, style))
+            Some(Circle::new(at, r, style))
         }))?;
     }
     Ok(())
@@ -967,9 +1051,10 @@ fn dots<DB: DrawingBackend>(
 fn scatter_matrix<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     s: &Sweep,
+    shown: &Shown,
     title: &str,
 ) -> Result<(), DrawErr> {
-    let body = frame(root, title, &s.dot_legend(true), &s.clamp_notes(&CRITERIA))?;
+    let body = frame(root, title, &s.dot_legend(shown), &s.clamp_notes(&CRITERIA))?;
     let cells = body.split_evenly((4, 4));
     for row in 0..4 {
         for col in 0..=row {
@@ -988,7 +1073,7 @@ fn scatter_matrix<DB: DrawingBackend>(
                     tick_font: TICK_FONT,
                 },
             )?;
-            dots(&mut chart, s, x, y, 1.5)?;
+            dots(&mut chart, s, shown, [x, y], 1.5)?;
         }
     }
     Ok(())
@@ -1065,10 +1150,15 @@ fn histogram<DB: DrawingBackend>(
     )?;
     let fills = [BLUE.mix(0.6).filled(), RED.mix(0.85).filled()];
     for (bins, fill) in counts.iter().zip(fills) {
-        chart.draw_series(bins.iter().enumerate().filter(|(_, n)| **n > 0).map(|(b, &n)| {
-            let x0 = lo + width * b as f64;
-            Rectangle::new([(x0, 0.0), (x0 + width, n as f64)], fill)
-        }))?;
+        chart.draw_series(
+            bins.iter()
+                .enumerate()
+                .filter(|(_, n)| **n > 0)
+                .map(|(b, &n)| {
+                    let x0 = lo + width * b as f64;
+                    Rectangle::new([(x0, 0.0), (x0 + width, n as f64)], fill)
+                }),
+        )?;
     }
     Ok(())
 }
@@ -1077,18 +1167,19 @@ fn histogram<DB: DrawingBackend>(
 fn r4_vs_compliance<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     s: &Sweep,
+    shown: &Shown,
     title: &str,
 ) -> Result<(), DrawErr> {
     let (x, y) = (Quantity::Compliance, Quantity::Criterion(3));
-    let body = frame(root, title, &s.dot_legend(true), &s.clamp_notes(&[x, y]))?;
+    let body = frame(root, title, &s.dot_legend(shown), &s.clamp_notes(&[x, y]))?;
     let (x_desc, y_desc) = (x.label(), y.label());
     let area = body.margin(6, 6, 10, 16);
     let mut chart = panel_chart(
         &area,
         &PanelAxes {
             caption: None,
-            x: s.scale(x),
-            y: s.scale(y),
+            x: &s.scale(x).with_ticks(8),
+            y: &s.scale(y).with_ticks(8),
             x_desc: Some(&x_desc),
             y_desc: Some(&y_desc),
             x_area: 56,
@@ -1096,17 +1187,18 @@ fn r4_vs_compliance<DB: DrawingBackend>(
             tick_font: 16,
         },
     )?;
-    dots(&mut chart, s, x, y, 2.5)
+    dots(&mut chart, s, shown, [x, y], 2.5)
 }
 
 /// Each criterion (rows) against each varied stiffness (columns).
 fn criteria_vs_design<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     s: &Sweep,
+    shown: &Shown,
     title: &str,
 ) -> Result<(), DrawErr> {
     let varied = s.varied();
-    let body = frame(root, title, &s.dot_legend(true), &s.clamp_notes(&CRITERIA))?;
+    let body = frame(root, title, &s.dot_legend(shown), &s.clamp_notes(&CRITERIA))?;
     let cells = body.split_evenly((5, varied.len()));
     for (row, &y) in CRITERIA.iter().enumerate() {
         for (col, &x) in varied.iter().enumerate() {
@@ -1126,7 +1218,7 @@ fn criteria_vs_design<DB: DrawingBackend>(
                     tick_font: TICK_FONT,
                 },
             )?;
-            dots(&mut chart, s, x, y, 1.5)?;
+            dots(&mut chart, s, shown, [x, y], 1.5)?;
         }
     }
     Ok(())
@@ -1152,8 +1244,17 @@ fn level_color(level: usize) -> RGBColor {
     ViridisRGB::get_color((level as f64 + 0.5) / LEVELS as f64)
 }
 
+/// The ring that marks the lowest value of a heat map panel: white with black edges, so that
+/// it shows on every colour of the map (and on the legend's white).
+fn ring<C: Clone>(at: C) -> [Circle<C, i32>; 2] {
+    [
+        Circle::new(at.clone(), 6, BLACK.stroke_width(4)),
+        Circle::new(at, 6, WHITE.stroke_width(2)),
+    ]
+}
+
 /// Every criterion and the compliance over the two varied stiffnesses, one panel each with its
-/// own (log where it spans decades) colour bar.
+/// own colour bar (log where the values span decades).
 fn heatmap<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     s: &Sweep,
@@ -1165,21 +1266,19 @@ fn heatmap<DB: DrawingBackend>(
     let legend = [
         LegendItem {
             marker: Marker::Square,
-            color: level_color(0),
-            text: "lowest".to_string(),
-        },
-        LegendItem {
-            marker: Marker::Square,
-            color: level_color(LEVELS - 1),
-            text: "highest value of each panel".to_string(),
-        },
-        LegendItem {
-            marker: Marker::Square,
             color: GREY,
             text: "no design (diverged)".to_string(),
         },
+        LegendItem {
+            marker: Marker::Ring,
+            color: WHITE,
+            text: "lowest value of the panel".to_string(),
+        },
     ];
     let mut notes = grid.notes();
+    notes.push(format!(
+        "Each panel has its own colour scale, log where its values span more than {LOG_DECADES} decades."
+    ));
     notes.extend(s.clamp_notes(&quantities));
     let body = frame(root, title, &legend, &notes)?;
     let cells = body.split_evenly((2, 3));
@@ -1195,19 +1294,19 @@ fn heat_panel<DB: DrawingBackend>(
     grid: &Grid,
     q: Quantity,
 ) -> Result<(), DrawErr> {
+    // The map and its colour bar share this, so that their plot areas line up.
     const X_AREA: u32 = 40;
-    let area = area.titled(&q.label(), (FONT, 16))?;
+    let area = area.margin(0, 10, 0, 0).titled(&q.label(), (FONT, 16))?;
     let (w, _) = area.dim_in_pixel();
     let (map_area, bar_area) = area.split_horizontally(w.saturating_sub(74));
     let [xe, ye] = [grid.edges(0), grid.edges(1)];
     let [kx, ky] = grid.rods.map(Quantity::Stiffness);
     let (x_desc, y_desc) = (kx.label(), ky.label());
-    let stiffness = s.scale(kx);
     let mut chart = panel_chart(
         &map_area,
         &PanelAxes {
             caption: None,
-            x: &stiffness.spanning(xe[0], xe[xe.len() - 1]),
+            x: &s.scale(kx).spanning(xe[0], xe[xe.len() - 1]),
             y: &s.scale(ky).spanning(ye[0], ye[ye.len() - 1]),
             x_desc: Some(&x_desc),
             y_desc: Some(&y_desc),
@@ -1217,23 +1316,55 @@ fn heat_panel<DB: DrawingBackend>(
         },
     )?;
     let colors = s.scale(q);
-    let nx = grid.values[0].len();
+    let value = |p: usize| Some(q.of(&s.fig.points[p])).filter(|v| v.is_finite());
+    let [nx, ny] = [grid.values[0].len(), grid.values[1].len()];
+    let [bx, by] = grid.block;
+    // The median of the designs in block (i, j), none where most of its grid points have no
+    // design; a block of one cell is that cell's design.
+    let block_level = |i: usize, j: usize| -> Option<usize> {
+        let block: Vec<usize> = (j * by..((j + 1) * by).min(ny))
+            .flat_map(|y| (i * bx..((i + 1) * bx).min(nx)).map(move |x| y * nx + x))
+            .collect();
+        let mut v: Vec<f64> = block
+            .iter()
+            .filter_map(|&c| grid.cells[c].and_then(value))
+            .collect();
+        if v.is_empty() || 2 * v.len() < block.len() {
+            return None;
+        }
+        v.sort_by(f64::total_cmp);
+        level(colors, v[(v.len() - 1) / 2])
+    };
     let mut rects = Vec::new();
-    for (j, row) in grid.cells.chunks(nx.max(1)).enumerate() {
-        let key = |i: usize| row[i].and_then(|p| level(colors, q.of(&s.fig.points[p])));
+    let (cols, rows) = (nx.div_ceil(bx), ny.div_ceil(by));
+    for j in 0..rows {
+        let (y0, y1) = (ye[j * by], ye[((j + 1) * by).min(ny)]);
         let mut i = 0;
-        while i < row.len() {
-            let k = key(i);
+        // Runs of equal colour along a row are one rectangle.
+        while i < cols {
+            let k = block_level(i, j);
             let mut end = i + 1;
-            while end < row.len() && key(end) == k {
+            while end < cols && block_level(end, j) == k {
                 end += 1;
             }
             let fill = k.map_or(GREY, level_color).filled();
-            rects.push(Rectangle::new([(xe[i], ye[j]), (xe[end], ye[j + 1])], fill));
+            rects.push(Rectangle::new(
+                [(xe[i * bx], y0), (xe[(end * bx).min(nx)], y1)],
+                fill,
+            ));
             i = end;
         }
     }
     chart.draw_series(rects)?;
+    let lowest = grid
+        .cells
+        .iter()
+        .filter_map(|&c| c.and_then(|p| Some((p, value(p)?))))
+        .min_by(|a, b| a.1.total_cmp(&b.1));
+    if let Some((p, _)) = lowest {
+        let k = s.fig.points[p].design_kn_per_mm;
+        chart.draw_series(ring((k[grid.rods[0]].log10(), k[grid.rods[1]].log10())))?;
+    }
 
     // The colour bar: the levels against the quantity's scale, ticks on the right.
     let (lo, hi) = (colors.data_lo, colors.data_hi);
@@ -1243,12 +1374,13 @@ fn heat_panel<DB: DrawingBackend>(
         .margin_left(6)
         .x_label_area_size(X_AREA)
         .right_y_label_area_size(50)
-        .build_cartesian_2d(Scale::linear(0.0, 1.0).coord(), bar_scale.coord())?;
+        .build_cartesian_2d(Ticked::bare(0.0..1.0), bar_scale.coord())?;
     let y_label = |a: &f64| bar_scale.label(*a);
+    // Tick marks right before the labels would read as minus signs.
     bar.configure_mesh()
         .disable_x_mesh()
         .disable_y_mesh()
-        .x_labels(0)
+        .set_all_tick_mark_size(0)
         .y_label_formatter(&y_label)
         .label_style((FONT, TICK_FONT))
         .draw()?;
@@ -1304,15 +1436,16 @@ mod tests {
     }
 
     /// A design with criteria that depend on the stiffnesses over several decades, like the
-    /// real ones, and a few exact zeros.
+    /// real ones, and a few exact zeros; `non_dominated` is set by [`mark_front`].
     fn synthetic(k: [f64; 5], rng: &mut Rng) -> PlotPoint {
         let l = k.map(|k| (k / 1.4).ln());
-        let noise = |rng: &mut Rng| (rng.next() - 0.5) * 2.0;
+        let noise = |rng: &mut Rng| rng.next() - 0.5;
         let mut criteria = [
-            10f64.powf(-3.0 + 1.5 * l[0] - 0.8 * l[2] + noise(rng)),
+            10f64.powf(-3.0 + 1.5 * l[0] - 0.8 * l[2] + 0.6 * l[1] + noise(rng)),
             10f64.powf(-2.0 + (l[1] - l[3]).abs() + noise(rng)),
-            10f64.powf(-4.0 + 2.0 * l[4] * l[4].signum() + noise(rng)),
-            0.5 + 3.0 * (l[0] - 0.3 * l[2]).tanh().abs() + 0.2 * noise(rng),
+            10f64.powf(-4.0 + 2.0 * l[4].abs() + 0.5 * l[3].abs() + noise(rng)),
+            0.5 + 3.0 * (l[0] - 0.3 * l[2] + 0.5 * l[3] - 0.3 * l[1]).tanh().abs()
+                + 0.1 * noise(rng),
             10f64.powf(-5.0 + 1.5 * (l[1] + l[4]) + noise(rng)),
         ];
         if rng.next() < 0.01 {
@@ -1320,9 +1453,24 @@ mod tests {
         }
         PlotPoint {
             criteria,
-            compliance_mm_per_kn: 1.0 / k[0] + 0.5 / k[2] + 0.05 * rng.next(),
+            compliance_mm_per_kn: 1.0 / k[0] + 0.5 / k[2] + 0.3 / k[3] + 0.02 * rng.next(),
             design_kn_per_mm: k,
-            non_dominated: rng.next() < 0.02,
+            non_dominated: false,
+        }
+    }
+
+    /// Marks the best 2% of the designs by a weighted sum of the log criteria as the
+    /// "non-dominated" ones: a stand-in for the real front (quadratic to find), clustered in
+    /// the good corners as that is.
+    fn mark_front(points: &mut [PlotPoint]) {
+        let score = |p: &PlotPoint| -> f64 {
+            p.criteria.iter().map(|c| c.max(1e-9).log10()).sum::<f64>()
+                + 4.0 * p.criteria[3].log10()
+        };
+        let mut order: Vec<usize> = (0..points.len()).collect();
+        order.sort_by(|&a, &b| score(&points[a]).total_cmp(&score(&points[b])));
+        for &i in &order[..points.len() / 50] {
+            points[i].non_dominated = true;
         }
     }
 
@@ -1332,12 +1480,14 @@ mod tests {
 
     fn random_sweep(n: usize) -> Vec<PlotPoint> {
         let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
-        (0..n)
+        let mut points: Vec<PlotPoint> = (0..n)
             .map(|_| {
                 let k = [0; 5].map(|_| log_uniform(&mut rng));
                 synthetic(k, &mut rng)
             })
-            .collect()
+            .collect();
+        mark_front(&mut points);
+        points
     }
 
     /// A grid over k2 and k4 (the others fixed at 1.4 kN/mm), with every 13th design diverged.
@@ -1354,6 +1504,7 @@ mod tests {
                 points.push(synthetic(k, &mut rng));
             }
         }
+        mark_front(&mut points);
         points
     }
 
@@ -1460,7 +1611,12 @@ mod tests {
             .filter(|p| p.design_kn_per_mm[1] > 0.15)
             .collect();
         let partial = Grid::build(&no_first_column, [1, 3], [5, 5]).unwrap();
-        assert!(partial.notes().iter().any(|n| n.contains("only 4 of its 5")));
+        assert!(
+            partial
+                .notes()
+                .iter()
+                .any(|n| n.contains("only 4 of its 5"))
+        );
         let err = Grid::build(&points, [1, 3], [4, 5]).unwrap_err();
         assert!(err.contains("5 distinct values"), "{err}");
     }
@@ -1469,8 +1625,9 @@ mod tests {
     fn bad_requests_are_refused_before_writing() {
         let dir = TempDir::new("refuse");
         let points = grid_sweep(4);
-        let cases: [(&[usize], Option<[usize; 2]>, &str); 3] = [
+        let cases: [(&[usize], Option<[usize; 2]>, &str); 4] = [
             (&[1, 5], None, "varied rod index 5"),
+            (&[1, 3, 1], None, "k2 is listed twice"),
             (&[1], Some([4, 4]), "needs two varied rods"),
             (&[1, 3], Some([3, 4]), "distinct values"),
         ];
@@ -1510,25 +1667,26 @@ mod tests {
             .filter(|&i| points[i].non_dominated)
             .collect();
         assert!(front.len() > 100);
-        let (shown, n_ordinary) = subsample(&points);
-        assert_eq!(n_ordinary + front.len(), shown.len());
-        assert_eq!(shown[n_ordinary..], front[..]);
-        assert_eq!(shown.len(), MAX_SHOWN);
-        assert!(shown[..n_ordinary].iter().all(|&i| !points[i].non_dominated));
+        let shown = subsample(&points, MAX_SHOWN);
+        let (dominated, rest) = shown.indices.split_at(shown.dominated);
+        assert_eq!(rest, &front[..]);
+        assert_eq!(shown.indices.len(), MAX_SHOWN);
+        assert!(dominated.iter().all(|&i| !points[i].non_dominated));
         // Evenly strided: from the start to near the end.
-        assert_eq!(shown[0], 0);
-        assert!(shown[n_ordinary - 1] > 19_900);
-        assert_eq!(subsample(&points), (shown, n_ordinary), "deterministic");
+        assert_eq!(Some(dominated[0]), (0..).find(|&i| !points[i].non_dominated));
+        assert!(dominated[dominated.len() - 1] > 19_900);
+        assert_eq!(subsample(&points, MAX_SHOWN), shown, "deterministic");
         // A huge front is kept whole, with half the budget of ordinary designs for context.
         for p in points.iter_mut().take(5000) {
             p.non_dominated = true;
         }
-        let (shown, n_ordinary) = subsample(&points);
-        assert_eq!(n_ordinary, MAX_SHOWN / 2);
-        assert_eq!(shown.len() - n_ordinary, points.iter().filter(|p| p.non_dominated).count());
+        let shown = subsample(&points, MAX_SHOWN);
+        assert_eq!(shown.dominated, MAX_SHOWN / 2);
+        let front = points.iter().filter(|p| p.non_dominated).count();
+        assert_eq!(shown.indices.len() - shown.dominated, front);
         // Few designs: all of them.
         let few = random_sweep(300);
-        assert_eq!(subsample(&few).0.len(), 300);
+        assert_eq!(subsample(&few, MAX_SHOWN).indices.len(), 300);
     }
 
     #[test]
@@ -1546,7 +1704,12 @@ mod tests {
         assert!(zeros.log && zeros.clamped == 2);
         assert!((zeros.floor - 1e-7).abs() < 1e-20);
         assert_eq!(zeros.axis(0.0), Some(zeros.floor.log10()));
-        assert!(zeros.clamp_note(Quantity::Criterion(0)).unwrap().contains("2 values below 10⁻⁷"));
+        assert!(
+            zeros
+                .clamp_note(Quantity::Criterion(0))
+                .unwrap()
+                .contains("2 values below 10⁻⁷")
+        );
         // Zeros alone do not make a log axis; nor does non-finite input break anything.
         assert!(!fit(&[0.0, 1.0, 3.0]).log);
         assert!(!fit(&[0.0, 0.0]).log);
@@ -1580,8 +1743,10 @@ mod tests {
         assert_eq!(fmt_value(9.999e-5), "10⁻⁴");
         assert_eq!(fmt_linear(-0.0001, 0.5), "0.0");
         assert_eq!(fmt_linear(2.5, 0.5), "2.5");
-        assert_eq!(nice_step(0.3), 0.5);
-        assert_eq!(nice_step(7.0), 10.0);
+        assert_eq!(nice_step(0.3), 0.2);
+        assert_eq!(nice_step(0.4), 0.5);
+        assert_eq!(nice_step(8.0), 10.0);
+        assert_eq!(nice_step(0.0), 1.0);
     }
 
     /// The size the figures are drawn for: 65,536 designs, random and on a 256 × 256 grid.
