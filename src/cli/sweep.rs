@@ -142,13 +142,11 @@ fn summarize_dir(dir: &Path, csv: bool) -> Result<(Summary, Vec<PathBuf>), CliEr
             &mut files,
         )?;
     }
-    // PLOTS-PENDING files.extend(figures(dir, &manifest, &summary, &designs, &flags)?);
-    let _ = (&designs, &flags);
+    files.extend(figures(dir, &manifest, &summary, &designs, &flags)?);
     Ok((summary, files))
 }
 
-/// The sweep's figures, in `dir/plots`.
-#[cfg(any())]
+/// The sweep's figures, in `dir/_plots`.
 fn figures(
     dir: &Path,
     manifest: &Manifest,

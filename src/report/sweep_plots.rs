@@ -1673,7 +1673,10 @@ mod tests {
         assert_eq!(shown.indices.len(), MAX_SHOWN);
         assert!(dominated.iter().all(|&i| !points[i].non_dominated));
         // Evenly strided: from the start to near the end.
-        assert_eq!(Some(dominated[0]), (0..).find(|&i| !points[i].non_dominated));
+        assert_eq!(
+            Some(dominated[0]),
+            (0..).find(|&i| !points[i].non_dominated)
+        );
         assert!(dominated[dominated.len() - 1] > 19_900);
         assert_eq!(subsample(&points, MAX_SHOWN), shown, "deterministic");
         // A huge front is kept whole, with half the budget of ordinary designs for context.

@@ -398,3 +398,46 @@ fn slurm_job_array_writes_the_rows_of_one_run() {
         "the array's rows differ"
     );
 }
+
+#[test]
+fn gpu_sweep_records_f32_and_refuses_to_join_an_f64_directory() {
+    if crate::common::gpu("gpu_sweep_records_f32_and_refuses_to_join_an_f64_directory").is_none() {
+        return;
+    }
+    let d = dir("gpu");
+    let file = sweep_file(&d, "s.toml", 12, 6, "");
+    let out = d.join("out");
+    let mut cmd = bin();
+    let o = cmd
+        .arg("sweep")
+        .arg(&file)
+        .arg("--out")
+        .arg(&out)
+        .args(["--backend", "gpu", "--json"])
+        .output()
+        .unwrap();
+    ok(&o);
+    assert_eq!(Manifest::read(&out).unwrap().precision.name(), "f32");
+    let t = rows(&out);
+    assert_eq!(t.rows(), 12);
+    assert!(
+        t.strs("precision")
+            .unwrap()
+            .iter()
+            .all(|p| p.as_deref() == Some("f32"))
+    );
+    assert!(
+        t.strs("backend").unwrap()[0]
+            .as_deref()
+            .unwrap()
+            .starts_with("gpu")
+    );
+    // A CPU (f64) run may not add its rows to this f32 directory.
+    let o = sweep(&file, &out, &["--resume"], None);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("precision: f32 in the directory, f64 now"),
+        "{err}"
+    );
+}
