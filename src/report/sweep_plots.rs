@@ -1,4 +1,4 @@
-//! Figures of a design sweep (criteria pairwise, histograms, r4 against compliance, criteria against the stiffnesses, heat maps over a grid), each as PNG and SVG.
+//! The figures of a design sweep (scatter plots, histograms, heat maps of the criteria), PNG and SVG.
 
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -321,9 +321,13 @@ impl Scale {
         }
     }
 
-    /// Log axes of up to this many decades are labelled 1-2-5 in each decade; wider ones only
-    /// at powers of ten.
+    /// Log axes of up to this many decades, between 0.01 and 10⁴ (where the labels are short
+    /// plain numbers), are labelled 1-2-5 in each decade; others only at powers of ten.
     const FINE_LOG_DECADES: f64 = 2.5;
+
+    fn fine(&self) -> bool {
+        self.log && self.hi - self.lo <= Self::FINE_LOG_DECADES && self.lo >= -2.0 && self.hi <= 4.0
+    }
 
     /// Labelled ticks and the extra (light) grid lines, in axis units.
     fn ticks(&self) -> (Vec<f64>, Vec<f64>) {
@@ -337,7 +341,7 @@ impl Scale {
         let inside = |a: f64| a >= lo - 1e-9 && a <= hi + 1e-9;
         let mut major = Vec::new();
         let mut minor = Vec::new();
-        if decades <= Self::FINE_LOG_DECADES {
+        if self.fine() {
             for e in first..=last {
                 for m in 1..=9 {
                     let a = f64::from(e) + f64::from(m).log10();
@@ -351,7 +355,7 @@ impl Scale {
                 }
             }
         } else {
-            let step = (decades / (self.ticks + 2) as f64).ceil().max(1.0) as i32;
+            let step = (decades / (self.ticks + 1) as f64).ceil().max(1.0) as i32;
             for e in first..=last {
                 let a = f64::from(e);
                 if e.rem_euclid(step) == 0 && inside(a) {
@@ -359,7 +363,8 @@ impl Scale {
                 } else if step > 1 && inside(a) {
                     minor.push(a);
                 }
-                if step == 1 && decades <= 6.0 {
+                // Beyond four decades, lines at 2..9 times each power would crowd the grid.
+                if step == 1 && decades <= 4.0 {
                     minor.extend(
                         (2..=9)
                             .map(|m| a + f64::from(m).log10())
@@ -387,7 +392,7 @@ impl Scale {
         if !self.log {
             return fmt_linear(a, self.linear_step());
         }
-        if self.hi - self.lo > Self::FINE_LOG_DECADES {
+        if !self.fine() && (a - a.round()).abs() < 1e-9 {
             format!("10{}", superscript(a.round() as i32))
         } else {
             fmt_value(10f64.powf(a))
@@ -562,7 +567,7 @@ fn thousands(n: usize) -> String {
     let digits = n.to_string();
     let mut out = String::new();
     for (i, c) in digits.chars().enumerate() {
-        if i > 0 && (digits.len() - i) % 3 == 0 {
+        if i > 0 && (digits.len() - i).is_multiple_of(3) {
             out.push(',');
         }
         out.push(c);
@@ -709,7 +714,7 @@ impl Grid {
         let empty = self.cells.iter().filter(|c| c.is_none()).count();
         let planned = self.size[0] * self.size[1];
         notes.push(format!(
-            "{} × {} grid: {} of {} grid points have no design (diverged; grey)",
+            "{} × {} grid: {} of {} grid points have no design (diverged)",
             self.size[0],
             self.size[1],
             thousands(empty + planned - self.cells.len()),
@@ -870,7 +875,6 @@ impl Figure for Plot<'_> {
 const GREY: RGBColor = RGBColor(200, 200, 200);
 const NOTE_COLOR: RGBColor = RGBColor(80, 80, 80);
 const TICK_FONT: u32 = 12;
-const DESC_FONT: u32 = 14;
 
 #[derive(Clone, Copy)]
 enum Marker {
@@ -1143,8 +1147,8 @@ fn histogram<DB: DrawingBackend>(
             y: &Scale::linear(0.0, top * 1.08),
             x_desc: Some(&x_desc),
             y_desc: Some("designs"),
-            x_area: 44,
-            y_area: 66,
+            x_area: 40,
+            y_area: 56,
             tick_font: TICK_FONT,
         },
     )?;
@@ -1183,7 +1187,7 @@ fn r4_vs_compliance<DB: DrawingBackend>(
             x_desc: Some(&x_desc),
             y_desc: Some(&y_desc),
             x_area: 56,
-            y_area: 90,
+            y_area: 72,
             tick_font: 16,
         },
     )?;
@@ -1218,7 +1222,7 @@ fn criteria_vs_design<DB: DrawingBackend>(
                     tick_font: TICK_FONT,
                 },
             )?;
-            dots(&mut chart, s, shown, [x, y], 1.5)?;
+            dots(&mut chart, s, shown, [x, y], 1.0)?;
         }
     }
     Ok(())
@@ -1625,11 +1629,11 @@ mod tests {
     fn bad_requests_are_refused_before_writing() {
         let dir = TempDir::new("refuse");
         let points = grid_sweep(4);
-        let cases: [(&[usize], Option<[usize; 2]>, &str); 4] = [
-            (&[1, 5], None, "varied rod index 5"),
-            (&[1, 3, 1], None, "k2 is listed twice"),
-            (&[1], Some([4, 4]), "needs two varied rods"),
-            (&[1, 3], Some([3, 4]), "distinct values"),
+        let cases = [
+            (&[1, 5][..], None, "varied rod index 5"),
+            (&[1, 3, 1][..], None, "k2 is listed twice"),
+            (&[1][..], Some([4, 4]), "needs two varied rods"),
+            (&[1, 3][..], Some([3, 4]), "distinct values"),
         ];
         for (varied, grid, expected) in cases {
             let fig = SweepFigures {
@@ -1661,6 +1665,33 @@ mod tests {
     }
 
     #[test]
+    fn odd_input_is_drawn_without_panicking() {
+        let dir = TempDir::new("odd");
+        let mut points = grid_sweep(6);
+        points[0].criteria = [f64::NAN, f64::INFINITY, -1.0, f64::NEG_INFINITY, 0.0];
+        points[1].compliance_mm_per_kn = f64::NAN;
+        points[2].design_kn_per_mm[1] = f64::INFINITY;
+        for (varied, grid) in [
+            (&[1usize, 3][..], Some([6, 6])),
+            (&[3][..], None),
+            (&[][..], None),
+        ] {
+            for n in [1, 2, points.len()] {
+                let fig = SweepFigures {
+                    title: "odd",
+                    points: &points[..n],
+                    varied,
+                    grid,
+                };
+                let paths = write_sweep_figures(&dir.0, &fig).unwrap();
+                check_files(&paths, "odd");
+            }
+        }
+        let text = fs::read_to_string(dir.0.join("criteria_vs_design.svg")).unwrap();
+        assert!(text.contains("no rod varies"));
+    }
+
+    #[test]
     fn subsample_keeps_every_non_dominated_design() {
         let mut points = random_sweep(20_000);
         let front: Vec<usize> = (0..points.len())
@@ -1673,7 +1704,10 @@ mod tests {
         assert_eq!(shown.indices.len(), MAX_SHOWN);
         assert!(dominated.iter().all(|&i| !points[i].non_dominated));
         // Evenly strided: from the start to near the end.
-        assert_eq!(Some(dominated[0]), (0..).find(|&i| !points[i].non_dominated));
+        assert_eq!(
+            Some(dominated[0]),
+            (0..).find(|&i| !points[i].non_dominated)
+        );
         assert!(dominated[dominated.len() - 1] > 19_900);
         assert_eq!(subsample(&points, MAX_SHOWN), shown, "deterministic");
         // A huge front is kept whole, with half the budget of ordinary designs for context.
@@ -1761,8 +1795,9 @@ mod tests {
             ("grid", &grid, &[1, 3][..], Some([256, 256])),
         ] {
             let out = dir.0.join(name);
+            let title = format!("synthetic {name}: {} designs", thousands(points.len()));
             let fig = SweepFigures {
-                title: "synthetic: 65,536 designs",
+                title: &title,
                 points,
                 varied,
                 grid: size,
