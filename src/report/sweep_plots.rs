@@ -144,16 +144,6 @@ impl Kind {
             Kind::Heatmap => "criteria over the grid",
         }
     }
-
-    /// How many panels draw designs as dots (0: the figure bins or grids all of them).
-    fn dot_panels(self, varied: usize) -> usize {
-        match self {
-            Kind::ScatterMatrix => 10,
-            Kind::R4VsCompliance => 1,
-            Kind::CriteriaVsDesign => 5 * varied,
-            Kind::Histograms | Kind::Heatmap => 0,
-        }
-    }
 }
 
 /// A quantity that a figure puts on an axis or a colour scale.
@@ -321,10 +311,12 @@ impl Scale {
         }
     }
 
-    /// Log axes of up to this many decades, between 0.01 and 10⁴ (where the labels are short
-    /// plain numbers), are labelled 1-2-5 in each decade; others only at powers of ten.
+    /// See [`Scale::fine`].
     const FINE_LOG_DECADES: f64 = 2.5;
 
+    /// Whether this is a log axis labelled at 1, 2 and 5 in each decade: one of at most
+    /// [`Self::FINE_LOG_DECADES`] decades between 0.01 and 10⁴, where those labels are short plain
+    /// numbers. Other log axes are labelled at powers of ten.
     fn fine(&self) -> bool {
         self.log && self.hi - self.lo <= Self::FINE_LOG_DECADES && self.lo >= -2.0 && self.hi <= 4.0
     }
@@ -847,26 +839,36 @@ struct Plot<'a> {
 
 impl Figure for Plot<'_> {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawErr> {
-        let s = self.sweep;
-        let panels = self.kind.dot_panels(s.fig.varied.len());
-        let shown =
-            (panels > 0).then(|| subsample(s.fig.points, (MAX_DOTS / panels).min(MAX_SHOWN)));
-        let title = s.title(self.kind, shown.as_ref());
+        let (s, kind) = (self.sweep, self.kind);
         if s.fig.points.is_empty() {
-            return message(root, &title, "no designs");
+            return message(root, &s.title(kind, None), "no designs");
         }
-        let dots = || shown.as_ref().expect("a dot figure has its designs");
-        match self.kind {
-            Kind::ScatterMatrix => scatter_matrix(root, s, dots(), &title),
-            Kind::Histograms => histograms(root, s, &title),
-            Kind::R4VsCompliance => r4_vs_compliance(root, s, dots(), &title),
-            Kind::CriteriaVsDesign if s.fig.varied.is_empty() => {
-                message(root, &title, "no rod varies in this sweep")
+        // The designs that a figure of `panels` dot panels draws, and its title.
+        let dots = |panels: usize| {
+            let shown = subsample(s.fig.points, (MAX_DOTS / panels).min(MAX_SHOWN));
+            let title = s.title(kind, Some(&shown));
+            (shown, title)
+        };
+        match kind {
+            Kind::ScatterMatrix => {
+                let (shown, title) = dots(10);
+                scatter_matrix(root, s, &shown, &title)
             }
-            Kind::CriteriaVsDesign => criteria_vs_design(root, s, dots(), &title),
+            Kind::Histograms => histograms(root, s, &s.title(kind, None)),
+            Kind::R4VsCompliance => {
+                let (shown, title) = dots(1);
+                r4_vs_compliance(root, s, &shown, &title)
+            }
+            Kind::CriteriaVsDesign if s.fig.varied.is_empty() => {
+                message(root, &s.title(kind, None), "no rod varies in this sweep")
+            }
+            Kind::CriteriaVsDesign => {
+                let (shown, title) = dots(5 * s.fig.varied.len());
+                criteria_vs_design(root, s, &shown, &title)
+            }
             Kind::Heatmap => match &s.grid {
-                Some(grid) => heatmap(root, s, grid, &title),
-                None => message(root, &title, "not a grid sweep"),
+                Some(grid) => heatmap(root, s, grid, &s.title(kind, None)),
+                None => message(root, &s.title(kind, None), "not a grid sweep"),
             },
         }
     }
@@ -982,7 +984,6 @@ type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<Ticked, Ticked>>;
 /// How one panel's axes look. Panels of one figure share label-area sizes, so that their plot
 /// areas line up whether or not they carry the axis descriptions.
 struct PanelAxes<'a> {
-    caption: Option<&'a str>,
     x: &'a Scale,
     y: &'a Scale,
     x_desc: Option<&'a str>,
@@ -997,16 +998,12 @@ fn panel_chart<'a, DB: DrawingBackend>(
     area: &'a DrawingArea<DB, Shift>,
     axes: &PanelAxes,
 ) -> Result<Chart<'a, DB>, DrawErr> {
-    let mut builder = ChartBuilder::on(area);
-    builder
+    let mut chart = ChartBuilder::on(area)
         .margin(4)
         .margin_right(14)
         .x_label_area_size(axes.x_area)
-        .y_label_area_size(axes.y_area);
-    if let Some(caption) = axes.caption {
-        builder.caption(caption, (FONT, axes.tick_font + 4));
-    }
-    let mut chart = builder.build_cartesian_2d(axes.x.coord(), axes.y.coord())?;
+        .y_label_area_size(axes.y_area)
+        .build_cartesian_2d(axes.x.coord(), axes.y.coord())?;
     let x_label = |a: &f64| axes.x.label(*a);
     let y_label = |a: &f64| axes.y.label(*a);
     let mut mesh = chart.configure_mesh();
@@ -1027,7 +1024,7 @@ fn panel_chart<'a, DB: DrawingBackend>(
 }
 
 /// The `shown` designs as dots of `y` against `x`; `radius` (pixels) of the dominated ones,
-/// the non-dominated ones a pixel larger.
+/// the non-dominated ones half a pixel larger.
 fn dots<DB: DrawingBackend>(
     chart: &mut Chart<DB>,
     s: &Sweep,
@@ -1067,7 +1064,6 @@ fn scatter_matrix<DB: DrawingBackend>(
             let mut chart = panel_chart(
                 &cells[row * 4 + col],
                 &PanelAxes {
-                    caption: None,
                     x: s.scale(x),
                     y: s.scale(y),
                     x_desc: Some(&x_desc),
@@ -1119,6 +1115,8 @@ fn histograms<DB: DrawingBackend>(
     Ok(())
 }
 
+/// One histogram: `q` of all designs in [`BINS`] bins over its data range, the non-dominated
+/// designs' counts over them.
 fn histogram<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     s: &Sweep,
@@ -1142,7 +1140,6 @@ fn histogram<DB: DrawingBackend>(
     let mut chart = panel_chart(
         area,
         &PanelAxes {
-            caption: None,
             x: &scale.spanning(lo - 0.02 * (hi - lo), hi + 0.02 * (hi - lo)),
             y: &Scale::linear(0.0, top * 1.08),
             x_desc: Some(&x_desc),
@@ -1181,7 +1178,6 @@ fn r4_vs_compliance<DB: DrawingBackend>(
     let mut chart = panel_chart(
         &area,
         &PanelAxes {
-            caption: None,
             x: &s.scale(x).with_ticks(8),
             y: &s.scale(y).with_ticks(8),
             x_desc: Some(&x_desc),
@@ -1212,7 +1208,6 @@ fn criteria_vs_design<DB: DrawingBackend>(
             let mut chart = panel_chart(
                 &cells[row * varied.len() + col],
                 &PanelAxes {
-                    caption: None,
                     x: s.scale(x),
                     y: s.scale(y),
                     x_desc: x_desc.as_deref(),
@@ -1244,6 +1239,7 @@ fn level(scale: &Scale, v: f64) -> Option<usize> {
     Some(((t * LEVELS as f64) as usize).min(LEVELS - 1))
 }
 
+/// Viridis, from dark purple (lowest level) to yellow (highest).
 fn level_color(level: usize) -> RGBColor {
     ViridisRGB::get_color((level as f64 + 0.5) / LEVELS as f64)
 }
@@ -1292,6 +1288,7 @@ fn heatmap<DB: DrawingBackend>(
     Ok(())
 }
 
+/// One heat map: `q` over the grid, a ring at its lowest value, and its colour bar.
 fn heat_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     s: &Sweep,
@@ -1309,7 +1306,6 @@ fn heat_panel<DB: DrawingBackend>(
     let mut chart = panel_chart(
         &map_area,
         &PanelAxes {
-            caption: None,
             x: &s.scale(kx).spanning(xe[0], xe[xe.len() - 1]),
             y: &s.scale(ky).spanning(ye[0], ye[ye.len() - 1]),
             x_desc: Some(&x_desc),
