@@ -138,7 +138,7 @@ impl Kind {
     fn caption(self) -> &'static str {
         match self {
             Kind::ScatterMatrix => "criteria pairwise",
-            Kind::Histograms => "distribution of each criterion",
+            Kind::Histograms => "distributions of the criteria and the compliance",
             Kind::R4VsCompliance => "r4 against longitudinal compliance",
             Kind::CriteriaVsDesign => "criteria against the varied stiffnesses",
             Kind::Heatmap => "criteria over the grid",
