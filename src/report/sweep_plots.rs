@@ -909,13 +909,32 @@ fn message<DB: DrawingBackend>(
     text: &str,
 ) -> Result<(), DrawErr> {
     root.fill(&WHITE)?;
-    let body = root.titled(title, (FONT, 24))?;
+    let body = titled(root, title)?;
     let (w, h) = body.dim_in_pixel();
     let style = TextStyle::from((FONT, 32).into_font())
         .color(&NOTE_COLOR)
         .pos(Pos::new(HPos::Center, VPos::Center));
     body.draw_text(text, &style, (w as i32 / 2, h as i32 / 2))?;
     Ok(())
+}
+
+/// Draws `title` atop `root` and returns the area below it. A long title (the caller's part
+/// is free text) gets a smaller font rather than running off the figure.
+fn titled<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+) -> Result<DrawingArea<DB, Shift>, DrawErr> {
+    let room = root.dim_in_pixel().0.saturating_sub(20);
+    let mut size = 24;
+    while size > 12
+        && root
+            .estimate_text_size(title, &TextStyle::from((FONT, size).into_font()))?
+            .0
+            > room
+    {
+        size -= 1;
+    }
+    Ok(root.titled(title, (FONT, size))?)
 }
 
 /// Title, legend strip and notes (at the bottom) of a figure; returns the area for the panels.
@@ -926,7 +945,7 @@ fn frame<DB: DrawingBackend>(
     notes: &[String],
 ) -> Result<DrawingArea<DB, Shift>, DrawErr> {
     root.fill(&WHITE)?;
-    let body = root.titled(title, (FONT, 24))?;
+    let body = titled(root, title)?;
     let (strip, body) = body.split_vertically(26);
     draw_legend(&strip, legend)?;
     const LINE: u32 = 17;
@@ -1535,7 +1554,7 @@ mod tests {
         let dir = TempDir::new("random");
         let points = random_sweep(2000);
         let fig = SweepFigures {
-            title: "synthetic: 2,000 designs",
+            title: "sweeps/synthetic.toml: 2,000 designs (2,000 ok), r4 worst of 3 events",
             points: &points,
             varied: &[0, 1, 2, 3, 4],
             grid: None,
