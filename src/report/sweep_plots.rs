@@ -1,4 +1,4 @@
-//! Figures of a design sweep (criteria pairwise, histograms, r4 against compliance, criteria against the stiffnesses, heat maps over a grid), each as PNG and SVG.
+//! The figures of a design sweep (scatter plots, histograms, heat maps of the criteria), PNG and SVG.
 
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -138,20 +138,10 @@ impl Kind {
     fn caption(self) -> &'static str {
         match self {
             Kind::ScatterMatrix => "criteria pairwise",
-            Kind::Histograms => "distribution of each criterion",
+            Kind::Histograms => "distributions of the criteria and the compliance",
             Kind::R4VsCompliance => "r4 against longitudinal compliance",
             Kind::CriteriaVsDesign => "criteria against the varied stiffnesses",
             Kind::Heatmap => "criteria over the grid",
-        }
-    }
-
-    /// How many panels draw designs as dots (0: the figure bins or grids all of them).
-    fn dot_panels(self, varied: usize) -> usize {
-        match self {
-            Kind::ScatterMatrix => 10,
-            Kind::R4VsCompliance => 1,
-            Kind::CriteriaVsDesign => 5 * varied,
-            Kind::Histograms | Kind::Heatmap => 0,
         }
     }
 }
@@ -321,9 +311,15 @@ impl Scale {
         }
     }
 
-    /// Log axes of up to this many decades are labelled 1-2-5 in each decade; wider ones only
-    /// at powers of ten.
+    /// See [`Scale::fine`].
     const FINE_LOG_DECADES: f64 = 2.5;
+
+    /// Whether this is a log axis labelled at 1, 2 and 5 in each decade: one of at most
+    /// [`Self::FINE_LOG_DECADES`] decades between 0.01 and 10⁴, where those labels are short plain
+    /// numbers. Other log axes are labelled at powers of ten.
+    fn fine(&self) -> bool {
+        self.log && self.hi - self.lo <= Self::FINE_LOG_DECADES && self.lo >= -2.0 && self.hi <= 4.0
+    }
 
     /// Labelled ticks and the extra (light) grid lines, in axis units.
     fn ticks(&self) -> (Vec<f64>, Vec<f64>) {
@@ -337,7 +333,7 @@ impl Scale {
         let inside = |a: f64| a >= lo - 1e-9 && a <= hi + 1e-9;
         let mut major = Vec::new();
         let mut minor = Vec::new();
-        if decades <= Self::FINE_LOG_DECADES {
+        if self.fine() {
             for e in first..=last {
                 for m in 1..=9 {
                     let a = f64::from(e) + f64::from(m).log10();
@@ -351,7 +347,7 @@ impl Scale {
                 }
             }
         } else {
-            let step = (decades / (self.ticks + 2) as f64).ceil().max(1.0) as i32;
+            let step = (decades / (self.ticks + 1) as f64).ceil().max(1.0) as i32;
             for e in first..=last {
                 let a = f64::from(e);
                 if e.rem_euclid(step) == 0 && inside(a) {
@@ -359,7 +355,8 @@ impl Scale {
                 } else if step > 1 && inside(a) {
                     minor.push(a);
                 }
-                if step == 1 && decades <= 6.0 {
+                // Beyond four decades, lines at 2..9 times each power would crowd the grid.
+                if step == 1 && decades <= 4.0 {
                     minor.extend(
                         (2..=9)
                             .map(|m| a + f64::from(m).log10())
@@ -387,7 +384,7 @@ impl Scale {
         if !self.log {
             return fmt_linear(a, self.linear_step());
         }
-        if self.hi - self.lo > Self::FINE_LOG_DECADES {
+        if !self.fine() && (a - a.round()).abs() < 1e-9 {
             format!("10{}", superscript(a.round() as i32))
         } else {
             fmt_value(10f64.powf(a))
@@ -562,7 +559,7 @@ fn thousands(n: usize) -> String {
     let digits = n.to_string();
     let mut out = String::new();
     for (i, c) in digits.chars().enumerate() {
-        if i > 0 && (digits.len() - i) % 3 == 0 {
+        if i > 0 && (digits.len() - i).is_multiple_of(3) {
             out.push(',');
         }
         out.push(c);
@@ -709,7 +706,7 @@ impl Grid {
         let empty = self.cells.iter().filter(|c| c.is_none()).count();
         let planned = self.size[0] * self.size[1];
         notes.push(format!(
-            "{} × {} grid: {} of {} grid points have no design (diverged; grey)",
+            "{} × {} grid: {} of {} grid points have no design (diverged)",
             self.size[0],
             self.size[1],
             thousands(empty + planned - self.cells.len()),
@@ -842,26 +839,36 @@ struct Plot<'a> {
 
 impl Figure for Plot<'_> {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawErr> {
-        let s = self.sweep;
-        let panels = self.kind.dot_panels(s.fig.varied.len());
-        let shown =
-            (panels > 0).then(|| subsample(s.fig.points, (MAX_DOTS / panels).min(MAX_SHOWN)));
-        let title = s.title(self.kind, shown.as_ref());
+        let (s, kind) = (self.sweep, self.kind);
         if s.fig.points.is_empty() {
-            return message(root, &title, "no designs");
+            return message(root, &s.title(kind, None), "no designs");
         }
-        let dots = || shown.as_ref().expect("a dot figure has its designs");
-        match self.kind {
-            Kind::ScatterMatrix => scatter_matrix(root, s, dots(), &title),
-            Kind::Histograms => histograms(root, s, &title),
-            Kind::R4VsCompliance => r4_vs_compliance(root, s, dots(), &title),
-            Kind::CriteriaVsDesign if s.fig.varied.is_empty() => {
-                message(root, &title, "no rod varies in this sweep")
+        // The designs that a figure of `panels` dot panels draws, and its title.
+        let dots = |panels: usize| {
+            let shown = subsample(s.fig.points, (MAX_DOTS / panels).min(MAX_SHOWN));
+            let title = s.title(kind, Some(&shown));
+            (shown, title)
+        };
+        match kind {
+            Kind::ScatterMatrix => {
+                let (shown, title) = dots(10);
+                scatter_matrix(root, s, &shown, &title)
             }
-            Kind::CriteriaVsDesign => criteria_vs_design(root, s, dots(), &title),
+            Kind::Histograms => histograms(root, s, &s.title(kind, None)),
+            Kind::R4VsCompliance => {
+                let (shown, title) = dots(1);
+                r4_vs_compliance(root, s, &shown, &title)
+            }
+            Kind::CriteriaVsDesign if s.fig.varied.is_empty() => {
+                message(root, &s.title(kind, None), "no rod varies in this sweep")
+            }
+            Kind::CriteriaVsDesign => {
+                let (shown, title) = dots(5 * s.fig.varied.len());
+                criteria_vs_design(root, s, &shown, &title)
+            }
             Kind::Heatmap => match &s.grid {
-                Some(grid) => heatmap(root, s, grid, &title),
-                None => message(root, &title, "not a grid sweep"),
+                Some(grid) => heatmap(root, s, grid, &s.title(kind, None)),
+                None => message(root, &s.title(kind, None), "not a grid sweep"),
             },
         }
     }
@@ -870,7 +877,6 @@ impl Figure for Plot<'_> {
 const GREY: RGBColor = RGBColor(200, 200, 200);
 const NOTE_COLOR: RGBColor = RGBColor(80, 80, 80);
 const TICK_FONT: u32 = 12;
-const DESC_FONT: u32 = 14;
 
 #[derive(Clone, Copy)]
 enum Marker {
@@ -903,13 +909,32 @@ fn message<DB: DrawingBackend>(
     text: &str,
 ) -> Result<(), DrawErr> {
     root.fill(&WHITE)?;
-    let body = root.titled(title, (FONT, 24))?;
+    let body = titled(root, title)?;
     let (w, h) = body.dim_in_pixel();
     let style = TextStyle::from((FONT, 32).into_font())
         .color(&NOTE_COLOR)
         .pos(Pos::new(HPos::Center, VPos::Center));
     body.draw_text(text, &style, (w as i32 / 2, h as i32 / 2))?;
     Ok(())
+}
+
+/// Draws `title` atop `root` and returns the area below it. A long title (the caller's part
+/// is free text) gets a smaller font rather than running off the figure.
+fn titled<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+) -> Result<DrawingArea<DB, Shift>, DrawErr> {
+    let room = root.dim_in_pixel().0.saturating_sub(20);
+    let mut size = 24;
+    while size > 12
+        && root
+            .estimate_text_size(title, &TextStyle::from((FONT, size).into_font()))?
+            .0
+            > room
+    {
+        size -= 1;
+    }
+    Ok(root.titled(title, (FONT, size))?)
 }
 
 /// Title, legend strip and notes (at the bottom) of a figure; returns the area for the panels.
@@ -920,7 +945,7 @@ fn frame<DB: DrawingBackend>(
     notes: &[String],
 ) -> Result<DrawingArea<DB, Shift>, DrawErr> {
     root.fill(&WHITE)?;
-    let body = root.titled(title, (FONT, 24))?;
+    let body = titled(root, title)?;
     let (strip, body) = body.split_vertically(26);
     draw_legend(&strip, legend)?;
     const LINE: u32 = 17;
@@ -978,7 +1003,6 @@ type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<Ticked, Ticked>>;
 /// How one panel's axes look. Panels of one figure share label-area sizes, so that their plot
 /// areas line up whether or not they carry the axis descriptions.
 struct PanelAxes<'a> {
-    caption: Option<&'a str>,
     x: &'a Scale,
     y: &'a Scale,
     x_desc: Option<&'a str>,
@@ -993,16 +1017,12 @@ fn panel_chart<'a, DB: DrawingBackend>(
     area: &'a DrawingArea<DB, Shift>,
     axes: &PanelAxes,
 ) -> Result<Chart<'a, DB>, DrawErr> {
-    let mut builder = ChartBuilder::on(area);
-    builder
+    let mut chart = ChartBuilder::on(area)
         .margin(4)
         .margin_right(14)
         .x_label_area_size(axes.x_area)
-        .y_label_area_size(axes.y_area);
-    if let Some(caption) = axes.caption {
-        builder.caption(caption, (FONT, axes.tick_font + 4));
-    }
-    let mut chart = builder.build_cartesian_2d(axes.x.coord(), axes.y.coord())?;
+        .y_label_area_size(axes.y_area)
+        .build_cartesian_2d(axes.x.coord(), axes.y.coord())?;
     let x_label = |a: &f64| axes.x.label(*a);
     let y_label = |a: &f64| axes.y.label(*a);
     let mut mesh = chart.configure_mesh();
@@ -1023,7 +1043,7 @@ fn panel_chart<'a, DB: DrawingBackend>(
 }
 
 /// The `shown` designs as dots of `y` against `x`; `radius` (pixels) of the dominated ones,
-/// the non-dominated ones a pixel larger.
+/// the non-dominated ones half a pixel larger.
 fn dots<DB: DrawingBackend>(
     chart: &mut Chart<DB>,
     s: &Sweep,
@@ -1063,7 +1083,6 @@ fn scatter_matrix<DB: DrawingBackend>(
             let mut chart = panel_chart(
                 &cells[row * 4 + col],
                 &PanelAxes {
-                    caption: None,
                     x: s.scale(x),
                     y: s.scale(y),
                     x_desc: Some(&x_desc),
@@ -1115,6 +1134,8 @@ fn histograms<DB: DrawingBackend>(
     Ok(())
 }
 
+/// One histogram: `q` of all designs in [`BINS`] bins over its data range, the non-dominated
+/// designs' counts over them.
 fn histogram<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     s: &Sweep,
@@ -1138,13 +1159,12 @@ fn histogram<DB: DrawingBackend>(
     let mut chart = panel_chart(
         area,
         &PanelAxes {
-            caption: None,
             x: &scale.spanning(lo - 0.02 * (hi - lo), hi + 0.02 * (hi - lo)),
             y: &Scale::linear(0.0, top * 1.08),
             x_desc: Some(&x_desc),
             y_desc: Some("designs"),
-            x_area: 44,
-            y_area: 66,
+            x_area: 40,
+            y_area: 56,
             tick_font: TICK_FONT,
         },
     )?;
@@ -1177,13 +1197,12 @@ fn r4_vs_compliance<DB: DrawingBackend>(
     let mut chart = panel_chart(
         &area,
         &PanelAxes {
-            caption: None,
             x: &s.scale(x).with_ticks(8),
             y: &s.scale(y).with_ticks(8),
             x_desc: Some(&x_desc),
             y_desc: Some(&y_desc),
             x_area: 56,
-            y_area: 90,
+            y_area: 72,
             tick_font: 16,
         },
     )?;
@@ -1208,7 +1227,6 @@ fn criteria_vs_design<DB: DrawingBackend>(
             let mut chart = panel_chart(
                 &cells[row * varied.len() + col],
                 &PanelAxes {
-                    caption: None,
                     x: s.scale(x),
                     y: s.scale(y),
                     x_desc: x_desc.as_deref(),
@@ -1218,7 +1236,7 @@ fn criteria_vs_design<DB: DrawingBackend>(
                     tick_font: TICK_FONT,
                 },
             )?;
-            dots(&mut chart, s, shown, [x, y], 1.5)?;
+            dots(&mut chart, s, shown, [x, y], 1.0)?;
         }
     }
     Ok(())
@@ -1240,6 +1258,7 @@ fn level(scale: &Scale, v: f64) -> Option<usize> {
     Some(((t * LEVELS as f64) as usize).min(LEVELS - 1))
 }
 
+/// Viridis, from dark purple (lowest level) to yellow (highest).
 fn level_color(level: usize) -> RGBColor {
     ViridisRGB::get_color((level as f64 + 0.5) / LEVELS as f64)
 }
@@ -1288,6 +1307,7 @@ fn heatmap<DB: DrawingBackend>(
     Ok(())
 }
 
+/// One heat map: `q` over the grid, a ring at its lowest value, and its colour bar.
 fn heat_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     s: &Sweep,
@@ -1305,7 +1325,6 @@ fn heat_panel<DB: DrawingBackend>(
     let mut chart = panel_chart(
         &map_area,
         &PanelAxes {
-            caption: None,
             x: &s.scale(kx).spanning(xe[0], xe[xe.len() - 1]),
             y: &s.scale(ky).spanning(ye[0], ye[ye.len() - 1]),
             x_desc: Some(&x_desc),
@@ -1535,7 +1554,7 @@ mod tests {
         let dir = TempDir::new("random");
         let points = random_sweep(2000);
         let fig = SweepFigures {
-            title: "synthetic: 2,000 designs",
+            title: "sweeps/synthetic.toml: 2,000 designs (2,000 ok), r4 worst of 3 events",
             points: &points,
             varied: &[0, 1, 2, 3, 4],
             grid: None,
@@ -1625,11 +1644,11 @@ mod tests {
     fn bad_requests_are_refused_before_writing() {
         let dir = TempDir::new("refuse");
         let points = grid_sweep(4);
-        let cases: [(&[usize], Option<[usize; 2]>, &str); 4] = [
-            (&[1, 5], None, "varied rod index 5"),
-            (&[1, 3, 1], None, "k2 is listed twice"),
-            (&[1], Some([4, 4]), "needs two varied rods"),
-            (&[1, 3], Some([3, 4]), "distinct values"),
+        let cases = [
+            (&[1, 5][..], None, "varied rod index 5"),
+            (&[1, 3, 1][..], None, "k2 is listed twice"),
+            (&[1][..], Some([4, 4]), "needs two varied rods"),
+            (&[1, 3][..], Some([3, 4]), "distinct values"),
         ];
         for (varied, grid, expected) in cases {
             let fig = SweepFigures {
@@ -1658,6 +1677,33 @@ mod tests {
             assert_eq!(paths.len(), if grid.is_some() { 10 } else { 8 });
             check_files(&paths, "no designs");
         }
+    }
+
+    #[test]
+    fn odd_input_is_drawn_without_panicking() {
+        let dir = TempDir::new("odd");
+        let mut points = grid_sweep(6);
+        points[0].criteria = [f64::NAN, f64::INFINITY, -1.0, f64::NEG_INFINITY, 0.0];
+        points[1].compliance_mm_per_kn = f64::NAN;
+        points[2].design_kn_per_mm[1] = f64::INFINITY;
+        for (varied, grid) in [
+            (&[1usize, 3][..], Some([6, 6])),
+            (&[3][..], None),
+            (&[][..], None),
+        ] {
+            for n in [1, 2, points.len()] {
+                let fig = SweepFigures {
+                    title: "odd",
+                    points: &points[..n],
+                    varied,
+                    grid,
+                };
+                let paths = write_sweep_figures(&dir.0, &fig).unwrap();
+                check_files(&paths, "odd");
+            }
+        }
+        let text = fs::read_to_string(dir.0.join("criteria_vs_design.svg")).unwrap();
+        assert!(text.contains("no rod varies"));
     }
 
     #[test]
@@ -1764,8 +1810,9 @@ mod tests {
             ("grid", &grid, &[1, 3][..], Some([256, 256])),
         ] {
             let out = dir.0.join(name);
+            let title = format!("synthetic {name}: {} designs", thousands(points.len()));
             let fig = SweepFigures {
-                title: "synthetic: 65,536 designs",
+                title: &title,
                 points,
                 varied,
                 grid: size,
