@@ -1,5 +1,7 @@
-//! Search over the design box: samplers now; the optimizers build on them.
+//! Search over the unit cube of the design box: samplers, Pareto tools and ask/tell optimizers.
 
 pub mod hypervolume;
+pub mod nsga2;
 pub mod pareto;
 pub mod sample;
+pub mod stream;
