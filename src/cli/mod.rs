@@ -5,6 +5,7 @@
 mod bench;
 mod kc;
 mod modes;
+mod optimize;
 mod simulate;
 mod sweep;
 mod verify;
@@ -64,6 +65,27 @@ impl From<BackendArg> for BackendChoice {
             BackendArg::Auto => BackendChoice::Auto,
             BackendArg::Gpu => BackendChoice::Gpu,
             BackendArg::Cpu => BackendChoice::Cpu,
+        }
+    }
+}
+
+/// `--method`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum MethodArg {
+    /// Goal attainment (gamma) by CMA-ES with IPOP restarts.
+    Cmaes,
+    /// NSGA-II over the objectives, with the file's constraints.
+    Nsga2,
+    /// The paper's: SLSQP goal attainment with finite-difference gradients, several starts.
+    Goal,
+}
+
+impl From<MethodArg> for crate::run::optimize::Method {
+    fn from(m: MethodArg) -> Self {
+        match m {
+            MethodArg::Cmaes => Self::Cmaes,
+            MethodArg::Nsga2 => Self::Nsga2,
+            MethodArg::Goal => Self::Goal,
         }
     }
 }
@@ -133,6 +155,26 @@ pub enum Command {
         /// Also write every row as DIR/_results.csv.
         #[arg(long)]
         csv: bool,
+    },
+    /// The best design C1 for the multi-criteria problem (MODEL.md section 5; default: the
+    /// paper's, goal attainment by CMA-ES-IPOP), its criteria relative to C0 and its figures.
+    Optimize {
+        /// A scenario file with an [optimize] table (default: the paper's, sweeps/paper.toml).
+        file: Option<PathBuf>,
+        /// Overrides the file's method(s).
+        #[arg(long, value_enum)]
+        method: Option<MethodArg>,
+        /// Results directory (default: results/optimize-<file stem>).
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        #[arg(long, value_enum, default_value = "auto")]
+        backend: BackendArg,
+        /// Evaluations per method (default: the file's, else 4000 per instance).
+        #[arg(long, value_name = "N")]
+        budget: Option<u64>,
+        /// Continue the run in DIR from its last checkpoint.
+        #[arg(long)]
+        resume: bool,
     },
     /// The summary and figures of a results directory (every shard's parts).
     Summarize {
@@ -256,6 +298,29 @@ fn run(cli: &Cli) -> Result<(), CliError> {
             });
         }
         Command::Summarize { dir, csv } => return sweep::summarize(dir, *csv, cli.json),
+        Command::Optimize {
+            file,
+            method,
+            out,
+            backend,
+            budget,
+            resume,
+        } => {
+            if cli.scenario.is_some() {
+                return Err(CliError::Input(
+                    "--scenario: optimize reads its scenario from FILE".into(),
+                ));
+            }
+            return optimize::run(&optimize::OptimizeArgs {
+                file: file.as_deref(),
+                method: method.map(Into::into),
+                out: out.as_deref(),
+                backend: (*backend).into(),
+                budget: *budget,
+                resume: *resume,
+                json: cli.json,
+            });
+        }
         _ => {}
     }
     let inputs = Inputs::new(cli)?;
@@ -281,7 +346,9 @@ fn run(cli: &Cli) -> Result<(), CliError> {
             backend,
             rounds,
         } => bench::run(&inputs, *n, *seed, (*backend).into(), *rounds),
-        Command::Sweep { .. } | Command::Summarize { .. } => unreachable!("handled above"),
+        Command::Sweep { .. } | Command::Summarize { .. } | Command::Optimize { .. } => {
+            unreachable!("handled above")
+        }
     }
 }
 

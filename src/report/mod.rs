@@ -14,11 +14,29 @@ use std::sync::atomic::{AtomicU64, Ordering};
 /// the target, so an interrupted run never leaves a half-written file. On error the temporary
 /// file is removed; nothing else is created (the directory must exist).
 pub fn atomic_write(path: &Path, bytes: &[u8]) -> io::Result<()> {
+    replace_file(path, bytes, Durability::Synced)
+}
+
+/// How far a replaced file is safe.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Durability {
+    /// Flushed to disk before the rename: survives a power loss.
+    Synced,
+    /// Renamed into place without a flush: survives a killed process (the kernel writes the
+    /// page cache out), not a power loss; for files replaced many times a second.
+    Renamed,
+}
+
+/// Writes `bytes` to `path` through a temporary sibling and a rename, as [`atomic_write`],
+/// flushing first only when `durability` asks for it.
+pub fn replace_file(path: &Path, bytes: &[u8], durability: Durability) -> io::Result<()> {
     let tmp = temp_sibling(path, "")?;
     let result = (|| {
         let mut file = fs::File::create(&tmp)?;
         file.write_all(bytes)?;
-        file.sync_all()?;
+        if durability == Durability::Synced {
+            file.sync_all()?;
+        }
         drop(file);
         fs::rename(&tmp, path)
     })();

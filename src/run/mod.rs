@@ -3,9 +3,11 @@
 //! throughput measurements of `bench`.
 
 pub mod bench;
+pub mod optimize;
 pub mod row;
 pub mod store;
 pub mod sweep;
+pub(crate) mod table;
 pub mod verify;
 
 use std::time::Instant;

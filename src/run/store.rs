@@ -24,7 +24,7 @@ use parquet::file::properties::WriterProperties;
 use serde_json::Value;
 
 use super::row::ResultRow;
-use crate::report::temp_sibling;
+use crate::report::{Durability, temp_sibling};
 
 /// Why the store could not be written or read; every message names the file.
 #[derive(Debug, thiserror::Error)]
@@ -384,6 +384,17 @@ impl Layout {
         table: &Table,
         metadata: &[(String, String)],
     ) -> Result<(), StoreError> {
+        self.write_part_with(path, table, metadata, Durability::Synced)
+    }
+
+    /// [`Layout::write_part`] with a choice of [`Durability`].
+    pub fn write_part_with(
+        &self,
+        path: &Path,
+        table: &Table,
+        metadata: &[(String, String)],
+        durability: Durability,
+    ) -> Result<(), StoreError> {
         let io = |source| StoreError::Io {
             path: path.to_path_buf(),
             source,
@@ -410,7 +421,9 @@ impl Layout {
                 .map_err(|e| format(&e))?;
             writer.write(&batch).map_err(|e| format(&e))?;
             let file = writer.into_inner().map_err(|e| format(&e))?;
-            file.sync_all().map_err(io)?;
+            if durability == Durability::Synced {
+                file.sync_all().map_err(io)?;
+            }
             drop(file);
             fs::rename(&tmp, path).map_err(io)
         })();

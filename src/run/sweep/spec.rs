@@ -27,7 +27,8 @@ use toml::de::{DeTable, DeValue};
 
 use crate::model::params::{KN_PER_MM, MM, RODS};
 use crate::model::{Design, Model};
-use crate::scenario::{self, Scenario, ScenarioError, Violation, describe, line_column, number};
+use crate::run::table::{self, Reader};
+use crate::scenario::{self, Scenario, ScenarioError, Violation, line_column};
 use crate::search::sample::Sampler;
 
 /// The name of the sweep's table in a sweep file.
@@ -151,7 +152,7 @@ pub fn parse(text: &str, origin: &str) -> Result<SweepFile, ScenarioError> {
         location: e.span().map(|s| line_column(text, s.start)),
         message: e.message().to_string(),
     })?;
-    let Some((key, table)) = tree.get_ref().get_key_value(TABLE) else {
+    let Some((table_pos, table)) = table::find(tree.get_ref(), TABLE, text, origin)? else {
         return Err(ScenarioError::Type {
             origin: origin.into(),
             location: None,
@@ -162,10 +163,7 @@ pub fn parse(text: &str, origin: &str) -> Result<SweepFile, ScenarioError> {
     let reader = Reader {
         text,
         origin,
-        table_pos: key.span().start,
-    };
-    let DeValue::Table(table) = table.get_ref() else {
-        return Err(reader.type_error(table.span().start, format!("[{TABLE}]"), "a table"));
+        table_pos,
     };
     let spec = reader.spec(table, &scenario)?;
     let models = spec
@@ -213,129 +211,7 @@ impl SweepSpec {
     }
 }
 
-struct Reader<'a> {
-    text: &'a str,
-    origin: &'a str,
-    /// Where `[sweep]` starts: the location of errors about a key it lacks.
-    table_pos: usize,
-}
-
-type Entry<'t, 'i> = (
-    &'t Spanned<std::borrow::Cow<'i, str>>,
-    &'t Spanned<DeValue<'i>>,
-);
-
 impl Reader<'_> {
-    fn at(&self, pos: usize) -> Option<(usize, usize)> {
-        Some(line_column(self.text, pos))
-    }
-
-    fn type_error(&self, pos: usize, field: String, expected: &str) -> ScenarioError {
-        ScenarioError::Type {
-            origin: self.origin.into(),
-            location: self.at(pos),
-            field,
-            message: format!("expected {expected}"),
-        }
-    }
-
-    fn invalid(&self, pos: usize, field: &str, value: String, rule: String) -> ScenarioError {
-        ScenarioError::Invalid {
-            origin: self.origin.into(),
-            violations: vec![Violation {
-                field: field.into(),
-                value,
-                rule,
-                location: self.at(pos),
-            }],
-        }
-    }
-
-    fn unknown(&self, pos: usize, table: &str, name: &str, keys: &[(&str, &str)]) -> ScenarioError {
-        let names: Vec<String> = keys.iter().map(|(k, _)| format!("`{k}`")).collect();
-        ScenarioError::UnknownField {
-            origin: self.origin.into(),
-            location: self.at(pos),
-            table: table.into(),
-            name: name.into(),
-            expected: format!("expected one of {}", names.join(", ")),
-        }
-    }
-
-    fn num(&self, field: &str, v: &Spanned<DeValue<'_>>) -> Result<f64, ScenarioError> {
-        let x = number(v.get_ref()).map_err(|m| ScenarioError::Type {
-            origin: self.origin.into(),
-            location: self.at(v.span().start),
-            field: field.into(),
-            message: m,
-        })?;
-        if !x.is_finite() {
-            return Err(self.invalid(
-                v.span().start,
-                field,
-                x.to_string(),
-                "must be a finite number".into(),
-            ));
-        }
-        Ok(x)
-    }
-
-    fn whole(&self, field: &str, v: &Spanned<DeValue<'_>>, min: u64) -> Result<u64, ScenarioError> {
-        let DeValue::Integer(i) = v.get_ref() else {
-            let what = describe(v.get_ref());
-            return Err(ScenarioError::Type {
-                origin: self.origin.into(),
-                location: self.at(v.span().start),
-                field: field.into(),
-                message: format!("invalid type: {what}, expected a whole number"),
-            });
-        };
-        let n = i64::from_str_radix(i.as_str(), i.radix()).ok();
-        match n.and_then(|n| u64::try_from(n).ok()) {
-            Some(n) if n >= min => Ok(n),
-            _ => Err(self.invalid(
-                v.span().start,
-                field,
-                i.to_string(),
-                format!("must be a whole number >= {min}"),
-            )),
-        }
-    }
-
-    fn word<'t>(&self, field: &str, v: &'t Spanned<DeValue<'_>>) -> Result<&'t str, ScenarioError> {
-        match v.get_ref() {
-            DeValue::String(s) => Ok(s.as_ref()),
-            other => Err(ScenarioError::Type {
-                origin: self.origin.into(),
-                location: self.at(v.span().start),
-                field: field.into(),
-                message: format!("invalid type: {}, expected a string", describe(other)),
-            }),
-        }
-    }
-
-    fn array<'t, 'i>(
-        &self,
-        field: &str,
-        v: &'t Spanned<DeValue<'i>>,
-    ) -> Result<&'t [Spanned<DeValue<'i>>], ScenarioError> {
-        match v.get_ref() {
-            DeValue::Array(items) => Ok(items),
-            other => Err(ScenarioError::Type {
-                origin: self.origin.into(),
-                location: self.at(v.span().start),
-                field: field.into(),
-                message: format!("invalid type: {}, expected an array", describe(other)),
-            }),
-        }
-    }
-
-    fn entries<'t, 'i>(table: &'t DeTable<'i>) -> Vec<Entry<'t, 'i>> {
-        let mut entries: Vec<_> = table.iter().collect();
-        entries.sort_by_key(|(k, _)| k.span().start);
-        entries
-    }
-
     fn spec(&self, table: &DeTable<'_>, scenario: &Scenario) -> Result<SweepSpec, ScenarioError> {
         let space = &scenario.params.design;
         let box_kn = space.bounds.map(|b| b / KN_PER_MM);

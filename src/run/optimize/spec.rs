@@ -1,0 +1,410 @@
+//! The `[optimize]` table of a scenario file: which method searches, on what budget, with what
+//! objectives and constraints. The criteria, goals and weights come from `[objectives]`.
+//!
+//! ```toml
+//! [optimize]
+//! method = "cmaes"            # "cmaes" (goal attainment by CMA-ES-IPOP), "nsga2", "goal" (SLSQP)
+//! methods = ["goal", "cmaes", "nsga2"]   # instead of method: compare them on one budget
+//! budget = 4000               # evaluations
+//! seed = 1
+//! instances = 0               # side by side in one batch; 0 = by backend (1 CPU, 16 GPU)
+//! population = 100            # NSGA-II, per instance
+//! objectives = ["r1", "r2", "r3", "r4", "r5"]   # NSGA-II; "compliance" too; default [objectives]
+//! constraints = ["kc_in_range"]                 # NSGA-II: every K&C response within its range
+//! starts = 8                  # goal: random starts of SLSQP
+//! fd_step = 1e-3              # goal: finite-difference step in u
+//! ```
+
+use serde::{Deserialize, Serialize};
+use toml::de::DeTable;
+
+use crate::model::objectives::CriterionId;
+use crate::run::table::{self, Reader};
+use crate::scenario::{self, Scenario, ScenarioError};
+
+/// The table's name.
+pub const TABLE: &str = "optimize";
+
+/// The keys of `[optimize]`, with what each holds.
+pub const KEYS: &[(&str, &str)] = &[
+    ("method", "\"cmaes\" (default), \"nsga2\" or \"goal\""),
+    (
+        "methods",
+        "several methods compared on one budget, e.g. [\"goal\", \"cmaes\", \"nsga2\"]",
+    ),
+    (
+        "budget",
+        "evaluations per method (whole number >= 1); default 4000 per instance",
+    ),
+    (
+        "seed",
+        "seed of every random draw (whole number >= 0); default 1",
+    ),
+    (
+        "instances",
+        "independent instances per batch; 0 (default) picks by backend",
+    ),
+    ("population", "NSGA-II population per instance; default 100"),
+    (
+        "objectives",
+        "NSGA-II objectives: \"r1\" .. \"r5\", \"compliance\"; default [objectives]",
+    ),
+    ("constraints", "NSGA-II constraints: \"kc_in_range\""),
+    ("starts", "goal: random starts of SLSQP; default 8"),
+    (
+        "fd_step",
+        "goal: forward-difference step in the unit variable u; default 1e-3",
+    ),
+];
+
+/// A search method.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    /// CMA-ES with IPOP restarts on gamma.
+    Cmaes,
+    /// NSGA-II over the objectives, with constraints.
+    Nsga2,
+    /// The paper's: SLSQP on min gamma s.t. r_i / r_i(C0) - w_i gamma <= g_i.
+    Goal,
+}
+
+impl Method {
+    pub const ALL: [Method; 3] = [Method::Cmaes, Method::Nsga2, Method::Goal];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Cmaes => "cmaes",
+            Method::Nsga2 => "nsga2",
+            Method::Goal => "goal",
+        }
+    }
+
+    pub fn from_name(s: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|m| m.name() == s)
+    }
+}
+
+/// An NSGA-II objective: a criterion, or the static longitudinal compliance.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Objective {
+    R1,
+    R2,
+    R3,
+    R4,
+    R5,
+    /// q_x / f_x in the driving case.
+    Compliance,
+}
+
+impl Objective {
+    pub fn name(self) -> &'static str {
+        match self {
+            Objective::R1 => "r1",
+            Objective::R2 => "r2",
+            Objective::R3 => "r3",
+            Objective::R4 => "r4",
+            Objective::R5 => "r5",
+            Objective::Compliance => "compliance",
+        }
+    }
+
+    fn from_name(s: &str) -> Option<Self> {
+        [
+            Objective::R1,
+            Objective::R2,
+            Objective::R3,
+            Objective::R4,
+            Objective::R5,
+            Objective::Compliance,
+        ]
+        .into_iter()
+        .find(|o| o.name() == s)
+    }
+
+    /// The criterion, for r1..r5.
+    pub fn criterion(self) -> Option<CriterionId> {
+        CriterionId::from_name(self.name())
+    }
+}
+
+/// A checked `[optimize]` table.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct OptimizeSpec {
+    /// One method, or several to compare.
+    pub methods: Vec<Method>,
+    /// Evaluations; None: 4000 per instance.
+    pub budget: Option<u64>,
+    pub seed: u64,
+    /// 0: by backend.
+    pub instances: usize,
+    pub population: usize,
+    pub objectives: Vec<Objective>,
+    /// Every K&C response within its range, as a constraint.
+    pub kc_in_range: bool,
+    pub starts: usize,
+    pub fd_step: f64,
+}
+
+/// A file with a scenario and an `[optimize]` table (absent: every default).
+#[derive(Clone, Debug)]
+pub struct OptimizeFile {
+    pub origin: String,
+    pub scenario: Scenario,
+    pub spec: OptimizeSpec,
+}
+
+/// The defaults for `scenario` (its `[objectives]` criteria as NSGA-II's objectives).
+pub fn defaults(scenario: &Scenario) -> OptimizeSpec {
+    OptimizeSpec {
+        methods: vec![Method::Cmaes],
+        budget: None,
+        seed: 1,
+        instances: 0,
+        population: 100,
+        objectives: scenario
+            .objectives
+            .criteria
+            .iter()
+            .filter_map(|c| Objective::from_name(c.name()))
+            .collect(),
+        kc_in_range: false,
+        starts: 8,
+        fd_step: 1e-3,
+    }
+}
+
+/// Reads a file: its scenario (other extension tables, such as `[sweep]`, are allowed and
+/// ignored) and its `[optimize]` table.
+pub fn load(path: &std::path::Path) -> Result<OptimizeFile, ScenarioError> {
+    let origin = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Read {
+        path: origin.clone(),
+        source,
+    })?;
+    parse(&text, &origin)
+}
+
+/// Parses a file's text; `origin` heads every message.
+pub fn parse(text: &str, origin: &str) -> Result<OptimizeFile, ScenarioError> {
+    let scenario =
+        scenario::parse_extended(text, origin, &[TABLE, crate::run::sweep::spec::TABLE])?;
+    let tree = DeTable::parse(text).map_err(|e| ScenarioError::Syntax {
+        origin: origin.into(),
+        location: e.span().map(|s| scenario::line_column(text, s.start)),
+        message: e.message().to_string(),
+    })?;
+    let mut spec = defaults(&scenario);
+    if let Some((table_pos, t)) = table::find(tree.get_ref(), TABLE, text, origin)? {
+        let reader = Reader {
+            text,
+            origin,
+            table_pos,
+        };
+        reader.optimize(t, &mut spec)?;
+    }
+    Ok(OptimizeFile {
+        origin: origin.into(),
+        scenario,
+        spec,
+    })
+}
+
+impl Reader<'_> {
+    fn optimize(&self, t: &DeTable<'_>, spec: &mut OptimizeSpec) -> Result<(), ScenarioError> {
+        let f = |k: &str| format!("[{TABLE}] {k}");
+        let mut method_set = None;
+        for (key, value) in Self::entries(t) {
+            let name = key.get_ref().as_ref();
+            let pos = value.span().start;
+            match name {
+                "method" | "methods" => {
+                    let words: Vec<(usize, &str)> = if name == "method" {
+                        vec![(pos, self.word(&f(name), value)?)]
+                    } else {
+                        let items = self.array(&f(name), value)?;
+                        items
+                            .iter()
+                            .enumerate()
+                            .map(|(i, v)| {
+                                self.word(&format!("{}[{i}]", f(name)), v)
+                                    .map(|w| (v.span().start, w))
+                            })
+                            .collect::<Result<_, _>>()?
+                    };
+                    if let Some(other) = method_set.replace(name) {
+                        return Err(self.invalid(
+                            pos,
+                            &f(name),
+                            "(set)".into(),
+                            format!(
+                                "give either `method` or `methods`, not both (`{other}` is set)"
+                            ),
+                        ));
+                    }
+                    let mut methods = Vec::new();
+                    for (p, w) in words {
+                        let m = Method::from_name(w).ok_or_else(|| {
+                            self.invalid(
+                                p,
+                                &f(name),
+                                format!("{w:?}"),
+                                "must be \"cmaes\", \"nsga2\" or \"goal\"".into(),
+                            )
+                        })?;
+                        if methods.contains(&m) {
+                            return Err(self.invalid(
+                                p,
+                                &f(name),
+                                format!("{w:?}"),
+                                "each method at most once".into(),
+                            ));
+                        }
+                        methods.push(m);
+                    }
+                    if methods.is_empty() {
+                        return Err(self.invalid(
+                            pos,
+                            &f(name),
+                            "[]".into(),
+                            "names at least one method".into(),
+                        ));
+                    }
+                    spec.methods = methods;
+                }
+                "budget" => spec.budget = Some(self.whole(&f(name), value, 1)?.min(1 << 40)),
+                "seed" => spec.seed = self.whole(&f(name), value, 0)?,
+                "instances" => spec.instances = self.whole(&f(name), value, 0)?.min(4096) as usize,
+                "population" => {
+                    let n = self.whole(&f(name), value, 4)?;
+                    if n % 2 != 0 || n > 100_000 {
+                        return Err(self.invalid(
+                            pos,
+                            &f(name),
+                            n.to_string(),
+                            "must be even and in 4..=100000".into(),
+                        ));
+                    }
+                    spec.population = n as usize;
+                }
+                "objectives" => {
+                    let mut list = Vec::new();
+                    for (i, v) in self.array(&f(name), value)?.iter().enumerate() {
+                        let field = format!("{}[{i}]", f(name));
+                        let w = self.word(&field, v)?;
+                        match Objective::from_name(w) {
+                            Some(o) if !list.contains(&o) => list.push(o),
+                            Some(_) => {
+                                return Err(self.invalid(
+                                    v.span().start,
+                                    &field,
+                                    format!("{w:?}"),
+                                    "each objective at most once".into(),
+                                ));
+                            }
+                            None => {
+                                return Err(self.invalid(
+                                    v.span().start,
+                                    &field,
+                                    format!("{w:?}"),
+                                    "must be one of \"r1\" .. \"r5\", \"compliance\"".into(),
+                                ));
+                            }
+                        }
+                    }
+                    if list.len() < 2 {
+                        return Err(self.invalid(
+                            pos,
+                            &f(name),
+                            format!("{} objective(s)", list.len()),
+                            "NSGA-II needs at least two".into(),
+                        ));
+                    }
+                    spec.objectives = list;
+                }
+                "constraints" => {
+                    spec.kc_in_range = false;
+                    for (i, v) in self.array(&f(name), value)?.iter().enumerate() {
+                        let field = format!("{}[{i}]", f(name));
+                        match self.word(&field, v)? {
+                            "kc_in_range" => spec.kc_in_range = true,
+                            w => {
+                                return Err(self.invalid(
+                                    v.span().start,
+                                    &field,
+                                    format!("{w:?}"),
+                                    "the one constraint known is \"kc_in_range\"".into(),
+                                ));
+                            }
+                        }
+                    }
+                }
+                "starts" => spec.starts = self.whole(&f(name), value, 1)?.min(4096) as usize,
+                "fd_step" => {
+                    let h = self.num(&f(name), value)?;
+                    if !(1e-8..=0.1).contains(&h) {
+                        return Err(self.invalid(
+                            pos,
+                            &f(name),
+                            h.to_string(),
+                            "must be in 1e-8..=0.1".into(),
+                        ));
+                    }
+                    spec.fd_step = h;
+                }
+                other => {
+                    return Err(self.unknown(key.span().start, &format!("[{TABLE}]"), other, KEYS));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_without_a_table_and_errors_with_locations() {
+        let f = parse("", "o.toml").unwrap();
+        assert_eq!(f.spec.methods, vec![Method::Cmaes]);
+        assert_eq!(f.spec.objectives.len(), 5);
+        let f = parse(
+            "[optimize]\nmethods = [\"goal\", \"nsga2\"]\nobjectives = [\"r4\", \"compliance\"]\nconstraints = [\"kc_in_range\"]\nbudget = 50\n",
+            "o.toml",
+        )
+        .unwrap();
+        assert_eq!(f.spec.methods, vec![Method::Goal, Method::Nsga2]);
+        assert_eq!(
+            f.spec.objectives,
+            vec![Objective::R4, Objective::Compliance]
+        );
+        assert!(f.spec.kc_in_range);
+        assert_eq!(f.spec.budget, Some(50));
+        let err = |t: &str| parse(t, "o.toml").unwrap_err().to_string();
+        let e = err("[optimize]\nmethod = \"sgd\"\n");
+        assert!(
+            e.contains("o.toml:2:") && e.contains("[optimize] method") && e.contains("sgd"),
+            "{e}"
+        );
+        let e = err("[optimize]\nmethod = \"goal\"\nmethods = [\"goal\"]\n");
+        assert!(e.contains("not both"), "{e}");
+        let e = err("[optimize]\nbudget = 0\n");
+        assert!(e.contains("[optimize] budget = 0"), "{e}");
+        let e = err("[optimize]\nobjectives = [\"r4\"]\n");
+        assert!(e.contains("at least two"), "{e}");
+        let e = err("[optimize]\nconstraints = [\"r4_small\"]\n");
+        assert!(e.contains("kc_in_range"), "{e}");
+        let e = err("[optimize]\nfd_step = 1.0\n");
+        assert!(e.contains("fd_step"), "{e}");
+        let e = err("[optimize]\npopulation = 7\n");
+        assert!(e.contains("even"), "{e}");
+        let e = err("[optimize]\nbugdet = 3\n");
+        assert!(
+            e.contains("unknown field `bugdet`") && e.contains("`budget`"),
+            "{e}"
+        );
+    }
+}
