@@ -22,6 +22,9 @@ use super::{OptimizeError, Problem, instance_seed};
 use crate::backend::Evaluation;
 use crate::search::stream::Stream;
 
+#[cfg(test)]
+mod tests;
+
 /// A criteria vector as SLSQP sees it: None for a failed evaluation.
 type Outcome = Option<[f64; 5]>;
 
@@ -98,6 +101,15 @@ struct SolveSettings {
     criteria: Vec<(usize, f64, f64)>,
     c0: [f64; 5],
     c0_u: [f64; 5],
+}
+
+impl SolveSettings {
+    fn gamma(&self, r: &[f64; 5]) -> f64 {
+        self.criteria
+            .iter()
+            .map(|&(i, g, w)| (r[i] / self.c0[i] - g) / w)
+            .fold(f64::NEG_INFINITY, f64::max)
+    }
 }
 
 /// The most SLSQP iterations one start may take; the budget usually ends a run first.
@@ -215,14 +227,22 @@ impl Goal {
         out
     }
 
-    /// Answers every start's request.
+    /// Answers every start's request with the evaluations' criteria.
     pub fn tell(
         &mut self,
-        problem: &Problem,
         asked: &[(usize, Vec<f64>)],
         evals: &[Evaluation],
     ) -> Result<(), OptimizeError> {
-        let _ = problem;
+        let outcomes: Vec<Outcome> = evals.iter().map(Evaluation::criteria).collect();
+        self.tell_outcomes(asked, &outcomes)
+    }
+
+    /// Answers every start's request: `outcomes[k]` is the criteria r1..r5 of `asked[k]`.
+    pub fn tell_outcomes(
+        &mut self,
+        asked: &[(usize, Vec<f64>)],
+        outcomes: &[Outcome],
+    ) -> Result<(), OptimizeError> {
         let mut at = 0;
         for live in &mut self.live {
             let Some(points) = live.pending.take() else {
@@ -231,7 +251,7 @@ impl Goal {
             let answers: Vec<Outcome> = (0..points.len())
                 .map(|k| {
                     debug_assert_eq!(asked[at + k].1, points[k]);
-                    evals[at + k].criteria()
+                    outcomes[at + k]
                 })
                 .collect();
             for (u, o) in points.iter().zip(&answers) {
@@ -241,10 +261,10 @@ impl Goal {
             // A thread that ended meanwhile is found by the next ask.
             let _ = live.to.send(answers);
         }
-        if at != evals.len() {
+        if at != outcomes.len() {
             return Err(OptimizeError::Search(format!(
                 "goal attainment: {} outcomes for {at} points asked",
-                evals.len()
+                outcomes.len()
             )));
         }
         Ok(())
@@ -255,6 +275,16 @@ impl Goal {
         if self.problem.is_none() {
             self.problem = Some(Self::settings(problem));
         }
+    }
+
+    /// The best point told so far and its gamma, under the bound problem.
+    pub fn best(&self) -> Option<(Vec<f64>, f64)> {
+        let s = self.problem.as_ref()?;
+        self.evaluated
+            .iter()
+            .filter_map(|(u, o)| o.map(|r| (u, s.gamma(&r))))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(u, g)| (u.clone(), g))
     }
 }
 

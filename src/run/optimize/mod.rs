@@ -296,7 +296,7 @@ impl Engine {
                     o.tell(&scores).map_err(|e| err(&e))?;
                 }
             }
-            Engine::Goal(g) => g.tell(problem, asked, evals)?,
+            Engine::Goal(g) => g.tell(asked, evals)?,
         }
         Ok(())
     }
