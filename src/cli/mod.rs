@@ -3,6 +3,7 @@
 //! object on stdout. Exit codes: 0 done, 1 failed (verification, device), 2 bad input.
 
 mod bench;
+mod evaluate;
 mod kc;
 mod modes;
 mod simulate;
@@ -92,6 +93,12 @@ pub enum Command {
     Modes {
         #[command(flatten)]
         design: DesignArg,
+    },
+    /// Designs as JSON lines on stdin, result rows as JSON lines on stdout, for an optimizer.
+    #[command(long_about = evaluate::HELP)]
+    Evaluate {
+        #[arg(long, value_enum, default_value = "auto")]
+        backend: BackendArg,
     },
     /// GPU (f32) against the CPU reference (f64) on random designs across the whole box.
     Verify {
@@ -274,6 +281,7 @@ fn run(cli: &Cli) -> Result<(), CliError> {
             plot.as_deref(),
         ),
         Command::Modes { design } => modes::run(&inputs, &inputs.design(design)?),
+        Command::Evaluate { backend } => evaluate::run(&inputs, (*backend).into()),
         Command::Verify { n, seed } => verify::run(&inputs, *n, *seed),
         Command::Bench {
             n,

@@ -1,0 +1,144 @@
+//! `silentblock evaluate`: JSON lines of designs on stdin, a line of result rows for each on stdout.
+
+use std::io::{BufRead, Write};
+
+use serde_json::Value;
+
+use super::{CliError, Inputs, open_backend};
+use crate::backend::{Backend, BackendChoice, NoProgress};
+use crate::model::Design;
+use crate::run::row::{ResultRow, Source};
+
+/// The long help of `silentblock evaluate`: the protocol, which a client is written against.
+pub(super) const HELP: &str = "\
+Evaluates designs for an external optimizer (pymoo, Optuna, scipy) that keeps this process
+open as a subprocess and talks JSON lines to it.
+
+Each line on stdin is one JSON array of designs, each design an array of the five rod
+stiffnesses k1..k5 in kN/mm, e.g.
+
+    [[5,8,1.5,3,1.5],[1,1,1,1,1]]
+
+and is evaluated as one batch on the backend (a whole generation per line keeps a GPU busy).
+Each line is answered by exactly one line on stdout, flushed at once: a JSON array of result
+rows (the rows of `simulate --json`), in the order of the designs, `index` being the
+position in the line from 0; `[]` is answered by `[]`.
+
+A bad line (not JSON, not an array of arrays, not five numbers, a stiffness outside the
+design box) is answered by one line {\"error\": \"line L: design D: ...\"} (L and D count from
+1) and nothing of it is evaluated; the process keeps serving. Empty (blank) lines get no
+answer. A diverged event is no error: its row has status \"diverged\" and null outputs.
+
+Stdout holds nothing but answer lines; the backend line and errors go to stderr. Exit code
+0 when stdin closes, 1 when the backend fails (device lost), 2 for a bad --scenario.
+Every answer is JSON: --json changes nothing.";
+
+pub(super) fn run(inputs: &Inputs, choice: BackendChoice) -> Result<(), CliError> {
+    let mut backend = open_backend(choice)?;
+    let source = Source::of(&*backend);
+    let mut stdin = std::io::stdin().lock();
+    let mut stdout = std::io::stdout().lock();
+    let mut buf = Vec::new();
+    let mut line_no = 0usize;
+    loop {
+        buf.clear();
+        // Bytes, not `lines()`: a line that is not UTF-8 is one bad line, not the end.
+        let n = stdin
+            .read_until(b'\n', &mut buf)
+            .map_err(|e| CliError::Failed(format!("stdin: {e}")))?;
+        if n == 0 {
+            return Ok(());
+        }
+        line_no += 1;
+        let answer = match std::str::from_utf8(&buf) {
+            Err(_) => Some(error(line_no, "not UTF-8 text")),
+            Ok(text) if text.trim().is_empty() => None,
+            Ok(text) => Some(answer(
+                &mut *backend,
+                inputs,
+                &source,
+                line_no,
+                text.trim(),
+            )?),
+        };
+        if let Some(a) = answer {
+            // The client waits for this line before it sends the next: flush every one.
+            writeln!(stdout, "{a}")
+                .and_then(|()| stdout.flush())
+                .map_err(|e| CliError::Failed(format!("stdout: {e}")))?;
+        }
+    }
+}
+
+/// The answer to one non-empty line: its rows, or an error object; Err only when the backend
+/// failed, which ends the process.
+fn answer(
+    backend: &mut dyn Backend,
+    inputs: &Inputs,
+    source: &Source,
+    line_no: usize,
+    text: &str,
+) -> Result<Value, CliError> {
+    let designs = match parse_line(text, inputs) {
+        Ok(d) => d,
+        Err(msg) => return Ok(error(line_no, &msg)),
+    };
+    let space = &inputs.model.params.design;
+    let evals = backend
+        .evaluate(&inputs.model, &designs, &NoProgress)
+        .map_err(|e| CliError::Failed(format!("line {line_no}: {e}")))?;
+    let rows = ResultRow::batch(&evals, space, source);
+    Ok(Value::Array(rows.iter().map(ResultRow::to_json).collect()))
+}
+
+fn error(line_no: usize, msg: &str) -> Value {
+    serde_json::json!({ "error": format!("line {line_no}: {msg}") })
+}
+
+/// The designs of one line, every one validated against the box; the first problem otherwise.
+fn parse_line(text: &str, inputs: &Inputs) -> Result<Vec<Design>, String> {
+    let v: Value = serde_json::from_str(text).map_err(|e| format!("not JSON: {e}"))?;
+    let Value::Array(items) = v else {
+        return Err(format!(
+            "expected an array of designs (arrays of 5 stiffnesses in kN/mm), got {}",
+            kind(&v)
+        ));
+    };
+    let space = &inputs.model.params.design;
+    items
+        .iter()
+        .enumerate()
+        .map(|(i, item)| {
+            let at = |msg: String| format!("design {}: {msg}", i + 1);
+            let Value::Array(ks) = item else {
+                return Err(at(format!(
+                    "expected an array of 5 stiffnesses in kN/mm, got {}",
+                    kind(item)
+                )));
+            };
+            let k = ks
+                .iter()
+                .enumerate()
+                .map(|(j, x)| {
+                    // JSON has no NaN or infinity, so a number here is finite; anything else
+                    // (a string, null) is named rather than read as a number.
+                    x.as_f64()
+                        .ok_or_else(|| at(format!("k{} = {x} is not a number", j + 1)))
+                })
+                .collect::<Result<Vec<f64>, String>>()?;
+            Design::from_kn_per_mm(&k, space).map_err(|e| at(e.to_string()))
+        })
+        .collect()
+}
+
+/// A JSON value's kind, for messages.
+fn kind(v: &Value) -> &'static str {
+    match v {
+        Value::Null => "null",
+        Value::Bool(_) => "a boolean",
+        Value::Number(_) => "a number",
+        Value::String(_) => "a string",
+        Value::Array(_) => "an array",
+        Value::Object(_) => "an object",
+    }
+}
