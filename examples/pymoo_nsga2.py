@@ -80,7 +80,7 @@ def main():
     p.add_argument("--gen", type=int, default=30, help="generations")
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--backend", default="auto", choices=["auto", "gpu", "cpu"])
-    p.add_argument("--scenario", help="scenario file (TOML) with the default design box")
+    p.add_argument("--scenario", help="scenario file (TOML); its design box must be 0.14..14 kN/mm")
     p.add_argument("--bin", default="silentblock", help="the silentblock executable")
     a = p.parse_args()
 
