@@ -203,14 +203,8 @@ fn fig8_text(problem: &Problem, r: &RunResult, file: &OptimizeFile) -> String {
         b.gamma
     );
     let _ = writeln!(out, "\nstiffness (kN/mm)   C0        C1");
-    for i in 0..5 {
-        let _ = writeln!(
-            out,
-            "  k{}             {:>8.3}  {:>8.3}",
-            i + 1,
-            c0[i],
-            b.k_kn_per_mm[i]
-        );
+    for (i, (a, c)) in c0.iter().zip(&b.k_kn_per_mm).enumerate() {
+        let _ = writeln!(out, "  k{}             {:>8.3}  {:>8.3}", i + 1, a, c);
     }
     let paper = file.scenario == Scenario::default();
     let _ = writeln!(

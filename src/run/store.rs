@@ -647,7 +647,7 @@ mod sink {
         }
     }
 
-    impl<'s> ser::Serializer for &'s mut Sink<'_> {
+    impl ser::Serializer for &mut Sink<'_> {
         type Ok = ();
         type Error = Error;
         type SerializeSeq = Self;

@@ -399,7 +399,8 @@ fn solve(
         }
         x[5]
     };
-    let constraints: Vec<Box<dyn Fn(&[f64], Option<&mut [f64]>, &mut ()) -> f64 + '_>> = s
+    type Constraint<'a> = dyn Fn(&[f64], Option<&mut [f64]>, &mut ()) -> f64 + 'a;
+    let constraints: Vec<Box<Constraint>> = s
         .criteria
         .iter()
         .enumerate()
@@ -418,7 +419,6 @@ fn solve(
             ) as Box<dyn Fn(&[f64], Option<&mut [f64]>, &mut ()) -> f64 + '_>
         })
         .collect();
-    type Constraint<'a> = dyn Fn(&[f64], Option<&mut [f64]>, &mut ()) -> f64 + 'a;
     let cons: Vec<&Constraint> = constraints.iter().map(|c| c.as_ref()).collect();
     let mut bounds = vec![(0.0, 1.0); 5];
     bounds.push((-1e6, 1e6));
