@@ -200,18 +200,18 @@ const MAX_LOG_DECADES: f64 = 10.0;
 
 /// One axis (or colour scale): linear, or log10 of the value.
 #[derive(Clone, Debug, PartialEq)]
-struct Scale {
-    log: bool,
+pub(super) struct Scale {
+    pub(super) log: bool,
     /// The drawn range, in axis units (the value, or its log10 on a log axis).
-    lo: f64,
-    hi: f64,
+    pub(super) lo: f64,
+    pub(super) hi: f64,
     /// The range of the data alone, in axis units (what histogram bins and colours span).
     data_lo: f64,
     data_hi: f64,
     /// Log axis only: finite values below this (zeros too) are drawn at it.
-    floor: f64,
+    pub(super) floor: f64,
     /// How many values were raised to `floor`.
-    clamped: usize,
+    pub(super) clamped: usize,
     /// About how many labelled ticks the axis gets.
     ticks: usize,
 }
@@ -223,7 +223,7 @@ impl Scale {
     /// Fits the finite `values`: a log axis if they span more than [`LOG_DECADES`] (or
     /// `force_log`) and some are positive, else linear; `pad` widens the drawn range by that
     /// fraction of the span on each side.
-    fn fit(values: impl Iterator<Item = f64>, force_log: bool, pad: f64) -> Scale {
+    pub(super) fn fit(values: impl Iterator<Item = f64>, force_log: bool, pad: f64) -> Scale {
         let finite: Vec<f64> = values.filter(|v| v.is_finite()).collect();
         let max = finite.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         let min_pos = finite
@@ -261,7 +261,7 @@ impl Scale {
         }
     }
 
-    fn linear(lo: f64, hi: f64) -> Scale {
+    pub(super) fn linear(lo: f64, hi: f64) -> Scale {
         Scale::linear_with_data(lo..hi, lo..hi)
     }
 
@@ -288,7 +288,7 @@ impl Scale {
     }
 
     /// The same scale with about `ticks` labelled ticks.
-    fn with_ticks(&self, ticks: usize) -> Scale {
+    pub(super) fn with_ticks(&self, ticks: usize) -> Scale {
         Scale {
             ticks,
             ..self.clone()
@@ -301,7 +301,7 @@ impl Scale {
     }
 
     /// Where `v` goes on this axis; `None` for a value that is not finite.
-    fn axis(&self, v: f64) -> Option<f64> {
+    pub(super) fn axis(&self, v: f64) -> Option<f64> {
         if !v.is_finite() {
             None
         } else if self.log {
@@ -380,7 +380,7 @@ impl Scale {
     }
 
     /// The text of a tick at `a` (axis units).
-    fn label(&self, a: f64) -> String {
+    pub(super) fn label(&self, a: f64) -> String {
         if !self.log {
             return fmt_linear(a, self.linear_step());
         }
@@ -392,7 +392,7 @@ impl Scale {
     }
 
     /// The plotters axis: this range with these ticks.
-    fn coord(&self) -> Ticked {
+    pub(super) fn coord(&self) -> Ticked {
         let (major, minor) = self.ticks();
         Ticked {
             linear: (self.lo..self.hi).into(),
@@ -416,7 +416,7 @@ impl Scale {
 
 /// A linear plotters axis (in a [`Scale`]'s axis units) with the scale's own ticks: labelled ones
 /// and the light grid lines between them.
-struct Ticked {
+pub(super) struct Ticked {
     linear: RangedCoordf64,
     major: Vec<f64>,
     minor: Vec<f64>,
@@ -505,7 +505,7 @@ fn fmt_linear(v: f64, step: f64) -> String {
 }
 
 /// A value in three significant digits: plain between 0.001 and 9999, else as `m·10ⁿ`.
-fn fmt_value(v: f64) -> String {
+pub(super) fn fmt_value(v: f64) -> String {
     if v == 0.0 || !v.is_finite() {
         return format!("{v}");
     }
@@ -555,7 +555,7 @@ fn superscript(n: i32) -> String {
 }
 
 /// `n` with thousands separators: 65536 -> "65,536".
-fn thousands(n: usize) -> String {
+pub(super) fn thousands(n: usize) -> String {
     let digits = n.to_string();
     let mut out = String::new();
     for (i, c) in digits.chars().enumerate() {
@@ -920,7 +920,7 @@ fn message<DB: DrawingBackend>(
 
 /// Draws `title` atop `root` and returns the area below it. A long title (the caller's part
 /// is free text) gets a smaller font rather than running off the figure.
-fn titled<DB: DrawingBackend>(
+pub(super) fn titled<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     title: &str,
 ) -> Result<DrawingArea<DB, Shift>, DrawErr> {
