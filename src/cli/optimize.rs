@@ -17,12 +17,6 @@ use crate::run::optimize::{
 };
 use crate::scenario::Scenario;
 
-#[cfg(all())]
-fn figures(_: &Path, _: &OptimizeFile, _: &Problem, _: &[RunResult]) -> Result<(), CliError> {
-    let _ = PAPER_FIG8_RELATIVE;
-    Ok(())
-}
-
 /// The paper's Fig. 8: C1's criteria relative to C0 (r1 -80 %, r2 -70 %, r3 -30 %, r4 -20 %,
 /// r5 +10 %), shown beside this model's answer for the paper's problem.
 pub const PAPER_FIG8_RELATIVE: [f64; 5] = [0.2, 0.3, 0.7, 0.8, 1.1];
@@ -303,7 +297,6 @@ fn comparison_text(t: &Value) -> String {
 
 /// The run's figures in `dir/_plots`: C0 against C1 (Fig. 7), the criteria relative to C0
 /// (Fig. 8), the non-dominated front, convergence.
-#[cfg(any())]
 fn figures(
     dir: &Path,
     file: &OptimizeFile,
