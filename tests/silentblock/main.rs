@@ -6,5 +6,6 @@ mod common;
 mod evaluate;
 mod fuzz;
 mod gpu;
+mod optimize;
 mod physics;
 mod sweep;
