@@ -21,6 +21,9 @@ use crate::scenario::Scenario;
 /// r5 +10 %), shown beside this model's answer for the paper's problem.
 pub const PAPER_FIG8_RELATIVE: [f64; 5] = [0.2, 0.3, 0.7, 0.8, 1.1];
 
+/// `sweeps/paper.toml`: the paper's car, bump and problem, the main job's default.
+pub const PAPER_TOML: &str = include_str!("../../sweeps/paper.toml");
+
 /// What `optimize` was asked.
 pub(super) struct OptimizeArgs<'a> {
     pub file: Option<&'a Path>,
@@ -35,14 +38,9 @@ pub(super) struct OptimizeArgs<'a> {
 pub(super) fn run(a: &OptimizeArgs) -> Result<(), CliError> {
     let file = match a.file {
         Some(p) => spec::load(p).map_err(|e| CliError::Input(e.to_string()))?,
-        None => {
-            let scenario = Scenario::default();
-            OptimizeFile {
-                origin: "built-in paper problem (sweeps/paper.toml)".into(),
-                spec: spec::defaults(&scenario),
-                scenario,
-            }
-        }
+        // The paper's problem: sweeps/paper.toml, built in.
+        None => spec::parse(PAPER_TOML, "sweeps/paper.toml (built in)")
+            .map_err(|e| CliError::Failed(e.to_string()))?,
     };
     if a.budget == Some(0) {
         return Err(CliError::Input("--budget: must be at least 1".into()));

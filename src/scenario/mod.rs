@@ -60,8 +60,12 @@ pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
 
 /// Parses a scenario from `text`; `origin` (the file name) heads every message.
 pub fn parse(text: &str, origin: &str) -> Result<Scenario, ScenarioError> {
-    parse::read(text, origin, &[])
+    parse::read(text, origin, &EXTENSION_TABLES)
 }
+
+/// Tables of a scenario file that other readers own (`run::sweep::spec`,
+/// `run::optimize::spec`): a scenario read skips them, and their commands check them.
+pub const EXTENSION_TABLES: [&str; 2] = ["sweep", "optimize"];
 
 /// Parses the scenario part of a file that also holds other top-level tables (a sweep file's
 /// `[sweep]`): the tables named in `extensions` are skipped, for the caller to read.

@@ -163,6 +163,7 @@ impl Archive {
                 self.best = Some(c.clone());
             }
         }
+        let before = self.front.len();
         let mut all = std::mem::take(&mut self.front);
         all.extend(new);
         let points: Vec<Vec<f64>> = all
@@ -171,13 +172,19 @@ impl Archive {
             .collect();
         let keep = non_dominated(&points);
         // Identical points: keep the first only, so the front does not grow with copies.
-        let mut seen: Vec<&Vec<f64>> = Vec::new();
+        let mut seen = std::collections::HashSet::new();
         let mut front = Vec::with_capacity(keep.len());
+        let mut changed = false;
         for i in keep {
-            if !seen.contains(&&points[i]) {
-                seen.push(&points[i]);
+            let bits: Vec<u64> = points[i].iter().map(|x| x.to_bits()).collect();
+            if seen.insert(bits) {
+                changed |= i >= before;
                 front.push(all[i].clone());
             }
+        }
+        // The old front loses members only when a newcomer joins: no newcomer, same front.
+        if changed {
+            self.hypervolume = None;
         }
         self.front = front;
     }
