@@ -70,6 +70,10 @@ pub const MAX_CRITERIA: usize = 6;
 /// subsample of a larger set (the same designs in every panel).
 pub const MAX_SHOWN: usize = 4000;
 
+/// Fraction of the span left free at each end of a front panel's axes, so that the markers of
+/// C0 and C1 at the ends of a small set stay clear of the axes.
+const FRONT_PAD: f64 = 0.08;
+
 /// A quantity spanning more than this many decades gets a log axis.
 const LOG_DECADES: f64 = 1.5;
 
@@ -313,8 +317,12 @@ fn frame<DB: DrawingBackend>(
 ) -> Result<DrawingArea<DB, Shift>, DrawErr> {
     root.fill(&WHITE)?;
     let body = titled(root, title)?;
-    let (strip, body) = body.split_vertically(28);
-    draw_legend(&strip, legend)?;
+    let rows = legend_rows(&body, legend)?;
+    let (strip, body) = body.split_vertically(4 + LEGEND_ROW * rows.len() as u32);
+    let strip = strip.margin(2, 2, 0, 0);
+    for (area, row) in strip.split_evenly((rows.len(), 1)).iter().zip(&rows) {
+        draw_legend(area, row)?;
+    }
     const LINE: u32 = 17;
     let (_, h) = body.dim_in_pixel();
     let foot_h = if notes.is_empty() {
@@ -332,23 +340,53 @@ fn frame<DB: DrawingBackend>(
     Ok(body)
 }
 
-/// The legend's items in one centred row.
+/// Height of a row of the legend, pixels.
+const LEGEND_ROW: u32 = 24;
+/// Width of a legend item's mark, and the gap between items, pixels.
+const LEGEND_MARK: i32 = 30;
+const LEGEND_GAP: i32 = 32;
+
+fn legend_style() -> TextStyle<'static> {
+    TextStyle::from((FONT, 15).into_font()).pos(Pos::new(HPos::Left, VPos::Center))
+}
+
+/// The legend's items in rows that fit the width of `area`, each item with its text's width.
+fn legend_rows<'i, DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    items: &'i [LegendItem],
+) -> Result<Vec<Vec<(&'i LegendItem, i32)>>, DrawErr> {
+    // A row that would run to the edges is hard to read: some room is kept free.
+    let room = area.dim_in_pixel().0 as i32 * 92 / 100;
+    let style = legend_style();
+    let mut rows = Vec::new();
+    let mut row = Vec::new();
+    let mut used = 0;
+    for item in items {
+        let width = area.estimate_text_size(&item.text, &style)?.0 as i32 + LEGEND_MARK;
+        if !row.is_empty() && used + LEGEND_GAP + width > room {
+            rows.push(std::mem::take(&mut row));
+            used = 0;
+        }
+        used += if row.is_empty() { 0 } else { LEGEND_GAP } + width;
+        row.push((item, width));
+    }
+    rows.push(row);
+    Ok(rows)
+}
+
+/// One row of the legend, centred on `area`; each item comes with its width (mark and text).
 fn draw_legend<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
-    items: &[LegendItem],
+    items: &[(&LegendItem, i32)],
 ) -> Result<(), DrawErr> {
-    const MARK: i32 = 30;
-    const GAP: i32 = 32;
-    let style = TextStyle::from((FONT, 15).into_font()).pos(Pos::new(HPos::Left, VPos::Center));
-    let mut widths = Vec::with_capacity(items.len());
-    for item in items {
-        widths.push(area.estimate_text_size(&item.text, &style)?.0 as i32);
-    }
-    let total: i32 = widths.iter().map(|w| w + MARK).sum::<i32>() + GAP * (items.len() as i32 - 1);
+    const MARK: i32 = LEGEND_MARK;
+    let style = legend_style();
+    let total: i32 =
+        items.iter().map(|(_, w)| w).sum::<i32>() + LEGEND_GAP * (items.len() as i32 - 1).max(0);
     let (w, h) = area.dim_in_pixel();
     let mut x = ((w as i32 - total) / 2).max(4);
     let y = h as i32 / 2;
-    for (item, width) in items.iter().zip(widths) {
+    for &(item, width) in items {
         let c = (x + 11, y);
         match item.mark {
             Mark::Bar(color) => area.draw(&Rectangle::new(
@@ -375,7 +413,7 @@ fn draw_legend<DB: DrawingBackend>(
             Mark::C1 => area.draw(&c1_marker(c))?,
         }
         area.draw_text(&item.text, &style, (x + MARK, y))?;
-        x += MARK + width + GAP;
+        x += width + LEGEND_GAP;
     }
     Ok(())
 }
@@ -564,8 +602,10 @@ fn stiffness<DB: DrawingBackend>(
         .chain([lower, upper])
         .filter(|&k| shown(k));
     let (lo, hi) = all.fold((lower, upper), |(lo, hi), k| (lo.min(k), hi.max(k)));
-    // Room below the lowest bar, and above the highest for its label.
-    let y = Scale::fit([lo / 1.6, hi * 2.2].into_iter(), true, 0.0).with_ticks(10);
+    // Room below the lowest bar and above the highest for its label; 0.14..14 stays within the
+    // 2.5 decades that get ticks at 1, 2 and 5.
+    let (bottom_k, top_k) = (lo / 1.4, hi * 1.6);
+    let y = Scale::fit([bottom_k, top_k].into_iter(), true, 0.0).with_ticks(10);
     let names: Vec<String> = (0..5)
         .map(|i| {
             let ratio = fig.c1_kn_per_mm[i] / fig.c0_kn_per_mm[i];
@@ -593,7 +633,7 @@ fn stiffness<DB: DrawingBackend>(
             x_mesh: false,
         },
     )?;
-    let Some(bottom) = y.axis(lo / 1.6) else {
+    let Some(bottom) = y.axis(bottom_k) else {
         return Ok(());
     };
     const WIDTH: f64 = 0.36;
@@ -662,7 +702,7 @@ fn criteria<DB: DrawingBackend>(
         let min_pos = values()
             .filter(|v| v.is_finite() && *v > 0.0)
             .fold(1.0f64, f64::min);
-        let y = Scale::fit(values().chain([min_pos / 2.5, finite_max * 2.0]), true, 0.0);
+        let y = Scale::fit(values().chain([min_pos / 2.0, finite_max * 1.8]), true, 0.0);
         let bottom = y.lo;
         (y, bottom)
     } else {
@@ -773,7 +813,7 @@ fn front<DB: DrawingBackend>(
                     .map(move |row| row[i])
                     .chain([1.0, fig.c1_point[i]])
             };
-            Scale::fit(values(), spans_decades(values()), PAD)
+            Scale::fit(values(), spans_decades(values()), FRONT_PAD)
         })
         .collect();
     let names: Vec<String> = fig
@@ -1016,13 +1056,18 @@ fn convergence<DB: DrawingBackend>(
     let seconds = from_zero(methods.iter().flat_map(|c| c.seconds.iter().copied()));
     let evals_of =
         |c: &Convergence| -> Vec<f64> { c.evaluations.iter().map(|&e| e as f64).collect() };
+    let gamma_desc = if gamma.log {
+        "best γ (log scale)"
+    } else {
+        "best γ"
+    };
     let mut specs: Vec<(&Scale, &Scale, &str, &str, &str, SeriesOf)> = vec![
         (
             &evaluations,
             &gamma,
             "best goal-attainment factor γ so far",
             "evaluations",
-            "best γ",
+            gamma_desc,
             SeriesOf::Gamma,
         ),
         (
@@ -1040,7 +1085,7 @@ fn convergence<DB: DrawingBackend>(
             &gamma,
             "best γ so far against wall time",
             "wall time (s)",
-            "best γ",
+            gamma_desc,
             SeriesOf::GammaBySeconds,
         ));
     }
@@ -1342,11 +1387,14 @@ mod tests {
             synthetic_convergence("goal", 0, [1.0, 1.0, 0.0, 1.0]),
         ];
         let fig = figures(&[], &C1_RELATIVE, &convergence);
-        let paths = write_optimize_figures(&dir.0, &fig).unwrap();
+        let paths = write_optimize_figures(&dir.0.join("short"), &fig).unwrap();
         check_files(&paths, &LABELS);
-        assert!(dir.svg("front.svg").contains("non-dominated set is empty"));
         assert!(
-            dir.svg("convergence.svg")
+            dir.svg("short/front.svg")
+                .contains("non-dominated set is empty")
+        );
+        assert!(
+            dir.svg("short/convergence.svg")
                 .contains("goal: no generation recorded")
         );
         // No method at all, one criterion, odd values: still every file, no panic.
@@ -1359,7 +1407,7 @@ mod tests {
             c1_kn_per_mm: [0.14, f64::NAN, -1.0, 14.0, 1.0],
             ..figures(&front, &[], &[])
         };
-        let paths = write_optimize_figures(&dir.0, &fig).unwrap();
+        let paths = write_optimize_figures(&dir.0.join("odd"), &fig).unwrap();
         check_files(&paths, &["Not drawn", "n/a", "no pairs", "no convergence"]);
     }
 
@@ -1447,6 +1495,23 @@ mod tests {
         assert_eq!(shown.len(), MAX_SHOWN);
         assert_eq!((shown[0], shown[1], shown[MAX_SHOWN - 1]), (0, 5, 19_995));
         assert_eq!(strided(3, MAX_SHOWN), vec![0, 1, 2]);
+    }
+
+    #[test]
+    fn a_long_legend_wraps() {
+        let mut svg = String::new();
+        let root = SVGBackend::with_string(&mut svg, (1200, 800)).into_drawing_area();
+        let items: Vec<LegendItem> = (0..3)
+            .map(|i| {
+                let text = format!("method {i}: γ 0.538, HV 0.212 after 1,200 evaluations, 24.0 s");
+                LegendItem::new(Mark::Line(method_color(i)), text)
+            })
+            .collect();
+        let rows = legend_rows(&root, &items).map_err(|e| e.0).unwrap();
+        assert_eq!(rows.iter().map(Vec::len).collect::<Vec<_>>(), [2, 1]);
+        let rows = legend_rows(&root, &items[..1]).map_err(|e| e.0).unwrap();
+        assert_eq!(rows.len(), 1);
+        assert_eq!(legend_rows(&root, &[]).map_err(|e| e.0).unwrap().len(), 1);
     }
 
     #[test]
