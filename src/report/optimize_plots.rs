@@ -521,17 +521,14 @@ fn spans_decades(values: impl Iterator<Item = f64>) -> bool {
     lo < hi && (hi / lo).log10() > LOG_DECADES
 }
 
-/// Text drawn `dy` pixels above (negative: below) the point `at` of a chart, centred on it.
+/// A bar's label: `text` in `size` points, centred just above the point `at` of the chart.
 fn label_at<DB: DrawingBackend>(
     chart: &mut ChartContext<DB, Cartesian2d<Categories, Ticked>>,
     at: (f64, f64),
     text: String,
     size: u32,
-    color: RGBColor,
 ) -> Result<(), DrawErr> {
-    let style = TextStyle::from((FONT, size).into_font())
-        .color(&color)
-        .pos(Pos::new(HPos::Center, VPos::Bottom));
+    let style = TextStyle::from((FONT, size).into_font()).pos(Pos::new(HPos::Center, VPos::Bottom));
     chart.draw_series(std::iter::once(
         EmptyElement::at(at) + Text::new(text, (0, -3), style),
     ))?;
@@ -646,7 +643,7 @@ fn stiffness<DB: DrawingBackend>(
                 [(x - WIDTH / 2.0, bottom), (x + WIDTH / 2.0, top)],
                 color.filled(),
             )))?;
-            label_at(&mut chart, (x, top), fmt_value(k), 15, BLACK)?;
+            label_at(&mut chart, (x, top), fmt_value(k), 15)?;
         }
     }
     for bound in [lower, upper] {
@@ -765,7 +762,7 @@ fn criteria<DB: DrawingBackend>(
             }
             // A bar below the axis (a negative value) is labelled at the axis.
             let at = y.axis(v).unwrap_or(bottom).max(bottom);
-            label_at(&mut chart, (x, at), change_label(v), 16, BLACK)?;
+            label_at(&mut chart, (x, at), change_label(v), 16)?;
         }
     }
     if let Some(one) = y.axis(1.0) {
