@@ -66,6 +66,7 @@ fn parts(dir: &Path) -> usize {
 fn every_shipped_sweep_file_parses() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps");
     let mut sweeps = 0;
+    let mut optimizers = 0;
     for entry in std::fs::read_dir(&root).unwrap() {
         let path = entry.unwrap().path();
         if path.extension().and_then(|e| e.to_str()) != Some("toml") {
@@ -83,8 +84,16 @@ fn every_shipped_sweep_file_parses() {
         } else {
             silentblock::scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
         }
+        if text.lines().any(|l| l.trim() == "[optimize]") {
+            silentblock::run::optimize::spec::load(&path).unwrap_or_else(|e| panic!("{e}"));
+            optimizers += 1;
+        }
     }
     assert!(sweeps >= 3, "smoke, global and robust at least: {sweeps}");
+    assert!(
+        optimizers >= 4,
+        "paper, pareto, constrained, compare: {optimizers}"
+    );
     let global = spec::load(&root.join("global.toml")).unwrap();
     assert_eq!(global.spec.count, 65_536);
     assert_eq!(global.spec.sampler.name(), "sobol");

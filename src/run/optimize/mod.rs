@@ -26,7 +26,7 @@ use crate::report::{Durability, replace_file};
 use crate::search::cmaes::{Cmaes, CmaesConfig};
 use crate::search::hypervolume::hypervolume;
 use crate::search::nsga2::{Nsga2, Nsga2Config, Score};
-use crate::search::pareto::non_dominated;
+use crate::search::pareto::dominates;
 pub use spec::{Method, Objective, OptimizeFile, OptimizeSpec};
 
 /// The checkpoint's name in a results directory.
@@ -136,7 +136,8 @@ impl Problem {
 /// One evaluated candidate as the loop keeps it.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Candidate {
-    pub u: Vec<f64>,
+    /// Its position in its generation's batch (the row's `index`).
+    pub index: u64,
     #[serde(rename = "k_kN_per_mm")]
     pub k_kn_per_mm: [f64; 5],
     /// r1..r5.
@@ -146,12 +147,17 @@ pub struct Candidate {
     pub instance: u64,
 }
 
-/// The best design and the non-dominated designs of everything evaluated.
+/// The best design and the non-dominated designs of everything evaluated. The checkpoint
+/// holds the front as references to its rows (generation, index); a resumed run reads the
+/// rows back from the parts, which hold the same numbers bit for bit.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Archive {
     pub best: Option<Candidate>,
-    /// Non-dominated over the chosen criteria relative to C0.
+    /// Non-dominated over the chosen criteria relative to C0, without copies.
+    #[serde(skip)]
     pub front: Vec<Candidate>,
+    /// (generation, index) of each front member, in front order.
+    front_rows: Vec<(u64, u64)>,
     /// The front's hypervolume, when it is known for the front as it is.
     pub hypervolume: Option<f64>,
 }
@@ -163,30 +169,83 @@ impl Archive {
                 self.best = Some(c.clone());
             }
         }
-        let before = self.front.len();
-        let mut all = std::mem::take(&mut self.front);
-        all.extend(new);
-        let points: Vec<Vec<f64>> = all
+        // Incremental: a newcomer joins unless a member (or an earlier newcomer) dominates or
+        // equals it, and the members it dominates leave; the old members are mutually
+        // non-dominated already.
+        let mut points: Vec<Vec<f64>> = self
+            .front
             .iter()
             .map(|c| problem.front_point(&c.criteria))
             .collect();
-        let keep = non_dominated(&points);
-        // Identical points: keep the first only, so the front does not grow with copies.
-        let mut seen = std::collections::HashSet::new();
-        let mut front = Vec::with_capacity(keep.len());
         let mut changed = false;
-        for i in keep {
-            let bits: Vec<u64> = points[i].iter().map(|x| x.to_bits()).collect();
-            if seen.insert(bits) {
-                changed |= i >= before;
-                front.push(all[i].clone());
+        for c in new {
+            let p = problem.front_point(&c.criteria);
+            if points.iter().any(|q| q == &p || dominates(q, &p)) {
+                continue;
             }
+            let mut k = 0;
+            while k < points.len() {
+                if dominates(&p, &points[k]) {
+                    points.swap_remove(k);
+                    self.front.swap_remove(k);
+                } else {
+                    k += 1;
+                }
+            }
+            points.push(p);
+            self.front.push(c);
+            changed = true;
         }
-        // The old front loses members only when a newcomer joins: no newcomer, same front.
         if changed {
             self.hypervolume = None;
         }
-        self.front = front;
+    }
+
+    /// Fills the front from `table`, the rows of the parts, after a restore.
+    fn restore_front(&mut self, table: &super::store::Table) -> Result<(), String> {
+        let need: std::collections::HashMap<(u64, u64), usize> = self
+            .front_rows
+            .iter()
+            .enumerate()
+            .map(|(n, r)| (*r, n))
+            .collect();
+        let col = |name: &str| table.f64s(name).ok_or(format!("no column {name}"));
+        let generation = table.u64s("generation").ok_or("no column generation")?;
+        let index = table.u64s("index").ok_or("no column index")?;
+        let instance = table.u64s("instance").ok_or("no column instance")?;
+        let gamma = col("gamma")?;
+        let r = [
+            col("criteria_r1_residual")?,
+            col("criteria_r2_residual")?,
+            col("criteria_r3_residual")?,
+            col("r4")?,
+            col("criteria_r5_residual")?,
+        ];
+        let k: Vec<&[Option<f64>]> = (1..=5)
+            .map(|i| col(&format!("design_kN_per_mm_{i}")))
+            .collect::<Result<_, _>>()?;
+        let mut front: Vec<Option<Candidate>> = vec![None; self.front_rows.len()];
+        for row in 0..table.rows() {
+            let (Some(g), Some(i)) = (generation[row], index[row]) else {
+                continue;
+            };
+            if let Some(&n) = need.get(&(g, i)) {
+                let value = |c: &[Option<f64>]| c[row].unwrap_or(f64::NAN);
+                front[n] = Some(Candidate {
+                    index: i,
+                    k_kn_per_mm: std::array::from_fn(|j| value(k[j])),
+                    criteria: std::array::from_fn(|j| value(r[j])),
+                    gamma: value(gamma),
+                    generation: g,
+                    instance: instance[row].unwrap_or(0),
+                });
+            }
+        }
+        self.front = front
+            .into_iter()
+            .collect::<Option<Vec<_>>>()
+            .ok_or("a front member's row is missing from the parts")?;
+        Ok(())
     }
 
     /// Hypervolume of the front's normalized criteria against C0 = (1, .., 1), computed
@@ -489,6 +548,16 @@ pub fn run(
                 now: print,
             });
         }
+        let mut c = c;
+        // Parts past the checkpoint (written, then killed before the checkpoint) are
+        // rewritten by this run; the front's rows are in the parts up to it.
+        let table = layout().read_dir(dir)?;
+        c.archive
+            .restore_front(&table)
+            .map_err(|message| OptimizeError::Checkpoint {
+                path: path.clone(),
+                message,
+            })?;
         c
     } else {
         Checkpoint {
@@ -529,11 +598,11 @@ pub fn run(
         let generation = state.generation + 1;
         let mut candidates = Vec::new();
         let mut rows = Vec::with_capacity(evals.len());
-        for (n, ((instance, u), e)) in asked.iter().zip(&evals).enumerate() {
+        for (n, ((instance, _), e)) in asked.iter().zip(&evals).enumerate() {
             let gamma = e.criteria().map(|r| problem.gamma(&r));
             if let (Some(r), Some(g)) = (e.criteria(), gamma) {
                 candidates.push(Candidate {
-                    u: u.clone(),
+                    index: n as u64,
                     k_kn_per_mm: e.design.kn_per_mm(),
                     criteria: r,
                     gamma: g,
@@ -598,6 +667,12 @@ pub fn run(
             optimizer_seconds: ask_seconds + to.elapsed().as_secs_f64(),
         };
         state.history.push(record);
+        state.archive.front_rows = state
+            .archive
+            .front
+            .iter()
+            .map(|c| (c.generation, c.index))
+            .collect();
         let text = serde_json::to_string(&state).expect("a checkpoint serializes");
         replace_file(&path, text.as_bytes(), durability).map_err(io(&path))?;
         let last = state.history.last_mut().expect("pushed");
