@@ -243,10 +243,9 @@ fn comparison(results: &[(PathBuf, RunResult, Value)]) -> Value {
         .iter()
         .map(|(_, r, _)| {
             let reached = r.history.iter().find(|h| h.best_gamma <= target);
-            let eval_share: f64 = {
-                let (e, o): (f64, f64) = r.history.iter().fold((0.0, 0.0), |(e, o), h| {
-                    (e + h.evaluate_seconds, o + h.optimizer_seconds)
-                });
+            let share = |part: fn(&GenerationRecord) -> f64| {
+                let e: f64 = r.history.iter().map(|h| h.evaluate_seconds).sum();
+                let o: f64 = r.history.iter().map(part).sum();
                 if e > 0.0 { o / e } else { f64::NAN }
             };
             json!({
@@ -256,7 +255,8 @@ fn comparison(results: &[(PathBuf, RunResult, Value)]) -> Value {
                 "seconds": r.history.last().map(|h| h.seconds),
                 "evaluations_to_1_percent": reached.map(|h| h.evaluations),
                 "seconds_to_1_percent": reached.map(|h| h.seconds),
-                "optimizer_share_of_evaluation_time": eval_share,
+                "optimizer_share_of_evaluation_time": share(|h| h.optimizer_seconds),
+                "report_share_of_evaluation_time": share(|h| h.report_seconds),
                 "mean_batch": r.evaluations as f64 / r.generations.max(1) as f64,
             })
         })

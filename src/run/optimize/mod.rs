@@ -416,8 +416,13 @@ pub struct GenerationRecord {
     pub seconds: f64,
     /// Seconds of this generation inside the backend.
     pub evaluate_seconds: f64,
-    /// Seconds of this generation in ask, tell, archive, hypervolume and checkpoint.
+    /// Seconds of this generation in the optimizers' own work: ask, tell, the archive's
+    /// non-dominated update and the checkpoint.
     pub optimizer_seconds: f64,
+    /// Seconds of this generation in reporting and storing results: the rows, their Parquet
+    /// part and the hypervolume of the progress line.
+    #[serde(default)]
+    pub report_seconds: f64,
 }
 
 /// Everything a run needs to go on: written after every generation.
@@ -596,11 +601,13 @@ pub fn run(
         let to = Instant::now();
         state.engine.tell(problem, spec, &asked, &evals)?;
         let generation = state.generation + 1;
+        let gammas: Vec<Option<f64>> = evals
+            .iter()
+            .map(|e| e.criteria().map(|r| problem.gamma(&r)))
+            .collect();
         let mut candidates = Vec::new();
-        let mut rows = Vec::with_capacity(evals.len());
         for (n, ((instance, _), e)) in asked.iter().zip(&evals).enumerate() {
-            let gamma = e.criteria().map(|r| problem.gamma(&r));
-            if let (Some(r), Some(g)) = (e.criteria(), gamma) {
+            if let (Some(r), Some(g)) = (e.criteria(), gammas[n]) {
                 candidates.push(Candidate {
                     index: n as u64,
                     k_kn_per_mm: e.design.kn_per_mm(),
@@ -610,16 +617,25 @@ pub fn run(
                     instance: *instance as u64,
                 });
             }
-            let keys = vec![
-                Cell::U64(Some(generation)),
-                Cell::U64(Some(*instance as u64)),
-                Cell::F64(gamma),
-            ];
-            rows.push((keys, ResultRow::new(n as u64, e, space, &source)));
         }
         state.archive.add(problem, candidates);
         state.evaluations += evals.len() as u64;
         state.generation = generation;
+        let tell_seconds = to.elapsed().as_secs_f64();
+        let tr = Instant::now();
+        let rows: Vec<_> = asked
+            .iter()
+            .zip(&evals)
+            .enumerate()
+            .map(|(n, ((instance, _), e))| {
+                let keys = vec![
+                    Cell::U64(Some(generation)),
+                    Cell::U64(Some(*instance as u64)),
+                    Cell::F64(gammas[n]),
+                ];
+                (keys, ResultRow::new(n as u64, e, space, &source))
+            })
+            .collect();
         // The hypervolume is reporting, and in 5-D its cost grows with the front: it is
         // recomputed only while its total stays under 0.5 % of the evaluation time (and at the
         // end); between, the line shows the last value computed.
@@ -664,8 +680,10 @@ pub fn run(
             seconds: seconds_before + t0.elapsed().as_secs_f64(),
             evaluate_seconds,
             // Filled in below, once the checkpoint is written.
-            optimizer_seconds: ask_seconds + to.elapsed().as_secs_f64(),
+            optimizer_seconds: 0.0,
+            report_seconds: tr.elapsed().as_secs_f64(),
         };
+        let tc = Instant::now();
         state.history.push(record);
         state.archive.front_rows = state
             .archive
@@ -676,8 +694,7 @@ pub fn run(
         let text = serde_json::to_string(&state).expect("a checkpoint serializes");
         replace_file(&path, text.as_bytes(), durability).map_err(io(&path))?;
         let last = state.history.last_mut().expect("pushed");
-        // Everything but the evaluation: ask, tell, archive, hypervolume, part and checkpoint.
-        last.optimizer_seconds = ask_seconds + to.elapsed().as_secs_f64();
+        last.optimizer_seconds = ask_seconds + tell_seconds + tc.elapsed().as_secs_f64();
         line(last);
     }
     Ok(RunResult {
