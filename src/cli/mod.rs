@@ -176,7 +176,7 @@ pub enum Command {
         out: Option<PathBuf>,
         #[arg(long, value_enum, default_value = "auto")]
         backend: BackendArg,
-        /// Evaluations per method (default: the file's, else 4000 per instance).
+        /// Evaluations per method (default: the file's, else 1500 per instance).
         #[arg(long, value_name = "N")]
         budget: Option<u64>,
         /// Continue the run in DIR from its last checkpoint.

@@ -471,9 +471,14 @@ pub fn default_instances(method: Method, spec: &OptimizeSpec, precision: Precisi
     }
 }
 
-/// The budget of a run: the file's, else 4000 evaluations per instance.
+/// Evaluations per instance when a file sets no budget: the default run's budget grows with
+/// the instances that fill a GPU's batch (CPU CMA-ES: 4 x 1500 = 6000; a GPU: 256 x 1500).
+pub const BUDGET_PER_INSTANCE: u64 = 1500;
+
+/// The budget of a run: the file's, else [`BUDGET_PER_INSTANCE`] per instance.
 pub fn default_budget(spec: &OptimizeSpec, instances: usize) -> u64 {
-    spec.budget.unwrap_or(4000 * instances as u64)
+    spec.budget
+        .unwrap_or(BUDGET_PER_INSTANCE * instances as u64)
 }
 
 /// The fingerprint of a run: FNV-1a 64 over the scenario, the spec, the method, the

@@ -5,7 +5,7 @@
 //! [optimize]
 //! method = "cmaes"            # "cmaes" (goal attainment by CMA-ES-IPOP), "nsga2", "goal" (SLSQP)
 //! methods = ["goal", "cmaes", "nsga2"]   # instead of method: compare them on one budget
-//! budget = 4000               # evaluations
+//! budget = 6000               # evaluations; left out: 1500 per instance
 //! seed = 1
 //! instances = 0               # side by side in one batch; 0 = by backend (1 CPU, 16 GPU)
 //! population = 100            # NSGA-II, per instance
@@ -34,7 +34,7 @@ pub const KEYS: &[(&str, &str)] = &[
     ),
     (
         "budget",
-        "evaluations per method (whole number >= 1); default 4000 per instance",
+        "evaluations per method (whole number >= 1); default 1500 per instance",
     ),
     (
         "seed",
@@ -134,7 +134,7 @@ impl Objective {
 pub struct OptimizeSpec {
     /// One method, or several to compare.
     pub methods: Vec<Method>,
-    /// Evaluations; None: 4000 per instance.
+    /// Evaluations; None: [`super::BUDGET_PER_INSTANCE`] per instance.
     pub budget: Option<u64>,
     pub seed: u64,
     /// 0: by backend.
