@@ -7,7 +7,8 @@
 //! methods = ["goal", "cmaes", "nsga2"]   # instead of method: compare them on one budget
 //! budget = 6000               # evaluations; left out: 1500 per instance
 //! seed = 1
-//! instances = 0               # side by side in one batch; 0 = by backend (1 CPU, 16 GPU)
+//! instances = 0               # side by side per batch; 0 = by backend (CMA-ES 4 CPU, 256 GPU;
+//!                             # NSGA-II islands 1 CPU, 32 GPU)
 //! population = 100            # NSGA-II, per instance
 //! objectives = ["r1", "r2", "r3", "r4", "r5"]   # NSGA-II; "compliance" too; default [objectives]
 //! constraints = ["kc_in_range"]                 # NSGA-II: every K&C response within its range
