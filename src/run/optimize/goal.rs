@@ -116,10 +116,11 @@ impl SolveSettings {
 const MAX_EVALS_PER_START: usize = 200;
 
 impl Goal {
-    pub fn new(spec: &super::OptimizeSpec, _instances: usize) -> Self {
+    /// An engine running `parallel` starts side by side.
+    pub fn new(spec: &super::OptimizeSpec, parallel: usize) -> Self {
         Self {
             seed: spec.seed,
-            parallel: spec.starts,
+            parallel: parallel.max(1),
             fd_step: spec.fd_step,
             started: 0,
             done: Vec::new(),

@@ -450,24 +450,38 @@ pub struct RunOptions {
     pub instances: Option<usize>,
 }
 
-/// The instances of `method` by default: one on the CPU; on a GPU enough to fill a batch of a
-/// few thousand candidates.
+/// The instances side by side of `method` (CMA-ES runs, NSGA-II islands, SLSQP starts): the
+/// file's `starts` (goal) or `instances`, else a few on the CPU and on a GPU enough to fill a
+/// batch of a few thousand candidates.
 pub fn default_instances(method: Method, spec: &OptimizeSpec, precision: Precision) -> usize {
-    match (spec.instances, precision) {
-        // A small generation is evaluated in tens of milliseconds, against which the
-        // optimizer's own work per generation would not be small: a few CMA-ES runs side by
-        // side give each batch about 32 events.
-        (0, Precision::F64) => match method {
-            Method::Cmaes => 4,
-            Method::Nsga2 => 1,
-            Method::Goal => 1,
-        },
-        (0, Precision::F32) => match method {
-            Method::Cmaes => 256,
-            Method::Nsga2 => 32,
-            Method::Goal => 64,
-        },
-        (n, _) => n,
+    let gpu = precision == Precision::F32;
+    match (method, spec.starts, spec.instances) {
+        (Method::Goal, Some(starts), _) => starts,
+        (_, _, n) if n > 0 => n,
+        // A small generation is evaluated in tens of milliseconds on the CPU, against which
+        // the optimizer's own work would not be small: a few runs side by side give each
+        // batch some 32 to 100 events. On a GPU, enough for a batch of thousands.
+        (Method::Cmaes, _, _) => {
+            if gpu {
+                256
+            } else {
+                4
+            }
+        }
+        (Method::Nsga2, _, _) => {
+            if gpu {
+                32
+            } else {
+                1
+            }
+        }
+        (Method::Goal, None, _) => {
+            if gpu {
+                64
+            } else {
+                8
+            }
+        }
     }
 }
 

@@ -12,7 +12,7 @@
 //! population = 100            # NSGA-II, per instance
 //! objectives = ["r1", "r2", "r3", "r4", "r5"]   # NSGA-II; "compliance" too; default [objectives]
 //! constraints = ["kc_in_range"]                 # NSGA-II: every K&C response within its range
-//! starts = 8                  # goal: random starts of SLSQP
+//! starts = 8                  # goal: SLSQP starts side by side; default 8 CPU, 64 GPU
 //! fd_step = 1e-3              # goal: finite-difference step in u
 //! ```
 
@@ -51,7 +51,10 @@ pub const KEYS: &[(&str, &str)] = &[
         "NSGA-II objectives: \"r1\" .. \"r5\", \"compliance\"; default [objectives]",
     ),
     ("constraints", "NSGA-II constraints: \"kc_in_range\""),
-    ("starts", "goal: random starts of SLSQP; default 8"),
+    (
+        "starts",
+        "goal: SLSQP starts side by side; default 8 on the CPU, 64 on a GPU",
+    ),
     (
         "fd_step",
         "goal: forward-difference step in the unit variable u; default 1e-3",
@@ -144,7 +147,8 @@ pub struct OptimizeSpec {
     pub objectives: Vec<Objective>,
     /// Every K&C response within its range, as a constraint.
     pub kc_in_range: bool,
-    pub starts: usize,
+    /// Goal: SLSQP starts side by side; None: by backend.
+    pub starts: Option<usize>,
     pub fd_step: f64,
 }
 
@@ -171,7 +175,7 @@ pub fn defaults(scenario: &Scenario) -> OptimizeSpec {
             .filter_map(|c| Objective::from_name(c.name()))
             .collect(),
         kc_in_range: false,
-        starts: 8,
+        starts: None,
         fd_step: 1e-3,
     }
 }
@@ -341,7 +345,7 @@ impl Reader<'_> {
                         }
                     }
                 }
-                "starts" => spec.starts = self.whole(&f(name), value, 1)?.min(4096) as usize,
+                "starts" => spec.starts = Some(self.whole(&f(name), value, 1)?.min(4096) as usize),
                 "fd_step" => {
                     let h = self.num(&f(name), value)?;
                     if !(1e-8..=0.1).contains(&h) {

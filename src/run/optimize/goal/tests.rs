@@ -13,11 +13,10 @@ fn solve_analytic(
     budget: usize,
 ) -> (Vec<f64>, f64, Goal) {
     let spec = crate::run::optimize::OptimizeSpec {
-        starts,
         fd_step: 1e-6,
         ..crate::run::optimize::spec::defaults(&crate::scenario::Scenario::default())
     };
-    let mut g = Goal::new(&spec, 1);
+    let mut g = Goal::new(&spec, starts);
     g.problem = Some(SolveSettings { criteria, c0, c0_u });
     let mut told = 0;
     while told < budget {
@@ -100,11 +99,8 @@ fn a_restored_engine_replays_to_the_same_requests() {
         c0: [1.0; 5],
         c0_u: [0.5; 5],
     };
-    let spec = crate::run::optimize::OptimizeSpec {
-        starts: 3,
-        ..crate::run::optimize::spec::defaults(&crate::scenario::Scenario::default())
-    };
-    let mut a = Goal::new(&spec, 1);
+    let spec = crate::run::optimize::spec::defaults(&crate::scenario::Scenario::default());
+    let mut a = Goal::new(&spec, 3);
     a.problem = Some(settings.clone());
     for _ in 0..6 {
         let asked = a.ask();
