@@ -15,6 +15,17 @@ use std::time::Instant;
 use crate::backend::{Backend, BackendError, Evaluation, Progress};
 use crate::model::{Design, Model};
 
+/// FNV-1a 64 of `text`, as 16 hex digits: the fingerprint of a run's inputs in its results
+/// directory (stable across versions of Rust, unlike `DefaultHasher`).
+pub fn fingerprint_of(text: &str) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for byte in text.bytes() {
+        h ^= u64::from(byte);
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    format!("{h:016x}")
+}
+
 /// A timed batch: its evaluations and the throughput, candidates per second.
 pub struct Timed {
     pub evaluations: Vec<Evaluation>,

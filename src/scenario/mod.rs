@@ -33,7 +33,7 @@ use std::path::Path;
 
 pub use error::{ScenarioError, Violation};
 /// TOML value helpers shared with the readers of extension tables (`[sweep]`).
-pub(crate) use parse::{describe, number};
+pub(crate) use parse::{describe, number, tree};
 
 use crate::model::objectives::Objectives;
 use crate::model::params::Params;
@@ -50,12 +50,18 @@ pub struct Scenario {
 
 /// Reads and parses a scenario file; errors name the path.
 pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
+    let (text, origin) = read_file(path)?;
+    parse(&text, &origin)
+}
+
+/// The text of a scenario file (or a file that extends one) and its name for messages.
+pub fn read_file(path: &Path) -> Result<(String, String), ScenarioError> {
     let origin = path.display().to_string();
     let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Read {
         path: origin.clone(),
         source,
     })?;
-    parse(&text, &origin)
+    Ok((text, origin))
 }
 
 /// Parses a scenario from `text`; `origin` (the file name) heads every message.

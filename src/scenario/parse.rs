@@ -17,11 +17,7 @@ pub(super) fn read(
     origin: &str,
     extensions: &[&str],
 ) -> Result<Scenario, ScenarioError> {
-    let tree = DeTable::parse(text).map_err(|e| ScenarioError::Syntax {
-        origin: origin.into(),
-        location: e.span().map(|s| line_column(text, s.start)),
-        message: e.message().to_string(),
-    })?;
+    let tree = tree(text, origin)?;
     let root = tree.get_ref();
     let mut reader = Reader {
         text,
@@ -49,6 +45,15 @@ pub(super) fn read(
             .into_iter()
             .map(|f| located(f, text, root))
             .collect(),
+    })
+}
+
+/// The TOML tree of `text` (the file `origin`), a syntax error located.
+pub(crate) fn tree<'i>(text: &'i str, origin: &str) -> Result<Spanned<DeTable<'i>>, ScenarioError> {
+    DeTable::parse(text).map_err(|e| ScenarioError::Syntax {
+        origin: origin.into(),
+        location: e.span().map(|s| line_column(text, s.start)),
+        message: e.message().to_string(),
     })
 }
 

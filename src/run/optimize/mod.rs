@@ -504,7 +504,6 @@ pub fn fingerprint(
     budget: u64,
     precision: Precision,
 ) -> String {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     let text = format!(
         "{}\n{}\n{}\n{instances}\n{budget}\n{}",
         crate::scenario::to_toml(&file.scenario),
@@ -512,11 +511,7 @@ pub fn fingerprint(
         method.name(),
         precision.name()
     );
-    for b in text.bytes() {
-        h ^= u64::from(b);
-        h = h.wrapping_mul(0x0100_0000_01b3);
-    }
-    format!("{h:016x}")
+    super::fingerprint_of(&text)
 }
 
 /// What a finished run found.

@@ -183,11 +183,7 @@ pub fn defaults(scenario: &Scenario) -> OptimizeSpec {
 /// Reads a file: its scenario (other extension tables, such as `[sweep]`, are allowed and
 /// ignored) and its `[optimize]` table.
 pub fn load(path: &std::path::Path) -> Result<OptimizeFile, ScenarioError> {
-    let origin = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Read {
-        path: origin.clone(),
-        source,
-    })?;
+    let (text, origin) = scenario::read_file(path)?;
     parse(&text, &origin)
 }
 
@@ -195,11 +191,7 @@ pub fn load(path: &std::path::Path) -> Result<OptimizeFile, ScenarioError> {
 pub fn parse(text: &str, origin: &str) -> Result<OptimizeFile, ScenarioError> {
     let scenario =
         scenario::parse_extended(text, origin, &[TABLE, crate::run::sweep::spec::TABLE])?;
-    let tree = DeTable::parse(text).map_err(|e| ScenarioError::Syntax {
-        origin: origin.into(),
-        location: e.span().map(|s| scenario::line_column(text, s.start)),
-        message: e.message().to_string(),
-    })?;
+    let tree = scenario::tree(text, origin)?;
     let mut spec = defaults(&scenario);
     if let Some((table_pos, t)) = table::find(tree.get_ref(), TABLE, text, origin)? {
         let reader = Reader {

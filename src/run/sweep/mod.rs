@@ -135,16 +135,11 @@ impl Manifest {
 /// FNV-1a 64 of the canonical scenario text and the sweep spec: equal for files that give the
 /// same rows (comments and layout do not count).
 pub fn fingerprint(file: &SweepFile) -> String {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     let spec = serde_json::to_string(&file.spec).expect("a spec serializes");
-    for byte in crate::scenario::to_toml(&file.scenario)
-        .bytes()
-        .chain(spec.bytes())
-    {
-        h ^= u64::from(byte);
-        h = h.wrapping_mul(0x0100_0000_01b3);
-    }
-    format!("{h:016x}")
+    super::fingerprint_of(&format!(
+        "{}{spec}",
+        crate::scenario::to_toml(&file.scenario)
+    ))
 }
 
 /// Shard `index` of `count`: the batches b with b mod count == index.

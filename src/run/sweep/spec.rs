@@ -28,7 +28,7 @@ use toml::de::{DeTable, DeValue};
 use crate::model::params::{KN_PER_MM, MM, RODS};
 use crate::model::{Design, Model};
 use crate::run::table::{self, Reader};
-use crate::scenario::{self, Scenario, ScenarioError, Violation, line_column};
+use crate::scenario::{self, Scenario, ScenarioError, Violation};
 use crate::search::sample::Sampler;
 
 /// The name of the sweep's table in a sweep file.
@@ -103,6 +103,17 @@ pub struct EventSpec {
     pub bump_base_mm: f64,
 }
 
+impl EventSpec {
+    /// The speed and bump of `e` in the file's units.
+    pub fn of(e: &crate::model::params::BumpEvent) -> Self {
+        Self {
+            speed_km_h: e.speed * 3.6,
+            bump_height_mm: e.bump_height / MM,
+            bump_base_mm: e.bump_base / MM,
+        }
+    }
+}
+
 /// A checked `[sweep]` table, in the file's units (kN/mm), as the manifest records it.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SweepSpec {
@@ -136,22 +147,14 @@ pub struct SweepFile {
 
 /// Reads a sweep file.
 pub fn load(path: &std::path::Path) -> Result<SweepFile, ScenarioError> {
-    let origin = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Read {
-        path: origin.clone(),
-        source,
-    })?;
+    let (text, origin) = scenario::read_file(path)?;
     parse(&text, &origin)
 }
 
 /// Parses a sweep file's text; `origin` heads every message.
 pub fn parse(text: &str, origin: &str) -> Result<SweepFile, ScenarioError> {
     let scenario = scenario::parse_extended(text, origin, &[TABLE])?;
-    let tree = DeTable::parse(text).map_err(|e| ScenarioError::Syntax {
-        origin: origin.into(),
-        location: e.span().map(|s| line_column(text, s.start)),
-        message: e.message().to_string(),
-    })?;
+    let tree = scenario::tree(text, origin)?;
     let Some((table_pos, table)) = table::find(tree.get_ref(), TABLE, text, origin)? else {
         return Err(ScenarioError::Type {
             origin: origin.into(),
@@ -501,12 +504,7 @@ impl Reader<'_> {
             }
         };
         if events.is_empty() {
-            let e = &scenario.params.event;
-            events.push(EventSpec {
-                speed_km_h: e.speed * 3.6,
-                bump_height_mm: e.bump_height / MM,
-                bump_base_mm: e.bump_base / MM,
-            });
+            events.push(EventSpec::of(&scenario.params.event));
         }
         Ok(SweepSpec {
             vary,
@@ -543,13 +541,7 @@ impl Reader<'_> {
         let DeValue::Table(table) = v.get_ref() else {
             return Err(self.type_error(v.span().start, table_name, "a table"));
         };
-        let e = &scenario.params.event;
-        // The file's own values, converted back exactly as the scenario wrote them.
-        let mut spec = EventSpec {
-            speed_km_h: e.speed * 3.6,
-            bump_height_mm: e.bump_height / MM,
-            bump_base_mm: e.bump_base / MM,
-        };
+        let mut spec = EventSpec::of(&scenario.params.event);
         for (key, value) in Self::entries(table) {
             let name = key.get_ref().as_ref();
             let field = format!("{table_name} {name}");
@@ -606,14 +598,16 @@ impl Reader<'_> {
 /// `scenario` with the speed and bump of `e` (converted as the scenario's own fields are).
 pub fn event_scenario(scenario: &Scenario, e: &EventSpec) -> Scenario {
     let mut s = scenario.clone();
+    let own = EventSpec::of(&s.params.event);
     let ev = &mut s.params.event;
-    if e.speed_km_h != ev.speed * 3.6 {
+    // A value equal to the file's own keeps its SI value, bit for bit.
+    if e.speed_km_h != own.speed_km_h {
         ev.speed = e.speed_km_h / 3.6;
     }
-    if e.bump_height_mm != ev.bump_height / MM {
+    if e.bump_height_mm != own.bump_height_mm {
         ev.bump_height = e.bump_height_mm * MM;
     }
-    if e.bump_base_mm != ev.bump_base / MM {
+    if e.bump_base_mm != own.bump_base_mm {
         ev.bump_base = e.bump_base_mm * MM;
     }
     s
