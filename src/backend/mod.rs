@@ -3,6 +3,7 @@
 
 pub mod cpu;
 pub mod gpu;
+pub mod vector;
 
 use crate::model::kc::{self, KcResult};
 use crate::model::{Design, Model, Outcome};

@@ -7,6 +7,7 @@
 use super::outcome::{Divergence, DivergenceReason};
 use super::params::{BumpEvent, MODULE, RODS};
 use super::real::{M3, Real, V3};
+use super::simd::{Mask, Simd, branch};
 use super::tire::{RoadT, TireT};
 use super::{Design, Model};
 
@@ -206,6 +207,24 @@ impl<T: Real> Candidate<T> {
     }
 }
 
+impl<V: Simd> Candidate<V> {
+    /// A pack of candidates, every lane `c`.
+    pub fn splat(c: &Candidate<V::Scalar>) -> Self {
+        Self {
+            k: c.k.map(V::splat),
+            c: c.c.map(V::splat),
+        }
+    }
+
+    /// Puts candidate `c` into lane `i`.
+    pub fn set_lane(&mut self, i: usize, c: &Candidate<V::Scalar>) {
+        for r in 0..RODS {
+            self.k[r].set_lane(i, c.k[r]);
+            self.c[r].set_lane(i, c.c[r]);
+        }
+    }
+}
+
 /// Quantities of one right-hand-side evaluation that the outputs are made of.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Aux<T> {
@@ -225,12 +244,12 @@ pub trait Observer<T> {
 }
 
 #[inline(always)]
-fn get3<T: Real>(y: &State<T>, i: usize) -> V3<T> {
+fn get3<T: Simd>(y: &State<T>, i: usize) -> V3<T> {
     V3::new(y[i], y[i + 1], y[i + 2])
 }
 
 #[inline(always)]
-fn set3<T: Real>(y: &mut State<T>, i: usize, v: V3<T>) {
+fn set3<T: Simd>(y: &mut State<T>, i: usize, v: V3<T>) {
     y[i] = v.x;
     y[i + 1] = v.y;
     y[i + 2] = v.z;
@@ -238,26 +257,28 @@ fn set3<T: Real>(y: &mut State<T>, i: usize, v: V3<T>) {
 
 /// sin(x)/x, from its series below `T::SINC_SERIES_BELOW` (the kernel's `sinc`).
 #[inline(always)]
-pub fn sinc<T: Real>(x: T) -> T {
-    if x < T::c(T::SINC_SERIES_BELOW) {
-        let x2 = x * x;
-        let c = T::c;
-        T::one()
-            - x2 / c(6.0)
-                * (T::one() - x2 / c(20.0) * (T::one() - x2 / c(42.0) * (T::one() - x2 / c(72.0))))
-    } else {
-        x.sin() / x
-    }
+pub fn sinc<V: Simd>(x: V) -> V {
+    let small = x.simd_lt(V::lit(V::Scalar::SINC_SERIES_BELOW));
+    let (c, one) = (V::lit, V::lit(1.0));
+    branch!(
+        V,
+        small,
+        {
+            let x2 = x * x;
+            one - x2 / c(6.0) * (one - x2 / c(20.0) * (one - x2 / c(42.0) * (one - x2 / c(72.0))))
+        },
+        x.simd_sin() / x
+    )
 }
 
 /// R - I for the rotation vector theta, R = exp([theta]x), without cancellation:
 /// R - I = a [theta]x + b [theta]x^2, a = sin|t|/|t|, b = (1 - cos|t|)/|t|^2 = sinc(|t|/2)^2 / 2.
 #[inline(always)]
-pub fn rotation_minus_identity<T: Real>(th: V3<T>) -> M3<T> {
-    let t = th.norm2().sqrt();
+pub fn rotation_minus_identity<V: Simd>(th: V3<V>) -> M3<V> {
+    let t = th.norm2().simd_sqrt();
     let a = sinc(t);
-    let h = sinc(t * T::c(0.5));
-    let b = T::c(0.5) * h * h;
+    let h = sinc(t * V::lit(0.5));
+    let b = V::lit(0.5) * h * h;
     let (x, y, z) = (th.x, th.y, th.z);
     M3 {
         r: [
@@ -272,77 +293,89 @@ pub fn rotation_minus_identity<T: Real>(th: V3<T>) -> M3<T> {
 /// the factor (1 - (t/2) cot(t/2)) / t^2 from its series below `T::RATE_SERIES_BELOW` (the
 /// kernel's `rotation_rate`).
 #[inline(always)]
-pub fn rotation_rate<T: Real>(th: V3<T>, omega: V3<T>) -> V3<T> {
+pub fn rotation_rate<V: Simd>(th: V3<V>, omega: V3<V>) -> V3<V> {
     let t2 = th.norm2();
-    let c = T::c;
-    let f = if t2 < c(T::RATE_SERIES_BELOW) {
+    let c = V::lit;
+    let f = branch!(
+        V,
+        t2.simd_lt(c(V::Scalar::RATE_SERIES_BELOW)),
         c(1.0 / 12.0)
             + t2 * (c(1.0 / 720.0)
-                + t2 * (c(1.0 / 30240.0) + t2 * (c(1.0 / 1209600.0) + t2 / c(47900160.0))))
-    } else {
-        let h = t2.sqrt() * c(0.5);
-        (T::one() - h * h.cos() / h.sin()) / t2
-    };
+                + t2 * (c(1.0 / 30240.0) + t2 * (c(1.0 / 1209600.0) + t2 / c(47900160.0)))),
+        {
+            let h = t2.simd_sqrt() * c(0.5);
+            (c(1.0) - h * h.simd_cos() / h.simd_sin()) / t2
+        }
+    );
     omega - th.cross(omega).scale(c(0.5)) + th.cross(th.cross(omega)).scale(f)
 }
 
 /// Inverse of the damper characteristic: stroke rate for a damper force (extension positive).
 #[inline(always)]
-pub fn damper_rate<T: Real>(m: &ModelT<T>, force: T) -> T {
-    if force >= T::zero() {
-        let b = &m.extension;
-        let f_knee = b.low * b.knee;
-        if force <= f_knee {
-            force / b.low
-        } else {
-            b.knee + (force - f_knee) / b.high
-        }
-    } else {
-        let b = &m.compression;
-        let f_knee = b.low * b.knee;
-        if force >= -f_knee {
-            force / b.low
-        } else {
-            -b.knee + (force + f_knee) / b.high
-        }
-    }
+pub fn damper_rate<V: Simd>(m: &ModelT<V::Scalar>, force: V) -> V {
+    let s = V::splat;
+    let (ext, comp) = (&m.extension, &m.compression);
+    let (knee_ext, knee_comp) = (ext.low * ext.knee, comp.low * comp.knee);
+    branch!(
+        V,
+        force.simd_ge(V::lit(0.0)),
+        branch!(
+            V,
+            force.simd_le(s(knee_ext)),
+            force / s(ext.low),
+            s(ext.knee) + (force - s(knee_ext)) / s(ext.high)
+        ),
+        branch!(
+            V,
+            force.simd_ge(s(-knee_comp)),
+            force / s(comp.low),
+            s(-comp.knee) + (force + s(knee_comp)) / s(comp.high)
+        )
+    )
 }
 
 /// Spring path force of the module for a compression x, N (compression positive).
 #[inline(always)]
-pub fn spring_force<T: Real>(m: &ModelT<T>, x: T) -> T {
-    let mut f = m.spring_preload + m.coil_rate * x;
-    let xb = x - m.bumper_gap;
-    if xb > T::zero() {
-        f += m.bumper_k1 * xb + m.bumper_k2 * xb * xb;
-    }
-    let xr = -x - m.rebound_gap;
-    if xr > T::zero() {
-        f -= m.rebound_rate * xr;
-    }
-    f
+pub fn spring_force<V: Simd>(m: &ModelT<V::Scalar>, x: V) -> V {
+    let s = V::splat;
+    let zero = V::lit(0.0);
+    let f = s(m.spring_preload) + s(m.coil_rate) * x;
+    let xb = x - s(m.bumper_gap);
+    let f = V::select(
+        xb.simd_gt(zero),
+        f + (s(m.bumper_k1) * xb + s(m.bumper_k2) * xb * xb),
+        f,
+    );
+    let xr = -x - s(m.rebound_gap);
+    V::select(xr.simd_gt(zero), f - s(m.rebound_rate) * xr, f)
 }
 
 /// Extension of a line element without cancellation: e = (2 d0.D + D.D) / (l + l0).
 #[inline(always)]
-pub fn extension<T: Real>(d0: V3<T>, disp: V3<T>, l: T, l0: T) -> T {
-    (T::c(2.0) * d0.dot(disp) + disp.dot(disp)) / (l + l0)
+pub fn extension<V: Simd>(d0: V3<V>, disp: V3<V>, l: V, l0: V) -> V {
+    (V::lit(2.0) * d0.dot(disp) + disp.dot(disp)) / (l + l0)
 }
 
 /// The tire's hub force (x, z) with the bump's start at `road_x` (model frame), for the hub's
 /// displacement and velocity.
 #[inline(always)]
-pub fn tire_force<T: Real>(m: &ModelT<T>, road_x: T, hub: [T; 2], hub_vel: [T; 2]) -> [T; 2] {
+pub fn tire_force<V: Simd>(
+    m: &ModelT<V::Scalar>,
+    road_x: V,
+    hub: [V; 2],
+    hub_vel: [V; 2],
+) -> [V; 2] {
     let tp = &m.tire;
     let road = &m.road;
     let px = hub[0] - road_x;
-    let near = px > road.near[0] && px < road.near[1];
+    let near = px.simd_gt(V::splat(road.near[0])) & px.simd_lt(V::splat(road.near[1]));
     let flat = tp.flat_road_force(hub[1], hub_vel[1]);
-    if !near {
-        return [T::zero(), flat];
+    let zero = V::lit(0.0);
+    if !near.any() {
+        return [zero, flat];
     }
-    let [fx, fz] = tp.bump_correction(road, hub, hub_vel, px);
-    [fx, flat + fz]
+    let [fx, fz] = tp.bump_correction(road, hub, hub_vel, px, near);
+    [V::select(near, fx, zero), V::select(near, flat + fz, flat)]
 }
 
 /// What one line element gives the carrier: its force and moment about B0, and its extension
@@ -360,31 +393,35 @@ pub struct ElementForce<T> {
 /// `element` with constant j, so after inlining nothing is indexed dynamically.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-pub fn element<T: Real>(
-    m: &ModelT<T>,
-    cand: &Candidate<T>,
+pub fn element<V: Simd>(
+    m: &ModelT<V::Scalar>,
+    cand: &Candidate<V>,
     j: usize,
-    rm: &M3<T>,
-    body: V3<T>,
-    q: V3<T>,
-    v_body: V3<T>,
-    v_b: V3<T>,
-    omega: V3<T>,
-    s_d: T,
-) -> ElementForce<T> {
-    let p = m.carrier[j];
+    rm: &M3<V>,
+    body: V3<V>,
+    q: V3<V>,
+    v_body: V3<V>,
+    v_b: V3<V>,
+    omega: V3<V>,
+    s_d: V,
+) -> ElementForce<V> {
+    let p = V3::splat(m.carrier[j]);
+    let d0 = V3::splat(m.d0[j]);
     let rp = rm.mul_vec(p);
     let arm = p + rp;
     let disp = body - q - rp;
-    let d = m.d0[j] + disp;
+    let d = d0 + disp;
     let l = d.norm();
-    let e = extension(m.d0[j], disp, l, m.l0[j]);
+    let e = extension(d0, disp, l, V::splat(m.l0[j]));
     let n = d / l;
     let e_rate = n.dot(v_body - v_b - omega.cross(arm));
     let (tension, s_d_rate) = if j < RODS {
-        (m.preload[j] + cand.k[j] * e + cand.c[j] * e_rate, T::zero())
+        (
+            V::splat(m.preload[j]) + cand.k[j] * e + cand.c[j] * e_rate,
+            V::lit(0.0),
+        )
     } else {
-        let top_mount = m.top_mount_rate * (e - s_d);
+        let top_mount = V::splat(m.top_mount_rate) * (e - s_d);
         (top_mount - spring_force(m, -e), damper_rate(m, top_mount))
     };
     let f = n * tension;
@@ -400,15 +437,16 @@ pub fn element<T: Real>(
 /// The right-hand side dy/dt with the bump's start at `road_x`; fills `aux` with the
 /// element, tire and body values.
 #[inline(always)]
-pub fn rhs<T: Real>(
-    m: &ModelT<T>,
-    cand: &Candidate<T>,
-    road_x: T,
-    y: &State<T>,
-    dy: &mut State<T>,
-    aux: &mut Aux<T>,
+pub fn rhs<V: Simd>(
+    m: &ModelT<V::Scalar>,
+    cand: &Candidate<V>,
+    road_x: V,
+    y: &State<V>,
+    dy: &mut State<V>,
+    aux: &mut Aux<V>,
 ) {
-    let zero = T::zero();
+    let s = V::splat;
+    let zero = V::lit(0.0);
     let q = get3(y, Q);
     let th = get3(y, THETA);
     let v_b = get3(y, V_B);
@@ -434,32 +472,33 @@ pub fn rhs<T: Real>(
         }
     }
     // The body takes -sum f; its y-forces are reactions of the rest of the car.
-    aux.a_x = -force.x / m.body_mass;
-    aux.a_z = -force.z / m.body_mass - m.gravity;
+    aux.a_x = -force.x / s(m.body_mass);
+    aux.a_z = -force.z / s(m.body_mass) - s(m.gravity);
 
     let tire = tire_force(m, road_x, [q.x, q.z], [v_b.x, v_b.z]);
     aux.tire = tire;
 
     // Carrier: gravity at the centre of mass, tire at B0, gyroscopic moment of the wheel spin.
-    let centre_w = m.centre + rm.mul_vec(m.centre);
-    let weight = V3::new(zero, zero, -m.carrier_mass * m.gravity);
+    let centre = V3::splat(m.centre);
+    let centre_w = centre + rm.mul_vec(centre);
+    let weight = V3::new(zero, zero, s(-m.carrier_mass * m.gravity));
     force += V3::new(tire[0], zero, tire[1]) + weight;
     moment += centre_w.cross(weight);
-    let spin_axis = V3::new(rm.r[0].y, T::one() + rm.r[1].y, rm.r[2].y);
-    moment += -omega.cross(spin_axis * m.spin_momentum);
+    let spin_axis = V3::new(rm.r[0].y, V::lit(1.0) + rm.r[1].y, rm.r[2].y);
+    moment += -omega.cross(spin_axis * s(m.spin_momentum));
 
     // Newton-Euler about the moving B0, reduced to the 3x3 inertia about the centre of mass:
     // alpha = I_cm^-1 (M' - c x F'), a_B = F'/m + c x alpha.
-    let f_eff = force - omega.cross(omega.cross(centre_w)) * m.carrier_mass;
+    let f_eff = force - omega.cross(omega.cross(centre_w)) * s(m.carrier_mass);
     let omega_b = omega + rm.tmul_vec(omega); // R^T omega
-    let i_omega_b = m.inertia_b0.mul_vec(omega_b);
+    let i_omega_b = M3::splat(&m.inertia_b0).mul_vec(omega_b);
     let i_omega = i_omega_b + rm.mul_vec(i_omega_b); // R I0 R^T omega
     let m_eff = moment - omega.cross(i_omega);
     let rhs_b = m_eff - centre_w.cross(f_eff);
     let rhs_body = rhs_b + rm.tmul_vec(rhs_b);
-    let alpha_body = m.inertia_cm_inv.mul_vec(rhs_body);
+    let alpha_body = M3::splat(&m.inertia_cm_inv).mul_vec(rhs_body);
     let alpha = alpha_body + rm.mul_vec(alpha_body);
-    let a_b = f_eff / m.carrier_mass + centre_w.cross(alpha);
+    let a_b = f_eff / s(m.carrier_mass) + centre_w.cross(alpha);
 
     dy[X_A] = y[VX_A];
     dy[Z_A] = y[VZ_A];
@@ -472,40 +511,63 @@ pub fn rhs<T: Real>(
     dy[S_D] = s_d_rate;
 }
 
-/// |x| < limit; false for NaN.
+/// How many tests [`divergence_tests`] makes.
+pub const DIVERGENCE_TESTS: usize = N_STATE + 1 + 6 + 3;
+
+/// Every test of whether a sampled state counts as diverged, in the order they are reported,
+/// each true where it fails: a non-finite state (state by state), a non-finite acceleration,
+/// an element past the extension limit (element by element), the rotation, the body's and the
+/// carrier's vertical travel past their limits. |x| < limit fails for NaN.
 #[inline(always)]
-fn inside<T: Real>(x: T, limit: T) -> bool {
-    x.abs() < limit
+pub fn divergence_tests<V: Simd>(
+    m: &ModelT<V::Scalar>,
+    y: &State<V>,
+    aux: &Aux<V>,
+) -> [V::Mask; DIVERGENCE_TESTS] {
+    let outside = |x: V, limit: V::Scalar| !x.simd_abs().simd_lt(V::splat(limit));
+    let mut t = [V::Mask::splat(false); DIVERGENCE_TESTS];
+    for i in 0..N_STATE {
+        t[i] = !y[i].simd_is_finite();
+    }
+    t[N_STATE] = !aux.a_x.simd_is_finite();
+    for j in 0..6 {
+        t[N_STATE + 1 + j] = outside(aux.ext[j], m.limit_extension);
+    }
+    t[N_STATE + 7] = outside(get3(y, THETA).norm(), m.limit_rotation);
+    t[N_STATE + 8] = outside(y[Z_A], m.limit_vertical);
+    t[N_STATE + 9] = outside(y[Q + 2], m.limit_vertical);
+    t
 }
 
-/// Why a sampled state counts as diverged, as a code (0: it does not): the first non-finite
-/// state, a non-finite acceleration, an element past the extension limit, the rotation or a
-/// vertical travel past its limit (`DivergenceReason::code`, the kernel's `divergence`).
+/// The reason code (`DivergenceReason::code`) of test `i` of [`divergence_tests`].
+pub fn divergence_code(i: usize) -> u32 {
+    let reason = match i {
+        i if i < N_STATE => DivergenceReason::NonFinite { state: i },
+        N_STATE => DivergenceReason::Acceleration,
+        i if i < N_STATE + 7 => DivergenceReason::Extension {
+            element: i - N_STATE - 1,
+        },
+        i if i == N_STATE + 7 => DivergenceReason::Rotation,
+        i if i == N_STATE + 8 => DivergenceReason::BodyTravel,
+        _ => DivergenceReason::CarrierTravel,
+    };
+    reason.code()
+}
+
+/// The code of the first failing test in lane `lane` of a pack's [`divergence_tests`]; 0 where
+/// none fails.
+pub fn first_failure<M: Mask>(tests: &[M; DIVERGENCE_TESTS], lane: usize) -> u32 {
+    tests
+        .iter()
+        .position(|t| t.lane(lane))
+        .map_or(0, divergence_code)
+}
+
+/// Why a sampled state counts as diverged, as a code (0: it does not): the first failing
+/// test of [`divergence_tests`] (the kernel's `divergence`).
 #[inline(always)]
 pub fn divergence<T: Real>(m: &ModelT<T>, y: &State<T>, aux: &Aux<T>) -> u32 {
-    for (i, v) in y.iter().enumerate() {
-        if !v.is_finite() {
-            return DivergenceReason::NonFinite { state: i }.code();
-        }
-    }
-    if !aux.a_x.is_finite() {
-        return DivergenceReason::Acceleration.code();
-    }
-    for (j, e) in aux.ext.iter().enumerate() {
-        if !inside(*e, m.limit_extension) {
-            return DivergenceReason::Extension { element: j }.code();
-        }
-    }
-    if !inside(get3(y, THETA).norm(), m.limit_rotation) {
-        return DivergenceReason::Rotation.code();
-    }
-    if !inside(y[Z_A], m.limit_vertical) {
-        return DivergenceReason::BodyTravel.code();
-    }
-    if !inside(y[Q + 2], m.limit_vertical) {
-        return DivergenceReason::CarrierTravel.code();
-    }
-    0
+    first_failure(&divergence_tests(m, y, aux), 0)
 }
 
 /// The time of (fractional) step `step`: step * dt, never accumulated, computed in f64 and

@@ -5,46 +5,108 @@ use super::dynamics::{Aux, Candidate, ModelT, N_STATE, Observer, State, integrat
 use super::outcome::{EventOutputs, Outcome, Welford};
 use super::params::{MODULE, RODS};
 use super::real::Real;
+use super::simd::{Mask, Simd};
 use super::{Design, Model};
 
-/// Accumulates the outputs of 4.7 sample by sample.
+/// Accumulates the outputs of 4.7 sample by sample, one candidate per lane.
 #[derive(Clone, Copy, Debug)]
-pub struct Stats<T> {
-    pub a_x: Welford<T>,
-    pub a_z: Welford<T>,
-    pub fz: Welford<T>,
-    pub peak_a_x: T,
-    pub fz_min: T,
-    pub fz_max: T,
-    pub ext_min: T,
-    pub ext_max: T,
-    pub bumper: bool,
-    pub rebound: bool,
-    pub peak_tension: [T; RODS],
+pub struct Stats<V: Simd> {
+    pub a_x: Welford<V>,
+    pub a_z: Welford<V>,
+    pub fz: Welford<V>,
+    pub peak_a_x: V,
+    pub fz_min: V,
+    pub fz_max: V,
+    pub ext_min: V,
+    pub ext_max: V,
+    pub bumper: V::Mask,
+    pub rebound: V::Mask,
+    pub peak_tension: [V; RODS],
     /// Module compression past which the bumper / extension past which the rebound spring acts.
-    bumper_gap: T,
-    rebound_gap: T,
+    bumper_gap: V,
+    rebound_gap: V,
 }
 
-impl<T: Real> Stats<T> {
-    pub fn new(bumper_gap: T, rebound_gap: T) -> Self {
+impl<V: Simd> Stats<V> {
+    pub fn new(bumper_gap: V::Scalar, rebound_gap: V::Scalar) -> Self {
+        let zero = V::lit(0.0);
         Self {
             a_x: Welford::default(),
             a_z: Welford::default(),
             fz: Welford::default(),
-            peak_a_x: T::zero(),
-            fz_min: T::infinity(),
-            fz_max: T::neg_infinity(),
-            ext_min: T::infinity(),
-            ext_max: T::neg_infinity(),
-            bumper: false,
-            rebound: false,
-            peak_tension: [T::zero(); RODS],
-            bumper_gap,
-            rebound_gap,
+            peak_a_x: zero,
+            fz_min: V::lit(f64::INFINITY),
+            fz_max: V::lit(f64::NEG_INFINITY),
+            ext_min: V::lit(f64::INFINITY),
+            ext_max: V::lit(f64::NEG_INFINITY),
+            bumper: V::Mask::splat(false),
+            rebound: V::Mask::splat(false),
+            peak_tension: [zero; RODS],
+            bumper_gap: V::splat(bumper_gap),
+            rebound_gap: V::splat(rebound_gap),
         }
     }
 
+    /// Takes one sample.
+    #[inline(always)]
+    pub fn push(&mut self, aux: &Aux<V>) {
+        self.a_x.push(aux.a_x);
+        self.a_z.push(aux.a_z);
+        let fz = aux.tire[1];
+        self.fz.push(fz);
+        self.peak_a_x = self.peak_a_x.simd_max(aux.a_x.simd_abs());
+        self.fz_min = self.fz_min.simd_min(fz);
+        self.fz_max = self.fz_max.simd_max(fz);
+        let e = aux.ext[MODULE];
+        self.ext_min = self.ext_min.simd_min(e);
+        self.ext_max = self.ext_max.simd_max(e);
+        self.bumper = self.bumper | (-e).simd_gt(self.bumper_gap);
+        self.rebound = self.rebound | e.simd_gt(self.rebound_gap);
+        for i in 0..RODS {
+            self.peak_tension[i] = self.peak_tension[i].simd_max(aux.tension[i].simd_abs());
+        }
+    }
+
+    /// The statistics of lane `i`.
+    pub fn lane(&self, i: usize) -> Stats<V::Scalar> {
+        Stats {
+            a_x: self.a_x.lane(i),
+            a_z: self.a_z.lane(i),
+            fz: self.fz.lane(i),
+            peak_a_x: self.peak_a_x.lane(i),
+            fz_min: self.fz_min.lane(i),
+            fz_max: self.fz_max.lane(i),
+            ext_min: self.ext_min.lane(i),
+            ext_max: self.ext_max.lane(i),
+            bumper: self.bumper.lane(i),
+            rebound: self.rebound.lane(i),
+            peak_tension: self.peak_tension.map(|t| t.lane(i)),
+            bumper_gap: self.bumper_gap.lane(i),
+            rebound_gap: self.rebound_gap.lane(i),
+        }
+    }
+
+    /// Puts `s` into lane `i`.
+    pub fn set_lane(&mut self, i: usize, s: &Stats<V::Scalar>) {
+        self.a_x.set_lane(i, &s.a_x);
+        self.a_z.set_lane(i, &s.a_z);
+        self.fz.set_lane(i, &s.fz);
+        self.peak_a_x.set_lane(i, s.peak_a_x);
+        self.fz_min.set_lane(i, s.fz_min);
+        self.fz_max.set_lane(i, s.fz_max);
+        self.ext_min.set_lane(i, s.ext_min);
+        self.ext_max.set_lane(i, s.ext_max);
+        self.bumper.set_lane(i, s.bumper);
+        self.rebound.set_lane(i, s.rebound);
+        for (t, &v) in self.peak_tension.iter_mut().zip(&s.peak_tension) {
+            t.set_lane(i, v);
+        }
+        self.bumper_gap.set_lane(i, s.bumper_gap);
+        self.rebound_gap.set_lane(i, s.rebound_gap);
+    }
+}
+
+impl<T: Real> Stats<T> {
     pub fn finish(&self) -> EventOutputs {
         EventOutputs {
             r4: self.a_x.variance().f64(),
@@ -65,21 +127,7 @@ impl<T: Real> Stats<T> {
 impl<T: Real> Observer<T> for Stats<T> {
     #[inline(always)]
     fn sample(&mut self, _step: u32, _t: T, _y: &[T; N_STATE], aux: &Aux<T>) {
-        self.a_x.push(aux.a_x);
-        self.a_z.push(aux.a_z);
-        let fz = aux.tire[1];
-        self.fz.push(fz);
-        self.peak_a_x = self.peak_a_x.max(aux.a_x.abs());
-        self.fz_min = self.fz_min.min(fz);
-        self.fz_max = self.fz_max.max(fz);
-        let e = aux.ext[MODULE];
-        self.ext_min = self.ext_min.min(e);
-        self.ext_max = self.ext_max.max(e);
-        self.bumper |= -e > self.bumper_gap;
-        self.rebound |= e > self.rebound_gap;
-        for i in 0..RODS {
-            self.peak_tension[i] = self.peak_tension[i].max(aux.tension[i].abs());
-        }
+        self.push(aux);
     }
 }
 
@@ -94,7 +142,7 @@ pub fn simulate_observed<T: Real, O: Observer<T>>(
     cand: &Candidate<T>,
     extra: &mut O,
 ) -> Outcome {
-    struct Both<'a, T, O> {
+    struct Both<'a, T: Real, O> {
         stats: Stats<T>,
         extra: &'a mut O,
     }

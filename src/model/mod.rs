@@ -8,11 +8,13 @@ pub mod design;
 pub mod dynamics;
 pub mod event;
 pub mod kc;
+pub mod lanes;
 pub mod modes;
 pub mod objectives;
 pub mod outcome;
 pub mod params;
 pub mod real;
+pub mod simd;
 pub mod tire;
 
 pub use design::{Design, DesignError};

@@ -4,6 +4,7 @@
 
 use super::params::RODS;
 use super::real::Real;
+use super::simd::{Mask, Simd};
 
 /// The outputs of one bump event that ran to its end.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -202,31 +203,63 @@ pub struct Welford<T> {
     pub block_m2: T,
 }
 
-impl<T: Real> Welford<T> {
+impl<V: Simd> Welford<V> {
     #[inline(always)]
-    pub fn push(&mut self, x: T) {
-        self.block_n += T::one();
+    pub fn push(&mut self, x: V) {
+        self.block_n += V::lit(1.0);
         let delta = x - self.block_mean;
         self.block_mean += delta / self.block_n;
         self.block_m2 += delta * (x - self.block_mean);
-        if self.block_n >= T::c(WELFORD_BLOCK as f64) {
-            self.merge_block();
+        let full = self.block_n.simd_ge(V::lit(WELFORD_BLOCK as f64));
+        if full.any() {
+            self.merge_where(full);
         }
     }
 
-    /// Chan's pairwise merge of the block into the total.
+    /// Chan's pairwise merge of the block into the total, in the lanes of `lanes`.
+    #[inline(always)]
+    pub fn merge_where(&mut self, lanes: V::Mask) {
+        let zero = V::lit(0.0);
+        let n = self.n + self.block_n;
+        let delta = self.block_mean - self.mean;
+        let mean = self.mean + delta * (self.block_n / n);
+        let m2 = self.m2 + (self.block_m2 + delta * delta * (self.n * self.block_n / n));
+        self.mean = V::select(lanes, mean, self.mean);
+        self.m2 = V::select(lanes, m2, self.m2);
+        self.n = V::select(lanes, n, self.n);
+        self.block_n = V::select(lanes, zero, self.block_n);
+        self.block_mean = V::select(lanes, zero, self.block_mean);
+        self.block_m2 = V::select(lanes, zero, self.block_m2);
+    }
+
+    /// The accumulator of lane `i`.
+    pub fn lane(&self, i: usize) -> Welford<V::Scalar> {
+        Welford {
+            n: self.n.lane(i),
+            mean: self.mean.lane(i),
+            m2: self.m2.lane(i),
+            block_n: self.block_n.lane(i),
+            block_mean: self.block_mean.lane(i),
+            block_m2: self.block_m2.lane(i),
+        }
+    }
+
+    /// Puts `w` into lane `i`.
+    pub fn set_lane(&mut self, i: usize, w: &Welford<V::Scalar>) {
+        self.n.set_lane(i, w.n);
+        self.mean.set_lane(i, w.mean);
+        self.m2.set_lane(i, w.m2);
+        self.block_n.set_lane(i, w.block_n);
+        self.block_mean.set_lane(i, w.block_mean);
+        self.block_m2.set_lane(i, w.block_m2);
+    }
+}
+
+impl<T: Real> Welford<T> {
+    /// Merges the block into the total, if it holds any sample.
     #[inline(always)]
     pub fn merge_block(&mut self) {
-        if self.block_n > T::zero() {
-            let n = self.n + self.block_n;
-            let delta = self.block_mean - self.mean;
-            self.mean += delta * (self.block_n / n);
-            self.m2 += self.block_m2 + delta * delta * (self.n * self.block_n / n);
-            self.n = n;
-            self.block_n = T::zero();
-            self.block_mean = T::zero();
-            self.block_m2 = T::zero();
-        }
+        self.merge_where(self.block_n > T::zero());
     }
 
     /// Samples pushed so far.

@@ -3,17 +3,31 @@
 use std::fmt::Debug;
 use std::ops::{Add, AddAssign, Div, Mul, Neg, Sub, SubAssign};
 
+use super::simd::Simd;
+
 /// A float the dynamic model can run in. f64 is the reference; f32 runs the same code as the
 /// WGSL kernel does, so the two can be compared to separate rounding from translation errors.
+/// It is also the one-lane [`Simd`] number, so the physics written for lanes runs on it as is.
 pub trait Real:
-    num_traits::Float + Debug + Default + Send + Sync + AddAssign + SubAssign + 'static
+    num_traits::Float
+    + Debug
+    + Default
+    + Send
+    + Sync
+    + AddAssign
+    + SubAssign
+    + 'static
+    + Simd<Scalar = Self, Mask = bool>
 {
     /// Converts a model constant (always held in f64) to this type.
     fn c(x: f64) -> Self;
     fn f64(self) -> f64;
     /// Below this argument sin(x)/x is taken from its five-term series (`dynamics::sinc`),
-    /// whose first dropped term is there under half an ulp. In f32 it is the kernel's 0.5, which
-    /// a GPU needs because its sin has only an absolute error bound.
+    /// whose first dropped term, x^10/11!, is there under 0.03 ulp. In f64, 0.1: over [0, 0.1]
+    /// the series and libm's sin(x)/x differ by at most 1.1e-16 relative (one rounding), and a
+    /// carrier's rotation stays far below 0.1 rad, so the event needs no sin at all (on SIMD
+    /// lanes a sin is one libm call per lane). In f32 it is the kernel's 0.5, which a GPU needs
+    /// because its sin has only an absolute error bound.
     const SINC_SERIES_BELOW: f64;
     /// Below this |theta|^2 the rotation-rate factor is taken from its five-term series
     /// (`dynamics::rotation_rate`), which is there more accurate in this type than the closed
@@ -22,7 +36,7 @@ pub trait Real:
 }
 
 impl Real for f64 {
-    const SINC_SERIES_BELOW: f64 = 1e-3;
+    const SINC_SERIES_BELOW: f64 = 0.1;
     const RATE_SERIES_BELOW: f64 = 1e-2;
     #[inline(always)]
     fn c(x: f64) -> Self {
@@ -57,19 +71,31 @@ pub struct V3<T> {
 }
 
 impl<T: Real> V3<T> {
+    pub fn from_f64(v: [f64; 3]) -> Self {
+        Self::new(T::c(v[0]), T::c(v[1]), T::c(v[2]))
+    }
+    pub fn to_f64(self) -> [f64; 3] {
+        [self.x.f64(), self.y.f64(), self.z.f64()]
+    }
+    pub fn is_finite(self) -> bool {
+        self.x.is_finite() && self.y.is_finite() && self.z.is_finite()
+    }
+}
+
+impl<T: Simd> V3<T> {
     #[inline(always)]
     pub fn new(x: T, y: T, z: T) -> Self {
         Self { x, y, z }
     }
     #[inline(always)]
     pub fn zero() -> Self {
-        Self::new(T::zero(), T::zero(), T::zero())
+        let z = T::lit(0.0);
+        Self::new(z, z, z)
     }
-    pub fn from_f64(v: [f64; 3]) -> Self {
-        Self::new(T::c(v[0]), T::c(v[1]), T::c(v[2]))
-    }
-    pub fn to_f64(self) -> [f64; 3] {
-        [self.x.f64(), self.y.f64(), self.z.f64()]
+    /// The same vector in every lane.
+    #[inline(always)]
+    pub fn splat(v: V3<T::Scalar>) -> Self {
+        Self::new(T::splat(v.x), T::splat(v.y), T::splat(v.z))
     }
     #[inline(always)]
     pub fn dot(self, o: Self) -> T {
@@ -89,53 +115,50 @@ impl<T: Real> V3<T> {
     }
     #[inline(always)]
     pub fn norm(self) -> T {
-        self.norm2().sqrt()
+        self.norm2().simd_sqrt()
     }
     #[inline(always)]
     pub fn scale(self, s: T) -> Self {
         Self::new(self.x * s, self.y * s, self.z * s)
     }
-    pub fn is_finite(self) -> bool {
-        self.x.is_finite() && self.y.is_finite() && self.z.is_finite()
-    }
 }
 
-impl<T: Real> Add for V3<T> {
+impl<T: Simd> Add for V3<T> {
     type Output = Self;
     #[inline(always)]
     fn add(self, o: Self) -> Self {
         Self::new(self.x + o.x, self.y + o.y, self.z + o.z)
     }
 }
-impl<T: Real> Sub for V3<T> {
+impl<T: Simd> Sub for V3<T> {
     type Output = Self;
     #[inline(always)]
     fn sub(self, o: Self) -> Self {
         Self::new(self.x - o.x, self.y - o.y, self.z - o.z)
     }
 }
-impl<T: Real> Neg for V3<T> {
+impl<T: Simd> Neg for V3<T> {
     type Output = Self;
     #[inline(always)]
     fn neg(self) -> Self {
         Self::new(-self.x, -self.y, -self.z)
     }
 }
-impl<T: Real> Mul<T> for V3<T> {
+impl<T: Simd> Mul<T> for V3<T> {
     type Output = Self;
     #[inline(always)]
     fn mul(self, s: T) -> Self {
         self.scale(s)
     }
 }
-impl<T: Real> Div<T> for V3<T> {
+impl<T: Simd> Div<T> for V3<T> {
     type Output = Self;
     #[inline(always)]
     fn div(self, s: T) -> Self {
         Self::new(self.x / s, self.y / s, self.z / s)
     }
 }
-impl<T: Real> AddAssign for V3<T> {
+impl<T: Simd> AddAssign for V3<T> {
     #[inline(always)]
     fn add_assign(&mut self, o: Self) {
         *self = *self + o;
@@ -152,6 +175,16 @@ impl<T: Real> M3<T> {
     pub fn from_f64(m: [[f64; 3]; 3]) -> Self {
         Self {
             r: [V3::from_f64(m[0]), V3::from_f64(m[1]), V3::from_f64(m[2])],
+        }
+    }
+}
+
+impl<T: Simd> M3<T> {
+    /// The same matrix in every lane.
+    #[inline(always)]
+    pub fn splat(m: &M3<T::Scalar>) -> Self {
+        Self {
+            r: [V3::splat(m.r[0]), V3::splat(m.r[1]), V3::splat(m.r[2])],
         }
     }
     #[inline(always)]

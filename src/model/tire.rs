@@ -3,6 +3,7 @@
 
 use super::params::{BumpEvent, Tire};
 use super::real::Real;
+use super::simd::{Mask, Simd};
 
 /// Tire constants in the float type of a run. Built once per model.
 #[derive(Clone, Debug)]
@@ -139,15 +140,15 @@ impl<T: Real> RoadT<T> {
     /// at or below the apex's top, else the half it lands in. That height is |x_flat - apex_x|
     /// c / |s| (the ray crosses only where the two points lie on either side, so s != 0).
     #[inline(always)]
-    pub fn falls_first(&self, px: T, x_flat: T, s: T, c: T) -> bool {
-        let land = x_flat - self.apex_x;
-        let hub = px - self.apex_x;
-        let (land_falls, hub_falls) = (land > T::zero(), hub > T::zero());
-        if land_falls != hub_falls && land.abs() * c <= self.top * s.abs() {
-            hub_falls
-        } else {
-            land_falls
-        }
+    pub fn falls_first<V: Simd<Scalar = T>>(&self, px: V, x_flat: V, s: V, c: V) -> V::Mask {
+        let zero = V::lit(0.0);
+        let apex_x = V::splat(self.apex_x);
+        let land = x_flat - apex_x;
+        let hub = px - apex_x;
+        let (land_falls, hub_falls) = (land.simd_gt(zero), hub.simd_gt(zero));
+        let crosses = (land_falls ^ hub_falls)
+            & (land.simd_abs() * c).simd_le(V::splat(self.top) * s.simd_abs());
+        (crosses & hub_falls) | (!crosses & land_falls)
     }
 }
 
@@ -246,16 +247,13 @@ pub const NO_HIT: f64 = 1e30;
 /// only where c + slope s > 0 (MODEL.md 4.7). From the flat-road hit F: the line stands
 /// slope (x_flat - x0) above it, and the ray climbs back c + slope s of that per unit length.
 #[inline(always)]
-fn line_lift<T: Real>(slope: T, x0: T, span: [T; 2], s: T, c: T, x_flat: T, rho_flat: T) -> T {
+fn line_lift<V: Simd>(slope: V, x0: V, span: [V; 2], s: V, c: V, x_flat: V, rho_flat: V) -> V {
     let den = c + slope * s;
-    if den > T::zero() {
-        let lift = slope * (x_flat - x0) / den;
-        let x = x_flat - lift * s;
-        if lift <= rho_flat && x >= span[0] && x <= span[1] {
-            return lift;
-        }
-    }
-    T::c(-NO_HIT)
+    let lift = slope * (x_flat - x0) / den;
+    let x = x_flat - lift * s;
+    let hit =
+        den.simd_gt(V::lit(0.0)) & lift.simd_le(rho_flat) & x.simd_ge(span[0]) & x.simd_le(span[1]);
+    V::select(hit, lift, V::lit(-NO_HIT))
 }
 
 /// The lift of a ray over an arc of radius^2 `r2` (see [`line_lift`]), or -NO_HIT: with
@@ -263,25 +261,36 @@ fn line_lift<T: Real>(slope: T, x0: T, span: [T; 2], s: T, c: T, x_flat: T, rho_
 /// the larger root (nearer the hub) on a convex arc, the smaller on a concave one, within the
 /// arc's span. The discriminant is formed as r^2 - (w x u)^2, which has no cancellation in f32.
 #[inline(always)]
-fn arc_lift<T: Real>(arc: &ArcT<T>, r2: T, s: T, c: T, x_flat: T, rho_flat: T) -> T {
+fn arc_lift<V: Simd>(arc: &ArcT<V>, r2: V, s: V, c: V, x_flat: V, rho_flat: V) -> V {
     let dx = x_flat - arc.centre[0];
     let cz = arc.centre[1];
     let along = s * dx + c * cz;
     let across = s * cz - c * dx;
     let disc = r2 - across * across;
-    if disc >= T::zero() {
-        let root = disc.sqrt();
-        let lift = if arc.convex {
-            along + root
-        } else {
-            along - root
-        };
-        let x = x_flat - lift * s;
-        if lift <= rho_flat && x >= arc.span[0] && x <= arc.span[1] {
-            return lift;
+    let root = disc.simd_sqrt();
+    let lift = if arc.convex {
+        along + root
+    } else {
+        along - root
+    };
+    let x = x_flat - lift * s;
+    let hit = disc.simd_ge(V::lit(0.0))
+        & lift.simd_le(rho_flat)
+        & x.simd_ge(arc.span[0])
+        & x.simd_le(arc.span[1]);
+    V::select(hit, lift, V::lit(-NO_HIT))
+}
+
+impl<T: Real> ArcT<T> {
+    /// The same arc in every lane.
+    #[inline(always)]
+    fn splat<V: Simd<Scalar = T>>(&self) -> ArcT<V> {
+        ArcT {
+            centre: self.centre.map(V::splat),
+            span: self.span.map(V::splat),
+            convex: self.convex,
         }
     }
-    T::c(-NO_HIT)
 }
 
 /// Ray angles theta_j, rad, from straight down, positive forward.
@@ -345,51 +354,92 @@ impl<T: Real> TireT<T> {
     /// cannot be clamped (its spring force alone, over k_r delta_j, exceeds what the damping
     /// can take away, k_r beta_t v_z / cos_j): from there inward every ray's force is linear in
     /// (z, v_z), whose sums `cum_p`, `cum_q` are held. A few rays are evaluated instead of all.
+    ///
+    /// On lanes the walk starts at the widest lane's edge (a ray past a lane's own edge has no
+    /// deflection and adds an exact zero) and goes on until every lane has reached its closed
+    /// form; a lane that has is left as it is.
     #[inline(always)]
-    pub fn flat_road_force(&self, hub_z: T, hub_vz: T) -> T {
+    pub fn flat_road_force<V: Simd<Scalar = T>>(&self, hub_z: V, hub_vz: V) -> V {
+        let s = V::splat;
+        let zero = V::lit(0.0);
         let c = self.centre();
-        let contact = |u: usize| {
-            if u <= c {
-                self.flat_contact(c + u, hub_z, hub_vz)
-            } else {
-                (T::zero(), T::zero())
-            }
-        };
-        let damped_vz = self.beta_t * hub_vz.max(T::zero());
-        let mut fz = T::zero();
-        let mut u = self.contact_half_width(hub_z, T::zero());
+        let contact = |u: usize| self.ring_contact(u, hub_z, hub_vz);
+        let damped_vz = s(self.beta_t) * hub_vz.simd_max(zero);
+        let mut fz = zero;
+        let mut done = V::Mask::splat(false);
+        let mut u = self.flat_contact_edge(hub_z.reduce_min()).min(c);
         let (mut outer, mut cur) = (contact(u + 1), contact(u));
         loop {
-            if u < c
-                && outer.0 * self.inv_ramp >= T::one()
-                && cur.0 >= damped_vz * self.inv_cos[c + u]
-            {
-                fz += self.cum_p[u] - (hub_z + self.beta_t * hub_vz) * self.cum_q[u];
-                break;
+            if u < c {
+                let closed = (outer.0 * s(self.inv_ramp)).simd_ge(V::lit(1.0))
+                    & cur.0.simd_ge(damped_vz * s(self.inv_cos[c + u]));
+                let now = closed & !done;
+                if now.any() {
+                    let linear =
+                        s(self.cum_p[u]) - (hub_z + s(self.beta_t) * hub_vz) * s(self.cum_q[u]);
+                    fz = V::select(now, fz + linear, fz);
+                    done = done | now;
+                    if done.all() {
+                        break;
+                    }
+                }
             }
             if u == 0 {
-                fz += self.ray_force(outer, cur, outer) * self.cos[c];
+                let f = self.ray_force(outer, cur, outer);
+                fz = V::select(done, fz, fz + f * s(self.cos[c]));
                 break;
             }
             let inner = contact(u - 1);
             let f = self.ray_force(inner, cur, outer);
-            fz += (f + f) * self.cos[c + u];
+            fz = V::select(done, fz, fz + (f + f) * s(self.cos[c + u]));
             (outer, cur) = (cur, inner);
             u -= 1;
         }
         fz
     }
 
+    /// The first ring u = |j - centre| whose rays have no deflection on the flat road with the
+    /// hub `hub_z` above its design height (the centre's count, the last ring + 1, where every
+    /// ray touches): the contact test of [`TireT::flat_contact`] itself, R0 cos_j - h0 - z > 0,
+    /// by bisection over its decreasing per-ray constant, so it needs no acos. The walk of
+    /// [`TireT::flat_road_force`] starts there; a start further out would only add zeros.
+    #[inline(always)]
+    pub fn flat_contact_edge(&self, hub_z: T) -> usize {
+        let c = self.centre();
+        // flat[c + u] falls as u grows: find the first u with flat[c + u] - z <= 0.
+        let (mut lo, mut hi) = (0, c + 1);
+        while lo < hi {
+            let mid = (lo + hi) / 2;
+            if self.flat[c + mid] - hub_z > T::zero() {
+                lo = mid + 1;
+            } else {
+                hi = mid;
+            }
+        }
+        lo
+    }
+
+    /// The flat-road contact of ray centre + u, none past the last ray.
+    #[inline(always)]
+    fn ring_contact<V: Simd<Scalar = T>>(&self, u: usize, hub_z: V, hub_vz: V) -> (V, V) {
+        if u <= self.centre() {
+            self.flat_contact(self.centre() + u, hub_z, hub_vz)
+        } else {
+            (V::lit(0.0), V::lit(0.0))
+        }
+    }
+
     /// Half-width m of the rays that can touch a road whose top is `top` above the flat level,
     /// with the hub `hub_z` above its design height: rays centre-m..=centre+m are those with
     /// R0 cos(theta) >= h0 + hub_z - top, widened by one ray each side. Rays outside have
-    /// exactly zero deflection.
+    /// exactly zero deflection. On lanes, the widest lane's (the lowest hub's).
     #[inline(always)]
-    pub fn contact_half_width(&self, hub_z: T, top: T) -> usize {
+    pub fn contact_half_width<V: Simd<Scalar = T>>(&self, hub_z: V, top: T) -> usize {
         let centre = self.centre();
-        let kappa = ((self.h0 + hub_z - top) / self.r0)
-            .max(-T::one())
-            .min(T::one());
+        let kappa = ((V::splat(self.h0) + hub_z - V::splat(top)) / V::splat(self.r0))
+            .simd_max(V::lit(-1.0))
+            .simd_min(V::lit(1.0))
+            .reduce_min();
         let m = (kappa.acos() / self.spacing).ceil() + T::one();
         if m < T::c(centre as f64) {
             m.to_usize().unwrap_or(centre)
@@ -402,181 +452,235 @@ impl<T: Real> TireT<T> {
     /// bump (MODEL.md 4.4). `hub` and `hub_vel` are the hub's (x, z) displacement from design
     /// and velocity; `px` the hub's x relative to the bump's start.
     #[inline(always)]
-    pub fn ray_contact(
+    pub fn ray_contact<V: Simd<Scalar = T>>(
         &self,
         road: &RoadT<T>,
         j: usize,
-        hub: [T; 2],
-        hub_vel: [T; 2],
-        px: T,
-    ) -> (T, T) {
-        let (s, c) = (self.sin[j], self.cos[j]);
+        hub: [V; 2],
+        hub_vel: [V; 2],
+        px: V,
+    ) -> (V, V) {
+        let sp = V::splat;
+        let zero = V::lit(0.0);
+        let (s, c) = (sp(self.sin[j]), sp(self.cos[j]));
         // Where the ray meets the flat road's level, and how far it is from there to the hub.
-        let x_flat = px + (hub[1] * self.tan[j] + self.h0_tan[j]);
-        let rho_flat = (hub[1] + self.h0) * self.inv_cos[j];
-        let flat_valid = x_flat <= -road.foot_reach || x_flat >= road.base + road.foot_reach;
-        if flat_valid && road.flat_first {
-            return self.flat_contact(j, hub[1], hub_vel[1]);
+        let x_flat = px + (hub[1] * sp(self.tan[j]) + sp(self.h0_tan[j]));
+        let rho_flat = (hub[1] + sp(self.h0)) * sp(self.inv_cos[j]);
+        let flat_valid =
+            x_flat.simd_le(sp(-road.foot_reach)) | x_flat.simd_ge(sp(road.base + road.foot_reach));
+        let flat = self.flat_contact(j, hub[1], hub_vel[1]);
+        let flat_first = flat_valid & V::Mask::splat(road.flat_first);
+        if flat_first.all() {
+            return flat;
         }
         // The bump is found as its lift: how much nearer than the flat level the ray meets
         // it, rho_flat - rho, so the deflection is the flat road's plus the lift and carries
         // no R0 - rho cancellation (which in f32 biased every bump hit by the rounding of R0
         // and h0, 1e-6 of the deflection).
-        let zero = T::zero();
-        let mut lift = T::c(-NO_HIT);
-        let mut normal = [zero, T::one()];
-        let mut on_flat = false;
-        if flat_valid {
-            lift = zero;
-            on_flat = true;
-        }
+        let mut lift = V::select(flat_valid, zero, V::lit(-NO_HIT));
+        let mut normal = [zero, V::lit(1.0)];
+        let mut on_flat = flat_valid;
         // Only the half of the bump the ray can meet first: its flank, its foot and the apex.
         let falling = road.falls_first(px, x_flat, s, c);
-        let (slope, x0, span, n_flank, foot) = if falling {
-            (
-                -road.slope,
-                road.base,
-                road.fall_span,
-                road.n_fall,
-                &road.arcs[2],
-            )
-        } else {
-            (road.slope, zero, road.rise_span, road.n_rise, &road.arcs[0])
+        let pick = |fall: T, rise: T| V::select(falling, sp(fall), sp(rise));
+        let pick2 = |fall: [T; 2], rise: [T; 2]| [pick(fall[0], rise[0]), pick(fall[1], rise[1])];
+        let (rise_foot, fall_foot) = (&road.arcs[0], &road.arcs[2]);
+        let slope = pick(-road.slope, road.slope);
+        let x0 = pick(road.base, T::zero());
+        let span = pick2(road.fall_span, road.rise_span);
+        let n_flank = pick2(road.n_fall, road.n_rise);
+        let foot = ArcT {
+            centre: pick2(fall_foot.centre, rise_foot.centre),
+            span: pick2(fall_foot.span, rise_foot.span),
+            convex: rise_foot.convex,
         };
         let flank = line_lift(slope, x0, span, s, c, x_flat, rho_flat);
-        if flank > lift {
-            lift = flank;
-            normal = n_flank;
-            on_flat = false;
-        }
+        let nearer = flank.simd_gt(lift);
+        lift = V::select(nearer, flank, lift);
+        normal = [0, 1].map(|i| V::select(nearer, n_flank[i], normal[i]));
+        on_flat = on_flat & !nearer;
         if road.rounded {
-            for arc in [foot, &road.arcs[1]] {
-                let l = arc_lift(arc, road.fillet2, s, c, x_flat, rho_flat);
-                if l > lift {
-                    lift = l;
-                    on_flat = false;
-                    // The road's upward normal at the hit, x_flat - lift u.
-                    let hx = x_flat - l * s - arc.centre[0];
-                    let hz = l * c - arc.centre[1];
-                    let sign = if arc.convex {
-                        road.inv_fillet
-                    } else {
-                        -road.inv_fillet
-                    };
-                    normal = [sign * hx, sign * hz];
-                }
+            for arc in [foot, road.arcs[1].splat()] {
+                let l = arc_lift(&arc, sp(road.fillet2), s, c, x_flat, rho_flat);
+                let nearer = l.simd_gt(lift);
+                lift = V::select(nearer, l, lift);
+                on_flat = on_flat & !nearer;
+                // The road's upward normal at the hit, x_flat - lift u.
+                let hx = x_flat - l * s - arc.centre[0];
+                let hz = l * c - arc.centre[1];
+                let sign = sp(if arc.convex {
+                    road.inv_fillet
+                } else {
+                    -road.inv_fillet
+                });
+                normal = [
+                    V::select(nearer, sign * hx, normal[0]),
+                    V::select(nearer, sign * hz, normal[1]),
+                ];
             }
         }
-        if on_flat {
-            return self.flat_contact(j, hub[1], hub_vel[1]);
-        }
-        let delta = (self.flat[j] - hub[1]) * self.inv_cos[j] + lift;
-        if delta > zero {
-            let n_dot_u = normal[0] * s - normal[1] * c;
-            let rate = (normal[0] * (hub_vel[0] + road.speed) + normal[1] * hub_vel[1]) / n_dot_u;
-            (delta, self.ramp(delta) * rate)
-        } else {
-            (zero, zero)
-        }
+        let delta = (sp(self.flat[j]) - hub[1]) * sp(self.inv_cos[j]) + lift;
+        let n_dot_u = normal[0] * s - normal[1] * c;
+        let rate = (normal[0] * (hub_vel[0] + sp(road.speed)) + normal[1] * hub_vel[1]) / n_dot_u;
+        let touches = delta.simd_gt(zero);
+        let bump = (
+            V::select(touches, delta, zero),
+            V::select(touches, self.ramp(delta) * rate, zero),
+        );
+        let use_flat = flat_first | on_flat;
+        (
+            V::select(use_flat, flat.0, bump.0),
+            V::select(use_flat, flat.1, bump.1),
+        )
     }
 
     /// The contact ramp c = min(1, delta / delta_s).
     #[inline(always)]
-    pub fn ramp(&self, delta: T) -> T {
-        (delta * self.inv_ramp).min(T::one())
+    pub fn ramp<V: Simd<Scalar = T>>(&self, delta: V) -> V {
+        (delta * V::splat(self.inv_ramp)).simd_min(V::lit(1.0))
     }
 
     /// Deflection and damped rate of ray j on the flat road, without cancellation in f32:
     /// delta = (R0 cos - h0 - hub_z) / cos, rate -v_z / cos.
     #[inline(always)]
-    pub fn flat_contact(&self, j: usize, hub_z: T, hub_vz: T) -> (T, T) {
-        let inv_c = self.inv_cos[j];
-        let delta = (self.flat[j] - hub_z) * inv_c;
-        if delta > T::zero() {
-            (delta, -self.ramp(delta) * hub_vz * inv_c)
-        } else {
-            (T::zero(), T::zero())
-        }
+    pub fn flat_contact<V: Simd<Scalar = T>>(&self, j: usize, hub_z: V, hub_vz: V) -> (V, V) {
+        let zero = V::lit(0.0);
+        let inv_c = V::splat(self.inv_cos[j]);
+        let delta = (V::splat(self.flat[j]) - hub_z) * inv_c;
+        let touches = delta.simd_gt(zero);
+        (
+            V::select(touches, delta, zero),
+            V::select(touches, -self.ramp(delta) * hub_vz * inv_c, zero),
+        )
     }
 
     /// One ray's force from its (delta, w) and its neighbours' (one-sided; a ray out of
     /// contact carries none): the damping part, its neighbours' share included, is scaled by
     /// the ray's own ramp c_j, so the force is continuous when any of them touches down.
     #[inline(always)]
-    pub fn ray_force(&self, prev: (T, T), cur: (T, T), next: (T, T)) -> T {
-        if cur.0 > T::zero() {
-            let two = T::c(2.0);
-            let spring = self.k_r * cur.0 + self.k_ir * (two * cur.0 - prev.0 - next.0);
-            let damper = self.k_r * cur.1 + self.k_ir * (two * cur.1 - prev.1 - next.1);
-            (spring + self.ramp(cur.0) * self.beta_t * damper).max(T::zero())
-        } else {
-            T::zero()
-        }
+    pub fn ray_force<V: Simd<Scalar = T>>(&self, prev: (V, V), cur: (V, V), next: (V, V)) -> V {
+        let zero = V::lit(0.0);
+        let (k_r, k_ir) = (V::splat(self.k_r), V::splat(self.k_ir));
+        let two = V::lit(2.0);
+        let spring = k_r * cur.0 + k_ir * (two * cur.0 - prev.0 - next.0);
+        let damper = k_r * cur.1 + k_ir * (two * cur.1 - prev.1 - next.1);
+        let f = (spring + self.ramp(cur.0) * V::splat(self.beta_t) * damper).simd_max(zero);
+        V::select(cur.0.simd_gt(zero), f, zero)
     }
 
     /// The rays that can meet the bump, as an index range widened by one ray each side: those
     /// whose flat-road level point x_flat = px + oz tan(theta_j) lies on the bump's footprint
     /// (oz the hub's height above the flat road). Every other ray meets the flat road first
-    /// (`RoadT::flat_first`); where that does not hold, every ray.
+    /// (`RoadT::flat_first`); where that does not hold, every ray. On lanes, the union of the
+    /// bands of the lanes in `near`: the ray index rises with (x - px) / oz, so the lowest and
+    /// highest of those over the lanes give it exactly.
     #[inline(always)]
-    pub fn bump_band(&self, road: &RoadT<T>, hub_z: T, px: T) -> (usize, usize) {
+    pub fn bump_band<V: Simd<Scalar = T>>(
+        &self,
+        road: &RoadT<T>,
+        hub_z: V,
+        px: V,
+        near: V::Mask,
+    ) -> (usize, usize) {
         let last = self.sin.len() - 1;
-        let oz = hub_z + self.h0;
+        let oz = hub_z + V::splat(self.h0);
         // (A hub at or below the road's level, or not a number, only in a diverging state.)
-        let above = oz > T::zero();
-        if !road.flat_first || !above {
+        let above = oz.simd_gt(V::lit(0.0));
+        if !road.flat_first || (near & !above).any() {
             return (0, last);
         }
+        let lowest = V::select(
+            near,
+            (V::splat(-road.foot_reach) - px) / oz,
+            V::lit(f64::INFINITY),
+        );
+        let highest = V::select(
+            near,
+            (V::splat(road.base + road.foot_reach) - px) / oz,
+            V::lit(f64::NEG_INFINITY),
+        );
         // Ray j points at angle (j - centre) spacing; lo > hi where no ray reaches the bump.
         let centre = T::c(self.centre() as f64);
-        let ray = |x: T| centre + ((x - px) / oz).atan() / self.spacing;
-        let lo = (ray(-road.foot_reach).floor() - T::one()).max(T::zero());
-        let hi = (ray(road.base + road.foot_reach).ceil() + T::one()).min(T::c(last as f64));
+        let ray = |t: T| centre + t.atan() / self.spacing;
+        let lo = (ray(lowest.reduce_min()).floor() - T::one()).max(T::zero());
+        let hi = (ray(highest.reduce_max()).ceil() + T::one()).min(T::c(last as f64));
         (lo.to_usize().unwrap_or(0), hi.to_usize().unwrap_or(last))
     }
 
     /// What the bump changes in the hub's force (x, z) against the flat road's
     /// ([`TireT::flat_road_force`]): over the band of rays that can meet it, and their
     /// neighbours (whose forces share those rays' deflections), each ray's force with its true
-    /// contact less its force on flat road. Outside, both are the same.
+    /// contact less its force on flat road. Outside, both are the same. On lanes, over the
+    /// union of the bands of the lanes in `near` (where a lane's rays outside its own band
+    /// meet the flat road first, so they add exact zeros).
     #[inline(always)]
-    pub fn bump_correction(&self, road: &RoadT<T>, hub: [T; 2], hub_vel: [T; 2], px: T) -> [T; 2] {
+    pub fn bump_correction<V: Simd<Scalar = T>>(
+        &self,
+        road: &RoadT<T>,
+        hub: [V; 2],
+        hub_vel: [V; 2],
+        px: V,
+        near: V::Mask,
+    ) -> [V; 2] {
         let n = self.sin.len();
-        let zero = (T::zero(), T::zero());
-        let (lo, hi) = self.bump_band(road, hub[1], px);
-        let flat = |j: usize| {
-            if j < n {
-                self.flat_contact(j, hub[1], hub_vel[1])
-            } else {
-                zero
-            }
-        };
-        let on_road = |j: usize| {
-            if j >= lo && j <= hi {
-                self.ray_contact(road, j, hub, hub_vel, px)
-            } else {
-                flat(j)
-            }
-        };
+        let zero = V::lit(0.0);
+        let none = (zero, zero);
+        let (lo, hi) = self.bump_band(road, hub[1], px, near);
         let first = lo.saturating_sub(1);
         let last = (hi + 1).min(n - 1);
+        let flat = |j: usize| self.flat_or_none(j, hub[1], hub_vel[1]);
         let (mut road_prev, mut flat_prev) = if first > 0 {
-            (on_road(first - 1), flat(first - 1))
+            (
+                self.on_road(road, (lo, hi), first - 1, hub, hub_vel, px),
+                flat(first - 1),
+            )
         } else {
-            (zero, zero)
+            (none, none)
         };
-        let (mut road_cur, mut flat_cur) = (on_road(first), flat(first));
-        let (mut fx, mut fz) = (T::zero(), T::zero());
+        let (mut road_cur, mut flat_cur) = (
+            self.on_road(road, (lo, hi), first, hub, hub_vel, px),
+            flat(first),
+        );
+        let (mut fx, mut fz) = (zero, zero);
         for j in first..=last {
-            let (road_next, flat_next) = (on_road(j + 1), flat(j + 1));
+            let road_next = self.on_road(road, (lo, hi), j + 1, hub, hub_vel, px);
+            let flat_next = flat(j + 1);
             let d = self.ray_force(road_prev, road_cur, road_next)
                 - self.ray_force(flat_prev, flat_cur, flat_next);
-            fx -= d * self.sin[j];
-            fz += d * self.cos[j];
+            fx -= d * V::splat(self.sin[j]);
+            fz += d * V::splat(self.cos[j]);
             (road_prev, flat_prev) = (road_cur, flat_cur);
             (road_cur, flat_cur) = (road_next, flat_next);
         }
         [fx, fz]
+    }
+
+    /// Ray j's flat-road contact; none past the last ray.
+    #[inline(always)]
+    fn flat_or_none<V: Simd<Scalar = T>>(&self, j: usize, hub_z: V, hub_vz: V) -> (V, V) {
+        if j < self.sin.len() {
+            self.flat_contact(j, hub_z, hub_vz)
+        } else {
+            (V::lit(0.0), V::lit(0.0))
+        }
+    }
+
+    /// Ray j's contact on the road with the bump inside `band`, its flat-road one outside.
+    #[inline(always)]
+    fn on_road<V: Simd<Scalar = T>>(
+        &self,
+        road: &RoadT<T>,
+        band: (usize, usize),
+        j: usize,
+        hub: [V; 2],
+        hub_vel: [V; 2],
+        px: V,
+    ) -> (V, V) {
+        if j >= band.0 && j <= band.1 {
+            self.ray_contact(road, j, hub, hub_vel, px)
+        } else {
+            self.flat_or_none(j, hub[1], hub_vel[1])
+        }
     }
 
     /// Hub force (x, z) of the rays centre-m..=centre+m, given each ray's contact by
@@ -947,7 +1051,7 @@ mod tests {
             ] {
                 let want = general(z, vz, vx, px);
                 let flat = t.flat_road_force(z, vz);
-                let [fx, fz] = t.bump_correction(&r, [0.0, z], [vx, vz], px);
+                let [fx, fz] = t.bump_correction(&r, [0.0, z], [vx, vz], px, true);
                 let scale = want[1].abs().max(1.0);
                 assert!(
                     (fx - want[0]).abs() < 1e-10 * scale,
@@ -965,7 +1069,7 @@ mod tests {
         }
         assert!(touched > 100, "{touched}");
         // The band is narrow away from the bump's footprint.
-        let (lo, hi) = t.bump_band(&r, 0.0, -0.2);
+        let (lo, hi) = t.bump_band(&r, 0.0, -0.2, true);
         assert!(lo > t.centre() && hi - lo < 30, "{lo}..{hi}");
         let _ = m;
     }

@@ -1,0 +1,229 @@
+//! The vector CPU backend: the bump events of a batch on SIMD lanes (`model::lanes`), f64 x 4
+//! or f32 x 8, several lanes' worth of candidates per rayon task. The event loop is compiled
+//! twice, for AVX2 and for the baseline instruction set, and the CPU picks one at run time.
+//! The f64 lanes give the CPU reference's results bit for bit; the f32 lanes the f32 mirror's.
+
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use rayon::prelude::*;
+
+use super::{Backend, BackendError, Evaluation, Precision, Progress};
+use crate::model::dynamics::{Candidate, ModelT};
+use crate::model::kc::{self, DualBasis};
+use crate::model::lanes::simulate_lanes;
+use crate::model::real::Real;
+#[cfg(target_arch = "x86_64")]
+use crate::model::simd::avx2;
+use crate::model::simd::{F32x8, F64x4, Simd};
+use crate::model::{Design, Model, Outcome};
+
+/// The instruction set the event loop runs in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Isa {
+    /// x86-64 with AVX2 and FMA: one 256-bit register per pack.
+    Avx2,
+    /// What the binary was compiled for (SSE2 on x86-64, NEON on aarch64): a pack in two
+    /// 128-bit registers.
+    Baseline,
+}
+
+impl Isa {
+    /// The best this CPU supports.
+    pub fn detect() -> Self {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+        {
+            return Isa::Avx2;
+        }
+        Isa::Baseline
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Isa::Avx2 => "avx2",
+            Isa::Baseline => "baseline",
+        }
+    }
+}
+
+/// Lanes per pack of each precision.
+pub fn lanes(precision: Precision) -> usize {
+    match precision {
+        Precision::F64 => F64x4::LANES,
+        Precision::F32 => F32x8::LANES,
+    }
+}
+
+/// A float type with its packs: the portable one (arrays, for the baseline instruction set)
+/// and the AVX2 one (intrinsics), of the same lane count.
+pub trait Lanes: Real {
+    type Portable: Simd<Scalar = Self>;
+    #[cfg(target_arch = "x86_64")]
+    type Avx2: Simd<Scalar = Self>;
+}
+
+impl Lanes for f64 {
+    type Portable = F64x4;
+    #[cfg(target_arch = "x86_64")]
+    type Avx2 = avx2::F64x4Avx;
+}
+
+impl Lanes for f32 {
+    type Portable = F32x8;
+    #[cfg(target_arch = "x86_64")]
+    type Avx2 = avx2::F32x8Avx;
+}
+
+/// Runs `cands` on the lanes of `T`'s pack for the instruction set `isa`.
+fn run<T: Lanes>(
+    isa: Isa,
+    m: &ModelT<T>,
+    cands: &[Candidate<T>],
+    finished: &mut dyn FnMut(usize, Outcome),
+) {
+    match isa {
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: `Isa::Avx2` is only detected where the CPU has AVX2 and FMA.
+        Isa::Avx2 => unsafe { run_avx2::<T::Avx2>(m, cands, finished) },
+        _ => simulate_lanes::<T::Portable>(m, cands, finished),
+    }
+}
+
+/// The event loop compiled for AVX2 and FMA, with everything it calls inlined into it. Rust
+/// never fuses a multiply and an add by itself, so the results stay the scalar's.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn run_avx2<V: Simd>(
+    m: &ModelT<V::Scalar>,
+    cands: &[Candidate<V::Scalar>],
+    finished: &mut dyn FnMut(usize, Outcome),
+) {
+    simulate_lanes::<V>(m, cands, finished)
+}
+
+/// Bump events of a batch on lanes of `V`, in instruction set `isa`: the batch is cut into
+/// chunks of whole packs, about four per thread, and each chunk is one rayon task whose lanes
+/// are refilled from it.
+pub fn simulate_batch_lanes<T: Lanes>(
+    isa: Isa,
+    model: &Model,
+    designs: &[Design],
+    progress: &dyn Progress,
+) -> Vec<Outcome> {
+    let m = ModelT::<T>::new(model);
+    let total = designs.len() as u64;
+    let done = AtomicU64::new(0);
+    let lanes = T::Portable::LANES;
+    let tasks = rayon::current_num_threads() * 4;
+    let chunk = designs.len().div_ceil(tasks).div_ceil(lanes).max(1) * lanes;
+    let mut out: Vec<Option<Outcome>> = vec![None; designs.len()];
+    out.par_chunks_mut(chunk)
+        .zip(designs.par_chunks(chunk))
+        .for_each(|(out, designs)| {
+            let cands: Vec<Candidate<T>> =
+                designs.iter().map(|d| Candidate::new(model, d)).collect();
+            run::<T>(isa, &m, &cands, &mut |i, o| {
+                out[i] = Some(o);
+                let n = done.fetch_add(1, Ordering::Relaxed) + 1;
+                progress.update(n, total);
+            });
+        });
+    out.into_iter()
+        .map(|o| o.expect("every candidate of a chunk finishes"))
+        .collect()
+}
+
+/// The vector CPU backend in one precision.
+#[derive(Clone, Debug)]
+pub struct VectorBackend {
+    pub precision: Precision,
+    pub isa: Isa,
+}
+
+impl VectorBackend {
+    /// The best instruction set of this CPU.
+    pub fn new(precision: Precision) -> Self {
+        Self::with_isa(precision, Isa::detect())
+    }
+
+    /// A given instruction set; `Isa::Avx2` only where `Isa::detect` gives it.
+    pub fn with_isa(precision: Precision, isa: Isa) -> Self {
+        assert!(
+            isa == Isa::Baseline || Isa::detect() == Isa::Avx2,
+            "this CPU has no AVX2"
+        );
+        Self { precision, isa }
+    }
+
+    /// The pack it runs, e.g. `f64x4 (avx2)`.
+    pub fn pack(&self) -> String {
+        format!(
+            "{}x{} ({})",
+            self.precision.name(),
+            lanes(self.precision),
+            self.isa.name()
+        )
+    }
+
+    /// Bump events of a batch in this backend's precision and instruction set.
+    pub fn simulate(
+        &self,
+        model: &Model,
+        designs: &[Design],
+        progress: &dyn Progress,
+    ) -> Vec<Outcome> {
+        match self.precision {
+            Precision::F64 => simulate_batch_lanes::<f64>(self.isa, model, designs, progress),
+            Precision::F32 => simulate_batch_lanes::<f32>(self.isa, model, designs, progress),
+        }
+    }
+}
+
+impl Backend for VectorBackend {
+    fn describe(&self) -> String {
+        // Neither the thread count nor the instruction set: the text goes into every result
+        // row, and the rows are the same whatever computed them.
+        format!(
+            "cpu (rayon, {}x{} lanes)",
+            self.precision.name(),
+            lanes(self.precision)
+        )
+    }
+
+    fn threads(&self) -> Option<usize> {
+        Some(rayon::current_num_threads())
+    }
+
+    fn precision(&self) -> Precision {
+        self.precision
+    }
+
+    fn evaluate(
+        &mut self,
+        model: &Model,
+        designs: &[Design],
+        progress: &dyn Progress,
+    ) -> Result<Vec<Evaluation>, BackendError> {
+        let kc = match self.precision {
+            Precision::F64 => super::kc_batch(model, designs),
+            Precision::F32 => {
+                let basis = DualBasis::new(model).ok_or(BackendError::DependentLines)?;
+                designs
+                    .iter()
+                    .map(|d| kc::from_dual(model, &basis.solve::<f32>(&d.k().map(|k| k as f32))))
+                    .collect()
+            }
+        };
+        let dynamic = self.simulate(model, designs, progress);
+        Ok(designs
+            .iter()
+            .zip(kc)
+            .zip(dynamic)
+            .map(|((d, kc), o)| Evaluation {
+                design: *d,
+                kc,
+                dynamic: o,
+            })
+            .collect())
+    }
+}

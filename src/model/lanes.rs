@@ -1,0 +1,228 @@
+//! Bump events of many candidates on the lanes of one [`Simd`] pack: the same right-hand side,
+//! RK4 step and statistics as [`integrate`](super::dynamics::integrate) and
+//! [`simulate`](super::event::simulate), one candidate per lane.
+//!
+//! Each lane runs its own candidate on its own clock. A lane whose candidate diverges or
+//! reaches the end is given the next candidate of the queue at once, starting from the design
+//! state, so a diverging candidate costs its lane only the steps it ran and never poisons its
+//! lane-mates (it leaves its lane in the step it is found). When the queue is empty a free
+//! lane reruns a running lane's candidate from the start, whose results are never read: its
+//! arithmetic is a real candidate's, so it takes no slower paths than its lane-mates.
+
+use super::dynamics::{
+    Aux, Candidate, DIVERGENCE_TESTS, FOLD_STEPS, ModelT, N_STATE, State, divergence_tests,
+    first_failure, rhs,
+};
+use super::event::Stats;
+use super::outcome::{Divergence, Outcome};
+use super::real::Real;
+use super::simd::{Mask, Simd};
+
+/// What each lane holds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Slot {
+    /// Candidate `i` of the batch.
+    Runs(usize),
+    /// Nothing to read: a copy of another lane's candidate.
+    Free,
+}
+
+/// Runs the bump event of every candidate of `cands` on the lanes of `V` and passes each
+/// candidate's outcome to `finished` (its index in `cands`, in the order they end). Every lane's
+/// arithmetic is the scalar [`simulate`](super::event::simulate)'s, so the outcomes are the
+/// same bit for bit.
+#[inline(always)]
+pub fn simulate_lanes<V: Simd>(
+    m: &ModelT<V::Scalar>,
+    cands: &[Candidate<V::Scalar>],
+    mut finished: impl FnMut(usize, Outcome),
+) {
+    let Some(first) = cands.first() else {
+        return;
+    };
+    let lanes = V::LANES;
+    let zero = V::lit(0.0);
+    let dt = m.dt;
+    let half = V::splat(dt * <V::Scalar as Real>::c(0.5));
+    let sixth = V::splat(dt / <V::Scalar as Real>::c(6.0));
+    let dt = V::splat(dt);
+    let two = V::lit(2.0);
+    let fresh = Stats::<V::Scalar>::new(m.bumper_gap, m.rebound_gap);
+
+    let mut cand = Candidate::<V>::splat(first);
+    let mut slots = vec![Slot::Free; lanes];
+    let mut steps = vec![0u32; lanes];
+    let mut queued = 0;
+    for (l, slot) in slots.iter_mut().enumerate().take(cands.len()) {
+        cand.set_lane(l, &cands[l]);
+        *slot = Slot::Runs(l);
+        queued = l + 1;
+    }
+    let mut stats = Stats::<V>::new(m.bumper_gap, m.rebound_gap);
+    let mut y: State<V> = [zero; N_STATE];
+    let mut base = y;
+    let mut acc = y;
+    let mut k1 = y;
+    let mut k2 = y;
+    let mut k3 = y;
+    let mut k4 = y;
+    let mut tmp = y;
+    let mut aux = Aux::<V>::default();
+    let mut scratch = Aux::<V>::default();
+    let mut live = cands.len().min(lanes);
+    loop {
+        let road =
+            |steps: &[u32], frac: f64| V::from_fn(|l| m.road_position(steps[l] as f64 + frac));
+        rhs(m, &cand, road(&steps, 0.0), &y, &mut k1, &mut aux);
+        let tests: [V::Mask; DIVERGENCE_TESTS] = divergence_tests(m, &y, &aux);
+        stats.push(&aux);
+        let mut bad = V::Mask::splat(false);
+        for t in &tests {
+            bad = bad | *t;
+        }
+        // Lanes whose candidate ends at this sample, diverged or at the last step.
+        let mut ended = V::Mask::splat(false);
+        for l in 0..lanes {
+            let diverged = bad.lane(l);
+            if !diverged && steps[l] < m.steps {
+                continue;
+            }
+            ended.set_lane(l, true);
+            if let Slot::Runs(i) = slots[l] {
+                let out = if diverged {
+                    Outcome::Diverged(Divergence::from_code(steps[l], first_failure(&tests, l)))
+                } else {
+                    Outcome::Ok(stats.lane(l).finish())
+                };
+                finished(i, out);
+                slots[l] = Slot::Free;
+                live -= 1;
+            }
+        }
+        if ended.any() {
+            // Refill from the queue; with none left, copy a running lane's candidate.
+            for l in 0..lanes {
+                if !ended.lane(l) {
+                    continue;
+                }
+                if queued < cands.len() {
+                    cand.set_lane(l, &cands[queued]);
+                    slots[l] = Slot::Runs(queued);
+                    queued += 1;
+                    live += 1;
+                } else if let Some(donor) = slots.iter().position(|s| *s != Slot::Free) {
+                    let Slot::Runs(i) = slots[donor] else {
+                        unreachable!("a running lane")
+                    };
+                    cand.set_lane(l, &cands[i]);
+                }
+                steps[l] = 0;
+                stats.set_lane(l, &fresh);
+                for x in [&mut y, &mut base, &mut acc, &mut k1] {
+                    for v in x.iter_mut() {
+                        v.set_lane(l, <V::Scalar as Real>::c(0.0));
+                    }
+                }
+            }
+            if live == 0 {
+                return;
+            }
+        }
+        let (road_half, road_next) = (road(&steps, 0.5), road(&steps, 1.0));
+        for i in 0..N_STATE {
+            tmp[i] = y[i] + half * k1[i];
+        }
+        rhs(m, &cand, road_half, &tmp, &mut k2, &mut scratch);
+        for i in 0..N_STATE {
+            tmp[i] = y[i] + half * k2[i];
+        }
+        rhs(m, &cand, road_half, &tmp, &mut k3, &mut scratch);
+        for i in 0..N_STATE {
+            tmp[i] = y[i] + dt * k3[i];
+        }
+        rhs(m, &cand, road_next, &tmp, &mut k4, &mut scratch);
+        for i in 0..N_STATE {
+            acc[i] += sixth * (k1[i] + two * (k2[i] + k3[i]) + k4[i]);
+        }
+        // The fold of `integrate`, on each lane's own clock.
+        let mut fold = V::Mask::splat(false);
+        for l in 0..lanes {
+            fold.set_lane(l, (steps[l] + 1) % FOLD_STEPS == 0);
+        }
+        if fold.any() {
+            for i in 0..N_STATE {
+                base[i] = V::select(fold, base[i] + acc[i], base[i]);
+                acc[i] = V::select(fold, zero, acc[i]);
+            }
+        }
+        for i in 0..N_STATE {
+            y[i] = base[i] + acc[i];
+        }
+        for (l, s) in steps.iter_mut().enumerate() {
+            if ended.lane(l) {
+                // Refilled: it starts at the design state in the next sample.
+                for x in [&mut y, &mut base, &mut acc] {
+                    for v in x.iter_mut() {
+                        v.set_lane(l, <V::Scalar as Real>::c(0.0));
+                    }
+                }
+            } else {
+                *s += 1;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::event::simulate;
+    use crate::model::simd::{F32x8, F64x4};
+    use crate::model::{Design, Model};
+    use crate::search::sample::uniform_log;
+
+    fn bits(o: &Outcome) -> Vec<u64> {
+        match o {
+            Outcome::Ok(e) => e.numbers().iter().map(|(_, x)| x.to_bits()).collect(),
+            Outcome::Diverged(d) => vec![
+                u64::MAX,
+                d.step as u64,
+                d.reason.map_or(0, |r| r.code()) as u64,
+            ],
+        }
+    }
+
+    fn lanes<V: Simd>(model: &Model, designs: &[Design]) -> Vec<Outcome> {
+        let m = ModelT::<V::Scalar>::new(model);
+        let cands: Vec<_> = designs.iter().map(|d| Candidate::new(model, d)).collect();
+        let mut out = vec![None; cands.len()];
+        simulate_lanes::<V>(&m, &cands, |i, o| {
+            assert!(out[i].is_none(), "candidate {i} finished twice");
+            out[i] = Some(o);
+        });
+        out.into_iter()
+            .map(|o| o.expect("every candidate finishes"))
+            .collect()
+    }
+
+    #[test]
+    fn a_short_event_on_lanes_equals_the_scalar_bit_for_bit() {
+        let mut model = Model::paper();
+        model.params.event.steps = 300;
+        let mut designs = uniform_log(&model.params.design, 6, 3);
+        let mut nan = *designs[1].k();
+        nan[0] = f64::NAN;
+        designs.insert(2, Design::unchecked(nan));
+        let m64 = ModelT::<f64>::new(&model);
+        let m32 = ModelT::<f32>::new(&model);
+        let got = lanes::<F64x4>(&model, &designs);
+        let got32 = lanes::<F32x8>(&model, &designs);
+        for (i, d) in designs.iter().enumerate() {
+            let want = simulate(&m64, &Candidate::new(&model, d));
+            assert_eq!(bits(&got[i]), bits(&want), "f64 candidate {i}");
+            let want = simulate(&m32, &Candidate::new(&model, d));
+            assert_eq!(bits(&got32[i]), bits(&want), "f32 candidate {i}");
+        }
+        assert!(got[2].divergence().is_some());
+    }
+}
