@@ -10,6 +10,7 @@ use crate::model::{Design, Model, Outcome};
 
 pub use cpu::CpuBackend;
 pub use gpu::{AdapterPolicy, GpuBackend, GpuError};
+pub use vector::VectorBackend;
 
 /// One design's full evaluation: the K&C criteria and the bump event.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -99,12 +100,16 @@ pub trait Backend {
 /// Which backend a command should use.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum BackendChoice {
-    /// A hardware GPU when there is one, else the CPU.
+    /// A hardware GPU when there is one, else the vector CPU backend in f64.
     Auto,
     /// A GPU adapter, software (lavapipe) accepted; an error when none exists.
     Gpu,
-    /// The CPU reference (f64, rayon).
+    /// The vector CPU backend in f64 (SIMD lanes, rayon): the reference's results, faster.
     Cpu,
+    /// The vector CPU backend in f32 lanes.
+    CpuF32,
+    /// The scalar CPU reference (f64, rayon), one candidate per task.
+    CpuReference,
 }
 
 impl BackendChoice {
@@ -113,15 +118,20 @@ impl BackendChoice {
         match self {
             BackendChoice::Auto => Some(AdapterPolicy::HardwareOnly),
             BackendChoice::Gpu => Some(AdapterPolicy::AnyAdapter),
-            BackendChoice::Cpu => None,
+            BackendChoice::Cpu | BackendChoice::CpuF32 | BackendChoice::CpuReference => None,
         }
     }
 }
 
-/// Builds the chosen backend: `auto` falls back to the CPU when no hardware GPU exists.
+/// Builds the chosen backend: `auto` falls back to the vector CPU backend when no hardware
+/// GPU exists.
 pub fn select(choice: BackendChoice) -> Result<Box<dyn Backend>, GpuError> {
-    let cpu = || Box::new(CpuBackend::new(Precision::F64)) as Box<dyn Backend>;
+    let cpu = || Box::new(VectorBackend::new(Precision::F64)) as Box<dyn Backend>;
     match choice.adapter_policy() {
+        None if choice == BackendChoice::CpuReference => {
+            Ok(Box::new(CpuBackend::new(Precision::F64)))
+        }
+        None if choice == BackendChoice::CpuF32 => Ok(Box::new(VectorBackend::new(Precision::F32))),
         None => Ok(cpu()),
         Some(policy) => match GpuBackend::new(policy) {
             Ok(g) => Ok(Box::new(g)),

@@ -2,7 +2,7 @@
 
 use super::{CliError, Inputs, bars};
 use crate::backend::{Backend, BackendChoice, GpuBackend};
-use crate::run::bench::{cpu_thread_scaling, gpu_vs_cpu};
+use crate::run::bench::{cpu_thread_scaling, cpu_vector_scaling, gpu_vs_cpu};
 use crate::search::sample::uniform_log;
 
 pub(super) fn run(
@@ -22,6 +22,49 @@ pub(super) fn run(
     let designs = uniform_log(&model.params.design, n, seed);
     let fail = |e: crate::backend::BackendError| CliError::Failed(e.to_string());
     let json = |v: &dyn erased::Json| inputs.print_json(&v.json());
+    if matches!(choice, BackendChoice::Cpu | BackendChoice::CpuF32) {
+        eprintln!(
+            "backend: cpu, vector (f64 and f32 lanes) against the scalar reference, {} threads",
+            rayon::current_num_threads()
+        );
+        let s = cpu_vector_scaling(model, &designs, rounds, &bars).map_err(fail)?;
+        if inputs.json {
+            json(&s);
+        } else {
+            println!(
+                "cpu, {n} designs, best of {rounds} alternating rounds, lanes in {}",
+                s.isa
+            );
+            println!(
+                "reference f64, 1 thread     {:>10.1} candidates/s",
+                s.reference_candidates_per_s_1_thread
+            );
+            println!(
+                "vector f64x{}, 1 thread      {:>10.1} candidates/s   x{:.2} the reference",
+                s.lanes_f64, s.vector_f64_candidates_per_s_1_thread, s.vector_f64_ratio
+            );
+            println!(
+                "vector f32x{}, 1 thread      {:>10.1} candidates/s   x{:.2} the reference",
+                s.lanes_f32, s.vector_f32_candidates_per_s_1_thread, s.vector_f32_ratio
+            );
+            println!(
+                "vector f64x{}, {} threads     {:>10.1} candidates/s   x{:.3} one thread",
+                s.lanes_f64, s.threads, s.candidates_per_s_all_threads, s.ratio
+            );
+            println!(
+                "vector f64 equals the reference for {} of {n} designs (largest relative \
+                 difference {:.1e}); f32 lanes {} verify's tolerances",
+                s.vector_f64_bitwise_equal,
+                s.vector_f64_max_rel_diff,
+                if s.vector_f32_agrees {
+                    "within"
+                } else {
+                    "OUTSIDE"
+                }
+            );
+        }
+        return Ok(());
+    }
     let Some(policy) = choice.adapter_policy() else {
         eprintln!(
             "backend: cpu (rayon, f64, {} threads)",

@@ -52,12 +52,17 @@ pub struct KList(pub Vec<f64>);
 /// `--backend`: which backend evaluates.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum BackendArg {
-    /// A hardware GPU when there is one, else the CPU.
+    /// A hardware GPU when there is one, else the vector CPU backend.
     Auto,
     /// A GPU adapter, software (lavapipe) accepted; an error when none exists.
     Gpu,
-    /// The CPU reference (f64, rayon).
+    /// The vector CPU backend: f64 SIMD lanes (AVX2 where the CPU has it), the reference's
+    /// results.
     Cpu,
+    /// The vector CPU backend in f32 lanes (the kernel's precision).
+    CpuF32,
+    /// The scalar CPU reference (f64), one candidate per rayon task.
+    CpuReference,
 }
 
 impl From<BackendArg> for BackendChoice {
@@ -66,6 +71,8 @@ impl From<BackendArg> for BackendChoice {
             BackendArg::Auto => BackendChoice::Auto,
             BackendArg::Gpu => BackendChoice::Gpu,
             BackendArg::Cpu => BackendChoice::Cpu,
+            BackendArg::CpuF32 => BackendChoice::CpuF32,
+            BackendArg::CpuReference => BackendChoice::CpuReference,
         }
     }
 }
@@ -128,15 +135,21 @@ pub enum Command {
         n: usize,
         #[arg(long, default_value_t = 1)]
         seed: u64,
+        /// `gpu`: the kernel against the CPU reference and the CPU f32 mirror; `cpu` or
+        /// `cpu-f32`: the vector CPU backend's lanes against the reference.
+        #[arg(long, value_enum, default_value = "gpu")]
+        backend: BackendArg,
     },
-    /// Throughput, candidates per second: GPU against CPU, or (`--backend cpu`) the CPU on
-    /// one thread against all threads.
+    /// Throughput, candidates per second: GPU against the CPU reference; `--backend cpu`: the
+    /// vector CPU backend (f64 and f32 lanes) against the scalar reference on one thread, and
+    /// on all threads; `--backend cpu-reference`: the reference on one thread against all.
     Bench {
         #[arg(long, default_value_t = 1024)]
         n: usize,
         #[arg(long, default_value_t = 1)]
         seed: u64,
-        /// `cpu`: thread scaling of the CPU reference; `gpu`/`auto`: GPU against CPU.
+        /// `cpu`/`cpu-f32`: vector lanes against the reference; `cpu-reference`: its thread
+        /// scaling; `gpu`/`auto`: GPU against CPU.
         #[arg(long, value_enum, default_value = "gpu")]
         backend: BackendArg,
         /// Alternating rounds of the CPU thread-scaling measurement (the best of each counts).
@@ -347,7 +360,7 @@ fn run(cli: &Cli) -> Result<(), CliError> {
         ),
         Command::Modes { design } => modes::run(&inputs, &inputs.design(design)?),
         Command::Evaluate { backend } => evaluate::run(&inputs, (*backend).into()),
-        Command::Verify { n, seed } => verify::run(&inputs, *n, *seed),
+        Command::Verify { n, seed, backend } => verify::run(&inputs, *n, *seed, (*backend).into()),
         Command::Bench {
             n,
             seed,

@@ -4,13 +4,34 @@
 use serde_json::json;
 
 use super::{CliError, Inputs, bars};
-use crate::backend::{AdapterPolicy, Backend, GpuBackend};
-use crate::run::verify::{Agreement, KC_ABS_TOL_DEG, R4_REL_TOL, verify};
+use crate::backend::{
+    AdapterPolicy, Backend, BackendChoice, CpuBackend, GpuBackend, Precision, VectorBackend,
+};
+use crate::model::Design;
+use crate::run::row::{ResultRow, Source};
+use crate::run::verify::{Agreement, KC_ABS_TOL_DEG, R4_REL_TOL, agreement, verify};
 use crate::search::sample::uniform_log;
 
-pub(super) fn run(inputs: &Inputs, n: usize, seed: u64) -> Result<(), CliError> {
+pub(super) fn run(
+    inputs: &Inputs,
+    n: usize,
+    seed: u64,
+    choice: BackendChoice,
+) -> Result<(), CliError> {
     let model = &inputs.model;
     let designs = uniform_log(&model.params.design, n, seed);
+    match choice {
+        BackendChoice::Cpu => return lanes(inputs, &designs, seed, Precision::F64),
+        BackendChoice::CpuF32 => return lanes(inputs, &designs, seed, Precision::F32),
+        BackendChoice::CpuReference => {
+            return Err(CliError::Input(
+                "--backend cpu-reference: the reference is what verify compares against; \
+                 give gpu, cpu or cpu-f32"
+                    .into(),
+            ));
+        }
+        BackendChoice::Gpu | BackendChoice::Auto => {}
+    }
     let mut gpu = GpuBackend::new(AdapterPolicy::AnyAdapter)
         .map_err(|e| CliError::Failed(format!("verify needs a GPU adapter: {e}")))?;
     let device = gpu.ctx.describe();
@@ -93,6 +114,76 @@ pub(super) fn run(inputs: &Inputs, n: usize, seed: u64) -> Result<(), CliError> 
         let why: Vec<String> = a.failures.iter().map(|f| f.to_string()).collect();
         Err(CliError::Failed(format!(
             "verification failed: {}",
+            why.join("; ")
+        )))
+    }
+}
+
+/// `verify --backend cpu|cpu-f32`: the vector backend's lanes against the scalar reference,
+/// with the same tolerances and failures as the GPU's check.
+fn lanes(
+    inputs: &Inputs,
+    designs: &[Design],
+    seed: u64,
+    precision: Precision,
+) -> Result<(), CliError> {
+    let model = &inputs.model;
+    let n = designs.len();
+    let space = &model.params.design;
+    let mut vector = VectorBackend::new(precision);
+    eprintln!("backend: {} in {}", vector.describe(), vector.pack());
+    let run = |b: &mut dyn Backend, label: &str| {
+        b.evaluate(model, designs, &*bars(label))
+            .map(|e| ResultRow::batch(&e, space, &Source::of(b)))
+            .map_err(|e| CliError::Failed(e.to_string()))
+    };
+    let test = run(&mut vector, &format!("vector {}", precision.name()))?;
+    let reference = run(&mut CpuBackend::new(Precision::F64), "reference f64")?;
+    let a = agreement(&test, &reference);
+    let pass = a.passes();
+    let what = format!("cpu {} lanes vs cpu f64 reference", vector.pack());
+    if inputs.json {
+        inputs.print_json(&json!({
+            "backend": vector.describe(),
+            "pack": vector.pack(),
+            "n": n,
+            "seed": seed,
+            "compared": a.compared,
+            "r4_max_rel_err": a.r4_max_rel_err,
+            "r4_p99_rel_err": a.r4_p99_rel_err,
+            "kc_max_abs_err_deg": a.kc_max(),
+            "outputs": a.outputs,
+            "status_mismatches": a.status_mismatches,
+            "diverged": a.diverged,
+            "tolerance": {"r4_rel": R4_REL_TOL, "kc_abs_deg": KC_ABS_TOL_DEG},
+            "failure_messages": a.failures.iter().map(|f| f.to_string()).collect::<Vec<_>>(),
+            "pass": pass,
+        }));
+    } else {
+        println!("{n} random designs (seed {seed}) across the box: {what}");
+        println!("{:<34} {:>14} {:>14}", "output", "max err", "p99 err");
+        for o in &a.outputs {
+            println!("{:<34} {:>14.3e} {:>14.3e}", o.name, o.max, o.p99);
+        }
+        println!(
+            "tolerances: r4 {R4_REL_TOL:e} relative, K&C angles {KC_ABS_TOL_DEG:e} deg (others \
+             relative, reported only)"
+        );
+        println!(
+            "compared {} of {n}; diverged in both {}; status mismatches {}",
+            a.compared, a.diverged, a.status_mismatches
+        );
+        for f in &a.failures {
+            println!("FAIL: {f}");
+        }
+        println!("{}", if pass { "PASS" } else { "FAIL" });
+    }
+    if pass {
+        Ok(())
+    } else {
+        let why: Vec<String> = a.failures.iter().map(|f| f.to_string()).collect();
+        Err(CliError::Failed(format!(
+            "verification failed ({what}): {}",
             why.join("; ")
         )))
     }

@@ -70,10 +70,18 @@ pub fn simulate_lanes<V: Simd>(
     let mut aux = Aux::<V>::default();
     let mut scratch = Aux::<V>::default();
     let mut live = cands.len().min(lanes);
+    // Whether every lane is at the same step (until a lane is refilled mid-batch): then the
+    // clock's values are the same for all and are formed once.
+    let mut lockstep = true;
     loop {
-        let road =
-            |steps: &[u32], frac: f64| V::from_fn(|l| m.road_position(steps[l] as f64 + frac));
-        rhs(m, &cand, road(&steps, 0.0), &y, &mut k1, &mut aux);
+        let road = |steps: &[u32], lockstep: bool, frac: f64| {
+            if lockstep {
+                V::splat(m.road_position(steps[0] as f64 + frac))
+            } else {
+                V::from_fn(|l| m.road_position(steps[l] as f64 + frac))
+            }
+        };
+        rhs(m, &cand, road(&steps, lockstep, 0.0), &y, &mut k1, &mut aux);
         let tests: [V::Mask; DIVERGENCE_TESTS] = divergence_tests(m, &y, &aux);
         stats.push(&aux);
         let mut bad = V::Mask::splat(false);
@@ -82,7 +90,12 @@ pub fn simulate_lanes<V: Simd>(
         }
         // Lanes whose candidate ends at this sample, diverged or at the last step.
         let mut ended = V::Mask::splat(false);
-        for l in 0..lanes {
+        let at_end = if lockstep {
+            steps[0] >= m.steps
+        } else {
+            steps.iter().any(|&s| s >= m.steps)
+        };
+        for l in (0..lanes).filter(|_| at_end || bad.any()) {
             let diverged = bad.lane(l);
             if !diverged && steps[l] < m.steps {
                 continue;
@@ -100,6 +113,8 @@ pub fn simulate_lanes<V: Simd>(
             }
         }
         if ended.any() {
+            // Ended lanes restart at step 0: in step with the rest only if all restart.
+            lockstep = ended.all();
             // Refill from the queue; with none left, copy a running lane's candidate.
             for l in 0..lanes {
                 if !ended.lane(l) {
@@ -128,7 +143,7 @@ pub fn simulate_lanes<V: Simd>(
                 return;
             }
         }
-        let (road_half, road_next) = (road(&steps, 0.5), road(&steps, 1.0));
+        let (road_half, road_next) = (road(&steps, lockstep, 0.5), road(&steps, lockstep, 1.0));
         for i in 0..N_STATE {
             tmp[i] = y[i] + half * k1[i];
         }
@@ -145,9 +160,12 @@ pub fn simulate_lanes<V: Simd>(
             acc[i] += sixth * (k1[i] + two * (k2[i] + k3[i]) + k4[i]);
         }
         // The fold of `integrate`, on each lane's own clock.
-        let mut fold = V::Mask::splat(false);
-        for l in 0..lanes {
-            fold.set_lane(l, (steps[l] + 1) % FOLD_STEPS == 0);
+        let folds = |s: u32| (s + 1) % FOLD_STEPS == 0;
+        let mut fold = V::Mask::splat(lockstep && folds(steps[0]));
+        if !lockstep {
+            for l in 0..lanes {
+                fold.set_lane(l, folds(steps[l]));
+            }
         }
         if fold.any() {
             for i in 0..N_STATE {

@@ -1,13 +1,15 @@
 //! Throughput measurements, candidates per second, with every ratio measured within one run:
-//! the CPU reference on one thread against all, and a GPU against the CPU reference.
+//! the CPU reference on one thread against all, the vector CPU backend against the reference,
+//! and a GPU against the CPU reference.
 
 use serde::Serialize;
 
 use super::row::{ResultRow, Source};
 use super::timed;
 use super::verify::agreement;
+use crate::backend::vector::lanes;
 use crate::backend::{
-    Backend, BackendError, CpuBackend, GpuBackend, NoProgress, Precision, Progress,
+    Backend, BackendError, CpuBackend, GpuBackend, NoProgress, Precision, Progress, VectorBackend,
 };
 use crate::model::{Design, Model};
 
@@ -56,6 +58,126 @@ pub fn cpu_thread_scaling(
         candidates_per_s_all_threads: all,
         rounds,
         ratio: all / one,
+    })
+}
+
+/// The vector CPU backend against the scalar reference: each on one thread, and the vector
+/// f64 backend on all threads. The first seven fields are those of [`ThreadScaling`], for the
+/// vector f64 backend (the default CPU path).
+#[derive(Clone, Debug, Serialize)]
+pub struct VectorScaling {
+    pub backend: &'static str,
+    pub n: usize,
+    pub threads: usize,
+    pub candidates_per_s_1_thread: f64,
+    pub candidates_per_s_all_threads: f64,
+    pub rounds: usize,
+    /// All threads over one, the vector f64 backend.
+    pub ratio: f64,
+    /// The instruction set the lanes ran in (`avx2` or `baseline`).
+    pub isa: &'static str,
+    pub lanes_f64: usize,
+    pub lanes_f32: usize,
+    /// One thread each, the best round of each.
+    pub reference_candidates_per_s_1_thread: f64,
+    pub vector_f64_candidates_per_s_1_thread: f64,
+    pub vector_f32_candidates_per_s_1_thread: f64,
+    /// Vector f64 / f32 over the scalar f64 reference, one thread each.
+    pub vector_f64_ratio: f64,
+    pub vector_f32_ratio: f64,
+    /// Designs whose vector f64 outcome is the reference's bit for bit, and the largest
+    /// relative difference of any output of any design.
+    pub vector_f64_bitwise_equal: usize,
+    pub vector_f64_max_rel_diff: f64,
+    /// Whether the f32 lanes agree with the reference within `verify`'s tolerances.
+    pub vector_f32_agrees: bool,
+}
+
+/// The largest relative difference between two outcomes' outputs (0 for the same divergence,
+/// infinite for different statuses).
+pub fn outcome_rel_diff(a: &crate::model::Outcome, b: &crate::model::Outcome) -> f64 {
+    match (a.outputs(), b.outputs()) {
+        (Some(x), Some(y)) => x
+            .numbers()
+            .iter()
+            .zip(y.numbers().iter())
+            .map(|((_, p), (_, q))| {
+                if p == q {
+                    0.0
+                } else {
+                    (p - q).abs() / p.abs().max(q.abs())
+                }
+            })
+            .fold(0.0, f64::max),
+        (None, None) if a == b => 0.0,
+        _ => f64::INFINITY,
+    }
+}
+
+/// Times the scalar reference and the vector backend in f64 and f32 on one thread, and the
+/// vector f64 backend on all threads, over `rounds` rounds that alternate them; the best
+/// round of each counts.
+pub fn cpu_vector_scaling(
+    model: &Model,
+    designs: &[Design],
+    rounds: usize,
+    progress: &dyn Fn(&str) -> Box<dyn Progress>,
+) -> Result<VectorScaling, BackendError> {
+    let mut reference = CpuBackend::new(Precision::F64);
+    let mut v64 = VectorBackend::new(Precision::F64);
+    let mut v32 = VectorBackend::new(Precision::F32);
+    let threads = rayon::current_num_threads();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .expect("a one-thread pool can be built");
+    let (mut r1, mut f64_1, mut f32_1, mut f64_all) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    let mut last = None;
+    for round in 1..=rounds {
+        let label = |what: &str| format!("{what}, 1 thread {round}/{rounds}");
+        let bar = progress(&label("reference f64"));
+        let r = pool.install(|| timed(&mut reference, model, designs, &*bar))?;
+        r1 = r1.max(r.candidates_per_s);
+        let bar = progress(&label("vector f64"));
+        let a = pool.install(|| timed(&mut v64, model, designs, &*bar))?;
+        f64_1 = f64_1.max(a.candidates_per_s);
+        let bar = progress(&label("vector f32"));
+        let b = pool.install(|| timed(&mut v32, model, designs, &*bar))?;
+        f32_1 = f32_1.max(b.candidates_per_s);
+        let label = format!("vector f64, {threads} threads {round}/{rounds}");
+        let all = timed(&mut v64, model, designs, &*progress(&label))?;
+        f64_all = f64_all.max(all.candidates_per_s);
+        last = Some((r, a, b));
+    }
+    let (r, a, b) = last.expect("at least one round");
+    let pairs = || r.evaluations.iter().zip(&a.evaluations);
+    let space = &model.params.design;
+    let rows = |bk: &dyn Backend, evals| ResultRow::batch(evals, space, &Source::of(bk));
+    let f32_agree = agreement(
+        &rows(&v32, &b.evaluations),
+        &rows(&reference, &r.evaluations),
+    );
+    Ok(VectorScaling {
+        backend: "cpu",
+        n: designs.len(),
+        threads,
+        candidates_per_s_1_thread: f64_1,
+        candidates_per_s_all_threads: f64_all,
+        rounds,
+        ratio: f64_all / f64_1,
+        isa: v64.isa.name(),
+        lanes_f64: lanes(Precision::F64),
+        lanes_f32: lanes(Precision::F32),
+        reference_candidates_per_s_1_thread: r1,
+        vector_f64_candidates_per_s_1_thread: f64_1,
+        vector_f32_candidates_per_s_1_thread: f32_1,
+        vector_f64_ratio: f64_1 / r1,
+        vector_f32_ratio: f32_1 / r1,
+        vector_f64_bitwise_equal: pairs().filter(|(x, y)| x == y).count(),
+        vector_f64_max_rel_diff: pairs()
+            .map(|(x, y)| outcome_rel_diff(&x.dynamic, &y.dynamic))
+            .fold(0.0, f64::max),
+        vector_f32_agrees: f32_agree.passes(),
     })
 }
 
