@@ -1,4 +1,5 @@
-//! The GPU backend beside the CPU one at batch sizes 256, 4096 and 65536, throughput in
+//! The GPU backend beside the CPU ones (the scalar reference and the f64 and f32 lanes) at
+//! batch sizes 256, 4096 and 65536, throughput in
 //! candidates per second (each a bump event plus the K&C criteria).
 //!
 //! A full event is 10,000 steps; to keep a run of this bench in minutes on a software adapter
@@ -8,7 +9,7 @@
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use silentblock::backend::gpu::{AdapterPolicy, GpuBackend};
-use silentblock::backend::{Backend, CpuBackend, NoProgress, Precision};
+use silentblock::backend::{Backend, CpuBackend, NoProgress, Precision, VectorBackend};
 use silentblock::model::{Model, Params};
 use silentblock::search::sample::uniform_log;
 
@@ -46,13 +47,22 @@ fn backends(c: &mut Criterion) {
         }
         Err(e) => eprintln!("no GPU adapter, GPU benches skipped: {e}"),
     }
-    let mut cpu = CpuBackend::new(Precision::F64);
-    for n in sizes(false) {
-        let designs = uniform_log(&m.params.design, n, 1);
-        g.throughput(Throughput::Elements(n as u64));
-        g.bench_function(format!("cpu_f64/{n}"), |b| {
-            b.iter(|| cpu.evaluate(&m, &designs, &NoProgress).unwrap())
-        });
+    let mut cpus: Vec<(&str, Box<dyn Backend>)> = vec![
+        (
+            "cpu_reference_f64",
+            Box::new(CpuBackend::new(Precision::F64)),
+        ),
+        ("cpu_f64x4", Box::new(VectorBackend::new(Precision::F64))),
+        ("cpu_f32x8", Box::new(VectorBackend::new(Precision::F32))),
+    ];
+    for (name, cpu) in &mut cpus {
+        for n in sizes(false) {
+            let designs = uniform_log(&m.params.design, n, 1);
+            g.throughput(Throughput::Elements(n as u64));
+            g.bench_function(format!("{name}/{n}"), |b| {
+                b.iter(|| cpu.evaluate(&m, &designs, &NoProgress).unwrap())
+            });
+        }
     }
     g.finish();
 }

@@ -1,7 +1,10 @@
-//! One bump event on one core (f64 reference and f32), and 1000 K&C evaluations; throughput
-//! in candidates per second.
+//! One bump event on one core (f64 reference and f32), the same event on SIMD lanes (a pack of
+//! candidates per instruction: f64x4 and f32x8 on AVX2, one lane on the baseline), and 1000
+//! K&C evaluations; throughput in candidates per second.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use silentblock::backend::Precision;
+use silentblock::backend::vector::{Isa, Lanes, lanes, run};
 use silentblock::model::dynamics::{Candidate, ModelT};
 use silentblock::model::event::simulate;
 use silentblock::model::kc::{self, DualBasis};
@@ -20,6 +23,41 @@ fn bump_event(c: &mut Criterion) {
     let m32 = ModelT::<f32>::new(&m);
     let c32 = Candidate::<f32>::new(&m, &d);
     g.bench_function("f32", |b| b.iter(|| simulate(&m32, &c32)));
+    g.finish();
+}
+
+/// One pack of random designs on one core: the event of `lanes` candidates at once.
+fn pack<T: Lanes>(
+    g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    isa: Isa,
+    name: &str,
+    lanes: usize,
+) {
+    let m = Model::paper();
+    let designs = uniform_log(&m.params.design, lanes, 1);
+    let mt = ModelT::<T>::new(&m);
+    let cands: Vec<_> = designs.iter().map(|d| Candidate::<T>::new(&m, d)).collect();
+    g.throughput(Throughput::Elements(lanes as u64));
+    g.bench_function(format!("{name}x{lanes}/{}", isa.name()), |b| {
+        b.iter(|| {
+            run::<T>(isa, &mt, &cands, &mut |_, o| {
+                std::hint::black_box(o);
+            })
+        })
+    });
+}
+
+fn bump_event_lanes(c: &mut Criterion) {
+    let mut g = c.benchmark_group("bump_event_lanes");
+    g.sample_size(20);
+    let mut isas = vec![Isa::Baseline];
+    if Isa::detect() == Isa::Avx2 {
+        isas.push(Isa::Avx2);
+    }
+    for isa in isas {
+        pack::<f64>(&mut g, isa, "f64", lanes(Precision::F64, isa));
+        pack::<f32>(&mut g, isa, "f32", lanes(Precision::F32, isa));
+    }
     g.finish();
 }
 
@@ -48,5 +86,5 @@ fn kc_1000(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bump_event, kc_1000);
+criterion_group!(benches, bump_event, bump_event_lanes, kc_1000);
 criterion_main!(benches);

@@ -12,9 +12,9 @@ use crate::model::dynamics::{Candidate, ModelT};
 use crate::model::kc::{self, DualBasis};
 use crate::model::lanes::simulate_lanes;
 use crate::model::real::Real;
+use crate::model::simd::Simd;
 #[cfg(target_arch = "x86_64")]
 use crate::model::simd::avx2;
-use crate::model::simd::{F32x8, F64x4, Simd};
 use crate::model::{Design, Model, Outcome};
 
 /// The instruction set the event loop runs in.
@@ -46,16 +46,27 @@ impl Isa {
     }
 }
 
-/// Lanes per pack of each precision.
-pub fn lanes(precision: Precision) -> usize {
+/// Lanes per pack of each precision in instruction set `isa`.
+pub fn lanes(precision: Precision, isa: Isa) -> usize {
     match precision {
-        Precision::F64 => F64x4::LANES,
-        Precision::F32 => F32x8::LANES,
+        Precision::F64 => run_lanes::<f64>(isa),
+        Precision::F32 => run_lanes::<f32>(isa),
     }
 }
 
-/// A float type with its packs: the portable one (arrays, for the baseline instruction set)
-/// and the AVX2 one (intrinsics), of the same lane count.
+fn run_lanes<T: Lanes>(isa: Isa) -> usize {
+    match isa {
+        #[cfg(target_arch = "x86_64")]
+        Isa::Avx2 => T::Avx2::LANES,
+        _ => T::Portable::LANES,
+    }
+}
+
+/// A float type with its packs: the AVX2 one (intrinsics, one 256-bit register) and the one
+/// for the baseline instruction set. On x86-64 without AVX2 that is the scalar itself, one
+/// lane through the same scheduler: SSE2's two f64 lanes measured only 1.3x the scalar
+/// reference, and each pack type compiled is minutes of build. Elsewhere (aarch64: NEON) it
+/// is the portable [`Pack`](crate::model::simd::Pack) of arrays that LLVM vectorizes.
 pub trait Lanes: Real {
     type Portable: Simd<Scalar = Self>;
     #[cfg(target_arch = "x86_64")]
@@ -63,24 +74,31 @@ pub trait Lanes: Real {
 }
 
 impl Lanes for f64 {
-    type Portable = F64x4;
+    #[cfg(target_arch = "x86_64")]
+    type Portable = f64;
+    #[cfg(not(target_arch = "x86_64"))]
+    type Portable = crate::model::simd::F64x4;
     #[cfg(target_arch = "x86_64")]
     type Avx2 = avx2::F64x4Avx;
 }
 
 impl Lanes for f32 {
-    type Portable = F32x8;
+    #[cfg(target_arch = "x86_64")]
+    type Portable = f32;
+    #[cfg(not(target_arch = "x86_64"))]
+    type Portable = crate::model::simd::F32x8;
     #[cfg(target_arch = "x86_64")]
     type Avx2 = avx2::F32x8Avx;
 }
 
-/// Runs `cands` on the lanes of `T`'s pack for the instruction set `isa`.
-fn run<T: Lanes>(
+/// Runs `cands` on the lanes of `T`'s pack for the instruction set `isa` and returns the
+/// samples the pack took (`model::lanes::simulate_lanes`).
+pub fn run<T: Lanes>(
     isa: Isa,
     m: &ModelT<T>,
     cands: &[Candidate<T>],
     finished: &mut dyn FnMut(usize, Outcome),
-) {
+) -> u64 {
     match isa {
         #[cfg(target_arch = "x86_64")]
         // SAFETY: `Isa::Avx2` is only detected where the CPU has AVX2 and FMA.
@@ -97,7 +115,7 @@ fn run_avx2<V: Simd>(
     m: &ModelT<V::Scalar>,
     cands: &[Candidate<V::Scalar>],
     finished: &mut dyn FnMut(usize, Outcome),
-) {
+) -> u64 {
     simulate_lanes::<V>(m, cands, finished)
 }
 
@@ -113,7 +131,7 @@ pub fn simulate_batch_lanes<T: Lanes>(
     let m = ModelT::<T>::new(model);
     let total = designs.len() as u64;
     let done = AtomicU64::new(0);
-    let lanes = T::Portable::LANES;
+    let lanes = run_lanes::<T>(isa);
     let tasks = rayon::current_num_threads() * 4;
     let chunk = designs.len().div_ceil(tasks).div_ceil(lanes).max(1) * lanes;
     let mut out: Vec<Option<Outcome>> = vec![None; designs.len()];
@@ -160,7 +178,7 @@ impl VectorBackend {
         format!(
             "{}x{} ({})",
             self.precision.name(),
-            lanes(self.precision),
+            lanes(self.precision, self.isa),
             self.isa.name()
         )
     }
@@ -183,11 +201,7 @@ impl Backend for VectorBackend {
     fn describe(&self) -> String {
         // Neither the thread count nor the instruction set: the text goes into every result
         // row, and the rows are the same whatever computed them.
-        format!(
-            "cpu (rayon, {}x{} lanes)",
-            self.precision.name(),
-            lanes(self.precision)
-        )
+        format!("cpu (rayon, {} lanes)", self.precision.name())
     }
 
     fn threads(&self) -> Option<usize> {

@@ -30,15 +30,17 @@ enum Slot {
 /// Runs the bump event of every candidate of `cands` on the lanes of `V` and passes each
 /// candidate's outcome to `finished` (its index in `cands`, in the order they end). Every lane's
 /// arithmetic is the scalar [`simulate`](super::event::simulate)'s, so the outcomes are the
-/// same bit for bit.
+/// same bit for bit. Returns how many samples the pack took (each is one right-hand side and,
+/// but for the last, one RK4 step): with lanes refilled at once, a batch of at most `LANES`
+/// healthy candidates takes steps + 1, one more per refill round.
 #[inline(always)]
 pub fn simulate_lanes<V: Simd>(
     m: &ModelT<V::Scalar>,
     cands: &[Candidate<V::Scalar>],
     mut finished: impl FnMut(usize, Outcome),
-) {
+) -> u64 {
     let Some(first) = cands.first() else {
-        return;
+        return 0;
     };
     let lanes = V::LANES;
     let zero = V::lit(0.0);
@@ -73,7 +75,9 @@ pub fn simulate_lanes<V: Simd>(
     // Whether every lane is at the same step (until a lane is refilled mid-batch): then the
     // clock's values are the same for all and are formed once.
     let mut lockstep = true;
+    let mut samples = 0u64;
     loop {
+        samples += 1;
         let road = |steps: &[u32], lockstep: bool, frac: f64| {
             if lockstep {
                 V::splat(m.road_position(steps[0] as f64 + frac))
@@ -140,7 +144,7 @@ pub fn simulate_lanes<V: Simd>(
                 }
             }
             if live == 0 {
-                return;
+                return samples;
             }
         }
         let (road_half, road_next) = (road(&steps, lockstep, 0.5), road(&steps, lockstep, 1.0));
@@ -188,59 +192,5 @@ pub fn simulate_lanes<V: Simd>(
                 *s += 1;
             }
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::model::event::simulate;
-    use crate::model::simd::{F32x8, F64x4};
-    use crate::model::{Design, Model};
-    use crate::search::sample::uniform_log;
-
-    fn bits(o: &Outcome) -> Vec<u64> {
-        match o {
-            Outcome::Ok(e) => e.numbers().iter().map(|(_, x)| x.to_bits()).collect(),
-            Outcome::Diverged(d) => vec![
-                u64::MAX,
-                d.step as u64,
-                d.reason.map_or(0, |r| r.code()) as u64,
-            ],
-        }
-    }
-
-    fn lanes<V: Simd>(model: &Model, designs: &[Design]) -> Vec<Outcome> {
-        let m = ModelT::<V::Scalar>::new(model);
-        let cands: Vec<_> = designs.iter().map(|d| Candidate::new(model, d)).collect();
-        let mut out = vec![None; cands.len()];
-        simulate_lanes::<V>(&m, &cands, |i, o| {
-            assert!(out[i].is_none(), "candidate {i} finished twice");
-            out[i] = Some(o);
-        });
-        out.into_iter()
-            .map(|o| o.expect("every candidate finishes"))
-            .collect()
-    }
-
-    #[test]
-    fn a_short_event_on_lanes_equals_the_scalar_bit_for_bit() {
-        let mut model = Model::paper();
-        model.params.event.steps = 300;
-        let mut designs = uniform_log(&model.params.design, 6, 3);
-        let mut nan = *designs[1].k();
-        nan[0] = f64::NAN;
-        designs.insert(2, Design::unchecked(nan));
-        let m64 = ModelT::<f64>::new(&model);
-        let m32 = ModelT::<f32>::new(&model);
-        let got = lanes::<F64x4>(&model, &designs);
-        let got32 = lanes::<F32x8>(&model, &designs);
-        for (i, d) in designs.iter().enumerate() {
-            let want = simulate(&m64, &Candidate::new(&model, d));
-            assert_eq!(bits(&got[i]), bits(&want), "f64 candidate {i}");
-            let want = simulate(&m32, &Candidate::new(&model, d));
-            assert_eq!(bits(&got32[i]), bits(&want), "f32 candidate {i}");
-        }
-        assert!(got[2].divergence().is_some());
     }
 }

@@ -999,6 +999,35 @@ mod tests {
     }
 
     #[test]
+    fn the_contact_edge_is_the_first_ray_without_deflection() {
+        let (_, t, _) = paper();
+        let c = t.centre();
+        let mut seen = std::collections::BTreeSet::new();
+        for i in 0..=400 {
+            // From 40 mm below the design height (every ray on a 0.316 m tire at 60 degrees
+            // touches below about -0.13 m) to past touchdown.
+            let z = -0.2 + 0.25 * i as f64 / 400.0;
+            let u = t.flat_contact_edge(z);
+            seen.insert(u);
+            // Rays from the edge outward touch nothing, the one inside touches.
+            for w in u..=c {
+                assert_eq!(t.flat_contact(c + w, z, 0.3).0, 0.0, "z {z}: ring {w}");
+            }
+            if u > 0 {
+                assert!(
+                    t.flat_contact(c + u - 1, z, 0.3).0 > 0.0,
+                    "z {z}: ring {}",
+                    u - 1
+                );
+            }
+            // The widened acos bound it replaces is never nearer the centre.
+            assert!(u <= t.contact_half_width(z, 0.0) || u == c + 1, "z {z}");
+        }
+        // Heights from every ray touching (c + 1) to none (0) were all met.
+        assert!(seen.contains(&0) && seen.contains(&(c + 1)) && seen.len() > 30);
+    }
+
+    #[test]
     fn flat_road_closed_form_equals_the_general_walk() {
         // Every hub height from deep compression to just touching, every vertical speed from
         // fast compression to a rebound fast enough to clamp the inner rays, in f64 and f32.

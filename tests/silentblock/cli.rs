@@ -98,6 +98,32 @@ fn bench_cpu_json_has_both_rates() {
     let all = v["candidates_per_s_all_threads"].as_f64().unwrap();
     assert!(one > 0.0 && all > 0.0);
     assert!(v["ratio"].as_f64().unwrap() > 0.0);
+    // The vector backend against the reference, measured in the same run.
+    let reference = v["reference_candidates_per_s_1_thread"].as_f64().unwrap();
+    for p in ["f64", "f32"] {
+        let rate = v[format!("vector_{p}_candidates_per_s_1_thread")]
+            .as_f64()
+            .unwrap();
+        let ratio = v[format!("vector_{p}_ratio")].as_f64().unwrap();
+        assert!((ratio - rate / reference).abs() < 1e-9 * ratio, "{p}: {v}");
+    }
+    assert_eq!(
+        one,
+        v["vector_f64_candidates_per_s_1_thread"].as_f64().unwrap()
+    );
+    assert_eq!(v["vector_f64_bitwise_equal"], 4);
+    assert_eq!(v["vector_f32_agrees"], true);
+}
+
+#[test]
+fn verify_the_f32_lanes_against_the_reference() {
+    let v = json(&["verify", "--backend", "cpu-f32", "--n", "16", "--json"]);
+    assert_eq!(v["pass"], true, "{v}");
+    assert_eq!(v["compared"], 16);
+    assert!(v["r4_max_rel_err"].as_f64().unwrap() < 1e-4);
+    // The reference can't be verified against itself.
+    let out = run(&["verify", "--backend", "cpu-reference", "--n", "4"]);
+    assert_eq!(out.status.code(), Some(2));
 }
 
 /// Runs a command that must be refused as bad input: exit code 2, a message naming `needles`,
