@@ -164,11 +164,11 @@ pub fn simulate_lanes<V: Simd>(
             acc[i] += sixth * (k1[i] + two * (k2[i] + k3[i]) + k4[i]);
         }
         // The fold of `integrate`, on each lane's own clock.
-        let folds = |s: u32| (s + 1) % FOLD_STEPS == 0;
+        let folds = |s: u32| (s + 1).is_multiple_of(FOLD_STEPS);
         let mut fold = V::Mask::splat(lockstep && folds(steps[0]));
         if !lockstep {
-            for l in 0..lanes {
-                fold.set_lane(l, folds(steps[l]));
+            for (l, &s) in steps.iter().enumerate() {
+                fold.set_lane(l, folds(s));
             }
         }
         if fold.any() {

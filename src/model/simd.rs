@@ -384,16 +384,16 @@ impl<T: Lane, const N: usize> Pack<T, N> {
     #[inline(always)]
     fn zip(self, o: Self, f: impl Fn(T, T) -> T) -> Self {
         let mut r = self.0;
-        for i in 0..N {
-            r[i] = f(r[i], o.0[i]);
+        for (x, y) in r.iter_mut().zip(o.0) {
+            *x = f(*x, y);
         }
         Pack(r)
     }
     #[inline(always)]
     fn test(self, o: Self, f: impl Fn(T, T) -> bool) -> Lanes<T::Bits, N> {
         let mut r = [T::Bits::CLEAR; N];
-        for i in 0..N {
-            r[i] = if f(self.0[i], o.0[i]) {
+        for (m, (&a, &b)) in r.iter_mut().zip(self.0.iter().zip(&o.0)) {
+            *m = if f(a, b) {
                 T::Bits::SET
             } else {
                 T::Bits::CLEAR
@@ -464,9 +464,9 @@ impl<T: Lane, const N: usize> Simd for Pack<T, N> {
     #[inline(always)]
     fn select(m: Self::Mask, a: Self, b: Self) -> Self {
         let mut r = b.0;
-        for i in 0..N {
-            let (a, b) = (a.0[i].to_lane_bits(), b.0[i].to_lane_bits());
-            r[i] = T::from_lane_bits((a & m.0[i]) | (b & !m.0[i]));
+        for ((x, a), m) in r.iter_mut().zip(a.0).zip(m.0) {
+            let (a, b) = (a.to_lane_bits(), x.to_lane_bits());
+            *x = T::from_lane_bits((a & m) | (b & !m));
         }
         Pack(r)
     }
