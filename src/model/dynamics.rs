@@ -461,8 +461,15 @@ pub fn rhs<V: Simd>(
     let mut force = V3::zero();
     let mut moment = V3::zero();
     let mut s_d_rate = zero;
-    for j in 0..6 {
-        let el = element(m, cand, j, &rm, body, q, v_body, v_b, omega, s_d);
+    // All six first, then their sums in order: written out so that the elements' independent
+    // chains of divisions and square roots are in flight together.
+    macro_rules! el {
+        ($j:literal) => {
+            element(m, cand, $j, &rm, body, q, v_body, v_b, omega, s_d)
+        };
+    }
+    let el = [el!(0), el!(1), el!(2), el!(3), el!(4), el!(5)];
+    for (j, el) in el.iter().enumerate() {
         force += el.force;
         moment += el.moment;
         aux.ext[j] = el.extension;
