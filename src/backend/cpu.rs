@@ -8,7 +8,6 @@ use rayon::prelude::*;
 use super::{Backend, BackendError, Evaluation, Precision, Progress};
 use crate::model::dynamics::{Candidate, ModelT};
 use crate::model::event::simulate;
-use crate::model::kc::{self, DualBasis};
 use crate::model::real::Real;
 use crate::model::{Design, Model, Outcome};
 
@@ -65,29 +64,11 @@ impl Backend for CpuBackend {
         designs: &[Design],
         progress: &dyn Progress,
     ) -> Result<Vec<Evaluation>, BackendError> {
-        let (dynamic, kc) = match self.precision {
-            Precision::F64 => (
-                simulate_batch::<f64>(model, designs, progress),
-                super::kc_batch(model, designs),
-            ),
-            Precision::F32 => {
-                let basis = DualBasis::new(model).ok_or(BackendError::DependentLines)?;
-                let kc = designs
-                    .iter()
-                    .map(|d| kc::from_dual(model, &basis.solve::<f32>(&d.k().map(|k| k as f32))))
-                    .collect();
-                (simulate_batch::<f32>(model, designs, progress), kc)
-            }
+        let kc = super::kc_batch_in(model, designs, self.precision)?;
+        let dynamic = match self.precision {
+            Precision::F64 => simulate_batch::<f64>(model, designs, progress),
+            Precision::F32 => simulate_batch::<f32>(model, designs, progress),
         };
-        Ok(designs
-            .iter()
-            .zip(kc)
-            .zip(dynamic)
-            .map(|((d, kc), o)| Evaluation {
-                design: *d,
-                kc,
-                dynamic: o,
-            })
-            .collect())
+        Ok(Evaluation::zip(designs, kc, dynamic))
     }
 }

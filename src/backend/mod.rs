@@ -21,6 +21,20 @@ pub struct Evaluation {
 }
 
 impl Evaluation {
+    /// The evaluations of `designs`, in order, from their K&C results and event outcomes.
+    pub fn zip(designs: &[Design], kc: Vec<KcResult>, dynamic: Vec<Outcome>) -> Vec<Self> {
+        designs
+            .iter()
+            .zip(kc)
+            .zip(dynamic)
+            .map(|((d, kc), o)| Evaluation {
+                design: *d,
+                kc,
+                dynamic: o,
+            })
+            .collect()
+    }
+
     /// The criteria vector r = [r1, r2, r3, r4, r5] (deg^2, deg^2, deg^2, (m/s^2)^2, deg^2);
     /// None for a candidate whose event diverged or whose K&C solve failed, so a failed
     /// candidate never enters an optimizer or a statistic as a number.
@@ -145,4 +159,23 @@ pub fn select(choice: BackendChoice) -> Result<Box<dyn Backend>, GpuError> {
 pub fn kc_batch(model: &Model, designs: &[Design]) -> Vec<KcResult> {
     use rayon::prelude::*;
     designs.par_iter().map(|d| kc::evaluate(model, d)).collect()
+}
+
+/// K&C criteria of a batch on the CPU in `precision`: f64 as [`kc_batch`], f32 by the
+/// kernel's dual basis in f32 (the CPU backends' mirror of the kernel).
+pub fn kc_batch_in(
+    model: &Model,
+    designs: &[Design],
+    precision: Precision,
+) -> Result<Vec<KcResult>, BackendError> {
+    match precision {
+        Precision::F64 => Ok(kc_batch(model, designs)),
+        Precision::F32 => {
+            let basis = kc::DualBasis::new(model).ok_or(BackendError::DependentLines)?;
+            Ok(designs
+                .iter()
+                .map(|d| kc::from_dual(model, &basis.solve::<f32>(&d.k().map(|k| k as f32))))
+                .collect())
+        }
+    }
 }

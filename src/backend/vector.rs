@@ -9,7 +9,6 @@ use rayon::prelude::*;
 
 use super::{Backend, BackendError, Evaluation, Precision, Progress};
 use crate::model::dynamics::{Candidate, ModelT};
-use crate::model::kc::{self, DualBasis};
 use crate::model::lanes::simulate_lanes;
 use crate::model::real::Real;
 use crate::model::simd::Simd;
@@ -218,26 +217,8 @@ impl Backend for VectorBackend {
         designs: &[Design],
         progress: &dyn Progress,
     ) -> Result<Vec<Evaluation>, BackendError> {
-        let kc = match self.precision {
-            Precision::F64 => super::kc_batch(model, designs),
-            Precision::F32 => {
-                let basis = DualBasis::new(model).ok_or(BackendError::DependentLines)?;
-                designs
-                    .iter()
-                    .map(|d| kc::from_dual(model, &basis.solve::<f32>(&d.k().map(|k| k as f32))))
-                    .collect()
-            }
-        };
+        let kc = super::kc_batch_in(model, designs, self.precision)?;
         let dynamic = self.simulate(model, designs, progress);
-        Ok(designs
-            .iter()
-            .zip(kc)
-            .zip(dynamic)
-            .map(|((d, kc), o)| Evaluation {
-                design: *d,
-                kc,
-                dynamic: o,
-            })
-            .collect())
+        Ok(Evaluation::zip(designs, kc, dynamic))
     }
 }

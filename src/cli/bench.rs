@@ -49,7 +49,10 @@ pub(super) fn run(
             );
             println!(
                 "vector f64x{}, {} threads     {:>10.1} candidates/s   x{:.3} one thread",
-                s.lanes_f64, s.threads, s.candidates_per_s_all_threads, s.ratio
+                s.lanes_f64,
+                s.scaling.threads,
+                s.scaling.candidates_per_s_all_threads,
+                s.scaling.ratio
             );
             println!(
                 "vector f64 equals the reference for {} of {n} designs (largest relative \

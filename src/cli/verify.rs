@@ -95,28 +95,9 @@ pub(super) fn run(
                 other(&v.cpu_f32_vs_cpu_f64)
             );
         }
-        println!(
-            "tolerances: r4 {R4_REL_TOL:e} relative, K&C angles {KC_ABS_TOL_DEG:e} deg (others \
-             relative, reported only)"
-        );
-        println!(
-            "compared {} of {n}; diverged in both {}; status mismatches {}",
-            a.compared, a.diverged, a.status_mismatches
-        );
-        for f in &a.failures {
-            println!("FAIL: {f}");
-        }
-        println!("{}", if pass { "PASS" } else { "FAIL" });
+        print_verdict(a, n);
     }
-    if pass {
-        Ok(())
-    } else {
-        let why: Vec<String> = a.failures.iter().map(|f| f.to_string()).collect();
-        Err(CliError::Failed(format!(
-            "verification failed: {}",
-            why.join("; ")
-        )))
-    }
+    verdict(a, "verification failed")
 }
 
 /// `verify --backend cpu|cpu-f32`: the vector backend's lanes against the scalar reference,
@@ -165,26 +146,33 @@ fn lanes(
         for o in &a.outputs {
             println!("{:<34} {:>14.3e} {:>14.3e}", o.name, o.max, o.p99);
         }
-        println!(
-            "tolerances: r4 {R4_REL_TOL:e} relative, K&C angles {KC_ABS_TOL_DEG:e} deg (others \
-             relative, reported only)"
-        );
-        println!(
-            "compared {} of {n}; diverged in both {}; status mismatches {}",
-            a.compared, a.diverged, a.status_mismatches
-        );
-        for f in &a.failures {
-            println!("FAIL: {f}");
-        }
-        println!("{}", if pass { "PASS" } else { "FAIL" });
+        print_verdict(&a, n);
     }
-    if pass {
+    verdict(&a, &format!("verification failed ({what})"))
+}
+
+/// The tolerances, the counts, each failure and PASS or FAIL, after a comparison's table.
+fn print_verdict(a: &Agreement, n: usize) {
+    println!(
+        "tolerances: r4 {R4_REL_TOL:e} relative, K&C angles {KC_ABS_TOL_DEG:e} deg (others \
+         relative, reported only)"
+    );
+    println!(
+        "compared {} of {n}; diverged in both {}; status mismatches {}",
+        a.compared, a.diverged, a.status_mismatches
+    );
+    for f in &a.failures {
+        println!("FAIL: {f}");
+    }
+    println!("{}", if a.passes() { "PASS" } else { "FAIL" });
+}
+
+/// Ok where the comparison passes, else the failure with every reason after `what`.
+fn verdict(a: &Agreement, what: &str) -> Result<(), CliError> {
+    if a.passes() {
         Ok(())
     } else {
         let why: Vec<String> = a.failures.iter().map(|f| f.to_string()).collect();
-        Err(CliError::Failed(format!(
-            "verification failed ({what}): {}",
-            why.join("; ")
-        )))
+        Err(CliError::Failed(format!("{what}: {}", why.join("; "))))
     }
 }

@@ -99,7 +99,9 @@ pub fn simulate_lanes<V: Simd>(
         } else {
             steps.iter().any(|&s| s >= m.steps)
         };
-        for l in (0..lanes).filter(|_| at_end || bad.any()) {
+        // (Most samples end nothing: then no lane is looked at.)
+        let lanes_to_check = if at_end || bad.any() { lanes } else { 0 };
+        for l in 0..lanes_to_check {
             let diverged = bad.lane(l);
             if !diverged && steps[l] < m.steps {
                 continue;

@@ -26,6 +26,14 @@ pub struct ThreadScaling {
     pub ratio: f64,
 }
 
+/// A rayon pool of one thread, for the one-thread rates.
+fn one_thread() -> rayon::ThreadPool {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .expect("a one-thread pool can be built")
+}
+
 /// Thread scaling of the CPU f64 reference over `rounds` rounds that alternate one thread and
 /// all, so that load from elsewhere on a shared machine hits both alike; the best round of
 /// each counts. `progress` gives a sink per timed run by name.
@@ -37,10 +45,7 @@ pub fn cpu_thread_scaling(
 ) -> Result<ThreadScaling, BackendError> {
     let mut cpu = CpuBackend::new(Precision::F64);
     let threads = rayon::current_num_threads();
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(1)
-        .build()
-        .expect("a one-thread pool can be built");
+    let pool = one_thread();
     let (mut one, mut all) = (0.0f64, 0.0f64);
     for round in 1..=rounds {
         let bar = progress(&format!("1 thread {round}/{rounds}"));
@@ -62,18 +67,12 @@ pub fn cpu_thread_scaling(
 }
 
 /// The vector CPU backend against the scalar reference: each on one thread, and the vector
-/// f64 backend on all threads. The first seven fields are those of [`ThreadScaling`], for the
+/// f64 backend on all threads. Its JSON starts with the fields of [`ThreadScaling`], for the
 /// vector f64 backend (the default CPU path).
 #[derive(Clone, Debug, Serialize)]
 pub struct VectorScaling {
-    pub backend: &'static str,
-    pub n: usize,
-    pub threads: usize,
-    pub candidates_per_s_1_thread: f64,
-    pub candidates_per_s_all_threads: f64,
-    pub rounds: usize,
-    /// All threads over one, the vector f64 backend.
-    pub ratio: f64,
+    #[serde(flatten)]
+    pub scaling: ThreadScaling,
     /// The instruction set the lanes ran in (`avx2` or `baseline`).
     pub isa: &'static str,
     pub lanes_f64: usize,
@@ -127,10 +126,7 @@ pub fn cpu_vector_scaling(
     let mut v64 = VectorBackend::new(Precision::F64);
     let mut v32 = VectorBackend::new(Precision::F32);
     let threads = rayon::current_num_threads();
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(1)
-        .build()
-        .expect("a one-thread pool can be built");
+    let pool = one_thread();
     let (mut r1, mut f64_1, mut f32_1, mut f64_all) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
     let mut last = None;
     for round in 1..=rounds {
@@ -158,13 +154,15 @@ pub fn cpu_vector_scaling(
         &rows(&reference, &r.evaluations),
     );
     Ok(VectorScaling {
-        backend: "cpu",
-        n: designs.len(),
-        threads,
-        candidates_per_s_1_thread: f64_1,
-        candidates_per_s_all_threads: f64_all,
-        rounds,
-        ratio: f64_all / f64_1,
+        scaling: ThreadScaling {
+            backend: "cpu",
+            n: designs.len(),
+            threads,
+            candidates_per_s_1_thread: f64_1,
+            candidates_per_s_all_threads: f64_all,
+            rounds,
+            ratio: f64_all / f64_1,
+        },
         isa: v64.isa.name(),
         lanes_f64: lanes(Precision::F64, v64.isa),
         lanes_f32: lanes(Precision::F32, v32.isa),
