@@ -64,13 +64,9 @@ pub fn simulate_lanes<V: Simd>(
     let mut y: State<V> = [zero; N_STATE];
     let mut base = y;
     let mut acc = y;
-    let mut k1 = y;
-    let mut k2 = y;
-    let mut k3 = y;
-    let mut k4 = y;
+    let mut ks = [y; 4];
     let mut tmp = y;
     let mut aux = Aux::<V>::default();
-    let mut scratch = Aux::<V>::default();
     let mut live = cands.len().min(lanes);
     // Whether every lane is at the same step (until a lane is refilled mid-batch): then the
     // clock's values are the same for all and are formed once.
@@ -85,83 +81,93 @@ pub fn simulate_lanes<V: Simd>(
                 V::from_fn(|l| m.road_position(steps[l] as f64 + frac))
             }
         };
-        rhs(m, &cand, road(&steps, lockstep, 0.0), &y, &mut k1, &mut aux);
-        let tests: [V::Mask; DIVERGENCE_TESTS] = divergence_tests(m, &y, &aux);
-        stats.push(&aux);
-        let mut bad = V::Mask::splat(false);
-        for t in &tests {
-            bad = bad | *t;
-        }
-        // Lanes whose candidate ends at this sample, diverged or at the last step.
         let mut ended = V::Mask::splat(false);
-        let at_end = if lockstep {
-            steps[0] >= m.steps
-        } else {
-            steps.iter().any(|&s| s >= m.steps)
-        };
-        // (Most samples end nothing: then no lane is looked at.)
-        let lanes_to_check = if at_end || bad.any() { lanes } else { 0 };
-        for l in 0..lanes_to_check {
-            let diverged = bad.lane(l);
-            if !diverged && steps[l] < m.steps {
+        let (mut road_half, mut road_next) = (zero, zero);
+        // The four right-hand sides of the step in one loop, so that the pack's code holds
+        // one copy of `rhs`: the first, at the sample itself, is also the sample's.
+        for stage in 0..4 {
+            let road_x = match stage {
+                0 => {
+                    tmp = y;
+                    road(&steps, lockstep, 0.0)
+                }
+                _ => {
+                    let h = if stage < 3 { half } else { dt };
+                    for i in 0..N_STATE {
+                        tmp[i] = y[i] + h * ks[stage - 1][i];
+                    }
+                    if stage < 3 { road_half } else { road_next }
+                }
+            };
+            rhs(m, &cand, road_x, &tmp, &mut ks[stage], &mut aux);
+            if stage > 0 {
                 continue;
             }
-            ended.set_lane(l, true);
-            if let Slot::Runs(i) = slots[l] {
-                let out = if diverged {
-                    Outcome::Diverged(Divergence::from_code(steps[l], first_failure(&tests, l)))
-                } else {
-                    Outcome::Ok(stats.lane(l).finish())
-                };
-                finished(i, out);
-                slots[l] = Slot::Free;
-                live -= 1;
+            let tests: [V::Mask; DIVERGENCE_TESTS] = divergence_tests(m, &y, &aux);
+            stats.push(&aux);
+            let mut bad = V::Mask::splat(false);
+            for t in &tests {
+                bad = bad | *t;
             }
-        }
-        if ended.any() {
-            // Ended lanes restart at step 0: in step with the rest only if all restart.
-            lockstep = ended.all();
-            // Refill from the queue; with none left, copy a running lane's candidate.
-            for l in 0..lanes {
-                if !ended.lane(l) {
+            // Lanes whose candidate ends at this sample, diverged or at the last step.
+            let at_end = if lockstep {
+                steps[0] >= m.steps
+            } else {
+                steps.iter().any(|&s| s >= m.steps)
+            };
+            // (Most samples end nothing: then no lane is looked at.)
+            let lanes_to_check = if at_end || bad.any() { lanes } else { 0 };
+            for l in 0..lanes_to_check {
+                let diverged = bad.lane(l);
+                if !diverged && steps[l] < m.steps {
                     continue;
                 }
-                if queued < cands.len() {
-                    cand.set_lane(l, &cands[queued]);
-                    slots[l] = Slot::Runs(queued);
-                    queued += 1;
-                    live += 1;
-                } else if let Some(donor) = slots.iter().position(|s| *s != Slot::Free) {
-                    let Slot::Runs(i) = slots[donor] else {
-                        unreachable!("a running lane")
+                ended.set_lane(l, true);
+                if let Slot::Runs(i) = slots[l] {
+                    let out = if diverged {
+                        Outcome::Diverged(Divergence::from_code(steps[l], first_failure(&tests, l)))
+                    } else {
+                        Outcome::Ok(stats.lane(l).finish())
                     };
-                    cand.set_lane(l, &cands[i]);
+                    finished(i, out);
+                    slots[l] = Slot::Free;
+                    live -= 1;
                 }
-                steps[l] = 0;
-                stats.set_lane(l, &fresh);
-                for x in [&mut y, &mut base, &mut acc, &mut k1] {
-                    for v in x.iter_mut() {
-                        v.set_lane(l, <V::Scalar as Real>::c(0.0));
+            }
+            if ended.any() {
+                // Ended lanes restart at step 0: in step with the rest only if all restart.
+                lockstep = ended.all();
+                // Refill from the queue; with none left, copy a running lane's candidate.
+                for l in 0..lanes {
+                    if !ended.lane(l) {
+                        continue;
+                    }
+                    if queued < cands.len() {
+                        cand.set_lane(l, &cands[queued]);
+                        slots[l] = Slot::Runs(queued);
+                        queued += 1;
+                        live += 1;
+                    } else if let Some(donor) = slots.iter().position(|s| *s != Slot::Free) {
+                        let Slot::Runs(i) = slots[donor] else {
+                            unreachable!("a running lane")
+                        };
+                        cand.set_lane(l, &cands[i]);
+                    }
+                    steps[l] = 0;
+                    stats.set_lane(l, &fresh);
+                    for x in [&mut y, &mut base, &mut acc, &mut ks[0]] {
+                        for v in x.iter_mut() {
+                            v.set_lane(l, <V::Scalar as Real>::c(0.0));
+                        }
                     }
                 }
+                if live == 0 {
+                    return samples;
+                }
             }
-            if live == 0 {
-                return samples;
-            }
+            (road_half, road_next) = (road(&steps, lockstep, 0.5), road(&steps, lockstep, 1.0));
         }
-        let (road_half, road_next) = (road(&steps, lockstep, 0.5), road(&steps, lockstep, 1.0));
-        for i in 0..N_STATE {
-            tmp[i] = y[i] + half * k1[i];
-        }
-        rhs(m, &cand, road_half, &tmp, &mut k2, &mut scratch);
-        for i in 0..N_STATE {
-            tmp[i] = y[i] + half * k2[i];
-        }
-        rhs(m, &cand, road_half, &tmp, &mut k3, &mut scratch);
-        for i in 0..N_STATE {
-            tmp[i] = y[i] + dt * k3[i];
-        }
-        rhs(m, &cand, road_next, &tmp, &mut k4, &mut scratch);
+        let [k1, k2, k3, k4] = &ks;
         for i in 0..N_STATE {
             acc[i] += sixth * (k1[i] + two * (k2[i] + k3[i]) + k4[i]);
         }

@@ -116,6 +116,20 @@ pub trait Simd:
     /// The least / greatest lane (`Float::min` / `max` over the lanes).
     fn reduce_min(self) -> Self::Scalar;
     fn reduce_max(self) -> Self::Scalar;
+
+    /// `simd_min` against an `o` that is a number (never NaN): a NaN lane of `self` takes `o`
+    /// either way, and the two may differ only in the sign of a zero against a zero. On AVX
+    /// it is one `vminp` (self < o ? self : o), where `simd_min` needs a NaN test of `o` too;
+    /// elsewhere it is `simd_min`.
+    #[inline(always)]
+    fn min_num(self, o: Self) -> Self {
+        self.simd_min(o)
+    }
+    /// `simd_max` against an `o` that is a number; see [`Simd::min_num`].
+    #[inline(always)]
+    fn max_num(self, o: Self) -> Self {
+        self.simd_max(o)
+    }
 }
 
 /// `branch!(V, m, then, otherwise)`: `then` in the lanes of the pack type `V` where mask `m`

@@ -364,7 +364,7 @@ impl<T: Real> TireT<T> {
         let zero = V::lit(0.0);
         let c = self.centre();
         let contact = |u: usize| self.ring_contact(u, hub_z, hub_vz);
-        let damped_vz = s(self.beta_t) * hub_vz.simd_max(zero);
+        let damped_vz = s(self.beta_t) * hub_vz.max_num(zero);
         let mut fz = zero;
         let mut done = V::Mask::splat(false);
         let mut u = self.flat_contact_edge(hub_z.reduce_min()).min(c);
@@ -537,7 +537,7 @@ impl<T: Real> TireT<T> {
     /// The contact ramp c = min(1, delta / delta_s).
     #[inline(always)]
     pub fn ramp<V: Simd<Scalar = T>>(&self, delta: V) -> V {
-        (delta * V::splat(self.inv_ramp)).simd_min(V::lit(1.0))
+        (delta * V::splat(self.inv_ramp)).min_num(V::lit(1.0))
     }
 
     /// Deflection and damped rate of ray j on the flat road, without cancellation in f32:
@@ -564,7 +564,7 @@ impl<T: Real> TireT<T> {
         let two = V::lit(2.0);
         let spring = k_r * cur.0 + k_ir * (two * cur.0 - prev.0 - next.0);
         let damper = k_r * cur.1 + k_ir * (two * cur.1 - prev.1 - next.1);
-        let f = (spring + self.ramp(cur.0) * V::splat(self.beta_t) * damper).simd_max(zero);
+        let f = (spring + self.ramp(cur.0) * V::splat(self.beta_t) * damper).max_num(zero);
         V::select(cur.0.simd_gt(zero), f, zero)
     }
 

@@ -263,6 +263,15 @@ macro_rules! avx_pack {
                 Self::select(o.is_nan(), self, m)
             }
             #[inline(always)]
+            fn min_num(self, o: Self) -> Self {
+                // vminp: self < o ? self : o, lane by lane.
+                unsafe { $pack(avx_pack!(@op min, $sfx)(self.0, o.0)) }
+            }
+            #[inline(always)]
+            fn max_num(self, o: Self) -> Self {
+                unsafe { $pack(avx_pack!(@op max, $sfx)(self.0, o.0)) }
+            }
+            #[inline(always)]
             fn reduce_min(self) -> $t {
                 let lanes = self.to_array();
                 lanes.iter().fold(lanes[0], |a, &b| a.min(b))
