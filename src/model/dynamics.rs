@@ -371,7 +371,17 @@ pub fn tire_force<V: Simd>(
     let near = px.simd_gt(V::splat(road.near[0])) & px.simd_lt(V::splat(road.near[1]));
     let flat = tp.flat_road_force(hub[1], hub_vel[1]);
     let zero = V::lit(0.0);
-    if !near.any() {
+    // Near the bump in a few per cent of the steps. On packs its code is marked cold, which
+    // keeps it out of the hot path and leaves the register allocator the flat road's: 3 %
+    // fewer instructions per pack event. On a scalar the same hint made the reference's code
+    // 3 % longer, so there it is left out.
+    let far = !near.any();
+    if V::LANES > 1 {
+        if far {
+            return [zero, flat];
+        }
+        std::hint::cold_path();
+    } else if far {
         return [zero, flat];
     }
     let [fx, fz] = tp.bump_correction(road, hub, hub_vel, px, near);

@@ -116,7 +116,12 @@ pub fn simulate_lanes<V: Simd>(
                 steps.iter().any(|&s| s >= m.steps)
             };
             // (Most samples end nothing: then no lane is looked at.)
-            let lanes_to_check = if at_end || bad.any() { lanes } else { 0 };
+            let lanes_to_check = if at_end || bad.any() {
+                std::hint::cold_path();
+                lanes
+            } else {
+                0
+            };
             for l in 0..lanes_to_check {
                 let diverged = bad.lane(l);
                 if !diverged && steps[l] < m.steps {
@@ -135,6 +140,7 @@ pub fn simulate_lanes<V: Simd>(
                 }
             }
             if ended.any() {
+                std::hint::cold_path();
                 // Ended lanes restart at step 0: in step with the rest only if all restart.
                 lockstep = ended.all();
                 // Refill from the queue; with none left, copy a running lane's candidate.
@@ -180,6 +186,7 @@ pub fn simulate_lanes<V: Simd>(
             }
         }
         if fold.any() {
+            std::hint::cold_path();
             for i in 0..N_STATE {
                 base[i] = V::select(fold, base[i] + acc[i], base[i]);
                 acc[i] = V::select(fold, zero, acc[i]);

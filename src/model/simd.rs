@@ -144,6 +144,9 @@ macro_rules! branch {
         } else if !$crate::model::simd::Mask::any(m) {
             $otherwise
         } else {
+            // Lanes that disagree (never on a scalar): rarer than either side, so kept out of
+            // the hot path.
+            ::std::hint::cold_path();
             <$v as $crate::model::simd::Simd>::select(m, $then, $otherwise)
         }
     }};
