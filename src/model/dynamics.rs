@@ -258,16 +258,41 @@ fn set3<T: Simd>(y: &mut State<T>, i: usize, v: V3<T>) {
 /// sin(x)/x, from its series below `T::SINC_SERIES_BELOW` (the kernel's `sinc`).
 #[inline(always)]
 pub fn sinc<V: Simd>(x: V) -> V {
+    sinc_series_or_sin(x, sinc_quotients(x * x))
+}
+
+/// The series' quotients x^2/6, x^2/20, x^2/42, x^2/72 of [`sinc`].
+#[inline(always)]
+fn sinc_quotients<V: Simd>(x2: V) -> [V; 4] {
+    [6.0, 20.0, 42.0, 72.0].map(|d| x2 / V::lit(d))
+}
+
+/// [`sinc`] of x, given its series' quotients.
+#[inline(always)]
+fn sinc_series_or_sin<V: Simd>(x: V, q: [V; 4]) -> V {
     let small = x.simd_lt(V::lit(V::Scalar::SINC_SERIES_BELOW));
-    let (c, one) = (V::lit, V::lit(1.0));
+    let one = V::lit(1.0);
     branch!(
         V,
         small,
-        {
-            let x2 = x * x;
-            one - x2 / c(6.0) * (one - x2 / c(20.0) * (one - x2 / c(42.0) * (one - x2 / c(72.0))))
-        },
+        one - q[0] * (one - q[1] * (one - q[2] * (one - q[3]))),
         x.simd_sin() / x
+    )
+}
+
+/// [`sinc`] of x and of x/2, bit for bit, with the four divisions of one series: x/2 is exact,
+/// so (x/2)^2 = x^2/4 and each quotient of the half angle is the full angle's times 1/4, also
+/// exactly (scaling by a power of two commutes with rounding; only below 1e-150 rad, where
+/// every term vanishes against 1, could an underflow tell the two apart). On the carrier's
+/// small angles this halves the divisions at the head of every right-hand side's longest chain.
+#[inline(always)]
+pub fn sinc_and_half<V: Simd>(x: V) -> (V, V) {
+    let q = sinc_quotients(x * x);
+    let quarter = V::lit(0.25);
+    let half = x * V::lit(0.5);
+    (
+        sinc_series_or_sin(x, q),
+        sinc_series_or_sin(half, q.map(|v| v * quarter)),
     )
 }
 
@@ -276,8 +301,7 @@ pub fn sinc<V: Simd>(x: V) -> V {
 #[inline(always)]
 pub fn rotation_minus_identity<V: Simd>(th: V3<V>) -> M3<V> {
     let t = th.norm2().simd_sqrt();
-    let a = sinc(t);
-    let h = sinc(t * V::lit(0.5));
+    let (a, h) = sinc_and_half(t);
     let b = V::lit(0.5) * h * h;
     let (x, y, z) = (th.x, th.y, th.z);
     M3 {
