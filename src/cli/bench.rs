@@ -2,7 +2,7 @@
 
 use super::{CliError, Inputs, bars};
 use crate::backend::{Backend, BackendChoice, GpuBackend};
-use crate::run::bench::{cpu_thread_scaling, cpu_vector_scaling, gpu_vs_cpu};
+use crate::run::bench::{SLICE, cpu_thread_scaling, cpu_vector_scaling, gpu_vs_cpu};
 use crate::search::sample::uniform_log;
 
 pub(super) fn run(
@@ -32,7 +32,8 @@ pub(super) fn run(
             json(&s);
         } else {
             println!(
-                "cpu, {n} designs, best of {rounds} alternating rounds, lanes in {}",
+                "cpu, {n} designs, {rounds} rounds, lanes in {}; rates and ratios: the median \
+                 over slices of {SLICE} designs, which every path runs in turn",
                 s.isa
             );
             println!(
@@ -77,7 +78,10 @@ pub(super) fn run(
         if inputs.json {
             json(&s);
         } else {
-            println!("cpu f64 reference, {n} designs, best of {rounds} alternating rounds");
+            println!(
+                "cpu f64 reference, {n} designs, {rounds} rounds; rates and ratio: the median \
+                 over slices of {SLICE} designs, which both run in turn"
+            );
             println!(
                 "1 thread     {:>12.1} candidates/s",
                 s.candidates_per_s_1_thread

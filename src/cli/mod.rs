@@ -152,7 +152,8 @@ pub enum Command {
         /// scaling; `gpu`/`auto`: GPU against CPU.
         #[arg(long, value_enum, default_value = "gpu")]
         backend: BackendArg,
-        /// Alternating rounds of the CPU thread-scaling measurement (the best of each counts).
+        /// Rounds of the CPU measurements: each runs every path in turn on each slice of 64
+        /// designs; rates and ratios are medians over the slices of all rounds.
         #[arg(long, default_value_t = 3)]
         rounds: usize,
     },

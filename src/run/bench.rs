@@ -9,7 +9,8 @@ use super::timed;
 use super::verify::agreement;
 use crate::backend::vector::lanes;
 use crate::backend::{
-    Backend, BackendError, CpuBackend, GpuBackend, NoProgress, Precision, Progress, VectorBackend,
+    Backend, BackendError, CpuBackend, Evaluation, GpuBackend, NoProgress, Precision, Progress,
+    VectorBackend,
 };
 use crate::model::{Design, Model};
 
@@ -22,7 +23,7 @@ pub struct ThreadScaling {
     pub candidates_per_s_1_thread: f64,
     pub candidates_per_s_all_threads: f64,
     pub rounds: usize,
-    /// All threads over one, the best round of each.
+    /// All threads over one: the median, over the slices, of the two's ratio on each slice.
     pub ratio: f64,
 }
 
@@ -34,9 +35,123 @@ fn one_thread() -> rayon::ThreadPool {
         .expect("a one-thread pool can be built")
 }
 
-/// Thread scaling of the CPU f64 reference over `rounds` rounds that alternate one thread and
-/// all, so that load from elsewhere on a shared machine hits both alike; the best round of
-/// each counts. `progress` gives a sink per timed run by name.
+/// Designs per slice of a paired measurement. The paths take turns on each slice (about a
+/// second for all of them), so the load from elsewhere on a shared machine, which comes and
+/// goes over seconds, falls on the paths of a slice alike; a ratio is the median over the
+/// slices of the paths' ratio on each.
+pub const SLICE: usize = 64;
+
+/// The median of `v` (not empty).
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+/// Reports a slice's progress as part of a whole round's.
+struct Part<'a> {
+    round: &'a dyn Progress,
+    before: u64,
+    total: u64,
+}
+
+impl Progress for Part<'_> {
+    fn update(&self, done: u64, _: u64) {
+        self.round.update(self.before + done, self.total);
+    }
+}
+
+/// Per-slice times of a paired measurement: `seconds[p][s]` is path p's on slice s (the
+/// slices of every round in turn), `last[p]` path p's evaluations in the last round.
+struct Slices {
+    seconds: Vec<Vec<f64>>,
+    last: Vec<Vec<Evaluation>>,
+    sizes: Vec<usize>,
+}
+
+impl Slices {
+    /// Path `a`'s time over path `b`'s (b's rate over a's), the median over the slices.
+    fn ratio(&self, a: usize, b: usize) -> f64 {
+        median(
+            self.seconds[a]
+                .iter()
+                .zip(&self.seconds[b])
+                .map(|(x, y)| x / y.max(1e-12))
+                .collect(),
+        )
+    }
+    /// Path `p`'s candidates per second, the median over the slices.
+    fn rate(&self, p: usize) -> f64 {
+        median(
+            self.sizes
+                .iter()
+                .zip(&self.seconds[p])
+                .map(|(&n, t)| n as f64 / t.max(1e-12))
+                .collect(),
+        )
+    }
+}
+
+/// Runs each path, (backend index, one thread or all), on each slice of `designs` in turn,
+/// `rounds` times over; one progress sink per round.
+fn paired_slices(
+    model: &Model,
+    designs: &[Design],
+    rounds: usize,
+    backends: &mut [&mut (dyn Backend + Send)],
+    paths: &[(usize, bool)],
+    progress: &dyn Fn(&str) -> Box<dyn Progress>,
+) -> Result<Slices, BackendError> {
+    let pool = one_thread();
+    let threads = rayon::current_num_threads();
+    let names: Vec<String> = paths
+        .iter()
+        .map(|&(b, one)| {
+            let on = if one { 1 } else { threads };
+            format!("{} on {on}", backends[b].describe())
+        })
+        .collect();
+    let mut out = Slices {
+        seconds: vec![Vec::new(); paths.len()],
+        last: vec![Vec::new(); paths.len()],
+        sizes: Vec::new(),
+    };
+    let total = (designs.len() * paths.len()) as u64;
+    for round in 1..=rounds {
+        let bar = progress(&format!("round {round}/{rounds}: {}", names.join(", ")));
+        let mut before = 0;
+        for p in out.last.iter_mut() {
+            p.clear();
+        }
+        for slice in designs.chunks(SLICE) {
+            out.sizes.push(slice.len());
+            for (p, &(b, one)) in paths.iter().enumerate() {
+                let part = Part {
+                    round: &*bar,
+                    before,
+                    total,
+                };
+                let backend = &mut *backends[b];
+                let t = if one {
+                    pool.install(|| timed(backend, model, slice, &part))?
+                } else {
+                    timed(backend, model, slice, &part)?
+                };
+                out.seconds[p].push(t.seconds);
+                out.last[p].extend(t.evaluations);
+                before += slice.len() as u64;
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// Thread scaling of the CPU f64 reference over `rounds` rounds: on each slice of the designs
+/// in turn, one thread and all (see [`SLICE`]). `progress` gives a sink per round by name.
 pub fn cpu_thread_scaling(
     model: &Model,
     designs: &[Design],
@@ -45,24 +160,22 @@ pub fn cpu_thread_scaling(
 ) -> Result<ThreadScaling, BackendError> {
     let mut cpu = CpuBackend::new(Precision::F64);
     let threads = rayon::current_num_threads();
-    let pool = one_thread();
-    let (mut one, mut all) = (0.0f64, 0.0f64);
-    for round in 1..=rounds {
-        let bar = progress(&format!("1 thread {round}/{rounds}"));
-        let r = pool.install(|| timed(&mut cpu, model, designs, &*bar))?;
-        one = one.max(r.candidates_per_s);
-        let label = format!("{threads} threads {round}/{rounds}");
-        let r = timed(&mut cpu, model, designs, &*progress(&label))?;
-        all = all.max(r.candidates_per_s);
-    }
+    let s = paired_slices(
+        model,
+        designs,
+        rounds,
+        &mut [&mut cpu],
+        &[(0, true), (0, false)],
+        progress,
+    )?;
     Ok(ThreadScaling {
         backend: "cpu",
         n: designs.len(),
         threads,
-        candidates_per_s_1_thread: one,
-        candidates_per_s_all_threads: all,
+        candidates_per_s_1_thread: s.rate(0),
+        candidates_per_s_all_threads: s.rate(1),
         rounds,
-        ratio: all / one,
+        ratio: s.ratio(0, 1),
     })
 }
 
@@ -77,11 +190,12 @@ pub struct VectorScaling {
     pub isa: &'static str,
     pub lanes_f64: usize,
     pub lanes_f32: usize,
-    /// One thread each, the best round of each.
+    /// One thread each, the median over the slices.
     pub reference_candidates_per_s_1_thread: f64,
     pub vector_f64_candidates_per_s_1_thread: f64,
     pub vector_f32_candidates_per_s_1_thread: f64,
-    /// Vector f64 / f32 over the scalar f64 reference, one thread each.
+    /// Vector f64 / f32 over the scalar f64 reference, one thread each: the median over the
+    /// slices of the ratio on each.
     pub vector_f64_ratio: f64,
     pub vector_f32_ratio: f64,
     /// Designs whose vector f64 outcome is the reference's bit for bit, and the largest
@@ -114,8 +228,9 @@ pub fn outcome_rel_diff(a: &crate::model::Outcome, b: &crate::model::Outcome) ->
 }
 
 /// Times the scalar reference and the vector backend in f64 and f32 on one thread, and the
-/// vector f64 backend on all threads, over `rounds` rounds that alternate them; the best
-/// round of each counts.
+/// vector f64 backend on all threads, over `rounds` rounds: on each slice of the designs in
+/// turn (see [`SLICE`]), so every ratio is the median of ratios on the same slice, measured
+/// within a second of each other.
 pub fn cpu_vector_scaling(
     model: &Model,
     designs: &[Design],
@@ -126,51 +241,47 @@ pub fn cpu_vector_scaling(
     let mut v64 = VectorBackend::new(Precision::F64);
     let mut v32 = VectorBackend::new(Precision::F32);
     let threads = rayon::current_num_threads();
-    let pool = one_thread();
-    let (mut r1, mut f64_1, mut f32_1, mut f64_all) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
-    let mut last = None;
-    for round in 1..=rounds {
-        let label = |what: &str| format!("{what}, 1 thread {round}/{rounds}");
-        let bar = progress(&label("reference f64"));
-        let r = pool.install(|| timed(&mut reference, model, designs, &*bar))?;
-        r1 = r1.max(r.candidates_per_s);
-        let bar = progress(&label("vector f64"));
-        let a = pool.install(|| timed(&mut v64, model, designs, &*bar))?;
-        f64_1 = f64_1.max(a.candidates_per_s);
-        let bar = progress(&label("vector f32"));
-        let b = pool.install(|| timed(&mut v32, model, designs, &*bar))?;
-        f32_1 = f32_1.max(b.candidates_per_s);
-        let label = format!("vector f64, {threads} threads {round}/{rounds}");
-        let all = timed(&mut v64, model, designs, &*progress(&label))?;
-        f64_all = f64_all.max(all.candidates_per_s);
-        last = Some((r, a, b));
-    }
-    let (r, a, b) = last.expect("at least one round");
-    let pairs = || r.evaluations.iter().zip(&a.evaluations);
-    let space = &model.params.design;
-    let rows = |bk: &dyn Backend, evals| ResultRow::batch(evals, space, &Source::of(bk));
-    let f32_agree = agreement(
-        &rows(&v32, &b.evaluations),
-        &rows(&reference, &r.evaluations),
+    let (isa, lanes_f64, lanes_f32) = (
+        v64.isa.name(),
+        lanes(Precision::F64, v64.isa),
+        lanes(Precision::F32, v32.isa),
     );
+    let (src_ref, src_32) = (Source::of(&reference), Source::of(&v32));
+    // Paths: 0 reference, 1 f64 lanes, 2 f32 lanes (one thread each), 3 f64 lanes on all.
+    let s = paired_slices(
+        model,
+        designs,
+        rounds,
+        &mut [&mut reference, &mut v64, &mut v32],
+        &[(0, true), (1, true), (2, true), (1, false)],
+        progress,
+    )?;
+    let (r, a, b) = (&s.last[0], &s.last[1], &s.last[2]);
+    let pairs = || r.iter().zip(a);
+    let space = &model.params.design;
+    let f32_agree = agreement(
+        &ResultRow::batch(b, space, &src_32),
+        &ResultRow::batch(r, space, &src_ref),
+    );
+    let (r1, f64_1, f32_1) = (s.rate(0), s.rate(1), s.rate(2));
     Ok(VectorScaling {
         scaling: ThreadScaling {
             backend: "cpu",
             n: designs.len(),
             threads,
             candidates_per_s_1_thread: f64_1,
-            candidates_per_s_all_threads: f64_all,
+            candidates_per_s_all_threads: s.rate(3),
             rounds,
-            ratio: f64_all / f64_1,
+            ratio: s.ratio(1, 3),
         },
-        isa: v64.isa.name(),
-        lanes_f64: lanes(Precision::F64, v64.isa),
-        lanes_f32: lanes(Precision::F32, v32.isa),
+        isa,
+        lanes_f64,
+        lanes_f32,
         reference_candidates_per_s_1_thread: r1,
         vector_f64_candidates_per_s_1_thread: f64_1,
         vector_f32_candidates_per_s_1_thread: f32_1,
-        vector_f64_ratio: f64_1 / r1,
-        vector_f32_ratio: f32_1 / r1,
+        vector_f64_ratio: s.ratio(0, 1),
+        vector_f32_ratio: s.ratio(0, 2),
         vector_f64_bitwise_equal: pairs().filter(|(x, y)| x == y).count(),
         vector_f64_max_rel_diff: pairs()
             .map(|(x, y)| outcome_rel_diff(&x.dynamic, &y.dynamic))
