@@ -338,3 +338,45 @@ pub fn gpu_vs_cpu(
         agree: agree.passes(),
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ratios_pair_the_paths_slice_by_slice() {
+        // Path 1 is twice as fast as path 0 on every slice, while the machine's speed swings
+        // by 10x between slices: the paired ratio sees 2 exactly.
+        let s = Slices {
+            seconds: vec![vec![2.0, 20.0, 4.0], vec![1.0, 10.0, 2.0]],
+            last: vec![Vec::new(); 2],
+            sizes: vec![64, 64, 64],
+        };
+        assert_eq!(s.ratio(0, 1), 2.0);
+        assert_eq!(s.rate(1), 32.0);
+        assert_eq!(median(vec![3.0, 1.0, 2.0, 10.0]), 2.5);
+    }
+
+    #[test]
+    fn every_path_runs_every_slice_of_every_round() {
+        let model = Model::paper();
+        let designs = crate::search::sample::uniform_log(&model.params.design, SLICE + 3, 1);
+        let mut cpu = CpuBackend::new(Precision::F64);
+        let progress = |_: &str| -> Box<dyn Progress> { Box::new(NoProgress) };
+        let s = paired_slices(
+            &model,
+            &designs,
+            2,
+            &mut [&mut cpu],
+            &[(0, true), (0, false)],
+            &progress,
+        )
+        .unwrap();
+        assert_eq!(s.sizes, vec![SLICE, 3, SLICE, 3]);
+        for p in 0..2 {
+            assert_eq!(s.seconds[p].len(), 4);
+            assert_eq!(s.last[p].len(), SLICE + 3);
+        }
+        assert_eq!(s.last[0], s.last[1]);
+    }
+}

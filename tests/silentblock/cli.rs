@@ -104,8 +104,12 @@ fn bench_cpu_json_has_both_rates() {
         let rate = v[format!("vector_{p}_candidates_per_s_1_thread")]
             .as_f64()
             .unwrap();
+        // The ratio is the median of the ratios on each slice, the rates the medians of the
+        // rates: two estimates of one speed-up from the same slices.
         let ratio = v[format!("vector_{p}_ratio")].as_f64().unwrap();
-        assert!((ratio - rate / reference).abs() < 1e-9 * ratio, "{p}: {v}");
+        let of_rates = rate / reference;
+        assert!(ratio.is_finite() && ratio > 0.0, "{p}: {v}");
+        assert!(ratio / of_rates < 2.0 && of_rates / ratio < 2.0, "{p}: {v}");
     }
     assert_eq!(
         one,
