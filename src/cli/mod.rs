@@ -152,7 +152,7 @@ pub enum Command {
         /// scaling; `gpu`/`auto`: GPU against CPU.
         #[arg(long, value_enum, default_value = "gpu")]
         backend: BackendArg,
-        /// Rounds of the CPU measurements: each runs every path in turn on each slice of 64
+        /// Rounds of the CPU measurements: each runs every path in turn on each slice of 128
         /// designs; rates and ratios are medians over the slices of all rounds.
         #[arg(long, default_value_t = 3)]
         rounds: usize,

@@ -35,11 +35,12 @@ fn one_thread() -> rayon::ThreadPool {
         .expect("a one-thread pool can be built")
 }
 
-/// Designs per slice of a paired measurement. The paths take turns on each slice (about a
-/// second for all of them), so the load from elsewhere on a shared machine, which comes and
-/// goes over seconds, falls on the paths of a slice alike; a ratio is the median over the
-/// slices of the paths' ratio on each.
-pub const SLICE: usize = 64;
+/// Designs per slice of a paired measurement. The paths take turns on each slice (a few
+/// seconds for all of them on a CPU), so the load from elsewhere on a shared machine, which
+/// comes and goes, falls on the paths of a slice alike; a ratio is the median over the slices
+/// of the paths' ratio on each. (At 64 designs, 16 packs, two threads lost a tenth to their
+/// start and tail: 1.65 against 1.96 for whole batches, same machine and hour.)
+pub const SLICE: usize = 128;
 
 /// The median of `v` (not empty).
 fn median(mut v: Vec<f64>) -> f64 {
