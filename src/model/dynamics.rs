@@ -397,8 +397,8 @@ pub fn tire_force<V: Simd>(
     let zero = V::lit(0.0);
     // Near the bump in a few per cent of the steps. On packs its code is marked cold, which
     // keeps it out of the hot path and leaves the register allocator the flat road's: 3 %
-    // fewer instructions per pack event. On a scalar the same hint made the reference's code
-    // 3 % longer, so there it is left out.
+    // fewer instructions per pack event. On a scalar the same hint made the reference
+    // execute 3 % more instructions, so there it is left out.
     let far = !near.any();
     if V::LANES > 1 {
         if far {
