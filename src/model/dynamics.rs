@@ -255,21 +255,16 @@ fn set3<T: Simd>(y: &mut State<T>, i: usize, v: V3<T>) {
     y[i + 2] = v.z;
 }
 
-/// sin(x)/x, from its series below `T::SINC_SERIES_BELOW` (the kernel's `sinc`).
-#[inline(always)]
-pub fn sinc<V: Simd>(x: V) -> V {
-    sinc_series_or_sin(x, sinc_quotients(x * x))
-}
-
 /// The series' quotients x^2/6, x^2/20, x^2/42, x^2/72 of [`sinc`].
 #[inline(always)]
 fn sinc_quotients<V: Simd>(x2: V) -> [V; 4] {
     [6.0, 20.0, 42.0, 72.0].map(|d| x2 / V::lit(d))
 }
 
-/// [`sinc`] of x, given its series' quotients.
+/// sin(x)/x, from its series below `T::SINC_SERIES_BELOW` (the kernel's `sinc`), given the
+/// series' quotients `q` of x ([`sinc_quotients`]).
 #[inline(always)]
-fn sinc_series_or_sin<V: Simd>(x: V, q: [V; 4]) -> V {
+fn sinc<V: Simd>(x: V, q: [V; 4]) -> V {
     let small = x.simd_lt(V::lit(V::Scalar::SINC_SERIES_BELOW));
     let one = V::lit(1.0);
     branch!(
@@ -290,10 +285,7 @@ pub fn sinc_and_half<V: Simd>(x: V) -> (V, V) {
     let q = sinc_quotients(x * x);
     let quarter = V::lit(0.25);
     let half = x * V::lit(0.5);
-    (
-        sinc_series_or_sin(x, q),
-        sinc_series_or_sin(half, q.map(|v| v * quarter)),
-    )
+    (sinc(x, q), sinc(half, q.map(|v| v * quarter)))
 }
 
 /// R - I for the rotation vector theta, R = exp([theta]x), without cancellation:
