@@ -487,19 +487,13 @@ pub fn rhs<V: Simd>(
     let mut force = V3::zero();
     let mut moment = V3::zero();
     let mut s_d_rate = zero;
-    // The sums go in element order either way. On a scalar all six elements come first, so
-    // that their independent chains of divisions and square roots are in flight together. On
-    // a pack each element is summed as it comes: its results then need no stack slots while
-    // the others are computed, which was 1.5 % fewer instructions per pack event (AVX2 f64:
-    // 98.9 M to 97.4 M), the reference's unchanged.
-    macro_rules! el {
-        ($j:literal) => {
-            element(m, cand, $j, &rm, body, q, v_body, v_b, omega, s_d)
-        };
-    }
-    macro_rules! sum {
-        ($j:expr, $el:expr) => {{
-            let el = $el;
+    // Each element is summed as it comes, in element order: its results then need no stack
+    // slots while the next is computed. Against all six first and then their sums, that was
+    // 1.5 % fewer instructions per AVX2 f64 pack event (98.9 M to 97.4 M) and 0.25 % fewer
+    // for the reference (97.9 M to 97.7 M), no slower; the outputs are the same bit for bit.
+    macro_rules! add_element {
+        ($j:literal) => {{
+            let el = element(m, cand, $j, &rm, body, q, v_body, v_b, omega, s_d);
             force += el.force;
             moment += el.moment;
             aux.ext[$j] = el.extension;
@@ -509,19 +503,12 @@ pub fn rhs<V: Simd>(
             }
         }};
     }
-    if V::LANES > 1 {
-        sum!(0, el!(0));
-        sum!(1, el!(1));
-        sum!(2, el!(2));
-        sum!(3, el!(3));
-        sum!(4, el!(4));
-        sum!(5, el!(5));
-    } else {
-        let el = [el!(0), el!(1), el!(2), el!(3), el!(4), el!(5)];
-        for (j, el) in el.iter().enumerate() {
-            sum!(j, el);
-        }
-    }
+    add_element!(0);
+    add_element!(1);
+    add_element!(2);
+    add_element!(3);
+    add_element!(4);
+    add_element!(5);
     // The body takes -sum f; its y-forces are reactions of the rest of the car.
     aux.a_x = -force.x / s(m.body_mass);
     aux.a_z = -force.z / s(m.body_mass) - s(m.gravity);
