@@ -10,7 +10,7 @@ use super::{CliError, open_backend};
 use crate::backend::BackendChoice;
 use crate::model::objectives::CriterionId;
 use crate::model::{Design, Model};
-use crate::report::atomic_write;
+use crate::files::atomic_write;
 use crate::run::optimize::{
     self, GenerationRecord, Method, OptimizeError, OptimizeFile, Problem, RunOptions, RunResult,
     spec,

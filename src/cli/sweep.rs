@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use super::{CliError, open_backend};
 use crate::backend::{BackendChoice, Progress};
-use crate::report::atomic_write;
+use crate::files::atomic_write;
 use crate::run::sweep::summary::{self, Summary};
 use crate::run::sweep::{self, Manifest, RunOptions, Shard, SweepError, spec};
 

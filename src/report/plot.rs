@@ -13,7 +13,7 @@ use plotters::coord::Shift;
 use plotters::drawing::DrawingAreaErrorKind;
 use plotters::prelude::*;
 
-use super::{atomic_write, temp_sibling};
+use crate::files::{atomic_write, temp_sibling};
 use crate::model::event::Trace;
 
 /// Pixel size of every figure.

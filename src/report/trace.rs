@@ -4,7 +4,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use super::atomic_write;
+use crate::files::atomic_write;
 use crate::model::event::Trace;
 
 /// The header line of [`trace_csv`] (without the newline).

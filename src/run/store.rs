@@ -24,7 +24,7 @@ use parquet::file::properties::WriterProperties;
 use serde_json::Value;
 
 use super::row::ResultRow;
-use crate::report::{Durability, temp_sibling};
+use crate::files::{Durability, temp_sibling};
 
 /// Why the store could not be written or read; every message names the file.
 #[derive(Debug, thiserror::Error)]

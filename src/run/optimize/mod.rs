@@ -22,7 +22,7 @@ use super::store::{Cell, ColType, Layout, StoreError};
 use crate::backend::{Backend, BackendError, Evaluation, NoProgress, Precision};
 use crate::model::objectives::{CriterionId, Objectives};
 use crate::model::{Design, Model};
-use crate::report::{Durability, replace_file};
+use crate::files::{Durability, replace_file};
 use crate::search::cmaes::{Cmaes, CmaesConfig};
 use crate::search::hypervolume::hypervolume;
 use crate::search::nsga2::{Nsga2, Nsga2Config, Score};

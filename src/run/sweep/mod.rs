@@ -19,7 +19,7 @@ use super::row::{ResultRow, Source};
 use super::store::{Cell, ColType, Layout, StoreError, parts};
 use crate::backend::{Backend, BackendError, Evaluation, Precision, Progress};
 use crate::model::Design;
-use crate::report::atomic_write;
+use crate::files::atomic_write;
 use crate::search::sample;
 pub use spec::{SweepFile, SweepSpec};
 
