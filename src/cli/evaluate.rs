@@ -24,7 +24,7 @@ Each line is answered by exactly one line on stdout, flushed at once: a JSON arr
 rows (the rows of `simulate --json`), in the order of the designs, `index` being the
 position in the line from 0; `[]` is answered by `[]`.
 
-A bad line (not JSON, not an array of arrays, not five numbers, a stiffness outside the
+A bad line (longer than 16 MiB, not JSON, not an array of arrays, not five numbers, a stiffness outside the
 design box) is answered by one line {\"error\": \"line L: design D: ...\"} (L and D count from
 1) and nothing of it is evaluated; the process keeps serving. Empty (blank) lines get no
 answer. A diverged event is no error: its row has status \"diverged\" and null outputs.
@@ -32,6 +32,13 @@ answer. A diverged event is no error: its row has status \"diverged\" and null o
 Stdout holds nothing but answer lines; the backend line and errors go to stderr. Exit code
 0 when stdin closes, 1 when the backend fails (device lost), 2 for a bad --scenario.
 Every answer is JSON: --json changes nothing.";
+
+/// The longest line read, bytes (16 MiB: some 200,000 designs); a longer one is answered by
+/// an error and skipped without being held in memory.
+pub const MAX_LINE: usize = 16 << 20;
+
+/// The most characters of a bad value echoed back in an error.
+const ECHO: usize = 60;
 
 pub(super) fn run(inputs: &Inputs, choice: BackendChoice) -> Result<(), CliError> {
     let mut backend = open_backend(choice)?;
@@ -43,14 +50,17 @@ pub(super) fn run(inputs: &Inputs, choice: BackendChoice) -> Result<(), CliError
     loop {
         buf.clear();
         // Bytes, not `lines()`: a line that is not UTF-8 is one bad line, not the end.
-        let n = stdin
-            .read_until(b'\n', &mut buf)
+        let (n, whole) = read_line(&mut stdin, &mut buf, MAX_LINE)
             .map_err(|e| CliError::Failed(format!("stdin: {e}")))?;
         if n == 0 {
             return Ok(());
         }
         line_no += 1;
         let answer = match std::str::from_utf8(&buf) {
+            _ if !whole => Some(error(
+                line_no,
+                &format!("longer than {MAX_LINE} bytes ({n} bytes): split the batch"),
+            )),
             Err(_) => Some(error(line_no, "not UTF-8 text")),
             Ok(text) if text.trim().is_empty() => None,
             Ok(text) => Some(answer(
@@ -67,6 +77,46 @@ pub(super) fn run(inputs: &Inputs, choice: BackendChoice) -> Result<(), CliError
                 .and_then(|()| stdout.flush())
                 .map_err(|e| CliError::Failed(format!("stdout: {e}")))?;
         }
+    }
+}
+
+/// Reads one line (through its newline) into `buf`, holding at most `cap` bytes: the bytes
+/// consumed, and whether the line fit (when it did not, the rest of it is read and dropped).
+fn read_line(
+    input: &mut impl BufRead,
+    buf: &mut Vec<u8>,
+    cap: usize,
+) -> std::io::Result<(usize, bool)> {
+    let mut consumed = 0;
+    let mut whole = true;
+    loop {
+        let chunk = input.fill_buf()?;
+        if chunk.is_empty() {
+            return Ok((consumed, whole));
+        }
+        let (take, done) = match chunk.iter().position(|&b| b == b'\n') {
+            Some(i) => (i + 1, true),
+            None => (chunk.len(), false),
+        };
+        if whole && buf.len() + take <= cap {
+            buf.extend_from_slice(&chunk[..take]);
+        } else {
+            whole = false;
+            buf.clear();
+        }
+        input.consume(take);
+        consumed += take;
+        if done {
+            return Ok((consumed, whole));
+        }
+    }
+}
+
+/// `text` as an error message quotes it: at most [`ECHO`] characters.
+fn echo(text: &str) -> String {
+    match text.char_indices().nth(ECHO) {
+        None => text.to_string(),
+        Some((at, _)) => format!("{}... ({} bytes)", &text[..at], text.len()),
     }
 }
 
@@ -97,7 +147,8 @@ fn error(line_no: usize, msg: &str) -> Value {
 
 /// The designs of one line, every one validated against the box; the first problem otherwise.
 fn parse_line(text: &str, inputs: &Inputs) -> Result<Vec<Design>, String> {
-    let v: Value = serde_json::from_str(text).map_err(|e| format!("not JSON: {e}"))?;
+    let v: Value =
+        serde_json::from_str(text).map_err(|e| format!("not JSON: {}", echo(&e.to_string())))?;
     let Value::Array(items) = v else {
         return Err(format!(
             "expected an array of designs (arrays of 5 stiffnesses in kN/mm), got {}",
@@ -122,8 +173,13 @@ fn parse_line(text: &str, inputs: &Inputs) -> Result<Vec<Design>, String> {
                 .map(|(j, x)| {
                     // JSON has no NaN or infinity, so a number here is finite; anything else
                     // (a string, null) is named rather than read as a number.
-                    x.as_f64()
-                        .ok_or_else(|| at(format!("k{} = {x} is not a number", j + 1)))
+                    x.as_f64().ok_or_else(|| {
+                        at(format!(
+                            "k{} = {} is not a number",
+                            j + 1,
+                            echo(&x.to_string())
+                        ))
+                    })
                 })
                 .collect::<Result<Vec<f64>, String>>()?;
             Design::from_kn_per_mm(&k, space).map_err(|e| at(e.to_string()))
@@ -140,5 +196,36 @@ fn kind(v: &Value) -> &'static str {
         Value::String(_) => "a string",
         Value::Array(_) => "an array",
         Value::Object(_) => "an object",
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_line_past_the_cap_is_dropped_not_held() {
+        let input = format!("{}\n[[1,1,1,1,1]]\nlast", "x".repeat(100));
+        let mut r = std::io::BufReader::with_capacity(16, input.as_bytes());
+        let mut buf = Vec::new();
+        assert_eq!(read_line(&mut r, &mut buf, 50).unwrap(), (101, false));
+        assert!(buf.len() <= 50);
+        buf.clear();
+        assert_eq!(read_line(&mut r, &mut buf, 50).unwrap(), (14, true));
+        assert_eq!(buf, b"[[1,1,1,1,1]]\n");
+        buf.clear();
+        assert_eq!(read_line(&mut r, &mut buf, 50).unwrap(), (4, true));
+        assert_eq!(buf, b"last");
+        buf.clear();
+        assert_eq!(read_line(&mut r, &mut buf, 50).unwrap(), (0, true));
+    }
+
+    #[test]
+    fn echoes_are_short() {
+        assert_eq!(echo("abc"), "abc");
+        let long = "y".repeat(10_000_000);
+        let e = echo(&long);
+        assert!(e.len() < 100, "{}", e.len());
+        assert!(e.ends_with("(10000000 bytes)"), "{e}");
     }
 }

@@ -170,6 +170,10 @@ pub enum Command {
         /// Continue a sweep in DIR: parts present are kept, the rest is evaluated.
         #[arg(long)]
         resume: bool,
+        /// With --resume: remove every part that fails its checks (damaged, of another
+        /// sweep, misplaced) and evaluate it anew, instead of refusing the directory.
+        #[arg(long, requires = "resume")]
+        repair: bool,
         /// Evaluate only shard I of N (batch b belongs to shard b mod N), e.g. 0/4.
         #[arg(long, value_name = "I/N")]
         shard: Option<String>,
@@ -300,6 +304,7 @@ fn run(cli: &Cli) -> Result<(), CliError> {
             out,
             backend,
             resume,
+            repair,
             shard,
             csv,
         } => {
@@ -313,6 +318,7 @@ fn run(cli: &Cli) -> Result<(), CliError> {
                 out: out.as_deref(),
                 backend: (*backend).into(),
                 resume: *resume,
+                repair: *repair,
                 shard: shard.as_deref(),
                 csv: *csv,
                 json: cli.json,

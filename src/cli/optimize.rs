@@ -8,9 +8,9 @@ use serde_json::{Value, json};
 
 use super::{CliError, open_backend};
 use crate::backend::BackendChoice;
+use crate::files::atomic_write;
 use crate::model::objectives::CriterionId;
 use crate::model::{Design, Model};
-use crate::files::atomic_write;
 use crate::run::optimize::{
     self, GenerationRecord, Method, OptimizeError, OptimizeFile, Problem, RunOptions, RunResult,
     spec,

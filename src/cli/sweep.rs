@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use super::{CliError, open_backend};
 use crate::backend::{BackendChoice, Progress};
 use crate::files::atomic_write;
+use crate::run::lock::{Access, DirLock};
 use crate::run::sweep::summary::{self, Summary};
 use crate::run::sweep::{self, Manifest, RunOptions, Shard, SweepError, spec};
 
@@ -16,6 +17,7 @@ pub(super) struct SweepArgs<'a> {
     pub out: Option<&'a Path>,
     pub backend: BackendChoice,
     pub resume: bool,
+    pub repair: bool,
     pub shard: Option<&'a str>,
     pub csv: bool,
     pub json: bool,
@@ -40,6 +42,7 @@ pub(super) fn run(a: &SweepArgs) -> Result<(), CliError> {
     let options = RunOptions {
         out: out.clone(),
         resume: a.resume,
+        repair: a.repair,
         shard,
     };
     let s = &file.spec;
@@ -58,8 +61,14 @@ pub(super) fn run(a: &SweepArgs) -> Result<(), CliError> {
         }
     );
     let bar = DesignBar::new(a.json);
+    // Held through the summary too, so no other run writes between the two.
+    sweep::dir::create(&out).map_err(sweep_error)?;
+    let _lock = lock_for(&out, shard)?;
     let report = sweep::run(&file, backend.as_mut(), &options, &bar).map_err(sweep_error)?;
     drop(bar);
+    for p in &report.parts_repaired {
+        eprintln!("repaired (removed, then evaluated anew where this run's): {p}");
+    }
     eprintln!(
         "{} parts written, {} present already; {} candidates in {:.1} s: {:.1} candidates/s",
         report.parts_written,
@@ -97,6 +106,7 @@ pub(super) fn run(a: &SweepArgs) -> Result<(), CliError> {
 }
 
 pub(super) fn summarize(dir: &Path, csv: bool, json: bool) -> Result<(), CliError> {
+    let _lock = lock_for(dir, Shard::ALL)?;
     let (summary, files) = summarize_dir(dir, csv)?;
     if json {
         println!(
@@ -118,13 +128,12 @@ pub(super) fn summarize(dir: &Path, csv: bool, json: bool) -> Result<(), CliErro
 /// Reads every part in `dir`, writes `summary.json`, the figures and (with `csv`)
 /// `results.csv` next to them, and returns the summary and the files written.
 fn summarize_dir(dir: &Path, csv: bool) -> Result<(Summary, Vec<PathBuf>), CliError> {
-    let manifest = Manifest::read(dir).map_err(|e| CliError::Input(e.to_string()))?;
+    let (manifest, present) = sweep::verified(dir).map_err(sweep_error)?;
     let layout = sweep::layout();
     let table = layout
         .read_dir(dir)
         .map_err(|e| CliError::Failed(e.to_string()))?;
-    let (present, _) = sweep::coverage(dir, manifest.batches).map_err(sweep_error)?;
-    let (summary, designs, flags) = summary::summarize(&manifest, &table, present)
+    let (summary, designs, flags) = summary::summarize(&manifest, &table, present.len())
         .map_err(|e| CliError::Failed(format!("{}: {e}", dir.display())))?;
     let mut files = Vec::new();
     let write = |path: PathBuf, bytes: &[u8], files: &mut Vec<PathBuf>| {
@@ -192,12 +201,30 @@ fn figures(
 }
 
 fn sweep_error(e: SweepError) -> CliError {
-    match e {
-        SweepError::Refused { .. } | SweepError::Exists { .. } | SweepError::Manifest { .. } => {
-            CliError::Input(e.to_string())
-        }
-        other => CliError::Failed(other.to_string()),
+    if e.is_input() {
+        CliError::Input(e.to_string())
+    } else {
+        CliError::Failed(e.to_string())
     }
+}
+
+/// The lock on `dir` for a sweep's `shard` (or a summary: the whole directory), the directory
+/// created when it is a sweep's output.
+fn lock_for(dir: &Path, shard: Shard) -> Result<DirLock, CliError> {
+    let access = if shard == Shard::ALL {
+        Access::Alone
+    } else {
+        Access::Shard {
+            index: shard.index,
+            count: shard.count,
+        }
+    };
+    if !dir.is_dir() {
+        return Err(sweep_error(SweepError::NotADirectory {
+            path: dir.to_path_buf(),
+        }));
+    }
+    DirLock::acquire(dir, access).map_err(|e| sweep_error(e.into()))
 }
 
 /// The sweep's progress on stderr: designs done of the run's, rate and ETA; hidden when

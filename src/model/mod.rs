@@ -60,7 +60,9 @@ pub struct MassProperties {
 /// Why a parameter set gives no model.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ModelError {
-    #[error(transparent)]
+    #[error(
+        "{0}; it follows from [tire] vertical_rate_n_per_mm, unloaded_radius_mm, ray_count, ray_half_angle_deg, interradial_ratio and calibration_step_mm, under the static wheel load of [vehicle] sprung_mass_kg, wheel_mass_kg, carrier_mass_kg, rod_masses_kg and gravity_m_s2"
+    )]
     Calibration(#[from] CalibrationError),
     #[error("the element lines give no static equilibrium (their 6x6 wrench matrix is singular)")]
     SingularStatics,

@@ -3,8 +3,11 @@
 //! throughput measurements of `bench`.
 
 pub mod bench;
+pub mod lock;
 pub mod optimize;
+pub mod parts;
 pub mod row;
+pub mod sealed;
 pub mod store;
 pub mod sweep;
 pub(crate) mod table;

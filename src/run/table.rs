@@ -86,11 +86,23 @@ impl Reader<'_> {
         Ok(x)
     }
 
+    /// A whole number of at least `min` (TOML's integers reach 2^63 - 1).
     pub(crate) fn whole(
         &self,
         field: &str,
         v: &Spanned<DeValue<'_>>,
         min: u64,
+    ) -> Result<u64, ScenarioError> {
+        self.whole_in(field, v, min, i64::MAX as u64)
+    }
+
+    /// A whole number in `min..=max`.
+    pub(crate) fn whole_in(
+        &self,
+        field: &str,
+        v: &Spanned<DeValue<'_>>,
+        min: u64,
+        max: u64,
     ) -> Result<u64, ScenarioError> {
         let DeValue::Integer(i) = v.get_ref() else {
             let what = describe(v.get_ref());
@@ -103,12 +115,18 @@ impl Reader<'_> {
         };
         let n = i64::from_str_radix(i.as_str(), i.radix()).ok();
         match n.and_then(|n| u64::try_from(n).ok()) {
-            Some(n) if n >= min => Ok(n),
+            Some(n) if (min..=max).contains(&n) => Ok(n),
             _ => Err(self.invalid(
                 v.span().start,
                 field,
                 i.to_string(),
-                format!("must be a whole number >= {min}"),
+                if max == i64::MAX as u64 {
+                    format!(
+                        "must be a whole number >= {min} (and at most 2^63 - 1, TOML's largest)"
+                    )
+                } else {
+                    format!("must be a whole number in {min}..={max}")
+                },
             )),
         }
     }

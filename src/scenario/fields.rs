@@ -202,12 +202,12 @@ pub(crate) fn inline_table(d: &Draft, head: &str, members: &[&Field]) -> String 
 
 use Unit::{Deg, Kg, KgM2, KmH, Kn, KnPerMm, MPerS, MPerS2, Mm, NPerMm, NPerMm2, NSPerM, One, S};
 use rules::{
-    ANGLE, BODY_MASS, BUMP_BASE, CARRIER_INERTIA, CONTACT_RAMP, DAMPING, GAP, GRAVITY, HALF_ANGLE,
-    INTERRADIAL, KNEE, LOAD, LOSS, MOMENT_ARM, PART_MASS, POINT, QUADRATIC_RATE, RADIUS, RATE,
-    RAYS, ROD_MASS, SPEED, STIFFNESS, TIRE_RATE, TRAIL, WHEEL_INERTIA,
+    ANGLE, BODY_MASS, BUMP_BASE, BUMP_HEIGHT, CALIBRATION_STEP, CARRIER_INERTIA,
+    CARRIER_INERTIA_AXIS, CONTACT_RAMP, DAMPING, GAP, GOAL, GRAVITY, HALF_ANGLE, INTERRADIAL, KNEE,
+    LOAD, LOSS, MOMENT_ARM, PART_MASS, POINT, QUADRATIC_RATE, RADIUS, RATE, RAYS, ROD_MASS, SPEED,
+    STIFFNESS, TIRE_RATE, TRAIL, WEIGHT, WHEEL_INERTIA,
 };
 
-const FINITE: Real = Real::FINITE;
 const POSITIVE: Real = Real::POSITIVE;
 const NON_NEGATIVE: Real = Real::NON_NEGATIVE;
 
@@ -314,9 +314,9 @@ const VEHICLE: &[Field] = &[
     nums("rod_masses_kg", Kg, ROD_MASS, "m_1 .. m_5, each split half to each end", at!(params.vehicle.rod_masses)),
     num("wheel_inertia_xx_zz_kg_m2", KgM2, WHEEL_INERTIA, "wheel I_xx = I_zz", at!(params.vehicle.wheel_inertia_xx_zz)),
     num("wheel_inertia_yy_kg_m2", KgM2, WHEEL_INERTIA, "wheel spin inertia (gyroscopic moment only, MODEL.md 4.6)", at!(params.vehicle.wheel_inertia_yy)),
-    num("carrier_inertia_kg_m2.xx", KgM2, CARRIER_INERTIA, "carrier I_xx about Bcg", at!(params.vehicle.carrier_inertia[0])),
-    num("carrier_inertia_kg_m2.yy", KgM2, CARRIER_INERTIA, "I_yy", at!(params.vehicle.carrier_inertia[1])),
-    num("carrier_inertia_kg_m2.zz", KgM2, CARRIER_INERTIA, "I_zz", at!(params.vehicle.carrier_inertia[2])),
+    num("carrier_inertia_kg_m2.xx", KgM2, CARRIER_INERTIA_AXIS, "carrier I_xx about Bcg", at!(params.vehicle.carrier_inertia[0])),
+    num("carrier_inertia_kg_m2.yy", KgM2, CARRIER_INERTIA_AXIS, "I_yy", at!(params.vehicle.carrier_inertia[1])),
+    num("carrier_inertia_kg_m2.zz", KgM2, CARRIER_INERTIA_AXIS, "I_zz", at!(params.vehicle.carrier_inertia[2])),
     num("carrier_inertia_kg_m2.xy", KgM2, CARRIER_INERTIA, "I_xy", at!(params.vehicle.carrier_inertia[3])),
     num("carrier_inertia_kg_m2.xz", KgM2, CARRIER_INERTIA, "I_xz", at!(params.vehicle.carrier_inertia[4])),
     num("carrier_inertia_kg_m2.yz", KgM2, CARRIER_INERTIA, "I_yz; the tensor is [[xx,-xy,-xz],[-xy,yy,-yz],[-xz,-yz,zz]]", at!(params.vehicle.carrier_inertia[5])),
@@ -350,7 +350,7 @@ const TIRE: &[Field] = &[
     num("interradial_ratio", One, INTERRADIAL, "k_ir / k_r", at!(params.tire.interradial_ratio)),
     num("damping_s", S, LOSS, "beta_t, stiffness-proportional ray damping", at!(params.tire.damping)),
     num("vertical_rate_n_per_mm", NPerMm, TIRE_RATE, "k_tz, flat-road tangent vertical stiffness at the static load", at!(params.tire.vertical_rate)),
-    num("calibration_step_mm", Mm, POSITIVE, "half-width of the central difference that defines k_tz", at!(params.tire.calibration_step)),
+    num("calibration_step_mm", Mm, CALIBRATION_STEP, "half-width of the central difference that defines k_tz", at!(params.tire.calibration_step)),
     num("contact_ramp_mm", Mm, CONTACT_RAMP, "delta_s, damping ramp over the first deflection of a ray (MODEL.md 4.4, 1.1)", at!(params.tire.contact_ramp)),
 ];
 
@@ -362,7 +362,7 @@ const BUSHINGS: &[Field] = &[
 #[rustfmt::skip]
 const EVENT: &[Field] = &[
     num("speed_km_h", KmH, SPEED, "v, forward speed", at!(params.event.speed)),
-    num("bump_height_mm", Mm, POSITIVE.because("on a flat road r4 is 0, and the criteria are relative to the baseline's"), "height of the isosceles triangular bump", at!(params.event.bump_height)),
+    num("bump_height_mm", Mm, BUMP_HEIGHT, "height of the isosceles triangular bump", at!(params.event.bump_height)),
     num("bump_base_mm", Mm, BUMP_BASE, "length of the bump's base", at!(params.event.bump_base)),
     num("fillet_radius_mm", Mm, NON_NEGATIVE, "r_f, arcs rounding the bump's feet and apex; 0: sharp corners (MODEL.md 4.7, 1.1)", at!(params.event.fillet_radius)),
     num("lead_mm", Mm, NON_NEGATIVE, "distance of the bump's start ahead of the hub at t = 0", at!(params.event.lead)),
@@ -396,16 +396,16 @@ const OBJECTIVES: &[Field] = &[
         get: |d| d.objectives.criteria.iter().map(|c| c.index()).collect(),
         set: |d, names| d.objectives.criteria = names.into_iter().map(|i| CriterionId::ALL[i]).collect(),
     } },
-    num("r1_goal", One, FINITE, "goal g_1, relative to C0 (0: reach C0's r1, -0.5: halve it)", at!(objectives.goals[0])),
-    num("r2_goal", One, FINITE, "goal g_2", at!(objectives.goals[1])),
-    num("r3_goal", One, FINITE, "goal g_3", at!(objectives.goals[2])),
-    num("r4_goal", One, FINITE, "goal g_4", at!(objectives.goals[3])),
-    num("r5_goal", One, FINITE, "goal g_5", at!(objectives.goals[4])),
-    num("r1_weight", One, POSITIVE, "weight w_1 of goal attainment", at!(objectives.weights[0])),
-    num("r2_weight", One, POSITIVE, "weight w_2", at!(objectives.weights[1])),
-    num("r3_weight", One, POSITIVE, "weight w_3", at!(objectives.weights[2])),
-    num("r4_weight", One, POSITIVE, "weight w_4", at!(objectives.weights[3])),
-    num("r5_weight", One, POSITIVE, "weight w_5", at!(objectives.weights[4])),
+    num("r1_goal", One, GOAL, "goal g_1, relative to C0 (0: reach C0's r1, -0.5: halve it)", at!(objectives.goals[0])),
+    num("r2_goal", One, GOAL, "goal g_2", at!(objectives.goals[1])),
+    num("r3_goal", One, GOAL, "goal g_3", at!(objectives.goals[2])),
+    num("r4_goal", One, GOAL, "goal g_4", at!(objectives.goals[3])),
+    num("r5_goal", One, GOAL, "goal g_5", at!(objectives.goals[4])),
+    num("r1_weight", One, WEIGHT, "weight w_1 of goal attainment", at!(objectives.weights[0])),
+    num("r2_weight", One, WEIGHT, "weight w_2", at!(objectives.weights[1])),
+    num("r3_weight", One, WEIGHT, "weight w_3", at!(objectives.weights[2])),
+    num("r4_weight", One, WEIGHT, "weight w_4", at!(objectives.weights[3])),
+    num("r5_weight", One, WEIGHT, "weight w_5", at!(objectives.weights[4])),
 ];
 
 #[cfg(test)]

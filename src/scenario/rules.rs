@@ -30,6 +30,8 @@ pub(crate) struct Real {
     /// Upper limit (inf: none) and whether it is excluded.
     max: f64,
     max_open: bool,
+    /// Whether 0 is allowed besides the range (a rate of 0 removes a spring).
+    zero: bool,
     /// Why the limits are what they are ("" where they speak for themselves).
     why: &'static str,
 }
@@ -41,6 +43,7 @@ impl Real {
         min_open: false,
         max: f64::INFINITY,
         max_open: false,
+        zero: false,
         why: "",
     };
     /// > 0.
@@ -73,6 +76,11 @@ impl Real {
         }
     }
 
+    /// The same rule, with 0 allowed besides its range: `0 or in [min, max]`.
+    pub const fn or_zero(self) -> Real {
+        Real { zero: true, ..self }
+    }
+
     /// The same rule, with the reason for its limits.
     pub const fn because(self, why: &'static str) -> Real {
         Real { why, ..self }
@@ -82,7 +90,7 @@ impl Real {
         let (lo, hi) = (unit.to_si(self.min), unit.to_si(self.max));
         let above = if self.min_open { si > lo } else { si >= lo };
         let below = if self.max_open { si < hi } else { si <= hi };
-        si.is_finite() && above && below
+        si.is_finite() && ((above && below) || (self.zero && si == 0.0))
     }
 
     /// What must hold, e.g. `must be in (0, 80]`.
@@ -106,6 +114,11 @@ impl Real {
                 self.max,
                 if self.max_open { ')' } else { ']' }
             ),
+        };
+        let body = if self.zero {
+            body.replacen("must be", "must be 0 or", 1)
+        } else {
+            body
         };
         with_why(body, self.why)
     }
@@ -194,26 +207,40 @@ pub(crate) const POINT: Real = Real::FINITE
     .at_most(10_000.0)
     .because("a joint 10 m from the wheel centre is not on a quarter car");
 /// The sprung mass, kg.
-pub(crate) const BODY_MASS: Real = Real::POSITIVE
+pub(crate) const BODY_MASS: Real = Real::FINITE
+    .at_least(1.0)
     .at_most(10_000.0)
-    .because("a quarter car of more than 10 t is no road vehicle");
+    .because("a quarter car of less than a kilogram or more than 10 t is no road vehicle");
 /// Wheel and carrier masses, kg: a zero leaves the carrier's 6x6 system without its mass.
-pub(crate) const PART_MASS: Real = Real::POSITIVE
+pub(crate) const PART_MASS: Real = Real::FINITE
+    .at_least(1e-3)
     .at_most(1_000.0)
-    .because("a wheel or carrier of more than a tonne is no road vehicle's");
+    .because("a wheel or carrier of less than a gram or more than a tonne is no road vehicle's");
 /// Rod masses, kg (a massless rod is allowed).
-pub(crate) const ROD_MASS: Real = Real::NON_NEGATIVE
+pub(crate) const ROD_MASS: Real = Real::FINITE
+    .at_least(1e-3)
     .at_most(1_000.0)
-    .because("a rod of more than a tonne is no road vehicle's");
+    .or_zero()
+    .because(
+        "0 is a massless rod; a rod of less than a gram or more than a tonne is no road vehicle's",
+    );
 /// Wheel inertias, kg m^2.
-pub(crate) const WHEEL_INERTIA: Real = Real::NON_NEGATIVE
+pub(crate) const WHEEL_INERTIA: Real = Real::FINITE
+    .at_least(1e-6)
     .at_most(100.0)
-    .because("a wheel of 100 kg m^2 is heavier than a truck's");
+    .or_zero()
+    .because(
+        "below a gram at a millimetre it is 0; a wheel of 100 kg m^2 is heavier than a truck's",
+    );
 /// Components of the carrier's inertia tensor, kg m^2 (positive definite: a relation).
 pub(crate) const CARRIER_INERTIA: Real = Real::FINITE
     .at_least(-1_000.0)
     .at_most(1_000.0)
     .because("a carrier of 1000 kg m^2 is no road vehicle's");
+/// The carrier's moments of inertia about its axes, kg m^2.
+pub(crate) const CARRIER_INERTIA_AXIS: Real = Real::FINITE.at_least(1e-6).at_most(1_000.0).because(
+    "a carrier of less than a gram at a millimetre or of 1000 kg m^2 is no road vehicle's",
+);
 /// Moment arm of the contact forces, mm (its limits are a relation to the tire radius).
 pub(crate) const MOMENT_ARM: Real =
     Real::POSITIVE.because("the wheel spins at v / r_w, so 0 spins it infinitely fast");
@@ -223,50 +250,59 @@ pub(crate) const TRAIL: Real = Real::FINITE
     .at_most(500.0)
     .because("a trail of half a metre is longer than any tire's contact patch");
 /// Gravity, m/s^2.
-pub(crate) const GRAVITY: Real = Real::POSITIVE.at_most(100.0).because(
-    "the tire is calibrated under the static load, which g = 0 removes; 10 g is beyond any road vehicle",
+pub(crate) const GRAVITY: Real = Real::FINITE.at_least(0.1).at_most(100.0).because(
+    "the tire is calibrated under the static load, which a vanishing g removes; 10 g is beyond any road vehicle",
 );
 /// Spring and bushing rates, N/mm (also kN/mm for the design box: the limit is the same rate
 /// written in kN/mm).
-pub(crate) const RATE: Real = Real::NON_NEGATIVE
+pub(crate) const RATE: Real = Real::FINITE
+    .at_least(1e-3)
     .at_most(1e6)
-    .because("1000 kN/mm is stiffer than a solid steel rod of the suspension's size");
+    .or_zero()
+    .because("0 removes the spring; below 1 N/m it is 0 in effect; 1000 kN/mm is stiffer than a solid steel rod of the suspension's size");
 /// The tire's vertical rate, N/mm: > 0, the calibration's target.
-pub(crate) const TIRE_RATE: Real = Real::POSITIVE
+pub(crate) const TIRE_RATE: Real = Real::FINITE
+    .at_least(1.0)
     .at_most(1e6)
-    .because("1000 kN/mm is stiffer than a solid steel rod of the suspension's size");
+    .because("a tire softer than 1 N/mm sinks a metre under a tonne; 1000 kN/mm is stiffer than a solid steel rod of the suspension's size");
 /// Rod stiffnesses of the design box, kN/mm: > 0 (the optimizers' variable is ln k).
-pub(crate) const STIFFNESS: Real = Real::POSITIVE
+pub(crate) const STIFFNESS: Real = Real::FINITE
+    .at_least(1e-3)
     .at_most(1_000.0)
-    .because("1000 kN/mm is stiffer than a solid steel rod of the suspension's size");
+    .because("a bushing softer than 1 N/mm carries no rod load; 1000 kN/mm is stiffer than a solid steel rod of the suspension's size");
 /// The jounce bumper's quadratic rate, N/mm^2.
-pub(crate) const QUADRATIC_RATE: Real = Real::NON_NEGATIVE
-    .at_most(1e4)
-    .because("50 mm into the bumper that is already 1000 kN/mm");
+pub(crate) const QUADRATIC_RATE: Real =
+    Real::FINITE.at_least(1e-6).at_most(1e4).or_zero().because(
+        "0 makes the bumper linear; 50 mm into the bumper 1e4 N/mm^2 is already 1000 kN/mm",
+    );
 /// Free travel before the bumper or rebound spring, mm.
 pub(crate) const GAP: Real = Real::NON_NEGATIVE.at_most(1_000.0).because(
     "a metre of free travel is more than any suspension has; a rate of 0 removes the stop",
 );
 /// Damper knee speed, m/s.
-pub(crate) const KNEE: Real = Real::POSITIVE
+pub(crate) const KNEE: Real = Real::FINITE
+    .at_least(1e-3)
     .at_most(10.0)
-    .because("no bump drives a damper at 10 m/s");
+    .because("a knee below 1 mm/s is no damper's; no bump drives a damper at 10 m/s");
 /// Damper slopes, N s/m: the stroke rate is the force divided by them.
-pub(crate) const DAMPING: Real = Real::POSITIVE
+pub(crate) const DAMPING: Real = Real::FINITE
+    .at_least(1.0)
     .at_most(1e6)
-    .because("the stroke rate is force / slope; 1000 N s/mm is a rigid strut");
+    .because("the stroke rate is force / slope, so a slope below 1 N s/m strokes without limit; 1000 N s/mm is a rigid strut");
 /// Stiffness-proportional damping (loss factors), s: beta omega is the loss tangent.
 pub(crate) const LOSS: Real = Real::NON_NEGATIVE
     .at_most(0.1)
     .because("0.1 s is a loss tangent of 0.6 already at 1 Hz, more than any elastomer's");
 /// The tire's unloaded radius, mm.
-pub(crate) const RADIUS: Real = Real::POSITIVE
+pub(crate) const RADIUS: Real = Real::FINITE
+    .at_least(10.0)
     .at_most(2_000.0)
-    .because("a wheel 4 m across is no road tire");
+    .because("a wheel 2 cm or 4 m across is no road tire");
 /// Half the angle the tire's rays span, deg.
-pub(crate) const HALF_ANGLE: Real = Real::POSITIVE
+pub(crate) const HALF_ANGLE: Real = Real::FINITE
+    .at_least(1.0)
     .at_most(80.0)
-    .because("a ray near 90 deg runs along the road and never meets it");
+    .because("rays spanning less than a degree cannot hold a contact patch; a ray near 90 deg runs along the road and never meets it");
 /// The tire's ray count.
 pub(crate) const RAYS: Whole = Whole {
     min: 3,
@@ -279,21 +315,42 @@ pub(crate) const INTERRADIAL: Real = Real::NON_NEGATIVE
     .at_most(100.0)
     .because("a hundred times the radial spring makes the tread a rigid ring");
 /// Depth of the contact ramp of the ray damping, mm.
-pub(crate) const CONTACT_RAMP: Real = Real::POSITIVE.at_most(100.0).because(
-    "the damping is c_j = min(1, delta_j / delta_s); 100 mm is more than the tire deflects",
+pub(crate) const CONTACT_RAMP: Real = Real::FINITE.at_least(1e-3).at_most(100.0).because(
+    "the damping is c_j = min(1, delta_j / delta_s): below a micrometre it is a step; 100 mm is more than the tire deflects",
 );
 /// Forward speed, km/h.
-pub(crate) const SPEED: Real = Real::POSITIVE
+pub(crate) const SPEED: Real = Real::FINITE
+    .at_least(0.1)
     .at_most(500.0)
-    .because("the wheel must roll; 500 km/h is beyond any road test");
+    .because("the wheel must roll, at least at 0.1 km/h; 500 km/h is beyond any road test");
 /// Length of the bump's base, mm.
-pub(crate) const BUMP_BASE: Real = Real::POSITIVE
+pub(crate) const BUMP_BASE: Real = Real::FINITE
+    .at_least(1.0)
     .at_most(100_000.0)
-    .because("a bump 100 m long is a hill");
+    .because("a bump shorter than a millimetre is the road's texture; a bump 100 m long is a hill");
+/// The bump's height, mm (its upper limit is a relation to the tire radius).
+pub(crate) const BUMP_HEIGHT: Real = Real::FINITE.at_least(0.01).because(
+    "on a flat road r4 is 0, and the criteria are relative to the baseline's; below 10 um the bump is the road's texture",
+);
+/// Half-width of the tire calibration's central difference, mm.
+pub(crate) const CALIBRATION_STEP: Real = Real::FINITE
+    .at_least(1e-4)
+    .because("below 0.1 um the difference is rounding noise");
+/// Goals of goal attainment, relative to C0.
+pub(crate) const GOAL: Real = Real::FINITE
+    .at_least(-1e3)
+    .at_most(1e3)
+    .because("a goal is a change relative to C0: a thousand times C0 is beyond any design");
+/// Weights of goal attainment.
+pub(crate) const WEIGHT: Real = Real::FINITE
+    .at_least(1e-6)
+    .at_most(1e6)
+    .because("gamma divides by the weight: weights a million apart leave one criterion alone");
 /// The K&C load, kN.
-pub(crate) const LOAD: Real = Real::POSITIVE
+pub(crate) const LOAD: Real = Real::FINITE
+    .at_least(1e-3)
     .at_most(100.0)
-    .because("the rig is linear; 100 kN is twenty times the wheel load");
+    .because("a load below a newton is lost in rounding; the rig is linear, and 100 kN is twenty times the wheel load");
 /// K&C angles (ranges and targets), deg.
 pub(crate) const ANGLE: Real = Real::FINITE
     .at_least(-90.0)
@@ -629,8 +686,14 @@ mod tests {
         assert_eq!(Real::FINITE.text(), "must be a finite number");
         assert_eq!(Real::FINITE.at_most(2.5).text(), "must be <= 2.5");
         assert_eq!(
+            RATE.at_most(5.0).because("").text(),
+            "must be 0 or in [0.001, 5]"
+        );
+        assert!(RATE.check(Unit::NPerMm, 0.0).is_ok());
+        assert!(RATE.check(Unit::NPerMm, 1e-320).is_err());
+        assert_eq!(
             HALF_ANGLE.text(),
-            "must be in (0, 80] (a ray near 90 deg runs along the road and never meets it)"
+            "must be in [1, 80] (rays spanning less than a degree cannot hold a contact patch; a ray near 90 deg runs along the road and never meets it)"
         );
         assert!(RAYS.text().starts_with("must be odd and in 3..=255"));
         assert_eq!(MAX_RAYS, 255, "the ray rule's text above assumes this");

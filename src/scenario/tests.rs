@@ -200,7 +200,7 @@ fn inline_tables_may_be_dotted_keys() {
         &[
             "x.toml:2:",
             "[module] damper_extension.knee_m_s = 0.0",
-            "(0, 10]",
+            "[0.001, 10]",
         ],
     );
 }
@@ -356,7 +356,7 @@ fn ray_count_rule() {
         ],
     );
     let m = err("[tire]\nray_half_angle_deg = 80.5\n");
-    assert_has(&m, &["[tire] ray_half_angle_deg = 80.5", "(0, 80]"]);
+    assert_has(&m, &["[tire] ray_half_angle_deg = 80.5", "[1, 80]"]);
     ok("[tire]\nray_half_angle_deg = 80\n");
 }
 
@@ -423,14 +423,18 @@ fn other_rules() {
     let m = err("[vehicle]\nwheel_mass_kg = 0\n");
     assert_has(
         &m,
-        &["x.toml:2:1:", "[vehicle] wheel_mass_kg = 0.0", "(0, 1000]"],
+        &[
+            "x.toml:2:1:",
+            "[vehicle] wheel_mass_kg = 0.0",
+            "[0.001, 1000]",
+        ],
     );
     let m = err("[vehicle]\nrod_masses_kg = [3, 3, -1, 1, 1]\n");
     assert_has(
         &m,
         &[
             "[vehicle] rod_masses_kg",
-            "every component must be in [0, 1000]",
+            "every component must be 0 or in [0.001, 1000]",
         ],
     );
     let m = err("[vehicle]\ncarrier_inertia_kg_m2 = { xy = 1 }\n");
@@ -501,7 +505,7 @@ fn rules_the_physics_needs() {
     for (text, needles) in [
         (
             "[vehicle]\ngravity_m_s2 = 0\n",
-            &["gravity_m_s2 = 0.0", "(0, 100]"][..],
+            &["gravity_m_s2 = 0.0", "[0.1, 100]"][..],
         ),
         (
             "[vehicle]\ngravity_m_s2 = 1e30\n",
@@ -514,7 +518,7 @@ fn rules_the_physics_needs() {
         ("[vehicle]\na3_mm = [1e30, 0, 0]\n", &["a3_mm", "10000"]),
         (
             "[event]\nspeed_km_h = 0\n",
-            &["speed_km_h = 0.0", "(0, 500]", "must roll"],
+            &["speed_km_h = 0.0", "[0.1, 500]", "must roll"],
         ),
         (
             "[event]\nspeed_km_h = 1e30\n",
@@ -523,7 +527,7 @@ fn rules_the_physics_needs() {
         ("[event]\nlead_mm = -1\n", &["lead_mm = -1.0", ">= 0"]),
         (
             "[event]\nbump_base_mm = 0\n",
-            &["bump_base_mm = 0.0", "(0, 100000]"],
+            &["bump_base_mm = 0.0", "[1, 100000]"],
         ),
         (
             "[event]\nbump_height_mm = 316\n",
@@ -548,10 +552,10 @@ fn rules_the_physics_needs() {
             "[event]\nlead_mm = 1e30\n",
             &["lead_mm, speed_km_h, duration_s", "within the event"],
         ),
-        ("[event]\nspeed_km_h = 1e-30\n", &["within the event"]),
+        ("[event]\nspeed_km_h = 1e-30\n", &["[0.1, 500]"]),
         (
             "[tire]\ncontact_ramp_mm = 0\n",
-            &["contact_ramp_mm = 0.0", "(0, 100]"],
+            &["contact_ramp_mm = 0.0", "[0.001, 100]"],
         ),
         (
             "[tire]\ncalibration_step_mm = 200\n",
@@ -559,7 +563,7 @@ fn rules_the_physics_needs() {
         ),
         (
             "[module]\ndamper_extension = { low_n_s_per_m = 0 }\n",
-            &["low_n_s_per_m = 0.0", "(0, 1000000]"],
+            &["low_n_s_per_m = 0.0", "[1, 1000000]"],
         ),
         (
             "[design]\nbounds_kn_per_mm = [0.14, 1e30]\n",
@@ -567,7 +571,7 @@ fn rules_the_physics_needs() {
         ),
         (
             "[objectives]\nr3_weight = 0\n",
-            &["x.toml:2:1: [objectives] r3_weight = 0.0: must be > 0"],
+            &["x.toml:2:1: [objectives] r3_weight = 0.0: must be in [0.000001, 1000000]"],
         ),
     ] {
         assert_has(&err(text), needles);
@@ -578,7 +582,7 @@ fn rules_the_physics_needs() {
     assert_has(
         &err("[event]\nbump_height_mm = 0\n"),
         &[
-            "x.toml:2:1: [event] bump_height_mm = 0.0: must be > 0",
+            "x.toml:2:1: [event] bump_height_mm = 0.0: must be >= 0.01",
             "r4 is 0",
         ],
     );
@@ -632,4 +636,54 @@ fn load_names_the_path() {
         .unwrap_err()
         .to_string();
     assert_has(&m, &["no/such/scenario.toml", "cannot read"]);
+}
+
+#[test]
+fn values_no_car_has_are_refused() {
+    // Each once passed the rules: a subnormal is > 0, and the physics then divides by it.
+    let cases = [
+        (
+            "[vehicle]\nsprung_mass_kg = 1e-320",
+            "sprung_mass_kg",
+            "[1, 10000]",
+        ),
+        (
+            "[vehicle]\nwheel_mass_kg = 1e-320",
+            "wheel_mass_kg",
+            "[0.001, 1000]",
+        ),
+        (
+            "[vehicle]\nrod_masses_kg = [1e-320, 1, 1, 1, 1]",
+            "rod_masses_kg",
+            "0 or in [0.001, 1000]",
+        ),
+        ("[kc]\nload_kn = 1e-320", "load_kn", "[0.001, 100]"),
+        (
+            "[module]\ndamper_extension = { knee_m_s = 1e-320, low_n_s_per_m = 3500.0, high_n_s_per_m = 1200.0 }",
+            "knee_m_s",
+            "[0.001, 10]",
+        ),
+        (
+            "[module]\ntop_mount_rate_n_per_mm = 1e-320",
+            "top_mount_rate_n_per_mm",
+            "0 or in [0.001, 1000000]",
+        ),
+        (
+            "[design]\nbounds_kn_per_mm = [1e-320, 14]",
+            "bounds_kn_per_mm",
+            "[0.001, 1000]",
+        ),
+        (
+            "[objectives]\nr4_weight = 1e-320",
+            "r4_weight",
+            "[0.000001, 1000000]",
+        ),
+        ("[objectives]\nr4_goal = -1e300", "r4_goal", "[-1000, 1000]"),
+    ];
+    for (body, field, rule) in cases {
+        let m = err(&format!("{body}\n"));
+        assert_has(&m, &["x.toml:", field, rule]);
+    }
+    // 0 stays the off switch of a spring, and a massless rod stays allowed.
+    ok("[module]\nrebound_rate_n_per_mm = 0\n[vehicle]\nrod_masses_kg = [0, 0, 0, 0, 0]\n");
 }

@@ -364,3 +364,300 @@ fn value_tokens_are_the_values_only() {
     assert_eq!(t, ["\"r1\"", "\"r2\""]);
     assert!(value_tokens("[vehicle]").is_empty() && value_tokens("# x = 1").is_empty());
 }
+
+/// A small sweep (16 designs in parts of 8, two events) for the sweep-file fuzz.
+const SWEEP_BASE: &str = "\
+[event]
+speed_km_h = 60.0
+[sweep]
+vary = [\"k1\", \"k2\", \"k5\"]
+bounds_kn_per_mm = [0.14, 14.0]
+scale = \"log\"
+sampler = \"sobol\"
+count = 16
+seed = 3
+batch = 8
+[[sweep.events]]
+speed_km_h = 40.0
+[[sweep.events]]
+bump_height_mm = 30.0
+";
+
+/// A small optimization (64 evaluations) for the optimize-file fuzz.
+const OPTIMIZE_BASE: &str = "\
+[objectives]
+criteria = [\"r1\", \"r2\", \"r3\", \"r4\", \"r5\"]
+r4_weight = 1.0
+[optimize]
+method = \"cmaes\"
+budget = 64
+seed = 2
+instances = 2
+population = 16
+objectives = [\"r1\", \"r4\"]
+fd_step = 1e-3
+";
+
+/// Runs the binary with `args` (the file and the directory in them) and says what is wrong
+/// with how it ended: exit 0, 1, or 2 naming one of `names`; never a signal or a panic.
+fn run_naming(
+    args: &[&std::ffi::OsStr],
+    names: &[&Path],
+    limit: Duration,
+    dir: &Path,
+) -> Result<i32, String> {
+    let (out_path, err_path) = (dir.join("stdout"), dir.join("stderr"));
+    let mut child = Command::new(env!("CARGO_BIN_EXE_silentblock"))
+        .args(args)
+        .stdin(Stdio::null())
+        .stdout(File::create(&out_path).unwrap())
+        .stderr(File::create(&err_path).unwrap())
+        .spawn()
+        .expect("the binary starts");
+    let start = Instant::now();
+    let status = loop {
+        if let Some(status) = child.try_wait().expect("wait on the child") {
+            break status;
+        }
+        if start.elapsed() > limit {
+            child.kill().expect("kill the child");
+            child.wait().expect("reap the child");
+            return Err(format!("still running after {} s: killed", limit.as_secs()));
+        }
+        std::thread::sleep(Duration::from_millis(2).max(start.elapsed() / 50));
+    };
+    let stderr = std::fs::read_to_string(&err_path).unwrap_or_default();
+    let tail: String = stderr.lines().rev().take(6).collect::<Vec<_>>().join("\n");
+    let Some(code) = status.code() else {
+        return Err(format!("ended by a signal ({status}); stderr:\n{tail}"));
+    };
+    if stderr.contains("panicked") {
+        return Err(format!("panicked (exit {code}); stderr:\n{tail}"));
+    }
+    match code {
+        0 | 1 => Ok(code),
+        2 if names
+            .iter()
+            .any(|n| stderr.contains(&n.display().to_string())) =>
+        {
+            Ok(2)
+        }
+        2 => Err(format!("exit 2 naming none of {names:?}; stderr:\n{tail}")),
+        _ => Err(format!("exit code {code}; stderr:\n{tail}")),
+    }
+}
+
+/// Mutated copies of `base` run as `command FILE --out DIR ...`: each ends cleanly, and a
+/// refused one (exit 2) writes nothing.
+fn fuzz_files(base: &str, command: &[&str], cases: usize, seed: u64, tag: &str) {
+    let limit = Duration::from_secs(env_or("SILENTBLOCK_FUZZ_TIMEOUT_S", DEFAULT_TIMEOUT_S));
+    let dir = std::env::temp_dir().join(format!("silentblock-fuzz-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut rng = Rng(seed);
+    let mut failures = Vec::new();
+    let mut codes = [0usize; 3];
+    for case in 0..cases {
+        let mut lines: Vec<String> = base.lines().map(String::from).collect();
+        let edits = 1 + rng.below(2);
+        let mutations: Vec<Mutation> = (0..edits).map(|_| mutate(&mut lines, &mut rng)).collect();
+        let file = dir.join(format!("case-{case}.toml"));
+        std::fs::write(&file, lines.join("\n") + "\n").unwrap();
+        let out = dir.join(format!("out-{case}"));
+        let mut args: Vec<&std::ffi::OsStr> = vec![
+            command[0].as_ref(),
+            file.as_os_str(),
+            "--out".as_ref(),
+            out.as_os_str(),
+        ];
+        args.extend(command[1..].iter().map(|a| std::ffi::OsStr::new(*a)));
+        let r = run_naming(&args, &[&file], limit, &dir).and_then(|code| {
+            if code == 2 && out.exists() {
+                Err("exit 2 but the results directory was created".into())
+            } else {
+                Ok(code)
+            }
+        });
+        match r {
+            Ok(code) => codes[code as usize] += 1,
+            Err(why) => {
+                let edits: Vec<String> = mutations.iter().map(|m| format!("  {m}")).collect();
+                failures.push(format!(
+                    "{tag} case {case}, {}: {why}\n{}",
+                    file.display(),
+                    edits.join("\n")
+                ));
+            }
+        }
+        let _ = std::fs::remove_dir_all(&out);
+    }
+    eprintln!(
+        "fuzz {tag}: {cases} cases; exit codes 0/1/2: {codes:?}; {} failures",
+        failures.len()
+    );
+    assert!(failures.is_empty(), "{}", failures.join("\n\n"));
+    // Both good and bad files are among the cases.
+    assert!(codes[0] > 0 && codes[2] > 0, "{codes:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn fuzzed_sweep_files_end_cleanly() {
+    let cases = env_or("SILENTBLOCK_FUZZ_CASES", DEFAULT_CASES) / 8;
+    fuzz_files(
+        SWEEP_BASE,
+        &["sweep", "--backend", "cpu", "--json"],
+        cases,
+        11,
+        "sweep",
+    );
+}
+
+#[test]
+fn fuzzed_optimize_files_end_cleanly() {
+    let cases = env_or("SILENTBLOCK_FUZZ_CASES", DEFAULT_CASES) / 10;
+    fuzz_files(
+        OPTIMIZE_BASE,
+        &["optimize", "--backend", "cpu", "--json"],
+        cases,
+        12,
+        "optimize",
+    );
+}
+
+/// One damage to a results directory: a file deleted, truncated, emptied, filled with
+/// garbage, copied over another, or a part copied under a new number.
+fn damage(dir: &Path, rng: &mut Rng) -> String {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap()
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.is_file())
+        .collect();
+    files.sort();
+    let f = files[rng.below(files.len())].clone();
+    let name = f.file_name().unwrap().to_string_lossy().into_owned();
+    match rng.below(6) {
+        0 => {
+            std::fs::remove_file(&f).unwrap();
+            format!("deleted {name}")
+        }
+        1 => {
+            let bytes = std::fs::read(&f).unwrap();
+            let cut = rng.below(bytes.len().max(1));
+            std::fs::write(&f, &bytes[..cut]).unwrap();
+            format!("truncated {name} to {cut} bytes")
+        }
+        2 => {
+            std::fs::write(&f, b"").unwrap();
+            format!("emptied {name}")
+        }
+        3 => {
+            let mut bytes = std::fs::read(&f).unwrap();
+            if !bytes.is_empty() {
+                let at = rng.below(bytes.len());
+                bytes[at] ^= 0x5a;
+            }
+            std::fs::write(&f, &bytes).unwrap();
+            format!("flipped a byte of {name}")
+        }
+        4 => {
+            let g = files[rng.below(files.len())].clone();
+            std::fs::copy(&g, &f).unwrap();
+            format!(
+                "copied {} over {name}",
+                g.file_name().unwrap().to_string_lossy()
+            )
+        }
+        _ => {
+            let to = dir.join("part-000999.parquet");
+            std::fs::copy(&f, &to).unwrap();
+            format!("copied {name} to part-000999.parquet")
+        }
+    }
+}
+
+/// Results directories damaged at random, then resumed and summarized: every run ends
+/// cleanly, naming the directory or a file in it when it refuses.
+#[test]
+fn fuzzed_results_directories_end_cleanly() {
+    let cases = env_or("SILENTBLOCK_FUZZ_CASES", DEFAULT_CASES) / 12;
+    let limit = Duration::from_secs(env_or("SILENTBLOCK_FUZZ_TIMEOUT_S", DEFAULT_TIMEOUT_S));
+    let dir = std::env::temp_dir().join(format!("silentblock-fuzz-dirs-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let sweep_file = dir.join("s.toml");
+    std::fs::write(&sweep_file, SWEEP_BASE).unwrap();
+    let opt_file = dir.join("o.toml");
+    std::fs::write(&opt_file, OPTIMIZE_BASE).unwrap();
+    let (sweep_good, opt_good) = (dir.join("sweep-good"), dir.join("opt-good"));
+    let bin = env!("CARGO_BIN_EXE_silentblock");
+    for (cmd, file, out) in [
+        ("sweep", &sweep_file, &sweep_good),
+        ("optimize", &opt_file, &opt_good),
+    ] {
+        let o = Command::new(bin)
+            .args([
+                cmd,
+                &file.display().to_string(),
+                "--out",
+                &out.display().to_string(),
+                "--backend",
+                "cpu",
+                "--json",
+            ])
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let mut rng = Rng(13);
+    let mut failures = Vec::new();
+    let mut codes = [0usize; 3];
+    for case in 0..cases {
+        let optimize = case % 2 == 1;
+        let (good, file, cmd) = if optimize {
+            (&opt_good, &opt_file, "optimize")
+        } else {
+            (&sweep_good, &sweep_file, "sweep")
+        };
+        let out = dir.join(format!("case-{case}"));
+        let o = Command::new("cp")
+            .arg("-r")
+            .arg(good)
+            .arg(&out)
+            .status()
+            .unwrap();
+        assert!(o.success());
+        let what: Vec<String> = (0..1 + rng.below(2))
+            .map(|_| damage(&out, &mut rng))
+            .collect();
+        let runs: Vec<Vec<&std::ffi::OsStr>> = vec![
+            vec![
+                cmd.as_ref(),
+                file.as_os_str(),
+                "--out".as_ref(),
+                out.as_os_str(),
+                "--backend".as_ref(),
+                "cpu".as_ref(),
+                "--resume".as_ref(),
+                "--json".as_ref(),
+            ],
+            vec!["summarize".as_ref(), out.as_os_str(), "--json".as_ref()],
+        ];
+        for args in runs.iter().take(if optimize { 1 } else { 2 }) {
+            match run_naming(args, &[&out], limit, &dir) {
+                Ok(code) => codes[code as usize] += 1,
+                Err(why) => failures.push(format!(
+                    "case {case} ({}), {args:?}: {why}",
+                    what.join(", ")
+                )),
+            }
+        }
+        let _ = std::fs::remove_dir_all(&out);
+    }
+    eprintln!(
+        "fuzz dirs: {cases} cases; exit codes 0/1/2: {codes:?}; {} failures",
+        failures.len()
+    );
+    assert!(failures.is_empty(), "{}", failures.join("\n\n"));
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -9,4 +9,5 @@ mod gpu;
 mod lanes;
 mod optimize;
 mod physics;
+mod results_dir;
 mod sweep;

@@ -6,6 +6,7 @@
 //! and a part holds the same rows whichever shard or run wrote it. While the backend computes
 //! batch b + 1, a writer thread builds the rows of batch b and writes its part.
 
+pub mod dir;
 pub mod spec;
 pub mod summary;
 
@@ -15,11 +16,11 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
+use super::lock::{Access, DirLock, LockError};
 use super::row::{ResultRow, Source};
-use super::store::{Cell, ColType, Layout, StoreError, parts};
+use super::store::{Cell, ColType, Layout, StoreError};
 use crate::backend::{Backend, BackendError, Evaluation, Precision, Progress};
 use crate::model::Design;
-use crate::files::atomic_write;
 use crate::search::sample;
 pub use spec::{SweepFile, SweepSpec};
 
@@ -77,6 +78,11 @@ impl Manifest {
     /// Reads `dir`'s manifest.
     pub fn read(dir: &Path) -> Result<Self, SweepError> {
         let path = dir.join(MANIFEST);
+        if !path.exists() {
+            return Err(SweepError::NoManifest {
+                dir: dir.to_path_buf(),
+            });
+        }
         let text = std::fs::read_to_string(&path).map_err(|source| SweepError::Io {
             path: path.clone(),
             source,
@@ -89,7 +95,7 @@ impl Manifest {
 
     /// Why a directory holding `self` cannot take rows of `other`, field by field; empty when
     /// it can.
-    fn differences(&self, other: &Manifest) -> Vec<String> {
+    pub fn differences(&self, other: &Manifest) -> Vec<String> {
         let mut out = Vec::new();
         let mut differ = |what: &str, a: String, b: String| {
             if a != b {
@@ -179,12 +185,39 @@ pub struct RunOptions {
     pub out: PathBuf,
     /// Continue a directory that holds parts of this sweep, skipping them.
     pub resume: bool,
+    /// With `resume`: remove the parts that fail their checks (damaged, of another sweep,
+    /// misplaced) and compute them anew, instead of refusing the directory.
+    pub repair: bool,
     pub shard: Shard,
 }
 
-/// Why a sweep could not run. `Refused` and `Exists` are the user's to fix (exit 2).
+/// Why a sweep could not run. Every variant but `Io`, `Store` and `Backend` is the user's to
+/// fix (exit 2): see [`SweepError::is_input`].
 #[derive(Debug, thiserror::Error)]
 pub enum SweepError {
+    #[error("{}: is not a directory (--out names a results directory)", path.display())]
+    NotADirectory { path: PathBuf },
+    #[error("{}: no {MANIFEST}: not a sweep's results directory", dir.display())]
+    NoManifest { dir: PathBuf },
+    #[error(
+        "{}: holds {parts} part file(s) but no {MANIFEST}, so nothing says whose they are; use another --out, or delete the directory",
+        dir.display()
+    )]
+    Orphans { dir: PathBuf, parts: usize },
+    #[error(
+        "{}: {} part file(s) fail their checks, so the directory is not one sweep, whole:\n  {}\n{}",
+        dir.display(),
+        problems.len(),
+        problems.iter().map(|p| p.to_string()).collect::<Vec<_>>().join("\n  "),
+        if *repairable { "(--resume --repair removes them and computes them anew; or delete them)" } else { "(delete them, or use another --out)" }
+    )]
+    Parts {
+        dir: PathBuf,
+        problems: Vec<dir::Problem>,
+        repairable: bool,
+    },
+    #[error(transparent)]
+    Lock(#[from] LockError),
     #[error("{}: {source}", path.display())]
     Io {
         path: PathBuf,
@@ -217,6 +250,16 @@ pub enum SweepError {
     Backend(#[from] BackendError),
 }
 
+impl SweepError {
+    /// Whether the error is the input's (the files, the directory), not the machine's.
+    pub fn is_input(&self) -> bool {
+        !matches!(
+            self,
+            SweepError::Io { .. } | SweepError::Store(_) | SweepError::Backend(_)
+        )
+    }
+}
+
 /// What a run did.
 #[derive(Clone, Debug, Serialize)]
 pub struct RunReport {
@@ -224,6 +267,8 @@ pub struct RunReport {
     pub parts_written: usize,
     /// Parts of this run's share that were present already (resumed).
     pub parts_skipped: usize,
+    /// Part files removed by `--repair` (then computed anew when they are this run's).
+    pub parts_repaired: Vec<String>,
     /// Designs evaluated by this run, times the events.
     pub candidates: usize,
     pub seconds: f64,
@@ -236,7 +281,7 @@ pub struct RunReport {
 
 /// The name of batch `b`'s part file.
 pub fn part_name(b: usize) -> String {
-    format!("part-{b:06}.parquet")
+    super::parts::name_of(b)
 }
 
 /// The designs of a sweep, in sample order.
@@ -263,50 +308,65 @@ pub fn run(
 ) -> Result<RunReport, SweepError> {
     let t0 = Instant::now();
     let dir = &options.out;
-    let io = |path: &Path| {
-        let path = path.to_path_buf();
-        move |source| SweepError::Io { path, source }
-    };
-    std::fs::create_dir_all(dir).map_err(io(dir))?;
-    let manifest = Manifest::of(file, backend.precision());
-    let manifest_path = dir.join(MANIFEST);
-    if manifest_path.exists() {
-        let held = Manifest::read(dir)?;
-        let differences = held.differences(&manifest);
-        if !differences.is_empty() {
-            return Err(SweepError::Refused {
-                dir: dir.clone(),
-                differences,
-            });
-        }
+    dir::create(dir)?;
+    let access = if options.shard == Shard::ALL {
+        Access::Alone
     } else {
-        let text = serde_json::to_string_pretty(&manifest).expect("a manifest serializes");
-        atomic_write(&manifest_path, text.as_bytes()).map_err(io(&manifest_path))?;
-    }
+        Access::Shard {
+            index: options.shard.index,
+            count: options.shard.count,
+        }
+    };
+    let _lock = DirLock::acquire(dir, access)?;
+    let manifest = Manifest::of(file, backend.precision());
+    dir::claim(dir, &manifest)?;
 
     let spec = &file.spec;
     let owned: Vec<usize> = (0..spec.batches())
         .filter(|&b| options.shard.owns(b))
         .collect();
-    let present: Vec<usize> = owned
-        .iter()
-        .copied()
-        .filter(|&b| dir.join(part_name(b)).exists())
-        .collect();
-    if !options.resume && !present.is_empty() {
+    let mut checked = dir::check(dir, &manifest)?;
+    if !options.resume && (!checked.present.is_empty() || !checked.problems.is_empty()) {
         return Err(SweepError::Exists {
             dir: dir.clone(),
-            present: present.len(),
+            present: checked.present.len() + checked.problems.len(),
             owned: owned.len(),
         });
     }
-    if options.resume && options.shard == Shard::ALL {
+    let mut repaired = Vec::new();
+    if options.repair {
+        // A shard repairs its own batches; a run alone every part.
+        let (mine, others): (Vec<_>, Vec<_>) = checked.problems.into_iter().partition(|p| {
+            access == Access::Alone || p.batch.is_some_and(|b| options.shard.owns(b))
+        });
+        for p in mine {
+            std::fs::remove_file(&p.path).map_err(|source| SweepError::Io {
+                path: p.path.clone(),
+                source,
+            })?;
+            repaired.push(p.to_string());
+        }
+        checked.problems = others;
+    }
+    if !checked.problems.is_empty() {
+        return Err(SweepError::Parts {
+            dir: dir.clone(),
+            problems: checked.problems,
+            repairable: !options.repair,
+        });
+    }
+    let present: Vec<usize> = owned
+        .iter()
+        .copied()
+        .filter(|b| checked.present.contains(b))
+        .collect();
+    if options.resume && access == Access::Alone {
         remove_stale_temporaries(dir);
     }
     let todo: Vec<usize> = owned
         .iter()
         .copied()
-        .filter(|b| !present.contains(b))
+        .filter(|b| !checked.present.contains(b))
         .collect();
     let designs = designs(spec);
     let total: usize = todo.iter().map(|&b| spec.batch_range(b).len()).sum();
@@ -315,7 +375,7 @@ pub fn run(
     let source = Source::of(backend);
     let metadata = vec![
         (
-            "silentblock.manifest".to_string(),
+            dir::MANIFEST_KEY.to_string(),
             serde_json::to_string(&manifest).expect("a manifest serializes"),
         ),
         ("silentblock.backend".to_string(), source.backend.clone()),
@@ -381,6 +441,7 @@ pub fn run(
     Ok(RunReport {
         parts_written: written,
         parts_skipped: present.len(),
+        parts_repaired: repaired,
         candidates,
         seconds,
         candidates_per_second: candidates as f64 / seconds.max(1e-12),
@@ -449,12 +510,22 @@ impl Progress for Within<'_> {
     }
 }
 
-/// Every part present in `dir` that belongs to a sweep of `batches` parts, and which are
-/// missing.
-pub fn coverage(dir: &Path, batches: usize) -> Result<(usize, Vec<usize>), SweepError> {
-    let present: std::collections::BTreeSet<PathBuf> = parts(dir)?.into_iter().collect();
-    let missing: Vec<usize> = (0..batches)
-        .filter(|&b| !present.contains(&dir.join(part_name(b))))
-        .collect();
-    Ok((batches - missing.len(), missing))
+/// The manifest of the sweep in `dir` and the batches whose parts are present, once every
+/// part file there has passed its checks (any that fails refuses the directory, naming it).
+pub fn verified(dir: &Path) -> Result<(Manifest, std::collections::BTreeSet<usize>), SweepError> {
+    if !dir.is_dir() {
+        return Err(SweepError::NotADirectory {
+            path: dir.to_path_buf(),
+        });
+    }
+    let manifest = Manifest::read(dir)?;
+    let checked = dir::check(dir, &manifest)?;
+    if !checked.problems.is_empty() {
+        return Err(SweepError::Parts {
+            dir: dir.to_path_buf(),
+            problems: checked.problems,
+            repairable: true,
+        });
+    }
+    Ok((manifest, checked.present))
 }

@@ -67,7 +67,10 @@ pub const KEYS: &[(&str, &str)] = &[
         "points_per_axis",
         "grid only: one count for all axes or one per varied rod",
     ),
-    ("seed", "seed of the sampler (whole number >= 0); default 1"),
+    (
+        "seed",
+        "seed of the sampler (whole number in 0..=2^63 - 1); default 1",
+    ),
     (
         "batch",
         "designs per part file (a unit of resumption); default 1024",
