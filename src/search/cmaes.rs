@@ -22,6 +22,7 @@ use nalgebra::{DMatrix, DVector, SymmetricEigen};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
+use super::ask_tell::{AskTell, Score, SearchError};
 use super::stream::Stream;
 
 /// Settings of CMA-ES. Lengths are in unit-cube coordinates.
@@ -556,6 +557,36 @@ impl Cmaes {
         self.restarts += 1;
         let mean: Vec<f64> = (0..n).map(|_| self.rng.uniform()).collect();
         self.run = Run::new(n, lambda, mean, self.config.sigma0);
+    }
+}
+
+/// One run as an [`AskTell`] optimizer: its points are instance 0's, and each score's single
+/// objective is the value minimized (a failure: `None`).
+impl AskTell for Cmaes {
+    fn ask(&mut self) -> Vec<(usize, Vec<f64>)> {
+        Cmaes::ask(self).into_iter().map(|p| (0, p)).collect()
+    }
+
+    fn tell(
+        &mut self,
+        _asked: &[(usize, Vec<f64>)],
+        scores: &[Option<Score>],
+    ) -> Result<(), SearchError> {
+        let values = scores
+            .iter()
+            .enumerate()
+            .map(|(index, s)| match s {
+                None => Ok(None),
+                Some(s) if s.objectives.len() == 1 => Ok(Some(s.objectives[0])),
+                Some(s) => Err(SearchError::Objectives {
+                    method: "cma-es",
+                    index,
+                    expected: 1,
+                    got: s.objectives.len(),
+                }),
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(Cmaes::tell(self, &values)?)
     }
 }
 

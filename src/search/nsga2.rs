@@ -15,6 +15,8 @@
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
+pub use super::ask_tell::Score;
+use super::ask_tell::{AskTell, SearchError};
 use super::pareto::{crowding_distance, dominates, fronts, non_dominated};
 use super::stream::Stream;
 
@@ -42,25 +44,6 @@ impl Default for Nsga2Config {
             eta_c: 15.0,
             eta_m: 20.0,
             mutation_probability: None,
-        }
-    }
-}
-
-/// The evaluation of one point.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Score {
-    /// Objective values, all minimized.
-    pub objectives: Vec<f64>,
-    /// Total constraint violation: 0 (or less) is feasible, more is worse.
-    pub violation: f64,
-}
-
-impl Score {
-    /// A feasible score.
-    pub fn feasible(objectives: Vec<f64>) -> Self {
-        Score {
-            objectives,
-            violation: 0.0,
         }
     }
 }
@@ -471,6 +454,21 @@ pub fn constrained_dominates(a: Option<&Score>, b: Option<&Score>) -> bool {
             (true, false) => false,
             (true, true) => a.violation < b.violation,
         },
+    }
+}
+
+/// One island as an [`AskTell`] optimizer: its points are instance 0's.
+impl AskTell for Nsga2 {
+    fn ask(&mut self) -> Vec<(usize, Vec<f64>)> {
+        Nsga2::ask(self).into_iter().map(|p| (0, p)).collect()
+    }
+
+    fn tell(
+        &mut self,
+        _asked: &[(usize, Vec<f64>)],
+        scores: &[Option<Score>],
+    ) -> Result<(), SearchError> {
+        Ok(Nsga2::tell(self, scores)?)
     }
 }
 

@@ -1,5 +1,5 @@
 //! Seeded samplers of the unit cube [0,1]^d (Sobol, Latin hypercube, grid, random), and the
-//! uniform draw of designs that verification and benchmarks use.
+//! uniform draw, mapped by the caller, that verification and benchmarks use.
 //!
 //! Samplers know no physics: they return points of the unit cube, and the run layer maps a
 //! point onto designs (MODEL.md section 2: log scale by default). The same sampler, count and
@@ -9,17 +9,26 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::model::Design;
-use crate::model::params::{DesignSpace, RODS};
+/// A map from the unit cube onto what a caller samples. The run layer maps a design space's
+/// cube onto designs (MODEL.md section 2: u = ln(k/lo)/ln(hi/lo)).
+pub trait FromUnitCube {
+    /// What a point of the cube becomes.
+    type Point;
+    /// The dimension d of the cube.
+    fn dims(&self) -> usize;
+    /// The point at `u` in [0,1]^d.
+    fn point(&self, u: &[f64]) -> Self::Point;
+}
 
-/// `n` designs drawn uniformly in u = ln(k/lo)/ln(hi/lo) in [0,1]^5 (so each decade of
-/// stiffness is equally likely). The same seed gives the same designs on any machine.
-pub fn uniform_log(space: &DesignSpace, n: usize, seed: u64) -> Vec<Design> {
+/// `n` points drawn uniformly in [0,1]^d, each mapped by `map` (for a design space: uniform in
+/// log stiffness, so each decade is equally likely). The same seed gives the same points on
+/// any machine.
+pub fn uniform_log<M: FromUnitCube + ?Sized>(map: &M, n: usize, seed: u64) -> Vec<M::Point> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     (0..n)
         .map(|_| {
-            let u: [f64; RODS] = std::array::from_fn(|_| rng.random::<f64>());
-            Design::from_unit(&u, space)
+            let u: Vec<f64> = (0..map.dims()).map(|_| rng.random::<f64>()).collect();
+            map.point(&u)
         })
         .collect()
 }
@@ -177,17 +186,25 @@ pub fn l2_star_discrepancy(points: &[Vec<f64>]) -> f64 {
 mod tests {
     use super::*;
 
-    #[test]
-    fn seeded_and_inside_the_box() {
-        let s = DesignSpace::default();
-        let a = uniform_log(&s, 100, 7);
-        assert_eq!(a, uniform_log(&s, 100, 7));
-        assert_ne!(a, uniform_log(&s, 100, 8));
-        for d in &a {
-            for &k in d.k() {
-                assert!(k >= s.bounds[0] && k <= s.bounds[1]);
-            }
+    /// The unit cube of the given dimension, mapped onto itself.
+    struct Cube(usize);
+
+    impl FromUnitCube for Cube {
+        type Point = Vec<f64>;
+        fn dims(&self) -> usize {
+            self.0
         }
+        fn point(&self, u: &[f64]) -> Vec<f64> {
+            u.to_vec()
+        }
+    }
+
+    #[test]
+    fn uniform_is_seeded_and_in_the_unit_cube() {
+        let a = uniform_log(&Cube(5), 100, 7);
+        assert_eq!(a, uniform_log(&Cube(5), 100, 7));
+        assert_ne!(a, uniform_log(&Cube(5), 100, 8));
+        in_unit_cube(&a, 5);
     }
 
     fn in_unit_cube(points: &[Vec<f64>], dims: usize) {

@@ -1,10 +1,9 @@
-//! `silentblock optimize` run as a user runs it: the result object, a run killed with
-//! SIGKILL resumes to exactly the uninterrupted result, results do not depend on the thread
-//! count, and no evaluated design leaves the box.
+//! `silentblock optimize` run as a user runs it: the result object, a run killed between a
+//! generation's part and its checkpoint resumes to exactly the uninterrupted result, results
+//! do not depend on the thread count, and no evaluated design leaves the box.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
-use std::time::{Duration, Instant};
+use std::process::{Command, Output};
 
 use serde_json::Value;
 use silentblock::run::optimize;
@@ -112,30 +111,34 @@ fn the_result_object_and_the_box() {
     assert_eq!(o.status.code(), Some(2));
 }
 
-/// Runs `method` whole, then killed and resumed, and compares.
-fn kill_and_resume(method: &str, budget: &str, kill_at: u64) {
+/// Runs `method` whole, then killed and resumed, and compares. The kill is the test hook
+/// [`optimize::ABORT_AT_GENERATION`]: the process aborts (no destructor, no flush) right
+/// after generation `abort_at`'s part is written and before its checkpoint, the case where
+/// the resumed run must rewrite a part past the checkpoint.
+fn kill_and_resume(method: &str, budget: &str, abort_at: u64) {
     let d = dir(&format!("resume-{method}"));
     let args = ["--method", method, "--budget", budget];
     let whole = ok(&optimize_cmd(&d.join("whole"), &args, None)
         .output()
         .unwrap());
-    let cut = d.join("cut");
-    let mut child = optimize_cmd(&cut, &args, None)
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    let t0 = Instant::now();
-    while generation_of(&cut) < kill_at && t0.elapsed() < Duration::from_secs(120) {
-        std::thread::sleep(Duration::from_millis(2));
-    }
-    child.kill().unwrap();
-    child.wait().unwrap();
-    let at = generation_of(&cut);
     let total = whole["generations"].as_u64().unwrap();
+    assert!(abort_at > 1 && abort_at < total, "{abort_at} of {total}");
+    let cut = d.join("cut");
+    let killed = optimize_cmd(&cut, &args, None)
+        .env(optimize::ABORT_AT_GENERATION, abort_at.to_string())
+        .output()
+        .unwrap();
+    assert!(!killed.status.success(), "{method}: the run was not killed");
+    #[cfg(unix)]
+    {
+        use std::os::unix::process::ExitStatusExt;
+        assert_eq!(killed.status.signal(), Some(6), "{method}: not by SIGABRT");
+    }
+    let at = generation_of(&cut);
+    assert_eq!(at, abort_at - 1, "{method}: the checkpoint's generation");
     assert!(
-        at >= kill_at && at < total,
-        "killed at generation {at} of {total}"
+        cut.join(format!("part-{abort_at:06}.parquet")).is_file(),
+        "{method}: the part past the checkpoint"
     );
     let resumed = ok(
         &optimize_cmd(&cut, &[&args[..], &["--resume"]].concat(), None)
@@ -153,6 +156,11 @@ fn kill_and_resume(method: &str, budget: &str, kill_at: u64) {
 #[test]
 fn killed_cmaes_run_resumes_to_the_uninterrupted_result() {
     kill_and_resume("cmaes", "640", 4);
+}
+
+#[test]
+fn killed_nsga2_run_resumes_to_the_uninterrupted_result() {
+    kill_and_resume("nsga2", "600", 3);
 }
 
 #[test]

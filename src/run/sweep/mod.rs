@@ -18,8 +18,9 @@ use serde::{Deserialize, Serialize};
 use super::row::{ResultRow, Source};
 use super::store::{Cell, ColType, Layout, StoreError, parts};
 use crate::backend::{Backend, BackendError, Evaluation, Precision, Progress};
-use crate::model::Design;
 use crate::files::atomic_write;
+use crate::model::Design;
+use crate::model::params::{DesignSpace, RODS};
 use crate::search::sample;
 pub use spec::{SweepFile, SweepSpec};
 
@@ -253,6 +254,21 @@ pub fn designs(spec: &SweepSpec) -> Vec<Design> {
     .collect()
 }
 
+/// A design space as the samplers see it: its unit cube, mapped onto designs on a log scale
+/// (MODEL.md section 2), so that `sample::uniform_log(space, ..)` draws designs.
+impl sample::FromUnitCube for DesignSpace {
+    type Point = Design;
+
+    fn dims(&self) -> usize {
+        RODS
+    }
+
+    fn point(&self, u: &[f64]) -> Design {
+        let u: [f64; RODS] = std::array::from_fn(|i| u[i]);
+        Design::from_unit(&u, self)
+    }
+}
+
 /// Runs this shard's batches of `file` on `backend` into `options.out`.
 /// `progress` receives (designs done, designs of this run).
 pub fn run(
@@ -457,4 +473,22 @@ pub fn coverage(dir: &Path, batches: usize) -> Result<(usize, Vec<usize>), Sweep
         .filter(|&b| !present.contains(&dir.join(part_name(b))))
         .collect();
     Ok((batches - missing.len(), missing))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn uniform_designs_are_seeded_and_inside_the_box() {
+        let s = DesignSpace::default();
+        let a = sample::uniform_log(&s, 100, 7);
+        assert_eq!(a, sample::uniform_log(&s, 100, 7));
+        assert_ne!(a, sample::uniform_log(&s, 100, 8));
+        for d in &a {
+            for &k in d.k() {
+                assert!(k >= s.bounds[0] && k <= s.bounds[1]);
+            }
+        }
+    }
 }

@@ -1,32 +1,34 @@
-//! The paper's method, for comparison: gradient-based goal attainment. Each start solves
+//! Gradient-based goal attainment (the paper's method, for comparison). Each start solves
 //!
-//!   min over (u, t) of t  subject to  r_i(u) / r_i(C0) - w_i t <= g_i  (the chosen i),
+//!   min over (u, t) of t  subject to  f_m(u) - w_m t <= g_m  (every objective m),
 //!
-//! with u in [0,1]^5 (log stiffness, MODEL.md section 2), by SLSQP (the `slsqp` crate, a
-//! translation of NLopt's). Gradients are forward differences of step h in u (backward at
-//! the upper bound): the point and its five neighbours are one batch.
+//! with u in [0,1]^d, by SLSQP (the `slsqp` crate, a translation of NLopt's). The objectives
+//! f_m are a score's, the goals g_m and weights w_m plain numbers: the run layer makes them
+//! (the chosen criteria relative to C0, MODEL.md section 2). Gradients are forward
+//! differences of step h in u (backward at the upper bound): the point and its d neighbours
+//! are one batch.
 //!
 //! SLSQP owns its loop and calls back, so each start runs on its own thread and asks the main
 //! loop for the points it needs; the main loop gathers one request of every start into one
 //! batch (starts side by side, like islands), and starts a new random start when one ends,
-//! until the budget is spent. The first start is C0. Resumption replays: the checkpoint holds
-//! every point evaluated with its criteria, and restarted threads are answered from it, bit
-//! for bit, until they need a point not in it, which is where the killed run stopped.
+//! until the caller's budget is spent. The first start is the caller's (C0 in a run), the
+//! others uniform. Resumption replays: the state holds every point evaluated with its score,
+//! and restarted threads are answered from it, bit for bit, until they need a point not in
+//! it, which is where the killed run stopped.
 
 use std::collections::HashMap;
 use std::sync::mpsc::{Receiver, Sender, channel};
 
 use serde::{Deserialize, Serialize};
 
-use super::{OptimizeError, Problem, instance_seed};
-use crate::backend::Evaluation;
-use crate::search::stream::Stream;
+use super::ask_tell::{AskTell, Score, SearchError, instance_seed};
+use super::stream::Stream;
 
 #[cfg(test)]
 mod tests;
 
-/// A criteria vector as SLSQP sees it: None for a failed evaluation.
-type Outcome = Option<[f64; 5]>;
+/// A score's objectives as SLSQP sees them: None for a failed evaluation.
+type Outcome = Option<Vec<f64>>;
 
 /// The bits of a point, as a cache key (the exact point, not a rounding of it).
 fn key(u: &[f64]) -> Vec<u64> {
@@ -50,8 +52,9 @@ struct Live {
     pending: Option<Vec<Vec<f64>>>,
 }
 
-/// The goal-attainment engine; only `cache`, `started` and the settings are its state, the
-/// threads are rebuilt from them.
+/// The goal-attainment engine; only `scored`, `started`, `done` and the settings are its state,
+/// the threads are rebuilt from them. The goals and the first start are not serialized: the
+/// caller binds them again after a restore ([`Goal::bind`]).
 #[derive(Serialize, Deserialize)]
 pub struct Goal {
     seed: u64,
@@ -61,12 +64,12 @@ pub struct Goal {
     started: usize,
     /// Starts that returned, by id.
     done: Vec<usize>,
-    /// Every point evaluated, with its outcome, in evaluation order.
-    evaluated: Vec<(Vec<f64>, Outcome)>,
+    /// Every point evaluated, with its score's objectives, in evaluation order.
+    scored: Vec<(Vec<f64>, Outcome)>,
     #[serde(skip)]
     live: Vec<Live>,
     #[serde(skip)]
-    problem: Option<SolveSettings>,
+    targets: Option<Targets>,
 }
 
 impl Clone for Goal {
@@ -77,9 +80,9 @@ impl Clone for Goal {
             fd_step: self.fd_step,
             started: self.started,
             done: self.done.clone(),
-            evaluated: self.evaluated.clone(),
+            scored: self.scored.clone(),
             live: Vec::new(),
-            problem: self.problem.clone(),
+            targets: self.targets.clone(),
         }
     }
 }
@@ -89,26 +92,32 @@ impl std::fmt::Debug for Goal {
         f.debug_struct("Goal")
             .field("started", &self.started)
             .field("done", &self.done)
-            .field("evaluated", &self.evaluated.len())
+            .field("scored", &self.scored.len())
             .finish()
     }
 }
 
-/// What a start's thread needs of the problem.
-#[derive(Clone, Debug)]
-struct SolveSettings {
-    /// (index, goal, weight) of each chosen criterion.
-    criteria: Vec<(usize, f64, f64)>,
-    c0: [f64; 5],
-    c0_u: [f64; 5],
+/// What a start's thread needs of the problem: plain numbers.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Targets {
+    /// (goal g_m, weight w_m) of each objective m of the scores.
+    pub objectives: Vec<(f64, f64)>,
+    /// The first start's point (clamped into the cube); its length is the dimension d.
+    pub first_start: Vec<f64>,
 }
 
-impl SolveSettings {
-    fn gamma(&self, r: &[f64; 5]) -> f64 {
-        self.criteria
+impl Targets {
+    /// The goal-attainment factor of objectives `f`: max over m of (f_m - g_m) / w_m.
+    pub fn gamma(&self, f: &[f64]) -> f64 {
+        self.objectives
             .iter()
-            .map(|&(i, g, w)| (r[i] / self.c0[i] - g) / w)
+            .zip(f)
+            .map(|(&(g, w), fi)| (fi - g) / w)
             .fold(f64::NEG_INFINITY, f64::max)
+    }
+
+    fn dims(&self) -> usize {
+        self.first_start.len()
     }
 }
 
@@ -116,17 +125,18 @@ impl SolveSettings {
 const MAX_EVALS_PER_START: usize = 200;
 
 impl Goal {
-    /// An engine running `parallel` starts side by side.
-    pub fn new(spec: &super::OptimizeSpec, parallel: usize) -> Self {
+    /// An engine running `parallel` starts side by side, start k > 0 drawn from `seed`, with
+    /// finite-difference step `fd_step` in u.
+    pub fn new(seed: u64, parallel: usize, fd_step: f64) -> Self {
         Self {
-            seed: spec.seed,
+            seed,
             parallel: parallel.max(1),
-            fd_step: spec.fd_step,
+            fd_step,
             started: 0,
             done: Vec::new(),
-            evaluated: Vec::new(),
+            scored: Vec::new(),
             live: Vec::new(),
-            problem: None,
+            targets: None,
         }
     }
 
@@ -136,33 +146,22 @@ impl Goal {
         false
     }
 
-    fn settings(problem: &Problem) -> SolveSettings {
-        let o = &problem.objectives;
-        SolveSettings {
-            criteria: o
-                .criteria
-                .iter()
-                .map(|c| (c.index(), o.goals[c.index()], o.weights[c.index()]))
-                .collect(),
-            c0: problem.c0,
-            c0_u: crate::model::Design::baseline(&problem.model.params.design)
-                .to_unit(&problem.model.params.design),
-        }
-    }
-
-    fn start_point(&self, id: usize, s: &SolveSettings) -> Vec<f64> {
+    fn start_point(&self, id: usize, s: &Targets) -> Vec<f64> {
         if id == 0 {
-            return s.c0_u.iter().map(|u| u.clamp(0.0, 1.0)).collect();
+            return s.first_start.iter().map(|u| u.clamp(0.0, 1.0)).collect();
         }
         let mut rng = Stream::new(instance_seed(self.seed, id));
-        (0..5).map(|_| rng.uniform()).collect()
+        (0..s.dims()).map(|_| rng.uniform()).collect()
     }
 
-    fn launch(&mut self, id: usize, settings: &SolveSettings) {
+    fn launch(&mut self, id: usize, settings: &Targets) {
         let (to_main, from) = channel();
         let (to, from_main) = channel();
-        let cache: HashMap<Vec<u64>, Outcome> =
-            self.evaluated.iter().map(|(u, o)| (key(u), *o)).collect();
+        let cache: HashMap<Vec<u64>, Outcome> = self
+            .scored
+            .iter()
+            .map(|(u, o)| (key(u), o.clone()))
+            .collect();
         let x0 = self.start_point(id, settings);
         let s = settings.clone();
         let h = self.fd_step;
@@ -177,7 +176,7 @@ impl Goal {
 
     /// Brings the threads back after a restore, and keeps `parallel` starts running.
     fn ensure_running(&mut self) {
-        let Some(settings) = self.problem.clone() else {
+        let Some(settings) = self.targets.clone() else {
             return;
         };
         if self.live.is_empty() {
@@ -215,7 +214,7 @@ impl Goal {
                 let l = self.live.remove(n);
                 self.done.push(l.id);
             }
-            if ended.is_empty() || self.problem.is_none() {
+            if ended.is_empty() || self.targets.is_none() {
                 break;
             }
             // New starts replace the ended ones before the batch goes out.
@@ -228,22 +227,12 @@ impl Goal {
         out
     }
 
-    /// Answers every start's request with the evaluations' criteria.
-    pub fn tell(
-        &mut self,
-        asked: &[(usize, Vec<f64>)],
-        evals: &[Evaluation],
-    ) -> Result<(), OptimizeError> {
-        let outcomes: Vec<Outcome> = evals.iter().map(Evaluation::criteria).collect();
-        self.tell_outcomes(asked, &outcomes)
-    }
-
-    /// Answers every start's request: `outcomes[k]` is the criteria r1..r5 of `asked[k]`.
-    pub fn tell_outcomes(
+    /// Answers every start's request: `outcomes[k]` is the objectives of `asked[k]`.
+    fn tell_outcomes(
         &mut self,
         asked: &[(usize, Vec<f64>)],
         outcomes: &[Outcome],
-    ) -> Result<(), OptimizeError> {
+    ) -> Result<(), SearchError> {
         let mut at = 0;
         for live in &mut self.live {
             let Some(points) = live.pending.take() else {
@@ -252,40 +241,77 @@ impl Goal {
             let answers: Vec<Outcome> = (0..points.len())
                 .map(|k| {
                     debug_assert_eq!(asked[at + k].1, points[k]);
-                    outcomes[at + k]
+                    outcomes[at + k].clone()
                 })
                 .collect();
             for (u, o) in points.iter().zip(&answers) {
-                self.evaluated.push((u.clone(), *o));
+                self.scored.push((u.clone(), o.clone()));
             }
             at += points.len();
             // A thread that ended meanwhile is found by the next ask.
             let _ = live.to.send(answers);
         }
         if at != outcomes.len() {
-            return Err(OptimizeError::Search(format!(
-                "goal attainment: {} outcomes for {at} points asked",
-                outcomes.len()
-            )));
+            return Err(SearchError::WrongCount {
+                method: "goal attainment",
+                asked: at,
+                got: outcomes.len(),
+            });
         }
         Ok(())
     }
 
-    /// Gives the engine the problem (needed before the first ask, and after a restore).
-    pub fn bind(&mut self, problem: &Problem) {
-        if self.problem.is_none() {
-            self.problem = Some(Self::settings(problem));
+    /// Gives the engine its goals, weights and first start (needed before the first ask, and
+    /// after a restore).
+    pub fn bind(&mut self, targets: Targets) {
+        if self.targets.is_none() {
+            self.targets = Some(targets);
         }
     }
 
-    /// The best point told so far and its gamma, under the bound problem.
+    /// The best point told so far and its gamma, under the bound targets.
     pub fn best(&self) -> Option<(Vec<f64>, f64)> {
-        let s = self.problem.as_ref()?;
-        self.evaluated
+        let s = self.targets.as_ref()?;
+        self.scored
             .iter()
-            .filter_map(|(u, o)| o.map(|r| (u, s.gamma(&r))))
+            .filter_map(|(u, o)| o.as_ref().map(|f| (u, s.gamma(f))))
             .min_by(|a, b| a.1.total_cmp(&b.1))
             .map(|(u, g)| (u.clone(), g))
+    }
+}
+
+/// The starts as an [`AskTell`] optimizer: each point is tagged with its start's id, and each
+/// score's objectives are the f_m of the constraints (its violation is not used).
+impl AskTell for Goal {
+    fn ask(&mut self) -> Vec<(usize, Vec<f64>)> {
+        Goal::ask(self)
+    }
+
+    fn tell(
+        &mut self,
+        asked: &[(usize, Vec<f64>)],
+        scores: &[Option<Score>],
+    ) -> Result<(), SearchError> {
+        let expected = self.targets.as_ref().map_or(0, |t| t.objectives.len());
+        let outcomes = scores
+            .iter()
+            .enumerate()
+            .map(|(index, s)| match s {
+                None => Ok(None),
+                Some(s) if s.objectives.len() == expected => Ok(Some(s.objectives.clone())),
+                Some(s) => Err(SearchError::Objectives {
+                    method: "goal attainment",
+                    index,
+                    expected,
+                    got: s.objectives.len(),
+                }),
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        self.tell_outcomes(asked, &outcomes)
+    }
+
+    fn finished(&self) -> bool {
+        Goal::finished(self)
     }
 }
 
@@ -329,18 +355,19 @@ impl Oracle {
         }
         points
             .iter()
-            .map(|u| self.cache.get(&key(u)).copied().flatten())
+            .map(|u| self.cache.get(&key(u)).cloned().flatten())
             .collect()
     }
 }
 
-/// A failed evaluation's normalized criterion: far outside any goal, so SLSQP steps back.
+/// A failed evaluation's objective: far outside any goal (for objectives near 1, as criteria
+/// relative to C0 are), so SLSQP steps back.
 const FAILED: f64 = 1e3;
 
 /// One start: SLSQP from `x0`, its evaluations through the main loop.
 fn solve(
     x0: Vec<f64>,
-    s: SolveSettings,
+    s: Targets,
     h: f64,
     cache: HashMap<Vec<u64>, Outcome>,
     to_main: Sender<FromStart>,
@@ -352,12 +379,13 @@ fn solve(
         from_main,
         closed: false,
     });
-    // The normalized chosen criteria at u, and their forward-difference Jacobian if asked.
-    let criteria = |u: &[f64], jacobian: bool| -> (Vec<f64>, Vec<[f64; 5]>) {
+    let d = s.dims();
+    // The objectives at u, and their forward-difference Jacobian if asked.
+    let criteria = |u: &[f64], jacobian: bool| -> (Vec<f64>, Vec<Vec<f64>>) {
         let mut points = vec![u.to_vec()];
-        let mut steps = [0.0; 5];
+        let mut steps = vec![0.0; d];
         if jacobian {
-            for j in 0..5 {
+            for j in 0..d {
                 let mut p = u.to_vec();
                 steps[j] = if u[j] + h <= 1.0 { h } else { -h };
                 p[j] += steps[j];
@@ -366,15 +394,13 @@ fn solve(
         }
         let got = oracle.borrow_mut().get(&points);
         let norm = |o: &Outcome| -> Vec<f64> {
-            s.criteria
-                .iter()
-                .map(|&(i, _, _)| o.map_or(FAILED, |r| r[i] / s.c0[i]))
-                .collect()
+            o.clone()
+                .unwrap_or_else(|| vec![FAILED; s.objectives.len()])
         };
         let f = norm(&got[0]);
-        let mut jac = vec![[0.0; 5]; s.criteria.len()];
+        let mut jac = vec![vec![0.0; d]; s.objectives.len()];
         if jacobian {
-            for j in 0..5 {
+            for j in 0..d {
                 let fj = norm(&got[1 + j]);
                 for (m, row) in jac.iter_mut().enumerate() {
                     row[j] = (fj[m] - f[m]) / steps[j];
@@ -385,47 +411,42 @@ fn solve(
     };
     // t starts at gamma(x0), so the start is feasible.
     let (f0, _) = criteria(&x0, false);
-    let t0 = s
-        .criteria
-        .iter()
-        .zip(&f0)
-        .map(|(&(_, g, w), fi)| (fi - g) / w)
-        .fold(f64::NEG_INFINITY, f64::max);
+    let t0 = s.gamma(&f0);
     let mut x = x0.clone();
     x.push(t0);
     let objective = |x: &[f64], grad: Option<&mut [f64]>, _: &mut ()| -> f64 {
         if let Some(g) = grad {
             g.fill(0.0);
-            g[5] = 1.0;
+            g[d] = 1.0;
         }
-        x[5]
+        x[d]
     };
     type Constraint<'a> = dyn Fn(&[f64], Option<&mut [f64]>, &mut ()) -> f64 + 'a;
     let constraints: Vec<Box<Constraint>> = s
-        .criteria
+        .objectives
         .iter()
         .enumerate()
-        .map(|(m, &(_, g, w))| {
+        .map(|(m, &(g, w))| {
             let criteria = &criteria;
             Box::new(
                 move |x: &[f64], grad: Option<&mut [f64]>, _: &mut ()| -> f64 {
-                    let u = &x[..5];
+                    let u = &x[..d];
                     let (f, jac) = criteria(u, grad.is_some());
                     if let Some(gr) = grad {
-                        gr[..5].copy_from_slice(&jac[m]);
-                        gr[5] = -w;
+                        gr[..d].copy_from_slice(&jac[m]);
+                        gr[d] = -w;
                     }
-                    f[m] - w * x[5] - g
+                    f[m] - w * x[d] - g
                 },
             ) as Box<dyn Fn(&[f64], Option<&mut [f64]>, &mut ()) -> f64 + '_>
         })
         .collect();
     let cons: Vec<&Constraint> = constraints.iter().map(|c| c.as_ref()).collect();
-    let mut bounds = vec![(0.0, 1.0); 5];
+    let mut bounds = vec![(0.0, 1.0); d];
     bounds.push((-1e6, 1e6));
     let tol = slsqp::StopTols {
         ftol_rel: 1e-6,
-        xtol_abs: vec![1e-5; 6],
+        xtol_abs: vec![1e-5; d + 1],
         ..slsqp::StopTols::default()
     };
     let _ = slsqp::minimize(

@@ -1,0 +1,321 @@
+//! The loop of a run: open (or resume) the results directory, then one generation at a time
+//! ask, evaluate, tell, archive, store the rows as a part, checkpoint, until the budget is
+//! spent.
+
+use std::path::Path;
+use std::time::Instant;
+
+use super::checkpoint::{self, Checkpoint, GenerationRecord};
+use super::{
+    Archive, Candidate, Engine, Method, OptimizeError, OptimizeFile, OptimizeSpec, Problem,
+    RunOptions, RunResult, default_budget, default_instances, fingerprint, layout,
+};
+use crate::backend::{Backend, Evaluation, NoProgress};
+use crate::files::Durability;
+use crate::model::Design;
+use crate::run::row::{ResultRow, Source};
+use crate::run::store::{Cell, Layout, StoreError};
+use crate::search::Score;
+
+/// A test hook: with this environment variable set to N, the loop calls
+/// `std::process::abort()` right after generation N's part is written and before its
+/// checkpoint, so that a test kills a run at a known point (the hard case of a part past the
+/// checkpoint) without racing it. Not for use outside tests.
+pub const ABORT_AT_GENERATION: &str = "SILENTBLOCK_TEST_ABORT_AT_GENERATION";
+
+/// Runs `method` on `problem` into `options.out`; `line` receives every generation's record.
+pub fn run(
+    file: &OptimizeFile,
+    problem: &Problem,
+    method: Method,
+    backend: &mut dyn Backend,
+    options: &RunOptions,
+    line: &mut dyn FnMut(&GenerationRecord),
+) -> Result<RunResult, OptimizeError> {
+    let t0 = Instant::now();
+    let dir = &options.out;
+    std::fs::create_dir_all(dir).map_err(|source| OptimizeError::Io {
+        path: dir.clone(),
+        source,
+    })?;
+    let spec = &file.spec;
+    let instances = options
+        .instances
+        .unwrap_or_else(|| default_instances(method, spec, backend.precision()));
+    let budget = options
+        .budget
+        .unwrap_or_else(|| default_budget(spec, instances));
+    let print = fingerprint(file, method, instances, budget, backend.precision());
+    let mut state = match open(dir, options.resume, &print)? {
+        Some(held) => held,
+        None => Checkpoint {
+            fingerprint: print,
+            method,
+            instances,
+            budget,
+            generation: 0,
+            evaluations: 0,
+            engine: Engine::new(method, spec, instances)?,
+            archive: Archive::default(),
+            history: Vec::new(),
+        },
+    };
+    state.engine.bind(problem);
+    let resumed_at = (state.generation > 0).then_some(state.generation);
+    let mut looping = Loop {
+        dir,
+        problem,
+        spec,
+        method,
+        budget,
+        source: Source::of(backend),
+        layout: layout(),
+        t0,
+        seconds_before: state.history.last().map_or(0.0, |h| h.seconds),
+        hypervolume: Throttle {
+            last: state.history.last().map_or(0.0, |h| h.hypervolume),
+            ..Throttle::default()
+        },
+        abort_at: std::env::var(ABORT_AT_GENERATION)
+            .ok()
+            .and_then(|v| v.parse().ok()),
+    };
+    while state.evaluations < budget && !state.engine.finished() {
+        if !looping.generation(&mut state, backend)? {
+            break;
+        }
+        line(state.history.last().expect("a generation was recorded"));
+    }
+    Ok(RunResult {
+        method,
+        evaluations: state.evaluations,
+        generations: state.generation,
+        instances,
+        archive: state.archive,
+        history: state.history,
+        resumed_at,
+    })
+}
+
+/// The state held in `dir`, to continue (with `resume`, for the same fingerprint `print`);
+/// None when it holds none.
+fn open(dir: &Path, resume: bool, print: &str) -> Result<Option<Checkpoint>, OptimizeError> {
+    if !checkpoint::exists(dir) {
+        return Ok(None);
+    }
+    if !resume {
+        return Err(OptimizeError::Exists {
+            dir: dir.to_path_buf(),
+        });
+    }
+    let mut c = checkpoint::load(dir)?;
+    if c.fingerprint != print {
+        return Err(OptimizeError::Refused {
+            dir: dir.to_path_buf(),
+            held: c.fingerprint,
+            now: print.to_string(),
+        });
+    }
+    // Parts past the checkpoint (written, then killed before the checkpoint) are rewritten
+    // by this run; the front's rows are in the parts up to it.
+    let table = layout().read_dir(dir)?;
+    c.archive
+        .restore_front(&table)
+        .map_err(|message| OptimizeError::Checkpoint {
+            path: checkpoint::path(dir),
+            message,
+        })?;
+    Ok(Some(c))
+}
+
+/// The hypervolume is reporting, and in 5-D its cost grows with the front: it is recomputed
+/// only while its total stays under 0.5 % of the evaluation time (and at the end); between,
+/// the line shows the last value computed.
+#[derive(Default)]
+struct Throttle {
+    /// Seconds in the backend this session.
+    evaluate_spent: f64,
+    /// Seconds computing hypervolumes this session.
+    spent: f64,
+    /// The last value computed.
+    last: f64,
+}
+
+impl Throttle {
+    /// The hypervolume to show after a generation of `evaluate_seconds`.
+    fn value(
+        &mut self,
+        archive: &mut Archive,
+        problem: &Problem,
+        evaluate_seconds: f64,
+        finishing: bool,
+    ) -> f64 {
+        self.evaluate_spent += evaluate_seconds;
+        if archive.hypervolume.is_none() && (finishing || self.spent <= 0.005 * self.evaluate_spent)
+        {
+            let th = Instant::now();
+            let h = archive.hypervolume(problem);
+            self.spent += th.elapsed().as_secs_f64();
+            self.last = h;
+            h
+        } else {
+            archive.hypervolume.unwrap_or(self.last)
+        }
+    }
+}
+
+/// What stays the same from one generation to the next of a session.
+struct Loop<'a> {
+    dir: &'a Path,
+    problem: &'a Problem,
+    spec: &'a OptimizeSpec,
+    method: Method,
+    budget: u64,
+    source: Source,
+    layout: Layout,
+    t0: Instant,
+    /// Wall seconds of the sessions before this one.
+    seconds_before: f64,
+    hypervolume: Throttle,
+    /// The test hook [`ABORT_AT_GENERATION`].
+    abort_at: Option<u64>,
+}
+
+impl Loop<'_> {
+    /// One generation: ask, evaluate, tell, archive, the rows as a part, the checkpoint.
+    /// False when the method asked nothing.
+    fn generation(
+        &mut self,
+        state: &mut Checkpoint,
+        backend: &mut dyn Backend,
+    ) -> Result<bool, OptimizeError> {
+        let problem = self.problem;
+        let t = Instant::now();
+        let asked = state.engine.optimizer().ask();
+        if asked.is_empty() {
+            return Ok(false);
+        }
+        let designs: Vec<Design> = asked.iter().map(|(_, u)| problem.design(u)).collect();
+        let ask_seconds = t.elapsed().as_secs_f64();
+        let te = Instant::now();
+        let evals = backend.evaluate(&problem.model, &designs, &NoProgress)?;
+        let evaluate_seconds = te.elapsed().as_secs_f64();
+        let to = Instant::now();
+        let scores: Vec<Option<Score>> = evals
+            .iter()
+            .map(|e| problem.score(self.method, self.spec, e))
+            .collect();
+        state.engine.optimizer().tell(&asked, &scores)?;
+        let generation = state.generation + 1;
+        let gammas: Vec<Option<f64>> = evals
+            .iter()
+            .map(|e| e.criteria().map(|r| problem.gamma(&r)))
+            .collect();
+        state
+            .archive
+            .add(problem, candidates(generation, &asked, &evals, &gammas));
+        state.evaluations += evals.len() as u64;
+        state.generation = generation;
+        let tell_seconds = to.elapsed().as_secs_f64();
+        let tr = Instant::now();
+        let finishing = state.evaluations >= self.budget;
+        let hv = self
+            .hypervolume
+            .value(&mut state.archive, problem, evaluate_seconds, finishing);
+        // Every generation is renamed into place (safe against a killed process); the flush to
+        // disk, which costs more than a small generation's evaluation, is left to the kernel
+        // except for the last one.
+        let durability = if finishing {
+            Durability::Synced
+        } else {
+            Durability::Renamed
+        };
+        self.write_part(generation, &asked, &evals, &gammas, durability)?;
+        let record = GenerationRecord {
+            generation,
+            evaluations: state.evaluations,
+            batch: evals.len(),
+            best_gamma: state.archive.best.as_ref().map_or(f64::NAN, |b| b.gamma),
+            hypervolume: hv,
+            seconds: self.seconds_before + self.t0.elapsed().as_secs_f64(),
+            evaluate_seconds,
+            // Filled in below, once the checkpoint is written.
+            optimizer_seconds: 0.0,
+            report_seconds: tr.elapsed().as_secs_f64(),
+        };
+        if self.abort_at == Some(generation) {
+            std::process::abort();
+        }
+        let tc = Instant::now();
+        state.history.push(record);
+        checkpoint::save(self.dir, state, durability)?;
+        let last = state.history.last_mut().expect("pushed");
+        last.optimizer_seconds = ask_seconds + tell_seconds + tc.elapsed().as_secs_f64();
+        Ok(true)
+    }
+
+    /// The rows of a generation as its Parquet part.
+    fn write_part(
+        &self,
+        generation: u64,
+        asked: &[(usize, Vec<f64>)],
+        evals: &[Evaluation],
+        gammas: &[Option<f64>],
+        durability: Durability,
+    ) -> Result<(), OptimizeError> {
+        let space = &self.problem.model.params.design;
+        let rows: Vec<_> = asked
+            .iter()
+            .zip(evals)
+            .enumerate()
+            .map(|(n, ((instance, _), e))| {
+                let keys = vec![
+                    Cell::U64(Some(generation)),
+                    Cell::U64(Some(*instance as u64)),
+                    Cell::F64(gammas[n]),
+                ];
+                (keys, ResultRow::new(n as u64, e, space, &self.source))
+            })
+            .collect();
+        let part = self.dir.join(format!("part-{generation:06}.parquet"));
+        let table = self
+            .layout
+            .table(&rows)
+            .map_err(|message| StoreError::Format {
+                path: part.clone(),
+                message,
+            })?;
+        self.layout.write_part_with(
+            &part,
+            &table,
+            &[("silentblock.method".into(), self.method.name().into())],
+            durability,
+        )?;
+        Ok(())
+    }
+}
+
+/// The candidates of a generation that have criteria, as the archive keeps them.
+fn candidates(
+    generation: u64,
+    asked: &[(usize, Vec<f64>)],
+    evals: &[Evaluation],
+    gammas: &[Option<f64>],
+) -> Vec<Candidate> {
+    asked
+        .iter()
+        .zip(evals)
+        .enumerate()
+        .filter_map(|(n, ((instance, _), e))| {
+            let (r, g) = (e.criteria()?, gammas[n]?);
+            Some(Candidate {
+                index: n as u64,
+                k_kn_per_mm: e.design.kn_per_mm(),
+                criteria: r,
+                gamma: g,
+                generation,
+                instance: *instance as u64,
+            })
+        })
+        .collect()
+}
