@@ -103,13 +103,12 @@ impl<T: AskTell> AskTell for Instances<T> {
             });
         }
         for (i, o) in self.0.iter_mut().enumerate() {
-            let (mine, told): (Vec<(usize, Vec<f64>)>, Vec<Option<Score>>) = asked
-                .iter()
-                .zip(scores)
-                .filter(|((j, _), _)| *j == i)
-                .map(|((_, p), s)| ((0, p.clone()), s.clone()))
-                .unzip();
-            o.tell(&mine, &told)?;
+            let mine = |k: &usize| asked[*k].0 == i;
+            let ks: Vec<usize> = (0..asked.len()).filter(mine).collect();
+            let points: Vec<(usize, Vec<f64>)> =
+                ks.iter().map(|&k| (0, asked[k].1.clone())).collect();
+            let told: Vec<Option<Score>> = ks.iter().map(|&k| scores[k].clone()).collect();
+            o.tell(&points, &told)?;
         }
         Ok(())
     }
