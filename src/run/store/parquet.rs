@@ -1,0 +1,328 @@
+//! Tables as Parquet part files: written to a temporary name (a dot file, which no
+//! `*.parquet` glob matches), flushed and renamed into place; read back checked against a
+//! layout; and a part's footer (row count, key-value metadata) read alone.
+
+use std::fs;
+use std::path::Path;
+use std::sync::Arc;
+
+use arrow_array::builder::{BooleanBuilder, Float64Builder, StringBuilder, UInt64Builder};
+use arrow_array::{
+    Array, ArrayRef, BooleanArray, Float64Array, RecordBatch, StringArray, UInt64Array,
+};
+use parquet::arrow::ArrowWriter;
+use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+use parquet::basic::Compression;
+use parquet::file::metadata::{FileMetaData, KeyValue};
+use parquet::file::properties::WriterProperties;
+
+use super::StoreError;
+use super::parts;
+use super::schema::{ColType, Layout};
+use super::table::{Table, Values};
+use crate::files::{Durability, temp_sibling};
+
+/// What a part's footer says, read without its rows.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Footer {
+    /// Rows in the part.
+    pub rows: u64,
+    /// The file's key-value metadata, in file order (the run's own keys and Arrow's
+    /// `ARROW:schema`); a key without a value has an empty one.
+    pub metadata: Vec<(String, String)>,
+}
+
+/// The footer of the part file `path`.
+pub fn read_footer(path: &Path) -> Result<Footer, StoreError> {
+    let format = |message: String| StoreError::Format {
+        path: path.to_path_buf(),
+        message,
+    };
+    let builder = open(path)?;
+    let meta = builder.metadata().file_metadata();
+    let rows = u64::try_from(meta.num_rows())
+        .map_err(|_| format(format!("a row count of {}", meta.num_rows())))?;
+    Ok(Footer {
+        rows,
+        metadata: key_values(meta),
+    })
+}
+
+fn open(path: &Path) -> Result<ParquetRecordBatchReaderBuilder<fs::File>, StoreError> {
+    let file = fs::File::open(path).map_err(|source| StoreError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    ParquetRecordBatchReaderBuilder::try_new(file).map_err(|e| StoreError::Format {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })
+}
+
+fn key_values(meta: &FileMetaData) -> Vec<(String, String)> {
+    meta.key_value_metadata()
+        .map(|kv| {
+            kv.iter()
+                .map(|k| (k.key.clone(), k.value.clone().unwrap_or_default()))
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
+impl Values {
+    fn to_arrow(&self) -> ArrayRef {
+        match self {
+            Values::F64(v) => {
+                let mut b = Float64Builder::with_capacity(v.len());
+                b.extend(v.iter().copied());
+                Arc::new(b.finish())
+            }
+            Values::U64(v) => {
+                let mut b = UInt64Builder::with_capacity(v.len());
+                b.extend(v.iter().copied());
+                Arc::new(b.finish())
+            }
+            Values::Bool(v) => {
+                let mut b = BooleanBuilder::with_capacity(v.len());
+                b.extend(v.iter().copied());
+                Arc::new(b.finish())
+            }
+            Values::Str(v) => {
+                let mut b = StringBuilder::new();
+                b.extend(v.iter().map(|s| s.as_deref()));
+                Arc::new(b.finish())
+            }
+        }
+    }
+
+    fn from_arrow(t: ColType, a: &dyn Array) -> Option<Self> {
+        let any = a.as_any();
+        Some(match t {
+            ColType::F64 => Values::F64(any.downcast_ref::<Float64Array>()?.iter().collect()),
+            ColType::U64 => Values::U64(any.downcast_ref::<UInt64Array>()?.iter().collect()),
+            ColType::Bool => Values::Bool(any.downcast_ref::<BooleanArray>()?.iter().collect()),
+            ColType::Str => Values::Str(
+                any.downcast_ref::<StringArray>()?
+                    .iter()
+                    .map(|s| s.map(str::to_string))
+                    .collect(),
+            ),
+        })
+    }
+}
+
+impl Layout {
+    /// Writes `table` as the part file `path`, atomically, with `metadata` as the Parquet
+    /// file's key-value metadata.
+    pub fn write_part(
+        &self,
+        path: &Path,
+        table: &Table,
+        metadata: &[(String, String)],
+    ) -> Result<(), StoreError> {
+        self.write_part_with(path, table, metadata, Durability::Synced)
+    }
+
+    /// [`Layout::write_part`] with a choice of [`Durability`].
+    pub fn write_part_with(
+        &self,
+        path: &Path,
+        table: &Table,
+        metadata: &[(String, String)],
+        durability: Durability,
+    ) -> Result<(), StoreError> {
+        let io = |source| StoreError::Io {
+            path: path.to_path_buf(),
+            source,
+        };
+        let format = |e: &dyn std::fmt::Display| StoreError::Format {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        };
+        let arrays: Vec<ArrayRef> = table.columns.iter().map(|(_, v)| v.to_arrow()).collect();
+        let batch = RecordBatch::try_new(self.schema().clone(), arrays).map_err(|e| format(&e))?;
+        let props = WriterProperties::builder()
+            .set_compression(Compression::SNAPPY)
+            .set_key_value_metadata(Some(
+                metadata
+                    .iter()
+                    .map(|(k, v)| KeyValue::new(k.clone(), v.clone()))
+                    .collect(),
+            ))
+            .build();
+        let tmp = temp_sibling(path, "").map_err(io)?;
+        let result = (|| {
+            let file = fs::File::create(&tmp).map_err(io)?;
+            let mut writer = ArrowWriter::try_new(file, self.schema().clone(), Some(props))
+                .map_err(|e| format(&e))?;
+            writer.write(&batch).map_err(|e| format(&e))?;
+            let file = writer.into_inner().map_err(|e| format(&e))?;
+            if durability == Durability::Synced {
+                file.sync_all().map_err(io)?;
+            }
+            drop(file);
+            fs::rename(&tmp, path).map_err(io)
+        })();
+        if result.is_err() {
+            let _ = fs::remove_file(&tmp);
+        }
+        result
+    }
+
+    /// Reads one part file back, checking that its columns and types are this layout's.
+    pub fn read_part(&self, path: &Path) -> Result<(Table, Vec<(String, String)>), StoreError> {
+        let format = |message: String| StoreError::Format {
+            path: path.to_path_buf(),
+            message,
+        };
+        let builder = open(path)?;
+        let metadata = key_values(builder.metadata().file_metadata());
+        let schema = builder.schema().clone();
+        let names: Vec<&str> = schema.fields().iter().map(|f| f.name().as_str()).collect();
+        let expected: Vec<&str> = self.names().collect();
+        if names != expected {
+            return Err(format(format!(
+                "its columns are not those of this version's result rows (first difference: {:?})",
+                names
+                    .iter()
+                    .zip(&expected)
+                    .find(|(a, b)| a != b)
+                    .map(|(a, _)| *a)
+                    .or_else(|| names.get(expected.len()).copied())
+                    .unwrap_or("a missing column")
+            )));
+        }
+        let reader = builder.build().map_err(|e| format(e.to_string()))?;
+        let mut values: Vec<Values> = self.columns.iter().map(|c| Values::new(c.ty)).collect();
+        for batch in reader {
+            let batch = batch.map_err(|e| format(e.to_string()))?;
+            for ((v, c), a) in values.iter_mut().zip(&self.columns).zip(batch.columns()) {
+                let part = Values::from_arrow(c.ty, a.as_ref()).ok_or_else(|| {
+                    format(format!("column {} is not of type {:?}", c.name, c.ty))
+                })?;
+                v.extend(part);
+            }
+        }
+        let table = Table {
+            columns: self.names().map(str::to_string).zip(values).collect(),
+        };
+        Ok((table, metadata))
+    }
+
+    /// Every `part-*.parquet` of `dir`, in name order, as one table.
+    pub fn read_dir(&self, dir: &Path) -> Result<Table, StoreError> {
+        let mut table = Table {
+            columns: self
+                .columns
+                .iter()
+                .map(|c| (c.name.clone(), Values::new(c.ty)))
+                .collect(),
+        };
+        for path in parts(dir)? {
+            let (part, _) = self.read_part(&path)?;
+            for ((_, a), (_, b)) in table.columns.iter_mut().zip(part.columns) {
+                a.extend(b);
+            }
+        }
+        Ok(table)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use serde_json::Value;
+
+    use super::super::testing::{dir, rows};
+    use super::super::{Cell, parts};
+    use super::*;
+
+    #[test]
+    fn a_part_reads_back_with_every_column_type_and_value() {
+        let layout = Layout::new(&[("event", ColType::U64), ("tag", ColType::Str)]);
+        let rows = rows();
+        let table = layout.table(&rows).unwrap();
+        let d = dir("roundtrip");
+        let path = d.join("part-000000.parquet");
+        let meta = vec![("silentblock.manifest".to_string(), "{}".to_string())];
+        layout.write_part(&path, &table, &meta).unwrap();
+        let (back, kv) = layout.read_part(&path).unwrap();
+        assert!(back.identical(&table));
+        assert!(kv.contains(&meta[0]));
+        // Every column of the row is there, with its JSON value.
+        for (i, (_, row)) in rows.iter().enumerate() {
+            for (name, v) in row.columns() {
+                let column = back.column(&name);
+                match (column, &v) {
+                    (Some(Values::F64(c)), Value::Number(n)) => {
+                        assert_eq!(c[i], n.as_f64(), "{name}")
+                    }
+                    (Some(Values::U64(c)), Value::Number(n)) => {
+                        assert_eq!(c[i], n.as_u64(), "{name}")
+                    }
+                    (Some(Values::Bool(c)), Value::Bool(b)) => assert_eq!(c[i], Some(*b), "{name}"),
+                    (Some(Values::Str(c)), Value::String(s)) => {
+                        assert_eq!(c[i].as_deref(), Some(s.as_str()))
+                    }
+                    (Some(c), Value::Null) => assert!(c.is_null(i), "{name}"),
+                    // A null array stands for its numbered columns.
+                    (None, Value::Null) => {
+                        let below: Vec<_> = back
+                            .columns
+                            .iter()
+                            .filter(|(n, _)| n.starts_with(&format!("{name}_")))
+                            .collect();
+                        assert_eq!(below.len(), 5, "{name}");
+                        assert!(below.iter().all(|(_, c)| c.is_null(i)), "{name}");
+                    }
+                    (c, v) => panic!("{name}: {c:?} against {v}"),
+                }
+            }
+        }
+        let at = |n: &str| layout.columns.iter().find(|c| c.name == n).unwrap().ty;
+        assert_eq!(at("index"), ColType::U64);
+        assert_eq!(at("diverged_at_step"), ColType::U64);
+        assert_eq!(at("r4"), ColType::F64);
+        assert_eq!(at("criteria_r2_in_range"), ColType::Bool);
+        assert_eq!(at("status"), ColType::Str);
+        assert_eq!(at("precision"), ColType::Str);
+        // The footer alone says as much.
+        let footer = read_footer(&path).unwrap();
+        assert_eq!(footer.rows, rows.len() as u64);
+        assert_eq!(footer.metadata, kv);
+        // Nothing but the part is left in the directory.
+        assert_eq!(parts(&d).unwrap(), vec![path.clone()]);
+        assert_eq!(fs::read_dir(&d).unwrap().count(), 1);
+        // A file of other columns is refused by name.
+        let other = Layout::new(&[("generation", ColType::U64)]);
+        let e = other.read_part(&path).unwrap_err().to_string();
+        assert!(
+            e.contains("part-000000.parquet") && e.contains("columns"),
+            "{e}"
+        );
+        let _ = fs::remove_dir_all(&d);
+    }
+
+    /// The reader hands a part back in batches of 1024 rows: a bigger part comes back whole.
+    #[test]
+    fn a_part_of_many_batches_reads_back_whole() {
+        let layout = Layout::new(&[("event", ColType::U64), ("tag", ColType::Str)]);
+        let base = rows();
+        let many: Vec<_> = (0..3000)
+            .map(|i| {
+                let (_, row) = base[i % base.len()].clone();
+                (vec![Cell::U64(Some(i as u64)), Cell::Str(None)], row)
+            })
+            .collect();
+        let table = layout.table(&many).unwrap();
+        let d = dir("big");
+        let path = d.join("part-000000.parquet");
+        layout
+            .write_part_with(&path, &table, &[], Durability::Renamed)
+            .unwrap();
+        let back = layout.read_dir(&d).unwrap();
+        assert_eq!(back.rows(), 3000);
+        assert!(back.identical(&table));
+        assert_eq!(read_footer(&path).unwrap().rows, 3000);
+        let _ = fs::remove_dir_all(&d);
+    }
+}

@@ -1,0 +1,233 @@
+//! The columns of a part: a run's key columns, then those of [`ResultRow`], each with its
+//! name, its type and which nulls it takes. Declared once, by the row type itself: names
+//! are [`ResultRow::columns`] (the row's fields flattened), types and null marks are traced
+//! from its serde fields (the Rust type of each leaf, the extent of each `Option`).
+
+use std::sync::{Arc, OnceLock};
+
+use arrow_schema::{DataType, Field, Schema, SchemaRef};
+
+use super::leaves::{self, Error, Leaves};
+use super::table::Cell;
+use crate::run::row::{ResultRow, full_row_template};
+
+/// The type of a column.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ColType {
+    F64,
+    U64,
+    Bool,
+    Str,
+}
+
+impl ColType {
+    /// The Arrow type of its Parquet column.
+    pub fn arrow(self) -> DataType {
+        match self {
+            ColType::F64 => DataType::Float64,
+            ColType::U64 => DataType::UInt64,
+            ColType::Bool => DataType::Boolean,
+            ColType::Str => DataType::Utf8,
+        }
+    }
+
+    fn of(cell: &Cell) -> Self {
+        match cell {
+            Cell::F64(_) => ColType::F64,
+            Cell::U64(_) => ColType::U64,
+            Cell::Bool(_) => ColType::Bool,
+            Cell::Str(_) => ColType::Str,
+        }
+    }
+}
+
+/// One column of a part.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Column {
+    pub name: String,
+    pub ty: ColType,
+    /// How many columns, this one first, a `None` of the row stands for when it comes here:
+    /// 1 for an optional number (`r4`), 5 for an optional array of five
+    /// (`rod_peak_tension_N_1` .. `_5`), 0 where no `Option` of the row begins. A key
+    /// column takes its nulls from its cells and has 1. Every column of the file is nullable
+    /// all the same: a non-finite number is written as null, as in the row's JSON.
+    pub null_span: usize,
+}
+
+/// The columns of a store: its key columns, then those of the result row.
+#[derive(Clone, Debug)]
+pub struct Layout {
+    pub columns: Vec<Column>,
+    keys: usize,
+    schema: SchemaRef,
+}
+
+impl Layout {
+    /// `keys` (name and type) first, then every column of [`ResultRow`].
+    pub fn new(keys: &[(&str, ColType)]) -> Self {
+        let mut columns: Vec<Column> = keys
+            .iter()
+            .map(|(n, t)| Column {
+                name: n.to_string(),
+                ty: *t,
+                null_span: 1,
+            })
+            .collect();
+        columns.extend(row_columns().iter().cloned());
+        let schema = Arc::new(Schema::new(
+            columns
+                .iter()
+                .map(|c| Field::new(&c.name, c.ty.arrow(), true))
+                .collect::<Vec<_>>(),
+        ));
+        Self {
+            columns,
+            keys: keys.len(),
+            schema,
+        }
+    }
+
+    /// The Arrow schema of a part.
+    pub fn schema(&self) -> &SchemaRef {
+        &self.schema
+    }
+
+    /// The key columns.
+    pub fn keys(&self) -> &[Column] {
+        &self.columns[..self.keys]
+    }
+
+    /// The columns of the result row.
+    pub fn row(&self) -> &[Column] {
+        &self.columns[self.keys..]
+    }
+
+    /// Every column's name, in order.
+    pub fn names(&self) -> impl Iterator<Item = &str> {
+        self.columns.iter().map(|c| c.name.as_str())
+    }
+}
+
+/// The columns of a result row, traced once from a row whose every field is filled.
+pub fn row_columns() -> &'static [Column] {
+    static COLUMNS: OnceLock<Vec<Column>> = OnceLock::new();
+    COLUMNS.get_or_init(|| trace(&full_row_template()).expect("the template row traces"))
+}
+
+/// The columns of `row`, which must have every `Option` filled.
+fn trace(row: &ResultRow) -> Result<Vec<Column>, Error> {
+    let mut tracer = Tracer::default();
+    leaves::walk(row, &mut tracer)?;
+    let names = row.columns();
+    if names.len() != tracer.types.len() {
+        return Err(Error(format!(
+            "{} column names but {} leaves",
+            names.len(),
+            tracer.types.len()
+        )));
+    }
+    Ok(names
+        .into_iter()
+        .zip(tracer.types)
+        .enumerate()
+        .map(|(i, ((name, _), ty))| Column {
+            name,
+            ty,
+            null_span: tracer.spans.get(&i).copied().unwrap_or(0),
+        })
+        .collect())
+}
+
+/// Records each leaf's type, and where each `Some` begins and how many leaves it holds.
+#[derive(Default)]
+struct Tracer {
+    types: Vec<ColType>,
+    open: Vec<usize>,
+    spans: std::collections::HashMap<usize, usize>,
+}
+
+impl Leaves for Tracer {
+    fn leaf(&mut self, cell: Cell) -> Result<(), Error> {
+        self.types.push(ColType::of(&cell));
+        Ok(())
+    }
+
+    fn none(&mut self) -> Result<(), Error> {
+        Err(Error(format!(
+            "the template row has a None at column {}",
+            self.types.len()
+        )))
+    }
+
+    fn some_begin(&mut self) {
+        self.open.push(self.types.len());
+    }
+
+    /// An `Option` of an `Option` begins where its inner one does and spans at least as much.
+    fn some_end(&mut self) {
+        let start = self.open.pop().expect("a Some ends after it begins");
+        let span = self.types.len() - start;
+        let e = self.spans.entry(start).or_insert(0);
+        *e = (*e).max(span);
+    }
+
+    fn at(&self) -> usize {
+        self.types.len()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::Value;
+
+    #[test]
+    fn the_traced_types_are_those_of_the_rows_json() {
+        for ((name, v), c) in full_row_template().columns().iter().zip(row_columns()) {
+            assert_eq!(*name, c.name);
+            let json = match v {
+                Value::Bool(_) => ColType::Bool,
+                Value::String(_) => ColType::Str,
+                Value::Number(n) if n.is_u64() => ColType::U64,
+                Value::Number(_) => ColType::F64,
+                other => panic!("{name}: {other}"),
+            };
+            assert_eq!(c.ty, json, "{name}");
+        }
+    }
+
+    #[test]
+    fn nulls_are_marked_where_an_option_begins() {
+        let span = |n: &str| {
+            row_columns()
+                .iter()
+                .find(|c| c.name == n)
+                .unwrap_or_else(|| panic!("{n}"))
+                .null_span
+        };
+        assert_eq!(span("rod_peak_tension_N_1"), 5);
+        for n in ["rod_peak_tension_N_2", "rod_peak_tension_N_5"] {
+            assert_eq!(span(n), 0, "{n}");
+        }
+        for n in [
+            "r4",
+            "diverged_at_step",
+            "diverged_reason",
+            "bumper_engaged",
+        ] {
+            assert_eq!(span(n), 1, "{n}");
+        }
+        for n in [
+            "index",
+            "design_u_1",
+            "criteria_r1_response_deg",
+            "status",
+            "backend",
+        ] {
+            assert_eq!(span(n), 0, "{n}");
+        }
+        // Every optional column is covered once.
+        let covered: usize = row_columns().iter().map(|c| c.null_span).sum();
+        assert_eq!(covered, 17);
+    }
+}
