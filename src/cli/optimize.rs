@@ -8,9 +8,9 @@ use serde_json::{Value, json};
 
 use super::{CliError, open_backend};
 use crate::backend::BackendChoice;
+use crate::files::atomic_write;
 use crate::model::objectives::CriterionId;
 use crate::model::{Design, Model};
-use crate::files::atomic_write;
 use crate::run::optimize::{
     self, GenerationRecord, Method, OptimizeError, OptimizeFile, Problem, RunOptions, RunResult,
     spec,
@@ -301,7 +301,7 @@ fn figures(
     problem: &Problem,
     results: &[RunResult],
 ) -> Result<(), CliError> {
-    use crate::report::optimize_plots::{Convergence, OptimizeFigures, write_optimize_figures};
+    use crate::report::plot::optimize::{Convergence, OptimizeFigures, write_optimize_figures};
     let Some(best) = results
         .iter()
         .filter_map(|r| r.archive.best.as_ref().map(|b| (r, b)))

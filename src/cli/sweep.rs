@@ -154,7 +154,7 @@ fn figures(
     designs: &[summary::DesignSummary],
     flags: &[bool],
 ) -> Result<Vec<PathBuf>, CliError> {
-    use crate::report::sweep_plots::{PlotPoint, SweepFigures, write_sweep_figures};
+    use crate::report::plot::sweep::{PlotPoint, SweepFigures, write_sweep_figures};
     let plots = dir.join("_plots");
     std::fs::create_dir_all(&plots)
         .map_err(|e| CliError::Failed(format!("{}: {e}", plots.display())))?;

@@ -1,0 +1,56 @@
+//! What the figures' tests share: a scratch directory, the PNG signature, a seeded generator.
+
+use std::fs;
+use std::path::PathBuf;
+
+pub(super) const PNG_SIGNATURE: [u8; 8] = [0x89, b'P', b'N', b'G', 0x0d, 0x0a, 0x1a, 0x0a];
+
+/// A fresh, empty directory under the system temp dir, removed on drop (kept when
+/// `PLOTS_KEEP` is set, to look at the figures).
+pub(super) struct TempDir(pub(super) PathBuf);
+
+impl TempDir {
+    /// `group` names the tests (e.g. "sweep"), `name` the one test.
+    pub(super) fn new(group: &str, name: &str) -> Self {
+        let dir =
+            std::env::temp_dir().join(format!("silentblock-{group}-{name}-{}", std::process::id()));
+        let _ = fs::remove_dir_all(&dir);
+        fs::create_dir_all(&dir).unwrap();
+        TempDir(dir)
+    }
+
+    /// The names of the files in the directory, sorted.
+    pub(super) fn files(&self) -> Vec<String> {
+        let mut names: Vec<String> = fs::read_dir(&self.0)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        names
+    }
+
+    /// The text of the SVG file `name` in the directory.
+    pub(super) fn svg(&self, name: &str) -> String {
+        fs::read_to_string(self.0.join(name)).unwrap()
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        if std::env::var_os("PLOTS_KEEP").is_none() {
+            let _ = fs::remove_dir_all(&self.0);
+        }
+    }
+}
+
+/// Deterministic uniform numbers in [0, 1) (xorshift64*).
+pub(super) struct Rng(pub(super) u64);
+
+impl Rng {
+    pub(super) fn next(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
