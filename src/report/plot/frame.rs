@@ -152,12 +152,15 @@ fn legend_strip<DB: DrawingBackend, M: LegendMark>(
     }
 }
 
+/// One row of a legend: its items, each with its width (mark and text), pixels.
+type LegendRow<'i, M> = Vec<(&'i LegendItem<M>, i32)>;
+
 /// The legend's items in rows that fit the width of `area`, each item with its width (mark and
 /// text).
 pub(super) fn legend_rows<'i, DB: DrawingBackend, M: LegendMark>(
     area: &DrawingArea<DB, Shift>,
     items: &'i [LegendItem<M>],
-) -> Result<Vec<Vec<(&'i LegendItem<M>, i32)>>, DrawErr> {
+) -> Result<Vec<LegendRow<'i, M>>, DrawErr> {
     let LegendLayout { mark, gap, .. } = M::LAYOUT;
     // A row that would run to the edges is hard to read: some room is kept free.
     let room = area.dim_in_pixel().0 as i32 * 92 / 100;
