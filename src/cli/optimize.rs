@@ -301,7 +301,7 @@ fn figures(
     problem: &Problem,
     results: &[RunResult],
 ) -> Result<(), CliError> {
-    use crate::report::optimize_plots::{Convergence, OptimizeFigures, write_optimize_figures};
+    use crate::report::plot::optimize::{Convergence, OptimizeFigures, write_optimize_figures};
     let Some(best) = results
         .iter()
         .filter_map(|r| r.archive.best.as_ref().map(|b| (r, b)))
