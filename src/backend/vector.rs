@@ -1,7 +1,8 @@
 //! The vector CPU backend: the bump events of a batch on SIMD lanes (`model::lanes`), f64 x 4
 //! or f32 x 8, several lanes' worth of candidates per rayon task. The event loop is compiled
-//! twice, for AVX2 and for the baseline instruction set, and the CPU picks one at run time.
-//! The f64 lanes give the CPU reference's results bit for bit; the f32 lanes the f32 mirror's.
+//! twice, for AVX2 (`model::simd::avx2`) and for the baseline instruction set, and the CPU
+//! picks one at run time. The f64 lanes give the CPU reference's results bit for bit; the f32
+//! lanes the f32 mirror's.
 
 use std::sync::atomic::{AtomicU64, Ordering};
 
@@ -10,13 +11,13 @@ use rayon::prelude::*;
 use super::{Backend, BackendError, Evaluation, Precision, Progress};
 use crate::model::dynamics::{Candidate, ModelT};
 use crate::model::lanes::simulate_lanes;
-use crate::model::real::Real;
 use crate::model::simd::Simd;
 #[cfg(target_arch = "x86_64")]
-use crate::model::simd::avx2;
+use crate::model::simd::avx2::{Avx2, Avx2Lanes};
 use crate::model::{Design, Model, Outcome};
 
-/// The instruction set the event loop runs in.
+/// The instruction set the event loop runs in. Naming one is safe on any CPU: [`run`] takes
+/// the AVX2 path only where it detects AVX2 and FMA.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Isa {
     /// x86-64 with AVX2 and FMA: one 256-bit register per pack.
@@ -30,8 +31,7 @@ impl Isa {
     /// The best this CPU supports.
     pub fn detect() -> Self {
         #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
-        {
+        if Avx2::detect().is_some() {
             return Isa::Avx2;
         }
         Isa::Baseline
@@ -56,29 +56,32 @@ pub fn lanes(precision: Precision, isa: Isa) -> usize {
 fn run_lanes<T: Lanes>(isa: Isa) -> usize {
     match isa {
         #[cfg(target_arch = "x86_64")]
-        Isa::Avx2 => T::Avx2::LANES,
+        Isa::Avx2 => T::AVX2_LANES,
         _ => T::Portable::LANES,
     }
 }
 
-/// A float type with its packs: the AVX2 one (intrinsics, one 256-bit register) and the one
-/// for the baseline instruction set. On x86-64 without AVX2 that is the scalar itself, one
-/// lane through the same scheduler: SSE2's two f64 lanes measured only 1.3x the scalar
-/// reference, and each pack type compiled is minutes of build. Elsewhere (aarch64: NEON) it
-/// is the portable [`Pack`](crate::model::simd::Pack) of arrays that LLVM vectorizes.
-pub trait Lanes: Real {
+/// A float type with its packs: on x86-64 the AVX2 one (intrinsics, one 256-bit register,
+/// [`Avx2Lanes`]) and the one for the baseline instruction set, `Portable`. On x86-64 without
+/// AVX2 that is the scalar itself, one lane through the same scheduler: SSE2's two f64 lanes
+/// measured only 1.3x the scalar reference, and each pack type compiled is minutes of build.
+/// Elsewhere (aarch64: NEON) it is the portable [`Pack`](crate::model::simd::Pack) of arrays
+/// that LLVM vectorizes.
+pub trait Lanes: WithAvx2 {
     type Portable: Simd<Scalar = Self>;
-    #[cfg(target_arch = "x86_64")]
-    type Avx2: Simd<Scalar = Self>;
 }
+
+#[cfg(not(target_arch = "x86_64"))]
+use crate::model::real::Real as WithAvx2;
+/// The float types with an AVX2 pack; elsewhere than on x86-64 every float.
+#[cfg(target_arch = "x86_64")]
+use Avx2Lanes as WithAvx2;
 
 impl Lanes for f64 {
     #[cfg(target_arch = "x86_64")]
     type Portable = f64;
     #[cfg(not(target_arch = "x86_64"))]
     type Portable = crate::model::simd::F64x4;
-    #[cfg(target_arch = "x86_64")]
-    type Avx2 = avx2::F64x4Avx;
 }
 
 impl Lanes for f32 {
@@ -86,12 +89,14 @@ impl Lanes for f32 {
     type Portable = f32;
     #[cfg(not(target_arch = "x86_64"))]
     type Portable = crate::model::simd::F32x8;
-    #[cfg(target_arch = "x86_64")]
-    type Avx2 = avx2::F32x8Avx;
 }
 
 /// Runs `cands` on the lanes of `T`'s pack for the instruction set `isa` and returns the
 /// samples the pack took (`model::lanes::simulate_lanes`).
+///
+/// # Panics
+/// For `Isa::Avx2` on a CPU without AVX2 and FMA (take the instruction set from
+/// [`Isa::detect`]).
 pub fn run<T: Lanes>(
     isa: Isa,
     m: &ModelT<T>,
@@ -100,22 +105,12 @@ pub fn run<T: Lanes>(
 ) -> u64 {
     match isa {
         #[cfg(target_arch = "x86_64")]
-        // SAFETY: `Isa::Avx2` is only detected where the CPU has AVX2 and FMA.
-        Isa::Avx2 => unsafe { run_avx2::<T::Avx2>(m, cands, finished) },
+        Isa::Avx2 => {
+            let avx2 = Avx2::detect().expect("Isa::Avx2 on a CPU without AVX2 and FMA");
+            T::simulate_avx2(avx2, m, cands, finished)
+        }
         _ => simulate_lanes::<T::Portable>(m, cands, finished),
     }
-}
-
-/// The event loop compiled for AVX2 and FMA, with everything it calls inlined into it. Rust
-/// never fuses a multiply and an add by itself, so the results stay the scalar's.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-fn run_avx2<V: Simd>(
-    m: &ModelT<V::Scalar>,
-    cands: &[Candidate<V::Scalar>],
-    finished: &mut dyn FnMut(usize, Outcome),
-) -> u64 {
-    simulate_lanes::<V>(m, cands, finished)
 }
 
 /// Bump events of a batch on lanes of `V`, in instruction set `isa`: the batch is cut into

@@ -4,12 +4,15 @@
 //! State layout: body X_a, Z_a, their rates; carrier B0 displacement q, rotation vector theta,
 //! velocity v_B, world angular velocity omega; damper stroke s_d.
 
-use super::outcome::{Divergence, DivergenceReason};
+use super::outcome::DivergenceReason;
 use super::params::{BumpEvent, MODULE, RODS};
 use super::real::{M3, Real, V3};
 use super::simd::{Mask, Simd, branch};
 use super::tire::{RoadT, TireT};
 use super::{Design, Model};
+
+mod rk4;
+pub use rk4::{FOLD_STEPS, Rk4, Sampler, StepPlan, integrate, rk4_step};
 
 pub const N_STATE: usize = 17;
 pub const X_A: usize = 0;
@@ -613,79 +616,6 @@ pub fn divergence<T: Real>(m: &ModelT<T>, y: &State<T>, aux: &Aux<T>) -> u32 {
 #[inline(always)]
 pub fn time<T: Real>(dt: f64, step: f64) -> T {
     T::c(step * dt)
-}
-
-/// Steps between the folds of the state's increments into the state (`integrate`; the
-/// kernel's `bump_main`): about the square root of the ratio of a position to its increment
-/// per step. Measured on 200 random designs in f32: r4's p99 error from the integration 4.6e-6
-/// without (1), 3.0e-6 at 8, 2.6e-6 at 32, 3.0e-6 at 128.
-pub const FOLD_STEPS: u32 = 32;
-
-/// Integrates the event from state `y0` with classic RK4, sampling every step
-/// (t = step * dt) into `obs`; stops at the first sample past the divergence limits.
-pub fn integrate<T: Real, O: Observer<T>>(
-    m: &ModelT<T>,
-    cand: &Candidate<T>,
-    y0: State<T>,
-    obs: &mut O,
-) -> Result<(), Divergence> {
-    let dt = m.dt;
-    let half = dt * T::c(0.5);
-    let sixth = dt / T::c(6.0);
-    let two = T::c(2.0);
-    // The state is held as base + acc: each step's increment goes to acc, which is folded into
-    // base every FOLD_STEPS steps, so the increments are rounded against their own sum rather
-    // than against the state (in f32 that halves r4's error from the integration). Plain
-    // sums, with no identity a compiler could fold away.
-    let mut y = y0;
-    let mut base = y0;
-    let mut acc = [T::zero(); N_STATE];
-    let mut k1 = [T::zero(); N_STATE];
-    let mut k2 = k1;
-    let mut k3 = k1;
-    let mut k4 = k1;
-    let mut tmp = k1;
-    let mut aux = Aux::default();
-    let mut scratch = Aux::default();
-    for n in 0..=m.steps {
-        let step = n as f64;
-        rhs(m, cand, m.road_position(step), &y, &mut k1, &mut aux);
-        let code = divergence(m, &y, &aux);
-        if code != 0 {
-            return Err(Divergence::from_code(n, code));
-        }
-        obs.sample(n, time(m.event.step, step), &y, &aux);
-        if n == m.steps {
-            break;
-        }
-        let road_half = m.road_position(step + 0.5);
-        let road_next = m.road_position(step + 1.0);
-        for i in 0..N_STATE {
-            tmp[i] = y[i] + half * k1[i];
-        }
-        rhs(m, cand, road_half, &tmp, &mut k2, &mut scratch);
-        for i in 0..N_STATE {
-            tmp[i] = y[i] + half * k2[i];
-        }
-        rhs(m, cand, road_half, &tmp, &mut k3, &mut scratch);
-        for i in 0..N_STATE {
-            tmp[i] = y[i] + dt * k3[i];
-        }
-        rhs(m, cand, road_next, &tmp, &mut k4, &mut scratch);
-        for i in 0..N_STATE {
-            acc[i] += sixth * (k1[i] + two * (k2[i] + k3[i]) + k4[i]);
-        }
-        if (n + 1) % FOLD_STEPS == 0 {
-            for i in 0..N_STATE {
-                base[i] += acc[i];
-                acc[i] = T::zero();
-            }
-        }
-        for i in 0..N_STATE {
-            y[i] = base[i] + acc[i];
-        }
-    }
-    Ok(())
 }
 
 impl<T> Observer<T> for () {

@@ -9,8 +9,8 @@
 //! pack give the scalar reference's results bit for bit.
 //!
 //! `Pack` is plain arrays that LLVM vectorizes; the vector backend compiles the event loop once
-//! for AVX2 and once for the baseline instruction set and picks one at run time
-//! (`backend::vector`).
+//! for AVX2 ([`avx2`], on x86-64) and once for the baseline instruction set and picks one at
+//! run time (`backend::vector`).
 
 use std::fmt::Debug;
 use std::ops::{Add, AddAssign, BitAnd, BitOr, BitXor, Div, Mul, Neg, Not, Sub, SubAssign};

@@ -3,6 +3,7 @@
 
 use silentblock::backend::gpu::GpuError;
 use silentblock::backend::{Backend, BackendError, CpuBackend, Evaluation, NoProgress, Precision};
+use silentblock::model::kc::DualBasis;
 use silentblock::model::{Design, Model, Params};
 use silentblock::run::row::{ResultRow, Source};
 use silentblock::run::verify::{Agreement, agreement};
@@ -59,18 +60,14 @@ fn gpu_agrees_with_the_cpu_reference_on_200_random_designs() {
     assert!(a.passes(), "{:?}", a.failures);
     // The targets of MODEL.md 1.1 with margin (the full check is `verify --n 4096`).
     assert!(a.r4_max_rel_err < 3e-5, "r4 max rel {:e}", a.r4_max_rel_err);
-    // Against the same code in f32 the kernel differs by rounding only, K&C not at all.
+    // Against the same code in f32 the kernel differs by rounding only.
     let b = agree(&m, &ge, &c32);
     assert!(
         b.r4_max_rel_err < 1e-5,
         "gpu vs cpu f32: {:e}",
         b.r4_max_rel_err
     );
-    assert!(
-        b.kc_max() < 1e-9,
-        "gpu vs cpu f32 K&C: {:e} deg",
-        b.kc_max()
-    );
+    check_kc_against_the_f32_mirror(&m, &designs, &ge, &c32, is_lavapipe(&g.ctx.info));
     for o in &a.outputs {
         // The tire's minimum force comes near zero for designs that almost lift the wheel
         // (milli-newtons absolute); every other output 1e-4.
@@ -80,6 +77,85 @@ fn gpu_agrees_with_the_cpu_reference_on_200_random_designs() {
             1e-4
         };
         assert!(o.max < tol, "{}: max err {:e}", o.name, o.max);
+    }
+}
+
+/// Whether the adapter is Mesa's lavapipe (llvmpipe), whose kernel K&C is the CPU's f32
+/// mirror's bit for bit: it rounds every operation as IEEE does, contracts nothing into a
+/// fused multiply-add and divides correctly rounded.
+fn is_lavapipe(info: &wgpu::AdapterInfo) -> bool {
+    info.name.contains("llvmpipe") || info.driver.contains("llvmpipe")
+}
+
+/// Unit roundoff of f32, 2^-24.
+const U32: f64 = f32::EPSILON as f64 / 2.0;
+
+/// The most the kernel's K&C responses [r1, r2, r3, r5] (rad) may differ from the CPU's f32
+/// mirror of the same dual-basis solve (`kc::DualBasis::solve`, the kernel's `kc_main`) for
+/// rod stiffnesses `k`, N/m. Both start from the same f32 inputs.
+///
+/// Each computed response v = sum_r t_r x_r, x_r = l_r / d_r - beta (b.x) b_r / d_r,
+/// beta = k_t / (1 + k_t b.(b/d)), is within gamma S of the exact one, where S is the same
+/// expression evaluated on absolute values (a sum can cancel; S bounds what its rounding can
+/// leave) and gamma sums the relative error bounds of the roundings along the longest chain of
+/// operations (first order). On the CPU every operation is correctly rounded, <= u; on a GPU
+/// add, subtract and multiply are too, a multiply-add contracted into an FMA rounds once
+/// instead of twice, and WGSL allows a division 2.5 ulp, <= 5 u. The longest chain is the
+/// beta term: b/d, its products and their sum of six give b.(b/d) (11 u on the GPU, 7 u on
+/// the CPU); k_t *, 1 + and k_t / give beta (18 u, 10 u); l/d, b * and a sum of six give b.x
+/// (11 u, 7 u); * beta, * b/d with its own division, the subtraction, * t and a sum of six
+/// (14 u, 10 u): 43 u on the GPU, 27 u on the CPU, so the two differ by at most 70 u S, taken
+/// as 80 u S for the second-order terms. Without cancellation S is |v| and that is 40 to 80
+/// ulp of the angle; a translation error (a wrong index or sign) is orders of magnitude
+/// larger.
+fn kc_f32_bound(basis: &DualBasis, k: &[f64; 5]) -> [f64; 4] {
+    let diag = [k[0], k[1], k[2], k[3], k[4], basis.coil_rate];
+    let b = basis.support.map(f64::abs);
+    let b_over_d: Vec<f64> = (0..6).map(|r| b[r] / diag[r]).collect();
+    let bdb: f64 = (0..6).map(|r| b[r] * b_over_d[r]).sum();
+    let kt = basis.vertical_rate;
+    let beta = kt / (1.0 + kt * bdb);
+    let mut s = [[0.0; 3]; 3];
+    for (case, load) in basis.loads.iter().enumerate() {
+        let x0: Vec<f64> = (0..6).map(|r| load[r].abs() / diag[r]).collect();
+        let by: f64 = (0..6).map(|r| b[r] * x0[r]).sum();
+        let x: Vec<f64> = (0..6).map(|r| x0[r] + beta * by * b_over_d[r]).collect();
+        for (row, t) in basis.rows.iter().enumerate() {
+            s[case][row] = (0..6).map(|r| t[r].abs() * x[r]).sum();
+        }
+    }
+    // rows: 0 q_x, 1 eps_x, 2 eps_z; r1, r2, r3 are eps_z of the three cases, r5 eps_x of
+    // the third.
+    [s[0][2], s[1][2], s[2][2], s[2][1]].map(|s| 80.0 * U32 * s)
+}
+
+/// The kernel's K&C responses against the CPU's f32 mirror: within what f32 rounding allows
+/// ([`kc_f32_bound`]), and on lavapipe bit for bit.
+fn check_kc_against_the_f32_mirror(
+    m: &Model,
+    designs: &[Design],
+    gpu: &[Evaluation],
+    cpu: &[Evaluation],
+    bit_for_bit: bool,
+) {
+    let basis = DualBasis::new(m).unwrap();
+    let responses = |e: &Evaluation| [e.kc.r1, e.kc.r2, e.kc.r3, e.kc.r5].map(|c| c.response);
+    for (i, ((d, g), c)) in designs.iter().zip(gpu).zip(cpu).enumerate() {
+        let k = d.k().map(|k| k as f32 as f64);
+        let bound = kc_f32_bound(&basis, &k);
+        for (a, ((x, y), tol)) in responses(g).iter().zip(responses(c)).zip(bound).enumerate() {
+            if bit_for_bit {
+                assert_eq!(
+                    x.to_bits(),
+                    y.to_bits(),
+                    "design {i} angle {a}: {x:e} vs {y:e} rad"
+                );
+            }
+            assert!(
+                (x - y).abs() <= tol,
+                "design {i} angle {a}: {x:e} vs {y:e} rad, beyond the f32 bound {tol:e}"
+            );
+        }
     }
 }
 

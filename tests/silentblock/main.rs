@@ -6,6 +6,7 @@ mod common;
 mod evaluate;
 mod fuzz;
 mod gpu;
+mod kernel;
 mod lanes;
 mod optimize;
 mod physics;

@@ -159,10 +159,9 @@ fn r4_at_step_over(div: u32) -> f64 {
 }
 
 #[test]
-fn halving_dt_changes_r4_by_less_than_0_3_percent() {
+fn halving_dt_changes_r4_by_less_than_1e_minus_4() {
     let (a, b) = (r4_at_step_over(1), r4_at_step_over(2));
     let change = (a - b).abs() / b;
-    assert!(change < 3e-3, "r4 {a} vs {b} at dt/2: {change:e}");
     // MODEL.md 1.1: 4e-5 (1.0, with forces jumping in time: 1.5e-4).
     assert!(change < 1e-4, "r4 {a} vs {b} at dt/2: {change:e}");
 }

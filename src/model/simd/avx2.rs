@@ -1,11 +1,13 @@
-//! The AVX2 packs: [`Simd`] on one 256-bit register, f64 x 4 ([`F64x4Avx`]) and f32 x 8
-//! ([`F32x8Avx`]), by `core::arch` intrinsics, so nothing depends on what LLVM's vectorizer
-//! makes of an array.
+//! The AVX2 packs: [`Simd`] on one 256-bit register, f64 x 4 (`F64x4Avx`) and f32 x 8
+//! (`F32x8Avx`), by `core::arch` intrinsics, so nothing depends on what LLVM's vectorizer
+//! makes of an array, and the one way to run them: [`Avx2Lanes::simulate_avx2`], which takes
+//! an [`Avx2`], the proof that this CPU has AVX2 and FMA that only [`Avx2::detect`] makes.
 //!
-//! Every method is `#[inline(always)]` and meant to be inlined into a function compiled with
-//! `#[target_feature(enable = "avx2,fma")]` (`backend::vector`), which is only called where the
-//! CPU has both: there the intrinsics inline too. Executed on a CPU without AVX they would be
-//! illegal instructions, so these types are for that use only.
+//! The pack types are private to this module, and the only code that makes or uses one is
+//! `simulate_in_avx2`, compiled with `#[target_feature(enable = "avx2,fma")]` and entered only
+//! with an [`Avx2`]. That is the invariant every `unsafe` block below relies on: their methods
+//! execute AVX instructions, which are then supported. Every method is `#[inline(always)]`, so
+//! it is inlined there and its intrinsics inline too.
 //!
 //! Lane by lane each operation is the scalar's: IEEE add, subtract, multiply, divide and square
 //! root are correctly rounded either way; `simd_min`/`simd_max` pass a NaN lane over like
@@ -15,6 +17,84 @@ use std::arch::x86_64::*;
 use std::ops::{Add, AddAssign, BitAnd, BitOr, BitXor, Div, Mul, Neg, Not, Sub, SubAssign};
 
 use super::{Mask, Simd};
+use crate::model::dynamics::{Candidate, ModelT};
+use crate::model::lanes::simulate_lanes;
+use crate::model::outcome::Outcome;
+use crate::model::real::Real;
+
+/// Proof that this CPU executes AVX2 and FMA instructions: only [`Avx2::detect`] makes one.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Avx2(());
+
+impl Avx2 {
+    /// `Some` where this CPU has AVX2 and FMA.
+    pub fn detect() -> Option<Self> {
+        let has = std::arch::is_x86_feature_detected!("avx2")
+            && std::arch::is_x86_feature_detected!("fma");
+        has.then_some(Avx2(()))
+    }
+}
+
+/// A float type with an AVX2 pack: f64 x 4, f32 x 8.
+pub trait Avx2Lanes: Real {
+    /// Lanes of its pack.
+    const AVX2_LANES: usize;
+
+    /// [`simulate_lanes`] on its pack, compiled for AVX2 and FMA.
+    fn simulate_avx2(
+        avx2: Avx2,
+        m: &ModelT<Self>,
+        cands: &[Candidate<Self>],
+        finished: &mut dyn FnMut(usize, Outcome),
+    ) -> u64;
+}
+
+impl Avx2Lanes for f64 {
+    const AVX2_LANES: usize = <F64x4Avx as Simd>::LANES;
+    fn simulate_avx2(
+        avx2: Avx2,
+        m: &ModelT<f64>,
+        cands: &[Candidate<f64>],
+        finished: &mut dyn FnMut(usize, Outcome),
+    ) -> u64 {
+        simulate::<F64x4Avx>(avx2, m, cands, finished)
+    }
+}
+
+impl Avx2Lanes for f32 {
+    const AVX2_LANES: usize = <F32x8Avx as Simd>::LANES;
+    fn simulate_avx2(
+        avx2: Avx2,
+        m: &ModelT<f32>,
+        cands: &[Candidate<f32>],
+        finished: &mut dyn FnMut(usize, Outcome),
+    ) -> u64 {
+        simulate::<F32x8Avx>(avx2, m, cands, finished)
+    }
+}
+
+/// [`simulate_lanes`] on pack `V`, given the proof that the CPU has AVX2 and FMA.
+fn simulate<V: Simd>(
+    _: Avx2,
+    m: &ModelT<V::Scalar>,
+    cands: &[Candidate<V::Scalar>],
+    finished: &mut dyn FnMut(usize, Outcome),
+) -> u64 {
+    // SAFETY: the target features of `simulate_in_avx2` are AVX2 and FMA, which this CPU has:
+    // an `Avx2` exists only where `Avx2::detect` found both.
+    unsafe { simulate_in_avx2::<V>(m, cands, finished) }
+}
+
+/// The event loop compiled for AVX2 and FMA, with everything it calls inlined into it. Rust
+/// never fuses a multiply and an add by itself, so the results stay the scalar's.
+#[target_feature(enable = "avx2,fma")]
+fn simulate_in_avx2<V: Simd>(
+    m: &ModelT<V::Scalar>,
+    cands: &[Candidate<V::Scalar>],
+    finished: &mut dyn FnMut(usize, Outcome),
+) -> u64 {
+    simulate_lanes::<V>(m, cands, finished)
+}
 
 macro_rules! avx_pack {
     (
@@ -24,18 +104,18 @@ macro_rules! avx_pack {
         /// A comparison result: every bit of a lane set or clear.
         #[derive(Clone, Copy, Debug)]
         #[repr(transparent)]
-        pub struct $mask(pub $reg);
+        struct $mask($reg);
 
         /// One 256-bit register of lanes; see the module's doc.
         #[derive(Clone, Copy, Debug)]
         #[repr(transparent)]
-        pub struct $pack(pub $reg);
+        struct $pack($reg);
 
-        // SAFETY (every `unsafe` block below): the intrinsics need AVX, which the functions
-        // these types are inlined into enable and check for (see the module's doc).
         impl $mask {
             #[inline(always)]
             fn bits(self) -> i32 {
+                // SAFETY: vmovmskp needs AVX, which the CPU has where a mask exists (module
+                // doc).
                 unsafe { $movemask(self.0) }
             }
         }
@@ -44,6 +124,7 @@ macro_rules! avx_pack {
             type Output = Self;
             #[inline(always)]
             fn bitand(self, o: Self) -> Self {
+                // SAFETY: vandp needs AVX, which the CPU has where a mask exists (module doc).
                 unsafe { $mask(avx_pack!(@op and, $sfx)(self.0, o.0)) }
             }
         }
@@ -51,6 +132,7 @@ macro_rules! avx_pack {
             type Output = Self;
             #[inline(always)]
             fn bitor(self, o: Self) -> Self {
+                // SAFETY: vorp needs AVX, which the CPU has where a mask exists (module doc).
                 unsafe { $mask(avx_pack!(@op or, $sfx)(self.0, o.0)) }
             }
         }
@@ -58,6 +140,7 @@ macro_rules! avx_pack {
             type Output = Self;
             #[inline(always)]
             fn bitxor(self, o: Self) -> Self {
+                // SAFETY: vxorp needs AVX, which the CPU has where a mask exists (module doc).
                 unsafe { $mask(avx_pack!(@op xor, $sfx)(self.0, o.0)) }
             }
         }
@@ -73,6 +156,8 @@ macro_rules! avx_pack {
             #[inline(always)]
             fn splat(b: bool) -> Self {
                 let bits = if b { u64::MAX } else { 0 };
+                // SAFETY: the broadcast and the cast need AVX, which the CPU has where this runs:
+                // only inside `simulate_in_avx2` (module doc).
                 unsafe { $mask($cast_from_bits(_mm256_set1_epi64x(bits as i64))) }
             }
             #[inline(always)]
@@ -90,9 +175,12 @@ macro_rules! avx_pack {
             #[inline(always)]
             fn set_lane(&mut self, i: usize, b: bool) {
                 let mut lanes = [0 as $t; $n];
-                // SAFETY: as above; the store is of one register into an array of its size.
+                // SAFETY: vmovup needs AVX, which the CPU has where a mask exists (module doc);
+                // it writes one register, 32 bytes, to `lanes`, an array of that size.
                 unsafe { avx_pack!(@op storeu, $sfx)(lanes.as_mut_ptr(), self.0) };
                 lanes[i] = if b { <$t>::from_bits(!0) } else { 0.0 };
+                // SAFETY: vmovup needs AVX, as above; it reads 32 bytes from `lanes`, an array
+                // of that size.
                 unsafe { self.0 = avx_pack!(@op loadu, $sfx)(lanes.as_ptr()) };
             }
         }
@@ -101,11 +189,16 @@ macro_rules! avx_pack {
             #[inline(always)]
             fn to_array(self) -> [$t; $n] {
                 let mut lanes = [0 as $t; $n];
+                // SAFETY: vmovup needs AVX, which the CPU has where a pack exists (module doc);
+                // it writes one register, 32 bytes, to `lanes`, an array of that size.
                 unsafe { avx_pack!(@op storeu, $sfx)(lanes.as_mut_ptr(), self.0) };
                 lanes
             }
             #[inline(always)]
             fn from_array(lanes: [$t; $n]) -> Self {
+                // SAFETY: vmovup needs AVX, which the CPU has where this runs: only inside
+                // `simulate_in_avx2` (module doc); it reads 32 bytes from `lanes`, an array of
+                // that size.
                 unsafe { $pack(avx_pack!(@op loadu, $sfx)(lanes.as_ptr())) }
             }
             #[inline(always)]
@@ -118,6 +211,8 @@ macro_rules! avx_pack {
             }
             #[inline(always)]
             fn cmp<const P: i32>(self, o: Self) -> $mask {
+                // SAFETY: vcmpp needs AVX, which the CPU has where a pack exists (module doc); P is
+                // one of the `_CMP_*` predicates, all valid for it.
                 unsafe { $mask(avx_pack!(@cmp $sfx)(self.0, o.0)) }
             }
             #[inline(always)]
@@ -137,6 +232,7 @@ macro_rules! avx_pack {
             type Output = Self;
             #[inline(always)]
             fn add(self, o: Self) -> Self {
+                // SAFETY: vaddp needs AVX, which the CPU has where a pack exists (module doc).
                 unsafe { $pack(avx_pack!(@op add, $sfx)(self.0, o.0)) }
             }
         }
@@ -144,6 +240,7 @@ macro_rules! avx_pack {
             type Output = Self;
             #[inline(always)]
             fn sub(self, o: Self) -> Self {
+                // SAFETY: vsubp needs AVX, which the CPU has where a pack exists (module doc).
                 unsafe { $pack(avx_pack!(@op sub, $sfx)(self.0, o.0)) }
             }
         }
@@ -151,6 +248,7 @@ macro_rules! avx_pack {
             type Output = Self;
             #[inline(always)]
             fn mul(self, o: Self) -> Self {
+                // SAFETY: vmulp needs AVX, which the CPU has where a pack exists (module doc).
                 unsafe { $pack(avx_pack!(@op mul, $sfx)(self.0, o.0)) }
             }
         }
@@ -158,6 +256,7 @@ macro_rules! avx_pack {
             type Output = Self;
             #[inline(always)]
             fn div(self, o: Self) -> Self {
+                // SAFETY: vdivp needs AVX, which the CPU has where a pack exists (module doc).
                 unsafe { $pack(avx_pack!(@op div, $sfx)(self.0, o.0)) }
             }
         }
@@ -165,6 +264,7 @@ macro_rules! avx_pack {
             type Output = Self;
             #[inline(always)]
             fn neg(self) -> Self {
+                // SAFETY: vxorp needs AVX, which the CPU has where a pack exists (module doc).
                 unsafe { $pack(avx_pack!(@op xor, $sfx)(self.0, <$pack as Simd>::splat(-0.0).0)) }
             }
         }
@@ -187,6 +287,8 @@ macro_rules! avx_pack {
             const LANES: usize = $n;
             #[inline(always)]
             fn splat(x: $t) -> Self {
+                // SAFETY: the broadcast needs AVX, which the CPU has where this runs: only inside
+                // `simulate_in_avx2` (module doc).
                 unsafe { $pack(avx_pack!(@op set1, $sfx)(x)) }
             }
             #[inline(always)]
@@ -205,6 +307,7 @@ macro_rules! avx_pack {
             }
             #[inline(always)]
             fn select(m: $mask, a: Self, b: Self) -> Self {
+                // SAFETY: vblendvp needs AVX, which the CPU has where a pack exists (module doc).
                 unsafe { $pack(avx_pack!(@op blendv, $sfx)(b.0, a.0, m.0)) }
             }
             #[inline(always)]
@@ -229,10 +332,12 @@ macro_rules! avx_pack {
             }
             #[inline(always)]
             fn simd_abs(self) -> Self {
+                // SAFETY: vandnp needs AVX, which the CPU has where a pack exists (module doc).
                 unsafe { $pack(avx_pack!(@op andnot, $sfx)(Self::splat(-0.0).0, self.0)) }
             }
             #[inline(always)]
             fn simd_sqrt(self) -> Self {
+                // SAFETY: vsqrtp needs AVX, which the CPU has where a pack exists (module doc).
                 unsafe { $pack(avx_pack!(@op sqrt, $sfx)(self.0)) }
             }
             #[inline(always)]
@@ -245,30 +350,36 @@ macro_rules! avx_pack {
             }
             #[inline(always)]
             fn simd_floor(self) -> Self {
+                // SAFETY: vroundp needs AVX, which the CPU has where a pack exists (module doc).
                 unsafe { $pack(avx_pack!(@op floor, $sfx)(self.0)) }
             }
             #[inline(always)]
             fn simd_ceil(self) -> Self {
+                // SAFETY: vroundp needs AVX, which the CPU has where a pack exists (module doc).
                 unsafe { $pack(avx_pack!(@op ceil, $sfx)(self.0)) }
             }
             #[inline(always)]
             fn simd_min(self, o: Self) -> Self {
                 // vminp gives its second operand where either is NaN; f64::min the other one.
+                // SAFETY: vminp needs AVX, which the CPU has where a pack exists (module doc).
                 let m = unsafe { $pack(avx_pack!(@op min, $sfx)(self.0, o.0)) };
                 Self::select(o.is_nan(), self, m)
             }
             #[inline(always)]
             fn simd_max(self, o: Self) -> Self {
+                // SAFETY: vmaxp needs AVX, which the CPU has where a pack exists (module doc).
                 let m = unsafe { $pack(avx_pack!(@op max, $sfx)(self.0, o.0)) };
                 Self::select(o.is_nan(), self, m)
             }
             #[inline(always)]
             fn min_num(self, o: Self) -> Self {
                 // vminp: self < o ? self : o, lane by lane.
+                // SAFETY: vminp needs AVX, which the CPU has where a pack exists (module doc).
                 unsafe { $pack(avx_pack!(@op min, $sfx)(self.0, o.0)) }
             }
             #[inline(always)]
             fn max_num(self, o: Self) -> Self {
+                // SAFETY: vmaxp needs AVX, which the CPU has where a pack exists (module doc).
                 unsafe { $pack(avx_pack!(@op max, $sfx)(self.0, o.0)) }
             }
             #[inline(always)]

@@ -1,0 +1,190 @@
+//! Writing results at the size of a full sweep, throughput in designs per second: the sweep
+//! figures of 65,536 designs (random over five rods, and a 256 x 256 grid over two), and one
+//! Parquet part of 65,536 rows (building the table, then building and writing it).
+//!
+//! The figures' designs are synthetic: criteria that depend on the stiffnesses over several
+//! decades like the real ones, a few exact zeros, every 13th grid design missing (diverged),
+//! and the best 2 % marked non-dominated. The part's rows are six real evaluations (one
+//! diverged) repeated.
+
+use std::fs;
+use std::path::PathBuf;
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use silentblock::backend::{Backend, CpuBackend, NoProgress, Precision};
+use silentblock::model::{Design, Model};
+use silentblock::report::sweep_plots::{PlotPoint, SweepFigures, write_sweep_figures};
+use silentblock::run::row::{ResultRow, Source};
+use silentblock::run::store::{Cell, ColType, Layout};
+use silentblock::search::sample::uniform_log;
+
+/// Designs of a full sweep.
+const N: usize = 65_536;
+
+/// A fresh directory under the system temp dir, removed on drop.
+struct TempDir(PathBuf);
+
+impl TempDir {
+    fn new(name: &str) -> Self {
+        let dir = std::env::temp_dir().join(format!(
+            "silentblock-bench-writing-{name}-{}",
+            std::process::id()
+        ));
+        let _ = fs::remove_dir_all(&dir);
+        fs::create_dir_all(&dir).unwrap();
+        TempDir(dir)
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = fs::remove_dir_all(&self.0);
+    }
+}
+
+/// Deterministic uniform numbers in [0, 1) (xorshift64*).
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// A design with criteria that vary over decades with the stiffnesses k (kN/mm).
+fn synthetic(k: [f64; 5], rng: &mut Rng) -> PlotPoint {
+    let l = k.map(|k| (k / 1.4).ln());
+    let noise = |rng: &mut Rng| rng.next() - 0.5;
+    let mut criteria = [
+        10f64.powf(-3.0 + 1.5 * l[0] - 0.8 * l[2] + 0.6 * l[1] + noise(rng)),
+        10f64.powf(-2.0 + (l[1] - l[3]).abs() + noise(rng)),
+        10f64.powf(-4.0 + 2.0 * l[4].abs() + 0.5 * l[3].abs() + noise(rng)),
+        0.5 + 3.0 * (l[0] - 0.3 * l[2] + 0.5 * l[3] - 0.3 * l[1]).tanh().abs() + 0.1 * noise(rng),
+        10f64.powf(-5.0 + 1.5 * (l[1] + l[4]) + noise(rng)),
+    ];
+    if rng.next() < 0.01 {
+        criteria[0] = 0.0;
+    }
+    PlotPoint {
+        criteria,
+        compliance_mm_per_kn: 1.0 / k[0] + 0.5 / k[2] + 0.3 / k[3] + 0.02 * rng.next(),
+        design_kn_per_mm: k,
+        non_dominated: false,
+    }
+}
+
+/// Marks the best 2 % by a weighted sum of the log criteria as non-dominated: a stand-in for
+/// the real front, clustered in the good corners as that is.
+fn mark_front(points: &mut [PlotPoint]) {
+    let score = |p: &PlotPoint| -> f64 {
+        p.criteria.iter().map(|c| c.max(1e-9).log10()).sum::<f64>() + 4.0 * p.criteria[3].log10()
+    };
+    let mut order: Vec<usize> = (0..points.len()).collect();
+    order.sort_by(|&a, &b| score(&points[a]).total_cmp(&score(&points[b])));
+    for &i in &order[..points.len() / 50] {
+        points[i].non_dominated = true;
+    }
+}
+
+fn random_sweep(n: usize) -> Vec<PlotPoint> {
+    let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
+    let mut points: Vec<PlotPoint> = (0..n)
+        .map(|_| {
+            let k = [0; 5].map(|_| 0.14 * 100f64.powf(rng.next()));
+            synthetic(k, &mut rng)
+        })
+        .collect();
+    mark_front(&mut points);
+    points
+}
+
+/// A grid of n x n over k2 and k4 (the others at 1.4 kN/mm), every 13th design missing.
+fn grid_sweep(n: usize) -> Vec<PlotPoint> {
+    let mut rng = Rng(7);
+    let at = |i: usize| 0.14 * 100f64.powf(i as f64 / (n - 1) as f64);
+    let mut points = Vec::new();
+    for j in 0..n {
+        for i in 0..n {
+            if (i + n * j) % 13 == 5 {
+                continue;
+            }
+            points.push(synthetic([1.4, at(i), 1.4, at(j), 1.4], &mut rng));
+        }
+    }
+    mark_front(&mut points);
+    points
+}
+
+fn sweep_figures(c: &mut Criterion) {
+    let mut g = c.benchmark_group("sweep_figures");
+    g.sample_size(10);
+    let dir = TempDir::new("figures");
+    let random = random_sweep(N);
+    let grid = grid_sweep(256);
+    for (name, points, varied, size) in [
+        ("random", &random, &[0usize, 1, 2, 3, 4][..], None),
+        ("grid", &grid, &[1, 3][..], Some([256, 256])),
+    ] {
+        let out = dir.0.join(name);
+        let title = format!("synthetic {name}: {} designs", points.len());
+        let fig = SweepFigures {
+            title: &title,
+            points,
+            varied,
+            grid: size,
+        };
+        g.throughput(Throughput::Elements(points.len() as u64));
+        g.bench_function(format!("{name}/{}", points.len()), |b| {
+            b.iter(|| write_sweep_figures(&out, &fig).unwrap())
+        });
+    }
+}
+
+/// Six rows of real evaluations (one diverged) with two key columns.
+fn rows() -> Vec<(Vec<Cell>, ResultRow)> {
+    let model = Model::paper();
+    let space = &model.params.design;
+    let mut designs = uniform_log(space, 5, 2);
+    // Absurdly stiff: RK4 at dt blows up.
+    designs.push(Design::unchecked([1e13; 5]));
+    let mut cpu = CpuBackend::new(Precision::F64);
+    let evals = cpu.evaluate(&model, &designs, &NoProgress).unwrap();
+    let source = Source::of(&cpu);
+    evals
+        .iter()
+        .enumerate()
+        .map(|(i, e)| {
+            let keys = vec![
+                Cell::U64(Some(i as u64 % 2)),
+                Cell::Str(Some(format!("k{i}"))),
+            ];
+            (keys, ResultRow::new(i as u64, e, space, &source))
+        })
+        .collect()
+}
+
+fn store_part(c: &mut Criterion) {
+    let mut g = c.benchmark_group("store_part");
+    g.sample_size(10);
+    let layout = Layout::new(&[("event", ColType::U64), ("tag", ColType::Str)]);
+    let base = rows();
+    let many: Vec<_> = (0..N).map(|i| base[i % base.len()].clone()).collect();
+    let dir = TempDir::new("store");
+    let path = dir.0.join("part-000000.parquet");
+    g.throughput(Throughput::Elements(N as u64));
+    g.bench_function(format!("build/{N}"), |b| {
+        b.iter(|| layout.table(&many).unwrap())
+    });
+    g.bench_function(format!("build_and_write/{N}"), |b| {
+        b.iter(|| {
+            let table = layout.table(&many).unwrap();
+            layout.write_part(&path, &table, &[]).unwrap()
+        })
+    });
+}
+
+criterion_group!(benches, sweep_figures, store_part);
+criterion_main!(benches);
