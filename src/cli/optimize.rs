@@ -92,6 +92,14 @@ pub(super) fn run(a: &OptimizeArgs) -> Result<(), CliError> {
             &mut line,
         )
         .map_err(optimize_error)?;
+        if result.archive.best.is_none() {
+            return Err(CliError::Failed(format!(
+                "{}: none of the {} candidates of {} generations finished its event with finite criteria, so there is no C1 (the checkpoint and the parts hold them)",
+                out.display(),
+                result.evaluations,
+                result.generations
+            )));
+        }
         let report = report(&problem, &result);
         let text = serde_json::to_string_pretty(&report).expect("a report serializes");
         atomic_write(&out.join("_result.json"), text.as_bytes())
@@ -100,6 +108,10 @@ pub(super) fn run(a: &OptimizeArgs) -> Result<(), CliError> {
         results.push((out, result, report));
     }
     if compare {
+        // Every method's directory is locked by its run; the comparison's own files go into
+        // the directory above them.
+        let _lock = crate::run::lock::DirLock::acquire(&base, crate::run::lock::Access::Alone)
+            .map_err(|e| CliError::Input(e.to_string()))?;
         let table = comparison(&results);
         let text = serde_json::to_string_pretty(&table).expect("a table serializes");
         atomic_write(&base.join("_comparison.json"), text.as_bytes())
@@ -134,11 +146,10 @@ fn fail(e: OptimizeError) -> CliError {
 }
 
 fn optimize_error(e: OptimizeError) -> CliError {
-    match e {
-        OptimizeError::Refused { .. }
-        | OptimizeError::Exists { .. }
-        | OptimizeError::Checkpoint { .. } => CliError::Input(e.to_string()),
-        other => CliError::Failed(other.to_string()),
+    if e.is_input() {
+        CliError::Input(e.to_string())
+    } else {
+        CliError::Failed(e.to_string())
     }
 }
 

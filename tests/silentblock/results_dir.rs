@@ -439,3 +439,97 @@ fn budgets_are_caps_and_out_of_range_settings_are_refused() {
         assert!(!out.exists(), "{name}: nothing is written");
     }
 }
+
+/// A backend whose every candidate diverges, after a first batch (the baseline C0) that
+/// passes through.
+struct DivergesAfterTheBaseline {
+    inner: silentblock::backend::CpuBackend,
+    batches: usize,
+}
+
+impl silentblock::backend::Backend for DivergesAfterTheBaseline {
+    fn describe(&self) -> String {
+        self.inner.describe()
+    }
+
+    fn precision(&self) -> silentblock::backend::Precision {
+        self.inner.precision()
+    }
+
+    fn evaluate(
+        &mut self,
+        model: &silentblock::model::Model,
+        designs: &[silentblock::model::Design],
+        progress: &dyn silentblock::backend::Progress,
+    ) -> Result<Vec<silentblock::backend::Evaluation>, silentblock::backend::BackendError> {
+        use silentblock::model::{Divergence, DivergenceReason, Outcome};
+        let mut out = self.inner.evaluate(model, designs, progress)?;
+        self.batches += 1;
+        if self.batches > 1 {
+            for e in &mut out {
+                e.dynamic = Outcome::Diverged(Divergence {
+                    step: 7,
+                    reason: Some(DivergenceReason::BodyTravel),
+                });
+            }
+        }
+        Ok(out)
+    }
+}
+
+#[test]
+fn a_checkpoint_of_a_first_generation_that_all_diverged_reads_back() {
+    use silentblock::run::optimize::{self, Method, Problem, RunOptions, checkpoint, spec};
+    let d = dir("all-diverged");
+    let file = spec::parse("[optimize]\nmethod = \"cmaes\"\n", "all-diverged.toml").unwrap();
+    let model = silentblock::model::Model::new(file.scenario.params.clone()).unwrap();
+    let mut backend = DivergesAfterTheBaseline {
+        inner: silentblock::backend::CpuBackend::new(silentblock::backend::Precision::F64),
+        batches: 0,
+    };
+    let problem = Problem::new(model, file.scenario.objectives.clone(), &mut backend).unwrap();
+    let out = d.join("out");
+    let mut options = RunOptions {
+        out: out.clone(),
+        resume: false,
+        budget: Some(40),
+        instances: Some(2),
+    };
+    let result = optimize::run(
+        &file,
+        &problem,
+        Method::Cmaes,
+        &mut backend,
+        &options,
+        &mut |_| {},
+    )
+    .unwrap();
+    assert!(result.archive.best.is_none(), "no candidate succeeded");
+    assert_eq!(result.evaluations, 40, "the budget is a cap: 16 + 16 + 8");
+    drop(result);
+    // Its best gamma is NaN, and it reads back as NaN.
+    let c = checkpoint::load(&out).unwrap();
+    assert!(
+        c.history.iter().all(|h| h.best_gamma.is_nan()),
+        "{:?}",
+        c.history
+    );
+    let text = std::fs::read_to_string(out.join(CHECKPOINT)).unwrap();
+    assert!(
+        text.contains(r#""best_gamma":{"non_finite":"NaN"}"#),
+        "{text}"
+    );
+    // The run resumes from it (and, its budget spent, ends at once).
+    options.resume = true;
+    let again = optimize::run(
+        &file,
+        &problem,
+        Method::Cmaes,
+        &mut backend,
+        &options,
+        &mut |_| {},
+    )
+    .unwrap();
+    assert_eq!(again.resumed_at, Some(3));
+    assert_eq!(again.evaluations, 40);
+}

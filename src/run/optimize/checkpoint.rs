@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 
 use super::{Archive, Engine, Method, OptimizeError};
 use crate::files::{Durability, replace_file};
+use crate::run::sealed;
 
 /// The checkpoint's name in a results directory.
 pub const CHECKPOINT: &str = "_checkpoint.json";
@@ -56,7 +57,11 @@ pub fn exists(dir: &Path) -> bool {
     path(dir).exists()
 }
 
-/// The checkpoint held in `dir`. The archive's front is not in it: see
+/// The format tag of a sealed checkpoint (see [`crate::run::sealed`]).
+pub const FORMAT: &str = "silentblock-optimize-checkpoint/2";
+
+/// The checkpoint held in `dir`: sealed, so an edited, damaged or foreign file is refused,
+/// and exact, NaN and infinities included. The archive's front is not in it: see
 /// [`Archive::restore_front`].
 pub fn load(dir: &Path) -> Result<Checkpoint, OptimizeError> {
     let path = path(dir);
@@ -64,21 +69,37 @@ pub fn load(dir: &Path) -> Result<Checkpoint, OptimizeError> {
         path: path.clone(),
         source,
     })?;
-    serde_json::from_str(&text).map_err(|e| OptimizeError::Checkpoint {
-        path,
+    let c: Checkpoint = sealed::open(FORMAT, &text).map_err(|e| OptimizeError::Checkpoint {
+        path: path.clone(),
         message: e.to_string(),
-    })
+    })?;
+    if c.history.len() as u64 != c.generation || c.evaluations > c.budget {
+        return Err(OptimizeError::Checkpoint {
+            path,
+            message: format!(
+                "it contradicts itself: generation {} with {} generation records, {} evaluations of a budget of {}",
+                c.generation,
+                c.history.len(),
+                c.evaluations,
+                c.budget
+            ),
+        });
+    }
+    Ok(c)
 }
 
-/// Replaces `dir`'s checkpoint with `checkpoint`, atomically (renamed into place, and
-/// flushed to disk when `durability` says so).
+/// Replaces `dir`'s checkpoint with `checkpoint`, sealed and atomically (renamed into place,
+/// and flushed to disk when `durability` says so).
 pub fn save(
     dir: &Path,
     checkpoint: &Checkpoint,
     durability: Durability,
 ) -> Result<(), OptimizeError> {
     let path = path(dir);
-    let text = serde_json::to_string(checkpoint).expect("a checkpoint serializes");
+    let text = sealed::seal(FORMAT, checkpoint).map_err(|message| OptimizeError::Checkpoint {
+        path: path.clone(),
+        message,
+    })?;
     replace_file(&path, text.as_bytes(), durability)
         .map_err(|source| OptimizeError::Io { path, source })
 }

@@ -66,6 +66,16 @@ impl Engine {
         }
     }
 
+    /// The size of the first generation of a fresh engine of `instances` instances: what a
+    /// budget must cover at least. CMA-ES and NSGA-II are asked on a copy; goal attainment's
+    /// first batch is each start's point and its neighbours in the five rods.
+    pub fn first_batch(&self, instances: usize) -> usize {
+        match self {
+            Engine::Goal(_) => instances * (1 + crate::model::params::RODS),
+            other => other.clone().optimizer().ask().len(),
+        }
+    }
+
     /// Whether the method has nothing more to ask.
     pub fn finished(&self) -> bool {
         match self {

@@ -7,12 +7,15 @@ use std::time::Instant;
 
 use super::checkpoint::{self, Checkpoint, GenerationRecord};
 use super::{
-    Archive, Candidate, Engine, Method, OptimizeError, OptimizeFile, OptimizeSpec, Problem,
-    RunOptions, RunResult, default_budget, default_instances, fingerprint, layout,
+    Archive, Candidate, Engine, MAX_BUDGET, MAX_INSTANCES, Method, OptimizeError, OptimizeFile,
+    OptimizeSpec, Problem, RunOptions, RunResult, default_budget, default_instances, fingerprint,
+    layout,
 };
 use crate::backend::{Backend, Evaluation, NoProgress};
 use crate::files::Durability;
 use crate::model::Design;
+use crate::run::lock::{Access, DirLock};
+use crate::run::parts;
 use crate::run::row::{ResultRow, Source};
 use crate::run::store::{Cell, Layout, StoreError};
 use crate::search::Score;
@@ -34,10 +37,6 @@ pub fn run(
 ) -> Result<RunResult, OptimizeError> {
     let t0 = Instant::now();
     let dir = &options.out;
-    std::fs::create_dir_all(dir).map_err(|source| OptimizeError::Io {
-        path: dir.clone(),
-        source,
-    })?;
     let spec = &file.spec;
     let instances = options
         .instances
@@ -45,6 +44,16 @@ pub fn run(
     let budget = options
         .budget
         .unwrap_or_else(|| default_budget(spec, instances));
+    let engine = Engine::new(method, spec, instances)?;
+    check_settings(file, options, method, &engine, instances, budget)?;
+    if dir.exists() && !dir.is_dir() {
+        return Err(OptimizeError::NotADirectory { path: dir.clone() });
+    }
+    std::fs::create_dir_all(dir).map_err(|source| OptimizeError::Io {
+        path: dir.clone(),
+        source,
+    })?;
+    let lock = DirLock::acquire(dir, Access::Alone)?;
     let print = fingerprint(file, method, instances, budget, backend.precision());
     let mut state = match open(dir, options.resume, &print)? {
         Some(held) => held,
@@ -55,7 +64,7 @@ pub fn run(
             budget,
             generation: 0,
             evaluations: 0,
-            engine: Engine::new(method, spec, instances)?,
+            engine,
             archive: Archive::default(),
             history: Vec::new(),
         },
@@ -94,13 +103,87 @@ pub fn run(
         archive: state.archive,
         history: state.history,
         resumed_at,
+        lock: Some(lock),
     })
 }
 
+/// Refuses what no run can do: instances or a budget out of range, a budget below one
+/// generation, NSGA-II with fewer than two objectives. Checked before anything is written.
+fn check_settings(
+    file: &OptimizeFile,
+    options: &RunOptions,
+    method: Method,
+    engine: &Engine,
+    instances: usize,
+    budget: u64,
+) -> Result<(), OptimizeError> {
+    let (field, origin) = if options.budget.is_some() {
+        ("--budget".to_string(), "the command line".to_string())
+    } else {
+        ("[optimize] budget".to_string(), file.origin.clone())
+    };
+    let setting =
+        |origin: String, field: String, value: String, rule: String| OptimizeError::Setting {
+            origin,
+            field,
+            value,
+            rule,
+        };
+    if instances == 0 || instances as u64 > MAX_INSTANCES {
+        return Err(setting(
+            file.origin.clone(),
+            "[optimize] instances".into(),
+            instances.to_string(),
+            format!("must be in 1..={MAX_INSTANCES}"),
+        ));
+    }
+    if !(1..=MAX_BUDGET).contains(&budget) {
+        return Err(setting(
+            origin,
+            field,
+            budget.to_string(),
+            format!("must be in 1..={MAX_BUDGET}"),
+        ));
+    }
+    let first = engine.first_batch(instances) as u64;
+    if budget < first {
+        return Err(setting(
+            origin,
+            field,
+            budget.to_string(),
+            format!(
+                "is below one generation of {} ({first} evaluations: {instances} instance(s) side by side); the least budget is {first}",
+                method.name()
+            ),
+        ));
+    }
+    if method == Method::Nsga2 && file.spec.objectives.len() < 2 {
+        return Err(setting(
+            file.origin.clone(),
+            "[optimize] objectives".into(),
+            format!("{:?}", file.spec.objectives.iter().map(|o| o.name()).collect::<Vec<_>>()),
+            "NSGA-II needs at least two objectives (by default the [objectives] criteria); set [optimize] objectives, e.g. [\"r4\", \"compliance\"]".into(),
+        ));
+    }
+    Ok(())
+}
+
 /// The state held in `dir`, to continue (with `resume`, for the same fingerprint `print`);
-/// None when it holds none.
+/// None when it holds none. A directory with parts and no checkpoint is refused, and so is a
+/// checkpoint its parts do not match; parts past the checkpoint (written, then killed before
+/// it) are removed, to be written again.
 fn open(dir: &Path, resume: bool, print: &str) -> Result<Option<Checkpoint>, OptimizeError> {
     if !checkpoint::exists(dir) {
+        let parts = parts::candidates(dir).map_err(|source| OptimizeError::Io {
+            path: dir.to_path_buf(),
+            source,
+        })?;
+        if !parts.is_empty() {
+            return Err(OptimizeError::Orphans {
+                dir: dir.to_path_buf(),
+                parts: parts.len(),
+            });
+        }
         return Ok(None);
     }
     if !resume {
@@ -116,8 +199,13 @@ fn open(dir: &Path, resume: bool, print: &str) -> Result<Option<Checkpoint>, Opt
             now: print.to_string(),
         });
     }
-    // Parts past the checkpoint (written, then killed before the checkpoint) are rewritten
-    // by this run; the front's rows are in the parts up to it.
+    for stale in checked_parts(dir, &c)? {
+        std::fs::remove_file(&stale).map_err(|source| OptimizeError::Io {
+            path: stale.clone(),
+            source,
+        })?;
+    }
+    // The front's rows are in the parts up to the checkpoint.
     let table = layout().read_dir(dir)?;
     c.archive
         .restore_front(&table)
@@ -126,6 +214,84 @@ fn open(dir: &Path, resume: bool, print: &str) -> Result<Option<Checkpoint>, Opt
             message,
         })?;
     Ok(Some(c))
+}
+
+/// The key-value metadata under which a part names its run (the run's fingerprint).
+pub const RUN_KEY: &str = "silentblock.run";
+
+/// Checks every part of `dir` against checkpoint `c` by its footer: each generation up to the
+/// checkpoint's present, this run's, with its batch's rows; the parts past it (this run's,
+/// written before a kill) are returned, to be removed. Any other part refuses the directory.
+fn checked_parts(dir: &Path, c: &Checkpoint) -> Result<Vec<std::path::PathBuf>, OptimizeError> {
+    let files = parts::candidates(dir).map_err(|source| OptimizeError::Io {
+        path: dir.to_path_buf(),
+        source,
+    })?;
+    let mut problems = Vec::new();
+    let mut seen = std::collections::BTreeSet::new();
+    let mut stale = Vec::new();
+    for path in files {
+        let name = path
+            .file_name()
+            .unwrap_or_default()
+            .to_string_lossy()
+            .into_owned();
+        let Some(g) = parts::number_of(&path).map(|g| g as u64) else {
+            problems.push(format!("{name}: not a part's name (part-NNNNNN.parquet)"));
+            continue;
+        };
+        let footer = match parts::footer(&path, &["generation"]) {
+            Ok(f) => f,
+            Err(why) => {
+                problems.push(format!("{name}: {why}"));
+                continue;
+            }
+        };
+        if footer.metadata.get(RUN_KEY).map(String::as_str) != Some(c.fingerprint.as_str()) {
+            problems.push(format!(
+                "{name}: belongs to another run (its fingerprint is {}, the checkpoint's {})",
+                footer.metadata.get(RUN_KEY).map_or("none", String::as_str),
+                c.fingerprint
+            ));
+            continue;
+        }
+        if g == 0 || g > c.generation {
+            if g > c.generation {
+                stale.push(path);
+            } else {
+                problems.push(format!("{name}: there is no generation 0"));
+            }
+            continue;
+        }
+        let want = c.history[g as usize - 1].batch as u64;
+        if footer.rows != want || footer.ranges.get("generation") != Some(&[g, g]) {
+            problems.push(format!(
+                "{name}: holds {} rows of generations {:?} where generation {g} has {want}",
+                footer.rows,
+                footer.ranges.get("generation")
+            ));
+            continue;
+        }
+        seen.insert(g);
+    }
+    for g in (1..=c.generation).filter(|g| !seen.contains(g)) {
+        let name = parts::name_of(g as usize);
+        if !problems.iter().any(|p| p.starts_with(&name)) {
+            problems.push(format!(
+                "{name}: missing (the checkpoint is at generation {})",
+                c.generation
+            ));
+        }
+    }
+    if problems.is_empty() {
+        Ok(stale)
+    } else {
+        Err(OptimizeError::Parts {
+            dir: dir.to_path_buf(),
+            generation: c.generation,
+            problems,
+        })
+    }
 }
 
 /// The hypervolume is reporting, and in 5-D its cost grows with the front: it is recomputed
@@ -191,10 +357,15 @@ impl Loop<'_> {
     ) -> Result<bool, OptimizeError> {
         let problem = self.problem;
         let t = Instant::now();
-        let asked = state.engine.optimizer().ask();
+        let mut asked = state.engine.optimizer().ask();
         if asked.is_empty() {
             return Ok(false);
         }
+        // The budget is a cap: the last generation is cut to fit, and the method, which would
+        // want its whole generation told, is told nothing (the run ends with it).
+        let remaining = (self.budget - state.evaluations) as usize;
+        let cut = asked.len() > remaining;
+        asked.truncate(remaining);
         let designs: Vec<Design> = asked.iter().map(|(_, u)| problem.design(u)).collect();
         let ask_seconds = t.elapsed().as_secs_f64();
         let te = Instant::now();
@@ -205,7 +376,9 @@ impl Loop<'_> {
             .iter()
             .map(|e| problem.score(self.method, self.spec, e))
             .collect();
-        state.engine.optimizer().tell(&asked, &scores)?;
+        if !cut {
+            state.engine.optimizer().tell(&asked, &scores)?;
+        }
         let generation = state.generation + 1;
         let gammas: Vec<Option<f64>> = evals
             .iter()
@@ -230,7 +403,14 @@ impl Loop<'_> {
         } else {
             Durability::Renamed
         };
-        self.write_part(generation, &asked, &evals, &gammas, durability)?;
+        self.write_part(
+            generation,
+            &state.fingerprint,
+            &asked,
+            &evals,
+            &gammas,
+            durability,
+        )?;
         let record = GenerationRecord {
             generation,
             evaluations: state.evaluations,
@@ -258,6 +438,7 @@ impl Loop<'_> {
     fn write_part(
         &self,
         generation: u64,
+        run: &str,
         asked: &[(usize, Vec<f64>)],
         evals: &[Evaluation],
         gammas: &[Option<f64>],
@@ -288,7 +469,10 @@ impl Loop<'_> {
         self.layout.write_part_with(
             &part,
             &table,
-            &[("silentblock.method".into(), self.method.name().into())],
+            &[
+                ("silentblock.method".into(), self.method.name().into()),
+                (RUN_KEY.into(), run.into()),
+            ],
             durability,
         )?;
         Ok(())

@@ -57,8 +57,34 @@ pub enum OptimizeError {
         #[source]
         source: std::io::Error,
     },
-    #[error("{}: not a checkpoint of this version: {message}", path.display())]
+    #[error("{}: refused as this run's checkpoint: {message}", path.display())]
     Checkpoint { path: PathBuf, message: String },
+    #[error("{}: is not a directory (--out names a results directory)", path.display())]
+    NotADirectory { path: PathBuf },
+    #[error(
+        "{}: holds {parts} part file(s) but no {CHECKPOINT}, so nothing says whose they are or how to go on; use another --out, or delete the directory",
+        dir.display()
+    )]
+    Orphans { dir: PathBuf, parts: usize },
+    #[error(
+        "{}: its parts do not match its checkpoint (generation {generation}), so the directory is not one run, whole:\n  {}\n(delete the directory, or use another --out)",
+        dir.display(),
+        problems.join("\n  ")
+    )]
+    Parts {
+        dir: PathBuf,
+        generation: u64,
+        problems: Vec<String>,
+    },
+    #[error("{origin}: {field} = {value}: {rule}")]
+    Setting {
+        origin: String,
+        field: String,
+        value: String,
+        rule: String,
+    },
+    #[error(transparent)]
+    Lock(#[from] crate::run::lock::LockError),
     #[error(
         "{}: holds a run of another problem, method or precision (fingerprint {held}, now {now}); use another --out",
         dir.display()
@@ -81,6 +107,26 @@ pub enum OptimizeError {
     #[error(transparent)]
     Backend(#[from] BackendError),
 }
+
+impl OptimizeError {
+    /// Whether the error is the input's (files, settings, the directory), not the machine's.
+    pub fn is_input(&self) -> bool {
+        !matches!(
+            self,
+            OptimizeError::Io { .. }
+                | OptimizeError::Baseline
+                | OptimizeError::Search(_)
+                | OptimizeError::Store(_)
+                | OptimizeError::Backend(_)
+        )
+    }
+}
+
+/// The most instances side by side (SLSQP starts, CMA-ES runs, NSGA-II islands).
+pub const MAX_INSTANCES: u64 = 4096;
+
+/// The largest budget, evaluations.
+pub const MAX_BUDGET: u64 = 1 << 40;
 
 /// How a run is done.
 #[derive(Clone, Debug)]
@@ -167,6 +213,10 @@ pub struct RunResult {
     pub archive: Archive,
     pub history: Vec<GenerationRecord>,
     pub resumed_at: Option<u64>,
+    /// The lock on the results directory, held as long as the result is, so that the caller
+    /// writes the result's files before another run may enter.
+    #[serde(skip)]
+    pub lock: Option<crate::run::lock::DirLock>,
 }
 
 /// The criteria by name, for reports.

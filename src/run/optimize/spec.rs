@@ -35,15 +35,15 @@ pub const KEYS: &[(&str, &str)] = &[
     ),
     (
         "budget",
-        "evaluations per method (whole number >= 1); default 1500 per instance",
+        "evaluations per method, a cap (whole number in 1..=2^40); default 1500 per instance",
     ),
     (
         "seed",
-        "seed of every random draw (whole number >= 0); default 1",
+        "seed of every random draw (whole number in 0..=2^63 - 1); default 1",
     ),
     (
         "instances",
-        "independent instances per batch; 0 (default) picks by backend",
+        "independent instances per batch (0..=4096); 0 (default) picks by backend",
     ),
     ("population", "NSGA-II population per instance; default 100"),
     (
@@ -270,9 +270,14 @@ impl Reader<'_> {
                     }
                     spec.methods = methods;
                 }
-                "budget" => spec.budget = Some(self.whole(&f(name), value, 1)?.min(1 << 40)),
+                "budget" => {
+                    spec.budget = Some(self.whole_in(&f(name), value, 1, super::MAX_BUDGET)?)
+                }
                 "seed" => spec.seed = self.whole(&f(name), value, 0)?,
-                "instances" => spec.instances = self.whole(&f(name), value, 0)?.min(4096) as usize,
+                "instances" => {
+                    spec.instances =
+                        self.whole_in(&f(name), value, 0, super::MAX_INSTANCES)? as usize
+                }
                 "population" => {
                     let n = self.whole(&f(name), value, 4)?;
                     if n % 2 != 0 || n > 100_000 {
@@ -337,7 +342,10 @@ impl Reader<'_> {
                         }
                     }
                 }
-                "starts" => spec.starts = Some(self.whole(&f(name), value, 1)?.min(4096) as usize),
+                "starts" => {
+                    spec.starts =
+                        Some(self.whole_in(&f(name), value, 1, super::MAX_INSTANCES)? as usize)
+                }
                 "fd_step" => {
                     let h = self.num(&f(name), value)?;
                     if !(1e-8..=0.1).contains(&h) {
