@@ -96,21 +96,50 @@ pub fn points(
     }
 }
 
+/// Points `range` of [`points`] (the same points), computed alone where the sampler can
+/// address a point by its index (Sobol, grid, random), so that a shard of a huge sweep never
+/// holds the whole sweep; a Latin hypercube, whose strata are permutations over every point,
+/// is generated whole and sliced.
+pub fn points_in(
+    sampler: Sampler,
+    dims: usize,
+    count: usize,
+    seed: u64,
+    points_per_axis: &[usize],
+    range: std::ops::Range<usize>,
+) -> Vec<Vec<f64>> {
+    let range = range.start.min(count)..range.end.min(count);
+    match sampler {
+        Sampler::Sobol => range.map(|i| sobol_point(dims, i, seed)).collect(),
+        Sampler::Grid => range.map(|i| grid_point(points_per_axis, i)).collect(),
+        Sampler::Random => {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            // Each coordinate is one u64 of the stream: two of its 32-bit words.
+            rng.set_word_pos(2 * (range.start as u128) * dims as u128);
+            range
+                .map(|_| (0..dims).map(|_| rng.random::<f64>()).collect())
+                .collect()
+        }
+        Sampler::Lhs => lhs(dims, count, seed).drain(range).collect(),
+    }
+}
+
 /// Owen-scrambled Sobol points; block b of [`SOBOL_MAX`] points uses its own scramble seed.
 fn sobol(dims: usize, count: usize, seed: u64) -> Vec<Vec<f64>> {
     assert!(
         dims <= sobol_burley::NUM_DIMENSIONS as usize,
         "too many dimensions"
     );
-    (0..count)
-        .map(|i| {
-            let block = (i / SOBOL_MAX) as u64;
-            let s = fold_seed(seed ^ block.wrapping_mul(0x9e37_79b9_7f4a_7c15));
-            let index = (i % SOBOL_MAX) as u32;
-            (0..dims as u32)
-                .map(|d| f64::from(sobol_burley::sample(index, d, s)))
-                .collect()
-        })
+    (0..count).map(|i| sobol_point(dims, i, seed)).collect()
+}
+
+/// Sobol point `i`.
+fn sobol_point(dims: usize, i: usize, seed: u64) -> Vec<f64> {
+    let block = (i / SOBOL_MAX) as u64;
+    let s = fold_seed(seed ^ block.wrapping_mul(0x9e37_79b9_7f4a_7c15));
+    let index = (i % SOBOL_MAX) as u32;
+    (0..dims as u32)
+        .map(|d| f64::from(sobol_burley::sample(index, d, s)))
         .collect()
 }
 
@@ -141,6 +170,11 @@ fn lhs(dims: usize, count: usize, seed: u64) -> Vec<Vec<f64>> {
 
 fn grid(points_per_axis: &[usize]) -> Vec<Vec<f64>> {
     let count: usize = points_per_axis.iter().product();
+    (0..count).map(|i| grid_point(points_per_axis, i)).collect()
+}
+
+/// Grid point `i`, the last axis fastest.
+fn grid_point(points_per_axis: &[usize], mut i: usize) -> Vec<f64> {
     let value = |j: usize, n: usize| {
         if n == 1 {
             0.5
@@ -148,16 +182,12 @@ fn grid(points_per_axis: &[usize]) -> Vec<Vec<f64>> {
             j as f64 / (n - 1) as f64
         }
     };
-    (0..count)
-        .map(|mut i| {
-            let mut p = vec![0.0; points_per_axis.len()];
-            for (axis, &n) in points_per_axis.iter().enumerate().rev() {
-                p[axis] = value(i % n, n);
-                i /= n;
-            }
-            p
-        })
-        .collect()
+    let mut p = vec![0.0; points_per_axis.len()];
+    for (axis, &n) in points_per_axis.iter().enumerate().rev() {
+        p[axis] = value(i % n, n);
+        i /= n;
+    }
+    p
 }
 
 /// The L2-star discrepancy of points in [0,1]^d (Warnock's formula, O(n^2 d)): how far the
@@ -185,6 +215,38 @@ pub fn l2_star_discrepancy(points: &[Vec<f64>]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn points_in_a_range_are_those_of_the_whole() {
+        for sampler in Sampler::ALL {
+            let (dims, count, ppa) = (3, 300, [10, 6, 5]);
+            let whole = points(sampler, dims, count, 9, &ppa);
+            for range in [0..300, 0..1, 7..8, 64..128, 250..300, 299..300] {
+                let part = points_in(sampler, dims, count, 9, &ppa, range.clone());
+                let bits = |v: &[Vec<f64>]| -> Vec<Vec<u64>> {
+                    v.iter()
+                        .map(|p| p.iter().map(|x| x.to_bits()).collect())
+                        .collect()
+                };
+                assert_eq!(
+                    bits(&part),
+                    bits(&whole[range.clone()]),
+                    "{sampler:?} {range:?}"
+                );
+            }
+        }
+        // Past one Sobol scramble too.
+        let whole = points(Sampler::Sobol, 2, SOBOL_MAX + 10, 4, &[]);
+        let part = points_in(
+            Sampler::Sobol,
+            2,
+            SOBOL_MAX + 10,
+            4,
+            &[],
+            SOBOL_MAX - 2..SOBOL_MAX + 3,
+        );
+        assert_eq!(part, whole[SOBOL_MAX - 2..SOBOL_MAX + 3]);
+    }
 
     /// The unit cube of the given dimension, mapped onto itself.
     struct Cube(usize);

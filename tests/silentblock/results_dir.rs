@@ -533,3 +533,45 @@ fn a_checkpoint_of_a_first_generation_that_all_diverged_reads_back() {
     assert_eq!(again.resumed_at, Some(3));
     assert_eq!(again.evaluations, 40);
 }
+
+#[test]
+fn a_failed_tire_calibration_names_the_fields_it_depends_on() {
+    let d = dir("calibration");
+    let f = d.join("stiff-tire.toml");
+    std::fs::write(&f, "[tire]\nvertical_rate_n_per_mm = 1000000\n").unwrap();
+    let o = bin().arg("--scenario").arg(&f).arg("kc").output().unwrap();
+    refused(
+        &o,
+        &[
+            "stiff-tire.toml",
+            "tire calibration failed",
+            "[tire] vertical_rate_n_per_mm",
+            "sprung_mass_kg",
+        ],
+    );
+}
+
+#[test]
+fn the_smaller_settings_say_their_real_rules() {
+    let d = dir("settings");
+    // The seed's limit is TOML's: 2^63 - 1.
+    let f = d.join("seed.toml");
+    std::fs::write(&f, "[sweep]\ncount = 8\nseed = 18446744073709551615\n").unwrap();
+    refused(&sweep(&f, &d.join("o1"), &[]), &["seed", "2^63 - 1"]);
+    // NSGA-II needs two objectives, whichever table gives them.
+    let f = d.join("one.toml");
+    std::fs::write(
+        &f,
+        "[objectives]\ncriteria = [\"r4\"]\n[optimize]\nmethod = \"nsga2\"\nbudget = 200\n",
+    )
+    .unwrap();
+    let o = bin()
+        .args(["optimize", "--backend", "cpu"])
+        .arg(&f)
+        .arg("--out")
+        .arg(d.join("o2"))
+        .output()
+        .unwrap();
+    refused(&o, &["one.toml", "[optimize] objectives", "at least two"]);
+    assert!(!d.join("o2").exists());
+}

@@ -299,6 +299,21 @@ pub fn designs(spec: &SweepSpec) -> Vec<Design> {
     .collect()
 }
 
+/// The designs of samples `range` of a sweep, computed alone where the sampler allows.
+pub fn designs_in(spec: &SweepSpec, range: std::ops::Range<usize>) -> Vec<Design> {
+    sample::points_in(
+        spec.sampler,
+        spec.dims(),
+        spec.count,
+        spec.seed,
+        &spec.points_per_axis,
+        range,
+    )
+    .iter()
+    .map(|u| spec.design(u))
+    .collect()
+}
+
 /// A design space as the samplers see it: its unit cube, mapped onto designs on a log scale
 /// (MODEL.md section 2), so that `sample::uniform_log(space, ..)` draws designs.
 impl sample::FromUnitCube for DesignSpace {
@@ -384,7 +399,9 @@ pub fn run(
         .copied()
         .filter(|b| !checked.present.contains(b))
         .collect();
-    let designs = designs(spec);
+    // A Latin hypercube is one whole (its strata are permutations over every point); the
+    // other samplers give each batch's designs alone.
+    let all = (spec.sampler == sample::Sampler::Lhs).then(|| designs(spec));
     let total: usize = todo.iter().map(|&b| spec.batch_range(b).len()).sum();
     progress.update(0, total as u64);
 
@@ -417,7 +434,14 @@ pub fn run(
         let mut failure = None;
         for &b in &todo {
             let range = spec.batch_range(b);
-            let batch = &designs[range.clone()];
+            let own;
+            let batch: &[Design] = match &all {
+                Some(all) => &all[range.clone()],
+                None => {
+                    own = designs_in(spec, range.clone());
+                    &own
+                }
+            };
             let mut per_event = Vec::with_capacity(file.models.len());
             let t = Instant::now();
             for (e, model) in file.models.iter().enumerate() {
