@@ -4,7 +4,7 @@
 
 use std::collections::BTreeMap;
 use std::fs::File;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use parquet::file::reader::{FileReader, SerializedFileReader};
 use parquet::file::statistics::Statistics;
@@ -25,18 +25,7 @@ pub fn name_of(n: usize) -> String {
 }
 
 /// Every file of `dir` named like a part (`part-*.parquet`), sorted.
-pub fn candidates(dir: &Path) -> std::io::Result<Vec<PathBuf>> {
-    let mut out: Vec<PathBuf> = std::fs::read_dir(dir)?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| {
-            p.file_name()
-                .and_then(|n| n.to_str())
-                .is_some_and(|n| n.starts_with("part-") && n.ends_with(".parquet"))
-        })
-        .collect();
-    out.sort();
-    Ok(out)
-}
+pub use super::store::parts as candidates;
 
 /// What a part's footer says.
 #[derive(Clone, Debug, Default)]

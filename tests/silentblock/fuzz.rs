@@ -214,63 +214,15 @@ fn env_or<T: std::str::FromStr>(name: &str, default: T) -> T {
 }
 
 /// Runs `silentblock --scenario file args` and says what is wrong with how it ended, if
-/// anything.
+/// anything: [`run_naming`]'s rules, and exit 0 with one JSON object on stdout.
 fn run(file: &Path, args: &[&str], limit: Duration, dir: &Path) -> Result<i32, String> {
-    let (out_path, err_path) = (dir.join("stdout"), dir.join("stderr"));
-    // Files, not pipes: a child that fills a pipe nobody reads would look like a hang.
-    let mut child = Command::new(env!("CARGO_BIN_EXE_silentblock"))
-        .arg("--scenario")
-        .arg(file)
-        .args(args)
-        .stdin(Stdio::null())
-        .stdout(File::create(&out_path).unwrap())
-        .stderr(File::create(&err_path).unwrap())
-        .spawn()
-        .expect("the binary starts");
-    let start = Instant::now();
-    let status = loop {
-        if let Some(status) = child.try_wait().expect("wait on the child") {
-            break status;
-        }
-        if start.elapsed() > limit {
-            child.kill().expect("kill the child");
-            child.wait().expect("reap the child");
-            return Err(format!("still running after {} s: killed", limit.as_secs()));
-        }
-        std::thread::sleep(Duration::from_millis(2).max(start.elapsed() / 50));
-    };
-    let stderr = std::fs::read_to_string(&err_path).unwrap_or_default();
-    let tail = |s: &str| {
-        let lines: Vec<&str> = s.lines().collect();
-        lines[lines.len().saturating_sub(6)..].join("\n")
-    };
-    let Some(code) = status.code() else {
-        return Err(format!(
-            "ended by a signal ({status}); stderr:\n{}",
-            tail(&stderr)
-        ));
-    };
-    if stderr.contains("panicked") {
-        return Err(format!(
-            "panicked (exit {code}); stderr:\n{}",
-            tail(&stderr)
-        ));
-    }
-    match code {
-        0 => {
-            let stdout = std::fs::read_to_string(&out_path).unwrap_or_default();
-            serde_json::from_str::<serde_json::Value>(stdout.trim())
-                .map_err(|e| format!("exit 0 without one JSON object on stdout ({e})"))?;
-        }
-        1 => {}
-        2 if !stderr.contains(&file.display().to_string()) => {
-            return Err(format!(
-                "exit 2 without naming the file; stderr:\n{}",
-                tail(&stderr)
-            ));
-        }
-        2 => {}
-        _ => return Err(format!("exit code {code}; stderr:\n{}", tail(&stderr))),
+    let mut all: Vec<&std::ffi::OsStr> = vec!["--scenario".as_ref(), file.as_os_str()];
+    all.extend(args.iter().map(std::ffi::OsStr::new));
+    let code = run_naming(&all, &[file], limit, dir)?;
+    if code == 0 {
+        let stdout = std::fs::read_to_string(dir.join("stdout")).unwrap_or_default();
+        serde_json::from_str::<serde_json::Value>(stdout.trim())
+            .map_err(|e| format!("exit 0 without one JSON object on stdout ({e})"))?;
     }
     Ok(code)
 }
@@ -407,6 +359,7 @@ fn run_naming(
     dir: &Path,
 ) -> Result<i32, String> {
     let (out_path, err_path) = (dir.join("stdout"), dir.join("stderr"));
+    // Files, not pipes: a child that fills a pipe nobody reads would look like a hang.
     let mut child = Command::new(env!("CARGO_BIN_EXE_silentblock"))
         .args(args)
         .stdin(Stdio::null())
@@ -457,9 +410,10 @@ fn fuzz_files(base: &str, command: &[&str], cases: usize, seed: u64, tag: &str) 
     let mut rng = Rng(seed);
     let mut failures = Vec::new();
     let mut codes = [0usize; 3];
-    for case in 0..cases {
+    // Case 0 is the base itself, which must run.
+    for case in 0..=cases {
         let mut lines: Vec<String> = base.lines().map(String::from).collect();
-        let edits = 1 + rng.below(2);
+        let edits = if case == 0 { 0 } else { 1 + rng.below(2) };
         let mutations: Vec<Mutation> = (0..edits).map(|_| mutate(&mut lines, &mut rng)).collect();
         let file = dir.join(format!("case-{case}.toml"));
         std::fs::write(&file, lines.join("\n") + "\n").unwrap();
@@ -479,6 +433,9 @@ fn fuzz_files(base: &str, command: &[&str], cases: usize, seed: u64, tag: &str) 
             }
         });
         match r {
+            Ok(code) if case == 0 && code != 0 => {
+                failures.push(format!("{tag}: the unmutated base exits {code}"));
+            }
             Ok(code) => codes[code as usize] += 1,
             Err(why) => {
                 let edits: Vec<String> = mutations.iter().map(|m| format!("  {m}")).collect();
@@ -496,8 +453,8 @@ fn fuzz_files(base: &str, command: &[&str], cases: usize, seed: u64, tag: &str) 
         failures.len()
     );
     assert!(failures.is_empty(), "{}", failures.join("\n\n"));
-    // Both good and bad files are among the cases.
-    assert!(codes[0] > 0 && codes[2] > 0, "{codes:?}");
+    // Bad files are among the cases (most mutations make one).
+    assert!(codes[2] > 0, "{codes:?}");
     let _ = std::fs::remove_dir_all(&dir);
 }
 

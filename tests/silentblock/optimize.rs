@@ -55,7 +55,7 @@ fn generation_of(dir: &Path) -> u64 {
     std::fs::read_to_string(dir.join(optimize::CHECKPOINT))
         .ok()
         .and_then(|t| serde_json::from_str::<Value>(&t).ok())
-        .and_then(|v| v["generation"].as_u64())
+        .and_then(|v| v["state"]["generation"].as_u64())
         .unwrap_or(0)
 }
 

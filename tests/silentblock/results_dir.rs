@@ -77,17 +77,13 @@ fn part(out: &Path, b: usize) -> PathBuf {
     out.join(sweep::part_name(b))
 }
 
-#[test]
-fn two_sweeps_started_together_leave_one_whole_run() {
-    let d = dir("together");
-    let a = sweep_file(&d, "a.toml", 96, 8, 1);
-    let b = sweep_file(&d, "b.toml", 96, 8, 2);
-    let out = d.join("out");
-    let children: Vec<_> = [&a, &b]
-        .iter()
-        .map(|f| {
-            sweep_cmd(f, &out, &[])
-                .stdout(Stdio::null())
+/// Starts both commands at once and waits for them: exactly one must succeed and the other
+/// exit 2; their outputs, and the loser's message.
+fn race(commands: [Command; 2]) -> (Vec<Output>, String) {
+    let children: Vec<_> = commands
+        .into_iter()
+        .map(|mut c| {
+            c.stdout(Stdio::null())
                 .stderr(Stdio::piped())
                 .spawn()
                 .unwrap()
@@ -104,8 +100,18 @@ fn two_sweeps_started_together_leave_one_whole_run() {
         stderr(&outs[0]),
         stderr(&outs[1])
     );
-    let loser = outs.iter().find(|o| o.status.code() == Some(2)).unwrap();
-    let err = stderr(loser);
+    let loser = stderr(outs.iter().find(|o| o.status.code() == Some(2)).unwrap());
+    (outs, loser)
+}
+
+#[test]
+fn two_sweeps_started_together_leave_one_whole_run() {
+    let d = dir("together");
+    let a = sweep_file(&d, "a.toml", 96, 8, 1);
+    let b = sweep_file(&d, "b.toml", 96, 8, 2);
+    let out = d.join("out");
+    let (outs, err) = race([sweep_cmd(&a, &out, &[]), sweep_cmd(&b, &out, &[])]);
+    let codes: Vec<_> = outs.iter().map(|o| o.status.code()).collect();
     // Refused by the lock (naming its holder) or, if the winner had finished, by the manifest.
     assert!(
         err.contains("in use by pid") || err.contains("holds another sweep"),
@@ -298,29 +304,10 @@ fn optimize_refuses_parts_without_a_checkpoint() {
 fn two_optimize_runs_started_together_leave_one_run() {
     let d = dir("opt-together");
     let out = d.join("out");
-    let children: Vec<_> = ["1", "2"]
-        .iter()
-        .map(|_| {
-            optimize_cmd(&out, &["--budget", "480"])
-                .stdout(Stdio::null())
-                .stderr(Stdio::piped())
-                .spawn()
-                .unwrap()
-        })
-        .collect();
-    let outs: Vec<Output> = children
-        .into_iter()
-        .map(|c| c.wait_with_output().unwrap())
-        .collect();
-    let codes: Vec<_> = outs.iter().map(|o| o.status.code()).collect();
-    assert!(
-        codes == [Some(0), Some(2)] || codes == [Some(2), Some(0)],
-        "{codes:?}: {} / {}",
-        stderr(&outs[0]),
-        stderr(&outs[1])
-    );
-    let loser = outs.iter().find(|o| o.status.code() == Some(2)).unwrap();
-    let err = stderr(loser);
+    let (_, err) = race([
+        optimize_cmd(&out, &["--budget", "480"]),
+        optimize_cmd(&out, &["--budget", "480"]),
+    ]);
     assert!(
         err.contains("in use by pid") || err.contains("already holds a run"),
         "{err}"

@@ -174,10 +174,7 @@ fn check_settings(
 /// it) are removed, to be written again.
 fn open(dir: &Path, resume: bool, print: &str) -> Result<Option<Checkpoint>, OptimizeError> {
     if !checkpoint::exists(dir) {
-        let parts = parts::candidates(dir).map_err(|source| OptimizeError::Io {
-            path: dir.to_path_buf(),
-            source,
-        })?;
+        let parts = parts::candidates(dir)?;
         if !parts.is_empty() {
             return Err(OptimizeError::Orphans {
                 dir: dir.to_path_buf(),
@@ -223,10 +220,7 @@ pub const RUN_KEY: &str = "silentblock.run";
 /// checkpoint's present, this run's, with its batch's rows; the parts past it (this run's,
 /// written before a kill) are returned, to be removed. Any other part refuses the directory.
 fn checked_parts(dir: &Path, c: &Checkpoint) -> Result<Vec<std::path::PathBuf>, OptimizeError> {
-    let files = parts::candidates(dir).map_err(|source| OptimizeError::Io {
-        path: dir.to_path_buf(),
-        source,
-    })?;
+    let files = parts::candidates(dir)?;
     let mut problems = Vec::new();
     let mut seen = std::collections::BTreeSet::new();
     let mut stale = Vec::new();

@@ -36,7 +36,7 @@ pub fn claim(dir: &Path, manifest: &Manifest) -> Result<(), SweepError> {
         source,
     };
     if !path.exists() {
-        let orphans = parts::candidates(dir).map_err(io)?;
+        let orphans = parts::candidates(dir)?;
         if !orphans.is_empty() {
             return Err(SweepError::Orphans {
                 dir: dir.to_path_buf(),
@@ -105,10 +105,7 @@ pub struct Checked {
 /// Checks every part file of `dir` against `manifest` by its footer (see the module doc).
 pub fn check(dir: &Path, manifest: &Manifest) -> Result<Checked, SweepError> {
     let spec = &manifest.sweep;
-    let files = parts::candidates(dir).map_err(|source| SweepError::Io {
-        path: dir.to_path_buf(),
-        source,
-    })?;
+    let files = parts::candidates(dir)?;
     let mut out = Checked::default();
     for path in files {
         let batch = parts::number_of(&path).filter(|&b| b < manifest.batches);

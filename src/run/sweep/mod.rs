@@ -357,10 +357,18 @@ pub fn run(
         .filter(|&b| options.shard.owns(b))
         .collect();
     let mut checked = dir::check(dir, &manifest)?;
-    if !options.resume && (!checked.present.is_empty() || !checked.problems.is_empty()) {
+    // Without --resume, a run (or shard) starts only where none of its own batches has a
+    // part file yet; the other shards' parts are theirs.
+    let own_files = owned
+        .iter()
+        .filter(|b| {
+            checked.present.contains(b) || checked.problems.iter().any(|p| p.batch == Some(**b))
+        })
+        .count();
+    if !options.resume && own_files > 0 {
         return Err(SweepError::Exists {
             dir: dir.clone(),
-            present: checked.present.len() + checked.problems.len(),
+            present: own_files,
             owned: owned.len(),
         });
     }
