@@ -5,6 +5,7 @@ pub mod cpu;
 pub mod gpu;
 pub mod vector;
 
+use crate::model::criteria::Criteria;
 use crate::model::kc::{self, KcResult};
 use crate::model::{Design, Model, Outcome};
 
@@ -35,14 +36,11 @@ impl Evaluation {
             .collect()
     }
 
-    /// The criteria vector r = [r1, r2, r3, r4, r5] (deg^2, deg^2, deg^2, (m/s^2)^2, deg^2);
+    /// Every criterion of the registry (`model::criteria`) for this evaluation of `model`;
     /// None for a candidate whose event diverged or whose K&C solve failed, so a failed
     /// candidate never enters an optimizer or a statistic as a number.
-    pub fn criteria(&self) -> Option<[f64; 5]> {
-        let r4 = self.dynamic.outputs()?.r4;
-        let [r1, r2, r3, r5] = self.kc.residuals();
-        let r = [r1, r2, r3, r4, r5];
-        r.iter().all(|x| x.is_finite()).then_some(r)
+    pub fn criteria(&self, model: &Model) -> Option<Criteria> {
+        crate::model::criteria::of(self, model)
     }
 }
 

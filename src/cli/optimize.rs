@@ -9,17 +9,12 @@ use serde_json::{Value, json};
 use super::{CliError, open_backend};
 use crate::backend::BackendChoice;
 use crate::files::atomic_write;
-use crate::model::objectives::CriterionId;
 use crate::model::{Design, Model};
 use crate::run::optimize::{
     self, GenerationRecord, Method, OptimizeError, OptimizeFile, Problem, RunOptions, RunResult,
     spec,
 };
 use crate::scenario::Scenario;
-
-/// The paper's Fig. 8: C1's criteria relative to C0 (r1 -80 %, r2 -70 %, r3 -30 %, r4 -20 %,
-/// r5 +10 %), shown beside this model's answer for the paper's problem.
-pub const PAPER_FIG8_RELATIVE: [f64; 5] = [0.2, 0.3, 0.7, 0.8, 1.1];
 
 /// `sweeps/paper.toml`: the paper's car, bump and problem, the main job's default.
 pub const PAPER_TOML: &str = include_str!("../../sweeps/paper.toml");
@@ -174,10 +169,10 @@ fn report(problem: &Problem, r: &RunResult) -> Value {
             "evaluations": r.evaluations,
             "gamma": b.gamma,
             "c1_kN_per_mm": b.k_kn_per_mm,
-            "criteria": optimize::named(&b.criteria),
-            "relative_to_c0": optimize::named(&problem.relative(&b.criteria)),
+            "criteria": optimize::named(&b.criteria, &problem.reported()),
+            "relative_to_c0": optimize::named(&problem.relative(&b.criteria), &problem.reported()),
             "c0_kN_per_mm": Design::baseline(&problem.model.params.design).kn_per_mm(),
-            "c0_criteria": optimize::named(&problem.c0),
+            "c0_criteria": optimize::named(&problem.c0, &problem.reported()),
             "generations": r.generations,
             "instances": r.instances,
             "non_dominated": r.archive.front.len(),
@@ -216,26 +211,27 @@ fn fig8_text(problem: &Problem, r: &RunResult, file: &OptimizeFile) -> String {
         if paper { "   paper" } else { "" }
     );
     let rel = problem.relative(&b.criteria);
-    for c in CriterionId::ALL {
+    let reported = problem.reported();
+    let width = reported.iter().map(|c| c.name().len()).max().unwrap_or(2);
+    for c in reported {
         let i = c.index();
         let chosen = problem.objectives.criteria.contains(&c);
         let _ = writeln!(
             out,
-            "  {}{}  {:>12.4e} {:>12.4e}  {:>7.3}  {:>+6.0} %{}",
+            "  {:<width$}{}  {:>12.4e} {:>12.4e}  {:>7.3}  {:>+6.0} %{}",
             c.name(),
             if chosen { " " } else { "*" },
             problem.c0[i],
             b.criteria[i],
             rel[i],
             100.0 * (rel[i] - 1.0),
-            if paper {
-                format!("  {:>+5.0} %", 100.0 * (PAPER_FIG8_RELATIVE[i] - 1.0))
-            } else {
-                String::new()
+            match c.entry().paper {
+                Some(p) if paper => format!("  {:>+5.0} %", 100.0 * (p - 1.0)),
+                _ => String::new(),
             }
         );
     }
-    if problem.objectives.criteria.len() < 5 {
+    if problem.reported().len() > problem.objectives.criteria.len() {
         let _ = writeln!(out, "  (* not among the criteria minimized)");
     }
     out
@@ -338,7 +334,7 @@ fn figures(
         .objectives
         .criteria
         .iter()
-        .map(|c| PAPER_FIG8_RELATIVE[c.index()])
+        .map(|c| c.entry().paper.unwrap_or(f64::NAN))
         .collect();
     let front: Vec<Vec<f64>> = run
         .archive

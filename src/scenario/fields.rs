@@ -13,6 +13,7 @@
 use super::Scenario;
 use super::rules::{self, Real, Whole};
 use super::units::{Unit, user, user_array};
+use crate::model::criteria::{COUNT, REGISTRY};
 use crate::model::objectives::{CriterionId, Objectives};
 use crate::model::params::Params;
 
@@ -69,7 +70,7 @@ pub(crate) struct Field {
     /// Key in its section, ending in the unit's suffix; dotted for a field of an inline table.
     pub key: &'static str,
     pub unit: Unit,
-    /// One line: what the value is.
+    /// One line: what the value is (see [`Field::doc`]).
     pub doc: &'static str,
     pub kind: Kind,
 }
@@ -97,6 +98,12 @@ pub(crate) enum Kind {
         get: Get<usize>,
         set: Set<usize>,
     },
+    /// The goal or the weight of one criterion of the registry (`model::criteria`).
+    PerCriterion {
+        rule: Real,
+        part: Part,
+        criterion: CriterionId,
+    },
     /// A list of names from `choices`, at least one, none twice; held as indices into them.
     Names {
         choices: fn() -> Vec<&'static str>,
@@ -105,7 +112,72 @@ pub(crate) enum Kind {
     },
 }
 
+/// Which number of a criterion a [`Kind::PerCriterion`] field holds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Part {
+    /// Its goal g_i.
+    Goal,
+    /// Its weight w_i.
+    Weight,
+}
+
+impl Part {
+    /// The part's number of `criterion` in `d`.
+    pub fn get(self, d: &Draft, criterion: CriterionId) -> &f64 {
+        let o = &d.objectives;
+        match self {
+            Part::Goal => &o.goals[criterion.index()],
+            Part::Weight => &o.weights[criterion.index()],
+        }
+    }
+
+    /// The part's number of `criterion` in `d`, to set.
+    pub fn set(self, d: &mut Draft, criterion: CriterionId) -> &mut f64 {
+        let o = &mut d.objectives;
+        match self {
+            Part::Goal => &mut o.goals[criterion.index()],
+            Part::Weight => &mut o.weights[criterion.index()],
+        }
+    }
+}
+
 impl Field {
+    /// One line: what the value is. A criterion's goal and weight say it from the registry.
+    pub fn doc(&self) -> std::borrow::Cow<'static, str> {
+        match &self.kind {
+            Kind::PerCriterion {
+                part, criterion, ..
+            } => {
+                let (i, c) = (criterion.index() + 1, criterion.name());
+                match (part, i) {
+                    (Part::Goal, 1) => {
+                        format!("goal g_1, relative to C0 (0: reach C0's {c}, -0.5: halve it)")
+                    }
+                    (Part::Goal, _) => format!("goal g_{i}"),
+                    (Part::Weight, 1) => "weight w_1 of goal attainment".to_string(),
+                    (Part::Weight, _) => format!("weight w_{i}"),
+                }
+                .into()
+            }
+            _ => self.doc.into(),
+        }
+    }
+
+    /// Whether the file leaves the field out: the goal or weight of a criterion outside
+    /// MODEL.md 5's defaults, at its default, so that files and fingerprints of studies
+    /// that use none of the added criteria stay as they were.
+    pub fn omitted(&self, d: &Draft) -> bool {
+        match &self.kind {
+            Kind::PerCriterion {
+                part, criterion, ..
+            } => {
+                !criterion.entry().default
+                    && part.get(d, *criterion) == part.get(&Draft::default(), *criterion)
+            }
+            _ => false,
+        }
+    }
+
     /// The key's first part: the inline table of a dotted key, else the key.
     pub fn head(&self) -> &'static str {
         self.key.split('.').next().unwrap_or(self.key)
@@ -115,6 +187,9 @@ impl Field {
     pub fn text(&self, d: &Draft) -> String {
         match &self.kind {
             Kind::Num { get, .. } => user(self.unit, *get(d)),
+            Kind::PerCriterion {
+                part, criterion, ..
+            } => user(self.unit, *part.get(d, *criterion)),
             Kind::Nums { get, .. } => user_array(self.unit, get(d)),
             Kind::Whole { get, .. } => get(d).to_string(),
             Kind::Names { choices, get, .. } => {
@@ -132,6 +207,12 @@ impl Field {
     pub fn is_exact(&self, d: &Draft) -> bool {
         match &self.kind {
             Kind::Num { get, .. } => self.unit.exact_user_value(*get(d)).is_some(),
+            Kind::PerCriterion {
+                part, criterion, ..
+            } => self
+                .unit
+                .exact_user_value(*part.get(d, *criterion))
+                .is_some(),
             Kind::Nums { get, .. } => get(d)
                 .iter()
                 .all(|&x| self.unit.exact_user_value(x).is_some()),
@@ -143,6 +224,11 @@ impl Field {
     pub fn check(&self, d: &Draft) -> Result<(), String> {
         match &self.kind {
             Kind::Num { rule, get, .. } => rule.check(self.unit, *get(d)),
+            Kind::PerCriterion {
+                rule,
+                part,
+                criterion,
+            } => rule.check(self.unit, *part.get(d, *criterion)),
             Kind::Nums { rule, get, .. } => rule.check_all(self.unit, get(d)),
             Kind::Whole { rule, get, .. } => rule.check(*get(d)),
             Kind::Names { choices, get, .. } => rules::check_names(&choices(), &get(d)),
@@ -274,7 +360,7 @@ const fn whole(
     }
 }
 
-/// The names of the criteria, `r1` .. `r5`.
+/// The names of the criteria of the registry, `r1` .. `r5`, `comfort`, ..
 fn criterion_names() -> Vec<&'static str> {
     CriterionId::ALL.map(CriterionId::name).to_vec()
 }
@@ -389,24 +475,43 @@ const DESIGN: &[Field] = &[
     nums("bounds_kn_per_mm", KnPerMm, STIFFNESS, "[lo, hi] of every k_i", at!(params.design.bounds)),
 ];
 
+/// `[objectives]`: the criteria, then every criterion's goal, then every criterion's weight,
+/// in registry order; the keys (`r1_goal`, `comfort_weight`, ..) are the registry's.
+const OBJECTIVES: &[Field] = &objective_fields();
+
+const fn objective_fields() -> [Field; 1 + 2 * COUNT] {
+    let mut out = [CRITERIA; 1 + 2 * COUNT];
+    let mut i = 0;
+    while i < COUNT {
+        let criterion = CriterionId::ALL[i];
+        let entry = &REGISTRY[i];
+        out[1 + i] = per_criterion(entry.goal_key, GOAL, Part::Goal, criterion);
+        out[1 + COUNT + i] = per_criterion(entry.weight_key, WEIGHT, Part::Weight, criterion);
+        i += 1;
+    }
+    out
+}
+
+const fn per_criterion(key: &'static str, rule: Real, part: Part, criterion: CriterionId) -> Field {
+    Field {
+        key,
+        unit: One,
+        doc: "",
+        kind: Kind::PerCriterion {
+            rule,
+            part,
+            criterion,
+        },
+    }
+}
+
 #[rustfmt::skip]
-const OBJECTIVES: &[Field] = &[
+const CRITERIA: Field =
     Field { key: "criteria", unit: One, doc: "the criteria minimized, each once", kind: Kind::Names {
         choices: criterion_names,
         get: |d| d.objectives.criteria.iter().map(|c| c.index()).collect(),
         set: |d, names| d.objectives.criteria = names.into_iter().map(|i| CriterionId::ALL[i]).collect(),
-    } },
-    num("r1_goal", One, GOAL, "goal g_1, relative to C0 (0: reach C0's r1, -0.5: halve it)", at!(objectives.goals[0])),
-    num("r2_goal", One, GOAL, "goal g_2", at!(objectives.goals[1])),
-    num("r3_goal", One, GOAL, "goal g_3", at!(objectives.goals[2])),
-    num("r4_goal", One, GOAL, "goal g_4", at!(objectives.goals[3])),
-    num("r5_goal", One, GOAL, "goal g_5", at!(objectives.goals[4])),
-    num("r1_weight", One, WEIGHT, "weight w_1 of goal attainment", at!(objectives.weights[0])),
-    num("r2_weight", One, WEIGHT, "weight w_2", at!(objectives.weights[1])),
-    num("r3_weight", One, WEIGHT, "weight w_3", at!(objectives.weights[2])),
-    num("r4_weight", One, WEIGHT, "weight w_4", at!(objectives.weights[3])),
-    num("r5_weight", One, WEIGHT, "weight w_5", at!(objectives.weights[4])),
-];
+    } };
 
 #[cfg(test)]
 mod tests {
@@ -485,7 +590,7 @@ mod tests {
         let d = Draft::default();
         for (s, f) in all() {
             assert!(
-                !f.doc.is_empty() && !f.doc.contains('\n'),
+                !f.doc().is_empty() && !f.doc().contains('\n'),
                 "[{}] {}",
                 s.name,
                 f.key
@@ -532,6 +637,9 @@ mod tests {
             let before = f.text(&d);
             match &f.kind {
                 Kind::Num { set, .. } => *set(&mut d) += 1.0,
+                Kind::PerCriterion {
+                    part, criterion, ..
+                } => *part.set(&mut d, *criterion) += 1.0,
                 Kind::Nums { set, .. } => set(&mut d)[0] += 1.0,
                 Kind::Whole { set, .. } => *set(&mut d) += 2,
                 Kind::Names { set, .. } => set(&mut d, vec![0]),

@@ -216,6 +216,15 @@ impl Reader<'_> {
                 let x = number(v).map_err(|m| self.type_error(pos, name, m))?;
                 *set(&mut self.draft) = unit.to_si(x);
             }
+            (
+                Kind::PerCriterion {
+                    part, criterion, ..
+                },
+                v,
+            ) => {
+                let x = number(v).map_err(|m| self.type_error(pos, name, m))?;
+                *part.set(&mut self.draft, *criterion) = unit.to_si(x);
+            }
             (Kind::Nums { set, .. }, v) => {
                 let n = set(&mut self.draft).len();
                 let expected = format!("an array of {n} numbers");

@@ -41,12 +41,17 @@ fn paper_is_default() {
 
 #[test]
 fn paper_and_to_toml_hold_every_field() {
-    // paper.toml spells the whole case out, and to_toml writes every field of the table.
+    // paper.toml spells the whole case out, and to_toml writes every field of the table but
+    // the goals and weights of the criteria beyond MODEL.md 5's, left at their defaults.
     let paper = DeTable::parse(PAPER).unwrap();
     let written = to_toml(&Scenario::default());
     let back = DeTable::parse(&written).unwrap();
     for (s, f) in fields::all() {
         let key = (s.name, f.key);
+        if f.omitted(&Draft::default()) {
+            assert!(key_span(back.get_ref(), key).is_none(), "{key:?}");
+            continue;
+        }
         assert!(
             key_span(paper.get_ref(), key).is_some(),
             "{key:?} missing from paper.toml"
@@ -184,8 +189,8 @@ fn new_fields_reach_their_targets() {
     let o =
         ok("[objectives]\ncriteria = [\"r3\", \"r5\"]\nr5_goal = -0.5\nr3_weight = 2\n").objectives;
     assert_eq!(o.criteria, [CriterionId::R3, CriterionId::R5]);
-    assert_eq!(o.goals, [0.0, 0.0, 0.0, 0.0, -0.5]);
-    assert_eq!(o.weights, [1.0, 1.0, 2.0, 1.0, 1.0]);
+    assert_eq!(o.goals[..5], [0.0, 0.0, 0.0, 0.0, -0.5]);
+    assert_eq!(o.weights[..5], [1.0, 1.0, 2.0, 1.0, 1.0]);
 }
 
 #[test]

@@ -28,11 +28,15 @@ pub(super) fn to_toml(s: &Scenario) -> String {
                     .collect();
                 let docs: Vec<String> = group
                     .iter()
-                    .map(|g| format!("{} ({})", &g.key[head.len() + 1..], g.doc))
+                    .map(|g| format!("{} ({})", &g.key[head.len() + 1..], g.doc()))
                     .collect();
                 out.push_str(&format!("# {head}: {}\n", docs.join(", ")));
                 out.push_str(&format!("{head} = {}\n", inline_table(&d, head, &group)));
                 i += group.len();
+                continue;
+            }
+            if f.omitted(&d) {
+                i += 1;
                 continue;
             }
             let kv = format!("{} = {}", f.key, f.text(&d));
@@ -42,7 +46,7 @@ pub(super) fn to_toml(s: &Scenario) -> String {
                     "# {kv} (follows {from}; left out to read back exactly)\n"
                 ));
             } else {
-                out.push_str(&format!("{kv:<w$} # {}\n", f.doc, w = DOC_COLUMN - 1));
+                out.push_str(&format!("{kv:<w$} # {}\n", f.doc(), w = DOC_COLUMN - 1));
             }
             i += 1;
         }

@@ -78,10 +78,10 @@ pub fn check_bad_candidates_are_isolated(backend: &mut dyn Backend, m: &Model) {
                 backend.describe(),
                 e.dynamic
             );
-            assert!(e.dynamic.outputs().is_none() && e.criteria().is_none());
+            assert!(e.dynamic.outputs().is_none() && e.criteria(m).is_none());
         } else {
             assert!(e.dynamic.is_ok(), "candidate {i}: {:?}", e.dynamic);
-            assert!(e.criteria().is_some());
+            assert!(e.criteria(m).is_some());
             let alone = backend.evaluate(m, &designs[i..=i], &NoProgress).unwrap();
             assert_eq!(bits(&e.dynamic), bits(&alone[0].dynamic), "candidate {i}");
         }

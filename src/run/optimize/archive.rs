@@ -6,6 +6,8 @@ use std::collections::HashMap;
 use serde::{Deserialize, Serialize};
 
 use super::Problem;
+use crate::model::Model;
+use crate::model::objectives::{Criteria, CriterionId};
 use crate::run::store::Table;
 use crate::search::hypervolume::hypervolume;
 use crate::search::pareto::dominates;
@@ -17,8 +19,8 @@ pub struct Candidate {
     pub index: u64,
     #[serde(rename = "k_kN_per_mm")]
     pub k_kn_per_mm: [f64; 5],
-    /// r1..r5.
-    pub criteria: [f64; 5],
+    /// Every criterion of the registry.
+    pub criteria: Criteria,
     pub gamma: f64,
     pub generation: u64,
     pub instance: u64,
@@ -46,7 +48,7 @@ impl Archive {
     }
 
     /// Adds `new`, the front over `point` of each candidate's criteria.
-    fn add_by(&mut self, new: Vec<Candidate>, point: impl Fn(&[f64; 5]) -> Vec<f64>) {
+    fn add_by(&mut self, new: Vec<Candidate>, point: impl Fn(&Criteria) -> Vec<f64>) {
         for c in &new {
             if self.best.as_ref().is_none_or(|b| c.gamma < b.gamma) {
                 self.best = Some(c.clone());
@@ -82,7 +84,7 @@ impl Archive {
     }
 
     /// Fills the front from `table`, the rows of the parts, after a restore.
-    pub fn restore_front(&mut self, table: &Table) -> Result<(), String> {
+    pub fn restore_front(&mut self, table: &Table, model: &Model) -> Result<(), String> {
         let need: HashMap<(u64, u64), usize> = self
             .front_rows
             .iter()
@@ -94,13 +96,10 @@ impl Archive {
         let index = table.u64s("index").ok_or("no column index")?;
         let instance = table.u64s("instance").ok_or("no column instance")?;
         let gamma = col("gamma")?;
-        let r = [
-            col("criteria_r1_residual")?,
-            col("criteria_r2_residual")?,
-            col("criteria_r3_residual")?,
-            col("r4")?,
-            col("criteria_r5_residual")?,
-        ];
+        let r: Vec<&[Option<f64>]> = CriterionId::ALL
+            .iter()
+            .map(|c| col(c.entry().column))
+            .collect::<Result<_, _>>()?;
         let k: Vec<&[Option<f64>]> = (1..=5)
             .map(|i| col(&format!("design_kN_per_mm_{i}")))
             .collect::<Result<_, _>>()?;
@@ -114,7 +113,9 @@ impl Archive {
                 front[n] = Some(Candidate {
                     index: i,
                     k_kn_per_mm: std::array::from_fn(|j| value(k[j])),
-                    criteria: std::array::from_fn(|j| value(r[j])),
+                    criteria: std::array::from_fn(|j| {
+                        CriterionId::ALL[j].from_column(value(r[j]), model)
+                    }),
                     gamma: value(gamma),
                     generation: g,
                     instance: instance[row].unwrap_or(0),
@@ -152,8 +153,12 @@ mod tests {
     use crate::run::store::Values;
     use crate::search::stream::Stream;
 
+    fn model() -> Model {
+        Model::new(crate::model::Params::default()).unwrap()
+    }
+
     /// The front over r1..r3: the criteria the tests choose.
-    fn point(r: &[f64; 5]) -> Vec<f64> {
+    fn point(r: &Criteria) -> Vec<f64> {
         r[..3].to_vec()
     }
 
@@ -164,7 +169,15 @@ mod tests {
             .map(|i| Candidate {
                 index: i as u64,
                 k_kn_per_mm: std::array::from_fn(|_| rng.uniform()),
-                criteria: std::array::from_fn(|_| rng.below(6) as f64 / 5.0),
+                // r1..r5 from a few levels; the others (whose columns are scaled) 0, so that
+                // the parts hold them exactly.
+                criteria: std::array::from_fn(|j| {
+                    if j < 5 {
+                        rng.below(6) as f64 / 5.0
+                    } else {
+                        0.0
+                    }
+                }),
                 gamma: rng.uniform(),
                 generation,
                 instance: rng.below(3) as u64,
@@ -205,15 +218,9 @@ mod tests {
             ("instance".to_string(), u(&|c| c.instance)),
             ("gamma".to_string(), f(&|c| c.gamma)),
         ];
-        let names = [
-            "criteria_r1_residual",
-            "criteria_r2_residual",
-            "criteria_r3_residual",
-            "r4",
-            "criteria_r5_residual",
-        ];
-        for (j, name) in names.iter().enumerate() {
-            columns.push((name.to_string(), f(&|c| c.criteria[j])));
+        for c in CriterionId::ALL {
+            // r1..r5 are their columns' numbers, the others 0 in the tests' candidates.
+            columns.push((c.entry().column.to_string(), f(&|k| k.criteria[c.index()])));
         }
         for j in 0..5 {
             columns.push((
@@ -256,7 +263,7 @@ mod tests {
             let saved = serde_json::to_string(&archive).unwrap();
             let mut back: Archive = serde_json::from_str(&saved).unwrap();
             assert!(back.front.is_empty());
-            back.restore_front(&table(&all)).unwrap();
+            back.restore_front(&table(&all), &model()).unwrap();
             assert_eq!(back, archive, "seed {seed}");
             // It goes on as the one that was never saved.
             let new = candidates(&mut rng, 6, 30);
@@ -274,6 +281,6 @@ mod tests {
         archive.add_by(all.clone(), point);
         let mut back: Archive =
             serde_json::from_str(&serde_json::to_string(&archive).unwrap()).unwrap();
-        assert!(back.restore_front(&table(&all[..0])).is_err());
+        assert!(back.restore_front(&table(&all[..0]), &model()).is_err());
     }
 }

@@ -55,7 +55,7 @@ pub fn run(
     })?;
     let lock = DirLock::acquire(dir, Access::Alone)?;
     let print = fingerprint(file, method, instances, budget, backend.precision());
-    let mut state = match open(dir, options.resume, &print)? {
+    let mut state = match open(dir, options.resume, &print, &problem.model)? {
         Some(held) => held,
         None => Checkpoint {
             fingerprint: print,
@@ -172,7 +172,12 @@ fn check_settings(
 /// None when it holds none. A directory with parts and no checkpoint is refused, and so is a
 /// checkpoint its parts do not match; parts past the checkpoint (written, then killed before
 /// it) are removed, to be written again.
-fn open(dir: &Path, resume: bool, print: &str) -> Result<Option<Checkpoint>, OptimizeError> {
+fn open(
+    dir: &Path,
+    resume: bool,
+    print: &str,
+    model: &crate::model::Model,
+) -> Result<Option<Checkpoint>, OptimizeError> {
     if !checkpoint::exists(dir) {
         let parts = parts::candidates(dir).map_err(|source| OptimizeError::Io {
             path: dir.to_path_buf(),
@@ -208,7 +213,7 @@ fn open(dir: &Path, resume: bool, print: &str) -> Result<Option<Checkpoint>, Opt
     // The front's rows are in the parts up to the checkpoint.
     let table = layout().read_dir(dir)?;
     c.archive
-        .restore_front(&table)
+        .restore_front(&table, model)
         .map_err(|message| OptimizeError::Checkpoint {
             path: checkpoint::path(dir),
             message,
@@ -382,11 +387,12 @@ impl Loop<'_> {
         let generation = state.generation + 1;
         let gammas: Vec<Option<f64>> = evals
             .iter()
-            .map(|e| e.criteria().map(|r| problem.gamma(&r)))
+            .map(|e| e.criteria(&problem.model).map(|r| problem.gamma(&r)))
             .collect();
-        state
-            .archive
-            .add(problem, candidates(generation, &asked, &evals, &gammas));
+        state.archive.add(
+            problem,
+            candidates(problem, generation, &asked, &evals, &gammas),
+        );
         state.evaluations += evals.len() as u64;
         state.generation = generation;
         let tell_seconds = to.elapsed().as_secs_f64();
@@ -481,6 +487,7 @@ impl Loop<'_> {
 
 /// The candidates of a generation that have criteria, as the archive keeps them.
 fn candidates(
+    problem: &Problem,
     generation: u64,
     asked: &[(usize, Vec<f64>)],
     evals: &[Evaluation],
@@ -491,7 +498,7 @@ fn candidates(
         .zip(evals)
         .enumerate()
         .filter_map(|(n, ((instance, _), e))| {
-            let (r, g) = (e.criteria()?, gammas[n]?);
+            let (r, g) = (e.criteria(&problem.model)?, gammas[n]?);
             Some(Candidate {
                 index: n as u64,
                 k_kn_per_mm: e.design.kn_per_mm(),

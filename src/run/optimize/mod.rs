@@ -26,7 +26,7 @@ use serde::Serialize;
 
 use super::store::{ColType, Layout, StoreError};
 use crate::backend::{BackendError, Precision};
-use crate::model::objectives::CriterionId;
+use crate::model::objectives::{Criteria, CriterionId};
 use crate::search::SearchError;
 pub use crate::search::instance_seed;
 pub use archive::{Archive, Candidate};
@@ -219,9 +219,9 @@ pub struct RunResult {
     pub lock: Option<crate::run::lock::DirLock>,
 }
 
-/// The criteria by name, for reports.
-pub fn named(r: &[f64; 5]) -> serde_json::Map<String, serde_json::Value> {
-    CriterionId::ALL
+/// Criteria `shown` of `r` by name, for reports.
+pub fn named(r: &Criteria, shown: &[CriterionId]) -> serde_json::Map<String, serde_json::Value> {
+    shown
         .iter()
         .map(|c| (c.name().to_string(), serde_json::json!(r[c.index()])))
         .collect()

@@ -3,7 +3,7 @@
 
 use super::{Method, OptimizeError, OptimizeSpec};
 use crate::backend::{Backend, Evaluation, NoProgress};
-use crate::model::objectives::Objectives;
+use crate::model::objectives::{Criteria, CriterionId, Objectives};
 use crate::model::{Design, Model};
 use crate::search::Score;
 use crate::search::goal::Targets;
@@ -13,10 +13,8 @@ use crate::search::goal::Targets;
 pub struct Problem {
     pub model: Model,
     pub objectives: Objectives,
-    /// r1..r5 at C0, the normalization of every criterion.
-    pub c0: [f64; 5],
-    /// Longitudinal compliance at C0, m/N.
-    pub c0_compliance: f64,
+    /// Every criterion at C0, the normalization of every criterion.
+    pub c0: Criteria,
 }
 
 impl Problem {
@@ -28,10 +26,9 @@ impl Problem {
     ) -> Result<Self, OptimizeError> {
         let c0 = Design::baseline(&model.params.design);
         let e = backend.evaluate(&model, &[c0], &NoProgress)?;
-        let r = e[0].criteria().ok_or(OptimizeError::Baseline)?;
+        let r = e[0].criteria(&model).ok_or(OptimizeError::Baseline)?;
         Ok(Self {
             c0: r,
-            c0_compliance: e[0].kc.longitudinal_compliance,
             model,
             objectives,
         })
@@ -43,18 +40,27 @@ impl Problem {
         Design::from_unit(&u, &self.model.params.design)
     }
 
-    /// r_i / r_i(C0) for all five criteria.
-    pub fn relative(&self, r: &[f64; 5]) -> [f64; 5] {
+    /// r_i / r_i(C0) for every criterion.
+    pub fn relative(&self, r: &Criteria) -> Criteria {
         std::array::from_fn(|i| r[i] / self.c0[i])
     }
 
+    /// The criteria a report shows: MODEL.md 5's defaults and the chosen ones, in registry
+    /// order.
+    pub fn reported(&self) -> Vec<CriterionId> {
+        CriterionId::ALL
+            .into_iter()
+            .filter(|c| c.entry().default || self.objectives.criteria.contains(c))
+            .collect()
+    }
+
     /// The goal-attainment factor of criteria `r`.
-    pub fn gamma(&self, r: &[f64; 5]) -> f64 {
+    pub fn gamma(&self, r: &Criteria) -> f64 {
         self.objectives.attainment(r, &self.c0)
     }
 
     /// The chosen criteria relative to C0: the space of the archive's front and hypervolume.
-    pub fn front_point(&self, r: &[f64; 5]) -> Vec<f64> {
+    pub fn front_point(&self, r: &Criteria) -> Vec<f64> {
         self.objectives
             .criteria
             .iter()
@@ -82,7 +88,7 @@ impl Problem {
     /// gamma; NSGA-II the file's objectives relative to C0, with the K&C ranges' violation;
     /// goal attainment's constraints are the chosen criteria relative to C0.
     pub fn score(&self, method: Method, spec: &OptimizeSpec, e: &Evaluation) -> Option<Score> {
-        let r = e.criteria()?;
+        let r = e.criteria(&self.model)?;
         Some(match method {
             Method::Cmaes => Score::feasible(vec![self.gamma(&r)]),
             Method::Nsga2 => self.nsga2_score(spec, e, &r),
@@ -92,14 +98,11 @@ impl Problem {
 
     /// NSGA-II's score of one evaluation of criteria `r`: the objectives relative to C0 and
     /// the K&C ranges' total violation in degrees (when constrained).
-    fn nsga2_score(&self, spec: &OptimizeSpec, e: &Evaluation, r: &[f64; 5]) -> Score {
+    fn nsga2_score(&self, spec: &OptimizeSpec, e: &Evaluation, r: &Criteria) -> Score {
         let objectives = spec
             .objectives
             .iter()
-            .map(|o| match o.criterion() {
-                Some(c) => r[c.index()] / self.c0[c.index()],
-                None => e.kc.longitudinal_compliance / self.c0_compliance,
-            })
+            .map(|c| r[c.index()] / self.c0[c.index()])
             .collect();
         let violation = if spec.kc_in_range {
             [&e.kc.r1, &e.kc.r2, &e.kc.r3, &e.kc.r5]

@@ -10,7 +10,7 @@
 //! instances = 0               # side by side per batch; 0 = by backend (CMA-ES 4 CPU, 256 GPU;
 //!                             # NSGA-II islands 1 CPU, 32 GPU)
 //! population = 100            # NSGA-II, per instance
-//! objectives = ["r1", "r2", "r3", "r4", "r5"]   # NSGA-II; "compliance" too; default [objectives]
+//! objectives = ["r1", "r2", "r3", "r4", "r5"]   # NSGA-II: any criteria; default [objectives]
 //! constraints = ["kc_in_range"]                 # NSGA-II: every K&C response within its range
 //! starts = 8                  # goal: SLSQP starts side by side; default 8 CPU, 64 GPU
 //! fd_step = 1e-3              # goal: finite-difference step in u
@@ -48,7 +48,7 @@ pub const KEYS: &[(&str, &str)] = &[
     ("population", "NSGA-II population per instance; default 100"),
     (
         "objectives",
-        "NSGA-II objectives: \"r1\" .. \"r5\", \"compliance\"; default [objectives]",
+        "NSGA-II objectives: criteria by name, as in [objectives] criteria; default [objectives]",
     ),
     ("constraints", "NSGA-II constraints: \"kc_in_range\""),
     (
@@ -89,48 +89,16 @@ impl Method {
     }
 }
 
-/// An NSGA-II objective: a criterion, or the static longitudinal compliance.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Objective {
-    R1,
-    R2,
-    R3,
-    R4,
-    R5,
-    /// q_x / f_x in the driving case.
-    Compliance,
-}
+/// An NSGA-II objective: any criterion of the registry (`model::criteria`), by its name.
+pub type Objective = CriterionId;
 
-impl Objective {
-    pub fn name(self) -> &'static str {
-        match self {
-            Objective::R1 => "r1",
-            Objective::R2 => "r2",
-            Objective::R3 => "r3",
-            Objective::R4 => "r4",
-            Objective::R5 => "r5",
-            Objective::Compliance => "compliance",
-        }
-    }
-
-    fn from_name(s: &str) -> Option<Self> {
-        [
-            Objective::R1,
-            Objective::R2,
-            Objective::R3,
-            Objective::R4,
-            Objective::R5,
-            Objective::Compliance,
-        ]
-        .into_iter()
-        .find(|o| o.name() == s)
-    }
-
-    /// The criterion, for r1..r5.
-    pub fn criterion(self) -> Option<CriterionId> {
-        CriterionId::from_name(self.name())
-    }
+/// The registry's criteria, quoted: `"r1", "r2", ..`.
+fn criterion_names() -> String {
+    let names: Vec<String> = CriterionId::ALL
+        .iter()
+        .map(|c| format!("{:?}", c.name()))
+        .collect();
+    names.join(", ")
 }
 
 /// A checked `[optimize]` table.
@@ -168,12 +136,7 @@ pub fn defaults(scenario: &Scenario) -> OptimizeSpec {
         seed: 1,
         instances: 0,
         population: 100,
-        objectives: scenario
-            .objectives
-            .criteria
-            .iter()
-            .filter_map(|c| Objective::from_name(c.name()))
-            .collect(),
+        objectives: scenario.objectives.criteria.clone(),
         kc_in_range: false,
         starts: None,
         fd_step: 1e-3,
@@ -310,7 +273,7 @@ impl Reader<'_> {
                                     v.span().start,
                                     &field,
                                     format!("{w:?}"),
-                                    "must be one of \"r1\" .. \"r5\", \"compliance\"".into(),
+                                    format!("must be one of {}", criterion_names()),
                                 ));
                             }
                         }
@@ -384,7 +347,7 @@ mod tests {
         assert_eq!(f.spec.methods, vec![Method::Goal, Method::Nsga2]);
         assert_eq!(
             f.spec.objectives,
-            vec![Objective::R4, Objective::Compliance]
+            vec![Objective::R4, Objective::COMPLIANCE]
         );
         assert!(f.spec.kc_in_range);
         assert_eq!(f.spec.budget, Some(50));

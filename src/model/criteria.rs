@@ -1,0 +1,272 @@
+//! The criteria registry (MODEL.md 5 and 5.1; STYLE.md rule 13): every criterion a study may
+//! minimize, written once with its id, name, unit, the result column it reads, where it is
+//! computed and how its value follows from an [`Evaluation`]. Everything else (the scenario's
+//! `[objectives]` keys, the optimize spec's objectives, the reports) iterates over
+//! [`REGISTRY`].
+//!
+//! A new criterion is one entry in the `registry!` call below.
+
+use std::fmt;
+
+use crate::backend::Evaluation;
+use crate::model::Model;
+
+/// Where a criterion is computed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Source {
+    /// The static K&C rig (MODEL.md 3): independent of the event.
+    Kc,
+    /// The bump event (MODEL.md 4.7).
+    Event,
+    /// The event's outputs combined with the model (e.g. a ratio to a static load).
+    Derived,
+}
+
+/// One criterion of the registry.
+pub struct Entry {
+    /// The name in files and output, e.g. `r1`, `comfort`.
+    pub id: &'static str,
+    /// What it measures, in words.
+    pub what: &'static str,
+    /// Unit of its value.
+    pub unit: &'static str,
+    /// The result row's column it reads.
+    pub column: &'static str,
+    /// Where it is computed.
+    pub source: Source,
+    /// Its definition, one line.
+    pub doc: &'static str,
+    /// Among MODEL.md 5's default criteria (r1..r5).
+    pub default: bool,
+    /// The paper's optimum relative to C0 (its Fig. 8), where it gives one.
+    pub paper: Option<f64>,
+    /// Its goal's key in `[objectives]`: `<id>_goal`.
+    pub goal_key: &'static str,
+    /// Its weight's key in `[objectives]`: `<id>_weight`.
+    pub weight_key: &'static str,
+    /// Its value of an evaluation of `model`; NaN where the evaluation has none.
+    value: fn(&Evaluation, &Model) -> f64,
+    /// Its value from the number in its column (in the column's unit) for `model`.
+    from_column: fn(f64, &Model) -> f64,
+}
+
+/// One criterion: an index into [`REGISTRY`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct CriterionId(u8);
+
+/// A value per criterion of the registry, indexed by [`CriterionId::index`].
+pub type Criteria = [f64; COUNT];
+
+/// The event's output, NaN for a diverged event.
+fn event(e: &Evaluation, f: fn(&crate::model::EventOutputs) -> f64) -> f64 {
+    e.dynamic.outputs().map_or(f64::NAN, f)
+}
+
+fn same(x: f64, _: &Model) -> f64 {
+    x
+}
+
+macro_rules! registry {
+    ($($konst:ident = { id: $id:literal, $($field:ident: $value:expr),* $(,)? }),* $(,)?) => {
+        #[allow(non_camel_case_types, clippy::upper_case_acronyms)]
+        enum Slot { $($konst),* }
+
+        impl CriterionId {
+            $(
+                #[doc = concat!("`", $id, "`.")]
+                pub const $konst: CriterionId = CriterionId(Slot::$konst as u8);
+            )*
+        }
+
+        /// How many criteria the registry holds.
+        pub const COUNT: usize = [$($id),*].len();
+
+        /// Every criterion, in the order of the criteria vector.
+        pub static REGISTRY: [Entry; COUNT] = [$(
+            Entry {
+                id: $id,
+                goal_key: concat!($id, "_goal"),
+                weight_key: concat!($id, "_weight"),
+                $($field: $value),*
+            }
+        ),*];
+    };
+}
+
+registry! {
+    R1 = {
+        id: "r1", paper: Some(0.2), what: "braking compliance steer", unit: "deg^2",
+        column: "criteria_r1_residual", source: Source::Kc, default: true,
+        doc: "residual of eps_z in M1 against its K&C range",
+        value: |e, _| e.kc.r1.residual, from_column: same,
+    },
+    R2 = {
+        id: "r2", paper: Some(0.3), what: "driving compliance steer", unit: "deg^2",
+        column: "criteria_r2_residual", source: Source::Kc, default: true,
+        doc: "residual of eps_z in M2 against its K&C range",
+        value: |e, _| e.kc.r2.residual, from_column: same,
+    },
+    R3 = {
+        id: "r3", paper: Some(0.7), what: "lateral compliance steer", unit: "deg^2",
+        column: "criteria_r3_residual", source: Source::Kc, default: true,
+        doc: "residual of eps_z in M3 against its K&C range",
+        value: |e, _| e.kc.r3.residual, from_column: same,
+    },
+    R4 = {
+        id: "r4", paper: Some(0.8), what: "variance of the body's longitudinal acceleration over the bump",
+        unit: "(m/s^2)^2", column: "r4", source: Source::Event, default: true,
+        doc: "population variance of a_x over every step of the event",
+        value: |e, _| event(e, |o| o.r4), from_column: same,
+    },
+    R5 = {
+        id: "r5", paper: Some(1.1), what: "lateral compliance camber", unit: "deg^2",
+        column: "criteria_r5_residual", source: Source::Kc, default: true,
+        doc: "residual of eps_x in M3 against its K&C range",
+        value: |e, _| e.kc.r5.residual, from_column: same,
+    },
+    COMFORT = {
+        id: "comfort", paper: None, what: "variance of the body's vertical acceleration over the bump",
+        unit: "(m/s^2)^2", column: "var_a_z_m2_per_s4", source: Source::Event, default: false,
+        doc: "population variance of a_z over every step of the event (ride comfort)",
+        value: |e, _| event(e, |o| o.var_a_z), from_column: same,
+    },
+    ROAD_HOLDING = {
+        id: "road_holding", paper: None, what: "tire vertical force spread over the static wheel load",
+        unit: "-", column: "tire_fz_std_N", source: Source::Derived, default: false,
+        doc: "standard deviation of the tire's vertical force over the event, divided by W",
+        value: |e, m| event(e, |o| o.tire_fz_std) / m.tire.load,
+        from_column: |x, m| x / m.tire.load,
+    },
+    COMPLIANCE = {
+        id: "compliance", paper: None, what: "longitudinal compliance", unit: "m/N",
+        column: "longitudinal_compliance_mm_per_kN", source: Source::Kc, default: false,
+        doc: "q_x / f_x in the driving case M2",
+        value: |e, _| e.kc.longitudinal_compliance,
+        // The column is in mm/kN (1 mm/kN = 1e-6 m/N), written as m/N * 1e6.
+        from_column: |x, _| x / 1e6,
+    },
+}
+
+impl CriterionId {
+    /// Every criterion, in the order of the criteria vector.
+    pub const ALL: [CriterionId; COUNT] = {
+        let mut all = [CriterionId(0); COUNT];
+        let mut i = 0;
+        while i < COUNT {
+            all[i] = CriterionId(i as u8);
+            i += 1;
+        }
+        all
+    };
+
+    /// MODEL.md 5's default criteria, r1..r5, in order.
+    pub fn defaults() -> Vec<CriterionId> {
+        Self::ALL
+            .into_iter()
+            .filter(|c| c.entry().default)
+            .collect()
+    }
+
+    /// Its registry entry.
+    pub fn entry(self) -> &'static Entry {
+        &REGISTRY[self.index()]
+    }
+
+    /// The name used in files and output, e.g. `r1`, `comfort`.
+    pub fn name(self) -> &'static str {
+        self.entry().id
+    }
+
+    /// The criterion called `name`.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|c| c.name() == name)
+    }
+
+    /// Position in the criteria vector.
+    pub fn index(self) -> usize {
+        self.0 as usize
+    }
+
+    /// What the criterion measures, in words.
+    pub fn describe(self) -> &'static str {
+        self.entry().what
+    }
+
+    /// Its value of evaluation `e` of `model`; NaN where `e` has none (a diverged event).
+    pub fn value(self, e: &Evaluation, model: &Model) -> f64 {
+        (self.entry().value)(e, model)
+    }
+
+    /// Its value from `x`, the number in its column, for `model`.
+    pub fn from_column(self, x: f64, model: &Model) -> f64 {
+        (self.entry().from_column)(x, model)
+    }
+}
+
+/// Every criterion of evaluation `e` of `model`; None for a candidate whose event diverged or
+/// whose K&C solve failed (any criterion not finite), so a failed candidate never enters an
+/// optimizer or a statistic as a number.
+pub fn of(e: &Evaluation, model: &Model) -> Option<Criteria> {
+    let r: Criteria = std::array::from_fn(|i| CriterionId::ALL[i].value(e, model));
+    r.iter().all(|x| x.is_finite()).then_some(r)
+}
+
+impl fmt::Display for CriterionId {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl serde::Serialize for CriterionId {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.name())
+    }
+}
+
+impl<'de> serde::Deserialize<'de> for CriterionId {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let name = String::deserialize(d)?;
+        Self::from_name(&name)
+            .ok_or_else(|| serde::de::Error::custom(format!("no criterion {name:?}")))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_round_trip_and_index_the_criteria_vector() {
+        for (i, c) in CriterionId::ALL.into_iter().enumerate() {
+            assert_eq!(c.index(), i);
+            assert_eq!(CriterionId::from_name(c.name()), Some(c));
+            assert_eq!(c.entry().goal_key, format!("{}_goal", c.name()));
+            assert_eq!(c.entry().weight_key, format!("{}_weight", c.name()));
+        }
+        assert_eq!(CriterionId::from_name("r6"), None);
+        assert_eq!(CriterionId::R4.to_string(), "r4");
+        assert_eq!(CriterionId::COMFORT.to_string(), "comfort");
+        let json = serde_json::to_string(&CriterionId::ROAD_HOLDING).unwrap();
+        assert_eq!(json, "\"road_holding\"");
+        assert_eq!(
+            serde_json::from_str::<CriterionId>(&json).unwrap(),
+            CriterionId::ROAD_HOLDING
+        );
+    }
+
+    #[test]
+    fn the_defaults_are_r1_to_r5() {
+        let names: Vec<_> = CriterionId::defaults().iter().map(|c| c.name()).collect();
+        assert_eq!(names, ["r1", "r2", "r3", "r4", "r5"]);
+    }
+
+    #[test]
+    fn every_criterion_has_a_distinct_id_and_column() {
+        for (i, a) in REGISTRY.iter().enumerate() {
+            for b in &REGISTRY[..i] {
+                assert_ne!(a.id, b.id);
+                assert_ne!(a.column, b.column);
+            }
+        }
+    }
+}
