@@ -269,4 +269,75 @@ mod tests {
             }
         }
     }
+
+    /// The baseline's evaluation by the CPU reference, with its model.
+    fn baseline() -> (Evaluation, Model) {
+        use crate::backend::{Backend, CpuBackend, NoProgress, Precision};
+        let model = Model::new(crate::model::Params::default()).unwrap();
+        let c0 = crate::model::Design::baseline(&model.params.design);
+        let e = CpuBackend::new(Precision::F64)
+            .evaluate(&model, &[c0], &NoProgress)
+            .unwrap();
+        (e[0], model)
+    }
+
+    #[test]
+    fn the_added_criteria_read_the_evaluation() {
+        let (e, m) = baseline();
+        let o = e.dynamic.outputs().unwrap();
+        let r = of(&e, &m).unwrap();
+        assert_eq!(r[CriterionId::R4.index()], o.r4);
+        assert_eq!(r[CriterionId::R1.index()], e.kc.r1.residual);
+        // comfort: the variance of a_z; road_holding: std of F_z over W; compliance: q_x/f_x.
+        assert_eq!(r[CriterionId::COMFORT.index()], o.var_a_z);
+        assert_eq!(
+            r[CriterionId::ROAD_HOLDING.index()],
+            o.tire_fz_std / m.tire.load
+        );
+        assert_eq!(
+            r[CriterionId::COMPLIANCE.index()],
+            e.kc.longitudinal_compliance
+        );
+        assert!(r.iter().all(|x| x.is_finite() && *x > 0.0), "{r:?}");
+        // Each column holds the criterion (in the column's unit).
+        use crate::run::row::{ResultRow, Source as RowSource};
+        let source = RowSource {
+            backend: "test".into(),
+            precision: crate::backend::Precision::F64,
+        };
+        let columns = ResultRow::new(0, &e, &m.params.design, &source).columns();
+        for c in CriterionId::ALL {
+            let x = columns
+                .iter()
+                .find(|(name, _)| name == c.entry().column)
+                .and_then(|(_, v)| v.as_f64())
+                .unwrap_or_else(|| panic!("no column {}", c.entry().column));
+            let back = c.from_column(x, &m);
+            assert!((back - r[c.index()]).abs() <= 1e-15 * back.abs(), "{c}");
+        }
+    }
+
+    #[test]
+    fn goal_attainment_reaches_the_added_criteria() {
+        use crate::model::objectives::Objectives;
+        let (e, m) = baseline();
+        let r0 = of(&e, &m).unwrap();
+        for c in [
+            CriterionId::COMFORT,
+            CriterionId::ROAD_HOLDING,
+            CriterionId::COMPLIANCE,
+        ] {
+            let mut o = Objectives {
+                criteria: vec![CriterionId::R4, c],
+                ..Objectives::default()
+            };
+            let mut r = r0;
+            r[c.index()] *= 3.0;
+            // r / r0 = 3 on c, 1 on r4: c is the worst.
+            assert!((o.attainment(&r, &r0) - 3.0).abs() < 1e-12, "{c}");
+            o.goals[c.index()] = 1.0;
+            o.weights[c.index()] = 0.5;
+            assert!((o.attainment(&r, &r0) - 4.0).abs() < 1e-12, "{c}");
+        }
+    }
 }

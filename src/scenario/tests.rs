@@ -692,3 +692,44 @@ fn values_no_car_has_are_refused() {
     // 0 stays the off switch of a spring, and a massless rod stays allowed.
     ok("[module]\nrebound_rate_n_per_mm = 0\n[vehicle]\nrod_masses_kg = [0, 0, 0, 0, 0]\n");
 }
+
+#[test]
+fn added_criteria_are_chosen_given_goals_and_weights_and_written_back() {
+    // comfort, road_holding and compliance come from the registry alone: their keys are
+    // `<id>_goal` and `<id>_weight`, written back only when set.
+    let text = "[objectives]\ncriteria = [\"comfort\", \"road_holding\", \"compliance\"]\n\
+                comfort_goal = -0.2\nroad_holding_weight = 2\ncompliance_goal = 0.1\n";
+    let s = ok(text);
+    let o = &s.objectives;
+    assert_eq!(
+        o.criteria,
+        [
+            CriterionId::COMFORT,
+            CriterionId::ROAD_HOLDING,
+            CriterionId::COMPLIANCE
+        ]
+    );
+    assert_eq!(o.goals[CriterionId::COMFORT.index()], -0.2);
+    assert_eq!(o.weights[CriterionId::ROAD_HOLDING.index()], 2.0);
+    assert_eq!(o.goals[CriterionId::COMPLIANCE.index()], 0.1);
+    let written = to_toml(&s);
+    for key in ["comfort_goal", "road_holding_weight", "compliance_goal"] {
+        assert!(
+            written.contains(&format!("\n{key} = ")),
+            "{key}:\n{written}"
+        );
+    }
+    assert!(!written.contains("comfort_weight"), "{written}");
+    assert_eq!(ok(&written), s);
+    // The defaults stay MODEL.md 5's r1..r5, and the default file names none of the others.
+    assert_eq!(
+        Scenario::default().objectives.criteria,
+        CriterionId::defaults()
+    );
+    assert!(!to_toml(&Scenario::default()).contains("comfort"));
+    let m = err("[objectives]\ncomfort_weight = 0\n");
+    assert!(
+        m.contains("[objectives] comfort_weight = 0.0: must be in"),
+        "{m}"
+    );
+}

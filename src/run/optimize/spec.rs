@@ -335,6 +335,37 @@ mod tests {
     use super::*;
 
     #[test]
+    fn the_added_criteria_are_objectives() {
+        let f = parse(
+            "[objectives]\ncriteria = [\"comfort\", \"road_holding\"]\n\
+             [optimize]\nmethod = \"nsga2\"\nobjectives = [\"comfort\", \"road_holding\", \"compliance\"]\n",
+            "o.toml",
+        )
+        .unwrap();
+        assert_eq!(
+            f.spec.objectives,
+            [
+                Objective::COMFORT,
+                Objective::ROAD_HOLDING,
+                Objective::COMPLIANCE
+            ]
+        );
+        // They serialize by name, as the fingerprint reads them.
+        let json = serde_json::to_string(&f.spec.objectives).unwrap();
+        assert_eq!(json, "[\"comfort\",\"road_holding\",\"compliance\"]");
+        // Without a list, NSGA-II's objectives are [objectives] criteria.
+        let g = parse("[objectives]\ncriteria = [\"r4\", \"comfort\"]\n", "o.toml").unwrap();
+        assert_eq!(g.spec.objectives, [Objective::R4, Objective::COMFORT]);
+        let e = parse("[optimize]\nobjectives = [\"r4\", \"r9\"]\n", "o.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("\"comfort\", \"road_holding\", \"compliance\""),
+            "{e}"
+        );
+    }
+
+    #[test]
     fn defaults_without_a_table_and_errors_with_locations() {
         let f = parse("", "o.toml").unwrap();
         assert_eq!(f.spec.methods, vec![Method::Cmaes]);
