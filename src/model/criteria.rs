@@ -142,7 +142,8 @@ registry! {
         column: "longitudinal_compliance_mm_per_kN", source: Source::Kc, default: false,
         doc: "q_x / f_x in the driving case M2",
         value: |e, _| e.kc.longitudinal_compliance,
-        // The column is in mm/kN (1 mm/kN = 1e-6 m/N), written as m/N * 1e6.
+        // The column is in mm/kN (1 mm/kN = 1e-6 m/N), written as m/N * 1e6; read back as
+        // column / 1e6, which is the value to within one rounding, not always to the bit.
         from_column: |x, _| x / 1e6,
     },
 }
