@@ -29,10 +29,26 @@ impl TempDir {
         names
     }
 
+    /// Asserts that the directory holds the files `paths` and nothing else (no temporary
+    /// file left behind).
+    pub(super) fn holds_only(&self, paths: &[PathBuf]) {
+        let mut written = file_names(paths);
+        written.sort();
+        assert_eq!(self.files(), written, "no temporary file is left behind");
+    }
+
     /// The text of the SVG file `name` in the directory.
     pub(super) fn svg(&self, name: &str) -> String {
         fs::read_to_string(self.0.join(name)).unwrap()
     }
+}
+
+/// The file names of `paths`, in order.
+pub(super) fn file_names(paths: &[PathBuf]) -> Vec<String> {
+    paths
+        .iter()
+        .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
+        .collect()
 }
 
 impl Drop for TempDir {

@@ -337,7 +337,7 @@ fn spans_decades(values: impl Iterator<Item = f64>) -> bool {
 #[cfg(test)]
 mod tests {
     use super::super::frame::{LegendItem, legend_rows};
-    use super::super::testing::{PNG_SIGNATURE, Rng, TempDir};
+    use super::super::testing::{PNG_SIGNATURE, Rng, TempDir, file_names};
     use super::front::strided;
     use super::*;
 
@@ -408,13 +408,6 @@ mod tests {
         }
     }
 
-    fn names(paths: &[PathBuf]) -> Vec<String> {
-        paths
-            .iter()
-            .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
-            .collect()
-    }
-
     /// Every file is a PNG or a complete SVG; `labels[i]` is in the SVG of figure `i`.
     fn check_files(paths: &[PathBuf], labels: &[&str; 4]) {
         assert_eq!(paths.len(), 8);
@@ -453,7 +446,7 @@ mod tests {
             .iter()
             .flat_map(|n| [format!("{n}.png"), format!("{n}.svg")])
             .collect();
-        assert_eq!(names(&paths), expected);
+        assert_eq!(file_names(&paths), expected);
         check_files(&paths, &LABELS);
         let stiffness = dir.svg("stiffness.svg");
         assert!(stiffness.contains("C0 (baseline)") && stiffness.contains("C1 (optimum)"));
@@ -476,14 +469,7 @@ mod tests {
             !conv.contains("wall time (s)"),
             "one method: no wall-time panel"
         );
-        let mut listed: Vec<String> = fs::read_dir(&dir.0)
-            .unwrap()
-            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-            .collect();
-        listed.sort();
-        let mut written = names(&paths);
-        written.sort();
-        assert_eq!(listed, written, "no temporary file is left behind");
+        dir.holds_only(&paths);
     }
 
     #[test]

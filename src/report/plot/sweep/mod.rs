@@ -469,7 +469,7 @@ fn dots<DB: DrawingBackend>(
 
 #[cfg(test)]
 mod tests {
-    use super::super::testing::{PNG_SIGNATURE, Rng, TempDir};
+    use super::super::testing::{PNG_SIGNATURE, Rng, TempDir, file_names};
     use super::*;
 
     /// A design with criteria that depend on the stiffnesses over several decades, like the
@@ -545,13 +545,6 @@ mod tests {
         points
     }
 
-    fn names(paths: &[PathBuf]) -> Vec<String> {
-        paths
-            .iter()
-            .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
-            .collect()
-    }
-
     fn check_files(paths: &[PathBuf], label: &str) {
         for path in paths {
             let bytes = fs::read(path).unwrap();
@@ -582,7 +575,7 @@ mod tests {
             .iter()
             .flat_map(|n| [format!("{n}.png"), format!("{n}.svg")])
             .collect();
-        assert_eq!(names(&paths), expected);
+        assert_eq!(file_names(&paths), expected);
         check_files(&paths, "r4 ((m/s²)²)");
         let svg = |name: &str| fs::read_to_string(dir.0.join(name)).unwrap();
         assert!(svg("r4_vs_compliance.svg").contains("longitudinal compliance (mm/kN)"));
@@ -592,14 +585,7 @@ mod tests {
         assert!(!svg("scatter_matrix.svg").contains("designs shown"));
         // The zeros of r1 sit on its log axis's floor, and a note says so.
         assert!(svg("scatter_matrix.svg").contains("zeros included"));
-        let mut listed: Vec<String> = fs::read_dir(&dir.0)
-            .unwrap()
-            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-            .collect();
-        listed.sort();
-        let mut written = names(&paths);
-        written.sort();
-        assert_eq!(listed, written, "no temporary file is left behind");
+        dir.holds_only(&paths);
     }
 
     #[test]
