@@ -1,11 +1,15 @@
 // silentblock kernel: the bump event (MODEL.md section 4) and the K&C rig (section 3), one
-// candidate per invocation, in f32. It follows src/model/dynamics.rs and src/model/tire.rs
-// function by function; the structs match src/backend/gpu/layout.rs (checked by a naga test).
+// candidate per invocation, in f32. It follows src/model/dynamics.rs, src/model/road.rs and
+// src/model/tire/ function by function; the structs match src/backend/gpu/layout.rs (checked
+// by a naga test).
 
 const N_STATE: u32 = 17u;
 const RODS: u32 = 5u;
 const MODULE: u32 = 5u;
 const NO_HIT: f32 = 1e30;
+// The road table's size (road.rs ROAD_SEGMENTS, ROAD_ARCS).
+const ROAD_SEGMENTS: u32 = 8u;
+const ROAD_ARCS: u32 = 9u;
 // Steps between the folds of the state's increments into the state (dynamics.rs FOLD_STEPS).
 const FOLD_STEPS: u32 = 32u;
 
@@ -25,6 +29,38 @@ struct Element {
     d0: vec4<f32>,
 }
 
+// One straight segment of the road (layout.rs GpuSegment): line = (slope, anchor x, anchor z,
+// 0), span_normal = (span lo, hi, upward normal x, z).
+struct Segment {
+    line: vec4<f32>,
+    span_normal: vec4<f32>,
+}
+
+// One fillet arc of the road (layout.rs GpuArc): arc = (centre x, z, span lo, hi).
+struct Arc {
+    arc: vec4<f32>,
+    convex: u32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
+}
+
+// The road as a table (layout.rs GpuRoad): the first segment_count segments and arc_count arcs.
+struct Road {
+    segments: array<Segment, ROAD_SEGMENTS>,
+    arcs: array<Arc, ROAD_ARCS>,
+    footprint: vec2<f32>,
+    near: vec2<f32>,
+    speed: f32,
+    fillet2: f32,
+    inv_fillet: f32,
+    flat_first: u32,
+    segment_count: u32,
+    arc_count: u32,
+    _pad0: u32,
+    _pad1: u32,
+}
+
 struct Params {
     elements: array<Element, 6>,
     inertia_b0: array<vec4<f32>, 3>,
@@ -33,9 +69,7 @@ struct Params {
     kc_loads: array<vec4<f32>, 6>,
     kc_support: array<vec4<f32>, 2>,
     kc_rows: array<vec4<f32>, 6>,
-    arcs: array<vec4<f32>, 3>,
-    flank_spans: vec4<f32>,
-    flank_normals: vec4<f32>,
+    road: Road,
     coil_rate: f32,
     spring_preload: f32,
     bumper_gap: f32,
@@ -61,18 +95,6 @@ struct Params {
     beta_t: f32,
     inv_ramp: f32,
     spacing: f32,
-    speed: f32,
-    slope: f32,
-    base: f32,
-    foot_reach: f32,
-    near_lo: f32,
-    near_hi: f32,
-    apex_x: f32,
-    top: f32,
-    fillet2: f32,
-    inv_fillet: f32,
-    rounded: u32,
-    flat_first: u32,
     dt: f32,
     limit_extension: f32,
     limit_rotation: f32,
@@ -91,7 +113,7 @@ struct Chunk {
     _pad: u32,
 }
 
-// The bump's start at a step's three RK4 stage times (layout.rs GpuStep).
+// The road profile's start at a step's three RK4 stage times (layout.rs GpuStep).
 struct Step {
     road: f32,
     road_half: f32,
@@ -256,7 +278,7 @@ fn extension(d0: vec3<f32>, disp: vec3<f32>, l: f32, l0: f32) -> f32 {
     return (2.0 * dot(d0, disp) + dot(disp, disp)) / (l + l0);
 }
 
-// ---------------------------------------------------------------- tire (tire.rs)
+// ---------------------------------------------------------------- tire (tire/)
 
 fn centre_ray() -> u32 {
     return (P.ray_count - 1u) / 2u;
@@ -272,28 +294,31 @@ fn contact_half_width(hub_z: f32, top: f32) -> u32 {
     return centre;
 }
 
-// The lift of a ray over the line z = slope (x - x0), rho_flat - rho, within `span`
-// (tire.rs line_lift).
-fn line_lift(slope: f32, x0: f32, span: vec2<f32>, s: f32, c: f32, x_flat: f32, rho_flat: f32) -> f32 {
+// ---------------------------------------------------------------- road (road.rs)
+
+// The lift of a ray over a segment's line z = slope (x - x0) + z0, rho_flat - rho, within its
+// span (road.rs line_lift).
+fn line_lift(seg: Segment, s: f32, c: f32, x_flat: f32, rho_flat: f32) -> f32 {
+    let slope = seg.line.x;
     let den = c + slope * s;
     if (den > 0.0) {
-        let lift = slope * (x_flat - x0) / den;
+        let lift = (slope * (x_flat - seg.line.y) + seg.line.z) / den;
         let x = x_flat - lift * s;
-        if (lift <= rho_flat && x >= span.x && x <= span.y) {
+        if (lift <= rho_flat && x >= seg.span_normal.x && x <= seg.span_normal.y) {
             return lift;
         }
     }
     return -NO_HIT;
 }
 
-// The lift of a ray over an arc (centre arc.xy, span arc.zw, radius^2 P.fillet2): the larger
-// root on the convex apex, the smaller on a concave foot (tire.rs arc_lift).
+// The lift of a ray over an arc (centre arc.xy, span arc.zw, radius^2 fillet2): the larger
+// root on a convex crest, the smaller on a concave foot (road.rs arc_lift).
 fn arc_lift(arc: vec4<f32>, convex: bool, s: f32, c: f32, x_flat: f32, rho_flat: f32) -> f32 {
     let dx = x_flat - arc.x;
     let cz = arc.y;
     let along = s * dx + c * cz;
     let across = s * cz - c * dx;
-    let disc = P.fillet2 - across * across;
+    let disc = P.road.fillet2 - across * across;
     if (disc >= 0.0) {
         let root = sqrt(disc);
         var lift = along - root;
@@ -316,12 +341,12 @@ fn once(c: bool) -> u32 {
     return select(1u, 0u, c);
 }
 
-// The contact ramp c = min(1, delta / delta_s) (tire.rs ramp).
+// The contact ramp c = min(1, delta / delta_s) (tire/mod.rs ramp).
 fn ramp(delta: f32) -> f32 {
     return min(delta * P.inv_ramp, 1.0);
 }
 
-// (delta_j, w_j) of ray j on flat road (tire.rs flat_contact).
+// (delta_j, w_j) of ray j on flat road (tire/mod.rs flat_contact).
 fn ray_flat(j: u32, hub: vec2<f32>, hub_vel: vec2<f32>) -> vec2<f32> {
     let ray = P.rays[j];
     let delta = (ray.z - hub.y) * ray.w;
@@ -331,86 +356,75 @@ fn ray_flat(j: u32, hub: vec2<f32>, hub_vel: vec2<f32>) -> vec2<f32> {
     return vec2<f32>(0.0, 0.0);
 }
 
-// Whether the ray meets the falling half of the bump first (tire.rs RoadT::falls_first).
-fn falls_first(px: f32, x_flat: f32, s: f32, c: f32) -> bool {
-    let land = x_flat - P.apex_x;
-    let hub = px - P.apex_x;
-    let land_falls = land > 0.0;
-    let hub_falls = hub > 0.0;
-    if (land_falls != hub_falls && abs(land) * c <= P.top * abs(s)) {
-        return hub_falls;
-    }
-    return land_falls;
+// Where the ray meets the road first (road.rs RoadT::hit): the largest lift among the flat
+// road (where `flat_valid`), every segment and every arc, as (lift, normal x, normal z), and
+// whether that is the flat road. The table is indexed by the loop counter, the same for
+// every lane, so a SIMD CPU driver loads it without a gather.
+struct Hit {
+    lift: f32,
+    normal: vec2<f32>,
+    on_flat: bool,
 }
 
-// One arc as a candidate: where it lifts the ray more than `best.x`, the new (lift,
-// normal x, normal z).
-fn arc_candidate(best: vec3<f32>, arc: vec4<f32>, convex: bool, s: f32, c: f32, x_flat: f32, rho_flat: f32) -> vec3<f32> {
-    let l = arc_lift(arc, convex, s, c, x_flat, rho_flat);
-    if (l > best.x) {
-        let hx = x_flat - l * s - arc.x;
-        let hz = l * c - arc.y;
-        var sign = -P.inv_fillet;
-        if (convex) {
-            sign = P.inv_fillet;
+fn road_hit(s: f32, c: f32, x_flat: f32, rho_flat: f32, flat_valid: bool) -> Hit {
+    var hit = Hit(-NO_HIT, vec2<f32>(0.0, 1.0), false);
+    if (flat_valid) {
+        hit.lift = 0.0;
+        hit.on_flat = true;
+    }
+    for (var i = 0u; i < P.road.segment_count; i++) {
+        let seg = P.road.segments[i];
+        let l = line_lift(seg, s, c, x_flat, rho_flat);
+        if (l > hit.lift) {
+            hit.lift = l;
+            hit.normal = seg.span_normal.zw;
+            hit.on_flat = false;
         }
-        return vec3<f32>(l, sign * hx, sign * hz);
     }
-    return best;
+    for (var i = 0u; i < P.road.arc_count; i++) {
+        let arc = P.road.arcs[i];
+        let convex = arc.convex != 0u;
+        let l = arc_lift(arc.arc, convex, s, c, x_flat, rho_flat);
+        if (l > hit.lift) {
+            let hx = x_flat - l * s - arc.arc.x;
+            let hz = l * c - arc.arc.y;
+            var sign = -P.road.inv_fillet;
+            if (convex) {
+                sign = P.road.inv_fillet;
+            }
+            hit.lift = l;
+            hit.normal = vec2<f32>(sign * hx, sign * hz);
+            hit.on_flat = false;
+        }
+    }
+    return hit;
 }
 
-// (delta_j, w_j) of ray j with the bump under the tire (tire.rs ray_contact, `near` true):
-// the flat road's deflection plus the largest lift among the flat road, the two flanks and
-// the three arcs. `px` is the hub's x relative to the bump's start.
-fn ray_bump(j: u32, hub: vec2<f32>, hub_vel: vec2<f32>, px: f32) -> vec2<f32> {
+// ---------------------------------------------------------------- tire on the road (tire/)
+
+// (delta_j, w_j) of ray j on the road (tire/rays.rs ray_contact, `near` true): the flat
+// road's deflection plus the road's lift over it. `px` is the hub's x relative to the road
+// profile's start.
+fn ray_road(j: u32, hub: vec2<f32>, hub_vel: vec2<f32>, px: f32) -> vec2<f32> {
     let ray = P.rays[j];
     let flat = P.rays_flat[j];
     let s = ray.x;
     let c = ray.y;
     let x_flat = px + (hub.y * flat.x + flat.y);
     let rho_flat = (hub.y + P.h0) * ray.w;
-    let flat_valid = x_flat <= -P.foot_reach || x_flat >= P.base + P.foot_reach;
-    if (flat_valid && P.flat_first != 0u) {
+    let flat_valid = x_flat <= P.road.footprint.x || x_flat >= P.road.footprint.y;
+    if (flat_valid && P.road.flat_first != 0u) {
         return ray_flat(j, hub, hub_vel);
     }
-    var lift = -NO_HIT;
-    var normal = vec2<f32>(0.0, 1.0);
-    var on_flat = false;
-    if (flat_valid) {
-        lift = 0.0;
-        on_flat = true;
-    }
-    // Only the half of the bump the ray can meet first: its flank, its foot and the apex.
-    let falling = falls_first(px, x_flat, s, c);
-    let slope = select(P.slope, -P.slope, falling);
-    let x0 = select(0.0, P.base, falling);
-    let span = select(P.flank_spans.xy, P.flank_spans.zw, falling);
-    let flank = line_lift(slope, x0, span, s, c, x_flat, rho_flat);
-    if (flank > lift) {
-        lift = flank;
-        normal = select(P.flank_normals.xy, P.flank_normals.zw, falling);
-        on_flat = false;
-    }
-    if (P.rounded != 0u) {
-        var best = vec3<f32>(lift, normal);
-        // Both feet loaded at constant indices and selected per lane: a uniform indexed per
-        // lane would be a gather on a SIMD CPU driver.
-        let foot = select(P.arcs[0], P.arcs[2], falling);
-        best = arc_candidate(best, foot, false, s, c, x_flat, rho_flat);
-        best = arc_candidate(best, P.arcs[1], true, s, c, x_flat, rho_flat);
-        if (best.x > lift) {
-            lift = best.x;
-            normal = best.yz;
-            on_flat = false;
-        }
-    }
-    if (on_flat) {
+    let hit = road_hit(s, c, x_flat, rho_flat, flat_valid);
+    if (hit.on_flat) {
         return ray_flat(j, hub, hub_vel);
     }
-    let delta = (ray.z - hub.y) * ray.w + lift;
+    let normal = hit.normal;
+    let delta = (ray.z - hub.y) * ray.w + hit.lift;
     if (delta > 0.0) {
         let n_dot_u = normal.x * s - normal.y * c;
-        let rate = (normal.x * (hub_vel.x + P.speed) + normal.y * hub_vel.y) / n_dot_u;
+        let rate = (normal.x * (hub_vel.x + P.road.speed) + normal.y * hub_vel.y) / n_dot_u;
         return vec2<f32>(delta, ramp(delta) * rate);
     }
     return vec2<f32>(0.0, 0.0);
@@ -433,7 +447,7 @@ fn ray_flat_or_none(j: u32, hub: vec2<f32>, hub_vel: vec2<f32>) -> vec2<f32> {
     return ray_flat(j, hub, hub_vel);
 }
 
-// The hub's force on flat road (tire.rs flat_road_force): from the edge of contact inward each
+// The hub's force on flat road (tire/flat.rs flat_road_force): from the edge of contact inward each
 // ray is evaluated until one is past the contact ramp with its outer neighbour and cannot be
 // clamped; the rays within are summed in closed form (rays_flat.zw).
 fn walk_flat(m: u32, hub: vec2<f32>, hub_vel: vec2<f32>) -> vec2<f32> {
@@ -463,32 +477,33 @@ fn walk_flat(m: u32, hub: vec2<f32>, hub_vel: vec2<f32>) -> vec2<f32> {
     return vec2<f32>(0.0, fz);
 }
 
-// The rays that can meet the bump, widened by one each side (tire.rs bump_band): (lo, hi),
-// lo > hi for none.
-fn bump_band(hub_z: f32, px: f32) -> vec2<u32> {
+// The rays that can meet the road, widened by one each side (tire/rays.rs road_band, road.rs
+// band_tangents): (lo, hi), lo > hi for none.
+fn road_band(hub_z: f32, px: f32) -> vec2<u32> {
     let last = P.ray_count - 1u;
     let oz = hub_z + P.h0;
-    if (P.flat_first == 0u || !(oz > 0.0)) {
+    if (P.road.flat_first == 0u || !(oz > 0.0)) {
         return vec2<u32>(0u, last);
     }
     let centre = f32(centre_ray());
-    let lo = max(floor(centre + atan((-P.foot_reach - px) / oz) / P.spacing) - 1.0, 0.0);
-    let hi = min(ceil(centre + atan((P.base + P.foot_reach - px) / oz) / P.spacing) + 1.0, f32(last));
+    let lo = max(floor(centre + atan((P.road.footprint.x - px) / oz) / P.spacing) - 1.0, 0.0);
+    let hi = min(ceil(centre + atan((P.road.footprint.y - px) / oz) / P.spacing) + 1.0, f32(last));
     return vec2<u32>(u32(lo), u32(hi));
 }
 
-// (delta_j, w_j) of ray j on the road: the bump's within the band, else the flat road's.
+// (delta_j, w_j) of ray j on the road: its contact within the band, else the flat road's.
 fn ray_on_road(j: u32, band: vec2<u32>, hub: vec2<f32>, hub_vel: vec2<f32>, px: f32) -> vec2<f32> {
     if (j >= band.x && j <= band.y) {
-        return ray_bump(j, hub, hub_vel, px);
+        return ray_road(j, hub, hub_vel, px);
     }
     return ray_flat_or_none(j, hub, hub_vel);
 }
 
-// What the bump changes in the hub's force against the flat road's (tire.rs bump_correction):
-// over the band and its neighbours, each ray's force on the road less its force on flat road.
-fn walk_bump(hub: vec2<f32>, hub_vel: vec2<f32>, px: f32) -> vec2<f32> {
-    let band = bump_band(hub.y, px);
+// What the road changes in the hub's force against the flat road's (tire/rays.rs
+// road_correction): over the band and its neighbours, each ray's force on the road less its
+// force on flat road.
+fn walk_road(hub: vec2<f32>, hub_vel: vec2<f32>, px: f32) -> vec2<f32> {
+    let band = road_band(hub.y, px);
     let first = select(band.x - 1u, 0u, band.x == 0u);
     let last = min(band.y + 1u, P.ray_count - 1u);
     var road_prev = vec2<f32>(0.0, 0.0);
@@ -516,14 +531,14 @@ fn walk_bump(hub: vec2<f32>, hub_vel: vec2<f32>, px: f32) -> vec2<f32> {
     return vec2<f32>(fx, fz);
 }
 
-// Hub force (x, z) of the tire with the bump's start at road_x (dynamics.rs tire_force): the
-// flat road's, and with the bump near what it changes.
+// Hub force (x, z) of the tire with the road profile's start at road_x (dynamics.rs
+// tire_force): the flat road's, and with the road near what it changes.
 fn tire_force(road_x: f32, hub: vec2<f32>, hub_vel: vec2<f32>) -> vec2<f32> {
     let px = hub.x - road_x;
-    let near = px > P.near_lo && px < P.near_hi;
+    let near = px > P.road.near.x && px < P.road.near.y;
     var f = walk_flat(contact_half_width(hub.y, 0.0), hub, hub_vel);
     for (var k = once(near); k < 1u; k++) {
-        f += walk_bump(hub, hub_vel, px);
+        f += walk_road(hub, hub_vel, px);
     }
     return f;
 }

@@ -7,8 +7,9 @@
 use super::outcome::{Divergence, DivergenceReason};
 use super::params::{BumpEvent, MODULE, RODS};
 use super::real::{M3, Real, V3};
+use super::road::RoadT;
 use super::simd::{Mask, Simd, branch};
-use super::tire::{RoadT, TireT};
+use super::tire::TireT;
 use super::{Design, Model};
 
 pub const N_STATE: usize = 17;
@@ -400,7 +401,7 @@ pub fn tire_force<V: Simd>(
     } else if far {
         return [zero, flat];
     }
-    let [fx, fz] = tp.bump_correction(road, hub, hub_vel, px, near);
+    let [fx, fz] = tp.road_correction(road, hub, hub_vel, px, near);
     [V::select(near, fx, zero), V::select(near, flat + fz, flat)]
 }
 

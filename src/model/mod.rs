@@ -14,6 +14,7 @@ pub mod objectives;
 pub mod outcome;
 pub mod params;
 pub mod real;
+pub mod road;
 pub mod simd;
 pub mod tire;
 

@@ -9,6 +9,7 @@ use crate::model::event::Stats;
 use crate::model::kc;
 use crate::model::outcome::{Divergence, Welford};
 use crate::model::params::{MAX_RAYS, RODS};
+use crate::model::road::{ROAD_ARCS, ROAD_SEGMENTS, RoadT};
 use crate::model::{Design, Model, Outcome};
 
 /// Rays the uniform holds: the scenario's limit, rounded up to an even count.
@@ -43,13 +44,7 @@ pub struct GpuParams {
     pub kc_loads: [[f32; 4]; 6],
     pub kc_support: [[f32; 4]; 2],
     pub kc_rows: [[f32; 4]; 6],
-    /// The road's arcs (`model::tire::RoadT`): centre x, z, span lo, hi, relative to the
-    /// bump's start; the foot at the start, the apex, the foot at the end.
-    pub arcs: [[f32; 4]; 3],
-    /// x-spans of the straight flanks: rising lo, hi, falling lo, hi.
-    pub flank_spans: [f32; 4],
-    /// Upward normals of the flanks: rising x, z, falling x, z.
-    pub flank_normals: [f32; 4],
+    pub road: GpuRoad,
     pub coil_rate: f32,
     pub spring_preload: f32,
     pub bumper_gap: f32,
@@ -75,20 +70,6 @@ pub struct GpuParams {
     pub beta_t: f32,
     pub inv_ramp: f32,
     pub spacing: f32,
-    pub speed: f32,
-    pub slope: f32,
-    pub base: f32,
-    pub foot_reach: f32,
-    pub near_lo: f32,
-    pub near_hi: f32,
-    pub apex_x: f32,
-    pub top: f32,
-    pub fillet2: f32,
-    pub inv_fillet: f32,
-    /// 1 where the bump's corners are rounded (r_f > 0), else 0.
-    pub rounded: u32,
-    /// 1 where a flat-road hit off the bump's footprint is always the first (`RoadT`).
-    pub flat_first: u32,
     pub dt: f32,
     pub limit_extension: f32,
     pub limit_rotation: f32,
@@ -102,6 +83,90 @@ pub struct GpuParams {
     /// Per ray: tan, h0 tan (where it meets the flat road's level); for ray c + u, the
     /// flat-road sums `TireT::cum_p[u]`, `cum_q[u]` (0 elsewhere).
     pub rays_flat: [[f32; 4]; RAY_SLOTS],
+}
+
+/// One straight segment of the road table (`model::road::SegmentT`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub struct GpuSegment {
+    /// slope, anchor x, anchor z (m), 0.
+    pub line: [f32; 4],
+    /// x-span lo, hi (m), upward normal x, z.
+    pub span_normal: [f32; 4],
+}
+
+/// One fillet arc of the road table (`model::road::ArcT`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub struct GpuArc {
+    /// Centre x, z, x-span lo, hi, m.
+    pub arc: [f32; 4],
+    /// 1 for a convex arc (a crest), 0 for a concave one (a foot).
+    pub convex: u32,
+    pub _pad0: u32,
+    pub _pad1: u32,
+    pub _pad2: u32,
+}
+
+/// The road as a table (`model::road::RoadT`): its first `segment_count` segments and
+/// `arc_count` arcs, relative to the profile's start and the flat road's level. The kernel
+/// loops over them; nothing in it knows the road's shape.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct GpuRoad {
+    pub segments: [GpuSegment; ROAD_SEGMENTS],
+    pub arcs: [GpuArc; ROAD_ARCS],
+    /// Where the road leaves the flat (x lo, hi), m.
+    pub footprint: [f32; 2],
+    /// The hub's x between which rays can reach the road (lo, hi), m.
+    pub near: [f32; 2],
+    pub speed: f32,
+    pub fillet2: f32,
+    pub inv_fillet: f32,
+    /// 1 where a flat-road hit off the footprint is always the first (`RoadT::flat_first`).
+    pub flat_first: u32,
+    pub segment_count: u32,
+    pub arc_count: u32,
+    pub _pad0: u32,
+    pub _pad1: u32,
+}
+
+impl GpuRoad {
+    /// The table of `road`; `None` where it holds more segments or arcs than the table.
+    pub fn new(road: &RoadT<f32>) -> Option<Self> {
+        if road.segments.len() > ROAD_SEGMENTS || road.arcs.len() > ROAD_ARCS {
+            return None;
+        }
+        let mut segments = [GpuSegment::default(); ROAD_SEGMENTS];
+        for (g, s) in segments.iter_mut().zip(&road.segments) {
+            *g = GpuSegment {
+                line: [s.slope, s.anchor[0], s.anchor[1], 0.0],
+                span_normal: [s.span[0], s.span[1], s.normal[0], s.normal[1]],
+            };
+        }
+        let mut arcs = [GpuArc::default(); ROAD_ARCS];
+        for (g, a) in arcs.iter_mut().zip(&road.arcs) {
+            *g = GpuArc {
+                arc: [a.centre[0], a.centre[1], a.span[0], a.span[1]],
+                convex: a.convex as u32,
+                ..GpuArc::default()
+            };
+        }
+        Some(Self {
+            segments,
+            arcs,
+            footprint: road.footprint,
+            near: road.near,
+            speed: road.speed,
+            fillet2: road.fillet2,
+            inv_fillet: road.inv_fillet,
+            flat_first: road.flat_first as u32,
+            segment_count: road.segments.len() as u32,
+            arc_count: road.arcs.len() as u32,
+            _pad0: 0,
+            _pad1: 0,
+        })
+    }
 }
 
 /// Per-submission range (uniform buffer, binding 1): samples first_step..end_step of
@@ -211,6 +276,11 @@ const _: () = {
     assert!(
         std::mem::size_of::<GpuParams>() == std::mem::offset_of!(GpuParams, rays) + 32 * RAY_SLOTS
     );
+    assert!(std::mem::size_of::<GpuSegment>() == 32);
+    assert!(std::mem::size_of::<GpuArc>() == 32);
+    assert!(std::mem::offset_of!(GpuRoad, footprint) == 32 * (ROAD_SEGMENTS + ROAD_ARCS));
+    assert!(std::mem::size_of::<GpuRoad>() == 32 * (ROAD_SEGMENTS + ROAD_ARCS) + 48);
+    assert!(std::mem::offset_of!(GpuParams, road) % 16 == 0);
     assert!(std::mem::size_of::<GpuChunk>() == 16);
     assert!(std::mem::size_of::<GpuDesign>() == 40);
     assert!(std::mem::size_of::<GpuStep>() == 16);
@@ -242,8 +312,8 @@ fn six_x3(v: &[[f64; 6]; 3]) -> [[f32; 4]; 6] {
 
 impl GpuParams {
     /// Converts a model; the same constants as `ModelT<f32>`, so the kernel and the CPU's f32
-    /// path start from identical numbers.
-    pub fn new(model: &Model, basis: &kc::DualBasis) -> Self {
+    /// path start from identical numbers. `None` where the road does not fit the table.
+    pub fn new(model: &Model, basis: &kc::DualBasis) -> Option<Self> {
         let m = ModelT::<f32>::new(model);
         let mut elements = [GpuElement::default(); 6];
         for (j, g) in elements.iter_mut().enumerate() {
@@ -269,12 +339,8 @@ impl GpuParams {
                 .map_or([0.0; 2], |u| [t.cum_p[u], t.cum_q[u]]);
             rays_flat[j] = [t.tan[j], t.h0_tan[j], sums[0], sums[1]];
         }
-        let road = &m.road;
-        let arcs = road
-            .arcs
-            .map(|a| [a.centre[0], a.centre[1], a.span[0], a.span[1]]);
-        debug_assert!(!road.arcs[0].convex && road.arcs[1].convex && !road.arcs[2].convex);
-        Self {
+        let road = GpuRoad::new(&m.road)?;
+        Some(Self {
             elements,
             inertia_b0: rows(model.mass.inertia_b0),
             inertia_cm_inv: rows(model.mass.inertia_cm_inv),
@@ -282,19 +348,7 @@ impl GpuParams {
             kc_loads: six_x3(&basis.loads),
             kc_support: six(&basis.support),
             kc_rows: six_x3(&basis.rows),
-            arcs,
-            flank_spans: [
-                road.rise_span[0],
-                road.rise_span[1],
-                road.fall_span[0],
-                road.fall_span[1],
-            ],
-            flank_normals: [
-                road.n_rise[0],
-                road.n_rise[1],
-                road.n_fall[0],
-                road.n_fall[1],
-            ],
+            road,
             coil_rate: m.coil_rate,
             spring_preload: m.spring_preload,
             bumper_gap: m.bumper_gap,
@@ -320,18 +374,6 @@ impl GpuParams {
             beta_t: t.beta_t,
             inv_ramp: t.inv_ramp,
             spacing: t.spacing,
-            speed: road.speed,
-            slope: road.slope,
-            base: road.base,
-            foot_reach: road.foot_reach,
-            near_lo: road.near[0],
-            near_hi: road.near[1],
-            apex_x: road.apex_x,
-            top: road.top,
-            fillet2: road.fillet2,
-            inv_fillet: road.inv_fillet,
-            rounded: road.rounded as u32,
-            flat_first: road.flat_first as u32,
             dt: m.dt,
             limit_extension: m.limit_extension,
             limit_rotation: m.limit_rotation,
@@ -341,7 +383,7 @@ impl GpuParams {
             ray_count: t.sin.len() as u32,
             rays,
             rays_flat,
-        }
+        })
     }
 }
 
@@ -474,9 +516,7 @@ mod tests {
                 kc_loads,
                 kc_support,
                 kc_rows,
-                arcs,
-                flank_spans,
-                flank_normals,
+                road,
                 coil_rate,
                 spring_preload,
                 bumper_gap,
@@ -502,18 +542,6 @@ mod tests {
                 beta_t,
                 inv_ramp,
                 spacing,
-                speed,
-                slope,
-                base,
-                foot_reach,
-                near_lo,
-                near_hi,
-                apex_x,
-                top,
-                fillet2,
-                inv_fillet,
-                rounded,
-                flat_first,
                 dt,
                 limit_extension,
                 limit_rotation,
@@ -523,6 +551,27 @@ mod tests {
                 ray_count,
                 rays,
                 rays_flat,
+            ]
+        );
+        check_layout!(&module, "Segment", GpuSegment, [line, span_normal]);
+        check_layout!(&module, "Arc", GpuArc, [arc, convex, _pad0, _pad1, _pad2]);
+        check_layout!(
+            &module,
+            "Road",
+            GpuRoad,
+            [
+                segments,
+                arcs,
+                footprint,
+                near,
+                speed,
+                fillet2,
+                inv_fillet,
+                flat_first,
+                segment_count,
+                arc_count,
+                _pad0,
+                _pad1,
             ]
         );
         check_layout!(&module, "Step", GpuStep, [road, road_half, road_next, _pad]);

@@ -12,6 +12,7 @@ pub mod schedule;
 
 use super::{Backend, BackendError, Evaluation, Precision, Progress};
 use crate::model::params::{MAX_RAYS, MAX_STEPS};
+use crate::model::road::{ROAD_ARCS, ROAD_SEGMENTS, Road};
 use crate::model::{Design, Model, kc};
 use buffers::{Fixed, PerCandidate, read_back};
 use layout::{GpuChunk, GpuDesign, GpuKc, GpuParams, GpuState};
@@ -39,6 +40,10 @@ pub enum GpuError {
         "the model has {rays} tire rays and {steps} steps; the kernel holds at most {MAX_RAYS} rays and {MAX_STEPS} steps (the scenario's own limits: build models from validated scenarios)"
     )]
     TooLarge { rays: usize, steps: u32 },
+    #[error(
+        "the road has {segments} segments and {arcs} arcs; the kernel's road table holds at most {ROAD_SEGMENTS} and {ROAD_ARCS}"
+    )]
+    RoadTooLarge { segments: usize, arcs: usize },
     #[error(
         "candidate {index} came back with {got} of {want} samples: the device cut the kernel short"
     )]
@@ -121,7 +126,13 @@ impl GpuBackend {
             return Err(GpuError::TooLarge { rays, steps }.into());
         }
         let basis = kc::DualBasis::new(model).ok_or(BackendError::DependentLines)?;
-        let params = GpuParams::new(model, &basis);
+        let params = GpuParams::new(model, &basis).ok_or_else(|| {
+            let road = Road::of_event(&model.params.event);
+            GpuError::RoadTooLarge {
+                segments: road.segments.len(),
+                arcs: road.arcs.len(),
+            }
+        })?;
         self.ctx
             .queue
             .write_buffer(&self.fixed.params, 0, bytemuck::bytes_of(&params));
