@@ -10,7 +10,7 @@ use silentblock::model::dynamics::{
 };
 use silentblock::model::outcome::{DivergenceReason, WELFORD_BLOCK};
 use silentblock::model::params::{MODULE, RODS};
-use silentblock::model::tire::NO_HIT;
+use silentblock::model::road::{NO_HIT, ROAD_ARCS, ROAD_SEGMENTS};
 
 /// A scalar as the kernel holds it.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -38,6 +38,8 @@ fn twins() -> Vec<(&'static str, Value)> {
         ("MODULE", u(MODULE)),
         ("NO_HIT", f(NO_HIT)),
         ("FOLD_STEPS", u(FOLD_STEPS)),
+        ("ROAD_SEGMENTS", u(ROAD_SEGMENTS)),
+        ("ROAD_ARCS", u(ROAD_ARCS)),
         ("X_A", u(X_A)),
         ("Z_A", u(Z_A)),
         ("VX_A", u(VX_A)),
