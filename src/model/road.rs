@@ -174,6 +174,8 @@ pub struct SegmentT<T> {
     pub anchor: [T; 2],
     pub span: [T; 2],
     pub normal: [T; 2],
+    /// The lowest and highest road over its span, m (see [`Reach`]).
+    pub heights: [T; 2],
 }
 
 /// An arc in the float type of a run (see [`Arc`]).
@@ -182,6 +184,34 @@ pub struct ArcT<T> {
     pub centre: [T; 2],
     pub span: [T; 2],
     pub convex: bool,
+    /// The circle's lowest and highest point, m: bounds of either root (see [`Reach`]).
+    pub heights: [T; 2],
+}
+
+/// Whether a ray can meet a piece of road at all, decided before its hit is computed. A ray
+/// meets height z at x = x_flat - z tan(theta), so its hits on a piece whose road lies
+/// between heights z0 and z1 lie between x_flat - z0 tan and x_flat - z1 tan; a piece whose
+/// span that range misses by more than [`REACH_MARGIN`] gives no hit, and skipping it changes
+/// no bit of the result. The margin is many roundings of the hit's x in f32.
+struct Reach;
+
+/// The slack of [`Reach`]'s test, m: 0.1 mm, against hit positions computed to about 1e-7 m.
+const REACH_MARGIN: f64 = 1e-4;
+
+impl Reach {
+    /// Whether, in any lane, the ray of tangent `tan` meeting the flat level at `x_flat` can
+    /// hit road between `heights` within `span`.
+    #[inline(always)]
+    fn any<V: Simd>(tan: V, x_flat: V, span: [V::Scalar; 2], heights: [V::Scalar; 2]) -> bool
+    where
+        V::Scalar: Real,
+    {
+        let m = V::Scalar::c(REACH_MARGIN);
+        let (lo, hi) = (V::splat(span[0] - m), V::splat(span[1] + m));
+        let a = x_flat - tan * V::splat(heights[0]);
+        let b = x_flat - tan * V::splat(heights[1]);
+        ((a.simd_ge(lo) | b.simd_ge(lo)) & (a.simd_le(hi) | b.simd_le(hi))).any()
+    }
 }
 
 /// The road of an event in the float type of a run, for a tire of a given ray fan. Built
@@ -228,11 +258,15 @@ impl<T: Real> RoadT<T> {
             segments: road
                 .segments
                 .iter()
-                .map(|s| SegmentT {
-                    slope: c(s.slope),
-                    anchor: c2(s.anchor),
-                    span: c2(s.span),
-                    normal: c2(s.normal),
+                .map(|s| {
+                    let z = s.span.map(|x| s.slope * (x - s.anchor[0]) + s.anchor[1]);
+                    SegmentT {
+                        slope: c(s.slope),
+                        anchor: c2(s.anchor),
+                        span: c2(s.span),
+                        normal: c2(s.normal),
+                        heights: [c(z[0].min(z[1])), c(z[0].max(z[1]))],
+                    }
                 })
                 .collect(),
             arcs: road
@@ -242,6 +276,7 @@ impl<T: Real> RoadT<T> {
                     centre: c2(a.centre),
                     span: c2(a.span),
                     convex: a.convex,
+                    heights: [c(a.centre[1] - r), c(a.centre[1] + r)],
                 })
                 .collect(),
             footprint: [
@@ -267,7 +302,8 @@ impl<T: Real> RoadT<T> {
     /// level, rho_flat - rho), the road's upward normal there, and whether that is the flat
     /// road. `flat_valid`: the flat-level point is off the footprint, so the flat road is a
     /// candidate. The first hit is the largest lift among the flat road, every segment and
-    /// every arc (a candidate wins only by a strictly larger lift, segments before arcs).
+    /// every arc (a candidate wins only by a strictly larger lift, segments before arcs); a
+    /// piece no lane's ray can reach (`tan`, the ray's tan(theta): [`Reach`]) is skipped.
     /// Found as a lift, the deflection carries no R0 - rho cancellation (which in f32 biased
     /// every hit by the rounding of R0 and h0, 1e-6 of the deflection).
     #[inline(always)]
@@ -275,6 +311,7 @@ impl<T: Real> RoadT<T> {
         &self,
         s: V,
         c: V,
+        tan: V,
         x_flat: V,
         rho_flat: V,
         flat_valid: V::Mask,
@@ -285,6 +322,9 @@ impl<T: Real> RoadT<T> {
         let mut normal = [zero, V::lit(1.0)];
         let mut on_flat = flat_valid;
         for seg in &self.segments {
+            if !Reach::any(tan, x_flat, seg.span, seg.heights) {
+                continue;
+            }
             let l = line_lift(&seg.splat(), s, c, x_flat, rho_flat);
             let nearer = l.simd_gt(lift);
             lift = V::select(nearer, l, lift);
@@ -292,6 +332,9 @@ impl<T: Real> RoadT<T> {
             on_flat = on_flat & !nearer;
         }
         for arc in &self.arcs {
+            if !Reach::any(tan, x_flat, arc.span, arc.heights) {
+                continue;
+            }
             let arc = arc.splat::<V>();
             let l = arc_lift(&arc, sp(self.fillet2), s, c, x_flat, rho_flat);
             let nearer = l.simd_gt(lift);
@@ -353,6 +396,7 @@ impl<T: Real> SegmentT<T> {
             anchor: self.anchor.map(V::splat),
             span: self.span.map(V::splat),
             normal: self.normal.map(V::splat),
+            heights: self.heights.map(V::splat),
         }
     }
 }
@@ -365,6 +409,7 @@ impl<T: Real> ArcT<T> {
             centre: self.centre.map(V::splat),
             span: self.span.map(V::splat),
             convex: self.convex,
+            heights: self.heights.map(V::splat),
         }
     }
 }
@@ -460,5 +505,60 @@ mod tests {
         assert!((g.height_at(0.15) - 0.025).abs() < 1e-15);
         assert_eq!(g.height_at(-0.01), 0.0);
         assert_eq!(g.height_at(0.21), 0.0);
+    }
+
+    /// Every piece a ray cannot reach by [`Reach`] gives no hit, over rays of every angle from
+    /// hubs before, over and past the bump, in f64 and in f32: skipping it changes nothing.
+    fn unreachable_pieces_give_no_hit<T: Real>() {
+        let road = RoadT::<T>::new(&BumpEvent::default(), 0.9, 0.3);
+        let mut state = 0x2545_f491_4f6c_dd1d_u64;
+        let mut uniform = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut skipped, mut hits) = (0, 0);
+        for _ in 0..20_000 {
+            let theta = (uniform() - 0.5) * 1.8;
+            let oz = 0.24 + 0.1 * uniform();
+            let px = -0.4 + 1.0 * uniform();
+            let (s, c) = (T::c(theta.sin()), T::c(theta.cos()));
+            let tan = T::c(theta.tan());
+            let x_flat = T::c(px) + T::c(oz) * tan;
+            let rho_flat = T::c(oz) / c;
+            for seg in &road.segments {
+                let l = line_lift(seg, s, c, x_flat, rho_flat);
+                if !Reach::any(tan, x_flat, seg.span, seg.heights) {
+                    skipped += 1;
+                    assert_eq!(l, T::c(-NO_HIT), "segment {seg:?} hit at {theta} {px}");
+                } else if l > T::c(-NO_HIT) {
+                    hits += 1;
+                }
+            }
+            for arc in &road.arcs {
+                let l = arc_lift(arc, road.fillet2, s, c, x_flat, rho_flat);
+                if !Reach::any(tan, x_flat, arc.span, arc.heights) {
+                    skipped += 1;
+                    assert_eq!(l, T::c(-NO_HIT), "arc {arc:?} hit at {theta} {px}");
+                } else if l > T::c(-NO_HIT) {
+                    hits += 1;
+                }
+            }
+        }
+        assert!(
+            skipped > 50_000 && hits > 2_000,
+            "{skipped} skipped, {hits} hits"
+        );
+    }
+
+    #[test]
+    fn pieces_out_of_a_rays_reach_give_no_hit_f64() {
+        unreachable_pieces_give_no_hit::<f64>();
+    }
+
+    #[test]
+    fn pieces_out_of_a_rays_reach_give_no_hit_f32() {
+        unreachable_pieces_give_no_hit::<f32>();
     }
 }

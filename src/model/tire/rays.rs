@@ -33,7 +33,7 @@ impl<T: Real> TireT<T> {
             return flat;
         }
         // The deflection is the flat road's plus the road's lift over it.
-        let (lift, normal, on_flat) = road.hit(s, c, x_flat, rho_flat, flat_valid);
+        let (lift, normal, on_flat) = road.hit(s, c, sp(self.tan[j]), x_flat, rho_flat, flat_valid);
         let delta = (sp(self.flat[j]) - hub[1]) * sp(self.inv_cos[j]) + lift;
         let n_dot_u = normal[0] * s - normal[1] * c;
         let rate = (normal[0] * (hub_vel[0] + sp(road.speed)) + normal[1] * hub_vel[1]) / n_dot_u;
