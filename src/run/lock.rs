@@ -177,13 +177,23 @@ fn stamp(f: &mut File, access: Access) -> std::io::Result<()> {
     f.flush()
 }
 
+/// How many times (10 ms apart) a holder's lock file is read before it is given up on.
+const STAMP_TRIES: usize = 50;
+
 /// Who holds `dir`'s lock, as their lock files say: the sole holder, or every shard.
 fn holders(dir: &Path) -> Vec<String> {
+    // A holder stamps its file right after taking the lock: one found empty (or cut short)
+    // is read again for a moment before it is called another process.
     let read = |path: &Path| -> Option<String> {
-        let mut text = String::new();
-        File::open(path).ok()?.read_to_string(&mut text).ok()?;
-        let text = text.trim();
-        (!text.is_empty()).then(|| text.to_string())
+        for _ in 0..STAMP_TRIES {
+            let mut text = String::new();
+            File::open(path).ok()?.read_to_string(&mut text).ok()?;
+            if text.ends_with('\n') && !text.trim().is_empty() {
+                return Some(text.trim().to_string());
+            }
+            std::thread::sleep(std::time::Duration::from_millis(10));
+        }
+        None
     };
     let main = dir.join(LOCK);
     let alone = open(&main)
