@@ -10,6 +10,7 @@ use std::fs;
 use std::path::PathBuf;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use silentblock::model::criteria::{COUNT, CriterionId};
 use silentblock::report::plot::sweep::{PlotPoint, SweepFigures, write_sweep_figures};
 
 /// Designs of a full sweep.
@@ -52,7 +53,7 @@ impl Rng {
 fn synthetic(k: [f64; 5], rng: &mut Rng) -> PlotPoint {
     let l = k.map(|k| (k / 1.4).ln());
     let noise = |rng: &mut Rng| rng.next() - 0.5;
-    let mut criteria = [
+    let mut r = [
         10f64.powf(-3.0 + 1.5 * l[0] - 0.8 * l[2] + 0.6 * l[1] + noise(rng)),
         10f64.powf(-2.0 + (l[1] - l[3]).abs() + noise(rng)),
         10f64.powf(-4.0 + 2.0 * l[4].abs() + 0.5 * l[3].abs() + noise(rng)),
@@ -60,7 +61,11 @@ fn synthetic(k: [f64; 5], rng: &mut Rng) -> PlotPoint {
         10f64.powf(-5.0 + 1.5 * (l[1] + l[4]) + noise(rng)),
     ];
     if rng.next() < 0.01 {
-        criteria[0] = 0.0;
+        r[0] = 0.0;
+    }
+    let mut criteria = [f64::NAN; COUNT];
+    for (c, v) in CriterionId::defaults().into_iter().zip(r) {
+        criteria[c.index()] = v;
     }
     PlotPoint {
         criteria,
@@ -74,7 +79,12 @@ fn synthetic(k: [f64; 5], rng: &mut Rng) -> PlotPoint {
 /// the real front, clustered in the good corners as that is.
 fn mark_front(points: &mut [PlotPoint]) {
     let score = |p: &PlotPoint| -> f64 {
-        p.criteria.iter().map(|c| c.max(1e-9).log10()).sum::<f64>() + 4.0 * p.criteria[3].log10()
+        let r = |c: CriterionId| p.criteria[c.index()];
+        let logs: f64 = CriterionId::defaults()
+            .into_iter()
+            .map(|c| r(c).max(1e-9).log10())
+            .sum();
+        logs + 4.0 * r(CriterionId::R4).log10()
     };
     let mut order: Vec<usize> = (0..points.len()).collect();
     order.sort_by(|&a, &b| score(&points[a]).total_cmp(&score(&points[b])));
@@ -126,6 +136,7 @@ fn sweep_figures(c: &mut Criterion) {
         let title = format!("synthetic {name}: {} designs", points.len());
         let fig = SweepFigures {
             title: &title,
+            criteria: &CriterionId::defaults(),
             points,
             varied,
             grid: size,

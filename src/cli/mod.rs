@@ -430,7 +430,7 @@ pub(crate) fn open_backend(choice: BackendChoice) -> Result<Box<dyn Backend>, Cl
     Ok(b)
 }
 
-/// Degrees with a sign, fixed width.
-pub(crate) fn deg(x: f64) -> String {
-    format!("{:+.4}", x.to_degrees())
+/// An angle in degrees with a sign, fixed width.
+pub(crate) fn deg(degrees: f64) -> String {
+    format!("{degrees:+.4}")
 }

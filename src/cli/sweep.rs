@@ -7,6 +7,8 @@ use std::path::{Path, PathBuf};
 use super::{CliError, open_backend};
 use crate::backend::{BackendChoice, Progress};
 use crate::files::atomic_write;
+use crate::model::Model;
+use crate::model::criteria::CriterionId;
 use crate::run::lock::{Access, DirLock};
 use crate::run::sweep::summary::{self, Summary};
 use crate::run::sweep::{self, Manifest, RunOptions, Shard, SweepError, spec};
@@ -92,7 +94,7 @@ pub(super) fn run(a: &SweepArgs) -> Result<(), CliError> {
         }
         return Ok(());
     }
-    let (summary, files) = summarize_dir(&out, a.csv)?;
+    let (summary, files) = summarize_dir(&out, a.csv, Some(&file.models))?;
     if a.json {
         println!(
             "{}",
@@ -107,7 +109,7 @@ pub(super) fn run(a: &SweepArgs) -> Result<(), CliError> {
 
 pub(super) fn summarize(dir: &Path, csv: bool, json: bool) -> Result<(), CliError> {
     let _lock = lock_for(dir, Shard::ALL)?;
-    let (summary, files) = summarize_dir(dir, csv)?;
+    let (summary, files) = summarize_dir(dir, csv, None)?;
     if json {
         println!(
             "{}",
@@ -126,15 +128,43 @@ pub(super) fn summarize(dir: &Path, csv: bool, json: bool) -> Result<(), CliErro
 }
 
 /// Reads every part in `dir`, writes `summary.json`, the figures and (with `csv`)
-/// `results.csv` next to them, and returns the summary and the files written.
-fn summarize_dir(dir: &Path, csv: bool) -> Result<(Summary, Vec<PathBuf>), CliError> {
+/// `results.csv` next to them, and returns the summary and the files written. `models` are
+/// the sweep's (one per event); None: those of the sweep file the manifest names, where it is
+/// found unchanged, else the criteria that need them are left out, with a note.
+fn summarize_dir(
+    dir: &Path,
+    csv: bool,
+    models: Option<&[Model]>,
+) -> Result<(Summary, Vec<PathBuf>), CliError> {
     let (manifest, present) = sweep::verified(dir).map_err(sweep_error)?;
     let layout = sweep::layout();
     let table = layout
         .read_dir(dir)
         .map_err(|e| CliError::Failed(e.to_string()))?;
-    let (summary, designs, flags) = summary::summarize(&manifest, &table, present.len())
+    let found;
+    let models = match models {
+        Some(m) => Some(m),
+        None => {
+            found = manifest.models();
+            found.as_deref()
+        }
+    };
+    let (summary, designs, flags) = summary::summarize(&manifest, &table, present.len(), models)
         .map_err(|e| CliError::Failed(format!("{}: {e}", dir.display())))?;
+    let left_out: Vec<&str> = CriterionId::ALL
+        .into_iter()
+        .filter(|c| c.needs_model() && !summary.criteria.contains(c))
+        .filter(|c| table.f64s(c.entry().column).is_some())
+        .map(CriterionId::name)
+        .collect();
+    if !left_out.is_empty() {
+        eprintln!(
+            "note: {} left out of the summary: it needs the sweep's scenario, and {} is not \
+             found from here or is no longer this sweep's",
+            left_out.join(", "),
+            manifest.sweep_file
+        );
+    }
     let mut files = Vec::new();
     let write = |path: PathBuf, bytes: &[u8], files: &mut Vec<PathBuf>| {
         atomic_write(&path, bytes)
@@ -186,13 +216,14 @@ fn figures(
         summary.designs,
         summary.ok,
         if summary.events > 1 {
-            format!(", r4 worst of {} events", summary.events)
+            format!(", {} worst of {} events", CriterionId::R4, summary.events)
         } else {
             String::new()
         }
     );
     let fig = SweepFigures {
         title: &title,
+        criteria: &CriterionId::defaults(),
         points: &points,
         varied: &s.vary,
         grid,

@@ -8,8 +8,8 @@ use crate::backend::{
     AdapterPolicy, Backend, BackendChoice, CpuBackend, GpuBackend, Precision, VectorBackend,
 };
 use crate::model::Design;
-use crate::run::row::{ResultRow, Source};
-use crate::run::verify::{Agreement, KC_ABS_TOL_DEG, R4_REL_TOL, agreement, verify};
+use crate::run::row::{CriteriaRow, ResultRow, Source};
+use crate::run::verify::{Agreement, KC_ABS_TOL_DEG, R4, R4_REL_TOL, agreement, verify};
 use crate::search::sample::uniform_log;
 
 pub(super) fn run(
@@ -66,14 +66,14 @@ pub(super) fn run(
             "r4_max_rel_err": a.r4_max_rel_err,
             "r4_p99_rel_err": a.r4_p99_rel_err,
             "kc_max_abs_err_deg": a.kc_max(),
-            "kc_max_abs_err_deg_r1_r2_r3_r5": a.kc_max_abs_err_deg,
+            (kc_by_criterion_key()): a.kc_max_abs_err_deg,
             "outputs": a.outputs,
             "status_mismatches": a.status_mismatches,
             "diverged": a.diverged,
             "worst_r4": worst,
             "gpu_vs_cpu_f32": brief(&v.gpu_vs_cpu_f32),
             "cpu_f32_vs_cpu_f64": brief(&v.cpu_f32_vs_cpu_f64),
-            "tolerance": {"r4_rel": R4_REL_TOL, "kc_abs_deg": KC_ABS_TOL_DEG},
+            "tolerance": {(format!("{R4}_rel")): R4_REL_TOL, "kc_abs_deg": KC_ABS_TOL_DEG},
             "failures": a.failures,
             "failure_messages": a.failures.iter().map(|f| f.to_string()).collect::<Vec<_>>(),
             "pass": pass,
@@ -136,7 +136,7 @@ fn lanes(
             "outputs": a.outputs,
             "status_mismatches": a.status_mismatches,
             "diverged": a.diverged,
-            "tolerance": {"r4_rel": R4_REL_TOL, "kc_abs_deg": KC_ABS_TOL_DEG},
+            "tolerance": {(format!("{R4}_rel")): R4_REL_TOL, "kc_abs_deg": KC_ABS_TOL_DEG},
             "failure_messages": a.failures.iter().map(|f| f.to_string()).collect::<Vec<_>>(),
             "pass": pass,
         }));
@@ -151,10 +151,16 @@ fn lanes(
     verdict(&a, &format!("verification failed ({what})"))
 }
 
+/// The key of the K&C angles' errors, one per criterion: `kc_max_abs_err_deg_r1_r2_r3_r5`.
+fn kc_by_criterion_key() -> String {
+    let names: Vec<&str> = CriteriaRow::criteria().map(|c| c.name()).collect();
+    format!("kc_max_abs_err_deg_{}", names.join("_"))
+}
+
 /// The tolerances, the counts, each failure and PASS or FAIL, after a comparison's table.
 fn print_verdict(a: &Agreement, n: usize) {
     println!(
-        "tolerances: r4 {R4_REL_TOL:e} relative, K&C angles {KC_ABS_TOL_DEG:e} deg (others \
+        "tolerances: {R4} {R4_REL_TOL:e} relative, K&C angles {KC_ABS_TOL_DEG:e} deg (others \
          relative, reported only)"
     );
     println!(

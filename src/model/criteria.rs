@@ -18,7 +18,8 @@ pub enum Source {
     Kc,
     /// The bump event (MODEL.md 4.7).
     Event,
-    /// The event's outputs combined with the model (e.g. a ratio to a static load).
+    /// The event's outputs combined with the model (e.g. a ratio to a static load): the only
+    /// criteria whose value cannot be read from their column without the model.
     Derived,
 }
 
@@ -46,8 +47,9 @@ pub struct Entry {
     pub weight_key: &'static str,
     /// Its value of an evaluation of `model`; NaN where the evaluation has none.
     value: fn(&Evaluation, &Model) -> f64,
-    /// Its value from the number in its column (in the column's unit) for `model`.
-    from_column: fn(f64, &Model) -> f64,
+    /// Its value from the number in its column (in the column's unit) for the model; None
+    /// only where it needs the model (a [`Source::Derived`] criterion) and none is given.
+    from_column: fn(f64, Option<&Model>) -> Option<f64>,
 }
 
 /// One criterion: an index into [`REGISTRY`].
@@ -62,8 +64,8 @@ fn event(e: &Evaluation, f: fn(&crate::model::EventOutputs) -> f64) -> f64 {
     e.dynamic.outputs().map_or(f64::NAN, f)
 }
 
-fn same(x: f64, _: &Model) -> f64 {
-    x
+fn same(x: f64, _: Option<&Model>) -> Option<f64> {
+    Some(x)
 }
 
 macro_rules! registry {
@@ -95,19 +97,19 @@ macro_rules! registry {
 
 registry! {
     R1 = {
-        id: "r1", paper: Some(0.2), what: "braking compliance steer", unit: "deg^2",
+        id: "r1", paper: Some(0.2), what: "braking compliance steer (eps_z, M1)", unit: "deg^2",
         column: "criteria_r1_residual", source: Source::Kc, default: true,
         doc: "residual of eps_z in M1 against its K&C range",
         value: |e, _| e.kc.r1.residual, from_column: same,
     },
     R2 = {
-        id: "r2", paper: Some(0.3), what: "driving compliance steer", unit: "deg^2",
+        id: "r2", paper: Some(0.3), what: "driving compliance steer (eps_z, M2)", unit: "deg^2",
         column: "criteria_r2_residual", source: Source::Kc, default: true,
         doc: "residual of eps_z in M2 against its K&C range",
         value: |e, _| e.kc.r2.residual, from_column: same,
     },
     R3 = {
-        id: "r3", paper: Some(0.7), what: "lateral compliance steer", unit: "deg^2",
+        id: "r3", paper: Some(0.7), what: "lateral compliance steer (eps_z, M3)", unit: "deg^2",
         column: "criteria_r3_residual", source: Source::Kc, default: true,
         doc: "residual of eps_z in M3 against its K&C range",
         value: |e, _| e.kc.r3.residual, from_column: same,
@@ -119,7 +121,7 @@ registry! {
         value: |e, _| event(e, |o| o.r4), from_column: same,
     },
     R5 = {
-        id: "r5", paper: Some(1.1), what: "lateral compliance camber", unit: "deg^2",
+        id: "r5", paper: Some(1.1), what: "lateral compliance camber (eps_x, M3)", unit: "deg^2",
         column: "criteria_r5_residual", source: Source::Kc, default: true,
         doc: "residual of eps_x in M3 against its K&C range",
         value: |e, _| e.kc.r5.residual, from_column: same,
@@ -135,7 +137,7 @@ registry! {
         unit: "-", column: "tire_fz_std_N", source: Source::Derived, default: false,
         doc: "standard deviation of the tire's vertical force over the event, divided by W",
         value: |e, m| event(e, |o| o.tire_fz_std) / m.tire.load,
-        from_column: |x, m| x / m.tire.load,
+        from_column: |x, m| m.map(|m| x / m.tire.load),
     },
     COMPLIANCE = {
         id: "compliance", paper: None, what: "longitudinal compliance", unit: "m/N",
@@ -144,7 +146,7 @@ registry! {
         value: |e, _| e.kc.longitudinal_compliance,
         // The column is in mm/kN (1 mm/kN = 1e-6 m/N), written as m/N * 1e6; read back as
         // column / 1e6, which is the value to within one rounding, not always to the bit.
-        from_column: |x, _| x / 1e6,
+        from_column: |x, _| Some(x / 1e6),
     },
 }
 
@@ -200,7 +202,20 @@ impl CriterionId {
 
     /// Its value from `x`, the number in its column, for `model`.
     pub fn from_column(self, x: f64, model: &Model) -> f64 {
-        (self.entry().from_column)(x, model)
+        (self.entry().from_column)(x, Some(model))
+            .expect("a criterion's column and the model give its value")
+    }
+
+    /// Its value from `x`, the number in its column, where that needs no model; None for a
+    /// criterion that [needs the model](CriterionId::needs_model).
+    pub fn from_column_alone(self, x: f64) -> Option<f64> {
+        (self.entry().from_column)(x, None)
+    }
+
+    /// Whether its value needs the model besides its column (a [`Source::Derived`] criterion,
+    /// e.g. road_holding: the static wheel load W).
+    pub fn needs_model(self) -> bool {
+        self.entry().source == Source::Derived
     }
 }
 
@@ -269,6 +284,22 @@ mod tests {
                 assert_ne!(a.column, b.column);
             }
         }
+    }
+
+    #[test]
+    fn only_a_derived_criterion_needs_the_model_to_read_its_column() {
+        let m = Model::new(crate::model::Params::default()).unwrap();
+        for c in CriterionId::ALL {
+            let x = 0.25;
+            match c.from_column_alone(x) {
+                None => assert!(c.needs_model(), "{c}"),
+                Some(v) => {
+                    assert!(!c.needs_model(), "{c}");
+                    assert_eq!(v.to_bits(), c.from_column(x, &m).to_bits(), "{c}");
+                }
+            }
+        }
+        assert!(CriterionId::ROAD_HOLDING.needs_model());
     }
 
     /// The baseline's evaluation by the CPU reference, with its model.

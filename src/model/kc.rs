@@ -110,18 +110,6 @@ pub fn from_displacements(model: &Model, d: &[[f64; 6]; 3]) -> KcResult {
     }
 }
 
-impl KcResult {
-    /// Residuals [r1, r2, r3, r5], deg^2.
-    pub fn residuals(&self) -> [f64; 4] {
-        [
-            self.r1.residual,
-            self.r2.residual,
-            self.r3.residual,
-            self.r5.residual,
-        ]
-    }
-}
-
 /// The K&C rig in the basis of twists dual to the element wrenches, for batch evaluation in
 /// f32 (the GPU kernel): with T = W^-T, W = [s_1 .. s_5, s_6], the stiffness becomes
 /// T^T K T = diag(k_1..k_5, k_c) + k_tz b b^T (b = T^T s_c), whose solve by Sherman-Morrison

@@ -20,6 +20,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
 use crate::backend::{Evaluation, Precision};
+use crate::model::criteria::CriterionId;
 use crate::model::kc::{CriterionResult, KcResult};
 use crate::model::params::DesignSpace;
 use crate::model::{Design, Outcome};
@@ -45,13 +46,46 @@ impl From<&CriterionResult> for CriterionRow {
     }
 }
 
-/// The four K&C criteria (MODEL.md section 3).
+/// The four K&C criteria (MODEL.md section 3), each a field named by its registry id.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CriteriaRow {
     pub r1: CriterionRow,
     pub r2: CriterionRow,
     pub r3: CriterionRow,
     pub r5: CriterionRow,
+}
+
+impl CriteriaRow {
+    /// Where criterion `c` is in the row; None for a criterion without a K&C range.
+    fn field(c: CriterionId) -> Option<fn(&CriteriaRow) -> &CriterionRow> {
+        match c {
+            CriterionId::R1 => Some(|r| &r.r1),
+            CriterionId::R2 => Some(|r| &r.r2),
+            CriterionId::R3 => Some(|r| &r.r3),
+            CriterionId::R5 => Some(|r| &r.r5),
+            _ => None,
+        }
+    }
+
+    /// The criteria that are K&C responses against a recommended range (r1, r2, r3, r5), in
+    /// registry order: those the row holds a [`CriterionRow`] for.
+    pub fn criteria() -> impl Iterator<Item = CriterionId> {
+        CriterionId::ALL
+            .into_iter()
+            .filter(|&c| Self::field(c).is_some())
+    }
+
+    /// Criterion `c`'s response, range and residual; None for a criterion not among
+    /// [`CriteriaRow::criteria`].
+    pub fn get(&self, c: CriterionId) -> Option<&CriterionRow> {
+        Self::field(c).map(|f| f(self))
+    }
+
+    /// The result column of `field` (a [`CriterionRow`] field: `response_deg`, `in_range`,
+    /// `residual`) of criterion `c`, e.g. `criteria_r1_in_range`.
+    pub fn column(c: CriterionId, field: &str) -> String {
+        format!("criteria_{c}_{field}")
+    }
 }
 
 /// The bump event's status and outputs (MODEL.md 4.7); every number None when it diverged.
@@ -335,6 +369,43 @@ mod tests {
         assert_eq!(v["index"], 3);
         assert!(v.get("status").is_none() && v.get("r4").is_none());
         assert_eq!(v["precision"], "f64");
+    }
+
+    #[test]
+    fn the_k_and_c_criteria_are_the_row_s_fields_and_read_their_residual() {
+        let names: Vec<&str> = CriteriaRow::criteria().map(|c| c.name()).collect();
+        assert_eq!(names, ["r1", "r2", "r3", "r5"]);
+        let columns: Vec<String> = full_row_template()
+            .columns()
+            .into_iter()
+            .map(|(name, _)| name)
+            .collect();
+        let residuals: Vec<&String> = columns
+            .iter()
+            .filter(|n| n.starts_with("criteria_") && n.ends_with("_residual"))
+            .collect();
+        assert_eq!(residuals.len(), names.len(), "{residuals:?}");
+        let (m, design, kc) = c0_kc();
+        let e = Evaluation {
+            design,
+            kc,
+            dynamic: Outcome::Diverged(Divergence::from_code(41, 22)),
+        };
+        let row = ResultRow::new(0, &e, &m.params.design, &source());
+        for c in CriteriaRow::criteria() {
+            assert_eq!(CriteriaRow::column(c, "residual"), c.entry().column, "{c}");
+            for field in ["response_deg", "in_range", "range_deg_1"] {
+                let name = CriteriaRow::column(c, field);
+                assert!(columns.contains(&name), "{name}");
+            }
+            assert_eq!(
+                row.criteria.get(c).unwrap().residual,
+                c.value(&e, &m),
+                "{c}"
+            );
+        }
+        assert!(row.criteria.get(CriterionId::R4).is_none());
+        assert!(row.criteria.get(CriterionId::COMPLIANCE).is_none());
     }
 
     #[test]

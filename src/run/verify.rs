@@ -8,8 +8,9 @@ use std::fmt;
 
 use serde::Serialize;
 
-use super::row::{ResultRow, Source};
+use super::row::{CriteriaRow, ResultRow, Source};
 use crate::backend::{Backend, BackendError, CpuBackend, Precision, Progress};
+use crate::model::criteria::CriterionId;
 use crate::model::{Design, Model};
 
 /// r4 may differ from the f64 reference by this much, relative (MODEL.md section 6).
@@ -17,13 +18,16 @@ pub const R4_REL_TOL: f64 = 1e-4;
 /// Each K&C angle may differ by this much, degrees (MODEL.md section 6).
 pub const KC_ABS_TOL_DEG: f64 = 1e-5;
 
-/// The row outputs of the K&C angles (absolute errors in degrees), r1, r2, r3, r5.
-pub const KC_ANGLES: [&str; 4] = [
-    "criteria_r1_response_deg",
-    "criteria_r2_response_deg",
-    "criteria_r3_response_deg",
-    "criteria_r5_response_deg",
-];
+/// The criterion whose relative tolerance is [`R4_REL_TOL`]: the bump event's.
+pub const R4: CriterionId = CriterionId::R4;
+
+/// The row outputs of the K&C angles (absolute errors in degrees): the response of each K&C
+/// criterion with a range (r1, r2, r3, r5), in registry order.
+pub fn kc_angles() -> Vec<String> {
+    CriteriaRow::criteria()
+        .map(|c| CriteriaRow::column(c, "response_deg"))
+        .collect()
+}
 
 /// Error statistics of one output over the compared candidates.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -124,8 +128,9 @@ pub struct Agreement {
     pub r4_p99_rel_err: f64,
     /// Index of the candidate with the largest r4 error.
     pub worst_r4: Option<usize>,
-    /// Max absolute error of each K&C angle over every candidate, degrees: r1, r2, r3, r5.
-    pub kc_max_abs_err_deg: [f64; 4],
+    /// Max absolute error of each K&C angle over every candidate, degrees, in the order of
+    /// [`kc_angles`].
+    pub kc_max_abs_err_deg: Vec<f64>,
     /// Every numeric output of the row.
     pub outputs: Vec<ErrorStats>,
     /// Empty when the batches agree.
@@ -198,7 +203,9 @@ pub fn agreement(test: &[ResultRow], reference: &[ResultRow]) -> Agreement {
         .first()
         .map(|(a, _)| a.iter().map(|(name, _)| *name).collect())
         .unwrap_or_default();
-    let is_angle = |name: &str| KC_ANGLES.contains(&name);
+    let angles = kc_angles();
+    let r4_column = R4.entry().column;
+    let is_angle = |name: &str| angles.iter().any(|a| a == name);
     let is_kc = |name: &str| name.starts_with("criteria_") || name.starts_with("longitudinal_");
     let mut stats = Vec::new();
     for (k, &name) in names.iter().enumerate() {
@@ -242,7 +249,7 @@ pub fn agreement(test: &[ResultRow], reference: &[ResultRow]) -> Agreement {
             .map(|&(i, a, b)| {
                 let e = if is_angle(name) {
                     (a - b).abs()
-                } else if name == "r4" {
+                } else if name == r4_column {
                     if a == b { 0.0 } else { (a - b).abs() / b.abs() }
                 } else {
                     (a - b).abs() / b.abs().max(scale).max(f64::MIN_POSITIVE)
@@ -265,11 +272,14 @@ pub fn agreement(test: &[ResultRow], reference: &[ResultRow]) -> Agreement {
         });
     }
     let find = |name: &str| stats.iter().find(|s| s.name == name);
-    let r4 = find("r4");
+    let r4 = find(r4_column);
     let (r4_max, r4_p99, worst_r4) = r4.map_or((0.0, 0.0, None), |s| (s.max, s.p99, s.worst));
-    let kc = KC_ANGLES.map(|a| find(a).map_or(0.0, |s| s.max));
+    let kc = angles
+        .iter()
+        .map(|a| find(a).map_or(0.0, |s| s.max))
+        .collect();
     for s in &stats {
-        let tolerance = if s.name == "r4" {
+        let tolerance = if s.name == r4_column {
             R4_REL_TOL
         } else if is_angle(&s.name) {
             KC_ABS_TOL_DEG
@@ -476,6 +486,22 @@ mod tests {
             text.contains("candidate 1") && text.contains("carrier rotation"),
             "{text}"
         );
+    }
+
+    #[test]
+    fn the_angles_are_the_responses_of_the_k_and_c_criteria_with_a_range() {
+        assert_eq!(
+            kc_angles(),
+            [
+                "criteria_r1_response_deg",
+                "criteria_r2_response_deg",
+                "criteria_r3_response_deg",
+                "criteria_r5_response_deg",
+            ]
+        );
+        assert_eq!(R4.entry().column, "r4");
+        // One error per angle, compared or not.
+        assert_eq!(agreement(&[], &[]).kc_max_abs_err_deg, [0.0; 4]);
     }
 
     #[test]

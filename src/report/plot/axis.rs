@@ -373,6 +373,39 @@ fn trim_zeros(s: String) -> String {
     }
 }
 
+/// A unit as the registry writes it (`(m/s^2)^2`) with its powers as superscripts
+/// (`(m/s²)²`).
+pub(super) fn unit(text: &str) -> String {
+    let mut out = String::new();
+    let mut chars = text.chars().peekable();
+    while let Some(c) = chars.next() {
+        if c != '^' {
+            out.push(c);
+            continue;
+        }
+        let mut power = String::new();
+        if chars.peek() == Some(&'-') {
+            power.push('-');
+            chars.next();
+        }
+        while let Some(&d) = chars.peek() {
+            if !d.is_ascii_digit() {
+                break;
+            }
+            power.push(d);
+            chars.next();
+        }
+        match power.parse::<i32>() {
+            Ok(n) => out.push_str(&superscript(n)),
+            Err(_) => {
+                out.push('^');
+                out.push_str(&power);
+            }
+        }
+    }
+    out
+}
+
 fn superscript(n: i32) -> String {
     n.to_string()
         .chars()
@@ -408,6 +441,15 @@ pub(super) fn thousands(n: usize) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn units_get_superscript_powers() {
+        assert_eq!(unit("(m/s^2)^2"), "(m/s²)²");
+        assert_eq!(unit("deg^2"), "deg²");
+        assert_eq!(unit("s^-1"), "s⁻¹");
+        assert_eq!(unit("m/N"), "m/N");
+        assert_eq!(unit("a^b"), "a^b");
+    }
 
     #[test]
     fn ranges() {

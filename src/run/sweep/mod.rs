@@ -20,8 +20,8 @@ use super::lock::{Access, DirLock, LockError};
 use super::row::{ResultRow, Source};
 use super::store::{Cell, ColType, Layout, StoreError};
 use crate::backend::{Backend, BackendError, Evaluation, Precision, Progress};
-use crate::model::Design;
 use crate::model::params::{DesignSpace, RODS};
+use crate::model::{Design, Model};
 use crate::search::sample;
 pub use spec::{SweepFile, SweepSpec};
 
@@ -92,6 +92,14 @@ impl Manifest {
             path,
             message: e.to_string(),
         })
+    }
+
+    /// The models of the sweep file this manifest names, one per event, where that file is
+    /// found (its path as given to `sweep`, from the working directory) and still gives this
+    /// manifest's fingerprint; None otherwise.
+    pub fn models(&self) -> Option<Vec<Model>> {
+        let file = spec::load(Path::new(&self.sweep_file)).ok()?;
+        (fingerprint(&file) == self.fingerprint).then_some(file.models)
     }
 
     /// Why a directory holding `self` cannot take rows of `other`, field by field; empty when

@@ -1,34 +1,92 @@
 //! What a sweep shows: counts, the best design per criterion, the share of designs with every
-//! K&C response in range, the non-dominated set over r1..r5, and the rank correlation between
-//! the static longitudinal compliance and r4.
+//! K&C response in range, the non-dominated set over the default criteria (MODEL.md 5: r1..r5),
+//! and the rank correlation between the static longitudinal compliance and r4.
 //!
-//! Rows are per design and event; the summary is per design. The K&C criteria do not depend on
-//! the event; r4 does, and a design's r4 is its worst over the events (the robust choice),
-//! with the mean reported beside it. A design counts as ok when every one of its events is.
+//! The summary covers every criterion of the registry whose column the results hold; one that
+//! needs the model to read its column (road_holding: the static wheel load) only where the
+//! sweep's models are given. Rows are per design and event; the summary is per design. The
+//! K&C criteria do not depend on the event; the event's criteria do, and a design's value of one
+//! is its worst over the events (the robust choice), with r4's mean reported beside it. A
+//! design counts as ok when every one of its events is.
 
 use std::collections::BTreeMap;
 
 use serde::Serialize;
+use serde::ser::{SerializeMap, SerializeStruct, Serializer};
 
 use super::Manifest;
+use crate::model::Model;
+use crate::model::criteria::{COUNT, Criteria, CriterionId, Source};
+use crate::run::row::CriteriaRow;
 use crate::run::store::Table;
 use crate::search::pareto;
 
+/// The criterion the summary sorts the non-dominated set by and correlates with the compliance.
+const R4: CriterionId = CriterionId::R4;
+
+/// The criterion whose column is the static longitudinal compliance.
+const COMPLIANCE: CriterionId = CriterionId::COMPLIANCE;
+
 /// One design of a sweep, with its events folded.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug)]
 pub struct DesignSummary {
     /// The sample index.
     pub index: u64,
-    #[serde(rename = "design_kN_per_mm")]
     pub design_kn_per_mm: [f64; 5],
-    /// r1, r2, r3, r4 (worst over events), r5.
-    pub criteria: [f64; 5],
+    /// Every criterion of the registry, by [`CriterionId::index`]: a K&C criterion's value, an
+    /// event's its worst over the events; NaN for a criterion the summary does not cover.
+    pub criteria: Criteria,
     /// r4 averaged over the events.
     pub r4_mean: f64,
-    #[serde(rename = "longitudinal_compliance_mm_per_kN")]
+    /// The longitudinal compliance as its column holds it, mm/kN.
     pub compliance_mm_per_kn: f64,
-    /// Every K&C response (r1, r2, r3, r5) inside its range.
+    /// Every K&C response with a range (r1, r2, r3, r5) inside it.
     pub kc_in_range: bool,
+}
+
+impl DesignSummary {
+    /// The default criteria's values, in order: the design's point in the non-dominated set.
+    pub fn defaults(&self) -> Vec<f64> {
+        CriterionId::defaults()
+            .iter()
+            .map(|c| self.criteria[c.index()])
+            .collect()
+    }
+}
+
+/// In JSON: `criteria` holds the default criteria in order (the non-dominated set's point),
+/// `by_criterion` every criterion with a number, by its name.
+impl Serialize for DesignSummary {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let mut m = s.serialize_struct("DesignSummary", 7)?;
+        m.serialize_field("index", &self.index)?;
+        m.serialize_field("design_kN_per_mm", &self.design_kn_per_mm)?;
+        m.serialize_field("criteria", &self.defaults())?;
+        m.serialize_field("r4_mean", &self.r4_mean)?;
+        m.serialize_field(
+            "longitudinal_compliance_mm_per_kN",
+            &self.compliance_mm_per_kn,
+        )?;
+        m.serialize_field("kc_in_range", &self.kc_in_range)?;
+        m.serialize_field("by_criterion", &ByCriterion(&self.criteria))?;
+        m.end()
+    }
+}
+
+/// Every criterion with a number, as a map from its name, in registry order.
+struct ByCriterion<'a>(&'a Criteria);
+
+impl Serialize for ByCriterion<'_> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let mut m = s.serialize_map(None)?;
+        for c in CriterionId::ALL {
+            let v = self.0[c.index()];
+            if !v.is_nan() {
+                m.serialize_entry(c.name(), &v)?;
+            }
+        }
+        m.end()
+    }
 }
 
 /// The best design for one criterion.
@@ -64,16 +122,20 @@ pub struct Summary {
     pub ok: usize,
     /// Designs with a diverged event.
     pub diverged: usize,
-    /// Over the ok designs: r1, r2, r3, r4 (worst over events), r4 mean, r5, compliance.
+    /// Over the ok designs: the default criteria (an event's the worst over the events), r4's
+    /// mean (several events), the compliance in mm/kN, then the other criteria covered.
     pub best: Vec<Best>,
-    /// Share of the ok designs with r1, r2, r3, r5 all within their ranges.
+    /// Share of the ok designs with every K&C response with a range (r1, r2, r3, r5) in it.
     pub kc_in_range_share: f64,
-    /// The non-dominated set over r1..r5 (r4 the worst over events), sorted by r4.
+    /// The non-dominated set over the default criteria (an event's the worst over the events),
+    /// sorted by r4.
     pub non_dominated: Vec<DesignSummary>,
     /// Longitudinal compliance against r4 (the mean over events), over the ok designs.
     pub spearman_compliance_r4: Option<Correlation>,
     /// The same, event by event (when there are several).
     pub spearman_compliance_r4_by_event: Vec<Option<Correlation>>,
+    /// The criteria covered, in registry order.
+    pub criteria: Vec<CriterionId>,
 }
 
 /// Why a table could not be summarized.
@@ -81,41 +143,69 @@ pub struct Summary {
 #[error("the results have no column {0}")]
 pub struct MissingColumn(pub String);
 
-/// The per-design view of a sweep's rows; diverged designs are counted, not returned.
-pub fn designs(table: &Table, events: usize) -> Result<(Vec<DesignSummary>, usize), MissingColumn> {
+/// The criteria of the registry that `table` holds the column of and that can be read without
+/// a model, or with `models` where they are given: what a summary covers.
+pub fn covered(table: &Table, models: Option<&[Model]>) -> Vec<CriterionId> {
+    CriterionId::ALL
+        .into_iter()
+        .filter(|c| table.f64s(c.entry().column).is_some())
+        .filter(|c| models.is_some() || !c.needs_model())
+        .collect()
+}
+
+/// The per-design view of a sweep's rows, over the criteria `criteria` (see [`covered`]),
+/// each read with the model of its row's event (`models`, one per event) where given;
+/// diverged designs are counted, not returned.
+pub fn designs(
+    table: &Table,
+    events: usize,
+    criteria: &[CriterionId],
+    models: Option<&[Model]>,
+) -> Result<(Vec<DesignSummary>, usize), MissingColumn> {
     let col = |name: &str| MissingColumn(name.to_string());
+    let f64s = |name: &str| table.f64s(name).ok_or_else(|| col(name));
     let index = table.u64s("index").ok_or_else(|| col("index"))?;
     let status = table.strs("status").ok_or_else(|| col("status"))?;
-    let r4 = table.f64s("r4").ok_or_else(|| col("r4"))?;
-    let compliance = table
-        .f64s("longitudinal_compliance_mm_per_kN")
-        .ok_or_else(|| col("longitudinal_compliance_mm_per_kN"))?;
-    let residual = |r: &str| {
-        let name = format!("criteria_{r}_residual");
-        table.f64s(&name).ok_or_else(|| col(&name))
+    let event = match models {
+        Some(_) => Some(table.u64s("event").ok_or_else(|| col("event"))?),
+        None => None,
     };
-    let in_range = |r: &str| {
-        let name = format!("criteria_{r}_in_range");
-        table.bools(&name).ok_or_else(|| col(&name))
-    };
-    let (r1, r2, r3, r5) = (
-        residual("r1")?,
-        residual("r2")?,
-        residual("r3")?,
-        residual("r5")?,
-    );
-    let ranges = [
-        in_range("r1")?,
-        in_range("r2")?,
-        in_range("r3")?,
-        in_range("r5")?,
-    ];
-    let k: Vec<&[Option<f64>]> = (1..=5)
-        .map(|i| {
-            let name = format!("design_kN_per_mm_{i}");
-            table.f64s(&name).ok_or_else(|| col(&name))
+    let compliance = f64s(COMPLIANCE.entry().column)?;
+    // The default criteria are what a sweep is about: their columns must be there.
+    for c in CriterionId::defaults() {
+        f64s(c.entry().column)?;
+    }
+    let columns: Vec<(CriterionId, &[Option<f64>])> = criteria
+        .iter()
+        .map(|&c| Ok((c, f64s(c.entry().column)?)))
+        .collect::<Result<_, MissingColumn>>()?;
+    let ranges: Vec<&[Option<bool>]> = CriteriaRow::criteria()
+        .map(|c| {
+            let name = CriteriaRow::column(c, "in_range");
+            table.bools(&name).ok_or_else(|| col(&name))
         })
         .collect::<Result<_, _>>()?;
+    let k: Vec<&[Option<f64>]> = (1..=5)
+        .map(|i| f64s(&format!("design_kN_per_mm_{i}")))
+        .collect::<Result<_, _>>()?;
+    // A design needs every default criterion of the event at every event to count as ok.
+    let required: Vec<&[Option<f64>]> = CriterionId::defaults()
+        .into_iter()
+        .filter(|c| c.entry().source != Source::Kc)
+        .map(|c| f64s(c.entry().column))
+        .collect::<Result<_, _>>()?;
+    // Criterion `c`'s value in row `row`, read with the model of the row's event.
+    let model_of = |row: usize| {
+        let e = event?[row]?;
+        models?.get(usize::try_from(e).ok()?)
+    };
+    let read = |c: CriterionId, values: &[Option<f64>], row: usize| -> Option<f64> {
+        let x = values[row]?;
+        match model_of(row) {
+            Some(m) => Some(c.from_column(x, m)),
+            None => c.from_column_alone(x),
+        }
+    };
 
     // Rows of one design, in any order.
     let mut by_design: BTreeMap<u64, Vec<usize>> = BTreeMap::new();
@@ -129,39 +219,67 @@ pub fn designs(table: &Table, events: usize) -> Result<(Vec<DesignSummary>, usiz
     let mut diverged = 0;
     for (&i, rows) in &by_design {
         let healthy = rows.len() == events
-            && rows
-                .iter()
-                .all(|&r| status[r].as_deref() == Some("ok") && r4[r].is_some());
+            && rows.iter().all(|&r| {
+                status[r].as_deref() == Some("ok") && required.iter().all(|c| c[r].is_some())
+            });
         if !healthy {
             diverged += 1;
             continue;
         }
         let first = rows[0];
-        let r4s: Vec<f64> = rows.iter().filter_map(|&r| r4[r]).collect();
-        let worst = r4s.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        let mean = r4s.iter().sum::<f64>() / r4s.len() as f64;
-        let get = |c: &[Option<f64>]| c[first].unwrap_or(f64::NAN);
+        // Each event's value of `c`; None where a row has none.
+        let per_event = |c: CriterionId, values: &[Option<f64>]| -> Option<Vec<f64>> {
+            rows.iter().map(|&r| read(c, values, r)).collect()
+        };
+        let mut values = [f64::NAN; COUNT];
+        let mut r4_mean = f64::NAN;
+        for &(c, column) in &columns {
+            values[c.index()] = if c.entry().source == Source::Kc {
+                read(c, column, first).unwrap_or(f64::NAN)
+            } else {
+                let Some(v) = per_event(c, column) else {
+                    continue;
+                };
+                if c == R4 {
+                    r4_mean = v.iter().sum::<f64>() / v.len() as f64;
+                }
+                v.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+            };
+        }
         out.push(DesignSummary {
             index: i,
-            design_kn_per_mm: std::array::from_fn(|j| get(k[j])),
-            criteria: [get(r1), get(r2), get(r3), worst, get(r5)],
-            r4_mean: mean,
-            compliance_mm_per_kn: get(compliance),
+            design_kn_per_mm: std::array::from_fn(|j| k[j][first].unwrap_or(f64::NAN)),
+            criteria: values,
+            r4_mean,
+            compliance_mm_per_kn: compliance[first].unwrap_or(f64::NAN),
             kc_in_range: ranges.iter().all(|c| c[first] == Some(true)),
         });
     }
     Ok((out, diverged))
 }
 
-/// Summarizes `table`, the rows of the directory that `manifest` describes.
+/// `first..last` of the default criteria's names (`r1..r5`).
+fn defaults_span() -> String {
+    let d = CriterionId::defaults();
+    match (d.first(), d.last()) {
+        (Some(a), Some(b)) if a != b => format!("{a}..{b}"),
+        (Some(a), _) => a.to_string(),
+        _ => String::new(),
+    }
+}
+
+/// Summarizes `table`, the rows of the directory that `manifest` describes; `models` are the
+/// sweep's, one per event, where known (without them, a criterion that needs the model is
+/// left out).
 pub fn summarize(
     manifest: &Manifest,
     table: &Table,
     parts_present: usize,
+    models: Option<&[Model]>,
 ) -> Result<(Summary, Vec<DesignSummary>, Vec<bool>), MissingColumn> {
     let events = manifest.sweep.events.len();
-    let (designs, diverged) = designs(table, events)?;
-    let names = ["r1", "r2", "r3", "r4", "r5"];
+    let criteria = covered(table, models);
+    let (designs, diverged) = designs(table, events, &criteria, models)?;
     let mut best = Vec::new();
     let mut consider = |name: &str, value: &dyn Fn(&DesignSummary) -> f64| {
         let found = designs
@@ -177,22 +295,30 @@ pub fn summarize(
             });
         }
     };
-    for (j, name) in names.iter().enumerate() {
-        let label = if j == 3 && events > 1 {
-            "r4_worst"
+    let label = |c: CriterionId| {
+        if c.entry().source != Source::Kc && events > 1 {
+            format!("{c}_worst")
         } else {
-            name
-        };
-        consider(label, &|d| d.criteria[j]);
+            c.to_string()
+        }
+    };
+    // The defaults, r4's mean and the compliance in mm/kN first, as before the other
+    // criteria joined.
+    let (defaults, others): (Vec<CriterionId>, Vec<CriterionId>) =
+        criteria.iter().partition(|c| c.entry().default);
+    for c in defaults {
+        consider(&label(c), &|d| d.criteria[c.index()]);
     }
     if events > 1 {
-        consider("r4_mean", &|d| d.r4_mean);
+        consider(&format!("{R4}_mean"), &|d| d.r4_mean);
     }
-    consider("longitudinal_compliance_mm_per_kN", &|d| {
-        d.compliance_mm_per_kn
-    });
+    consider(COMPLIANCE.entry().column, &|d| d.compliance_mm_per_kn);
+    // The compliance is listed once, in its column's unit (mm/kN), above.
+    for c in others.into_iter().filter(|&c| c != COMPLIANCE) {
+        consider(&label(c), &|d| d.criteria[c.index()]);
+    }
 
-    let points: Vec<Vec<f64>> = designs.iter().map(|d| d.criteria.to_vec()).collect();
+    let points: Vec<Vec<f64>> = designs.iter().map(DesignSummary::defaults).collect();
     let members = pareto::non_dominated(&points);
     let mut flags = vec![false; designs.len()];
     for &m in &members {
@@ -200,7 +326,7 @@ pub fn summarize(
     }
     let mut non_dominated: Vec<DesignSummary> =
         members.iter().map(|&m| designs[m].clone()).collect();
-    non_dominated.sort_by(|a, b| a.criteria[3].total_cmp(&b.criteria[3]));
+    non_dominated.sort_by(|a, b| a.criteria[R4.index()].total_cmp(&b.criteria[R4.index()]));
 
     let compliance: Vec<f64> = designs.iter().map(|d| d.compliance_mm_per_kn).collect();
     let r4_mean: Vec<f64> = designs.iter().map(|d| d.r4_mean).collect();
@@ -228,6 +354,7 @@ pub fn summarize(
         non_dominated,
         spearman_compliance_r4: spearman(&compliance, &r4_mean),
         spearman_compliance_r4_by_event: by_event,
+        criteria,
     };
     Ok((summary, designs, flags))
 }
@@ -236,8 +363,8 @@ pub fn summarize(
 fn by_event_correlations(table: &Table, events: usize) -> Vec<Option<Correlation>> {
     let (Some(event), Some(r4), Some(c)) = (
         table.u64s("event"),
-        table.f64s("r4"),
-        table.f64s("longitudinal_compliance_mm_per_kN"),
+        table.f64s(R4.entry().column),
+        table.f64s(COMPLIANCE.entry().column),
     ) else {
         return vec![None; events];
     };
@@ -333,7 +460,8 @@ pub fn text(s: &Summary) -> String {
     }
     let _ = writeln!(
         out,
-        "  non-dominated over r1..r5: {} designs (lowest r4 first)",
+        "  non-dominated over {}: {} designs (lowest {R4} first)",
+        defaults_span(),
         s.non_dominated.len()
     );
     for d in s.non_dominated.iter().take(10) {
@@ -342,7 +470,7 @@ pub fn text(s: &Summary) -> String {
             .iter()
             .map(|k| format!("{k:.3}"))
             .collect();
-        let r: Vec<String> = d.criteria.iter().map(|r| format!("{r:.3e}")).collect();
+        let r: Vec<String> = d.defaults().iter().map(|r| format!("{r:.3e}")).collect();
         let _ = writeln!(
             out,
             "    sample {:>7}  k = [{}]  r = [{}]",
@@ -362,14 +490,14 @@ pub fn text(s: &Summary) -> String {
         Some(c) => {
             let _ = writeln!(
                 out,
-                "  Spearman rho(longitudinal compliance, r4) = {:+.3}, 95 % CI [{:+.3}, {:+.3}], n = {}",
+                "  Spearman rho(longitudinal compliance, {R4}) = {:+.3}, 95 % CI [{:+.3}, {:+.3}], n = {}",
                 c.rho, c.ci95[0], c.ci95[1], c.n
             );
         }
         None => {
             let _ = writeln!(
                 out,
-                "  Spearman rho(longitudinal compliance, r4): too few ok designs"
+                "  Spearman rho(longitudinal compliance, {R4}): too few ok designs"
             );
         }
     }
@@ -388,6 +516,116 @@ pub fn text(s: &Summary) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::backend::{Backend, CpuBackend, Evaluation, NoProgress, Precision};
+    use crate::run::row::Source as RowSource;
+    use crate::run::sweep::SweepFile;
+
+    /// A sweep of 12 designs on two events, and its rows as a results table.
+    fn small_sweep() -> (SweepFile, Table) {
+        let text = "[sweep]\nvary = [\"k1\", \"k3\"]\ncount = 12\nbatch = 12\nseed = 3\n\
+                    [[sweep.events]]\n[[sweep.events]]\nspeed_km_h = 40.0\n";
+        let file = super::super::spec::parse(text, "test.toml").unwrap();
+        let designs = super::super::designs(&file.spec);
+        let mut cpu = CpuBackend::new(Precision::F64);
+        let per_event: Vec<Vec<Evaluation>> = file
+            .models
+            .iter()
+            .map(|m| cpu.evaluate(m, &designs, &NoProgress).unwrap())
+            .collect();
+        let rows = super::super::batch_rows(&file, 0, &per_event, &RowSource::of(&cpu));
+        let table = super::super::layout().table(&rows).unwrap();
+        (file, table)
+    }
+
+    #[test]
+    fn the_summary_covers_every_criterion_whose_column_the_results_hold() {
+        let (file, table) = small_sweep();
+        let manifest = Manifest::of(&file, Precision::F64);
+        let (s, designs, _) = summarize(&manifest, &table, 1, Some(&file.models)).unwrap();
+        let with_column: Vec<CriterionId> = CriterionId::ALL
+            .into_iter()
+            .filter(|c| table.f64s(c.entry().column).is_some())
+            .collect();
+        assert_eq!(with_column, CriterionId::ALL, "the rows hold every column");
+        assert_eq!(s.criteria, with_column);
+        assert_eq!(s.ok, 12);
+        for c in CriterionId::ALL {
+            let label = match c.entry().source {
+                // Listed once, in its column's unit.
+                _ if c == COMPLIANCE => c.entry().column.to_string(),
+                Source::Kc => c.to_string(),
+                _ => format!("{c}_worst"),
+            };
+            assert!(
+                s.best.iter().any(|b| b.criterion == label),
+                "no best {label}"
+            );
+            for d in &designs {
+                assert!(d.criteria[c.index()].is_finite(), "{c} of {}", d.index);
+            }
+        }
+        let json = serde_json::to_value(&s).unwrap();
+        for d in json["non_dominated"].as_array().unwrap() {
+            for c in CriterionId::ALL {
+                assert!(d["by_criterion"][c.name()].is_f64(), "{c}");
+            }
+            let defaults = d["criteria"].as_array().unwrap();
+            assert_eq!(defaults.len(), CriterionId::defaults().len());
+            assert_eq!(defaults[R4.index()], d["by_criterion"]["r4"]);
+        }
+        // road_holding: each event's column over that event's static wheel load, the worst.
+        let (index, event) = (table.u64s("index").unwrap(), table.u64s("event").unwrap());
+        let std = table
+            .f64s(CriterionId::ROAD_HOLDING.entry().column)
+            .unwrap();
+        for d in &designs {
+            let worst = (0..table.rows())
+                .filter(|&r| index[r] == Some(d.index))
+                .map(|r| std[r].unwrap() / file.models[event[r].unwrap() as usize].tire.load)
+                .fold(f64::NEG_INFINITY, f64::max);
+            assert_eq!(d.criteria[CriterionId::ROAD_HOLDING.index()], worst);
+        }
+    }
+
+    #[test]
+    fn without_the_model_a_criterion_that_needs_it_is_left_out() {
+        let (file, table) = small_sweep();
+        let manifest = Manifest::of(&file, Precision::F64);
+        let (with, a, _) = summarize(&manifest, &table, 1, Some(&file.models)).unwrap();
+        let (without, b, _) = summarize(&manifest, &table, 1, None).unwrap();
+        let expected: Vec<CriterionId> = CriterionId::ALL
+            .into_iter()
+            .filter(|c| !c.needs_model())
+            .collect();
+        assert_eq!(without.criteria, expected);
+        assert!(!without.criteria.contains(&CriterionId::ROAD_HOLDING));
+        for (x, y) in a.iter().zip(&b) {
+            for &c in &expected {
+                assert_eq!(
+                    x.criteria[c.index()].to_bits(),
+                    y.criteria[c.index()].to_bits()
+                );
+            }
+            assert!(y.criteria[CriterionId::ROAD_HOLDING.index()].is_nan());
+        }
+        assert_eq!(with.best.len(), without.best.len() + 1);
+        assert_eq!(with.non_dominated.len(), without.non_dominated.len());
+    }
+
+    #[test]
+    fn a_missing_column_leaves_its_criterion_out_unless_it_is_a_default() {
+        let (file, mut table) = small_sweep();
+        let manifest = Manifest::of(&file, Precision::F64);
+        let comfort = CriterionId::COMFORT.entry().column;
+        table.columns.retain(|(name, _)| name != comfort);
+        let (s, _, _) = summarize(&manifest, &table, 1, Some(&file.models)).unwrap();
+        assert!(!s.criteria.contains(&CriterionId::COMFORT));
+        assert_eq!(s.criteria.len(), COUNT - 1);
+        let r3 = CriterionId::R3.entry().column;
+        table.columns.retain(|(name, _)| name != r3);
+        let err = summarize(&manifest, &table, 1, Some(&file.models)).unwrap_err();
+        assert_eq!(err.0, r3);
+    }
 
     #[test]
     fn spearman_of_monotone_and_reversed_data() {

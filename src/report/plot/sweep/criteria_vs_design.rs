@@ -5,7 +5,7 @@ use plotters::prelude::*;
 
 use super::super::DrawErr;
 use super::super::frame::{TICK_FONT, frame};
-use super::{CRITERIA, PanelAxes, Shown, Sweep, dots, panel_chart};
+use super::{PanelAxes, Shown, Sweep, dots, panel_chart};
 
 /// Each criterion (rows) against each varied stiffness (columns).
 pub(super) fn criteria_vs_design<DB: DrawingBackend>(
@@ -15,12 +15,13 @@ pub(super) fn criteria_vs_design<DB: DrawingBackend>(
     title: &str,
 ) -> Result<(), DrawErr> {
     let varied = s.varied();
-    let body = frame(root, title, &s.dot_legend(shown), &s.clamp_notes(&CRITERIA))?;
-    let cells = body.split_evenly((5, varied.len()));
-    for (row, &y) in CRITERIA.iter().enumerate() {
+    let criteria = s.drawn();
+    let body = frame(root, title, &s.dot_legend(shown), &s.clamp_notes(&criteria))?;
+    let cells = body.split_evenly((criteria.len(), varied.len()));
+    for (row, &y) in criteria.iter().enumerate() {
         for (col, &x) in varied.iter().enumerate() {
             // Only the outer panels carry the descriptions; the sizes stay shared.
-            let x_desc = (row == 4).then(|| x.label());
+            let x_desc = (row + 1 == criteria.len()).then(|| x.label());
             let y_desc = (col == 0).then(|| y.label());
             let mut chart = panel_chart(
                 &cells[row * varied.len() + col],

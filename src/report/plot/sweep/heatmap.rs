@@ -7,7 +7,7 @@ use plotters::prelude::*;
 use super::super::axis::{LOG_DECADES, Scale, Ticked, thousands};
 use super::super::frame::{LegendItem, TICK_FONT, frame};
 use super::super::{DrawErr, FONT};
-use super::{CRITERIA, Mark, PanelAxes, PlotPoint, Quantity, Sweep, panel_chart};
+use super::{Mark, PanelAxes, PlotPoint, Quantity, Sweep, panel_chart, panel_grid};
 
 /// The colour of a cell without a design.
 const GREY: RGBColor = RGBColor(200, 200, 200);
@@ -195,7 +195,7 @@ pub(super) fn heatmap<DB: DrawingBackend>(
     grid: &Grid,
     title: &str,
 ) -> Result<(), DrawErr> {
-    let mut quantities = CRITERIA.to_vec();
+    let mut quantities = s.drawn();
     quantities.push(Quantity::Compliance);
     let legend = [
         LegendItem::new(Mark::Square(GREY), "no design (diverged)"),
@@ -207,7 +207,7 @@ pub(super) fn heatmap<DB: DrawingBackend>(
     ));
     notes.extend(s.clamp_notes(&quantities));
     let body = frame(root, title, &legend, &notes)?;
-    let cells = body.split_evenly((2, 3));
+    let cells = body.split_evenly(panel_grid(quantities.len()));
     for (cell, &q) in cells.iter().zip(&quantities) {
         heat_panel(cell, s, grid, q)?;
     }

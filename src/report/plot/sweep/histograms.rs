@@ -6,7 +6,7 @@ use plotters::prelude::*;
 use super::super::axis::{Scale, thousands};
 use super::super::frame::{LegendItem, TICK_FONT, frame};
 use super::super::{BLUE, DrawErr, RED};
-use super::{CRITERIA, Mark, PanelAxes, Quantity, Sweep, panel_chart};
+use super::{Mark, PanelAxes, Quantity, Sweep, panel_chart, panel_grid};
 
 /// Bins of one histogram.
 const BINS: usize = 40;
@@ -25,17 +25,21 @@ pub(super) fn histograms<DB: DrawingBackend>(
         ),
         LegendItem::new(
             Mark::Square(RED),
-            format!("non-dominated over r1..r5 ({})", thousands(s.non_dominated)),
+            format!(
+                "non-dominated over {} ({})",
+                s.criteria_span(),
+                thousands(s.non_dominated)
+            ),
         ),
     ];
-    let mut quantities = CRITERIA.to_vec();
+    let mut quantities = s.drawn();
     quantities.push(Quantity::Compliance);
     let mut notes = s.clamp_notes(&quantities);
     notes.push(format!(
         "{BINS} bins, evenly spaced on each axis (in log10 of the value on a log axis)"
     ));
     let body = frame(root, title, &legend, &notes)?;
-    let cells = body.split_evenly((2, 3));
+    let cells = body.split_evenly(panel_grid(quantities.len()));
     for (cell, &q) in cells.iter().zip(&quantities) {
         histogram(cell, s, q)?;
     }

@@ -14,21 +14,23 @@ use std::path::{Path, PathBuf};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::axis::{Scale, Ticked, thousands};
+use super::axis::{Scale, Ticked, thousands, unit};
 use super::frame::{Axes, LegendItem, LegendLayout, LegendMark, LegendRows, mesh_chart, message};
 use super::{BLUE, DrawErr, Figure, PlotError, RED, render};
+use crate::model::criteria::{COUNT, Criteria, CriterionId};
 use heatmap::{Grid, ring};
 
 /// One evaluated design as the sweep figures see it (diverged designs are never passed).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PlotPoint {
-    /// r1, r2, r3, r4, r5: deg², deg², deg², (m/s²)², deg²; finite, >= 0 (may be 0 or tiny).
-    pub criteria: [f64; 5],
+    /// Every criterion of the registry, by [`CriterionId::index`], in its unit; those drawn
+    /// finite and >= 0 (may be 0 or tiny), the others may be NaN.
+    pub criteria: Criteria,
     /// Static longitudinal compliance, mm/kN (> 0).
     pub compliance_mm_per_kn: f64,
     /// k1..k5, kN/mm.
     pub design_kn_per_mm: [f64; 5],
-    /// Member of the non-dominated set over r1..r5.
+    /// Member of the non-dominated set over the criteria drawn.
     pub non_dominated: bool,
 }
 
@@ -37,6 +39,9 @@ pub struct PlotPoint {
 pub struct SweepFigures<'a> {
     /// Heads every figure, e.g. "sweeps/global.toml: 65,536 designs".
     pub title: &'a str,
+    /// The criteria drawn, in order (a sweep's: the defaults, r1..r5); the points'
+    /// `non_dominated` is over them.
+    pub criteria: &'a [CriterionId],
     pub points: &'a [PlotPoint],
     /// Which rods vary (0-based indices into k1..k5); the others are fixed.
     pub varied: &'a [usize],
@@ -72,6 +77,16 @@ pub fn write_sweep_figures(dir: &Path, fig: &SweepFigures) -> Result<Vec<PathBuf
         path: dir.to_path_buf(),
         message,
     };
+    if fig.criteria.is_empty() {
+        return Err(refuse("no criteria to draw".into()));
+    }
+    if let Some(i) = (1..fig.criteria.len()).find(|&i| fig.criteria[..i].contains(&fig.criteria[i]))
+    {
+        return Err(refuse(format!(
+            "criterion {} is listed twice among those drawn",
+            fig.criteria[i]
+        )));
+    }
     if let Some(&k) = fig.varied.iter().find(|&&k| k >= 5) {
         return Err(refuse(format!(
             "varied rod index {k} is out of range (k1..k5 are 0..=4)"
@@ -157,25 +172,16 @@ impl Kind {
 /// A quantity that a figure puts on an axis or a colour scale.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Quantity {
-    /// r1..r5 (0-based).
-    Criterion(usize),
+    Criterion(CriterionId),
     Compliance,
     /// k1..k5 (0-based).
     Stiffness(usize),
 }
 
-const CRITERIA: [Quantity; 5] = [
-    Quantity::Criterion(0),
-    Quantity::Criterion(1),
-    Quantity::Criterion(2),
-    Quantity::Criterion(3),
-    Quantity::Criterion(4),
-];
-
 impl Quantity {
     fn of(self, p: &PlotPoint) -> f64 {
         match self {
-            Quantity::Criterion(i) => p.criteria[i],
+            Quantity::Criterion(c) => p.criteria[c.index()],
             Quantity::Compliance => p.compliance_mm_per_kn,
             Quantity::Stiffness(i) => p.design_kn_per_mm[i],
         }
@@ -183,7 +189,7 @@ impl Quantity {
 
     fn name(self) -> String {
         match self {
-            Quantity::Criterion(i) => format!("r{}", i + 1),
+            Quantity::Criterion(c) => c.to_string(),
             Quantity::Compliance => "compliance".to_string(),
             Quantity::Stiffness(i) => format!("k{}", i + 1),
         }
@@ -192,12 +198,18 @@ impl Quantity {
     /// Axis label with units.
     fn label(self) -> String {
         match self {
-            Quantity::Criterion(3) => "r4 ((m/s²)²)".to_string(),
-            Quantity::Criterion(i) => format!("r{} (deg²)", i + 1),
+            Quantity::Criterion(c) => format!("{c} ({})", unit(c.entry().unit)),
             Quantity::Compliance => "longitudinal compliance (mm/kN)".to_string(),
             Quantity::Stiffness(i) => format!("k{} (kN/mm)", i + 1),
         }
     }
+}
+
+/// Rows and columns of a figure of `panels` panels of about the same width and height: two
+/// rows of three for six.
+fn panel_grid(panels: usize) -> (usize, usize) {
+    let rows = (1..).find(|&r| 3 * r * r >= 2 * panels).unwrap_or(1);
+    (rows, panels.div_ceil(rows).max(1))
 }
 
 /// The designs a figure draws as dots.
@@ -234,8 +246,8 @@ fn subsample(points: &[PlotPoint], budget: usize) -> Shown {
 /// The designs and everything fitted to them once, shared by all the figures.
 struct Sweep<'a> {
     fig: &'a SweepFigures<'a>,
-    /// Axes of r1..r5, fitted to all the designs.
-    criteria: [Scale; 5],
+    /// Axes of every criterion of the registry, fitted to all the designs.
+    criteria: [Scale; COUNT],
     compliance: Scale,
     /// Axes of k1..k5 (always log).
     stiffness: [Scale; 5],
@@ -253,7 +265,7 @@ impl<'a> Sweep<'a> {
             |q: Quantity, force_log| Scale::fit(points.iter().map(|p| q.of(p)), force_log, PAD);
         Sweep {
             fig,
-            criteria: CRITERIA.map(|q| fit(q, false)),
+            criteria: CriterionId::ALL.map(|c| fit(Quantity::Criterion(c), false)),
             compliance: fit(Quantity::Compliance, false),
             stiffness: [0, 1, 2, 3, 4].map(|i| fit(Quantity::Stiffness(i), true)),
             non_dominated: points.iter().filter(|p| p.non_dominated).count(),
@@ -263,7 +275,7 @@ impl<'a> Sweep<'a> {
 
     fn scale(&self, q: Quantity) -> &Scale {
         match q {
-            Quantity::Criterion(i) => &self.criteria[i],
+            Quantity::Criterion(c) => &self.criteria[c.index()],
             Quantity::Compliance => &self.compliance,
             Quantity::Stiffness(i) => &self.stiffness[i],
         }
@@ -300,7 +312,8 @@ impl<'a> Sweep<'a> {
             LegendItem::new(
                 Mark::Dot(RED),
                 format!(
-                    "non-dominated over r1..r5 ({}, all shown)",
+                    "non-dominated over {} ({}, all shown)",
+                    self.criteria_span(),
                     thousands(self.non_dominated)
                 ),
             ),
@@ -312,6 +325,25 @@ impl<'a> Sweep<'a> {
             .iter()
             .filter_map(|&q| self.scale(q).clamp_note(&q.name()))
             .collect()
+    }
+
+    /// The criteria drawn, as quantities.
+    fn drawn(&self) -> Vec<Quantity> {
+        self.fig
+            .criteria
+            .iter()
+            .map(|&c| Quantity::Criterion(c))
+            .collect()
+    }
+
+    /// `first..last` of the criteria drawn (`r1..r5`), or the one drawn.
+    fn criteria_span(&self) -> String {
+        let c = self.fig.criteria;
+        match c {
+            [] => String::new(),
+            [one] => one.to_string(),
+            [first, .., last] => format!("{first}..{last}"),
+        }
     }
 
     fn varied(&self) -> Vec<Quantity> {
@@ -342,8 +374,12 @@ impl Figure for Plot<'_> {
             (shown, title)
         };
         match kind {
+            Kind::ScatterMatrix if s.fig.criteria.len() < 2 => {
+                message(root, &s.title(kind, None), "one criterion drawn: no pairs")
+            }
             Kind::ScatterMatrix => {
-                let (shown, title) = dots(10);
+                let n = s.fig.criteria.len();
+                let (shown, title) = dots(n * (n - 1) / 2);
                 scatter_matrix::scatter_matrix(root, s, &shown, &title)
             }
             Kind::Histograms => histograms::histograms(root, s, &s.title(kind, None)),
@@ -355,7 +391,7 @@ impl Figure for Plot<'_> {
                 message(root, &s.title(kind, None), "no rod varies in this sweep")
             }
             Kind::CriteriaVsDesign => {
-                let (shown, title) = dots(5 * s.fig.varied.len());
+                let (shown, title) = dots(s.fig.criteria.len() * s.fig.varied.len());
                 criteria_vs_design::criteria_vs_design(root, s, &shown, &title)
             }
             Kind::Heatmap => match &s.grid {
@@ -472,8 +508,23 @@ mod tests {
     use super::super::testing::{PNG_SIGNATURE, Rng, TempDir, file_names};
     use super::*;
 
+    /// The default criteria r1..r5 drawn by a sweep.
+    fn defaults() -> Vec<CriterionId> {
+        CriterionId::defaults()
+    }
+
+    /// `values` of the default criteria as a registry vector, the others NaN.
+    fn of_defaults(values: [f64; 5]) -> Criteria {
+        let mut c = [f64::NAN; COUNT];
+        for (id, v) in defaults().into_iter().zip(values) {
+            c[id.index()] = v;
+        }
+        c
+    }
+
     /// A design with criteria that depend on the stiffnesses over several decades, like the
-    /// real ones, and a few exact zeros; `non_dominated` is set by [`mark_front`].
+    /// real ones, and a few exact zeros; `non_dominated` is set by [`mark_front`]. The added
+    /// criteria: comfort, road holding and compliance of the same stiffnesses.
     fn synthetic(k: [f64; 5], rng: &mut Rng) -> PlotPoint {
         let l = k.map(|k| (k / 1.4).ln());
         let noise = |rng: &mut Rng| rng.next() - 0.5;
@@ -488,9 +539,14 @@ mod tests {
         if rng.next() < 0.01 {
             criteria[0] = 0.0;
         }
+        let compliance = 1.0 / k[0] + 0.5 / k[2] + 0.3 / k[3] + 0.02 * rng.next();
+        let mut criteria = of_defaults(criteria);
+        criteria[CriterionId::COMFORT.index()] = 0.3 + 0.2 * (l[3] - l[1]).tanh().abs();
+        criteria[CriterionId::ROAD_HOLDING.index()] = 0.1 + 0.05 * (l[0] + l[4]).abs();
+        criteria[CriterionId::COMPLIANCE.index()] = compliance * 1e-6;
         PlotPoint {
             criteria,
-            compliance_mm_per_kn: 1.0 / k[0] + 0.5 / k[2] + 0.3 / k[3] + 0.02 * rng.next(),
+            compliance_mm_per_kn: compliance,
             design_kn_per_mm: k,
             non_dominated: false,
         }
@@ -501,8 +557,12 @@ mod tests {
     /// the good corners as that is.
     fn mark_front(points: &mut [PlotPoint]) {
         let score = |p: &PlotPoint| -> f64 {
-            p.criteria.iter().map(|c| c.max(1e-9).log10()).sum::<f64>()
-                + 4.0 * p.criteria[3].log10()
+            let r = |c: CriterionId| p.criteria[c.index()];
+            defaults()
+                .into_iter()
+                .map(|c| r(c).max(1e-9).log10())
+                .sum::<f64>()
+                + 4.0 * r(CriterionId::R4).log10()
         };
         let mut order: Vec<usize> = (0..points.len()).collect();
         order.sort_by(|&a, &b| score(&points[a]).total_cmp(&score(&points[b])));
@@ -565,6 +625,7 @@ mod tests {
         let dir = TempDir::new("sweep-plots", "random");
         let points = random_sweep(2000);
         let fig = SweepFigures {
+            criteria: &defaults(),
             title: "sweeps/synthetic.toml: 2,000 designs (2,000 ok), r4 worst of 3 events",
             points: &points,
             varied: &[0, 1, 2, 3, 4],
@@ -593,6 +654,7 @@ mod tests {
         let dir = TempDir::new("sweep-plots", "grid");
         let points = grid_sweep(40);
         let fig = SweepFigures {
+            criteria: &defaults(),
             title: "synthetic grid: k2 × k4",
             points: &points,
             varied: &[1, 3],
@@ -609,6 +671,66 @@ mod tests {
     }
 
     #[test]
+    fn the_figures_draw_any_criteria_of_the_registry() {
+        let dir = TempDir::new("sweep-plots", "added");
+        let points = grid_sweep(12);
+        let criteria = [
+            CriterionId::R4,
+            CriterionId::COMFORT,
+            CriterionId::ROAD_HOLDING,
+            CriterionId::COMPLIANCE,
+        ];
+        let fig = SweepFigures {
+            criteria: &criteria,
+            title: "synthetic grid, the added criteria",
+            points: &points,
+            varied: &[1, 3],
+            grid: Some([12, 12]),
+        };
+        let paths = write_sweep_figures(&dir.0, &fig).unwrap();
+        let expected: Vec<String> = FIGURE_NAMES
+            .iter()
+            .flat_map(|n| [format!("{n}.png"), format!("{n}.svg")])
+            .collect();
+        assert_eq!(file_names(&paths), expected);
+        check_files(&paths, "r4 ((m/s²)²)");
+        let svg = |name: &str| fs::read_to_string(dir.0.join(name)).unwrap();
+        for name in [
+            "scatter_matrix.svg",
+            "histograms.svg",
+            "criteria_vs_design.svg",
+            "heatmap.svg",
+        ] {
+            let text = svg(name);
+            for label in ["road_holding (-)", "compliance (m/N)", "r4 ((m/s²)²)"] {
+                assert!(text.contains(label), "{name}: no {label:?}");
+            }
+            assert!(!text.contains("r1 (deg²)"), "{name} draws r1");
+        }
+        assert!(svg("scatter_matrix.svg").contains("non-dominated over r4..compliance"));
+        // One criterion: no pairs for the scatter matrix, the other figures as usual.
+        let fig = SweepFigures {
+            criteria: &[CriterionId::COMFORT],
+            grid: None,
+            ..fig
+        };
+        write_sweep_figures(&dir.0, &fig).unwrap();
+        assert!(svg("scatter_matrix.svg").contains("no pairs"));
+        assert!(svg("histograms.svg").contains("comfort ((m/s²)²)"));
+    }
+
+    #[test]
+    fn six_panels_are_two_rows_of_three() {
+        assert_eq!(panel_grid(6), (2, 3));
+        assert_eq!(panel_grid(5), (2, 3));
+        assert_eq!(panel_grid(9), (3, 3));
+        for n in 1..=12 {
+            let (r, c) = panel_grid(n);
+            assert!(r * c >= n && r * c < n + c, "{n}: {r} x {c}");
+        }
+    }
+
+    #[test]
     fn bad_requests_are_refused_before_writing() {
         let dir = TempDir::new("sweep-plots", "refuse");
         let points = grid_sweep(4);
@@ -620,10 +742,26 @@ mod tests {
         ];
         for (varied, grid, expected) in cases {
             let fig = SweepFigures {
+                criteria: &defaults(),
                 title: "bad",
                 points: &points,
                 varied,
                 grid,
+            };
+            let err = write_sweep_figures(&dir.0.join("out"), &fig).unwrap_err();
+            assert!(err.to_string().contains(expected), "{err}");
+        }
+        let twice = [CriterionId::R1, CriterionId::R4, CriterionId::R1];
+        for (criteria, expected) in [
+            (&[][..], "no criteria to draw"),
+            (&twice[..], "criterion r1 is listed twice"),
+        ] {
+            let fig = SweepFigures {
+                criteria,
+                title: "bad",
+                points: &points,
+                varied: &[1, 3],
+                grid: None,
             };
             let err = write_sweep_figures(&dir.0.join("out"), &fig).unwrap_err();
             assert!(err.to_string().contains(expected), "{err}");
@@ -636,6 +774,7 @@ mod tests {
         let dir = TempDir::new("sweep-plots", "empty");
         for grid in [None, Some([8, 8])] {
             let fig = SweepFigures {
+                criteria: &defaults(),
                 title: "empty sweep",
                 points: &[],
                 varied: &[0, 2],
@@ -651,7 +790,7 @@ mod tests {
     fn odd_input_is_drawn_without_panicking() {
         let dir = TempDir::new("sweep-plots", "odd");
         let mut points = grid_sweep(6);
-        points[0].criteria = [f64::NAN, f64::INFINITY, -1.0, f64::NEG_INFINITY, 0.0];
+        points[0].criteria = of_defaults([f64::NAN, f64::INFINITY, -1.0, f64::NEG_INFINITY, 0.0]);
         points[1].compliance_mm_per_kn = f64::NAN;
         points[2].design_kn_per_mm[1] = f64::INFINITY;
         for (varied, grid) in [
@@ -661,6 +800,7 @@ mod tests {
         ] {
             for n in [1, 2, points.len()] {
                 let fig = SweepFigures {
+                    criteria: &defaults(),
                     title: "odd",
                     points: &points[..n],
                     varied,

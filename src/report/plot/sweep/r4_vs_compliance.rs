@@ -6,6 +6,7 @@ use plotters::prelude::*;
 use super::super::DrawErr;
 use super::super::frame::frame;
 use super::{PanelAxes, Quantity, Shown, Sweep, dots, panel_chart};
+use crate::model::criteria::CriterionId;
 
 /// The bump criterion against the static longitudinal compliance, one large panel.
 pub(super) fn r4_vs_compliance<DB: DrawingBackend>(
@@ -14,7 +15,7 @@ pub(super) fn r4_vs_compliance<DB: DrawingBackend>(
     shown: &Shown,
     title: &str,
 ) -> Result<(), DrawErr> {
-    let (x, y) = (Quantity::Compliance, Quantity::Criterion(3));
+    let (x, y) = (Quantity::Compliance, Quantity::Criterion(CriterionId::R4));
     let body = frame(root, title, &s.dot_legend(shown), &s.clamp_notes(&[x, y]))?;
     let (x_desc, y_desc) = (x.label(), y.label());
     let area = body.margin(6, 6, 10, 16);

@@ -5,23 +5,26 @@ use plotters::prelude::*;
 
 use super::super::DrawErr;
 use super::super::frame::{TICK_FONT, frame};
-use super::{CRITERIA, PanelAxes, Shown, Sweep, dots, panel_chart};
+use super::{PanelAxes, Shown, Sweep, dots, panel_chart};
 
-/// r(i+1) against r(j+1) for every pair, as a lower triangle: rows r2..r5, columns r1..r4.
+/// Each criterion drawn against each before it, as a lower triangle (for r1..r5: rows
+/// r2..r5, columns r1..r4); at least two criteria.
 pub(super) fn scatter_matrix<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     s: &Sweep,
     shown: &Shown,
     title: &str,
 ) -> Result<(), DrawErr> {
-    let body = frame(root, title, &s.dot_legend(shown), &s.clamp_notes(&CRITERIA))?;
-    let cells = body.split_evenly((4, 4));
-    for row in 0..4 {
+    let criteria = s.drawn();
+    let n = criteria.len() - 1;
+    let body = frame(root, title, &s.dot_legend(shown), &s.clamp_notes(&criteria))?;
+    let cells = body.split_evenly((n, n));
+    for row in 0..n {
         for col in 0..=row {
-            let (x, y) = (CRITERIA[col], CRITERIA[row + 1]);
+            let (x, y) = (criteria[col], criteria[row + 1]);
             let (x_desc, y_desc) = (x.label(), y.label());
             let mut chart = panel_chart(
-                &cells[row * 4 + col],
+                &cells[row * n + col],
                 &PanelAxes {
                     x: s.scale(x),
                     y: s.scale(y),
