@@ -72,6 +72,8 @@ pub enum ModelError {
     BadInertia,
     #[error("element {0} has zero length")]
     ZeroLength(usize),
+    #[error("[event] road: {0}")]
+    Road(#[from] road::RoadError),
     #[error(transparent)]
     NotFinite(#[from] modes::NotFinite),
     #[error(
@@ -150,6 +152,8 @@ impl Model {
             };
         }
 
+        road::Road::of_event(&params.event)?
+            .check(params.tire.ray_half_angle, params.tire.unloaded_radius)?;
         let mass = mass_properties(&params)?;
         let load = (mass.body + mass.carrier) * v.gravity;
         let tire = tire::calibrate(&params.tire, load)?;

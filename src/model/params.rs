@@ -153,6 +153,60 @@ pub struct Bushings {
     pub loss_factor: f64,
 }
 
+/// The kinds of road of MODEL.md 4.7, lengths in m. The triangle's height and base are the
+/// event's `bump_height` and `bump_base` (the paper's bump).
+#[derive(Clone, Debug, PartialEq, Default)]
+pub enum RoadKind {
+    /// The paper's isosceles triangle: (0, 0), (b/2, h), (b, 0).
+    #[default]
+    Triangle,
+    /// A speed table: (0, 0), (a, h), (a + c, h), (2a + c, 0).
+    Trapezoid { height: f64, ramp: f64, top: f64 },
+    /// A step taken on a slope: (0, 0), (a, h), the road flat at h after it (h < 0: down).
+    Ramp { rise: f64, length: f64 },
+    /// (0, 0), (a, -d), (a + c, -d), (2a + c, 0).
+    Pothole { depth: f64, ramp: f64, floor: f64 },
+    /// The vertices as given, the first at (0, 0); the road stays at the last one's height.
+    Profile { points: Vec<[f64; 2]> },
+}
+
+impl RoadKind {
+    /// The kind's name in files.
+    pub fn name(&self) -> &'static str {
+        match self {
+            RoadKind::Triangle => "triangle",
+            RoadKind::Trapezoid { .. } => "trapezoid",
+            RoadKind::Ramp { .. } => "ramp",
+            RoadKind::Pothole { .. } => "pothole",
+            RoadKind::Profile { .. } => "profile",
+        }
+    }
+
+    /// The profile's vertices (s, z), m; `triangle` is the triangle's (height, base).
+    pub fn vertices(&self, triangle: [f64; 2]) -> Vec<[f64; 2]> {
+        match *self {
+            RoadKind::Triangle => {
+                let [h, b] = triangle;
+                vec![[0.0, 0.0], [0.5 * b, h], [b, 0.0]]
+            }
+            RoadKind::Trapezoid { height, ramp, top } => vec![
+                [0.0, 0.0],
+                [ramp, height],
+                [ramp + top, height],
+                [2.0 * ramp + top, 0.0],
+            ],
+            RoadKind::Ramp { rise, length } => vec![[0.0, 0.0], [length, rise]],
+            RoadKind::Pothole { depth, ramp, floor } => vec![
+                [0.0, 0.0],
+                [ramp, -depth],
+                [ramp + floor, -depth],
+                [2.0 * ramp + floor, 0.0],
+            ],
+            RoadKind::Profile { ref points } => points.clone(),
+        }
+    }
+}
+
 /// The road test: a triangular bump crossed at constant speed (MODEL.md section 4.7).
 #[derive(Clone, Debug, PartialEq)]
 pub struct BumpEvent {
@@ -167,6 +221,9 @@ pub struct BumpEvent {
     pub fillet_radius: f64,
     /// Distance of the bump's start ahead of the hub at t = 0, m. Default 0.5.
     pub lead: f64,
+    /// The road's kind (MODEL.md 4.7); default the paper's triangle of `bump_height` and
+    /// `bump_base`.
+    pub road: RoadKind,
     /// Fixed RK4 step dt, s. Default 1e-4.
     pub step: f64,
     /// Number of steps; the event lasts steps * dt. Default 10,000 (1 s).
@@ -312,6 +369,7 @@ impl Default for BumpEvent {
             bump_base: 0.20,
             fillet_radius: 10.0 * MM,
             lead: 0.5,
+            road: RoadKind::Triangle,
             step: 1e-4,
             steps: 10_000,
         }

@@ -3,7 +3,11 @@
 //! normal there; and the band of rays that can meet it at all. The paper's triangle is one
 //! constructor ([`Road::bump`]); the tire asks the road and knows no triangle.
 
-use super::params::BumpEvent;
+mod profile;
+
+pub use profile::RoadError;
+
+use super::params::{BumpEvent, RoadKind};
 use super::real::Real;
 use super::simd::{Mask, Simd};
 
@@ -114,9 +118,23 @@ impl Road {
         }
     }
 
-    /// The road of an event: today always the paper's triangle.
-    pub fn of_event(ev: &BumpEvent) -> Self {
-        Self::bump(ev.bump_height, ev.bump_base, ev.fillet_radius)
+    /// The road of an event: the paper's triangle by [`Road::bump`] (its numbers as they
+    /// always were), every other kind by [`Road::profile`], its level after the last vertex
+    /// running on past where the event ends (the road's travel v T, and a metre).
+    pub fn of_event(ev: &BumpEvent) -> Result<Self, RoadError> {
+        match &ev.road {
+            RoadKind::Triangle => {
+                let road = Self::bump(ev.bump_height, ev.bump_base, ev.fillet_radius);
+                // The bump's own rules of the general profile: its fillets' room.
+                Self::profile(&road.vertices, ev.fillet_radius, 0.0)?;
+                Ok(road)
+            }
+            kind => Self::profile(
+                &kind.vertices([ev.bump_height, ev.bump_base]),
+                ev.fillet_radius,
+                ev.speed * ev.duration() + 1.0,
+            ),
+        }
     }
 
     /// The x-range where the road leaves the flat, m.
@@ -149,7 +167,11 @@ impl Road {
                 return s.slope * (x - s.anchor[0]) + s.anchor[1];
             }
         }
-        0.0
+        // Flat at 0 before the profile, at the last vertex's height after it.
+        match self.vertices.last() {
+            Some(v) if x > v[0] => v[1],
+            _ => 0.0,
+        }
     }
 
     /// The highest point of the road, m: a crest's arc top or a segment's end.
@@ -243,7 +265,8 @@ impl<T: Real> RoadT<T> {
     /// The road of an event for a tire whose rays span +-`half_angle` and reach `reach` m
     /// ahead and behind.
     pub fn new(ev: &BumpEvent, half_angle: f64, reach: f64) -> Self {
-        Self::of_road(&Road::of_event(ev), ev.speed, half_angle, reach)
+        let road = Road::of_event(ev).expect("a model's road passed Road::of_event (Model::new)");
+        Self::of_road(&road, ev.speed, half_angle, reach)
     }
 
     /// `road` crossed at `speed`, for the tire of [`RoadT::new`].
@@ -465,7 +488,7 @@ mod tests {
     fn rounded_bump_has_the_dimensions_of_model_md() {
         // MODEL.md 4.7: the apex stands 48.8 mm high; each foot's arc spans 4.5 mm of road,
         // from 2.4 mm before the corner; the apex's arc spans 8.9 mm.
-        let g = Road::of_event(&BumpEvent::default());
+        let g = Road::of_event(&BumpEvent::default()).unwrap();
         let top = g.top();
         assert!((top * 1e3 - 48.8).abs() < 0.05, "top {} mm", top * 1e3);
         let [foot, apex, end] = [g.arcs[0], g.arcs[1], g.arcs[2]];

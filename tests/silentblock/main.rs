@@ -11,4 +11,5 @@ mod lanes;
 mod optimize;
 mod physics;
 mod results_dir;
+mod roads;
 mod sweep;

@@ -129,8 +129,8 @@ impl GpuBackend {
         let params = GpuParams::new(model, &basis).ok_or_else(|| {
             let road = Road::of_event(&model.params.event);
             GpuError::RoadTooLarge {
-                segments: road.segments.len(),
-                arcs: road.arcs.len(),
+                segments: road.as_ref().map_or(0, |r| r.segments.len()),
+                arcs: road.as_ref().map_or(0, |r| r.arcs.len()),
             }
         })?;
         self.ctx

@@ -10,6 +10,7 @@ use super::layout::{GpuChunk, GpuStep, WORKGROUP_SIZE};
 use super::{GpuError, GpuOptions};
 use crate::backend::Progress;
 use crate::model::Model;
+use crate::model::road::Road;
 
 /// Loop iterations llvmpipe (lavapipe) lets one invocation run per dispatch: its loop limiter
 /// counts every iteration of every loop in a shader invocation against one budget of 65535
@@ -20,11 +21,13 @@ const SOFTWARE_LOOP_BUDGET: u32 = 65_535;
 /// Most steps one submission may hold on a software adapter: the loop iterations of one step
 /// must fit the budget, with a margin of 2. Per right-hand side (four a step): the flat-road
 /// walk (at most every ray of one side and the centre), the `once` loop of the bump and its
-/// band (at most every ray), and the element loop; per sample the divergence check's element
-/// loop and the statistics loop.
-pub fn software_steps_limit(ray_count: usize) -> u32 {
+/// band (at most every ray, each looping over the road's `pieces`, its segments and arcs),
+/// and the element loop; per sample the divergence check's element loop and the statistics
+/// loop. Without the road's pieces in the count, a road of 4 segments and 5 arcs lost 135 of
+/// 10,001 samples on lavapipe (caught as [`GpuError::Incomplete`]).
+pub fn software_steps_limit(ray_count: usize, pieces: usize) -> u32 {
     let rays = ray_count as u32;
-    let per_rhs = (rays / 2 + 1) + 1 + rays + 6;
+    let per_rhs = (rays / 2 + 1) + 1 + rays * (1 + pieces as u32) + 6;
     let per_step = 4 * per_rhs + 6 + 5 + 1;
     (SOFTWARE_LOOP_BUDGET / per_step / 2).max(1)
 }
@@ -84,7 +87,8 @@ impl Scheduler {
         let event = &model.params.event;
         let samples = event.steps + 1;
         let cap = if ctx.is_software() && !options.ignore_software_limit {
-            software_steps_limit(model.params.tire.ray_count)
+            let pieces = Road::of_event(event).map_or(0, |r| r.segments.len() + r.arcs.len());
+            software_steps_limit(model.params.tire.ray_count, pieces)
         } else {
             MAX_STEPS_PER_SUBMIT
         };

@@ -168,7 +168,7 @@ mod tests {
         let ev = &m.params.event;
         let h0 = m.tire.h0;
         let (half, base) = (0.5 * ev.bump_base, ev.bump_base);
-        let g = Road::of_event(ev);
+        let g = Road::of_event(ev).unwrap();
         let mut seen = 0;
         // Hub positions over the bump's approach, flanks and apex; every ray.
         for px in [
@@ -238,7 +238,7 @@ mod tests {
         // the bump, against every ray's contact walked in full, across the bump's approach,
         // passage and departure.
         let (m, t, r) = paper();
-        let top = Road::of_event(&m.params.event).top();
+        let top = Road::of_event(&m.params.event).unwrap().top();
         let general = |z: f64, vz: f64, vx: f64, px: f64| {
             let w = t.contact_half_width(z, top);
             t.hub_force(w, false, |j| t.ray_contact(&r, j, [0.0, z], [vx, vz], px))

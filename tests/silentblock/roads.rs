@@ -1,0 +1,236 @@
+//! The checks of MODEL.md section 6 on the roads of 1.2 (pothole, ramp, and the other kinds),
+//! with its tolerances: at C0, dt = 1e-4 s, lead 0.5 m, 60 km/h, 10 mm fillets.
+
+use silentblock::model::dynamics::{Candidate, ModelT};
+use silentblock::model::event::{simulate, simulate_traced};
+use silentblock::model::params::RoadKind;
+use silentblock::model::{Design, Model, ModelError, Params};
+use silentblock::report::trace::read_trace_csv;
+
+use crate::physics::ok;
+
+fn pothole() -> RoadKind {
+    RoadKind::Pothole {
+        depth: 0.03,
+        ramp: 0.06,
+        floor: 0.28,
+    }
+}
+
+fn ramp_up() -> RoadKind {
+    RoadKind::Ramp {
+        rise: 0.04,
+        length: 0.08,
+    }
+}
+
+fn model(road: RoadKind, step: f64) -> Model {
+    let mut p = Params::default();
+    p.event.road = road;
+    p.event.steps = (1.0 / step).round() as u32;
+    p.event.step = step;
+    Model::new(p).unwrap()
+}
+
+/// The event at C0 in f64.
+fn run(m: &Model) -> silentblock::model::Outcome {
+    simulate(&ModelT::<f64>::new(m), &Candidate::new(m, &c0(m)))
+}
+
+fn c0(m: &Model) -> Design {
+    Design::baseline(&m.params.design)
+}
+
+#[test]
+fn the_pothole_at_c0_matches_the_independent_implementation() {
+    let m = model(pothole(), 1e-4);
+    let o = run(&m);
+    let o = ok(&o);
+    // MODEL.md 1.2: r4 = 0.59585, Fz from 0 (the wheel leaves the road) to 11.68 kN, module
+    // extension -20.76 .. 21.51 mm.
+    assert!((o.r4 / 0.59585 - 1.0).abs() < 1e-4, "r4 = {}", o.r4);
+    assert!(o.tire_fz_min.abs() < 1e-6, "Fz min = {}", o.tire_fz_min);
+    assert!(
+        (o.tire_fz_max - 11680.0).abs() < 5.0,
+        "Fz max = {}",
+        o.tire_fz_max
+    );
+    assert!(
+        (o.module_ext_min * 1e3 + 20.76).abs() < 0.01,
+        "ext min = {}",
+        o.module_ext_min
+    );
+    assert!(
+        (o.module_ext_max * 1e3 - 21.51).abs() < 0.01,
+        "ext max = {}",
+        o.module_ext_max
+    );
+}
+
+#[test]
+fn the_pothole_trace_matches_the_golden_time_history() {
+    // A copy of shared/golden/c0_pothole_trace.csv (MODEL.md 1.2).
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/golden/c0_pothole_trace.csv"
+    );
+    let golden = read_trace_csv(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let m = model(pothole(), 1e-4);
+    let (_, tr) = simulate_traced(&m, &c0(&m), 10);
+    assert_eq!(golden.len(), tr.t.len());
+    let (mut ax, mut ext, mut fz) = (0f64, 0f64, 0f64);
+    for (i, g) in golden.iter().enumerate() {
+        assert!((g[0] - tr.t[i]).abs() < 1e-9);
+        ax = ax.max((g[1] - tr.a_x[i]).abs());
+        ext = ext.max((g[2] - tr.module_ext[i]).abs());
+        fz = fz.max((g[3] - tr.tire_fz[i]).abs());
+    }
+    eprintln!("pothole trace: max |a_x - golden| {ax:e} m/s^2, ext {ext:e} m, Fz {fz:e} N");
+    assert!(ax < 1e-4, "max |a_x - golden| = {ax:e} m/s^2");
+    assert!(ext < 1e-7, "max |ext - golden| = {ext:e} m");
+    assert!(fz < 1e-1, "max |Fz - golden| = {fz:e} N");
+}
+
+#[test]
+fn the_ramp_up_at_c0_matches_the_independent_implementation() {
+    let m = model(ramp_up(), 1e-4);
+    let o = run(&m);
+    let o = ok(&o);
+    // MODEL.md 1.2: r4 = 1.27976, Fz from 457.1 N, module extension down to -59.16 mm (the
+    // jounce bumper engages).
+    assert!((o.r4 / 1.27976 - 1.0).abs() < 1e-4, "r4 = {}", o.r4);
+    assert!(
+        (o.tire_fz_min - 457.1).abs() < 0.5,
+        "Fz min = {}",
+        o.tire_fz_min
+    );
+    assert!(
+        (o.module_ext_min * 1e3 + 59.16).abs() < 0.01,
+        "ext min = {}",
+        o.module_ext_min
+    );
+    assert!(o.bumper_engaged);
+}
+
+#[test]
+fn halving_dt_changes_r4_by_less_than_1e_minus_4_on_every_kind() {
+    let kinds = [
+        pothole(),
+        ramp_up(),
+        RoadKind::Ramp {
+            rise: -0.04,
+            length: 0.08,
+        },
+        RoadKind::Trapezoid {
+            height: 0.05,
+            ramp: 0.1,
+            top: 0.3,
+        },
+        RoadKind::Profile {
+            points: vec![[0.0, 0.0], [0.1, 0.02], [0.2, 0.0], [0.3, 0.03], [0.4, 0.0]],
+        },
+    ];
+    for kind in kinds {
+        let r4 = |step: f64| {
+            let m = model(kind.clone(), step);
+            ok(&run(&m)).r4
+        };
+        let (a, b) = (r4(1e-4), r4(5e-5));
+        let change = (a / b - 1.0).abs();
+        eprintln!(
+            "{}: r4 {a} at 1e-4 s, {b} at 5e-5 s: {change:.1e}",
+            kind.name()
+        );
+        assert!(change < 1e-4, "{kind:?}: r4 {a} vs {b}");
+    }
+}
+
+#[test]
+fn a_profile_past_the_slope_rule_is_refused_naming_its_segment() {
+    let mut p = Params::default();
+    p.event.road = RoadKind::Pothole {
+        depth: 0.05,
+        ramp: 0.02,
+        floor: 0.3,
+    };
+    let e = Model::new(p).unwrap_err();
+    assert!(matches!(e, ModelError::Road(_)), "{e}");
+    let text = e.to_string();
+    assert!(
+        text.contains("segment 1") && text.contains("-2.5000"),
+        "{text}"
+    );
+}
+
+/// The roads other than the paper's triangle, each once.
+fn every_other_kind() -> Vec<RoadKind> {
+    vec![
+        pothole(),
+        ramp_up(),
+        RoadKind::Ramp {
+            rise: -0.04,
+            length: 0.08,
+        },
+        RoadKind::Trapezoid {
+            height: 0.05,
+            ramp: 0.1,
+            top: 0.3,
+        },
+        RoadKind::Profile {
+            points: vec![[0.0, 0.0], [0.1, 0.02], [0.2, 0.0], [0.3, 0.03], [0.4, 0.0]],
+        },
+    ]
+}
+
+#[test]
+fn the_lanes_and_the_kernel_run_every_road_as_the_reference_does() {
+    use silentblock::backend::vector::VectorBackend;
+    use silentblock::backend::{Backend, CpuBackend, NoProgress, Precision};
+    use silentblock::run::row::{ResultRow, Source};
+    use silentblock::run::verify::agreement;
+    use silentblock::search::sample::uniform_log;
+
+    let mut gpu =
+        crate::common::gpu("the_lanes_and_the_kernel_run_every_road_as_the_reference_does");
+    for kind in every_other_kind() {
+        let m = model(kind.clone(), 1e-4);
+        let designs = uniform_log(&m.params.design, 24, 5);
+        let reference = CpuBackend::new(Precision::F64)
+            .evaluate(&m, &designs, &NoProgress)
+            .unwrap();
+        let lanes = VectorBackend::new(Precision::F64)
+            .evaluate(&m, &designs, &NoProgress)
+            .unwrap();
+        for (i, (a, b)) in lanes.iter().zip(&reference).enumerate() {
+            assert_eq!(
+                format!("{:?}", a.dynamic),
+                format!("{:?}", b.dynamic),
+                "{} design {i}: the f64 lanes are the reference's, bit for bit",
+                kind.name()
+            );
+        }
+        let Some(g) = gpu.as_mut() else {
+            continue;
+        };
+        let got = g.evaluate(&m, &designs, &NoProgress).unwrap();
+        let rows = |e: &[silentblock::backend::Evaluation], precision| {
+            let source = Source {
+                backend: String::new(),
+                precision,
+            };
+            ResultRow::batch(e, &m.params.design, &source)
+        };
+        let a = agreement(
+            &rows(&got, Precision::F32),
+            &rows(&reference, Precision::F64),
+        );
+        eprintln!(
+            "{}: GPU against the reference, r4 max rel err {:.2e} over {} designs",
+            kind.name(),
+            a.r4_max_rel_err,
+            a.compared
+        );
+        assert_eq!(a.compared + a.diverged, designs.len(), "{}", kind.name());
+        assert!(a.passes(), "{}: {:?}", kind.name(), a.failures);
+    }
+}
