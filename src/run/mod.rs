@@ -10,7 +10,6 @@ pub mod row;
 pub mod sealed;
 pub mod store;
 pub mod sweep;
-pub(crate) mod table;
 pub mod verify;
 
 use std::time::Instant;

@@ -11,7 +11,9 @@
 //! and the place it fills, and parsing (`parse`), checking (`rules`), error locations and
 //! writing (`write`) are derived from it. Sections: `[vehicle]`, `[module]`, `[tire]`,
 //! `[bushings]`, `[event]`, `[kc]`, `[design]`, `[objectives]`. `Params::limits` (the divergence
-//! guards) is not part of the format and always keeps its default.
+//! guards) is not part of the format and always keeps its default. The extension tables
+//! (`[sweep]`, `[optimize]`) are read by their own modules from field tables of the same kind
+//! (`table`), over drafts of their own.
 //!
 //! Errors name the file, and where the text allows it the line, column and field, e.g.
 //! `sweeps/x.toml:12:1: unknown field `coil_rat_n_per_mm` in [module], expected one of ...`.
@@ -23,6 +25,7 @@ mod error;
 mod fields;
 mod parse;
 mod rules;
+pub(crate) mod table;
 mod units;
 mod write;
 
@@ -32,8 +35,10 @@ mod tests;
 use std::path::Path;
 
 pub use error::{ScenarioError, Violation};
-/// TOML value helpers shared with the readers of extension tables (`[sweep]`).
-pub(crate) use parse::{describe, number, tree};
+/// The TOML tree of a file, for the readers of extension tables (`[sweep]`).
+pub(crate) use parse::tree;
+/// The user units, which the fields of extension tables carry too.
+pub(crate) use units::Unit;
 
 use crate::model::objectives::Objectives;
 use crate::model::params::Params;

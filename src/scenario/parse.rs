@@ -9,6 +9,7 @@ use super::Scenario;
 use super::error::{ScenarioError, Violation, section_list};
 use super::fields::{self, Draft, Field, Key, Kind, Section};
 use super::rules::{self, Finding};
+use super::table;
 
 /// Parses `text` (the file `origin`) into a scenario; the top-level tables named in
 /// `extensions` are left to the caller (a sweep file's `[sweep]`).
@@ -121,7 +122,7 @@ impl Reader<'_> {
     }
 
     fn root(&mut self, root: &DeTable<'_>) -> Result<(), ScenarioError> {
-        for (key, value) in in_file_order(root) {
+        for (key, value) in table::entries(root) {
             let name = key.get_ref().as_ref();
             if self.extensions.contains(&name) {
                 continue;
@@ -164,7 +165,7 @@ impl Reader<'_> {
         prefix: &str,
         table: &DeTable<'_>,
     ) -> Result<(), ScenarioError> {
-        for (key, value) in in_file_order(table) {
+        for (key, value) in table::entries(table) {
             let name = key.get_ref().as_ref();
             let dotted = if prefix.is_empty() {
                 name.to_string()
@@ -318,19 +319,6 @@ fn is_below(key: &str, head: &str) -> bool {
         .is_some_and(|rest| rest.starts_with('.'))
 }
 
-/// The entries of a table in the order of the text (the tree holds them sorted by name), so
-/// that the first error of a file is the one reported.
-fn in_file_order<'t, 'i>(
-    table: &'t DeTable<'i>,
-) -> Vec<(
-    &'t Spanned<std::borrow::Cow<'i, str>>,
-    &'t Spanned<DeValue<'i>>,
-)> {
-    let mut entries: Vec<_> = table.iter().collect();
-    entries.sort_by_key(|(k, _)| k.span().start);
-    entries
-}
-
 /// `expected one of `a1_mm`, `a2_mm`, ...`: the names the table at `prefix` has.
 fn expected(section: &Section, prefix: &str) -> String {
     let mut names: Vec<&str> = Vec::new();
@@ -346,10 +334,9 @@ fn expected(section: &Section, prefix: &str) -> String {
             names.push(name);
         }
     }
-    let list: Vec<String> = names.iter().map(|n| format!("`{n}`")).collect();
-    match list.as_slice() {
-        [one] => format!("expected {one}"),
-        _ => format!("expected one of {}", list.join(", ")),
+    match names.as_slice() {
+        [one] => format!("expected `{one}`"),
+        _ => table::expected_one_of(&names),
     }
 }
 

@@ -19,47 +19,125 @@
 use serde::{Deserialize, Serialize};
 use toml::de::DeTable;
 
+use super::{MAX_BUDGET, MAX_INSTANCES};
 use crate::model::objectives::CriterionId;
-use crate::run::table::{self, Reader};
-use crate::scenario::{self, Scenario, ScenarioError};
+use crate::scenario::table::{self, Field, MAX_WHOLE, Reader, Value, field, whole};
+use crate::scenario::{self, Scenario, ScenarioError, Unit};
 
 /// The table's name.
 pub const TABLE: &str = "optimize";
 
 /// The keys of `[optimize]`, with what each holds.
-pub const KEYS: &[(&str, &str)] = &[
-    ("method", "\"cmaes\" (default), \"nsga2\" or \"goal\""),
-    (
-        "methods",
-        "several methods compared on one budget, e.g. [\"goal\", \"cmaes\", \"nsga2\"]",
-    ),
-    (
-        "budget",
-        "evaluations per method, a cap (whole number in 1..=2^40); default 1500 per instance",
-    ),
-    (
-        "seed",
-        "seed of every random draw (whole number in 0..=2^63 - 1); default 1",
-    ),
-    (
-        "instances",
-        "independent instances per batch (0..=4096); 0 (default) picks by backend",
-    ),
-    ("population", "NSGA-II population per instance; default 100"),
-    (
-        "objectives",
-        "NSGA-II objectives: criteria by name, as in [objectives] criteria; default [objectives]",
-    ),
-    ("constraints", "NSGA-II constraints: \"kc_in_range\""),
-    (
-        "starts",
-        "goal: SLSQP starts side by side; default 8 on the CPU, 64 on a GPU",
-    ),
-    (
-        "fd_step",
-        "goal: forward-difference step in the unit variable u; default 1e-3",
-    ),
+pub fn keys() -> Vec<(&'static str, &'static str)> {
+    table::keys(FIELDS)
+}
+
+use Unit::One;
+
+/// The fields of `[optimize]`, in file order (the scenario's table machinery,
+/// `scenario::table`): a new key is one line here.
+#[rustfmt::skip]
+const FIELDS: &[Field<Draft>] = &[
+    field("method", One, "\"cmaes\" (default), \"nsga2\" or \"goal\"", |v, d| read_methods(v, d, "method")),
+    field("methods", One, "several methods compared on one budget, e.g. [\"goal\", \"cmaes\", \"nsga2\"]", |v, d| read_methods(v, d, "methods")),
+    whole("budget", 1..=MAX_BUDGET, "evaluations per method, a cap (whole number in 1..=2^40); default 1500 per instance", |d, n| d.spec.budget = Some(n)),
+    whole("seed", 0..=MAX_WHOLE, "seed of every random draw (whole number in 0..=2^63 - 1); default 1", |d, n| d.spec.seed = n),
+    whole("instances", 0..=MAX_INSTANCES, "independent instances per batch (0..=4096); 0 (default) picks by backend", |d, n| d.spec.instances = n as usize),
+    field("population", One, "NSGA-II population per instance; default 100", read_population),
+    field("objectives", One, "NSGA-II objectives: criteria by name, as in [objectives] criteria; default [objectives]", read_objectives),
+    field("constraints", One, "NSGA-II constraints: \"kc_in_range\"", read_constraints),
+    whole("starts", 1..=MAX_INSTANCES, "goal: SLSQP starts side by side; default 8 on the CPU, 64 on a GPU", |d, n| d.spec.starts = Some(n as usize)),
+    field("fd_step", One, "goal: forward-difference step in the unit variable u; default 1e-3", read_fd_step),
 ];
+
+/// `[optimize]` as its fields fill it.
+struct Draft {
+    spec: OptimizeSpec,
+    /// Which of `method` and `methods` the file sets.
+    method_set: Option<&'static str>,
+}
+
+/// `method` (one name) or `methods` (a list of names), whichever `key` is.
+fn read_methods(v: &Value<'_>, d: &mut Draft, key: &'static str) -> Result<(), ScenarioError> {
+    let words: Vec<(usize, &str)> = if key == "method" {
+        vec![(v.pos(), v.word()?)]
+    } else {
+        v.items()?
+            .iter()
+            .map(|item| item.word().map(|w| (item.pos(), w)))
+            .collect::<Result<_, _>>()?
+    };
+    if let Some(other) = d.method_set.replace(key) {
+        return Err(v.invalid(
+            "(set)".into(),
+            format!("give either `method` or `methods`, not both (`{other}` is set)"),
+        ));
+    }
+    let mut methods = Vec::new();
+    for (p, w) in words {
+        let rule = match Method::from_name(w) {
+            None => "must be \"cmaes\", \"nsga2\" or \"goal\"",
+            Some(m) if methods.contains(&m) => "each method at most once",
+            Some(m) => {
+                methods.push(m);
+                continue;
+            }
+        };
+        return Err(v.reader.invalid(p, &v.field, format!("{w:?}"), rule.into()));
+    }
+    if methods.is_empty() {
+        return Err(v.invalid("[]".into(), "names at least one method"));
+    }
+    d.spec.methods = methods;
+    Ok(())
+}
+
+fn read_population(v: &Value<'_>, d: &mut Draft) -> Result<(), ScenarioError> {
+    let n = v.whole(4)?;
+    if n % 2 != 0 || n > 100_000 {
+        return Err(v.invalid(n.to_string(), "must be even and in 4..=100000"));
+    }
+    d.spec.population = n as usize;
+    Ok(())
+}
+
+fn read_objectives(v: &Value<'_>, d: &mut Draft) -> Result<(), ScenarioError> {
+    let unknown = format!("must be one of {}", criterion_names());
+    let list = v.names(
+        Objective::from_name,
+        &unknown,
+        "each objective at most once",
+    )?;
+    if list.len() < 2 {
+        let value = format!("{} objective(s)", list.len());
+        return Err(v.invalid(value, "NSGA-II needs at least two"));
+    }
+    d.spec.objectives = list;
+    Ok(())
+}
+
+fn read_constraints(v: &Value<'_>, d: &mut Draft) -> Result<(), ScenarioError> {
+    d.spec.kc_in_range = false;
+    for item in v.items()? {
+        match item.word()? {
+            "kc_in_range" => d.spec.kc_in_range = true,
+            w => {
+                let rule = "the one constraint known is \"kc_in_range\"";
+                return Err(item.invalid(format!("{w:?}"), rule));
+            }
+        }
+    }
+    Ok(())
+}
+
+fn read_fd_step(v: &Value<'_>, d: &mut Draft) -> Result<(), ScenarioError> {
+    let h = v.num()?;
+    if !(1e-8..=0.1).contains(&h) {
+        return Err(v.invalid(h.to_string(), "must be in 1e-8..=0.1"));
+    }
+    d.spec.fd_step = h;
+    Ok(())
+}
 
 /// A search method.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -173,159 +251,12 @@ pub fn parse(text: &str, origin: &str) -> Result<OptimizeFile, ScenarioError> {
 
 impl Reader<'_> {
     fn optimize(&self, t: &DeTable<'_>, spec: &mut OptimizeSpec) -> Result<(), ScenarioError> {
-        let f = |k: &str| format!("[{TABLE}] {k}");
-        let mut method_set = None;
-        for (key, value) in Self::entries(t) {
-            let name = key.get_ref().as_ref();
-            let pos = value.span().start;
-            match name {
-                "method" | "methods" => {
-                    let words: Vec<(usize, &str)> = if name == "method" {
-                        vec![(pos, self.word(&f(name), value)?)]
-                    } else {
-                        let items = self.array(&f(name), value)?;
-                        items
-                            .iter()
-                            .enumerate()
-                            .map(|(i, v)| {
-                                self.word(&format!("{}[{i}]", f(name)), v)
-                                    .map(|w| (v.span().start, w))
-                            })
-                            .collect::<Result<_, _>>()?
-                    };
-                    if let Some(other) = method_set.replace(name) {
-                        return Err(self.invalid(
-                            pos,
-                            &f(name),
-                            "(set)".into(),
-                            format!(
-                                "give either `method` or `methods`, not both (`{other}` is set)"
-                            ),
-                        ));
-                    }
-                    let mut methods = Vec::new();
-                    for (p, w) in words {
-                        let m = Method::from_name(w).ok_or_else(|| {
-                            self.invalid(
-                                p,
-                                &f(name),
-                                format!("{w:?}"),
-                                "must be \"cmaes\", \"nsga2\" or \"goal\"".into(),
-                            )
-                        })?;
-                        if methods.contains(&m) {
-                            return Err(self.invalid(
-                                p,
-                                &f(name),
-                                format!("{w:?}"),
-                                "each method at most once".into(),
-                            ));
-                        }
-                        methods.push(m);
-                    }
-                    if methods.is_empty() {
-                        return Err(self.invalid(
-                            pos,
-                            &f(name),
-                            "[]".into(),
-                            "names at least one method".into(),
-                        ));
-                    }
-                    spec.methods = methods;
-                }
-                "budget" => {
-                    spec.budget = Some(self.whole_in(&f(name), value, 1, super::MAX_BUDGET)?)
-                }
-                "seed" => spec.seed = self.whole(&f(name), value, 0)?,
-                "instances" => {
-                    spec.instances =
-                        self.whole_in(&f(name), value, 0, super::MAX_INSTANCES)? as usize
-                }
-                "population" => {
-                    let n = self.whole(&f(name), value, 4)?;
-                    if n % 2 != 0 || n > 100_000 {
-                        return Err(self.invalid(
-                            pos,
-                            &f(name),
-                            n.to_string(),
-                            "must be even and in 4..=100000".into(),
-                        ));
-                    }
-                    spec.population = n as usize;
-                }
-                "objectives" => {
-                    let mut list = Vec::new();
-                    for (i, v) in self.array(&f(name), value)?.iter().enumerate() {
-                        let field = format!("{}[{i}]", f(name));
-                        let w = self.word(&field, v)?;
-                        match Objective::from_name(w) {
-                            Some(o) if !list.contains(&o) => list.push(o),
-                            Some(_) => {
-                                return Err(self.invalid(
-                                    v.span().start,
-                                    &field,
-                                    format!("{w:?}"),
-                                    "each objective at most once".into(),
-                                ));
-                            }
-                            None => {
-                                return Err(self.invalid(
-                                    v.span().start,
-                                    &field,
-                                    format!("{w:?}"),
-                                    format!("must be one of {}", criterion_names()),
-                                ));
-                            }
-                        }
-                    }
-                    if list.len() < 2 {
-                        return Err(self.invalid(
-                            pos,
-                            &f(name),
-                            format!("{} objective(s)", list.len()),
-                            "NSGA-II needs at least two".into(),
-                        ));
-                    }
-                    spec.objectives = list;
-                }
-                "constraints" => {
-                    spec.kc_in_range = false;
-                    for (i, v) in self.array(&f(name), value)?.iter().enumerate() {
-                        let field = format!("{}[{i}]", f(name));
-                        match self.word(&field, v)? {
-                            "kc_in_range" => spec.kc_in_range = true,
-                            w => {
-                                return Err(self.invalid(
-                                    v.span().start,
-                                    &field,
-                                    format!("{w:?}"),
-                                    "the one constraint known is \"kc_in_range\"".into(),
-                                ));
-                            }
-                        }
-                    }
-                }
-                "starts" => {
-                    spec.starts =
-                        Some(self.whole_in(&f(name), value, 1, super::MAX_INSTANCES)? as usize)
-                }
-                "fd_step" => {
-                    let h = self.num(&f(name), value)?;
-                    if !(1e-8..=0.1).contains(&h) {
-                        return Err(self.invalid(
-                            pos,
-                            &f(name),
-                            h.to_string(),
-                            "must be in 1e-8..=0.1".into(),
-                        ));
-                    }
-                    spec.fd_step = h;
-                }
-                other => {
-                    return Err(self.unknown(key.span().start, &format!("[{TABLE}]"), other, KEYS));
-                }
-            }
-        }
+        let mut d = Draft {
+            spec: spec.clone(),
+            method_set: None,
+        };
+        self.fields(&format!("[{TABLE}]"), FIELDS, t, &mut d)?;
+        *spec = d.spec;
         Ok(())
     }
 }
@@ -333,6 +264,12 @@ impl Reader<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_field_table_is_well_formed() {
+        table::check_fields(FIELDS);
+        assert_eq!(keys()[0], ("method", FIELDS[0].doc));
+    }
 
     #[test]
     fn the_added_criteria_are_objectives() {

@@ -18,17 +18,17 @@
 //! bump_base_mm = 200.0
 //! ```
 //!
-//! Every key is listed once in [`KEYS`] and [`EVENT_KEYS`]; errors name the file, line and
-//! column, the field and its value, like the scenario's.
+//! Every key is one line of `FIELDS` or `EVENT_FIELDS` (the scenario's table machinery,
+//! `scenario::table`); errors name the file, line and column, the field and its value, like
+//! the scenario's.
 
 use serde::{Deserialize, Serialize};
-use toml::Spanned;
 use toml::de::{DeTable, DeValue};
 
 use crate::model::params::{KN_PER_MM, MM, RODS};
 use crate::model::{Design, Model};
-use crate::run::table::{self, Reader};
-use crate::scenario::{self, Scenario, ScenarioError, Violation};
+use crate::scenario::table::{self, Field, MAX_WHOLE, Reader, Value, field, num, whole};
+use crate::scenario::{self, Scenario, ScenarioError, Unit, Violation};
 use crate::search::sample::Sampler;
 
 /// The name of the sweep's table in a sweep file.
@@ -38,55 +38,168 @@ pub const TABLE: &str = "sweep";
 pub const MAX_COUNT: usize = 1 << 24;
 
 /// The keys of `[sweep]` with what each holds, in file order.
-pub const KEYS: &[(&str, &str)] = &[
-    (
-        "vary",
-        "the rods sampled, e.g. [\"k1\", \"k3\"]; default all five",
-    ),
-    (
-        "bounds_kn_per_mm",
-        "[lo, hi] for every varied rod, or one [lo, hi] per varied rod; default [design] bounds",
-    ),
-    (
-        "fixed_kn_per_mm",
-        "k1..k5 of the rods not varied; default [design] baseline",
-    ),
-    (
-        "scale",
-        "\"log\" (default) or \"linear\" between the bounds",
-    ),
-    (
-        "sampler",
-        "\"sobol\" (default), \"lhs\", \"grid\" or \"random\"",
-    ),
-    (
-        "count",
-        "number of designs; for a grid the product of points_per_axis",
-    ),
-    (
-        "points_per_axis",
-        "grid only: one count for all axes or one per varied rod",
-    ),
-    (
-        "seed",
-        "seed of the sampler (whole number in 0..=2^63 - 1); default 1",
-    ),
-    (
-        "batch",
-        "designs per part file (a unit of resumption); default 1024",
-    ),
-    (
-        "events",
-        "[[sweep.events]] tables: the bump events every design runs on",
-    ),
-];
+pub fn keys() -> Vec<(&'static str, &'static str)> {
+    table::keys(FIELDS)
+}
 
 /// The keys of one `[[sweep.events]]` table; each defaults to the file's `[event]` value.
-pub const EVENT_KEYS: &[(&str, &str)] = &[
-    ("speed_km_h", "forward speed, km/h"),
-    ("bump_height_mm", "bump height, mm"),
-    ("bump_base_mm", "bump base length, mm"),
+pub fn event_keys() -> Vec<(&'static str, &'static str)> {
+    table::keys(EVENT_FIELDS)
+}
+
+use Unit::{KmH, KnPerMm, Mm, One};
+
+/// The fields of `[sweep]`, in file order.
+#[rustfmt::skip]
+const FIELDS: &[Field<Draft>] = &[
+    field("vary", One, "the rods sampled, e.g. [\"k1\", \"k3\"]; default all five", read_vary),
+    field("bounds_kn_per_mm", KnPerMm, "[lo, hi] for every varied rod, or one [lo, hi] per varied rod; default [design] bounds", read_bounds),
+    field("fixed_kn_per_mm", KnPerMm, "k1..k5 of the rods not varied; default [design] baseline", read_fixed),
+    field("scale", One, "\"log\" (default) or \"linear\" between the bounds", |v, d| { d.scale = v.choice(Scale::from_name, "must be \"log\" or \"linear\"")?; Ok(()) }),
+    field("sampler", One, "\"sobol\" (default), \"lhs\", \"grid\" or \"random\"", |v, d| { d.sampler = v.choice(Sampler::from_name, "must be \"sobol\", \"lhs\", \"grid\" or \"random\"")?; Ok(()) }),
+    field("count", One, "number of designs; for a grid the product of points_per_axis", |v, d| { d.count = Some((v.pos(), v.whole(1)?)); Ok(()) }),
+    field("points_per_axis", One, "grid only: one count for all axes or one per varied rod", read_per_axis),
+    whole("seed", 0..=MAX_WHOLE, "seed of the sampler (whole number in 0..=2^63 - 1); default 1", |d, n| d.seed = n),
+    whole("batch", 1..=MAX_WHOLE, "designs per part file (a unit of resumption); default 1024", |d, n| d.batch = n.min(MAX_COUNT as u64) as usize),
+    field("events", One, "[[sweep.events]] tables: the bump events every design runs on", read_events),
 ];
+
+/// The fields of one `[[sweep.events]]` table, in file order.
+#[rustfmt::skip]
+const EVENT_FIELDS: &[Field<EventSpec>] = &[
+    num("speed_km_h", KmH, "forward speed, km/h", |e| &mut e.speed_km_h),
+    num("bump_height_mm", Mm, "bump height, mm", |e| &mut e.bump_height_mm),
+    num("bump_base_mm", Mm, "bump base length, mm", |e| &mut e.bump_base_mm),
+];
+
+/// The rods' names in `vary`.
+const ROD_NAMES: [&str; RODS] = ["k1", "k2", "k3", "k4", "k5"];
+
+/// `[sweep]` as its fields fill it, before the checks that relate them (in the file's units).
+struct Draft {
+    /// The scenario's design box and event: the limits of `fixed_kn_per_mm`, the defaults of
+    /// an event's keys.
+    box_kn: [f64; 2],
+    own_event: EventSpec,
+    vary: Vec<usize>,
+    /// Where the key's value starts, the pairs, and whether one pair per rod was given.
+    bounds: Option<(usize, Vec<[f64; 2]>, bool)>,
+    fixed: [f64; RODS],
+    scale: Scale,
+    sampler: Sampler,
+    count: Option<(usize, u64)>,
+    /// Where the key's value starts, the counts, and whether one count per rod was given.
+    per_axis: Option<(usize, Vec<usize>, bool)>,
+    seed: u64,
+    batch: usize,
+    events: Vec<EventSpec>,
+}
+
+impl Draft {
+    /// Every key's default for `scenario`.
+    fn of(scenario: &Scenario) -> Self {
+        let space = &scenario.params.design;
+        Self {
+            box_kn: space.bounds.map(|b| b / KN_PER_MM),
+            own_event: EventSpec::of(&scenario.params.event),
+            vary: (0..RODS).collect(),
+            bounds: None,
+            fixed: space.baseline.map(|k| k / KN_PER_MM),
+            scale: Scale::Log,
+            sampler: Sampler::Sobol,
+            count: None,
+            per_axis: None,
+            seed: 1,
+            batch: 1024,
+            events: Vec::new(),
+        }
+    }
+}
+
+fn read_vary(v: &Value<'_>, d: &mut Draft) -> Result<(), ScenarioError> {
+    let rod = |w: &str| ROD_NAMES.iter().position(|k| *k == w);
+    d.vary = v.names(
+        rod,
+        "must be one of \"k1\" .. \"k5\"",
+        "each rod at most once",
+    )?;
+    if d.vary.is_empty() {
+        return Err(v.invalid("[]".into(), "names at least one rod"));
+    }
+    Ok(())
+}
+
+fn read_bounds(v: &Value<'_>, d: &mut Draft) -> Result<(), ScenarioError> {
+    let nested = v
+        .array()?
+        .first()
+        .is_some_and(|i| matches!(i.get_ref(), DeValue::Array(_)));
+    let pairs = if nested {
+        v.items()?.iter().map(pair).collect::<Result<_, _>>()?
+    } else {
+        vec![pair(v)?]
+    };
+    d.bounds = Some((v.pos(), pairs, nested));
+    Ok(())
+}
+
+fn pair(v: &Value<'_>) -> Result<[f64; 2], ScenarioError> {
+    let items = v.items()?;
+    if items.len() != 2 {
+        return Err(v.type_error("a pair [lo, hi]"));
+    }
+    Ok([items[0].num()?, items[1].num()?])
+}
+
+fn read_fixed(v: &Value<'_>, d: &mut Draft) -> Result<(), ScenarioError> {
+    let items = v.items()?;
+    if items.len() != RODS {
+        return Err(v.type_error("an array of 5 numbers (k1..k5)"));
+    }
+    let [lo, hi] = d.box_kn;
+    for (i, item) in items.iter().enumerate() {
+        let x = item.num()?;
+        if !(lo..=hi).contains(&x) {
+            let rule = format!("must lie in the design box {lo}..{hi} kN/mm");
+            return Err(item.invalid(x.to_string(), rule));
+        }
+        d.fixed[i] = x;
+    }
+    Ok(())
+}
+
+fn read_per_axis(v: &Value<'_>, d: &mut Draft) -> Result<(), ScenarioError> {
+    let each = matches!(v.get(), DeValue::Array(_));
+    let list = if each {
+        v.items()?
+            .iter()
+            .map(|item| item.whole(1).map(|n| n as usize))
+            .collect::<Result<_, _>>()?
+    } else {
+        vec![v.whole(1)? as usize]
+    };
+    d.per_axis = Some((v.pos(), list, each));
+    Ok(())
+}
+
+fn read_events(v: &Value<'_>, d: &mut Draft) -> Result<(), ScenarioError> {
+    let DeValue::Array(items) = v.get() else {
+        return Err(v.type_error("an array of tables ([[sweep.events]])"));
+    };
+    for (i, item) in items.iter().enumerate() {
+        let name = format!("[[{TABLE}.events]] #{}", i + 1);
+        let DeValue::Table(t) = item.get_ref() else {
+            return Err(v.reader.type_error(item.span().start, name, "a table"));
+        };
+        let mut e = d.own_event;
+        v.reader.fields(&name, EVENT_FIELDS, t, &mut e)?;
+        d.events.push(e);
+    }
+    if d.events.is_empty() {
+        return Err(v.invalid("[]".into(), "holds at least one event (or leave it out)"));
+    }
+    Ok(())
+}
 
 /// How a varied rod's stiffness follows its unit-cube coordinate u.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -96,6 +209,17 @@ pub enum Scale {
     Log,
     /// k = lo + u (hi - lo).
     Linear,
+}
+
+impl Scale {
+    /// The scale a file names `"log"` or `"linear"`.
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "log" => Some(Scale::Log),
+            "linear" => Some(Scale::Linear),
+            _ => None,
+        }
+    }
 }
 
 /// One bump event of a sweep, in the file's units.
@@ -219,169 +343,23 @@ impl SweepSpec {
 
 impl Reader<'_> {
     fn spec(&self, table: &DeTable<'_>, scenario: &Scenario) -> Result<SweepSpec, ScenarioError> {
-        let space = &scenario.params.design;
-        let box_kn = space.bounds.map(|b| b / KN_PER_MM);
-        let mut vary: Vec<usize> = (0..RODS).collect();
-        let mut bounds: Option<(usize, Vec<[f64; 2]>, bool)> = None;
-        let mut fixed = space.baseline.map(|k| k / KN_PER_MM);
-        let mut scale = Scale::Log;
-        let mut sampler = Sampler::Sobol;
-        let mut count: Option<(usize, u64)> = None;
-        let mut per_axis: Option<(usize, Vec<usize>, bool)> = None;
-        let mut seed = 1;
-        let mut batch = 1024;
-        let mut events = Vec::new();
+        let mut d = Draft::of(scenario);
+        self.fields(&format!("[{TABLE}]"), FIELDS, table, &mut d)?;
+        let Draft {
+            box_kn,
+            own_event,
+            vary,
+            bounds,
+            fixed,
+            scale,
+            sampler,
+            count,
+            per_axis,
+            seed,
+            batch,
+            mut events,
+        } = d;
         let f = |k: &str| format!("[{TABLE}] {k}");
-        for (key, value) in Self::entries(table) {
-            let name = key.get_ref().as_ref();
-            let pos = value.span().start;
-            match name {
-                "vary" => {
-                    vary.clear();
-                    for (i, item) in self.array(&f(name), value)?.iter().enumerate() {
-                        let field = format!("{}[{i}]", f(name));
-                        let w = self.word(&field, item)?;
-                        let rod = ["k1", "k2", "k3", "k4", "k5"].iter().position(|k| *k == w);
-                        match rod {
-                            Some(r) if !vary.contains(&r) => vary.push(r),
-                            Some(_) => {
-                                return Err(self.invalid(
-                                    item.span().start,
-                                    &field,
-                                    format!("{w:?}"),
-                                    "each rod at most once".into(),
-                                ));
-                            }
-                            None => {
-                                return Err(self.invalid(
-                                    item.span().start,
-                                    &field,
-                                    format!("{w:?}"),
-                                    "must be one of \"k1\" .. \"k5\"".into(),
-                                ));
-                            }
-                        }
-                    }
-                    if vary.is_empty() {
-                        return Err(self.invalid(
-                            pos,
-                            &f(name),
-                            "[]".into(),
-                            "names at least one rod".into(),
-                        ));
-                    }
-                }
-                "bounds_kn_per_mm" => {
-                    let items = self.array(&f(name), value)?;
-                    let nested = items
-                        .first()
-                        .is_some_and(|i| matches!(i.get_ref(), DeValue::Array(_)));
-                    let mut pairs = Vec::new();
-                    if nested {
-                        for (i, item) in items.iter().enumerate() {
-                            pairs.push(self.pair(&format!("{}[{i}]", f(name)), item)?);
-                        }
-                    } else {
-                        pairs.push(self.pair(&f(name), value)?);
-                    }
-                    bounds = Some((pos, pairs, nested));
-                }
-                "fixed_kn_per_mm" => {
-                    let items = self.array(&f(name), value)?;
-                    if items.len() != RODS {
-                        return Err(self.type_error(
-                            pos,
-                            f(name),
-                            "an array of 5 numbers (k1..k5)",
-                        ));
-                    }
-                    for (i, item) in items.iter().enumerate() {
-                        let field = format!("{}[{i}]", f(name));
-                        let x = self.num(&field, item)?;
-                        if !(box_kn[0]..=box_kn[1]).contains(&x) {
-                            return Err(self.invalid(
-                                item.span().start,
-                                &field,
-                                x.to_string(),
-                                format!(
-                                    "must lie in the design box {}..{} kN/mm",
-                                    box_kn[0], box_kn[1]
-                                ),
-                            ));
-                        }
-                        fixed[i] = x;
-                    }
-                }
-                "scale" => {
-                    scale = match self.word(&f(name), value)? {
-                        "log" => Scale::Log,
-                        "linear" => Scale::Linear,
-                        w => {
-                            return Err(self.invalid(
-                                pos,
-                                &f(name),
-                                format!("{w:?}"),
-                                "must be \"log\" or \"linear\"".into(),
-                            ));
-                        }
-                    }
-                }
-                "sampler" => {
-                    let w = self.word(&f(name), value)?;
-                    sampler = Sampler::from_name(w).ok_or_else(|| {
-                        self.invalid(
-                            pos,
-                            &f(name),
-                            format!("{w:?}"),
-                            "must be \"sobol\", \"lhs\", \"grid\" or \"random\"".into(),
-                        )
-                    })?;
-                }
-                "count" => count = Some((pos, self.whole(&f(name), value, 1)?)),
-                "points_per_axis" => {
-                    let list = match value.get_ref() {
-                        DeValue::Array(items) => items
-                            .iter()
-                            .enumerate()
-                            .map(|(i, item)| {
-                                self.whole(&format!("{}[{i}]", f(name)), item, 1)
-                                    .map(|n| n as usize)
-                            })
-                            .collect::<Result<Vec<_>, _>>()?,
-                        _ => vec![self.whole(&f(name), value, 1)? as usize],
-                    };
-                    let each = matches!(value.get_ref(), DeValue::Array(_));
-                    per_axis = Some((pos, list, each));
-                }
-                "seed" => seed = self.whole(&f(name), value, 0)?,
-                "batch" => {
-                    batch = self.whole(&f(name), value, 1)?.min(MAX_COUNT as u64) as usize;
-                }
-                "events" => {
-                    let DeValue::Array(items) = value.get_ref() else {
-                        return Err(self.type_error(
-                            pos,
-                            f(name),
-                            "an array of tables ([[sweep.events]])",
-                        ));
-                    };
-                    for (i, item) in items.iter().enumerate() {
-                        events.push(self.event(item, i, scenario)?);
-                    }
-                    if events.is_empty() {
-                        return Err(self.invalid(
-                            pos,
-                            &f(name),
-                            "[]".into(),
-                            "holds at least one event (or leave it out)".into(),
-                        ));
-                    }
-                }
-                other => {
-                    return Err(self.unknown(key.span().start, &format!("[{TABLE}]"), other, KEYS));
-                }
-            }
-        }
 
         let bounds_kn_per_mm = match bounds {
             None => vec![box_kn; vary.len()],
@@ -507,7 +485,7 @@ impl Reader<'_> {
             }
         };
         if events.is_empty() {
-            events.push(EventSpec::of(&scenario.params.event));
+            events.push(own_event);
         }
         Ok(SweepSpec {
             vary,
@@ -521,44 +499,6 @@ impl Reader<'_> {
             batch,
             events,
         })
-    }
-
-    fn pair(&self, field: &str, v: &Spanned<DeValue<'_>>) -> Result<[f64; 2], ScenarioError> {
-        let items = self.array(field, v)?;
-        if items.len() != 2 {
-            return Err(self.type_error(v.span().start, field.into(), "a pair [lo, hi]"));
-        }
-        Ok([
-            self.num(&format!("{field}[0]"), &items[0])?,
-            self.num(&format!("{field}[1]"), &items[1])?,
-        ])
-    }
-
-    fn event(
-        &self,
-        v: &Spanned<DeValue<'_>>,
-        i: usize,
-        scenario: &Scenario,
-    ) -> Result<EventSpec, ScenarioError> {
-        let table_name = format!("[[{TABLE}.events]] #{}", i + 1);
-        let DeValue::Table(table) = v.get_ref() else {
-            return Err(self.type_error(v.span().start, table_name, "a table"));
-        };
-        let mut spec = EventSpec::of(&scenario.params.event);
-        for (key, value) in Self::entries(table) {
-            let name = key.get_ref().as_ref();
-            let field = format!("{table_name} {name}");
-            let slot = match name {
-                "speed_km_h" => &mut spec.speed_km_h,
-                "bump_height_mm" => &mut spec.bump_height_mm,
-                "bump_base_mm" => &mut spec.bump_base_mm,
-                other => {
-                    return Err(self.unknown(key.span().start, &table_name, other, EVENT_KEYS));
-                }
-            };
-            *slot = self.num(&field, value)?;
-        }
-        Ok(spec)
     }
 
     /// The scenario's model on event `i`: its values pass the scenario's own rules.
@@ -630,6 +570,14 @@ fn per_axis_pos(table: &DeTable<'_>) -> Option<usize> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_field_tables_are_well_formed() {
+        table::check_fields(FIELDS);
+        table::check_fields(EVENT_FIELDS);
+        assert_eq!(keys().len(), FIELDS.len());
+        assert_eq!(event_keys()[0].0, "speed_km_h");
+    }
 
     fn err(text: &str) -> String {
         parse(text, "s.toml").unwrap_err().to_string()
