@@ -154,14 +154,15 @@ pub struct Bushings {
 }
 
 /// The kinds of road of MODEL.md 4.7, lengths in m. The triangle's height and base are the
-/// event's `bump_height` and `bump_base` (the paper's bump).
+/// event's `bump_height` and `bump_base` (the paper's bump); the trapezoid's height is
+/// `bump_height` too (one `height_mm` in files).
 #[derive(Clone, Debug, PartialEq, Default)]
 pub enum RoadKind {
     /// The paper's isosceles triangle: (0, 0), (b/2, h), (b, 0).
     #[default]
     Triangle,
-    /// A speed table: (0, 0), (a, h), (a + c, h), (2a + c, 0).
-    Trapezoid { height: f64, ramp: f64, top: f64 },
+    /// A speed table: (0, 0), (a, h), (a + c, h), (2a + c, 0), h the event's `bump_height`.
+    Trapezoid { ramp: f64, top: f64 },
     /// A step taken on a slope: (0, 0), (a, h), the road flat at h after it (h < 0: down).
     Ramp { rise: f64, length: f64 },
     /// (0, 0), (a, -d), (a + c, -d), (2a + c, 0).
@@ -182,17 +183,18 @@ impl RoadKind {
         }
     }
 
-    /// The profile's vertices (s, z), m; `triangle` is the triangle's (height, base).
+    /// The profile's vertices (s, z), m; `triangle` is the event's (height, base), which the
+    /// triangle and the trapezoid take their height from.
     pub fn vertices(&self, triangle: [f64; 2]) -> Vec<[f64; 2]> {
         match *self {
             RoadKind::Triangle => {
                 let [h, b] = triangle;
                 vec![[0.0, 0.0], [0.5 * b, h], [b, 0.0]]
             }
-            RoadKind::Trapezoid { height, ramp, top } => vec![
+            RoadKind::Trapezoid { ramp, top } => vec![
                 [0.0, 0.0],
-                [ramp, height],
-                [ramp + top, height],
+                [ramp, triangle[0]],
+                [ramp + top, triangle[0]],
                 [2.0 * ramp + top, 0.0],
             ],
             RoadKind::Ramp { rise, length } => vec![[0.0, 0.0], [length, rise]],

@@ -11,6 +11,7 @@
 //! (`damper_extension.knee_m_s`) is a field of an inline table, written back as one.
 
 use super::Scenario;
+use super::road::{self, RoadDraft};
 use super::rules::{self, Real, Whole};
 use super::units::{Unit, user, user_array};
 use crate::model::criteria::{COUNT, REGISTRY};
@@ -28,6 +29,8 @@ pub(crate) struct Draft {
     pub params: Params,
     pub objectives: Objectives,
     pub duration: f64,
+    /// The event's road as its fields give it (`params.event.road` once checked).
+    pub road: RoadDraft,
 }
 
 impl Draft {
@@ -36,6 +39,7 @@ impl Draft {
             params: s.params.clone(),
             objectives: s.objectives.clone(),
             duration: s.params.event.duration(),
+            road: RoadDraft::of(&s.params.event.road),
         }
     }
 
@@ -43,6 +47,7 @@ impl Draft {
     pub fn into_scenario(mut self) -> Scenario {
         let e = &mut self.params.event;
         e.steps = rules::steps_of(self.duration, e.step).unwrap_or(e.steps);
+        e.road = self.road.kind();
         Scenario {
             params: self.params,
             objectives: self.objectives,
@@ -104,6 +109,30 @@ pub(crate) enum Kind {
         part: Part,
         criterion: CriterionId,
     },
+    /// One name from `choices`, held as its index; left out of the file at its default.
+    Choice {
+        choices: fn() -> Vec<&'static str>,
+        get: Get<usize>,
+        set: Set<usize>,
+    },
+    /// A parameter of the road kinds `kinds` (indices into `road::NAMES`): given, within
+    /// `rule`, where the road is one of them, else not given (None, and left out).
+    RoadParam {
+        rule: Real,
+        kinds: &'static [usize],
+        get: Get<Option<f64>>,
+        set: Set<Option<f64>>,
+    },
+    /// The vertices [s, z] of a profile road, each coordinate within `rule`; empty (and left
+    /// out) for another kind.
+    Points {
+        rule: Real,
+        get: Get<Vec<[f64; 2]>>,
+        set: Set<Vec<[f64; 2]>>,
+    },
+    /// Another name of the field `of` of the same section, read into its place; never
+    /// written, and refused beside it.
+    Alias { of: &'static str },
     /// A list of names from `choices`, at least one, none twice; held as indices into them.
     Names {
         choices: fn() -> Vec<&'static str>,
@@ -168,6 +197,10 @@ impl Field {
     /// that use none of the added criteria stay as they were.
     pub fn omitted(&self, d: &Draft) -> bool {
         match &self.kind {
+            Kind::Choice { get, .. } => get(d) == get(&Draft::default()),
+            Kind::RoadParam { get, .. } => get(d).is_none(),
+            Kind::Points { get, .. } => get(d).is_empty(),
+            Kind::Alias { .. } => true,
             Kind::PerCriterion {
                 part, criterion, ..
             } => {
@@ -192,6 +225,13 @@ impl Field {
             } => user(self.unit, *part.get(d, *criterion)),
             Kind::Nums { get, .. } => user_array(self.unit, get(d)),
             Kind::Whole { get, .. } => get(d).to_string(),
+            Kind::Choice { choices, get, .. } => format!("{:?}", choices()[*get(d)]),
+            Kind::RoadParam { get, .. } => match get(d) {
+                Some(x) => user(self.unit, *x),
+                None => "none".into(),
+            },
+            Kind::Points { get, .. } => road::points_text(get(d)),
+            Kind::Alias { of } => text_of(d, (section_of(self), of)),
             Kind::Names { choices, get, .. } => {
                 let choices = choices();
                 let items: Vec<String> = get(d)
@@ -216,7 +256,16 @@ impl Field {
             Kind::Nums { get, .. } => get(d)
                 .iter()
                 .all(|&x| self.unit.exact_user_value(x).is_some()),
-            Kind::Whole { .. } | Kind::Names { .. } => true,
+            Kind::RoadParam { get, .. } => {
+                get(d).is_none_or(|x| self.unit.exact_user_value(x).is_some())
+            }
+            Kind::Points { get, .. } => get(d)
+                .iter()
+                .flatten()
+                .all(|&x| self.unit.exact_user_value(x).is_some()),
+            Kind::Whole { .. } | Kind::Names { .. } | Kind::Choice { .. } | Kind::Alias { .. } => {
+                true
+            }
         }
     }
 
@@ -232,8 +281,20 @@ impl Field {
             Kind::Nums { rule, get, .. } => rule.check_all(self.unit, get(d)),
             Kind::Whole { rule, get, .. } => rule.check(*get(d)),
             Kind::Names { choices, get, .. } => rules::check_names(&choices(), &get(d)),
+            Kind::Choice { .. } | Kind::Alias { .. } => Ok(()),
+            Kind::RoadParam {
+                rule, kinds, get, ..
+            } => road::check_param(d, *get(d), kinds, *rule, self.unit),
+            Kind::Points { rule, .. } => road::check_points(d, *rule, self.unit),
         }
     }
+}
+
+/// The name of the section that holds `field`.
+fn section_of(field: &Field) -> &'static str {
+    all()
+        .find(|(_, f)| std::ptr::eq(*f, field))
+        .map_or("", |(s, _)| s.name)
 }
 
 /// Every field with its section, in file order.
@@ -339,6 +400,35 @@ const fn nums(
             get: at.0,
             set: at.1,
         },
+    }
+}
+
+const fn road_param(
+    key: &'static str,
+    rule: Real,
+    kinds: &'static [usize],
+    doc: &'static str,
+    at: (Get<Option<f64>>, Set<Option<f64>>),
+) -> Field {
+    Field {
+        key,
+        unit: Mm,
+        doc,
+        kind: Kind::RoadParam {
+            rule,
+            kinds,
+            get: at.0,
+            set: at.1,
+        },
+    }
+}
+
+const fn alias(key: &'static str, unit: Unit, of: &'static str, doc: &'static str) -> Field {
+    Field {
+        key,
+        unit,
+        doc,
+        kind: Kind::Alias { of },
     }
 }
 
@@ -448,8 +538,18 @@ const BUSHINGS: &[Field] = &[
 #[rustfmt::skip]
 const EVENT: &[Field] = &[
     num("speed_km_h", KmH, SPEED, "v, forward speed", at!(params.event.speed)),
+    Field { key: "road", unit: One, doc: "the road's kind: triangle (the paper's bump), trapezoid, ramp, pothole or profile (MODEL.md 4.7, 1.2)", kind: Kind::Choice { choices: road::names, get: |d| &d.road.kind, set: |d| &mut d.road.kind } },
     num("bump_height_mm", Mm, BUMP_HEIGHT, "height of the isosceles triangular bump", at!(params.event.bump_height)),
     num("bump_base_mm", Mm, BUMP_BASE, "length of the bump's base", at!(params.event.bump_base)),
+    alias("height_mm", Mm, "bump_height_mm", "the height of a triangle or trapezoid"),
+    alias("base_mm", Mm, "bump_base_mm", "the base of a triangle"),
+    road_param("ramp_mm", BUMP_BASE, &[road::TRAPEZOID, road::POTHOLE], "trapezoid, pothole: length a of each sloped side", at!(road.ramp)),
+    road_param("top_mm", BUMP_BASE, &[road::TRAPEZOID], "trapezoid: length c of its flat top", at!(road.top)),
+    road_param("rise_mm", Real::FINITE, &[road::RAMP], "ramp: rise h over its length (< 0: down); the road stays at h after it", at!(road.rise)),
+    road_param("length_mm", BUMP_BASE, &[road::RAMP], "ramp: length a", at!(road.length)),
+    road_param("depth_mm", BUMP_HEIGHT, &[road::POTHOLE], "pothole: depth d of its floor", at!(road.depth)),
+    road_param("floor_mm", BUMP_BASE, &[road::POTHOLE], "pothole: length c of its floor", at!(road.floor)),
+    Field { key: "points_mm", unit: Mm, doc: "profile: vertices [[s, z], ...], the first [0, 0], s increasing; the road stays at the last z", kind: Kind::Points { rule: POINT, get: |d| &d.road.points, set: |d| &mut d.road.points } },
     num("fillet_radius_mm", Mm, NON_NEGATIVE, "r_f, arcs rounding the bump's feet and apex; 0: sharp corners (MODEL.md 4.7, 1.1)", at!(params.event.fillet_radius)),
     num("lead_mm", Mm, NON_NEGATIVE, "distance of the bump's start ahead of the hub at t = 0", at!(params.event.lead)),
     num("step_s", S, POSITIVE, "dt, fixed RK4 step", at!(params.event.step)),
@@ -643,9 +743,15 @@ mod tests {
                 Kind::Nums { set, .. } => set(&mut d)[0] += 1.0,
                 Kind::Whole { set, .. } => *set(&mut d) += 2,
                 Kind::Names { set, .. } => set(&mut d, vec![0]),
+                Kind::Choice { set, .. } => *set(&mut d) += 1,
+                Kind::RoadParam { set, .. } => *set(&mut d) = Some(1.0),
+                Kind::Points { set, .. } => set(&mut d).push([0.0, 0.0]),
+                // Its field's place: tested there.
+                Kind::Alias { .. } => continue,
             }
             assert_ne!(f.text(&d), before, "[{}] {}", s.name, f.key);
             let changed: Vec<&str> = all()
+                .filter(|(_, g)| !matches!(g.kind, Kind::Alias { .. }))
                 .filter(|(_, g)| g.text(&d) != g.text(&Draft::default()))
                 .map(|(_, g)| g.key)
                 .collect();

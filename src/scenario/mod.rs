@@ -24,6 +24,7 @@
 mod error;
 mod fields;
 mod parse;
+mod road;
 mod rules;
 pub(crate) mod table;
 mod units;

@@ -49,6 +49,17 @@ pub(super) fn read(
     })
 }
 
+/// The other name of `field` in `section`: the field an alias names, or the alias of a field.
+fn twin(section: &Section, field: &Field) -> Option<&'static str> {
+    match field.kind {
+        Kind::Alias { of } => Some(of),
+        _ => section.fields.iter().find_map(|f| match f.kind {
+            Kind::Alias { of } if of == field.key => Some(f.key),
+            _ => None,
+        }),
+    }
+}
+
 /// The TOML tree of `text` (the file `origin`), a syntax error located.
 pub(crate) fn tree<'i>(text: &'i str, origin: &str) -> Result<Spanned<DeTable<'i>>, ScenarioError> {
     DeTable::parse(text).map_err(|e| ScenarioError::Syntax {
@@ -173,6 +184,17 @@ impl Reader<'_> {
                 format!("{prefix}.{name}")
             };
             if let Some(field) = section.fields.iter().find(|f| f.key == dotted) {
+                if let Some(twin) = twin(section, field)
+                    && table::entries(table)
+                        .iter()
+                        .any(|(k, _)| k.get_ref().as_ref() == twin)
+                {
+                    return Err(self.type_error(
+                        key.span().start,
+                        format!("[{}] {dotted}", section.name),
+                        format!("{dotted} and {twin} name one field: give one of them"),
+                    ));
+                }
                 self.value(section, field, value)?;
             } else if section.fields.iter().any(|f| is_below(f.key, &dotted)) {
                 match value.get_ref() {
@@ -213,6 +235,64 @@ impl Reader<'_> {
         let pos = value.span().start;
         let unit = field.unit;
         match (&field.kind, value.get_ref()) {
+            (Kind::Alias { of }, _) => {
+                let target = section
+                    .fields
+                    .iter()
+                    .find(|f| f.key == *of)
+                    .expect("an alias names a field of its section");
+                return self.value(section, target, value);
+            }
+            (Kind::RoadParam { set, .. }, v) => {
+                let x = number(v).map_err(|m| self.type_error(pos, name, m))?;
+                *set(&mut self.draft) = Some(unit.to_si(x));
+            }
+            (Kind::Choice { choices, set, .. }, v) => {
+                let choices = choices();
+                let DeValue::String(word) = v else {
+                    let m = format!("invalid type: {}, expected a string", describe(v));
+                    return Err(self.type_error(pos, name, m));
+                };
+                match choices.iter().position(|c| c == word) {
+                    Some(i) => *set(&mut self.draft) = i,
+                    None => {
+                        let list: Vec<String> = choices.iter().map(|c| format!("{c:?}")).collect();
+                        let rule = format!("must be one of {}", list.join(", "));
+                        self.unstored(section, field, format!("{word:?}"), rule);
+                    }
+                }
+            }
+            (Kind::Points { set, .. }, v) => {
+                let expected = "an array of points [s, z]";
+                let DeValue::Array(items) = v else {
+                    let m = format!("invalid type: {}, expected {expected}", describe(v));
+                    return Err(self.type_error(pos, name, m));
+                };
+                let mut points = Vec::with_capacity(items.len());
+                for (i, item) in items.iter().enumerate() {
+                    let at = item.span().start;
+                    let DeValue::Array(pair) = item.get_ref() else {
+                        let m = format!(
+                            "invalid type: {}, expected a point [s, z]",
+                            describe(item.get_ref())
+                        );
+                        return Err(self.type_error(at, format!("{name}[{i}]"), m));
+                    };
+                    if pair.len() != 2 {
+                        let m = format!("invalid length {}, expected a point [s, z]", pair.len());
+                        return Err(self.type_error(at, format!("{name}[{i}]"), m));
+                    }
+                    let mut p = [0.0; 2];
+                    for (j, x) in pair.iter().enumerate() {
+                        let v = number(x.get_ref()).map_err(|m| {
+                            self.type_error(x.span().start, format!("{name}[{i}][{j}]"), m)
+                        })?;
+                        p[j] = unit.to_si(v);
+                    }
+                    points.push(p);
+                }
+                *set(&mut self.draft) = points;
+            }
             (Kind::Num { set, .. }, v) => {
                 let x = number(v).map_err(|m| self.type_error(pos, name, m))?;
                 *set(&mut self.draft) = unit.to_si(x);

@@ -8,6 +8,7 @@
 //! stiffness is the model's to check, not the file's.)
 
 use super::fields::{self, Draft, Key};
+use super::road;
 use super::units::{Unit, num, user, user_array};
 use crate::model::params::{Criterion, MAX_RAYS, MAX_STEPS, MM};
 
@@ -408,6 +409,26 @@ pub(crate) static RELATIONS: &[Relation] = &[
             ("event", "bump_base_mm"),
         ],
         rule: fillets_fit_on_flanks,
+    },
+    Holds {
+        keys: &[("event", "bump_height_mm"), ("event", "bump_base_mm"), ("tire", "ray_half_angle_deg")],
+        rule: |d| road::profile_holds(d, road::TRIANGLE),
+    },
+    Holds {
+        keys: &[("event", "road"), ("event", "bump_height_mm"), ("event", "ramp_mm"), ("event", "top_mm"), ("event", "fillet_radius_mm")],
+        rule: |d| road::profile_holds(d, road::TRAPEZOID),
+    },
+    Holds {
+        keys: &[("event", "road"), ("event", "rise_mm"), ("event", "length_mm"), ("event", "fillet_radius_mm")],
+        rule: |d| road::profile_holds(d, road::RAMP),
+    },
+    Holds {
+        keys: &[("event", "road"), ("event", "depth_mm"), ("event", "ramp_mm"), ("event", "floor_mm"), ("event", "fillet_radius_mm")],
+        rule: |d| road::profile_holds(d, road::POTHOLE),
+    },
+    Holds {
+        keys: &[("event", "road"), ("event", "points_mm"), ("event", "fillet_radius_mm")],
+        rule: |d| road::profile_holds(d, road::PROFILE),
     },
     Holds {
         keys: &[("event", "duration_s"), ("event", "step_s")],

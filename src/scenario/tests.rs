@@ -362,7 +362,14 @@ fn ray_count_rule() {
     );
     let m = err("[tire]\nray_half_angle_deg = 80.5\n");
     assert_has(&m, &["[tire] ray_half_angle_deg = 80.5", "[1, 80]"]);
-    ok("[tire]\nray_half_angle_deg = 80\n");
+    // 80 deg is the rule's limit; the paper's bump (flank slope 0.5) then breaks the road's
+    // slope rule (|slope| < cot 80 deg = 0.176, MODEL.md 4.7), a lower bump keeps it.
+    ok("[tire]\nray_half_angle_deg = 80\n[event]\nbump_height_mm = 15\n");
+    let m = err("[tire]\nray_half_angle_deg = 80\n");
+    assert_has(
+        &m,
+        &["segment 1 has slope 0.5000", "cot(ray half angle) = 0.1763"],
+    );
 }
 
 #[test]

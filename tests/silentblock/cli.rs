@@ -212,3 +212,36 @@ fn verify_of_nothing_fails() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("nothing was compared"), "{err}");
 }
+
+#[test]
+fn simulate_runs_the_road_its_scenario_names() {
+    let pothole = tmp("pothole.toml");
+    std::fs::write(
+        &pothole,
+        "[event]\nroad = \"pothole\"\ndepth_mm = 30\nramp_mm = 60\nfloor_mm = 280\n",
+    )
+    .unwrap();
+    let p = pothole.to_str().unwrap();
+    let v = json(&[
+        "simulate",
+        "--scenario",
+        p,
+        "--backend",
+        "cpu-reference",
+        "--json",
+    ]);
+    // MODEL.md 6: the pothole at C0, r4 = 0.59585.
+    let r4 = v["r4"].as_f64().unwrap();
+    assert!((r4 / 0.59585 - 1.0).abs() < 1e-4, "r4 = {r4}");
+    let steep = tmp("steep.toml");
+    std::fs::write(&steep, "[event]\nbump_height_mm = 70\nbump_base_mm = 150\n").unwrap();
+    let s = steep.to_str().unwrap();
+    refused(
+        &["simulate", "--scenario", s],
+        &[
+            "steep.toml:2:1",
+            "bump_height_mm",
+            "segment 1 has slope 0.9333",
+        ],
+    );
+}

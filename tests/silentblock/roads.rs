@@ -122,7 +122,6 @@ fn halving_dt_changes_r4_by_less_than_1e_minus_4_on_every_kind() {
             length: 0.08,
         },
         RoadKind::Trapezoid {
-            height: 0.05,
             ramp: 0.1,
             top: 0.3,
         },
@@ -172,7 +171,6 @@ fn every_other_kind() -> Vec<RoadKind> {
             length: 0.08,
         },
         RoadKind::Trapezoid {
-            height: 0.05,
             ramp: 0.1,
             top: 0.3,
         },

@@ -274,7 +274,6 @@ mod tests {
     fn kinds() -> Vec<RoadKind> {
         vec![
             RoadKind::Trapezoid {
-                height: 0.05,
                 ramp: 0.1,
                 top: 0.3,
             },
