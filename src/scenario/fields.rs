@@ -51,6 +51,7 @@ impl Draft {
         Scenario {
             params: self.params,
             objectives: self.objectives,
+            events: Vec::new(),
         }
     }
 }

@@ -22,6 +22,7 @@
 //! per line.
 
 mod error;
+mod events;
 mod fields;
 mod parse;
 mod road;
@@ -36,13 +37,14 @@ mod tests;
 use std::path::Path;
 
 pub use error::{ScenarioError, Violation};
+pub use events::StudyEvent;
 /// The TOML tree of a file, for the readers of extension tables (`[sweep]`).
 pub(crate) use parse::tree;
 /// The user units, which the fields of extension tables carry too.
 pub(crate) use units::Unit;
 
 use crate::model::objectives::Objectives;
-use crate::model::params::Params;
+use crate::model::params::{BumpEvent, Params};
 
 /// Everything a scenario file sets: the physics and the multi-criteria problem.
 /// `Default` is the paper's case (`sweeps/paper.toml`).
@@ -52,6 +54,36 @@ pub struct Scenario {
     pub params: Params,
     /// The criteria minimized, their goals and weights (MODEL.md section 5).
     pub objectives: Objectives,
+    /// The study's events (`[[events]]`), each a whole event; empty: the one event
+    /// `params.event`.
+    pub events: Vec<StudyEvent>,
+}
+
+impl Scenario {
+    /// The study's events: the `[[events]]` list, or `params.event` alone (named `event`).
+    pub fn study_events(&self) -> Vec<StudyEvent> {
+        if self.events.is_empty() {
+            return vec![StudyEvent {
+                name: "event".into(),
+                share: 1.0,
+                event: self.params.event.clone(),
+            }];
+        }
+        self.events.clone()
+    }
+
+    /// Whether the file lists its events (`[[events]]`).
+    pub fn lists_events(&self) -> bool {
+        !self.events.is_empty()
+    }
+
+    /// The scenario with `event` as its `[event]` and no list: what runs one event.
+    pub fn with_event(&self, event: &BumpEvent) -> Scenario {
+        let mut s = self.clone();
+        s.params.event = event.clone();
+        s.events.clear();
+        s
+    }
 }
 
 /// Reads and parses a scenario file; errors name the path.
@@ -99,12 +131,14 @@ pub fn line_column(text: &str, pos: usize) -> (usize, usize) {
 /// the rule.
 pub fn validate(s: &Scenario, origin: &str) -> Result<(), ScenarioError> {
     let findings = rules::check(&fields::Draft::of(s), &[]);
-    if findings.is_empty() {
+    let mut violations: Vec<Violation> = findings.into_iter().map(parse::unlocated).collect();
+    violations.extend(events::violations(s));
+    if violations.is_empty() {
         return Ok(());
     }
     Err(ScenarioError::Invalid {
         origin: origin.into(),
-        violations: findings.into_iter().map(parse::unlocated).collect(),
+        violations,
     })
 }
 
@@ -112,5 +146,5 @@ pub fn validate(s: &Scenario, origin: &str) -> Result<(), ScenarioError> {
 /// its doc, such that `parse(&to_toml(s), ..) == s` for every `s` that a scenario file can
 /// express.
 pub fn to_toml(s: &Scenario) -> String {
-    write::to_toml(s)
+    write::to_toml(s) + &events::to_toml(s)
 }

@@ -7,6 +7,7 @@ use toml::de::{DeTable, DeValue};
 
 use super::Scenario;
 use super::error::{ScenarioError, Violation, section_list};
+use super::events;
 use super::fields::{self, Draft, Field, Key, Kind, Section};
 use super::rules::{self, Finding};
 use super::table;
@@ -20,14 +21,7 @@ pub(super) fn read(
 ) -> Result<Scenario, ScenarioError> {
     let tree = tree(text, origin)?;
     let root = tree.get_ref();
-    let mut reader = Reader {
-        text,
-        origin,
-        draft: Draft::default(),
-        findings: Vec::new(),
-        unstored: Vec::new(),
-        extensions,
-    };
+    let mut reader = Reader::new(text, origin, Draft::default(), extensions);
     reader.root(root)?;
     let Reader {
         mut draft,
@@ -38,7 +32,10 @@ pub(super) fn read(
     rules::follow(&mut draft, |k| key_span(root, k).is_some());
     findings.extend(rules::check(&draft, &unstored));
     if findings.is_empty() {
-        return Ok(draft.into_scenario());
+        let events = events::read(text, origin, root, &draft)?;
+        let mut s = draft.into_scenario();
+        s.events = events;
+        return Ok(s);
     }
     Err(ScenarioError::Invalid {
         origin: origin.into(),
@@ -105,20 +102,34 @@ pub(super) fn unlocated(f: Finding) -> Violation {
     }
 }
 
-/// The walk of one file.
-struct Reader<'a> {
+/// The walk of one file (or of one table of it against one section).
+pub(super) struct Reader<'a> {
     text: &'a str,
     origin: &'a str,
-    draft: Draft,
+    pub draft: Draft,
     /// Values that parse but cannot be held (a negative count, an unknown name).
-    findings: Vec<Finding>,
+    pub findings: Vec<Finding>,
     /// Their keys, which keep their defaults and are not checked again.
-    unstored: Vec<Key>,
+    pub unstored: Vec<Key>,
     /// Top-level tables read by someone else.
     extensions: &'a [&'a str],
+    /// Keys of a section's table read by someone else (an event's `name`).
+    pub skip: &'a [&'a str],
 }
 
-impl Reader<'_> {
+impl<'a> Reader<'a> {
+    pub fn new(text: &'a str, origin: &'a str, draft: Draft, extensions: &'a [&'a str]) -> Self {
+        Self {
+            text,
+            origin,
+            draft,
+            findings: Vec::new(),
+            unstored: Vec::new(),
+            extensions,
+            skip: &[],
+        }
+    }
+
     fn location(&self, pos: usize) -> Option<(usize, usize)> {
         Some(line_column(self.text, pos))
     }
@@ -135,7 +146,7 @@ impl Reader<'_> {
     fn root(&mut self, root: &DeTable<'_>) -> Result<(), ScenarioError> {
         for (key, value) in table::entries(root) {
             let name = key.get_ref().as_ref();
-            if self.extensions.contains(&name) {
+            if self.extensions.contains(&name) || name == events::EVENTS {
                 continue;
             }
             match (fields::section(name), value.get_ref()) {
@@ -170,7 +181,7 @@ impl Reader<'_> {
     }
 
     /// The table at `prefix` (`""`: the section itself, else the head of an inline table).
-    fn table(
+    pub fn table(
         &mut self,
         section: &'static Section,
         prefix: &str,
@@ -178,6 +189,9 @@ impl Reader<'_> {
     ) -> Result<(), ScenarioError> {
         for (key, value) in table::entries(table) {
             let name = key.get_ref().as_ref();
+            if prefix.is_empty() && self.skip.contains(&name) {
+                continue;
+            }
             let dotted = if prefix.is_empty() {
                 name.to_string()
             } else {
