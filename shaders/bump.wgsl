@@ -147,6 +147,7 @@ struct CandidateState {
     ext_min: f32,
     ext_max: f32,
     peak_tension: array<f32, 5>,
+    peak_deflection: array<f32, 5>,
     bumper: u32,
     rebound: u32,
     status: u32,
@@ -821,6 +822,7 @@ fn sample(st: ptr<function, CandidateState>, aux: ptr<function, Aux>) {
     }
     for (var i = 0u; i < RODS; i++) {
         (*st).peak_tension[i] = max((*st).peak_tension[i], abs((*aux).tension[i]));
+        (*st).peak_deflection[i] = max((*st).peak_deflection[i], abs((*aux).ext[i]));
     }
 }
 

@@ -95,4 +95,10 @@ fn print_table(o: &EventOutputs) {
         "peak |T_i| rods 1..5            {} N",
         o.rod_peak_tension.map(|t| format!("{t:.0}")).join(", ")
     );
+    println!(
+        "peak |e_i| rods 1..5            {} mm",
+        o.rod_peak_deflection
+            .map(|e| format!("{:.3}", e * 1e3))
+            .join(", ")
+    );
 }

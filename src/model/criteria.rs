@@ -148,6 +148,13 @@ registry! {
         // column / 1e6, which is the value to within one rounding, not always to the bit.
         from_column: |x, _| Some(x / 1e6),
     },
+    DEFLECTION = {
+        id: "deflection", paper: None, what: "largest bushing deflection over the bump",
+        unit: "mm", column: "deflection_mm", source: Source::Event, default: false,
+        doc: "max over rods i of max_t |e_i(t)|, e_i the rod's extension beyond its static \
+              length (bushing durability; a softer bushing deflects more)",
+        value: |e, _| event(e, |o| o.peak_deflection() * 1e3), from_column: same,
+    },
 }
 
 impl CriterionId {
@@ -330,6 +337,9 @@ mod tests {
             r[CriterionId::COMPLIANCE.index()],
             e.kc.longitudinal_compliance
         );
+        // deflection: the largest rod's peak |e_i|, in mm.
+        let peak = o.rod_peak_deflection.iter().copied().fold(0.0, f64::max);
+        assert_eq!(r[CriterionId::DEFLECTION.index()], peak * 1e3);
         assert!(r.iter().all(|x| x.is_finite() && *x > 0.0), "{r:?}");
         // Each column holds the criterion (in the column's unit).
         use crate::run::row::{ResultRow, Source as RowSource};
@@ -358,6 +368,7 @@ mod tests {
             CriterionId::COMFORT,
             CriterionId::ROAD_HOLDING,
             CriterionId::COMPLIANCE,
+            CriterionId::DEFLECTION,
         ] {
             let mut o = Objectives {
                 criteria: vec![CriterionId::R4, c],

@@ -22,6 +22,8 @@ pub struct Stats<V: Simd> {
     pub bumper: V::Mask,
     pub rebound: V::Mask,
     pub peak_tension: [V; RODS],
+    /// Peak |e_i| of each rod, m.
+    pub peak_deflection: [V; RODS],
     /// Module compression past which the bumper / extension past which the rebound spring acts.
     bumper_gap: V,
     rebound_gap: V,
@@ -42,6 +44,7 @@ impl<V: Simd> Stats<V> {
             bumper: V::Mask::splat(false),
             rebound: V::Mask::splat(false),
             peak_tension: [zero; RODS],
+            peak_deflection: [zero; RODS],
             bumper_gap: V::splat(bumper_gap),
             rebound_gap: V::splat(rebound_gap),
         }
@@ -64,6 +67,7 @@ impl<V: Simd> Stats<V> {
         self.rebound = self.rebound | e.simd_gt(self.rebound_gap);
         for i in 0..RODS {
             self.peak_tension[i] = self.peak_tension[i].simd_max(aux.tension[i].simd_abs());
+            self.peak_deflection[i] = self.peak_deflection[i].simd_max(aux.ext[i].simd_abs());
         }
     }
 
@@ -81,6 +85,7 @@ impl<V: Simd> Stats<V> {
             bumper: self.bumper.lane(i),
             rebound: self.rebound.lane(i),
             peak_tension: self.peak_tension.map(|t| t.lane(i)),
+            peak_deflection: self.peak_deflection.map(|e| e.lane(i)),
             bumper_gap: self.bumper_gap.lane(i),
             rebound_gap: self.rebound_gap.lane(i),
         }
@@ -101,6 +106,9 @@ impl<V: Simd> Stats<V> {
         for (t, &v) in self.peak_tension.iter_mut().zip(&s.peak_tension) {
             t.set_lane(i, v);
         }
+        for (e, &v) in self.peak_deflection.iter_mut().zip(&s.peak_deflection) {
+            e.set_lane(i, v);
+        }
         self.bumper_gap.set_lane(i, s.bumper_gap);
         self.rebound_gap.set_lane(i, s.rebound_gap);
     }
@@ -120,6 +128,7 @@ impl<T: Real> Stats<T> {
             bumper_engaged: self.bumper,
             rebound_engaged: self.rebound,
             rod_peak_tension: self.peak_tension.map(|t| t.f64()),
+            rod_peak_deflection: self.peak_deflection.map(|e| e.f64()),
         }
     }
 }

@@ -28,12 +28,26 @@ pub struct EventOutputs {
     pub rebound_engaged: bool,
     /// Peak |T_i| of each rod, preload included, N (durability).
     pub rod_peak_tension: [f64; RODS],
+    /// Peak deflection of each rod's bushings, max_t |e_i(t)| (the rod's extension beyond its
+    /// static length), m (durability).
+    pub rod_peak_deflection: [f64; RODS],
 }
 
 impl EventOutputs {
+    /// The largest bushing deflection, max over rods of [`rod_peak_deflection`], m; NaN
+    /// where any rod's is (`f64::max` would drop it).
+    ///
+    /// [`rod_peak_deflection`]: EventOutputs::rod_peak_deflection
+    pub fn peak_deflection(&self) -> f64 {
+        self.rod_peak_deflection
+            .iter()
+            .fold(0.0, |m, &e| if e > m || e.is_nan() { e } else { m })
+    }
+
     /// Every number among the outputs, with its name: what verification compares.
-    pub fn numbers(&self) -> [(&'static str, f64); 13] {
+    pub fn numbers(&self) -> [(&'static str, f64); 18] {
         let t = self.rod_peak_tension;
+        let e = self.rod_peak_deflection;
         [
             ("r4", self.r4),
             ("var_a_z", self.var_a_z),
@@ -48,6 +62,11 @@ impl EventOutputs {
             ("rod3_peak_tension", t[2]),
             ("rod4_peak_tension", t[3]),
             ("rod5_peak_tension", t[4]),
+            ("rod1_peak_deflection", e[0]),
+            ("rod2_peak_deflection", e[1]),
+            ("rod3_peak_deflection", e[2]),
+            ("rod4_peak_deflection", e[3]),
+            ("rod5_peak_deflection", e[4]),
         ]
     }
 }

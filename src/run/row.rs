@@ -13,6 +13,7 @@
 //!   "r4", "var_a_z_m2_per_s4", "peak_abs_a_x_m_per_s2", "tire_fz_min_N", "tire_fz_max_N",
 //!   "tire_fz_std_N", "module_extension_min_mm", "module_extension_max_mm",
 //!   "bumper_engaged", "rebound_engaged", "rod_peak_tension_N": [..5],
+//!   "bushing_deflection_peak_mm": [..5], "deflection_mm",
 //!   "backend", "precision": "f64" | "f32" }
 //! ```
 
@@ -113,6 +114,10 @@ pub struct DynamicRow {
     pub rebound_engaged: Option<bool>,
     #[serde(rename = "rod_peak_tension_N")]
     pub rod_peak_tension_n: Option<[f64; 5]>,
+    /// Peak deflection of each rod's bushings, max_t |e_i(t)|, mm.
+    pub bushing_deflection_peak_mm: Option<[f64; 5]>,
+    /// The largest of them: the `deflection` criterion, mm.
+    pub deflection_mm: Option<f64>,
 }
 
 impl From<&Outcome> for DynamicRow {
@@ -134,6 +139,8 @@ impl From<&Outcome> for DynamicRow {
             bumper_engaged: out.map(|e| e.bumper_engaged),
             rebound_engaged: out.map(|e| e.rebound_engaged),
             rod_peak_tension_n: out.map(|e| e.rod_peak_tension),
+            bushing_deflection_peak_mm: out.map(|e| e.rod_peak_deflection.map(|x| x * 1e3)),
+            deflection_mm: num(|e| e.peak_deflection() * 1e3),
         }
     }
 }
@@ -304,6 +311,8 @@ pub(crate) fn full_row_template() -> ResultRow {
             bumper_engaged: Some(false),
             rebound_engaged: Some(false),
             rod_peak_tension_n: Some([0.5; 5]),
+            bushing_deflection_peak_mm: Some([0.5; 5]),
+            deflection_mm: x,
         }),
         backend: String::new(),
         precision: Precision::F64,
@@ -422,6 +431,7 @@ mod tests {
         assert_eq!(v["diverged_at_step"], 41);
         assert_eq!(v["diverged_reason"], "rod 3 extension past its limit");
         assert!(v["r4"].is_null() && v["rod_peak_tension_N"].is_null());
+        assert!(v["bushing_deflection_peak_mm"].is_null() && v["deflection_mm"].is_null());
         assert!(row.outputs().iter().any(|(n, x)| *n == "r4" && x.is_none()));
         // And it reads back.
         let back: ResultRow = serde_json::from_value(v).unwrap();
@@ -443,6 +453,7 @@ mod tests {
             bumper_engaged: false,
             rebound_engaged: true,
             rod_peak_tension: [1.0, 2.0, 3.0, 4.0, 5.0],
+            rod_peak_deflection: [1e-3, 2e-3, 5e-3, 4e-3, 3e-3],
         };
         let e = Evaluation {
             design: d,
@@ -461,6 +472,12 @@ mod tests {
         let get = |n: &str| outputs.iter().find(|(k, _)| *k == n).map(|(_, v)| *v);
         assert_eq!(get("r4"), Some(Some(0.41)));
         assert_eq!(get("rod_peak_tension_N_4"), Some(Some(4.0)));
+        let mm = |n: &str| get(n).flatten().unwrap_or_else(|| panic!("{n}"));
+        assert!((mm("bushing_deflection_peak_mm_2") - 2.0).abs() < 1e-12);
+        assert!(
+            (mm("deflection_mm") - 5.0).abs() < 1e-12,
+            "the largest rod's"
+        );
         let ext = get("module_extension_min_mm").flatten().unwrap();
         assert!((ext + 23.0).abs() < 1e-9, "{ext}");
         assert!(get("criteria_r1_response_deg").is_some());

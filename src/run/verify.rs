@@ -396,6 +396,7 @@ mod tests {
             bumper_engaged: false,
             rebound_engaged: false,
             rod_peak_tension: [3000.0; 5],
+            rod_peak_deflection: [0.002; 5],
         };
         Evaluation {
             design: Design::baseline(&DesignSpace::default()),
@@ -447,6 +448,42 @@ mod tests {
         // Every numeric output of the row is compared, K&C angles in degrees.
         assert!(ag.outputs.iter().any(|o| o.name == "rod_peak_tension_N_5"));
         assert!((ag.kc_max() - 5e-6).abs() < 1e-9);
+    }
+
+    #[test]
+    fn bushing_deflections_are_compared_like_the_tensions() {
+        let with = |f: &dyn Fn(&mut [f64; 5])| {
+            let mut e = eval(0.4, 0.15, true);
+            if let Outcome::Ok(o) = &mut e.dynamic {
+                f(&mut o.rod_peak_deflection);
+            }
+            e
+        };
+        let reference = rows(&[with(&|_| {}), with(&|e| e[3] = 2.2e-7)]);
+        // Rod 2 off by 3e-5 relative; rod 4 near zero in the second candidate, measured
+        // against 1e-3 of the column's largest (2 mm), not against its own size.
+        let test = rows(&[with(&|e| e[1] *= 1.0 + 3e-5), with(&|e| e[3] = 2e-7)]);
+        let ag = agreement(&test, &reference);
+        assert!(ag.passes(), "{:?}", ag.failures);
+        let err = |name: &str| {
+            ag.outputs
+                .iter()
+                .find(|o| o.name == name)
+                .unwrap_or_else(|| panic!("{name} is not compared"))
+                .max
+        };
+        assert!((err("bushing_deflection_peak_mm_2") - 3e-5).abs() < 1e-9);
+        assert!((err("deflection_mm") - 3e-5).abs() < 1e-9);
+        assert!((err("bushing_deflection_peak_mm_4") - 1e-2).abs() < 1e-9);
+        assert_eq!(err("bushing_deflection_peak_mm_5"), 0.0);
+        // Not finite in an ok candidate: a failure naming the column, and the criterion's
+        // column is not finite either.
+        let nan = rows(&[with(&|e| e[4] = f64::NAN), with(&|_| {})]);
+        let ag = agreement(&nan, &reference);
+        assert_eq!(kinds(&ag), ["non_finite", "non_finite"]);
+        let text: Vec<String> = ag.failures.iter().map(|f| f.to_string()).collect();
+        assert!(text[0].contains("bushing_deflection_peak_mm_5"), "{text:?}");
+        assert!(text[1].contains("deflection_mm"), "{text:?}");
     }
 
     #[test]

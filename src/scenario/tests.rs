@@ -695,10 +695,11 @@ fn values_no_car_has_are_refused() {
 
 #[test]
 fn added_criteria_are_chosen_given_goals_and_weights_and_written_back() {
-    // comfort, road_holding and compliance come from the registry alone: their keys are
+    // comfort, road_holding, compliance and deflection come from the registry alone: their keys are
     // `<id>_goal` and `<id>_weight`, written back only when set.
-    let text = "[objectives]\ncriteria = [\"comfort\", \"road_holding\", \"compliance\"]\n\
-                comfort_goal = -0.2\nroad_holding_weight = 2\ncompliance_goal = 0.1\n";
+    let text = "[objectives]\ncriteria = [\"comfort\", \"road_holding\", \"compliance\", \
+                \"deflection\"]\ncomfort_goal = -0.2\nroad_holding_weight = 2\n\
+                compliance_goal = 0.1\ndeflection_weight = 0.5\n";
     let s = ok(text);
     let o = &s.objectives;
     assert_eq!(
@@ -706,14 +707,21 @@ fn added_criteria_are_chosen_given_goals_and_weights_and_written_back() {
         [
             CriterionId::COMFORT,
             CriterionId::ROAD_HOLDING,
-            CriterionId::COMPLIANCE
+            CriterionId::COMPLIANCE,
+            CriterionId::DEFLECTION
         ]
     );
+    assert_eq!(o.weights[CriterionId::DEFLECTION.index()], 0.5);
     assert_eq!(o.goals[CriterionId::COMFORT.index()], -0.2);
     assert_eq!(o.weights[CriterionId::ROAD_HOLDING.index()], 2.0);
     assert_eq!(o.goals[CriterionId::COMPLIANCE.index()], 0.1);
     let written = to_toml(&s);
-    for key in ["comfort_goal", "road_holding_weight", "compliance_goal"] {
+    for key in [
+        "comfort_goal",
+        "road_holding_weight",
+        "compliance_goal",
+        "deflection_weight",
+    ] {
         assert!(
             written.contains(&format!("\n{key} = ")),
             "{key}:\n{written}"

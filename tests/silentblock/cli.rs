@@ -64,6 +64,8 @@ fn simulate_json_trace_and_plot() {
     assert!(v["backend"].as_str().unwrap().starts_with("cpu"));
     assert_eq!(v["precision"], "f64");
     assert_eq!(v["rod_peak_tension_N"].as_array().unwrap().len(), 5);
+    assert_eq!(v["bushing_deflection_peak_mm"].as_array().unwrap().len(), 5);
+    assert!(v["deflection_mm"].as_f64().unwrap() > 0.0);
     // The result row: the K&C criteria too, and the normalized design.
     assert_eq!(v["criteria"]["r2"]["in_range"], true);
     assert_eq!(v["design_u"].as_array().unwrap().len(), 5);

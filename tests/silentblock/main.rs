@@ -3,6 +3,7 @@
 mod batch;
 mod cli;
 mod common;
+mod deflection;
 mod evaluate;
 mod fuzz;
 mod gpu;

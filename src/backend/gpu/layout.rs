@@ -250,6 +250,7 @@ pub struct GpuState {
     pub ext_min: f32,
     pub ext_max: f32,
     pub peak_tension: [f32; RODS],
+    pub peak_deflection: [f32; RODS],
     pub bumper: u32,
     pub rebound: u32,
     /// 0 running or finished ok, else the divergence code (`DivergenceReason::code`).
@@ -285,7 +286,7 @@ const _: () = {
     assert!(std::mem::size_of::<GpuDesign>() == 40);
     assert!(std::mem::size_of::<GpuStep>() == 16);
     assert!(std::mem::size_of::<GpuWelford>() == 24);
-    assert!(std::mem::size_of::<GpuState>() == 264);
+    assert!(std::mem::size_of::<GpuState>() == 284);
     assert!(std::mem::size_of::<GpuKc>() == 32);
 };
 
@@ -445,6 +446,7 @@ impl GpuState {
         s.bumper = self.bumper != 0;
         s.rebound = self.rebound != 0;
         s.peak_tension = self.peak_tension;
+        s.peak_deflection = self.peak_deflection;
         Outcome::Ok(s.finish())
     }
 }
@@ -604,6 +606,7 @@ mod tests {
                 ext_min,
                 ext_max,
                 peak_tension,
+                peak_deflection,
                 bumper,
                 rebound,
                 status,

@@ -206,7 +206,12 @@ mod tests {
                 .null_span
         };
         assert_eq!(span("rod_peak_tension_N_1"), 5);
-        for n in ["rod_peak_tension_N_2", "rod_peak_tension_N_5"] {
+        assert_eq!(span("bushing_deflection_peak_mm_1"), 5);
+        for n in [
+            "rod_peak_tension_N_2",
+            "rod_peak_tension_N_5",
+            "bushing_deflection_peak_mm_5",
+        ] {
             assert_eq!(span(n), 0, "{n}");
         }
         for n in [
@@ -214,6 +219,7 @@ mod tests {
             "diverged_at_step",
             "diverged_reason",
             "bumper_engaged",
+            "deflection_mm",
         ] {
             assert_eq!(span(n), 1, "{n}");
         }
@@ -228,6 +234,6 @@ mod tests {
         }
         // Every optional column is covered once.
         let covered: usize = row_columns().iter().map(|c| c.null_span).sum();
-        assert_eq!(covered, 17);
+        assert_eq!(covered, 23);
     }
 }
