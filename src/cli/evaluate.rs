@@ -22,7 +22,9 @@ stiffnesses k1..k5 in kN/mm, e.g.
 and is evaluated as one batch on the backend (a whole generation per line keeps a GPU busy).
 Each line is answered by exactly one line on stdout, flushed at once: a JSON array of result
 rows (the rows of `simulate --json`), in the order of the designs, `index` being the
-position in the line from 0; `[]` is answered by `[]`.
+position in the line from 0; `[]` is answered by `[]`. With a --scenario that lists
+[[events]], the answer holds every design's row on every event, design by design and the
+events in file order, each row with `event` (its index) and `event_name`.
 
 A bad line (longer than 16 MiB, not JSON, not an array of arrays, not five numbers, a stiffness outside the
 design box) is answered by one line {\"error\": \"line L: design D: ...\"} (L and D count from
@@ -134,11 +136,34 @@ fn answer(
         Err(msg) => return Ok(error(line_no, &msg)),
     };
     let space = &inputs.model.params.design;
-    let evals = backend
-        .evaluate(&inputs.model, &designs, &NoProgress)
-        .map_err(|e| CliError::Failed(format!("line {line_no}: {e}")))?;
-    let rows = ResultRow::batch(&evals, space, source);
-    Ok(Value::Array(rows.iter().map(ResultRow::to_json).collect()))
+    let failed = |e: crate::backend::BackendError| CliError::Failed(format!("line {line_no}: {e}"));
+    if inputs.events.is_empty() {
+        let evals = backend
+            .evaluate(&inputs.model, &designs, &NoProgress)
+            .map_err(failed)?;
+        let rows = ResultRow::batch(&evals, space, source);
+        return Ok(Value::Array(rows.iter().map(ResultRow::to_json).collect()));
+    }
+    // Every design on every event of the file: design by design, events in file order.
+    let mut per_event = Vec::with_capacity(inputs.events.len());
+    for e in &inputs.events {
+        let evals = backend
+            .evaluate(&e.model, &designs, &NoProgress)
+            .map_err(failed)?;
+        per_event.push(ResultRow::batch(&evals, space, source));
+    }
+    let mut out = Vec::with_capacity(designs.len() * per_event.len());
+    for j in 0..designs.len() {
+        for (i, (rows, e)) in per_event.iter().zip(&inputs.events).enumerate() {
+            let mut row = rows[j].to_json();
+            if let Some(map) = row.as_object_mut() {
+                map.insert("event".into(), i.into());
+                map.insert("event_name".into(), e.name.clone().into());
+            }
+            out.push(row);
+        }
+    }
+    Ok(Value::Array(out))
 }
 
 fn error(line_no: usize, msg: &str) -> Value {

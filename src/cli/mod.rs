@@ -105,7 +105,8 @@ pub enum Command {
         #[command(flatten)]
         design: DesignArg,
     },
-    /// One bump event: r4 and the other dynamic outputs; optional trace and plot.
+    /// One bump event (every event of the file's [[events]]): r4 and the other dynamic
+    /// outputs; optional trace and plot.
     Simulate {
         #[command(flatten)]
         design: DesignArg,
@@ -117,6 +118,10 @@ pub enum Command {
         /// Plot a_x(t) and the module stroke s(t) (PNG or SVG by extension).
         #[arg(long, value_name = "FILE.png|FILE.svg")]
         plot: Option<PathBuf>,
+        /// Only the event of this name of the file's [[events]] (needed for --trace and
+        /// --plot when it lists several).
+        #[arg(long, value_name = "NAME")]
+        event: Option<String>,
     },
     /// Damped frequencies and damping ratios of the system linearized at the design state.
     Modes {
@@ -259,6 +264,15 @@ pub fn main() -> ExitCode {
 pub(crate) struct Inputs {
     pub model: Model,
     pub json: bool,
+    /// The file's `[[events]]`, each with its model; empty where it lists none (`model`'s
+    /// event is the one event).
+    pub events: Vec<EventModel>,
+}
+
+/// One event of a file's `[[events]]` and the scenario's model on it.
+pub(crate) struct EventModel {
+    pub name: String,
+    pub model: Model,
 }
 
 impl Inputs {
@@ -267,17 +281,30 @@ impl Inputs {
             Some(path) => scenario::load(path).map_err(|e| CliError::Input(e.to_string()))?,
             None => scenario::Scenario::default(),
         };
-        let model = Model::new(scenario.params).map_err(|e| {
-            CliError::Input(format!(
-                "{}: {e}",
-                cli.scenario
-                    .as_ref()
-                    .map_or("built-in scenario".into(), |p| p.display().to_string())
-            ))
-        })?;
+        let origin = cli
+            .scenario
+            .as_ref()
+            .map_or("built-in scenario".into(), |p| p.display().to_string());
+        let mut events = Vec::new();
+        for (i, e) in scenario.events.iter().enumerate() {
+            let model = Model::new(scenario.with_event(&e.event).params).map_err(|err| {
+                CliError::Input(format!(
+                    "{origin}: [[events]] #{} {:?}: {err}",
+                    i + 1,
+                    e.name
+                ))
+            })?;
+            events.push(EventModel {
+                name: e.name.clone(),
+                model,
+            });
+        }
+        let model =
+            Model::new(scenario.params).map_err(|e| CliError::Input(format!("{origin}: {e}")))?;
         Ok(Self {
             model,
             json: cli.json,
+            events,
         })
     }
 
@@ -358,12 +385,14 @@ fn run(cli: &Cli) -> Result<(), CliError> {
             backend,
             trace,
             plot,
+            event,
         } => simulate::run(
             &inputs,
             &inputs.design(design)?,
             (*backend).into(),
             trace.as_deref(),
             plot.as_deref(),
+            event.as_deref(),
         ),
         Command::Modes { design } => modes::run(&inputs, &inputs.design(design)?),
         Command::Evaluate { backend } => evaluate::run(&inputs, (*backend).into()),

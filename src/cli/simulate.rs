@@ -1,11 +1,12 @@
-//! `silentblock simulate`: one bump event, its outputs, and optionally its trace and plot.
+//! `silentblock simulate`: one bump event (or each of the file's `[[events]]`), its outputs,
+//! and optionally its trace and plot.
 
 use std::path::Path;
 
 use super::{CliError, Inputs, open_backend};
-use crate::backend::{BackendChoice, NoProgress};
+use crate::backend::{BackendChoice, Evaluation, NoProgress};
 use crate::model::event::simulate_traced;
-use crate::model::{Design, EventOutputs};
+use crate::model::{Design, EventOutputs, Model};
 use crate::report::{plot, trace};
 use crate::run::row::{ResultRow, Source};
 
@@ -15,54 +16,126 @@ pub(super) fn run(
     choice: BackendChoice,
     trace_path: Option<&Path>,
     plot_path: Option<&Path>,
+    event: Option<&str>,
 ) -> Result<(), CliError> {
     // Reject a bad plot extension before any work.
     if let Some(p) = plot_path {
         plot::check_extension(p).map_err(|e| CliError::Input(format!("--plot: {e}")))?;
     }
-    let model = &inputs.model;
+    let chosen = events(inputs, event)?;
+    if (trace_path.is_some() || plot_path.is_some()) && chosen.len() > 1 {
+        return Err(CliError::Input(format!(
+            "--trace and --plot draw one event: name it with --event (the file lists {})",
+            names(inputs)
+        )));
+    }
     let mut backend = open_backend(choice)?;
-    let eval = backend
-        .evaluate(model, std::slice::from_ref(design), &NoProgress)
-        .map_err(|e| CliError::Failed(e.to_string()))?
-        .remove(0);
-    if trace_path.is_some() || plot_path.is_some() {
-        // Traces come from the f64 CPU reference whatever the backend.
-        let (_, tr) = simulate_traced(model, design, 1);
-        if let Some(p) = trace_path {
-            trace::write_trace_csv(p, &tr)
-                .map_err(|e| CliError::Failed(format!("--trace {}: {e}", p.display())))?;
-            eprintln!("trace (CPU f64 reference): {}", p.display());
+    if !inputs.json {
+        let k = design.kn_per_mm().map(|v| format!("{v:.3}")).join(", ");
+        println!("design k = [{k}] kN/mm");
+    }
+    for (index, name, model) in chosen {
+        let eval = backend
+            .evaluate(model, std::slice::from_ref(design), &NoProgress)
+            .map_err(|e| CliError::Failed(e.to_string()))?
+            .remove(0);
+        if trace_path.is_some() || plot_path.is_some() {
+            draw(model, design, &eval, trace_path, plot_path)?;
         }
-        if let Some(p) = plot_path {
-            let k = design.kn_per_mm().map(|v| format!("{v:.2}")).join(", ");
-            let r4 = eval
-                .dynamic
-                .outputs()
-                .map_or("diverged".into(), |o| format!("{:.4} (m/s²)²", o.r4));
-            let title = format!("bump event, k = [{k}] kN/mm, r4 = {r4}");
-            plot::plot_event(p, &tr, &title)
-                .map_err(|e| CliError::Failed(format!("--plot: {e}")))?;
-            eprintln!("plot: {}", p.display());
+        if inputs.json {
+            let source = Source::of(&*backend);
+            let mut row = ResultRow::new(0, &eval, &model.params.design, &source).to_json();
+            if let (Some(name), Some(map)) = (name, row.as_object_mut()) {
+                map.insert("event".into(), index.into());
+                map.insert("event_name".into(), name.into());
+            }
+            inputs.print_json(&row);
+            continue;
+        }
+        if let Some(name) = name {
+            println!("\nevent {index} {name:?}");
+        }
+        match eval.dynamic.outputs() {
+            Some(o) => {
+                println!("status: ok");
+                print_table(o);
+            }
+            None => {
+                let d = eval.dynamic.divergence().expect("not ok: diverged");
+                println!("status: diverged at step {} ({})", d.step, d.describe());
+            }
         }
     }
-    if inputs.json {
-        let source = Source::of(&*backend);
-        let row = ResultRow::new(0, &eval, &model.params.design, &source);
-        inputs.print_json(&row.to_json());
-        return Ok(());
+    Ok(())
+}
+
+/// The events to run, each with its index and name in the file's `[[events]]` (none where
+/// it lists none) and its model: every listed event, or the one `--event` names.
+fn events<'a>(
+    inputs: &'a Inputs,
+    event: Option<&str>,
+) -> Result<Vec<(usize, Option<&'a str>, &'a Model)>, CliError> {
+    if inputs.events.is_empty() {
+        if let Some(name) = event {
+            return Err(CliError::Input(format!(
+                "--event {name:?}: the scenario lists no [[events]]"
+            )));
+        }
+        return Ok(vec![(0, None, &inputs.model)]);
     }
-    let k = design.kn_per_mm().map(|v| format!("{v:.3}")).join(", ");
-    println!("design k = [{k}] kN/mm");
-    match eval.dynamic.outputs() {
-        Some(o) => {
-            println!("status: ok");
-            print_table(o);
-        }
-        None => {
-            let d = eval.dynamic.divergence().expect("not ok: diverged");
-            println!("status: diverged at step {} ({})", d.step, d.describe());
-        }
+    let all = inputs
+        .events
+        .iter()
+        .enumerate()
+        .map(|(i, e)| (i, Some(e.name.as_str()), &e.model));
+    match event {
+        None => Ok(all.collect()),
+        Some(name) => all
+            .into_iter()
+            .find(|e| e.1 == Some(name))
+            .map(|e| vec![e])
+            .ok_or_else(|| {
+                CliError::Input(format!(
+                    "--event {name:?}: no such event; the file lists {}",
+                    names(inputs)
+                ))
+            }),
+    }
+}
+
+/// The names of the file's events, quoted.
+fn names(inputs: &Inputs) -> String {
+    let names: Vec<String> = inputs
+        .events
+        .iter()
+        .map(|e| format!("{:?}", e.name))
+        .collect();
+    names.join(", ")
+}
+
+/// The trace and plot of one event, from the f64 CPU reference whatever the backend.
+fn draw(
+    model: &Model,
+    design: &Design,
+    eval: &Evaluation,
+    trace_path: Option<&Path>,
+    plot_path: Option<&Path>,
+) -> Result<(), CliError> {
+    let (_, tr) = simulate_traced(model, design, 1);
+    if let Some(p) = trace_path {
+        trace::write_trace_csv(p, &tr)
+            .map_err(|e| CliError::Failed(format!("--trace {}: {e}", p.display())))?;
+        eprintln!("trace (CPU f64 reference): {}", p.display());
+    }
+    if let Some(p) = plot_path {
+        let k = design.kn_per_mm().map(|v| format!("{v:.2}")).join(", ");
+        let r4 = eval
+            .dynamic
+            .outputs()
+            .map_or("diverged".into(), |o| format!("{:.4} (m/s²)²", o.r4));
+        let title = format!("bump event, k = [{k}] kN/mm, r4 = {r4}");
+        plot::plot_event(p, &tr, &title).map_err(|e| CliError::Failed(format!("--plot: {e}")))?;
+        eprintln!("plot: {}", p.display());
     }
     Ok(())
 }

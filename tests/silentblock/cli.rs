@@ -247,3 +247,82 @@ fn simulate_runs_the_road_its_scenario_names() {
         ],
     );
 }
+
+/// A scenario of three events: the paper's bump, a pothole, the bump at 30 km/h.
+const EVENTS: &str = "[[events]]\nname = \"paper\"\n\n\
+    [[events]]\nname = \"pothole\"\nroad = \"pothole\"\ndepth_mm = 30\nramp_mm = 60\nfloor_mm = 280\n\n\
+    [[events]]\nname = \"slow\"\nspeed_km_h = 30\n";
+
+#[test]
+fn simulate_and_evaluate_run_every_event_of_the_file() {
+    let path = tmp("events.toml");
+    std::fs::write(&path, EVENTS).unwrap();
+    let p = path.to_str().unwrap();
+    let out = run(&["simulate", "--scenario", p, "--backend", "cpu", "--json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let rows: Vec<Value> = String::from_utf8(out.stdout)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let names: Vec<&str> = rows
+        .iter()
+        .map(|r| r["event_name"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["paper", "pothole", "slow"]);
+    let r4: Vec<f64> = rows.iter().map(|r| r["r4"].as_f64().unwrap()).collect();
+    // MODEL.md 6: the paper's event 0.40990, the pothole 0.59585 (at C0).
+    assert!((r4[0] / 0.40990 - 1.0).abs() < 1e-4, "{r4:?}");
+    assert!((r4[1] / 0.59585 - 1.0).abs() < 1e-4, "{r4:?}");
+    assert!((r4[2] - r4[0]).abs() > 1e-3, "{r4:?}");
+    for (i, r) in rows.iter().enumerate() {
+        assert_eq!(r["event"], i);
+    }
+    // --event picks one; --trace needs one.
+    let one = json(&["simulate", "--scenario", p, "--event", "pothole", "--json"]);
+    assert_eq!(one["event"], 1);
+    assert_eq!(one["r4"].as_f64().unwrap(), r4[1]);
+    refused(
+        &[
+            "simulate",
+            "--scenario",
+            p,
+            "--trace",
+            tmp("t.csv").to_str().unwrap(),
+        ],
+        &["--trace and --plot draw one event", "\"slow\""],
+    );
+    refused(
+        &["simulate", "--scenario", p, "--event", "kerb"],
+        &["no such event"],
+    );
+    // evaluate: design by design, events in file order.
+    let mut child = Command::new(env!("CARGO_BIN_EXE_silentblock"))
+        .args(["evaluate", "--scenario", p, "--backend", "cpu"])
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    use std::io::Write;
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(b"[[5,8,1.5,3,1.5],[1,1,1,1,1]]\n")
+        .unwrap();
+    let out = child.wait_with_output().unwrap();
+    let answer: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let got: Vec<(u64, u64)> = answer
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| (r["index"].as_u64().unwrap(), r["event"].as_u64().unwrap()))
+        .collect();
+    assert_eq!(got, [(0, 0), (0, 1), (0, 2), (1, 0), (1, 1), (1, 2)]);
+    assert_eq!(answer[1]["r4"].as_f64().unwrap(), r4[1]);
+}
