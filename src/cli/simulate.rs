@@ -75,10 +75,7 @@ type Chosen<'a> = (usize, Option<&'a str>, &'a Model);
 
 /// The events to run, each with its index and name in the file's `[[events]]` (none where
 /// it lists none) and its model: every listed event, or the one `--event` names.
-fn events<'a>(
-    inputs: &'a Inputs,
-    event: Option<&str>,
-) -> Result<Vec<Chosen<'a>>, CliError> {
+fn events<'a>(inputs: &'a Inputs, event: Option<&str>) -> Result<Vec<Chosen<'a>>, CliError> {
     if inputs.events.is_empty() {
         if let Some(name) = event {
             return Err(CliError::Input(format!(

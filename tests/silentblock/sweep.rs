@@ -100,6 +100,67 @@ fn every_shipped_sweep_file_parses() {
     assert_eq!(global.spec.vary.len(), 5);
     let robust = spec::load(&root.join("robust.toml")).unwrap();
     assert!(robust.spec.events.len() >= 3);
+    // roads.toml: the five kinds of road, at least 12 events.
+    let roads = spec::load(&root.join("roads.toml")).unwrap();
+    assert!(roads.models.len() >= 12);
+    let mut kinds: Vec<&str> = roads
+        .models
+        .iter()
+        .map(|m| m.params.event.road.name())
+        .collect();
+    kinds.dedup();
+    kinds.sort_unstable();
+    kinds.dedup();
+    assert_eq!(
+        kinds,
+        ["pothole", "profile", "ramp", "trapezoid", "triangle"]
+    );
+}
+
+#[test]
+fn a_sweep_runs_the_scenario_s_events_and_names_them_in_its_rows() {
+    let d = dir("events");
+    let events = "[[events]]\nname = \"bump\"\n\
+                  [[events]]\nname = \"pothole\"\nroad = \"pothole\"\ndepth_mm = 30\nramp_mm = 60\nfloor_mm = 280\n\
+                  [[events]]\nname = \"table\"\nroad = \"trapezoid\"\nheight_mm = 40\nramp_mm = 100\ntop_mm = 200\n";
+    let file = sweep_file(&d, "e.toml", 8, 4, events);
+    let out = d.join("out");
+    ok(&sweep(&file, &out, &[], None));
+    let t = rows(&out);
+    assert_eq!(t.rows(), 24);
+    let names = t.strs("event_name").unwrap();
+    let event = t.u64s("event").unwrap();
+    let height = t.f64s("event_bump_height_mm").unwrap();
+    let base = t.f64s("event_bump_base_mm").unwrap();
+    for r in 0..t.rows() {
+        let e = event[r].unwrap() as usize;
+        assert_eq!(names[r].as_deref(), Some(["bump", "pothole", "table"][e]));
+        // The bump's height and base where the road has them.
+        assert_eq!(height[r].is_some(), e != 1, "row {r}");
+        assert_eq!(base[r].is_some(), e == 0, "row {r}");
+    }
+    assert_eq!(height.iter().flatten().filter(|&&h| h == 40.0).count(), 8);
+    let s = summarize(&out);
+    assert_eq!(
+        s["summary"]["event_names"],
+        serde_json::json!(["bump", "pothole", "table"])
+    );
+    assert_eq!(s["summary"]["events"], 3);
+    // Events in both places are refused.
+    let both = sweep_file(
+        &d,
+        "both.toml",
+        8,
+        4,
+        &format!("{events}[[sweep.events]]\nspeed_km_h = 30.0\n"),
+    );
+    let o = sweep(&both, &d.join("out2"), &[], None);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("both.toml") && err.contains("[[sweep.events]]"),
+        "{err}"
+    );
 }
 
 #[test]

@@ -57,8 +57,10 @@ pub fn exists(dir: &Path) -> bool {
     path(dir).exists()
 }
 
-/// The format tag of a sealed checkpoint (see [`crate::run::sealed`]).
-pub const FORMAT: &str = "silentblock-optimize-checkpoint/2";
+/// The format tag of a sealed checkpoint (see [`crate::run::sealed`]). 3: the generations'
+/// rows gained the bushings' deflections (MODEL.md 1.2), so a run of format 2 is not resumed
+/// into.
+pub const FORMAT: &str = "silentblock-optimize-checkpoint/3";
 
 /// The checkpoint held in `dir`: sealed, so an edited, damaged or foreign file is refused,
 /// and exact, NaN and infinities included. The archive's front is not in it: see

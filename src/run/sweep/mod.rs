@@ -20,6 +20,7 @@ use super::lock::{Access, DirLock, LockError};
 use super::row::{ResultRow, Source};
 use super::store::{Cell, ColType, Layout, StoreError};
 use crate::backend::{Backend, BackendError, Evaluation, Precision, Progress};
+use crate::model::params::RoadKind;
 use crate::model::params::{DesignSpace, RODS};
 use crate::model::{Design, Model};
 use crate::search::sample;
@@ -29,12 +30,15 @@ pub use spec::{SweepFile, SweepSpec};
 /// not a part, so that pyarrow and pandas read the directory as a dataset).
 pub const MANIFEST: &str = "_manifest.json";
 
-/// The format tag of the manifest.
-pub const FORMAT: &str = "silentblock-sweep/1";
+/// The format tag of the manifest: the layout of the rows its parts hold. 2: rows gained
+/// `event_name` and the bushings' deflections (MODEL.md 1.2), so a directory of format 1 is
+/// not resumed into (its parts would not read as one dataset with the new ones).
+pub const FORMAT: &str = "silentblock-sweep/2";
 
 /// The columns a sweep puts before the result row's: which event the row is of.
-pub const KEY_COLUMNS: [(&str, ColType); 4] = [
+pub const KEY_COLUMNS: [(&str, ColType); 5] = [
     ("event", ColType::U64),
+    ("event_name", ColType::Str),
     ("event_speed_km_h", ColType::F64),
     ("event_bump_height_mm", ColType::F64),
     ("event_bump_base_mm", ColType::F64),
@@ -519,11 +523,19 @@ fn batch_rows(
     for (i, sample) in range.enumerate() {
         for (e, evals) in per_event.iter().enumerate() {
             let ev = &file.spec.events[e];
+            // The bump's height and base where the road has them (a trapezoid its height).
+            let road = &file.models[e].params.event.road;
+            let (height, base) = match road {
+                RoadKind::Triangle => (Some(ev.bump_height_mm), Some(ev.bump_base_mm)),
+                RoadKind::Trapezoid { .. } => (Some(ev.bump_height_mm), None),
+                _ => (None, None),
+            };
             let keys = vec![
                 Cell::U64(Some(e as u64)),
+                Cell::Str(ev.name.clone()),
                 Cell::F64(Some(ev.speed_km_h)),
-                Cell::F64(Some(ev.bump_height_mm)),
-                Cell::F64(Some(ev.bump_base_mm)),
+                Cell::F64(height),
+                Cell::F64(base),
             ];
             rows.push((
                 keys,

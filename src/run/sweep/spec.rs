@@ -191,7 +191,7 @@ fn read_events(v: &Value<'_>, d: &mut Draft) -> Result<(), ScenarioError> {
         let DeValue::Table(t) = item.get_ref() else {
             return Err(v.reader.type_error(item.span().start, name, "a table"));
         };
-        let mut e = d.own_event;
+        let mut e = d.own_event.clone();
         v.reader.fields(&name, EVENT_FIELDS, t, &mut e)?;
         d.events.push(e);
     }
@@ -222,12 +222,15 @@ impl Scale {
     }
 }
 
-/// One bump event of a sweep, in the file's units.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+/// One bump event of a sweep, in the file's units: its speed and bump, and its name where
+/// it is one of the scenario's `[[events]]` (whose other keys the scenario holds).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct EventSpec {
     pub speed_km_h: f64,
     pub bump_height_mm: f64,
     pub bump_base_mm: f64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
 }
 
 impl EventSpec {
@@ -237,6 +240,7 @@ impl EventSpec {
             speed_km_h: e.speed * 3.6,
             bump_height_mm: e.bump_height / MM,
             bump_base_mm: e.bump_base / MM,
+            name: None,
         }
     }
 }
@@ -295,13 +299,16 @@ pub fn parse(text: &str, origin: &str) -> Result<SweepFile, ScenarioError> {
         origin,
         table_pos,
     };
-    let spec = reader.spec(table, &scenario)?;
-    let models = spec
-        .events
-        .iter()
-        .enumerate()
-        .map(|(i, e)| reader.event_model(&scenario, e, i, table))
-        .collect::<Result<Vec<_>, _>>()?;
+    let mut spec = reader.spec(table, &scenario)?;
+    let models = if scenario.lists_events() {
+        reader.listed_events(&scenario, table, &mut spec)?
+    } else {
+        spec.events
+            .iter()
+            .enumerate()
+            .map(|(i, e)| reader.event_model(&scenario, e, i, table))
+            .collect::<Result<Vec<_>, _>>()?
+    };
     Ok(SweepFile {
         origin: origin.into(),
         scenario,
@@ -499,6 +506,47 @@ impl Reader<'_> {
             batch,
             events,
         })
+    }
+
+    /// The models of the scenario's `[[events]]`, which then are the sweep's events (each
+    /// already holds the scenario's rules); `[[sweep.events]]` beside them is refused.
+    fn listed_events(
+        &self,
+        scenario: &Scenario,
+        table: &DeTable<'_>,
+        spec: &mut SweepSpec,
+    ) -> Result<Vec<Model>, ScenarioError> {
+        if let Some(v) = table.get("events") {
+            return Err(ScenarioError::Type {
+                origin: self.origin.into(),
+                location: self.at(v.span().start),
+                field: format!("[[{TABLE}.events]]"),
+                message: "the scenario lists its [[events]]: give the sweep's events there, \
+                          not in [[sweep.events]]"
+                    .into(),
+            });
+        }
+        spec.events.clear();
+        let mut models = Vec::new();
+        for (i, e) in scenario.events.iter().enumerate() {
+            let model = Model::new(scenario.with_event(&e.event).params).map_err(|err| {
+                ScenarioError::Invalid {
+                    origin: self.origin.into(),
+                    violations: vec![Violation {
+                        field: format!("[[events]] #{} {:?}", i + 1, e.name),
+                        value: e.name.clone(),
+                        rule: err.to_string(),
+                        location: None,
+                    }],
+                }
+            })?;
+            models.push(model);
+            spec.events.push(EventSpec {
+                name: Some(e.name.clone()),
+                ..EventSpec::of(&e.event)
+            });
+        }
+        Ok(models)
     }
 
     /// The scenario's model on event `i`: its values pass the scenario's own rules.

@@ -136,6 +136,9 @@ pub struct Summary {
     pub spearman_compliance_r4_by_event: Vec<Option<Correlation>>,
     /// The criteria covered, in registry order.
     pub criteria: Vec<CriterionId>,
+    /// The events' names, in event order, where the scenario lists its `[[events]]`.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub event_names: Vec<String>,
 }
 
 /// Why a table could not be summarized.
@@ -355,6 +358,13 @@ pub fn summarize(
         spearman_compliance_r4: spearman(&compliance, &r4_mean),
         spearman_compliance_r4_by_event: by_event,
         criteria,
+        event_names: manifest
+            .sweep
+            .events
+            .iter()
+            .map(|e| e.name.clone())
+            .collect::<Option<Vec<_>>>()
+            .unwrap_or_default(),
     };
     Ok((summary, designs, flags))
 }
@@ -503,9 +513,13 @@ pub fn text(s: &Summary) -> String {
     }
     for (e, c) in s.spearman_compliance_r4_by_event.iter().enumerate() {
         if let Some(c) = c {
+            let name = s
+                .event_names
+                .get(e)
+                .map_or(String::new(), |n| format!(" {n:?}"));
             let _ = writeln!(
                 out,
-                "    event {e}: rho = {:+.3}, 95 % CI [{:+.3}, {:+.3}]",
+                "    event {e}{name}: rho = {:+.3}, 95 % CI [{:+.3}, {:+.3}]",
                 c.rho, c.ci95[0], c.ci95[1]
             );
         }
