@@ -326,3 +326,35 @@ fn simulate_and_evaluate_run_every_event_of_the_file() {
     assert_eq!(got, [(0, 0), (0, 1), (0, 2), (1, 0), (1, 1), (1, 2)]);
     assert_eq!(answer[1]["r4"].as_f64().unwrap(), r4[1]);
 }
+
+#[test]
+fn commands_of_one_event_refuse_a_list_of_events() {
+    let path = tmp("events-one.toml");
+    std::fs::write(&path, EVENTS).unwrap();
+    let p = path.to_str().unwrap();
+    refused(
+        &["verify", "--scenario", p, "--n", "4"],
+        &["verify runs one event"],
+    );
+    refused(
+        &["bench", "--scenario", p, "--n", "4"],
+        &["bench runs one event"],
+    );
+    let opt = tmp("events-optimize.toml");
+    std::fs::write(&opt, format!("[optimize]\nmethod = \"cmaes\"\n{EVENTS}")).unwrap();
+    let out = tmp("events-optimize-out");
+    refused(
+        &[
+            "optimize",
+            opt.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        &[
+            "events-optimize.toml:3:1",
+            "optimize runs one event",
+            "3 [[events]]",
+        ],
+    );
+    assert!(!out.exists(), "nothing is written");
+}
