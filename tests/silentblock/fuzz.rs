@@ -335,6 +335,42 @@ speed_km_h = 40.0
 bump_height_mm = 30.0
 ";
 
+/// A small sweep over a list of events of every kind of road (8 designs, 0.2 s events) for
+/// the fuzz of event lists: road kinds, their keys, names and shares mutated.
+const EVENTS_BASE: &str = "\
+[event]
+duration_s = 0.2
+[sweep]
+vary = [\"k2\", \"k4\"]
+sampler = \"lhs\"
+count = 8
+seed = 5
+batch = 8
+[[events]]
+name = \"pothole\"
+road = \"pothole\"
+depth_mm = 30.0
+ramp_mm = 60.0
+floor_mm = 280.0
+[[events]]
+name = \"step\"
+road = \"ramp\"
+rise_mm = 40.0
+length_mm = 80.0
+speed_km_h = 40.0
+share = 2.0
+[[events]]
+name = \"table\"
+road = \"trapezoid\"
+height_mm = 50.0
+ramp_mm = 100.0
+top_mm = 300.0
+[[events]]
+name = \"humps\"
+road = \"profile\"
+points_mm = [[0, 0], [100, 20], [200, 0]]
+";
+
 /// A small optimization (64 evaluations) for the optimize-file fuzz.
 const OPTIMIZE_BASE: &str = "\
 [objectives]
@@ -467,6 +503,18 @@ fn fuzzed_sweep_files_end_cleanly() {
         cases,
         11,
         "sweep",
+    );
+}
+
+#[test]
+fn fuzzed_event_lists_end_cleanly() {
+    let cases = env_or("SILENTBLOCK_FUZZ_CASES", DEFAULT_CASES) / 8;
+    fuzz_files(
+        EVENTS_BASE,
+        &["sweep", "--backend", "cpu", "--json"],
+        cases,
+        13,
+        "events",
     );
 }
 
