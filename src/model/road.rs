@@ -507,14 +507,19 @@ mod tests {
             end.span[0],
             end.span[1],
         ] {
-            let e = 1e-9;
-            assert!((h(x - e) - h(x + e)).abs() < 1e-8, "height jumps at {x}");
-            let slope = |x: f64| (h(x + 1e-7) - h(x - 1e-7)) / 2e-7;
-            assert!(
-                (slope(x - 1e-6) - slope(x + 1e-6)).abs() < 1e-3,
-                "slope jumps at {x}"
-            );
+            assert_smooth_at(&h, x);
         }
+    }
+
+    /// The height `h` and its slope continuous at `x` (a piece's end).
+    pub(super) fn assert_smooth_at(h: &dyn Fn(f64) -> f64, x: f64) {
+        let e = 1e-9;
+        assert!((h(x - e) - h(x + e)).abs() < 1e-8, "height jumps at {x}");
+        let slope = |x: f64| (h(x + 1e-7) - h(x - 1e-7)) / 2e-7;
+        assert!(
+            (slope(x - 1e-6) - slope(x + 1e-6)).abs() < 1e-3,
+            "slope jumps at {x}"
+        );
     }
 
     #[test]

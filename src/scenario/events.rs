@@ -20,7 +20,7 @@ use toml::de::{DeTable, DeValue};
 
 use super::error::{ScenarioError, Violation};
 use super::fields::{self, Draft, Field, Kind};
-use super::parse::{Reader, describe, line_column, number};
+use super::parse::{Reader, describe, key_in, line_column, number};
 use super::road::RoadDraft;
 use super::rules::{self, Finding};
 use super::units::user;
@@ -218,20 +218,6 @@ fn located(f: Finding, text: &str, t: &DeTable<'_>, label: &str) -> Violation {
     }
 }
 
-/// Where `t` sets the (dotted) key `dotted`.
-fn key_in(t: &DeTable<'_>, dotted: &str) -> Option<usize> {
-    let mut table = t;
-    let mut parts = dotted.split('.').peekable();
-    while let Some(part) = parts.next() {
-        let (k, value) = table.get_key_value(part)?;
-        if parts.peek().is_none() {
-            return Some(k.span().start);
-        }
-        table = value.get_ref().as_table()?;
-    }
-    None
-}
-
 /// Every event of `s` against every rule, as [`super::validate`] checks the rest.
 pub(super) fn violations(s: &Scenario) -> Vec<Violation> {
     let mut out = Vec::new();
@@ -283,25 +269,13 @@ fn written(f: &Field, d: &Draft, main: &Draft, other_road: bool) -> bool {
 #[cfg(test)]
 mod tests {
     use crate::model::params::RoadKind;
+    use crate::scenario::tests::{assert_has, err};
     use crate::scenario::{Scenario, parse, to_toml, validate};
 
     const FILE: &str = "[event]\nspeed_km_h = 50\n\n\
         [[events]]\nname = \"pothole\"\nroad = \"pothole\"\ndepth_mm = 30\nramp_mm = 60\nfloor_mm = 280\n\n\
         [[events]]\nspeed_km_h = 30\nshare = 2.5\n\n\
         [[events]]\nname = \"table\"\nroad = \"trapezoid\"\nheight_mm = 50\nramp_mm = 100\ntop_mm = 300\nspeed_km_h = 40\n";
-
-    fn err(text: &str) -> String {
-        match parse(text, "x.toml") {
-            Ok(_) => panic!("accepted:\n{text}"),
-            Err(e) => e.to_string(),
-        }
-    }
-
-    fn assert_has(message: &str, parts: &[&str]) {
-        for part in parts {
-            assert!(message.contains(part), "`{part}` not in: {message}");
-        }
-    }
 
     #[test]
     fn events_take_event_s_values_for_the_keys_they_leave_out() {

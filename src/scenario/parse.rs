@@ -475,7 +475,12 @@ pub(crate) fn describe(v: &DeValue<'_>) -> String {
 /// if the text has it.
 pub(super) fn key_span(root: &DeTable<'_>, key: Key) -> Option<usize> {
     let (section, dotted) = key;
-    let mut table = root.get(section)?.get_ref().as_table()?;
+    key_in(root.get(section)?.get_ref().as_table()?, dotted)
+}
+
+/// Where `table` sets the (dotted) key `dotted`: the key's first byte.
+pub(super) fn key_in(table: &DeTable<'_>, dotted: &str) -> Option<usize> {
+    let mut table = table;
     let mut parts = dotted.split('.').peekable();
     while let Some(part) = parts.next() {
         let (k, value) = table.get_key_value(part)?;

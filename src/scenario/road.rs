@@ -199,24 +199,8 @@ pub(crate) fn profile_holds(d: &Draft, kind: usize) -> Result<(), String> {
 #[cfg(test)]
 mod tests {
     use crate::model::params::RoadKind;
-    use crate::scenario::{Scenario, parse, to_toml};
-
-    fn ok(text: &str) -> Scenario {
-        parse(text, "x.toml").unwrap_or_else(|e| panic!("rejected:\n{text}\n{e}"))
-    }
-
-    fn err(text: &str) -> String {
-        match parse(text, "x.toml") {
-            Ok(_) => panic!("accepted:\n{text}"),
-            Err(e) => e.to_string(),
-        }
-    }
-
-    fn assert_has(message: &str, parts: &[&str]) {
-        for part in parts {
-            assert!(message.contains(part), "`{part}` not in: {message}");
-        }
-    }
+    use crate::scenario::tests::{assert_has, err, ok};
+    use crate::scenario::{Scenario, to_toml};
 
     /// One file of each kind, and the road it gives (m).
     fn files() -> Vec<(&'static str, RoadKind)> {

@@ -14,18 +14,18 @@ use crate::model::params::{Criterion, KN_PER_MM, MAX_RAYS, MAX_STEPS, N_PER_MM};
 const PAPER: &str = include_str!("../../sweeps/paper.toml");
 
 /// The message of a text that must be rejected.
-fn err(text: &str) -> String {
+pub(super) fn err(text: &str) -> String {
     match parse(text, "x.toml") {
         Ok(_) => panic!("accepted:\n{text}"),
         Err(e) => e.to_string(),
     }
 }
 
-fn ok(text: &str) -> Scenario {
+pub(super) fn ok(text: &str) -> Scenario {
     parse(text, "x.toml").unwrap_or_else(|e| panic!("rejected:\n{text}\n{e}"))
 }
 
-fn assert_has(message: &str, parts: &[&str]) {
+pub(super) fn assert_has(message: &str, parts: &[&str]) {
     for part in parts {
         assert!(message.contains(part), "`{part}` not in: {message}");
     }

@@ -114,22 +114,7 @@ fn the_ramp_up_at_c0_matches_the_independent_implementation() {
 
 #[test]
 fn halving_dt_changes_r4_by_less_than_1e_minus_4_on_every_kind() {
-    let kinds = [
-        pothole(),
-        ramp_up(),
-        RoadKind::Ramp {
-            rise: -0.04,
-            length: 0.08,
-        },
-        RoadKind::Trapezoid {
-            ramp: 0.1,
-            top: 0.3,
-        },
-        RoadKind::Profile {
-            points: vec![[0.0, 0.0], [0.1, 0.02], [0.2, 0.0], [0.3, 0.03], [0.4, 0.0]],
-        },
-    ];
-    for kind in kinds {
+    for kind in every_other_kind() {
         let r4 = |step: f64| {
             let m = model(kind.clone(), step);
             ok(&run(&m)).r4

@@ -261,13 +261,7 @@ mod tests {
             .flat_map(|s| s.span)
             .chain(road.arcs.iter().flat_map(|a| a.span));
         for x in ends {
-            let e = 1e-9;
-            assert!((h(x - e) - h(x + e)).abs() < 1e-8, "height jumps at {x}");
-            let slope = |x: f64| (h(x + 1e-7) - h(x - 1e-7)) / 2e-7;
-            assert!(
-                (slope(x - 1e-6) - slope(x + 1e-6)).abs() < 1e-3,
-                "slope jumps at {x}"
-            );
+            crate::model::road::tests::assert_smooth_at(&h, x);
         }
     }
 
