@@ -351,7 +351,12 @@ impl<T: Real> RoadT<T> {
             let l = line_lift(&seg.splat(), s, c, x_flat, rho_flat);
             let nearer = l.simd_gt(lift);
             lift = V::select(nearer, l, lift);
-            normal = [0, 1].map(|i| V::select(nearer, sp(seg.normal[i]), normal[i]));
+            // Written out: an array map here was left uninlined by the compiler in some builds
+            // (4 M more instructions a lane event).
+            normal = [
+                V::select(nearer, sp(seg.normal[0]), normal[0]),
+                V::select(nearer, sp(seg.normal[1]), normal[1]),
+            ];
             on_flat = on_flat & !nearer;
         }
         for arc in &self.arcs {
