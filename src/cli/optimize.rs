@@ -1,6 +1,7 @@
 //! `silentblock optimize [FILE]`: the paper's problem (or a file's) solved by CMA-ES-IPOP,
 //! NSGA-II or the paper's gradient-based goal attainment; C1 and its criteria relative to C0
-//! (the paper's Figs. 7 and 8), the figures, and with several methods a comparison.
+//! (the paper's Figs. 7 and 8), the figures, and with several methods a comparison; over a
+//! study's `[[events]]` (MODEL.md 5.2) also C1's criteria on each event.
 
 use std::path::{Path, PathBuf};
 
@@ -9,6 +10,8 @@ use serde_json::{Value, json};
 use super::{CliError, open_backend};
 use crate::backend::BackendChoice;
 use crate::files::atomic_write;
+use crate::model::criteria::Source;
+use crate::model::objectives::{Criteria, CriterionId};
 use crate::model::{Design, Model};
 use crate::run::optimize::{
     self, GenerationRecord, Method, OptimizeError, OptimizeFile, Problem, RunOptions, RunResult,
@@ -44,11 +47,23 @@ pub(super) fn run(a: &OptimizeArgs) -> Result<(), CliError> {
         Some(m) => vec![m],
         None => file.spec.methods.clone(),
     };
-    let model = Model::new(file.scenario.params.clone())
-        .map_err(|e| CliError::Input(format!("{}: {e}", file.origin)))?;
+    let model =
+        |params| Model::new(params).map_err(|e| CliError::Input(format!("{}: {e}", file.origin)));
+    let events = if file.scenario.lists_events() {
+        file.scenario
+            .events
+            .iter()
+            .map(|e| {
+                let m = model(file.scenario.with_event(&e.event).params)?;
+                Ok((e.name.clone(), e.share, m))
+            })
+            .collect::<Result<Vec<_>, CliError>>()?
+    } else {
+        vec![("event".into(), 1.0, model(file.scenario.params.clone())?)]
+    };
     let mut backend = open_backend(a.backend)?;
-    let problem =
-        Problem::new(model, file.scenario.objectives.clone(), backend.as_mut()).map_err(fail)?;
+    let problem = Problem::of_events(events, file.scenario.objectives.clone(), backend.as_mut())
+        .map_err(fail)?;
     let stem = a
         .file
         .and_then(|p| p.file_stem())
@@ -95,12 +110,13 @@ pub(super) fn run(a: &OptimizeArgs) -> Result<(), CliError> {
                 result.generations
             )));
         }
-        let report = report(&problem, &result);
+        let per_event = per_event(&problem, &result, backend.as_mut()).map_err(fail)?;
+        let report = report(&problem, &result, per_event.as_deref());
         let text = serde_json::to_string_pretty(&report).expect("a report serializes");
         atomic_write(&out.join("_result.json"), text.as_bytes())
             .map_err(|e| CliError::Failed(format!("{}: {e}", out.display())))?;
         figures(&out, &file, &problem, std::slice::from_ref(&result))?;
-        results.push((out, result, report));
+        results.push((out, result, report, per_event));
     }
     if compare {
         // Every method's directory is locked by its run; the comparison's own files go into
@@ -111,7 +127,7 @@ pub(super) fn run(a: &OptimizeArgs) -> Result<(), CliError> {
         let text = serde_json::to_string_pretty(&table).expect("a table serializes");
         atomic_write(&base.join("_comparison.json"), text.as_bytes())
             .map_err(|e| CliError::Failed(format!("{}: {e}", base.display())))?;
-        let all: Vec<RunResult> = results.iter().map(|(_, r, _)| r.clone()).collect();
+        let all: Vec<RunResult> = results.iter().map(|(_, r, _, _)| r.clone()).collect();
         let best = results
             .iter()
             .min_by(|a, b| gamma_of(&a.1).total_cmp(&gamma_of(&b.1)))
@@ -122,14 +138,16 @@ pub(super) fn run(a: &OptimizeArgs) -> Result<(), CliError> {
         } else {
             print!("{}", comparison_text(&table));
             print!("{}", fig8_text(&problem, &best.1, &file));
+            print!("{}", per_event_text(&problem, &best.1, best.3.as_deref()));
             println!("results in {}", base.display());
         }
     } else {
-        let (out, result, report) = &results[0];
+        let (out, result, report, per_event) = &results[0];
         if a.json {
             println!("{report}");
         } else {
             print!("{}", fig8_text(&problem, result, &file));
+            print!("{}", per_event_text(&problem, result, per_event.as_deref()));
             println!("results in {}", out.display());
         }
     }
@@ -148,13 +166,82 @@ fn optimize_error(e: OptimizeError) -> CliError {
     }
 }
 
+/// A method's run: its directory, result, report and C1 by event.
+type RunOutcome = (PathBuf, RunResult, Value, Option<Vec<Criteria>>);
+
 fn gamma_of(r: &RunResult) -> f64 {
     r.archive.best.as_ref().map_or(f64::INFINITY, |b| b.gamma)
 }
 
+/// With several events, C1's criteria on each event relative to C0's on it (C1 evaluated
+/// again on every event from its stiffnesses); None with one event or no C1.
+fn per_event(
+    problem: &Problem,
+    r: &RunResult,
+    backend: &mut dyn crate::backend::Backend,
+) -> Result<Option<Vec<Criteria>>, OptimizeError> {
+    let Some(b) = r.archive.best.as_ref().filter(|_| problem.events.len() > 1) else {
+        return Ok(None);
+    };
+    let space = &problem.model.params.design;
+    let Ok(c1) = Design::from_kn_per_mm(&b.k_kn_per_mm, space) else {
+        return Ok(None);
+    };
+    let e = problem.evaluate(backend, &[c1])?;
+    Ok(problem.per_event_relative(&e[0].per_event))
+}
+
+/// The criteria that depend on the event among those reported.
+fn event_criteria(problem: &Problem) -> Vec<CriterionId> {
+    problem
+        .reported()
+        .into_iter()
+        .filter(|c| c.entry().source != Source::Kc)
+        .collect()
+}
+
 /// The one JSON object of a run: method, evaluations, gamma, C1, its criteria and them
-/// relative to C0.
-fn report(problem: &Problem, r: &RunResult) -> Value {
+/// relative to C0; over several events also the events, the aggregate, and C1's criteria on
+/// each event relative to C0's (`per_event`). There the criteria are the effective ones (an
+/// event criterion as its aggregate ratio times its value at C0 on the first event) and the
+/// parts hold the first event's rows.
+fn report(problem: &Problem, r: &RunResult, per_event: Option<&[Criteria]>) -> Value {
+    let mut out = report_of_one(problem, r);
+    if problem.events.len() > 1 {
+        let map = out.as_object_mut().expect("a report is an object");
+        map.insert(
+            "aggregate".into(),
+            problem.objectives.aggregate.name().into(),
+        );
+        map.insert(
+            "rows".into(),
+            format!(
+                "the parts hold each design's rows on the first event, {:?}, with the gamma of all {} events",
+                problem.events[0].name,
+                problem.events.len()
+            )
+            .into(),
+        );
+        let events: Vec<Value> = problem
+            .events
+            .iter()
+            .enumerate()
+            .map(|(n, ev)| {
+                json!({
+                    "event": ev.name,
+                    "share": ev.share,
+                    "relative_to_c0": per_event
+                        .map(|p| optimize::named(&p[n], &problem.reported())),
+                })
+            })
+            .collect();
+        map.insert("per_event".into(), events.into());
+    }
+    out
+}
+
+/// The report's fields of every run.
+fn report_of_one(problem: &Problem, r: &RunResult) -> Value {
     match &r.archive.best {
         None => json!({
             "method": r.method.name(),
@@ -237,18 +324,59 @@ fn fig8_text(problem: &Problem, r: &RunResult, file: &OptimizeFile) -> String {
     out
 }
 
+/// Over several events, a table of C1's event criteria relative to C0 on each event and
+/// their aggregate; empty with one event.
+fn per_event_text(problem: &Problem, r: &RunResult, per_event: Option<&[Criteria]>) -> String {
+    use std::fmt::Write;
+    let mut out = String::new();
+    let (Some(b), Some(p)) = (&r.archive.best, per_event) else {
+        return out;
+    };
+    let shown = event_criteria(problem);
+    let width = problem
+        .events
+        .iter()
+        .map(|e| e.name.len())
+        .max()
+        .unwrap_or(5)
+        .max(12);
+    let _ = write!(out, "\n  {:<width$}  share", "C1/C0 by event");
+    for c in &shown {
+        let _ = write!(out, " {:>12}", c.name());
+    }
+    let _ = writeln!(out);
+    for (ev, q) in problem.events.iter().zip(p) {
+        let _ = write!(out, "  {:<width$}  {:>5.2}", ev.name, ev.share);
+        for c in &shown {
+            let _ = write!(out, " {:>12.3}", q[c.index()]);
+        }
+        let _ = writeln!(out);
+    }
+    let rel = problem.relative(&b.criteria);
+    let _ = write!(
+        out,
+        "  {:<width$}       ",
+        problem.objectives.aggregate.name()
+    );
+    for c in &shown {
+        let _ = write!(out, " {:>12.3}", rel[c.index()]);
+    }
+    let _ = writeln!(out);
+    out
+}
+
 /// The methods side by side: evaluations and wall time to come within 1 % of the best gamma
 /// any method found.
-fn comparison(results: &[(PathBuf, RunResult, Value)]) -> Value {
+fn comparison(results: &[RunOutcome]) -> Value {
     let best = results
         .iter()
-        .map(|(_, r, _)| gamma_of(r))
+        .map(|(_, r, _, _)| gamma_of(r))
         .fold(f64::INFINITY, f64::min);
     // Within 1 % of the best: gamma <= best + 0.01 |best|.
     let target = best + 0.01 * best.abs();
     let rows: Vec<Value> = results
         .iter()
-        .map(|(_, r, _)| {
+        .map(|(_, r, _, _)| {
             let reached = r.history.iter().find(|h| h.best_gamma <= target);
             let share = |part: fn(&GenerationRecord) -> f64| {
                 let e: f64 = r.history.iter().map(|h| h.evaluate_seconds).sum();

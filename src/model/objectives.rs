@@ -15,6 +15,52 @@ pub struct Objectives {
     pub goals: Criteria,
     /// Weight w_i > 0 per criterion. Default 1.
     pub weights: Criteria,
+    /// How an event criterion's per-event ratios make one objective over a study's events
+    /// (MODEL.md 5.2). Default the mean.
+    pub aggregate: Aggregate,
+}
+
+/// The aggregate of an event criterion's per-event ratios q_e = c_e(k) / c_e(C0) over a
+/// study's events (MODEL.md 5.2).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Aggregate {
+    /// sum_e p_e q_e / sum_e p_e, p_e the events' shares.
+    #[default]
+    Mean,
+    /// max_e q_e.
+    Worst,
+}
+
+impl Aggregate {
+    /// The names of the file's `aggregate`, in [`Aggregate::index`] order.
+    pub const NAMES: [&'static str; 2] = ["mean", "worst"];
+
+    /// Its position in [`Aggregate::NAMES`].
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
+    /// The aggregate at position `i` of [`Aggregate::NAMES`].
+    pub fn of_index(i: usize) -> Self {
+        if i == 1 { Self::Worst } else { Self::Mean }
+    }
+
+    /// Its name in files and reports.
+    pub fn name(self) -> &'static str {
+        Self::NAMES[self.index()]
+    }
+
+    /// The aggregate of ratios `q` of weights `p` (one each, in the same order, at least one).
+    /// One ratio is returned unchanged.
+    pub fn of(self, q: &[f64], p: &[f64]) -> f64 {
+        if q.len() == 1 {
+            return q[0];
+        }
+        match self {
+            Self::Mean => q.iter().zip(p).map(|(q, p)| p * q).sum::<f64>() / p.iter().sum::<f64>(),
+            Self::Worst => q.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        }
+    }
 }
 
 impl Default for Objectives {
@@ -23,6 +69,7 @@ impl Default for Objectives {
             criteria: CriterionId::defaults(),
             goals: [0.0; COUNT],
             weights: [1.0; COUNT],
+            aggregate: Aggregate::Mean,
         }
     }
 }

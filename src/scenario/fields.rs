@@ -15,7 +15,7 @@ use super::road::{self, RoadDraft};
 use super::rules::{self, Real, Whole};
 use super::units::{Unit, user, user_array};
 use crate::model::criteria::{COUNT, REGISTRY};
-use crate::model::objectives::{CriterionId, Objectives};
+use crate::model::objectives::{Aggregate, CriterionId, Objectives};
 use crate::model::params::Params;
 
 /// A field's place: its section and its (dotted) key.
@@ -31,6 +31,8 @@ pub(crate) struct Draft {
     pub duration: f64,
     /// The event's road as its fields give it (`params.event.road` once checked).
     pub road: RoadDraft,
+    /// `[objectives] aggregate` as its index in `Aggregate::NAMES`.
+    pub aggregate: usize,
 }
 
 impl Draft {
@@ -40,6 +42,7 @@ impl Draft {
             objectives: s.objectives.clone(),
             duration: s.params.event.duration(),
             road: RoadDraft::of(&s.params.event.road),
+            aggregate: s.objectives.aggregate.index(),
         }
     }
 
@@ -48,6 +51,7 @@ impl Draft {
         let e = &mut self.params.event;
         e.steps = rules::steps_of(self.duration, e.step).unwrap_or(e.steps);
         e.road = self.road.kind();
+        self.objectives.aggregate = Aggregate::of_index(self.aggregate);
         Scenario {
             params: self.params,
             objectives: self.objectives,
@@ -580,8 +584,8 @@ const DESIGN: &[Field] = &[
 /// in registry order; the keys (`r1_goal`, `comfort_weight`, ..) are the registry's.
 const OBJECTIVES: &[Field] = &objective_fields();
 
-const fn objective_fields() -> [Field; 1 + 2 * COUNT] {
-    let mut out = [CRITERIA; 1 + 2 * COUNT];
+const fn objective_fields() -> [Field; 2 + 2 * COUNT] {
+    let mut out = [CRITERIA; 2 + 2 * COUNT];
     let mut i = 0;
     while i < COUNT {
         let criterion = CriterionId::ALL[i];
@@ -590,8 +594,17 @@ const fn objective_fields() -> [Field; 1 + 2 * COUNT] {
         out[1 + COUNT + i] = per_criterion(entry.weight_key, WEIGHT, Part::Weight, criterion);
         i += 1;
     }
+    out[1 + 2 * COUNT] = AGGREGATE;
     out
 }
+
+#[rustfmt::skip]
+const AGGREGATE: Field =
+    Field { key: "aggregate", unit: One, doc: "an event criterion over the [[events]]: \"mean\" (by share) or \"worst\" of its ratios to C0 (MODEL.md 5.2)", kind: Kind::Choice {
+        choices: || Aggregate::NAMES.to_vec(),
+        get: |d| &d.aggregate,
+        set: |d| &mut d.aggregate,
+    } };
 
 const fn per_criterion(key: &'static str, rule: Real, part: Part, criterion: CriterionId) -> Field {
     Field {

@@ -340,21 +340,50 @@ fn commands_of_one_event_refuse_a_list_of_events() {
         &["bench", "--scenario", p, "--n", "4"],
         &["bench runs one event"],
     );
+}
+
+#[test]
+fn optimize_over_a_list_of_events_writes_per_event_results() {
     let opt = tmp("events-optimize.toml");
-    std::fs::write(&opt, format!("[optimize]\nmethod = \"cmaes\"\n{EVENTS}")).unwrap();
+    std::fs::write(
+        &opt,
+        format!("[objectives]\naggregate = \"worst\"\n\n[optimize]\nmethod = \"cmaes\"\ninstances = 1\nbudget = 16\n{EVENTS}"),
+    )
+    .unwrap();
     let out = tmp("events-optimize-out");
-    refused(
-        &[
-            "optimize",
-            opt.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ],
-        &[
-            "events-optimize.toml:3:1",
-            "optimize runs one event",
-            "3 [[events]]",
-        ],
-    );
-    assert!(!out.exists(), "nothing is written");
+    let _ = std::fs::remove_dir_all(&out);
+    let o = run(&[
+        "optimize",
+        opt.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--backend",
+        "cpu",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let written: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("_result.json")).unwrap()).unwrap();
+    assert_eq!(v, written);
+    assert_eq!(v["aggregate"], "worst");
+    let per: Vec<&Value> = v["per_event"].as_array().unwrap().iter().collect();
+    let names: Vec<&str> = per.iter().map(|e| e["event"].as_str().unwrap()).collect();
+    assert_eq!(names, ["paper", "pothole", "slow"]);
+    // The aggregate of r4 is the worst of its per-event ratios; K&C ratios are every event's.
+    let q: Vec<f64> = per
+        .iter()
+        .map(|e| e["relative_to_c0"]["r4"].as_f64().unwrap())
+        .collect();
+    let worst = q.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let a = v["relative_to_c0"]["r4"].as_f64().unwrap();
+    assert!((a - worst).abs() < 1e-9 * worst, "{a} vs {q:?}");
+    for e in &per {
+        let (r1, a1) = (
+            e["relative_to_c0"]["r1"].as_f64().unwrap(),
+            v["relative_to_c0"]["r1"].as_f64().unwrap(),
+        );
+        assert!((r1 - a1).abs() < 1e-9 * a1, "{r1} vs {a1}");
+    }
+    assert!(v["rows"].as_str().unwrap().contains("first event"));
 }

@@ -181,3 +181,182 @@ fn one_and_two_threads_give_the_same_result() {
     assert_eq!(result(&a), result(&b));
     assert!(rows(&d.join("one")).identical(&rows(&d.join("two"))));
 }
+
+/// The problem of a scenario file as `silentblock optimize` builds it: its `[[events]]` (each
+/// with its share), or `[event]` alone.
+fn problem_of(text: &str, backend: &mut dyn silentblock::backend::Backend) -> optimize::Problem {
+    let file = optimize::spec::parse(text, "robust.toml").unwrap();
+    let s = &file.scenario;
+    let model = |p| silentblock::model::Model::new(p).unwrap();
+    let events = if s.lists_events() {
+        s.events
+            .iter()
+            .map(|e| {
+                (
+                    e.name.clone(),
+                    e.share,
+                    model(s.with_event(&e.event).params),
+                )
+            })
+            .collect()
+    } else {
+        vec![("event".to_string(), 1.0, model(s.params.clone()))]
+    };
+    optimize::Problem::of_events(events, s.objectives.clone(), backend).unwrap()
+}
+
+/// A few designs across the box.
+fn some_designs(p: &optimize::Problem) -> Vec<silentblock::model::Design> {
+    [
+        [0.1, 0.9, 0.3, 0.6, 0.2],
+        [0.5; 5],
+        [0.8, 0.2, 0.7, 0.4, 0.95],
+    ]
+    .iter()
+    .map(|u| p.design(u))
+    .collect()
+}
+
+#[test]
+fn one_listed_event_is_the_unlisted_problem() {
+    let mut b = silentblock::backend::CpuBackend::new(silentblock::backend::Precision::F64);
+    let plain = problem_of("[optimize]\nmethod = \"cmaes\"\n", &mut b);
+    // The paper's event, listed, with a share and the worst case: one event changes nothing.
+    let listed = problem_of(
+        "[objectives]\naggregate = \"worst\"\n[optimize]\nmethod = \"cmaes\"\n\
+         [[events]]\nname = \"paper\"\nshare = 3.0\n",
+        &mut b,
+    );
+    assert_eq!(listed.events.len(), 1);
+    assert_eq!(plain.c0, listed.c0);
+    let designs = some_designs(&plain);
+    let a = plain.evaluate(&mut b, &designs).unwrap();
+    let c = listed.evaluate(&mut b, &designs).unwrap();
+    for (a, c) in a.iter().zip(&c) {
+        let (ra, rc) = (a.criteria.unwrap(), c.criteria.unwrap());
+        assert_eq!(ra, rc);
+        assert_eq!(plain.gamma(&ra), listed.gamma(&rc));
+        assert_eq!(plain.front_point(&ra), listed.front_point(&rc));
+        // And the criteria are the event's own.
+        assert_eq!(ra, a.per_event[0].criteria(&plain.model).unwrap());
+    }
+}
+
+#[test]
+fn mean_and_worst_over_two_events_by_hand() {
+    use silentblock::backend::{Backend, NoProgress};
+    use silentblock::model::objectives::CriterionId;
+    let events = "[[events]]\nname = \"bump\"\nshare = 3.0\n\
+                  [[events]]\nname = \"pothole\"\nroad = \"pothole\"\ndepth_mm = 30\nramp_mm = 60\nfloor_mm = 280\n";
+    let mut b = silentblock::backend::CpuBackend::new(silentblock::backend::Precision::F64);
+    let head = "[objectives]\ncriteria = [\"r1\", \"r4\", \"deflection\"]\n";
+    let mean = problem_of(
+        &format!("{head}[optimize]\nmethod = \"cmaes\"\n{events}"),
+        &mut b,
+    );
+    let worst = problem_of(
+        &format!("{head}aggregate = \"worst\"\n[optimize]\nmethod = \"cmaes\"\n{events}"),
+        &mut b,
+    );
+    let designs = some_designs(&mean);
+    let got_mean = mean.evaluate(&mut b, &designs).unwrap();
+    let got_worst = worst.evaluate(&mut b, &designs).unwrap();
+    // By hand: each event's criteria from its own evaluation, C0's on each event.
+    let c0 = silentblock::model::Design::baseline(&mean.model.params.design);
+    let per_event: Vec<_> = mean
+        .events
+        .iter()
+        .map(|ev| {
+            let at_c0 = b.evaluate(&ev.model, &[c0], &NoProgress).unwrap()[0]
+                .criteria(&ev.model)
+                .unwrap();
+            let rs: Vec<_> = b
+                .evaluate(&ev.model, &designs, &NoProgress)
+                .unwrap()
+                .iter()
+                .map(|e| e.criteria(&ev.model).unwrap())
+                .collect();
+            (at_c0, rs)
+        })
+        .collect();
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs();
+    for n in 0..designs.len() {
+        let m = mean.relative(&got_mean[n].criteria.unwrap());
+        let w = worst.relative(&got_worst[n].criteria.unwrap());
+        for c in [CriterionId::R4, CriterionId::DEFLECTION] {
+            let i = c.index();
+            let q: Vec<f64> = per_event.iter().map(|(c0, rs)| rs[n][i] / c0[i]).collect();
+            let by_hand_mean = (3.0 * q[0] + 1.0 * q[1]) / 4.0;
+            let by_hand_worst = q[0].max(q[1]);
+            assert!(
+                close(m[i], by_hand_mean),
+                "{c} mean {} vs {by_hand_mean}",
+                m[i]
+            );
+            assert!(
+                close(w[i], by_hand_worst),
+                "{c} worst {} vs {by_hand_worst}",
+                w[i]
+            );
+        }
+        // r1 does not depend on the event: its ratio on the first event, in both.
+        let i = CriterionId::R1.index();
+        let q = per_event[0].1[n][i] / per_event[0].0[i];
+        assert_eq!(m[i], q);
+        assert_eq!(w[i], q);
+        // gamma is the largest of the chosen aggregated ratios (goals 0, weights 1).
+        let g = [CriterionId::R1, CriterionId::R4, CriterionId::DEFLECTION]
+            .iter()
+            .map(|c| w[c.index()])
+            .fold(f64::NEG_INFINITY, f64::max);
+        assert!(close(worst.gamma(&got_worst[n].criteria.unwrap()), g));
+    }
+}
+
+#[test]
+fn a_bad_aggregate_is_refused_naming_file_line_and_field() {
+    let e = optimize::spec::parse(
+        "[objectives]\ncriteria = [\"r4\"]\naggregate = \"median\"\n",
+        "robust.toml",
+    )
+    .unwrap_err()
+    .to_string();
+    for needle in ["robust.toml", ":3", "aggregate", "\"median\"", "\"worst\""] {
+        assert!(e.contains(needle), "`{needle}` not in: {e}");
+    }
+    // Written only away from its default, and read back.
+    use silentblock::model::objectives::Aggregate;
+    use silentblock::scenario::{Scenario, parse, to_toml};
+    assert!(!to_toml(&Scenario::default()).contains("aggregate"));
+    let s = parse("[objectives]\naggregate = \"worst\"\n", "worst.toml").unwrap();
+    assert_eq!(s.objectives.aggregate, Aggregate::Worst);
+    let text = to_toml(&s);
+    assert!(text.contains("aggregate = \"worst\""), "{text}");
+    assert_eq!(parse(&text, "again.toml").unwrap(), s);
+}
+
+#[test]
+fn killed_run_over_events_resumes_to_the_uninterrupted_result() {
+    let d = dir("resume-events");
+    let file = concat!(env!("CARGO_MANIFEST_DIR"), "/sweeps/robust_optimize.toml");
+    let args = [file, "--budget", "48"];
+    let whole = ok(&optimize_cmd(&d.join("whole"), &args, None)
+        .output()
+        .unwrap());
+    assert_eq!(whole["per_event"].as_array().unwrap().len(), 4);
+    let cut = d.join("cut");
+    let killed = optimize_cmd(&cut, &args, None)
+        .env(optimize::ABORT_AT_GENERATION, "3")
+        .output()
+        .unwrap();
+    assert!(!killed.status.success(), "the run was not killed");
+    let resumed = ok(
+        &optimize_cmd(&cut, &[&args[..], &["--resume"]].concat(), None)
+            .output()
+            .unwrap(),
+    );
+    assert_eq!(resumed["resumed_at_generation"].as_u64(), Some(2));
+    assert_eq!(result(&resumed), result(&whole));
+    assert_eq!(resumed["per_event"], whole["per_event"]);
+    assert_eq!(resumed["hypervolume"], whole["hypervolume"]);
+}

@@ -6,12 +6,13 @@ use std::path::Path;
 use std::time::Instant;
 
 use super::checkpoint::{self, Checkpoint, GenerationRecord};
+use super::problem::Evaluated;
 use super::{
     Archive, Candidate, Engine, MAX_BUDGET, MAX_INSTANCES, Method, OptimizeError, OptimizeFile,
     OptimizeSpec, Problem, RunOptions, RunResult, default_budget, default_instances, fingerprint,
     layout,
 };
-use crate::backend::{Backend, Evaluation, NoProgress};
+use crate::backend::{Backend, Evaluation};
 use crate::files::Durability;
 use crate::model::Design;
 use crate::run::lock::{Access, DirLock};
@@ -69,6 +70,9 @@ pub fn run(
             history: Vec::new(),
         },
     };
+    if state.generation > 0 && problem.events.len() > 1 {
+        refresh_front(&mut state.archive, problem, backend)?;
+    }
     state.engine.bind(problem);
     let resumed_at = (state.generation > 0).then_some(state.generation);
     let mut looping = Loop {
@@ -368,25 +372,26 @@ impl Loop<'_> {
         let designs: Vec<Design> = asked.iter().map(|(_, u)| problem.design(u)).collect();
         let ask_seconds = t.elapsed().as_secs_f64();
         let te = Instant::now();
-        let evals = backend.evaluate(&problem.model, &designs, &NoProgress)?;
+        let evaluated = problem.evaluate(backend, &designs)?;
         let evaluate_seconds = te.elapsed().as_secs_f64();
         let to = Instant::now();
-        let scores: Vec<Option<Score>> = evals
+        let scores: Vec<Option<Score>> = evaluated
             .iter()
             .map(|e| problem.score(self.method, self.spec, e))
             .collect();
+        // The rows are the first event's (the result says so where there are more).
+        let evals: Vec<Evaluation> = evaluated.iter().map(|e| e.per_event[0]).collect();
         if !cut {
             state.engine.optimizer().tell(&asked, &scores)?;
         }
         let generation = state.generation + 1;
-        let gammas: Vec<Option<f64>> = evals
+        let gammas: Vec<Option<f64>> = evaluated
             .iter()
-            .map(|e| e.criteria(&problem.model).map(|r| problem.gamma(&r)))
+            .map(|e| e.criteria.map(|r| problem.gamma(&r)))
             .collect();
-        state.archive.add(
-            problem,
-            candidates(problem, generation, &asked, &evals, &gammas),
-        );
+        state
+            .archive
+            .add(problem, candidates(generation, &asked, &evaluated, &gammas));
         state.evaluations += evals.len() as u64;
         state.generation = generation;
         let tell_seconds = to.elapsed().as_secs_f64();
@@ -479,23 +484,23 @@ impl Loop<'_> {
     }
 }
 
-/// The candidates of a generation that have criteria, as the archive keeps them.
+/// The candidates of a generation that have criteria, as the archive keeps them (their
+/// effective criteria, [`Problem::criteria`]).
 fn candidates(
-    problem: &Problem,
     generation: u64,
     asked: &[(usize, Vec<f64>)],
-    evals: &[Evaluation],
+    evaluated: &[Evaluated],
     gammas: &[Option<f64>],
 ) -> Vec<Candidate> {
     asked
         .iter()
-        .zip(evals)
+        .zip(evaluated)
         .enumerate()
         .filter_map(|(n, ((instance, _), e))| {
-            let (r, g) = (e.criteria(&problem.model)?, gammas[n]?);
+            let (r, g) = (e.criteria?, gammas[n]?);
             Some(Candidate {
                 index: n as u64,
-                k_kn_per_mm: e.design.kn_per_mm(),
+                k_kn_per_mm: e.per_event[0].design.kn_per_mm(),
                 criteria: r,
                 gamma: g,
                 generation,
@@ -503,4 +508,27 @@ fn candidates(
             })
         })
         .collect()
+}
+
+/// After a restore over several events: the parts hold the first event's rows, so the
+/// front's effective criteria are evaluated again from its designs (the best candidate is in
+/// the checkpoint whole).
+fn refresh_front(
+    archive: &mut Archive,
+    problem: &Problem,
+    backend: &mut dyn Backend,
+) -> Result<(), OptimizeError> {
+    let space = &problem.model.params.design;
+    let designs: Vec<Design> = archive
+        .front
+        .iter()
+        .map(|c| Design::from_kn_per_mm(&c.k_kn_per_mm, space).unwrap_or(Design::baseline(space)))
+        .collect();
+    let evaluated = problem.evaluate(backend, &designs)?;
+    for (c, e) in archive.front.iter_mut().zip(evaluated) {
+        if let Some(r) = e.criteria {
+            c.criteria = r;
+        }
+    }
+    Ok(())
 }

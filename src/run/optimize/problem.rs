@@ -1,37 +1,155 @@
-//! The problem as the run layer sees it: the model, the objectives, the baseline C0's
-//! criteria, and how a point becomes a design and an evaluation a method's score.
+//! The problem as the run layer sees it: the models of the study's events, the objectives,
+//! the baseline C0's criteria on each event, and how a point becomes a design and a design's
+//! evaluations on the events a method's score (MODEL.md 5, 5.2).
+//!
+//! With several events a design's criteria are its *effective* criteria: a K&C criterion as
+//! it is, an event criterion as its aggregate ratio a_i (the mean or the worst of
+//! c_e(k) / c_e(C0) over the events) times its value at C0 on the first event, so that every
+//! ratio to [`Problem::c0`] (gamma, the front, goal attainment's constraints) is a_i. With
+//! one event they are the event's criteria, unchanged.
 
 use super::{Method, OptimizeError, OptimizeSpec};
-use crate::backend::{Backend, Evaluation, NoProgress};
+use crate::backend::{Backend, BackendError, Evaluation, NoProgress};
+use crate::model::criteria::Source;
 use crate::model::objectives::{Criteria, CriterionId, Objectives};
 use crate::model::{Design, Model};
 use crate::search::Score;
 use crate::search::goal::Targets;
 
-/// The problem as the run layer sees it: the model, the objectives, the baseline's criteria.
+/// One event of the problem: its name, its share p_e, its model and C0's criteria on it.
 #[derive(Clone, Debug)]
-pub struct Problem {
+pub struct ProblemEvent {
+    pub name: String,
+    pub share: f64,
     pub model: Model,
-    pub objectives: Objectives,
-    /// Every criterion at C0, the normalization of every criterion.
     pub c0: Criteria,
 }
 
+/// A design's evaluations on every event of the problem and its effective criteria (None
+/// where an event diverged).
+#[derive(Clone, Debug)]
+pub struct Evaluated {
+    /// One per event, in the problem's order.
+    pub per_event: Vec<Evaluation>,
+    pub criteria: Option<Criteria>,
+}
+
+/// The problem as the run layer sees it: the models, the objectives, the baseline's criteria.
+#[derive(Clone, Debug)]
+pub struct Problem {
+    /// The first event's model (the design space and the K&C rig are every event's).
+    pub model: Model,
+    pub objectives: Objectives,
+    /// Every criterion at C0 on the first event, the normalization of every criterion.
+    pub c0: Criteria,
+    /// The study's events, at least one; the first's model is [`Problem::model`].
+    pub events: Vec<ProblemEvent>,
+}
+
 impl Problem {
-    /// The problem of `model` and `objectives`, its baseline evaluated on `backend`.
+    /// The problem of `model`'s one event and `objectives`, its baseline evaluated on
+    /// `backend`.
     pub fn new(
         model: Model,
         objectives: Objectives,
         backend: &mut dyn Backend,
     ) -> Result<Self, OptimizeError> {
-        let c0 = Design::baseline(&model.params.design);
-        let e = backend.evaluate(&model, &[c0], &NoProgress)?;
-        let r = e[0].criteria(&model).ok_or(OptimizeError::Baseline)?;
+        Self::of_events(vec![("event".into(), 1.0, model)], objectives, backend)
+    }
+
+    /// The problem over `events` (name, share, model; at least one) and `objectives`, the
+    /// baseline evaluated on every event on `backend`.
+    pub fn of_events(
+        events: Vec<(String, f64, Model)>,
+        objectives: Objectives,
+        backend: &mut dyn Backend,
+    ) -> Result<Self, OptimizeError> {
+        assert!(!events.is_empty(), "a problem has at least one event");
+        let mut out = Vec::with_capacity(events.len());
+        for (name, share, model) in events {
+            let c0 = Design::baseline(&model.params.design);
+            let e = backend.evaluate(&model, &[c0], &NoProgress)?;
+            let c0 = e[0].criteria(&model).ok_or(OptimizeError::Baseline)?;
+            out.push(ProblemEvent {
+                name,
+                share,
+                model,
+                c0,
+            });
+        }
         Ok(Self {
-            c0: r,
-            model,
+            model: out[0].model.clone(),
+            c0: out[0].c0,
             objectives,
+            events: out,
         })
+    }
+
+    /// Evaluates `designs` on every event (one batch per event) on `backend`.
+    pub fn evaluate(
+        &self,
+        backend: &mut dyn Backend,
+        designs: &[Design],
+    ) -> Result<Vec<Evaluated>, BackendError> {
+        let mut by_event = Vec::with_capacity(self.events.len());
+        for ev in &self.events {
+            by_event.push(backend.evaluate(&ev.model, designs, &NoProgress)?);
+        }
+        Ok((0..designs.len())
+            .map(|n| {
+                let per_event: Vec<Evaluation> = by_event.iter().map(|evals| evals[n]).collect();
+                let criteria = self.criteria(&per_event);
+                Evaluated {
+                    per_event,
+                    criteria,
+                }
+            })
+            .collect())
+    }
+
+    /// The effective criteria of a design's evaluations on every event (module doc); None
+    /// where an event diverged.
+    pub fn criteria(&self, per_event: &[Evaluation]) -> Option<Criteria> {
+        let r: Vec<Criteria> = per_event
+            .iter()
+            .zip(&self.events)
+            .map(|(e, ev)| e.criteria(&ev.model))
+            .collect::<Option<_>>()?;
+        Some(self.effective(&r))
+    }
+
+    /// The effective criteria of per-event criteria `r` (one per event, in order): with one
+    /// event `r[0]` unchanged; else a K&C criterion as on the first event, an event criterion
+    /// as its aggregate ratio times [`Problem::c0`].
+    pub fn effective(&self, r: &[Criteria]) -> Criteria {
+        if r.len() == 1 {
+            return r[0];
+        }
+        let shares: Vec<f64> = self.events.iter().map(|e| e.share).collect();
+        std::array::from_fn(|i| match CriterionId::ALL[i].entry().source {
+            Source::Kc => r[0][i],
+            _ => {
+                let q: Vec<f64> = r
+                    .iter()
+                    .zip(&self.events)
+                    .map(|(r, ev)| r[i] / ev.c0[i])
+                    .collect();
+                self.objectives.aggregate.of(&q, &shares) * self.c0[i]
+            }
+        })
+    }
+
+    /// Each event's criteria of `per_event` relative to C0's on that event; None where an
+    /// event diverged.
+    pub fn per_event_relative(&self, per_event: &[Evaluation]) -> Option<Vec<Criteria>> {
+        per_event
+            .iter()
+            .zip(&self.events)
+            .map(|(e, ev)| {
+                let r = e.criteria(&ev.model)?;
+                Some(std::array::from_fn(|i| r[i] / ev.c0[i]))
+            })
+            .collect()
     }
 
     /// The design at unit-cube point `u` (log scale over the design box).
@@ -84,14 +202,14 @@ impl Problem {
         }
     }
 
-    /// What `method` is told of evaluation `e`; None for a diverged event. CMA-ES minimizes
-    /// gamma; NSGA-II the file's objectives relative to C0, with the K&C ranges' violation;
-    /// goal attainment's constraints are the chosen criteria relative to C0.
-    pub fn score(&self, method: Method, spec: &OptimizeSpec, e: &Evaluation) -> Option<Score> {
-        let r = e.criteria(&self.model)?;
+    /// What `method` is told of design evaluation `e`; None for a diverged event. CMA-ES
+    /// minimizes gamma; NSGA-II the file's objectives relative to C0, with the K&C ranges'
+    /// violation; goal attainment's constraints are the chosen criteria relative to C0.
+    pub fn score(&self, method: Method, spec: &OptimizeSpec, e: &Evaluated) -> Option<Score> {
+        let r = e.criteria?;
         Some(match method {
             Method::Cmaes => Score::feasible(vec![self.gamma(&r)]),
-            Method::Nsga2 => self.nsga2_score(spec, e, &r),
+            Method::Nsga2 => self.nsga2_score(spec, &e.per_event[0], &r),
             Method::Goal => Score::feasible(self.front_point(&r)),
         })
     }

@@ -233,21 +233,6 @@ pub fn parse(text: &str, origin: &str) -> Result<OptimizeFile, ScenarioError> {
     let scenario =
         scenario::parse_extended(text, origin, &[TABLE, crate::run::sweep::spec::TABLE])?;
     let tree = scenario::tree(text, origin)?;
-    if scenario.lists_events() {
-        // Robust objectives over events (MODEL.md 5.2) are not built: refused, not ignored.
-        let pos = tree.get_ref().get("events").map(|v| v.span().start);
-        return Err(ScenarioError::Type {
-            origin: origin.into(),
-            location: pos.map(|p| scenario::line_column(text, p)),
-            field: "[[events]]".into(),
-            message: format!(
-                "optimize runs one event, [event]; this file lists {} [[events]] (an \
-                 optimization over several events, MODEL.md 5.2, is not built yet: leave them \
-                 out, or sweep them)",
-                scenario.events.len()
-            ),
-        });
-    }
     let mut spec = defaults(&scenario);
     if let Some((table_pos, t)) = table::find(tree.get_ref(), TABLE, text, origin)? {
         let reader = Reader {
