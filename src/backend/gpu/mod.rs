@@ -99,7 +99,7 @@ impl GpuBackend {
             options,
             fixed,
             per: None,
-            scheduler: Scheduler { adapted_steps: 16 },
+            scheduler: Scheduler::new(),
         }
     }
 

@@ -58,10 +58,38 @@ pub(super) fn dispatch(
     ctx.wait()
 }
 
-/// Chunk sizing that carries over from one sub-batch to the next.
+/// Chunk sizing that carries over from one sub-batch to the next, in candidate-steps: a
+/// submission's time is learned per step at the number of candidates it ran, so a batch of
+/// another size starts from what its own size takes, not from another size's step count (a
+/// 1-design warm-up once taught 10,000 steps, which a later batch of a million took as one
+/// submission seconds long).
 pub(super) struct Scheduler {
-    /// Steps per submission found by the last adaptive chunk (the next one's start).
-    pub adapted_steps: u32,
+    /// Seconds per step of the last adaptive submission and the candidates it ran.
+    pub last: Option<(f64, u32)>,
+}
+
+/// Candidate-steps of the first submission before anything is learned.
+const FIRST_CANDIDATE_STEPS: u64 = 65_536;
+
+impl Scheduler {
+    pub fn new() -> Self {
+        Self { last: None }
+    }
+
+    /// Steps of the first submission of `count` candidates aiming at `target_s` seconds: from
+    /// the last submission's time per step, taken as at least as long per step for fewer
+    /// candidates and as growing with the count for more (so the estimate errs short), or
+    /// [`FIRST_CANDIDATE_STEPS`] over the count before any.
+    fn first_steps(&self, count: u32, target_s: f64) -> f64 {
+        let count = count.max(1);
+        match self.last {
+            Some((per_step, at)) => {
+                let scale = (f64::from(count) / f64::from(at.max(1))).max(1.0);
+                target_s / (per_step * scale).max(1e-9)
+            }
+            None => (FIRST_CANDIDATE_STEPS / u64::from(count)).max(1) as f64,
+        }
+    }
 }
 
 /// Where a sub-batch's progress is counted: candidate-steps done of the batch's total.
@@ -92,10 +120,13 @@ impl Scheduler {
         } else {
             MAX_STEPS_PER_SUBMIT
         };
-        let mut steps = options
-            .steps_per_submit
-            .unwrap_or(self.adapted_steps)
-            .clamp(1, cap);
+        let mut steps = match options.steps_per_submit {
+            Some(n) => n,
+            None => self
+                .first_steps(count, options.target_submit_s)
+                .clamp(1.0, f64::from(cap)) as u32,
+        }
+        .clamp(1, cap);
         let mut first = 0u32;
         while first < samples {
             let end = first.saturating_add(steps).min(samples);
@@ -119,14 +150,42 @@ impl Scheduler {
             tally.done += (end - first) as u64 * count as u64;
             tally.progress.update(tally.done, tally.total);
             if options.steps_per_submit.is_none() {
-                let rate = (end - first) as f64 / elapsed.max(1e-6);
-                let next = (rate * options.target_submit_s).clamp(1.0, cap as f64);
+                let per_step = elapsed.max(1e-6) / f64::from(end - first);
+                self.last = Some((per_step, count));
+                let next = (options.target_submit_s / per_step).clamp(1.0, f64::from(cap));
                 // Grow at most 4x per submission so one slow chunk is never a surprise.
                 steps = (next as u32).min(steps.saturating_mul(4)).clamp(1, cap);
-                self.adapted_steps = steps;
             }
             first = end;
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod first_submission_tests {
+    use super::*;
+
+    #[test]
+    fn a_batch_starts_from_the_candidate_steps_it_can_take_in_the_target_time() {
+        let fresh = Scheduler::new();
+        // Before anything is learned: 65,536 candidate-steps.
+        assert_eq!(fresh.first_steps(1_000_000, 0.2), 1.0);
+        assert_eq!(fresh.first_steps(4096, 0.2), 16.0);
+        // Learned: 1 ms a step at 1,000 candidates.
+        let s = Scheduler {
+            last: Some((1e-3, 1000)),
+        };
+        assert!((s.first_steps(1000, 0.2) - 200.0).abs() < 1e-9);
+        // Four times the candidates: a quarter of the steps.
+        assert!((s.first_steps(4000, 0.2) - 50.0).abs() < 1e-9);
+        // A warm-up of one design teaches nothing that lengthens a larger batch's first
+        // submission, and a smaller batch is not assumed faster a step.
+        assert!((s.first_steps(10, 0.2) - 200.0).abs() < 1e-9);
+        let warm = Scheduler {
+            last: Some((2e-5, 1)),
+        };
+        let steps = warm.first_steps(1_000_000, 0.2);
+        assert!(steps * 2e-5 * 1e6 <= 0.2 + 1e-9, "{steps} steps");
     }
 }
