@@ -134,7 +134,8 @@ pub enum Command {
         #[arg(long, value_enum, default_value = "auto")]
         backend: BackendArg,
     },
-    /// GPU (f32) against the CPU reference (f64) on random designs across the whole box.
+    /// GPU (f32) against the CPU reference (f64) on random designs across the whole box
+    /// (on every event of the file's [[events]]).
     Verify {
         #[arg(long, default_value_t = 1000)]
         n: usize,
@@ -396,10 +397,7 @@ fn run(cli: &Cli) -> Result<(), CliError> {
         ),
         Command::Modes { design } => modes::run(&inputs, &inputs.design(design)?),
         Command::Evaluate { backend } => evaluate::run(&inputs, (*backend).into()),
-        Command::Verify { n, seed, backend } => {
-            one_event(&inputs, "verify")?;
-            verify::run(&inputs, *n, *seed, (*backend).into())
-        }
+        Command::Verify { n, seed, backend } => verify::run(&inputs, *n, *seed, (*backend).into()),
         Command::Bench {
             n,
             seed,

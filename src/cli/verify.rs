@@ -1,5 +1,6 @@
 //! `silentblock verify`: the GPU kernel (f32) against the CPU reference (f64) and against the
-//! same code on the CPU in f32, which separates rounding from translation errors.
+//! same code on the CPU in f32, which separates rounding from translation errors; on the
+//! scenario's one event or on each event of its `[[events]]`.
 
 use serde_json::json;
 
@@ -7,22 +8,37 @@ use super::{CliError, Inputs, bars};
 use crate::backend::{
     AdapterPolicy, Backend, BackendChoice, CpuBackend, GpuBackend, Precision, VectorBackend,
 };
-use crate::model::Design;
+use crate::model::{Design, Model};
 use crate::run::row::{CriteriaRow, ResultRow, Source};
 use crate::run::verify::{Agreement, KC_ABS_TOL_DEG, R4, R4_REL_TOL, agreement, verify};
 use crate::search::sample::uniform_log;
 
+/// The backend under test, opened once for every event.
+enum Tested {
+    Gpu(Box<GpuBackend>, String),
+    Lanes(VectorBackend, Precision),
+}
+
+/// One event's comparison: its JSON object, its agreement and what failed where it fails.
+struct Checked {
+    json: serde_json::Value,
+    agreement: Agreement,
+    what: String,
+}
+
+/// Compares the backend of `choice` with the reference on `n` random designs of the scenario's
+/// box, on the file's one event or on each event of its `[[events]]`; fails where any event
+/// fails.
 pub(super) fn run(
     inputs: &Inputs,
     n: usize,
     seed: u64,
     choice: BackendChoice,
 ) -> Result<(), CliError> {
-    let model = &inputs.model;
-    let designs = uniform_log(&model.params.design, n, seed);
-    match choice {
-        BackendChoice::Cpu => return lanes(inputs, &designs, seed, Precision::F64),
-        BackendChoice::CpuF32 => return lanes(inputs, &designs, seed, Precision::F32),
+    let designs = uniform_log(&inputs.model.params.design, n, seed);
+    let mut tested = match choice {
+        BackendChoice::Cpu => lanes_backend(Precision::F64),
+        BackendChoice::CpuF32 => lanes_backend(Precision::F32),
         BackendChoice::CpuReference => {
             return Err(CliError::Input(
                 "--backend cpu-reference: the reference is what verify compares against; \
@@ -30,16 +46,98 @@ pub(super) fn run(
                     .into(),
             ));
         }
-        BackendChoice::Gpu | BackendChoice::Auto => {}
+        BackendChoice::Gpu | BackendChoice::Auto => {
+            let gpu = GpuBackend::new(AdapterPolicy::AnyAdapter)
+                .map_err(|e| CliError::Failed(format!("verify needs a GPU adapter: {e}")))?;
+            let device = gpu.ctx.describe();
+            eprintln!("backend: {}", gpu.describe());
+            Tested::Gpu(Box::new(gpu), device)
+        }
+    };
+    if inputs.events.is_empty() {
+        let c = check(inputs, &inputs.model, &designs, seed, &mut tested)?;
+        if inputs.json {
+            inputs.print_json(&c.json);
+        }
+        return verdict(&c.agreement, &c.what);
     }
-    let mut gpu = GpuBackend::new(AdapterPolicy::AnyAdapter)
-        .map_err(|e| CliError::Failed(format!("verify needs a GPU adapter: {e}")))?;
-    let device = gpu.ctx.describe();
-    eprintln!("backend: {}", gpu.describe());
-    let v =
-        verify(model, &designs, &mut gpu, &bars).map_err(|e| CliError::Failed(e.to_string()))?;
+    let mut objects = Vec::new();
+    let mut failed = Vec::new();
+    for (i, e) in inputs.events.iter().enumerate() {
+        if !inputs.json {
+            if i > 0 {
+                println!();
+            }
+            println!("event {:?} ({} of {})", e.name, i + 1, inputs.events.len());
+        }
+        let c = check(inputs, &e.model, &designs, seed, &mut tested)?;
+        let mut object = serde_json::Map::new();
+        object.insert("name".into(), json!(e.name));
+        if let serde_json::Value::Object(fields) = c.json {
+            object.extend(fields);
+        }
+        objects.push(serde_json::Value::Object(object));
+        if let Err(CliError::Failed(why)) = verdict(&c.agreement, &c.what) {
+            failed.push(format!("event {:?}: {why}", e.name));
+        }
+    }
+    if inputs.json {
+        inputs.print_json(&json!({
+            "n": n,
+            "seed": seed,
+            "events": objects,
+            "failed_events": failed.len(),
+            "pass": failed.is_empty(),
+        }));
+    } else {
+        println!();
+        println!(
+            "{} of {} events pass",
+            inputs.events.len() - failed.len(),
+            inputs.events.len()
+        );
+    }
+    if failed.is_empty() {
+        Ok(())
+    } else {
+        Err(CliError::Failed(failed.join("\n")))
+    }
+}
+
+fn lanes_backend(precision: Precision) -> Tested {
+    let vector = VectorBackend::new(precision);
+    eprintln!("backend: {} in {}", vector.describe(), vector.pack());
+    Tested::Lanes(vector, precision)
+}
+
+/// One event's comparison on `tested`; prints its table unless `--json`.
+fn check(
+    inputs: &Inputs,
+    model: &Model,
+    designs: &[Design],
+    seed: u64,
+    tested: &mut Tested,
+) -> Result<Checked, CliError> {
+    match tested {
+        Tested::Gpu(gpu, device) => kernel(inputs, model, designs, seed, gpu, device),
+        Tested::Lanes(vector, precision) => lanes(inputs, model, designs, seed, vector, *precision),
+    }
+}
+
+/// `verify --backend gpu`: the kernel against the reference and against the CPU's f32.
+fn kernel(
+    inputs: &Inputs,
+    model: &Model,
+    designs: &[Design],
+    seed: u64,
+    gpu: &mut GpuBackend,
+    device: &str,
+) -> Result<Checked, CliError> {
+    let n = designs.len();
+    let v = verify(model, designs, gpu, &bars).map_err(|e| CliError::Failed(e.to_string()))?;
     let a = &v.gpu_vs_cpu_f64;
     let pass = a.passes();
+    let mut object = serde_json::Value::Null;
     if inputs.json {
         let brief = |a: &Agreement| {
             json!({
@@ -58,7 +156,7 @@ pub(super) fn run(
                 "cpu_f32": v.cpu_f32[i].to_json(),
             })
         });
-        inputs.print_json(&json!({
+        object = json!({
             "device": device,
             "n": n,
             "seed": seed,
@@ -77,7 +175,7 @@ pub(super) fn run(
             "failures": a.failures,
             "failure_messages": a.failures.iter().map(|f| f.to_string()).collect::<Vec<_>>(),
             "pass": pass,
-        }));
+        });
     } else {
         println!("{n} random designs (seed {seed}) across the box, device {device}");
         println!(
@@ -97,34 +195,38 @@ pub(super) fn run(
         }
         print_verdict(a, n);
     }
-    verdict(a, "verification failed")
+    Ok(Checked {
+        json: object,
+        agreement: v.gpu_vs_cpu_f64,
+        what: "verification failed".into(),
+    })
 }
 
 /// `verify --backend cpu|cpu-f32`: the vector backend's lanes against the scalar reference,
 /// with the same tolerances and failures as the GPU's check.
 fn lanes(
     inputs: &Inputs,
+    model: &Model,
     designs: &[Design],
     seed: u64,
+    vector: &mut VectorBackend,
     precision: Precision,
-) -> Result<(), CliError> {
-    let model = &inputs.model;
+) -> Result<Checked, CliError> {
     let n = designs.len();
     let space = &model.params.design;
-    let mut vector = VectorBackend::new(precision);
-    eprintln!("backend: {} in {}", vector.describe(), vector.pack());
     let run = |b: &mut dyn Backend, label: &str| {
         b.evaluate(model, designs, &*bars(label))
             .map(|e| ResultRow::batch(&e, space, &Source::of(b)))
             .map_err(|e| CliError::Failed(e.to_string()))
     };
-    let test = run(&mut vector, &format!("vector {}", precision.name()))?;
+    let test = run(vector, &format!("vector {}", precision.name()))?;
     let reference = run(&mut CpuBackend::new(Precision::F64), "reference f64")?;
     let a = agreement(&test, &reference);
     let pass = a.passes();
     let what = format!("cpu {} lanes vs cpu f64 reference", vector.pack());
+    let mut object = serde_json::Value::Null;
     if inputs.json {
-        inputs.print_json(&json!({
+        object = json!({
             "backend": vector.describe(),
             "pack": vector.pack(),
             "n": n,
@@ -139,7 +241,7 @@ fn lanes(
             "tolerance": {(format!("{R4}_rel")): R4_REL_TOL, "kc_abs_deg": KC_ABS_TOL_DEG},
             "failure_messages": a.failures.iter().map(|f| f.to_string()).collect::<Vec<_>>(),
             "pass": pass,
-        }));
+        });
     } else {
         println!("{n} random designs (seed {seed}) across the box: {what}");
         println!("{:<34} {:>14} {:>14}", "output", "max err", "p99 err");
@@ -148,7 +250,11 @@ fn lanes(
         }
         print_verdict(&a, n);
     }
-    verdict(&a, &format!("verification failed ({what})"))
+    Ok(Checked {
+        json: object,
+        agreement: a,
+        what: format!("verification failed ({what})"),
+    })
 }
 
 /// The key of the K&C angles' errors, one per criterion: `kc_max_abs_err_deg_r1_r2_r3_r5`.

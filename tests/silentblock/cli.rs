@@ -328,18 +328,70 @@ fn simulate_and_evaluate_run_every_event_of_the_file() {
 }
 
 #[test]
-fn commands_of_one_event_refuse_a_list_of_events() {
+fn bench_refuses_a_list_of_events() {
     let path = tmp("events-one.toml");
     std::fs::write(&path, EVENTS).unwrap();
-    let p = path.to_str().unwrap();
     refused(
-        &["verify", "--scenario", p, "--n", "4"],
-        &["verify runs one event"],
-    );
-    refused(
-        &["bench", "--scenario", p, "--n", "4"],
+        &["bench", "--scenario", path.to_str().unwrap(), "--n", "4"],
         &["bench runs one event"],
     );
+}
+
+/// The paper's bump, a pothole and a ramp, for verify.
+const ROADS: &str = "[[events]]\nname = \"paper\"\n\n\
+    [[events]]\nname = \"pothole\"\nroad = \"pothole\"\ndepth_mm = 30\nramp_mm = 60\nfloor_mm = 280\n\n\
+    [[events]]\nname = \"ramp\"\nroad = \"ramp\"\nrise_mm = 40\nlength_mm = 80\n";
+
+/// Checks `verify --json` over ROADS: every event passes and is reported by name.
+fn assert_three_events_pass(v: &Value) {
+    assert_eq!(v["pass"], true, "{v}");
+    let events = v["events"].as_array().unwrap();
+    let names: Vec<&str> = events.iter().map(|e| e["name"].as_str().unwrap()).collect();
+    assert_eq!(names, ["paper", "pothole", "ramp"]);
+    for e in events {
+        assert_eq!(e["pass"], true, "{e}");
+        assert_eq!(e["compared"], 16, "{e}");
+        assert!(e["r4_max_rel_err"].as_f64().unwrap() < 1e-4, "{e}");
+    }
+}
+
+#[test]
+fn verify_runs_every_listed_event() {
+    let path = tmp("events-verify.toml");
+    std::fs::write(&path, ROADS).unwrap();
+    let p = path.to_str().unwrap();
+    let args = [
+        "verify",
+        "--scenario",
+        p,
+        "--n",
+        "16",
+        "--json",
+        "--backend",
+    ];
+    assert_three_events_pass(&json(&[&args[..], &["cpu"]].concat()));
+
+    let out = run(&[&args[..], &["gpu"]].concat());
+    let err = String::from_utf8_lossy(&out.stderr);
+    if out.status.code() == Some(1)
+        && err.contains("needs a GPU adapter")
+        && std::env::var("SILENTBLOCK_REQUIRE_GPU").as_deref() != Ok("1")
+    {
+        eprintln!("skipping verify --backend gpu over events: no GPU adapter: {err}");
+        return;
+    }
+    assert!(out.status.success(), "{err}");
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_three_events_pass(&v);
+    // The three roads differ, so the kernel's r4 errors do too (the events are not the one
+    // event thrice; the f64 lanes equal the reference exactly, so only the GPU shows it).
+    let r4: Vec<f64> = v["events"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e["r4_max_rel_err"].as_f64().unwrap())
+        .collect();
+    assert!(r4[0] != r4[1] || r4[1] != r4[2], "{r4:?}");
 }
 
 #[test]
