@@ -173,24 +173,29 @@ fn halving_dt_changes_r4_by_less_than_1e_minus_4() {
 /// errors above 1e-4. With the contact ramp and rounded corners of 1.1, r4 is smooth.
 #[test]
 fn r4_has_no_steps_in_k1_from_forces_jumping_at_touchdown() {
-    let m = Model::paper();
-    let mt = ModelT::<f64>::new(&m);
+    // MODEL.md 1.1: below 1e-5 (the curve's own curvature gives 2.5e-6).
+    let (worst, k1) = k1_scan(&Model::paper());
+    assert!(
+        worst < 1e-5,
+        "second difference {worst:e} of r4 at k1 = {k1} kN/mm"
+    );
+}
+
+/// MODEL.md 6's scan: r4 along k1 = 4.5 .. 5.5 kN/mm in steps of 0.01 (the other rods at
+/// C0), its largest second difference relative to r4 and the k1 where it lies.
+pub fn k1_scan(m: &Model) -> (f64, f64) {
+    let mt = ModelT::<f64>::new(m);
     let k = |i: usize| 4.5 + 0.01 * i as f64;
     let r4: Vec<f64> = (0..=100)
         .map(|i| {
             let d = Design::from_kn_per_mm(&[k(i), 8.0, 1.5, 3.0, 1.5], &m.params.design).unwrap();
-            ok(&simulate(&mt, &Candidate::new(&m, &d))).r4
+            ok(&simulate(&mt, &Candidate::new(m, &d))).r4
         })
         .collect();
     let (worst, at) = (1..100)
         .map(|i| ((r4[i - 1] - 2.0 * r4[i] + r4[i + 1]).abs() / r4[i], i))
         .fold((0.0f64, 0), |a, b| if b.0 > a.0 { b } else { a });
-    // MODEL.md 1.1: below 1e-5 (the curve's own curvature gives 2.5e-6).
-    assert!(
-        worst < 1e-5,
-        "second difference {worst:e} of r4 at k1 = {} kN/mm",
-        k(at)
-    );
+    (worst, k(at))
 }
 
 struct EnergyDrift<'a> {

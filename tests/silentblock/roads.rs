@@ -220,27 +220,11 @@ fn the_lanes_and_the_kernel_run_every_road_as_the_reference_does() {
 
 #[test]
 fn r4_on_the_pothole_is_smooth_in_k1() {
-    // MODEL.md 6's scan on the triangle, here on the pothole (the wheel leaves the road in it):
-    // k1 = 4.5 .. 5.5 kN/mm in steps of 0.01, the other rods at C0.
-    let m = model(pothole(), 1e-4);
-    let mt = ModelT::<f64>::new(&m);
-    let k = |i: usize| 4.5 + 0.01 * i as f64;
-    let r4: Vec<f64> = (0..=100)
-        .map(|i| {
-            let d = Design::from_kn_per_mm(&[k(i), 8.0, 1.5, 3.0, 1.5], &m.params.design).unwrap();
-            ok(&simulate(&mt, &Candidate::new(&m, &d))).r4
-        })
-        .collect();
-    let (worst, at) = (1..100)
-        .map(|i| ((r4[i - 1] - 2.0 * r4[i] + r4[i + 1]).abs() / r4[i], i))
-        .fold((0.0f64, 0), |a, b| if b.0 > a.0 { b } else { a });
-    eprintln!(
-        "pothole: largest second difference of r4 {worst:e} at k1 = {}",
-        k(at)
-    );
+    // MODEL.md 6's scan on the triangle, here on the pothole (the wheel leaves the road in it).
+    let (worst, k1) = crate::physics::k1_scan(&model(pothole(), 1e-4));
+    eprintln!("pothole: largest second difference of r4 {worst:e} at k1 = {k1}");
     assert!(
         worst < 1e-5,
-        "second difference {worst:e} of r4 at k1 = {} kN/mm",
-        k(at)
+        "second difference {worst:e} of r4 at k1 = {k1} kN/mm"
     );
 }
