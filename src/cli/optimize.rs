@@ -183,11 +183,7 @@ fn per_event(
     let Some(b) = r.archive.best.as_ref().filter(|_| problem.events.len() > 1) else {
         return Ok(None);
     };
-    let space = &problem.model.params.design;
-    let Ok(c1) = Design::from_kn_per_mm(&b.k_kn_per_mm, space) else {
-        return Ok(None);
-    };
-    let e = problem.evaluate(backend, &[c1])?;
+    let e = problem.evaluate(backend, &[b.design()])?;
     Ok(problem.per_event_relative(&e[0].per_event))
 }
 
@@ -258,8 +254,8 @@ fn report_of_one(problem: &Problem, r: &RunResult) -> Value {
             "c1_kN_per_mm": b.k_kn_per_mm,
             "criteria": optimize::named(&b.criteria, &problem.reported()),
             "relative_to_c0": optimize::named(&problem.relative(&b.criteria), &problem.reported()),
-            "c0_kN_per_mm": Design::baseline(&problem.model.params.design).kn_per_mm(),
-            "c0_criteria": optimize::named(&problem.c0, &problem.reported()),
+            "c0_kN_per_mm": Design::baseline(&problem.model().params.design).kn_per_mm(),
+            "c0_criteria": optimize::named(problem.c0(), &problem.reported()),
             "generations": r.generations,
             "instances": r.instances,
             "non_dominated": r.archive.front.len(),
@@ -278,7 +274,7 @@ fn fig8_text(problem: &Problem, r: &RunResult, file: &OptimizeFile) -> String {
         let _ = writeln!(out, "{}: no candidate finished its event", r.method.name());
         return out;
     };
-    let c0 = Design::baseline(&problem.model.params.design).kn_per_mm();
+    let c0 = Design::baseline(&problem.model().params.design).kn_per_mm();
     let _ = writeln!(
         out,
         "C1 by {} after {} evaluations ({} generations): gamma = {:+.4}",
@@ -308,7 +304,7 @@ fn fig8_text(problem: &Problem, r: &RunResult, file: &OptimizeFile) -> String {
             "  {:<width$}{}  {:>12.4e} {:>12.4e}  {:>7.3}  {:>+6.0} %{}",
             c.name(),
             if chosen { " " } else { "*" },
-            problem.c0[i],
+            problem.c0()[i],
             b.criteria[i],
             rel[i],
             100.0 * (rel[i] - 1.0),
@@ -480,7 +476,7 @@ fn figures(
             seconds: r.history.iter().map(|h| h.seconds).collect(),
         })
         .collect();
-    let space = &problem.model.params.design;
+    let space = &problem.model().params.design;
     let title = format!("{}: C1 by {}", file.origin, run.method.name());
     let fig = OptimizeFigures {
         title: &title,

@@ -55,8 +55,10 @@ impl Design {
         Ok(Self { k: out })
     }
 
-    /// A design from N/m values without checking the box: for tests that need a candidate the
-    /// box would reject (NaN, absurd stiffness) to prove such candidates are flagged, not fatal.
+    /// A design from N/m values without checking the box: for values that were in it when they
+    /// were formed (a sweep's sampled point, an optimizer's kept candidate), and for tests that
+    /// need a candidate the box would reject (NaN, absurd stiffness) to prove such candidates
+    /// are flagged, not fatal.
     pub fn unchecked(k_n_per_m: [f64; RODS]) -> Self {
         Self { k: k_n_per_m }
     }

@@ -228,7 +228,7 @@ fn one_listed_event_is_the_unlisted_problem() {
         &mut b,
     );
     assert_eq!(listed.events.len(), 1);
-    assert_eq!(plain.c0, listed.c0);
+    assert_eq!(plain.c0(), listed.c0());
     let designs = some_designs(&plain);
     let a = plain.evaluate(&mut b, &designs).unwrap();
     let c = listed.evaluate(&mut b, &designs).unwrap();
@@ -238,7 +238,7 @@ fn one_listed_event_is_the_unlisted_problem() {
         assert_eq!(plain.gamma(&ra), listed.gamma(&rc));
         assert_eq!(plain.front_point(&ra), listed.front_point(&rc));
         // And the criteria are the event's own.
-        assert_eq!(ra, a.per_event[0].criteria(&plain.model).unwrap());
+        assert_eq!(ra, a.per_event[0].criteria(plain.model()).unwrap());
     }
 }
 
@@ -262,7 +262,7 @@ fn mean_and_worst_over_two_events_by_hand() {
     let got_mean = mean.evaluate(&mut b, &designs).unwrap();
     let got_worst = worst.evaluate(&mut b, &designs).unwrap();
     // By hand: each event's criteria from its own evaluation, C0's on each event.
-    let c0 = silentblock::model::Design::baseline(&mean.model.params.design);
+    let c0 = silentblock::model::Design::baseline(&mean.model().params.design);
     let per_event: Vec<_> = mean
         .events
         .iter()

@@ -6,8 +6,9 @@ use std::collections::HashMap;
 use serde::{Deserialize, Serialize};
 
 use super::Problem;
-use crate::model::Model;
 use crate::model::objectives::{Criteria, CriterionId};
+use crate::model::params::KN_PER_MM;
+use crate::model::{Design, Model};
 use crate::run::store::Table;
 use crate::search::hypervolume::hypervolume;
 use crate::search::pareto::dominates;
@@ -24,6 +25,15 @@ pub struct Candidate {
     pub gamma: f64,
     pub generation: u64,
     pub instance: u64,
+}
+
+impl Candidate {
+    /// Its design, from its stiffnesses as the rows hold them (the product that
+    /// `Design::from_kn_per_mm` forms, without its box check: a kept candidate was in the
+    /// box when it was evaluated).
+    pub fn design(&self) -> Design {
+        Design::unchecked(self.k_kn_per_mm.map(|k| k * KN_PER_MM))
+    }
 }
 
 /// The best design and the non-dominated designs of everything evaluated. The checkpoint

@@ -56,7 +56,7 @@ pub fn run(
     })?;
     let lock = DirLock::acquire(dir, Access::Alone)?;
     let print = fingerprint(file, method, instances, budget, backend.precision());
-    let mut state = match open(dir, options.resume, &print, &problem.model)? {
+    let mut state = match open(dir, options.resume, &print, problem.model())? {
         Some(held) => held,
         None => Checkpoint {
             fingerprint: print,
@@ -449,7 +449,7 @@ impl Loop<'_> {
         gammas: &[Option<f64>],
         durability: Durability,
     ) -> Result<(), OptimizeError> {
-        let space = &self.problem.model.params.design;
+        let space = &self.problem.model().params.design;
         let rows: Vec<_> = asked
             .iter()
             .zip(evals)
@@ -518,12 +518,7 @@ fn refresh_front(
     problem: &Problem,
     backend: &mut dyn Backend,
 ) -> Result<(), OptimizeError> {
-    let space = &problem.model.params.design;
-    let designs: Vec<Design> = archive
-        .front
-        .iter()
-        .map(|c| Design::from_kn_per_mm(&c.k_kn_per_mm, space).unwrap_or(Design::baseline(space)))
-        .collect();
+    let designs: Vec<Design> = archive.front.iter().map(Candidate::design).collect();
     let evaluated = problem.evaluate(backend, &designs)?;
     for (c, e) in archive.front.iter_mut().zip(evaluated) {
         if let Some(r) = e.criteria {

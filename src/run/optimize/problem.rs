@@ -37,12 +37,8 @@ pub struct Evaluated {
 /// The problem as the run layer sees it: the models, the objectives, the baseline's criteria.
 #[derive(Clone, Debug)]
 pub struct Problem {
-    /// The first event's model (the design space and the K&C rig are every event's).
-    pub model: Model,
     pub objectives: Objectives,
-    /// Every criterion at C0 on the first event, the normalization of every criterion.
-    pub c0: Criteria,
-    /// The study's events, at least one; the first's model is [`Problem::model`].
+    /// The study's events, at least one.
     pub events: Vec<ProblemEvent>,
 }
 
@@ -78,11 +74,19 @@ impl Problem {
             });
         }
         Ok(Self {
-            model: out[0].model.clone(),
-            c0: out[0].c0,
             objectives,
             events: out,
         })
+    }
+
+    /// The first event's model (the design space and the K&C rig are every event's).
+    pub fn model(&self) -> &Model {
+        &self.events[0].model
+    }
+
+    /// Every criterion at C0 on the first event, the normalization of every criterion.
+    pub fn c0(&self) -> &Criteria {
+        &self.events[0].c0
     }
 
     /// Evaluates `designs` on every event (one batch per event) on `backend`.
@@ -134,7 +138,7 @@ impl Problem {
                     .zip(&self.events)
                     .map(|(r, ev)| r[i] / ev.c0[i])
                     .collect();
-                self.objectives.aggregate.of(&q, &shares) * self.c0[i]
+                self.objectives.aggregate.of(&q, &shares) * self.c0()[i]
             }
         })
     }
@@ -155,12 +159,12 @@ impl Problem {
     /// The design at unit-cube point `u` (log scale over the design box).
     pub fn design(&self, u: &[f64]) -> Design {
         let u: [f64; 5] = std::array::from_fn(|i| u[i]);
-        Design::from_unit(&u, &self.model.params.design)
+        Design::from_unit(&u, &self.model().params.design)
     }
 
     /// r_i / r_i(C0) for every criterion.
     pub fn relative(&self, r: &Criteria) -> Criteria {
-        std::array::from_fn(|i| r[i] / self.c0[i])
+        std::array::from_fn(|i| r[i] / self.c0()[i])
     }
 
     /// The criteria a report shows: MODEL.md 5's defaults and the chosen ones, in registry
@@ -174,7 +178,7 @@ impl Problem {
 
     /// The goal-attainment factor of criteria `r`.
     pub fn gamma(&self, r: &Criteria) -> f64 {
-        self.objectives.attainment(r, &self.c0)
+        self.objectives.attainment(r, self.c0())
     }
 
     /// The chosen criteria relative to C0: the space of the archive's front and hypervolume.
@@ -182,7 +186,7 @@ impl Problem {
         self.objectives
             .criteria
             .iter()
-            .map(|c| r[c.index()] / self.c0[c.index()])
+            .map(|c| r[c.index()] / self.c0()[c.index()])
             .collect()
     }
 
@@ -191,7 +195,7 @@ impl Problem {
     /// start.
     pub fn goal_targets(&self) -> Targets {
         let o = &self.objectives;
-        let space = &self.model.params.design;
+        let space = &self.model().params.design;
         Targets {
             objectives: o
                 .criteria
@@ -220,7 +224,7 @@ impl Problem {
         let objectives = spec
             .objectives
             .iter()
-            .map(|c| r[c.index()] / self.c0[c.index()])
+            .map(|c| r[c.index()] / self.c0()[c.index()])
             .collect();
         let violation = if spec.kc_in_range {
             [&e.kc.r1, &e.kc.r2, &e.kc.r3, &e.kc.r5]
