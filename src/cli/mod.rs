@@ -286,20 +286,19 @@ impl Inputs {
             .scenario
             .as_ref()
             .map_or("built-in scenario".into(), |p| p.display().to_string());
-        let mut events = Vec::new();
-        for (i, e) in scenario.events.iter().enumerate() {
-            let model = Model::new(scenario.with_event(&e.event).params).map_err(|err| {
-                CliError::Input(format!(
-                    "{origin}: [[events]] #{} {:?}: {err}",
-                    i + 1,
-                    e.name
-                ))
-            })?;
-            events.push(EventModel {
-                name: e.name.clone(),
-                model,
-            });
-        }
+        let events = if scenario.lists_events() {
+            scenario
+                .event_models()
+                .map_err(|err| CliError::Input(format!("{origin}: {err}")))?
+                .into_iter()
+                .map(|(e, model)| EventModel {
+                    name: e.name,
+                    model,
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
         let model =
             Model::new(scenario.params).map_err(|e| CliError::Input(format!("{origin}: {e}")))?;
         Ok(Self {

@@ -10,9 +10,9 @@ use serde_json::{Value, json};
 use super::{CliError, open_backend};
 use crate::backend::BackendChoice;
 use crate::files::atomic_write;
+use crate::model::Design;
 use crate::model::criteria::Source;
 use crate::model::objectives::{Criteria, CriterionId};
-use crate::model::{Design, Model};
 use crate::run::optimize::{
     self, GenerationRecord, Method, OptimizeError, OptimizeFile, Problem, RunOptions, RunResult,
     spec,
@@ -47,20 +47,13 @@ pub(super) fn run(a: &OptimizeArgs) -> Result<(), CliError> {
         Some(m) => vec![m],
         None => file.spec.methods.clone(),
     };
-    let model =
-        |params| Model::new(params).map_err(|e| CliError::Input(format!("{}: {e}", file.origin)));
-    let events = if file.scenario.lists_events() {
-        file.scenario
-            .events
-            .iter()
-            .map(|e| {
-                let m = model(file.scenario.with_event(&e.event).params)?;
-                Ok((e.name.clone(), e.share, m))
-            })
-            .collect::<Result<Vec<_>, CliError>>()?
-    } else {
-        vec![("event".into(), 1.0, model(file.scenario.params.clone())?)]
-    };
+    let events = file
+        .scenario
+        .event_models()
+        .map_err(|e| CliError::Input(format!("{}: {e}", file.origin)))?
+        .into_iter()
+        .map(|(e, m)| (e.name, e.share, m))
+        .collect();
     let mut backend = open_backend(a.backend)?;
     let problem = Problem::of_events(events, file.scenario.objectives.clone(), backend.as_mut())
         .map_err(fail)?;

@@ -45,6 +45,7 @@ pub(crate) use units::Unit;
 
 use crate::model::objectives::Objectives;
 use crate::model::params::{BumpEvent, Params};
+use crate::model::{Model, ModelError};
 
 /// Everything a scenario file sets: the physics and the multi-criteria problem.
 /// `Default` is the paper's case (`sweeps/paper.toml`).
@@ -77,6 +78,25 @@ impl Scenario {
         !self.events.is_empty()
     }
 
+    /// The model of each of the study's events ([`Scenario::study_events`]), in order; the
+    /// first that cannot be built names its event.
+    pub fn event_models(&self) -> Result<Vec<(StudyEvent, Model)>, EventModelError> {
+        let listed = self.lists_events();
+        self.study_events()
+            .into_iter()
+            .enumerate()
+            .map(
+                |(index, e)| match Model::new(self.with_event(&e.event).params) {
+                    Ok(m) => Ok((e, m)),
+                    Err(source) => Err(EventModelError {
+                        event: listed.then(|| (index + 1, e.name.clone())),
+                        source,
+                    }),
+                },
+            )
+            .collect()
+    }
+
     /// The scenario with `event` as its `[event]` and no list: what runs one event.
     pub fn with_event(&self, event: &BumpEvent) -> Scenario {
         let mut s = self.clone();
@@ -84,6 +104,16 @@ impl Scenario {
         s.events.clear();
         s
     }
+}
+
+/// Why the model of one of a study's events could not be built.
+#[derive(Debug, thiserror::Error)]
+#[error("{}{source}", event.as_ref().map_or(String::new(), |(n, name)| format!("[[events]] #{n} {name:?}: ")))]
+pub struct EventModelError {
+    /// The event's number (from 1) and name, where the scenario lists its events.
+    pub event: Option<(usize, String)>,
+    #[source]
+    pub source: ModelError,
 }
 
 /// Reads and parses a scenario file; errors name the path.

@@ -526,27 +526,26 @@ impl Reader<'_> {
                     .into(),
             });
         }
-        spec.events.clear();
-        let mut models = Vec::new();
-        for (i, e) in scenario.events.iter().enumerate() {
-            let model = Model::new(scenario.with_event(&e.event).params).map_err(|err| {
-                ScenarioError::Invalid {
-                    origin: self.origin.into(),
-                    violations: vec![Violation {
-                        field: format!("[[events]] #{} {:?}", i + 1, e.name),
-                        value: e.name.clone(),
-                        rule: err.to_string(),
-                        location: None,
-                    }],
-                }
-            })?;
-            models.push(model);
-            spec.events.push(EventSpec {
+        let listed = scenario.event_models().map_err(|err| {
+            let (n, name) = err.event.clone().unwrap_or_default();
+            ScenarioError::Invalid {
+                origin: self.origin.into(),
+                violations: vec![Violation {
+                    field: format!("[[events]] #{n} {name:?}"),
+                    value: name,
+                    rule: err.source.to_string(),
+                    location: None,
+                }],
+            }
+        })?;
+        spec.events = listed
+            .iter()
+            .map(|(e, _)| EventSpec {
                 name: Some(e.name.clone()),
                 ..EventSpec::of(&e.event)
-            });
-        }
-        Ok(models)
+            })
+            .collect();
+        Ok(listed.into_iter().map(|(_, m)| m).collect())
     }
 
     /// The scenario's model on event `i`: its values pass the scenario's own rules.
