@@ -119,6 +119,21 @@ impl RoadDraft {
     }
 }
 
+/// What a road key breaks where the chosen kind `kind` takes it and it is missing (`given`
+/// false), or does not take it and it is given.
+fn misplaced(kind: usize, given: bool) -> String {
+    let what = if given {
+        "is not a parameter of"
+    } else {
+        "must be given for"
+    };
+    format!(
+        "{what} road = {:?} (which takes {})",
+        NAMES[kind],
+        keys_of(kind)
+    )
+}
+
 /// A parameter's own rule: given, and within `rule`, where the chosen kind is one of `kinds`;
 /// else not given.
 pub(crate) fn check_param(
@@ -131,17 +146,8 @@ pub(crate) fn check_param(
     let k = d.road.kind;
     match (kinds.contains(&k), value) {
         (true, Some(x)) => rule.check(unit, x),
-        (true, None) => Err(format!(
-            "must be given for road = {:?} (which takes {})",
-            NAMES[k],
-            keys_of(k)
-        )),
-        (false, Some(_)) => Err(format!(
-            "is not a parameter of road = {:?} (which takes {})",
-            NAMES[k],
-            keys_of(k)
-        )),
         (false, None) => Ok(()),
+        (_, given) => Err(misplaced(k, given.is_some())),
     }
 }
 
@@ -152,11 +158,7 @@ pub(crate) fn check_points(d: &Draft, rule: Real, unit: Unit) -> Result<(), Stri
     if k != PROFILE {
         return match points.is_empty() {
             true => Ok(()),
-            false => Err(format!(
-                "is not a parameter of road = {:?} (which takes {})",
-                NAMES[k],
-                keys_of(k)
-            )),
+            false => Err(misplaced(k, true)),
         };
     }
     if points.len() < 2 {
