@@ -133,6 +133,7 @@ impl GpuBackend {
                 arcs: road.as_ref().map_or(0, |r| r.arcs.len()),
             }
         })?;
+        self.scheduler.road_pieces = (params.road.segment_count + params.road.arc_count) as usize;
         self.ctx
             .queue
             .write_buffer(&self.fixed.params, 0, bytemuck::bytes_of(&params));

@@ -10,7 +10,6 @@ use super::layout::{GpuChunk, GpuStep, WORKGROUP_SIZE};
 use super::{GpuError, GpuOptions};
 use crate::backend::Progress;
 use crate::model::Model;
-use crate::model::road::Road;
 
 /// Loop iterations llvmpipe (lavapipe) lets one invocation run per dispatch: its loop limiter
 /// counts every iteration of every loop in a shader invocation against one budget of 65535
@@ -66,6 +65,9 @@ pub(super) fn dispatch(
 pub(super) struct Scheduler {
     /// Seconds per step of the last adaptive submission and the candidates it ran.
     pub last: Option<(f64, u32)>,
+    /// Segments and arcs of the road table uploaded with the model's parameters (what each
+    /// ray's hit loops over: [`software_steps_limit`]).
+    pub road_pieces: usize,
 }
 
 /// Candidate-steps of the first submission before anything is learned.
@@ -73,7 +75,10 @@ const FIRST_CANDIDATE_STEPS: u64 = 65_536;
 
 impl Scheduler {
     pub fn new() -> Self {
-        Self { last: None }
+        Self {
+            last: None,
+            road_pieces: 0,
+        }
     }
 
     /// Steps of the first submission of `count` candidates aiming at `target_s` seconds: from
@@ -115,8 +120,7 @@ impl Scheduler {
         let event = &model.params.event;
         let samples = event.steps + 1;
         let cap = if ctx.is_software() && !options.ignore_software_limit {
-            let pieces = Road::of_event(event).map_or(0, |r| r.segments.len() + r.arcs.len());
-            software_steps_limit(model.params.tire.ray_count, pieces)
+            software_steps_limit(model.params.tire.ray_count, self.road_pieces)
         } else {
             MAX_STEPS_PER_SUBMIT
         };
@@ -175,6 +179,7 @@ mod first_submission_tests {
         // Learned: 1 ms a step at 1,000 candidates.
         let s = Scheduler {
             last: Some((1e-3, 1000)),
+            ..Scheduler::new()
         };
         assert!((s.first_steps(1000, 0.2) - 200.0).abs() < 1e-9);
         // Four times the candidates: a quarter of the steps.
@@ -184,6 +189,7 @@ mod first_submission_tests {
         assert!((s.first_steps(10, 0.2) - 200.0).abs() < 1e-9);
         let warm = Scheduler {
             last: Some((2e-5, 1)),
+            ..Scheduler::new()
         };
         let steps = warm.first_steps(1_000_000, 0.2);
         assert!(steps * 2e-5 * 1e6 <= 0.2 + 1e-9, "{steps} steps");
