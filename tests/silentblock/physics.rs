@@ -73,10 +73,19 @@ fn c0_matches_the_independent_implementation() {
 fn c0_trace_matches_the_golden_time_history() {
     // A copy of shared/golden/c0_trace.csv (MODEL.md 1.1): the independent implementation's
     // trace at C0.
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/golden/c0_trace.csv");
+    let [ax, ext, fz] = golden_deviation("c0_trace.csv", &Model::paper());
+    // Measured: 5e-9 m/s^2, 5e-11 m, 5e-6 N. The bounds leave room for reordered sums only.
+    assert!(ax < 1e-6, "max |a_x - golden| = {ax:e} m/s^2");
+    assert!(ext < 1e-8, "max |ext - golden| = {ext:e} m");
+    assert!(fz < 1e-3, "max |Fz - golden| = {fz:e} N");
+}
+
+/// The largest differences |a_x|, |module extension| and |Fz| of C0's trace on `m` (every
+/// 10th step) from the golden time history tests/golden/`file`, whose times it must share.
+pub fn golden_deviation(file: &str, m: &Model) -> [f64; 3] {
+    let path = format!("{}/tests/golden/{file}", env!("CARGO_MANIFEST_DIR"));
     let golden = read_trace_csv(&std::fs::read_to_string(path).unwrap()).unwrap();
-    let m = Model::paper();
-    let (_, tr) = simulate_traced(&m, &c0(&m), 10);
+    let (_, tr) = simulate_traced(m, &c0(m), 10);
     assert_eq!(golden.len(), tr.t.len());
     let (mut ax, mut ext, mut fz) = (0f64, 0f64, 0f64);
     for (i, g) in golden.iter().enumerate() {
@@ -85,10 +94,7 @@ fn c0_trace_matches_the_golden_time_history() {
         ext = ext.max((g[2] - tr.module_ext[i]).abs());
         fz = fz.max((g[3] - tr.tire_fz[i]).abs());
     }
-    // Measured: 5e-9 m/s^2, 5e-11 m, 5e-6 N. The bounds leave room for reordered sums only.
-    assert!(ax < 1e-6, "max |a_x - golden| = {ax:e} m/s^2");
-    assert!(ext < 1e-8, "max |ext - golden| = {ext:e} m");
-    assert!(fz < 1e-3, "max |Fz - golden| = {fz:e} N");
+    [ax, ext, fz]
 }
 
 #[test]

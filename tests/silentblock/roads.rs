@@ -2,10 +2,9 @@
 //! with its tolerances: at C0, dt = 1e-4 s, lead 0.5 m, 60 km/h, 10 mm fillets.
 
 use silentblock::model::dynamics::{Candidate, ModelT};
-use silentblock::model::event::{simulate, simulate_traced};
+use silentblock::model::event::simulate;
 use silentblock::model::params::RoadKind;
 use silentblock::model::{Design, Model, ModelError, Params};
-use silentblock::report::trace::read_trace_csv;
 
 use crate::physics::ok;
 
@@ -70,21 +69,8 @@ fn the_pothole_at_c0_matches_the_independent_implementation() {
 #[test]
 fn the_pothole_trace_matches_the_golden_time_history() {
     // A copy of shared/golden/c0_pothole_trace.csv (MODEL.md 1.2).
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/tests/golden/c0_pothole_trace.csv"
-    );
-    let golden = read_trace_csv(&std::fs::read_to_string(path).unwrap()).unwrap();
-    let m = model(pothole(), 1e-4);
-    let (_, tr) = simulate_traced(&m, &c0(&m), 10);
-    assert_eq!(golden.len(), tr.t.len());
-    let (mut ax, mut ext, mut fz) = (0f64, 0f64, 0f64);
-    for (i, g) in golden.iter().enumerate() {
-        assert!((g[0] - tr.t[i]).abs() < 1e-9);
-        ax = ax.max((g[1] - tr.a_x[i]).abs());
-        ext = ext.max((g[2] - tr.module_ext[i]).abs());
-        fz = fz.max((g[3] - tr.tire_fz[i]).abs());
-    }
+    let [ax, ext, fz] =
+        crate::physics::golden_deviation("c0_pothole_trace.csv", &model(pothole(), 1e-4));
     eprintln!("pothole trace: max |a_x - golden| {ax:e} m/s^2, ext {ext:e} m, Fz {fz:e} N");
     assert!(ax < 1e-4, "max |a_x - golden| = {ax:e} m/s^2");
     assert!(ext < 1e-7, "max |ext - golden| = {ext:e} m");
