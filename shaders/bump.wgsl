@@ -69,7 +69,6 @@ struct Params {
     kc_loads: array<vec4<f32>, 6>,
     kc_support: array<vec4<f32>, 2>,
     kc_rows: array<vec4<f32>, 6>,
-    road: Road,
     coil_rate: f32,
     spring_preload: f32,
     bumper_gap: f32,
@@ -86,7 +85,6 @@ struct Params {
     comp_high: f32,
     body_mass: f32,
     carrier_mass: f32,
-    spin_momentum: f32,
     gravity: f32,
     r0: f32,
     h0: f32,
@@ -95,22 +93,34 @@ struct Params {
     beta_t: f32,
     inv_ramp: f32,
     spacing: f32,
-    dt: f32,
     limit_extension: f32,
     limit_rotation: f32,
     limit_vertical: f32,
     vertical_rate: f32,
-    steps: u32,
     ray_count: u32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
     rays: array<vec4<f32>, 256>,
     rays_flat: array<vec4<f32>, 256>,
 }
 
+// What differs between the events of one batch (layout.rs GpuEvent): the road, the time
+// step, the steps, and the wheel's spin momentum (its speed).
+struct Event {
+    road: Road,
+    dt: f32,
+    spin_momentum: f32,
+    steps: u32,
+    _pad: u32,
+}
+
+// stride: the step table's entries per event in this submission (end_step - first_step).
 struct Chunk {
     first_step: u32,
     end_step: u32,
     count: u32,
-    _pad: u32,
+    stride: u32,
 }
 
 // The road profile's start at a step's three RK4 stage times (layout.rs GpuStep).
@@ -121,9 +131,11 @@ struct Step {
     _pad: f32,
 }
 
+// One (design, event) pair: the design's rods and the index of its event in `events`.
 struct Design {
     k: array<f32, 5>,
     c: array<f32, 5>,
+    event: u32,
 }
 
 struct Welford {
@@ -171,6 +183,9 @@ struct KcOut {
 // The chunk's road positions, written by the host per submission in f64 rounded once
 // (dynamics.rs road_position): the kernel does no time or position arithmetic.
 @group(0) @binding(5) var<storage, read> step_table: array<Step>;
+// The batch's events; a candidate reads its own (`Design::event`), kept in EV.
+@group(0) @binding(6) var<storage, read> events: array<Event>;
+var<private> EV: u32;
 
 // ---------------------------------------------------------------- small linear algebra
 
@@ -319,7 +334,7 @@ fn arc_lift(arc: vec4<f32>, convex: bool, s: f32, c: f32, x_flat: f32, rho_flat:
     let cz = arc.y;
     let along = s * dx + c * cz;
     let across = s * cz - c * dx;
-    let disc = P.road.fillet2 - across * across;
+    let disc = events[EV].road.fillet2 - across * across;
     if (disc >= 0.0) {
         let root = sqrt(disc);
         // The crest's or the foot's root as a product with +-1, not a branch on the table's
@@ -373,8 +388,8 @@ fn road_hit(s: f32, c: f32, x_flat: f32, rho_flat: f32, flat_valid: bool) -> Hit
         hit.lift = 0.0;
         hit.on_flat = true;
     }
-    for (var i = 0u; i < P.road.segment_count; i++) {
-        let seg = P.road.segments[i];
+    for (var i = 0u; i < events[EV].road.segment_count; i++) {
+        let seg = events[EV].road.segments[i];
         let l = line_lift(seg, s, c, x_flat, rho_flat);
         if (l > hit.lift) {
             hit.lift = l;
@@ -382,15 +397,15 @@ fn road_hit(s: f32, c: f32, x_flat: f32, rho_flat: f32, flat_valid: bool) -> Hit
             hit.on_flat = false;
         }
     }
-    for (var i = 0u; i < P.road.arc_count; i++) {
-        let arc = P.road.arcs[i];
+    for (var i = 0u; i < events[EV].road.arc_count; i++) {
+        let arc = events[EV].road.arcs[i];
         let convex = arc.convex != 0u;
         let l = arc_lift(arc.arc, convex, s, c, x_flat, rho_flat);
         if (l > hit.lift) {
             let hx = x_flat - l * s - arc.arc.x;
             let hz = l * c - arc.arc.y;
             // +-1/r_f as a product for the same reason as arc_lift's root.
-            let sign = select(-1.0, 1.0, convex) * P.road.inv_fillet;
+            let sign = select(-1.0, 1.0, convex) * events[EV].road.inv_fillet;
             hit.lift = l;
             hit.normal = vec2<f32>(sign * hx, sign * hz);
             hit.on_flat = false;
@@ -411,8 +426,8 @@ fn ray_road(j: u32, hub: vec2<f32>, hub_vel: vec2<f32>, px: f32) -> vec2<f32> {
     let c = ray.y;
     let x_flat = px + (hub.y * flat.x + flat.y);
     let rho_flat = (hub.y + P.h0) * ray.w;
-    let flat_valid = x_flat <= P.road.footprint.x || x_flat >= P.road.footprint.y;
-    if (flat_valid && P.road.flat_first != 0u) {
+    let flat_valid = x_flat <= events[EV].road.footprint.x || x_flat >= events[EV].road.footprint.y;
+    if (flat_valid && events[EV].road.flat_first != 0u) {
         return ray_flat(j, hub, hub_vel);
     }
     let hit = road_hit(s, c, x_flat, rho_flat, flat_valid);
@@ -423,7 +438,7 @@ fn ray_road(j: u32, hub: vec2<f32>, hub_vel: vec2<f32>, px: f32) -> vec2<f32> {
     let delta = (ray.z - hub.y) * ray.w + hit.lift;
     if (delta > 0.0) {
         let n_dot_u = normal.x * s - normal.y * c;
-        let rate = (normal.x * (hub_vel.x + P.road.speed) + normal.y * hub_vel.y) / n_dot_u;
+        let rate = (normal.x * (hub_vel.x + events[EV].road.speed) + normal.y * hub_vel.y) / n_dot_u;
         return vec2<f32>(delta, ramp(delta) * rate);
     }
     return vec2<f32>(0.0, 0.0);
@@ -481,12 +496,12 @@ fn walk_flat(m: u32, hub: vec2<f32>, hub_vel: vec2<f32>) -> vec2<f32> {
 fn road_band(hub_z: f32, px: f32) -> vec2<u32> {
     let last = P.ray_count - 1u;
     let oz = hub_z + P.h0;
-    if (P.road.flat_first == 0u || !(oz > 0.0)) {
+    if (events[EV].road.flat_first == 0u || !(oz > 0.0)) {
         return vec2<u32>(0u, last);
     }
     let centre = f32(centre_ray());
-    let lo = max(floor(centre + atan((P.road.footprint.x - px) / oz) / P.spacing) - 1.0, 0.0);
-    let hi = min(ceil(centre + atan((P.road.footprint.y - px) / oz) / P.spacing) + 1.0, f32(last));
+    let lo = max(floor(centre + atan((events[EV].road.footprint.x - px) / oz) / P.spacing) - 1.0, 0.0);
+    let hi = min(ceil(centre + atan((events[EV].road.footprint.y - px) / oz) / P.spacing) + 1.0, f32(last));
     return vec2<u32>(u32(lo), u32(hi));
 }
 
@@ -534,7 +549,7 @@ fn walk_road(hub: vec2<f32>, hub_vel: vec2<f32>, px: f32) -> vec2<f32> {
 // tire_force): the flat road's, and with the road near what it changes.
 fn tire_force(road_x: f32, hub: vec2<f32>, hub_vel: vec2<f32>) -> vec2<f32> {
     let px = hub.x - road_x;
-    let near = px > P.road.near.x && px < P.road.near.y;
+    let near = px > events[EV].road.near.x && px < events[EV].road.near.y;
     var f = walk_flat(contact_half_width(hub.y, 0.0), hub, hub_vel);
     for (var k = once(near); k < 1u; k++) {
         f += walk_road(hub, hub_vel, px);
@@ -690,7 +705,7 @@ fn rhs(cand: ptr<function, Design>, road_x: f32, y: St, aux: ptr<function, Aux>)
     force += vec3<f32>(tire.x, 0.0, tire.y) + weight;
     moment += cross(centre_w, weight);
     let spin_axis = vec3<f32>(rm.r0.y, 1.0 + rm.r1.y, rm.r2.y);
-    moment += -cross(omega, spin_axis * P.spin_momentum);
+    moment += -cross(omega, spin_axis * events[EV].spin_momentum);
 
     let f_eff = force - cross(omega, cross(omega, centre_w)) * P.carrier_mass;
     let omega_b = omega + tmul_vec(rm, omega);
@@ -837,11 +852,15 @@ fn bump_main(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     var st = states[i];
-    if (st.status != 0u || chunk.first_step > P.steps) {
+    var cand = designs[i];
+    EV = cand.event;
+    let steps = events[EV].steps;
+    if (st.status != 0u || chunk.first_step > steps) {
         return;
     }
-    var cand = designs[i];
-    let dt = P.dt;
+    let dt = events[EV].dt;
+    // This event's rows of the step table.
+    let row = EV * chunk.stride;
     let half = dt * 0.5;
     let sixth = dt / 6.0;
     // The state as base + acc (dynamics.rs integrate): increments fold into base every
@@ -851,9 +870,9 @@ fn bump_main(@builtin(global_invocation_id) gid: vec3<u32>) {
     var y = add_states(base, acc);
     var aux: Aux;
     var scratch: Aux;
-    let end = min(chunk.end_step, P.steps + 1u);
+    let end = min(chunk.end_step, steps + 1u);
     for (var n = chunk.first_step; n < end; n++) {
-        let road = step_table[n - chunk.first_step];
+        let road = step_table[row + n - chunk.first_step];
         let k1 = rhs(&cand, road.road, y, &aux);
         let code = divergence(y, &aux);
         if (code != 0u) {
@@ -862,7 +881,7 @@ fn bump_main(@builtin(global_invocation_id) gid: vec3<u32>) {
             break;
         }
         sample(&st, &aux);
-        if (n == P.steps) {
+        if (n == steps) {
             break;
         }
         let k2 = rhs(&cand, road.road_half, axpy(y, half, k1), &scratch);

@@ -43,6 +43,33 @@ pub fn simulate_batch<T: Real>(
         .collect()
 }
 
+/// Bump events of every design of `designs` on every event of `models` in float type T,
+/// `[e][d]`: each (design, event) pair is a task of one rayon pool.
+pub fn simulate_events<T: Real>(
+    models: &[&Model],
+    designs: &[Design],
+    progress: &dyn Progress,
+) -> Vec<Vec<Outcome>> {
+    let ms: Vec<ModelT<T>> = models.iter().map(|m| ModelT::<T>::new(m)).collect();
+    let total = (designs.len() * models.len()) as u64;
+    let done = AtomicU64::new(0);
+    let flat: Vec<Outcome> = (0..models.len() * designs.len())
+        .into_par_iter()
+        .map(|p| {
+            let (e, d) = (p / designs.len(), p % designs.len());
+            let out = simulate(&ms[e], &Candidate::new(models[e], &designs[d]));
+            let n = done.fetch_add(1, Ordering::Relaxed) + 1;
+            progress.update(n, total);
+            out
+        })
+        .collect();
+    flat.chunks(designs.len().max(1))
+        .map(<[Outcome]>::to_vec)
+        .chain(std::iter::repeat_with(Vec::new))
+        .take(models.len())
+        .collect()
+}
+
 impl Backend for CpuBackend {
     fn describe(&self) -> String {
         // No thread count: the text goes into every result row, and rows must not depend on
@@ -70,5 +97,25 @@ impl Backend for CpuBackend {
             Precision::F32 => simulate_batch::<f32>(model, designs, progress),
         };
         Ok(Evaluation::zip(designs, kc, dynamic))
+    }
+
+    fn evaluate_events(
+        &mut self,
+        models: &[&Model],
+        designs: &[Design],
+        progress: &dyn Progress,
+    ) -> Result<Vec<Vec<Evaluation>>, BackendError> {
+        let dynamic = match self.precision {
+            Precision::F64 => simulate_events::<f64>(models, designs, progress),
+            Precision::F32 => simulate_events::<f32>(models, designs, progress),
+        };
+        models
+            .iter()
+            .zip(dynamic)
+            .map(|(model, dynamic)| {
+                let kc = super::kc_batch_in(model, designs, self.precision)?;
+                Ok(Evaluation::zip(designs, kc, dynamic))
+            })
+            .collect()
     }
 }

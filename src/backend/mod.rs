@@ -107,6 +107,29 @@ pub trait Backend {
         designs: &[Design],
         progress: &dyn Progress,
     ) -> Result<Vec<Evaluation>, BackendError>;
+
+    /// Evaluates every design of `designs` on every event of `models` (the models of one
+    /// study's events), `[e][d]`: the (design, event) pairs as one batch, so that the lanes
+    /// and the device see designs x events candidates. Each evaluation is the one
+    /// [`Backend::evaluate`] gives, bit for bit; progress counts over the whole batch.
+    fn evaluate_events(
+        &mut self,
+        models: &[&Model],
+        designs: &[Design],
+        progress: &dyn Progress,
+    ) -> Result<Vec<Vec<Evaluation>>, BackendError> {
+        models
+            .iter()
+            .map(|m| self.evaluate(m, designs, progress))
+            .collect()
+    }
+
+    /// The (design, event) pairs a batch should hold to keep this backend busy, where it
+    /// needs more than a caller's natural batch (a GPU); callers that can gather work (a
+    /// sweep's parts) gather at least this many. None: any batch will do.
+    fn preferred_pairs(&self) -> Option<usize> {
+        None
+    }
 }
 
 /// Which backend a command should use.

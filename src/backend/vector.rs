@@ -122,26 +122,55 @@ pub fn simulate_batch_lanes<T: Lanes>(
     designs: &[Design],
     progress: &dyn Progress,
 ) -> Vec<Outcome> {
-    let m = ModelT::<T>::new(model);
-    let total = designs.len() as u64;
+    let mut out = simulate_events_lanes::<T>(isa, &[model], designs, progress);
+    out.pop().expect("one event")
+}
+
+/// The bump events of every design of `designs` on every event of `models`, `[e][d]`, as one
+/// batch: the (design, event) pairs are cut into chunks of whole packs of one event, about
+/// four per thread over all pairs, and the chunks of every event share one rayon pool, so no
+/// event waits for another's stragglers. A candidate's outcome does not depend on the chunk
+/// it ran in.
+pub fn simulate_events_lanes<T: Lanes>(
+    isa: Isa,
+    models: &[&Model],
+    designs: &[Design],
+    progress: &dyn Progress,
+) -> Vec<Vec<Outcome>> {
+    let ms: Vec<ModelT<T>> = models.iter().map(|m| ModelT::<T>::new(m)).collect();
+    let pairs = designs.len() * models.len();
+    let total = pairs as u64;
     let done = AtomicU64::new(0);
     let lanes = run_lanes::<T>(isa);
     let tasks = rayon::current_num_threads() * 4;
-    let chunk = designs.len().div_ceil(tasks).div_ceil(lanes).max(1) * lanes;
-    let mut out: Vec<Option<Outcome>> = vec![None; designs.len()];
-    out.par_chunks_mut(chunk)
-        .zip(designs.par_chunks(chunk))
-        .for_each(|(out, designs)| {
-            let cands: Vec<Candidate<T>> =
-                designs.iter().map(|d| Candidate::new(model, d)).collect();
-            run::<T>(isa, &m, &cands, &mut |i, o| {
-                out[i] = Some(o);
-                let n = done.fetch_add(1, Ordering::Relaxed) + 1;
-                progress.update(n, total);
-            });
+    let chunk = pairs.div_ceil(tasks).div_ceil(lanes).max(1) * lanes;
+    let mut out: Vec<Vec<Option<Outcome>>> = vec![vec![None; designs.len()]; models.len()];
+    let work: Vec<(usize, &mut [Option<Outcome>], &[Design])> = out
+        .iter_mut()
+        .enumerate()
+        .flat_map(|(e, out)| {
+            out.chunks_mut(chunk)
+                .zip(designs.chunks(chunk))
+                .map(move |(o, d)| (e, o, d))
+        })
+        .collect();
+    work.into_par_iter().for_each(|(e, out, designs)| {
+        let cands: Vec<Candidate<T>> = designs
+            .iter()
+            .map(|d| Candidate::new(models[e], d))
+            .collect();
+        run::<T>(isa, &ms[e], &cands, &mut |i, o| {
+            out[i] = Some(o);
+            let n = done.fetch_add(1, Ordering::Relaxed) + 1;
+            progress.update(n, total);
         });
+    });
     out.into_iter()
-        .map(|o| o.expect("every candidate of a chunk finishes"))
+        .map(|o| {
+            o.into_iter()
+                .map(|o| o.expect("every candidate of a chunk finishes"))
+                .collect()
+        })
         .collect()
 }
 
@@ -175,6 +204,20 @@ impl VectorBackend {
             lanes(self.precision, self.isa),
             self.isa.name()
         )
+    }
+
+    /// Bump events of a batch on every event of `models`, `[e][d]`, in this backend's
+    /// precision and instruction set.
+    pub fn simulate_events(
+        &self,
+        models: &[&Model],
+        designs: &[Design],
+        progress: &dyn Progress,
+    ) -> Vec<Vec<Outcome>> {
+        match self.precision {
+            Precision::F64 => simulate_events_lanes::<f64>(self.isa, models, designs, progress),
+            Precision::F32 => simulate_events_lanes::<f32>(self.isa, models, designs, progress),
+        }
     }
 
     /// Bump events of a batch in this backend's precision and instruction set.
@@ -215,5 +258,22 @@ impl Backend for VectorBackend {
         let kc = super::kc_batch_in(model, designs, self.precision)?;
         let dynamic = self.simulate(model, designs, progress);
         Ok(Evaluation::zip(designs, kc, dynamic))
+    }
+
+    fn evaluate_events(
+        &mut self,
+        models: &[&Model],
+        designs: &[Design],
+        progress: &dyn Progress,
+    ) -> Result<Vec<Vec<Evaluation>>, BackendError> {
+        let dynamic = self.simulate_events(models, designs, progress);
+        models
+            .iter()
+            .zip(dynamic)
+            .map(|(model, dynamic)| {
+                let kc = super::kc_batch_in(model, designs, self.precision)?;
+                Ok(Evaluation::zip(designs, kc, dynamic))
+            })
+            .collect()
     }
 }

@@ -144,14 +144,15 @@ fn answer(
         let rows = ResultRow::batch(&evals, space, source);
         return Ok(Value::Array(rows.iter().map(ResultRow::to_json).collect()));
     }
-    // Every design on every event of the file: design by design, events in file order.
-    let mut per_event = Vec::with_capacity(inputs.events.len());
-    for e in &inputs.events {
-        let evals = backend
-            .evaluate(&e.model, &designs, &NoProgress)
-            .map_err(failed)?;
-        per_event.push(ResultRow::batch(&evals, space, source));
-    }
+    // Every design on every event of the file, as one batch of pairs; answered design by
+    // design, events in file order.
+    let models: Vec<&crate::model::Model> = inputs.events.iter().map(|e| &e.model).collect();
+    let per_event: Vec<Vec<ResultRow>> = backend
+        .evaluate_events(&models, &designs, &NoProgress)
+        .map_err(failed)?
+        .iter()
+        .map(|evals| ResultRow::batch(evals, space, source))
+        .collect();
     let mut out = Vec::with_capacity(designs.len() * per_event.len());
     for j in 0..designs.len() {
         for (i, (rows, e)) in per_event.iter().zip(&inputs.events).enumerate() {

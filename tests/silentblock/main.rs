@@ -10,6 +10,7 @@ mod gpu;
 mod kernel;
 mod lanes;
 mod optimize;
+mod pairs;
 mod physics;
 mod results_dir;
 mod roads;

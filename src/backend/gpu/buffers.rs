@@ -7,16 +7,21 @@ use wgpu::util::DeviceExt;
 
 use super::GpuError;
 use super::context::GpuContext;
-use super::layout::{GpuChunk, GpuDesign, GpuKc, GpuParams, GpuState, GpuStep};
+use super::layout::{GpuChunk, GpuDesign, GpuEvent, GpuKc, GpuParams, GpuState, GpuStep};
 
-/// Most steps one submission holds (the size of the step table).
+/// Most steps one submission holds.
 pub const MAX_STEPS_PER_SUBMIT: u32 = 10_000;
+/// Entries of the step table: one submission's steps times the batch's events (1 MiB).
+pub const STEP_TABLE_ENTRIES: u32 = 65_536;
+/// Most events one batch's table holds; a study of more runs as several batches.
+pub const MAX_BATCH_EVENTS: usize = 64;
 
 /// Buffers of fixed size, made with the backend.
 pub(super) struct Fixed {
     pub params: wgpu::Buffer,
     pub chunk: wgpu::Buffer,
     pub steps: wgpu::Buffer,
+    pub events: wgpu::Buffer,
 }
 
 impl Fixed {
@@ -36,7 +41,13 @@ impl Fixed {
             });
         let steps = ctx.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("steps"),
-            size: MAX_STEPS_PER_SUBMIT as u64 * std::mem::size_of::<GpuStep>() as u64,
+            size: STEP_TABLE_ENTRIES as u64 * std::mem::size_of::<GpuStep>() as u64,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let events = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("events"),
+            size: (MAX_BATCH_EVENTS * std::mem::size_of::<GpuEvent>()) as u64,
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
@@ -44,6 +55,7 @@ impl Fixed {
             params,
             chunk,
             steps,
+            events,
         }
     }
 }
@@ -89,6 +101,7 @@ impl PerCandidate {
             states.as_entire_binding(),
             kc.as_entire_binding(),
             fixed.steps.as_entire_binding(),
+            fixed.events.as_entire_binding(),
         ];
         let entries: Vec<wgpu::BindGroupEntry> = entries
             .into_iter()

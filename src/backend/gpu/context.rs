@@ -110,6 +110,7 @@ impl GpuContext {
                 entry(3, storage(false)),
                 entry(4, storage(false)),
                 entry(5, storage(true)),
+                entry(6, storage(true)),
             ],
         });
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {

@@ -27,8 +27,9 @@ pub struct GpuElement {
     pub d0: [f32; 4],
 }
 
-/// Everything that is the same for all candidates (uniform buffer, binding 0). Every field
-/// is read by the kernel.
+/// Everything that is the same for all candidates of a batch, the car (uniform buffer,
+/// binding 0); what differs between its events is in [`GpuEvent`]. Every field is read by
+/// the kernel.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub struct GpuParams {
@@ -44,7 +45,6 @@ pub struct GpuParams {
     pub kc_loads: [[f32; 4]; 6],
     pub kc_support: [[f32; 4]; 2],
     pub kc_rows: [[f32; 4]; 6],
-    pub road: GpuRoad,
     pub coil_rate: f32,
     pub spring_preload: f32,
     pub bumper_gap: f32,
@@ -61,7 +61,6 @@ pub struct GpuParams {
     pub comp_high: f32,
     pub body_mass: f32,
     pub carrier_mass: f32,
-    pub spin_momentum: f32,
     pub gravity: f32,
     pub r0: f32,
     pub h0: f32,
@@ -70,19 +69,47 @@ pub struct GpuParams {
     pub beta_t: f32,
     pub inv_ramp: f32,
     pub spacing: f32,
-    pub dt: f32,
     pub limit_extension: f32,
     pub limit_rotation: f32,
     pub limit_vertical: f32,
     /// Tangent vertical tire stiffness k_tz for the K&C rig, N/m.
     pub vertical_rate: f32,
-    pub steps: u32,
     pub ray_count: u32,
+    pub _pad0: u32,
+    pub _pad1: u32,
+    pub _pad2: u32,
     /// Per ray: sin, cos, R0 cos - h0, 1 / cos.
     pub rays: [[f32; 4]; RAY_SLOTS],
     /// Per ray: tan, h0 tan (where it meets the flat road's level); for ray c + u, the
     /// flat-road sums `TireT::cum_p[u]`, `cum_q[u]` (0 elsewhere).
     pub rays_flat: [[f32; 4]; RAY_SLOTS],
+}
+
+/// What differs between the events of one batch (storage, binding 6, one per event): the
+/// road table, the time step, the steps, and the wheel's spin momentum I_yy v / r_w.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct GpuEvent {
+    pub road: GpuRoad,
+    pub dt: f32,
+    pub spin_momentum: f32,
+    pub steps: u32,
+    pub _pad: u32,
+}
+
+impl GpuEvent {
+    /// `model`'s event, from the same constants as `ModelT<f32>`; `None` where its road does
+    /// not fit the table.
+    pub fn new(model: &Model) -> Option<Self> {
+        let m = ModelT::<f32>::new(model);
+        Some(Self {
+            road: GpuRoad::new(&m.road)?,
+            dt: m.dt,
+            spin_momentum: m.spin_momentum,
+            steps: m.steps,
+            _pad: 0,
+        })
+    }
 }
 
 /// One straight segment of the road table (`model::road::SegmentT`).
@@ -170,14 +197,15 @@ impl GpuRoad {
 }
 
 /// Per-submission range (uniform buffer, binding 1): samples first_step..end_step of
-/// candidates 0..count of the current sub-batch.
+/// candidates 0..count of the current sub-batch, whose step table holds `stride` entries
+/// per event (end_step - first_step), event by event.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
 pub struct GpuChunk {
     pub first_step: u32,
     pub end_step: u32,
     pub count: u32,
-    pub _pad: u32,
+    pub stride: u32,
 }
 
 /// One step of a chunk (storage, binding 5, written per submission): the bump's start at
@@ -211,7 +239,7 @@ impl GpuStep {
     }
 }
 
-/// Per-candidate constants (storage, binding 2).
+/// Per-candidate constants (storage, binding 2): one (design, event) pair.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
 pub struct GpuDesign {
@@ -219,6 +247,8 @@ pub struct GpuDesign {
     pub k: [f32; RODS],
     /// Rod damping, N s/m.
     pub c: [f32; RODS],
+    /// The pair's event: its index in the batch's [`GpuEvent`] table.
+    pub event: u32,
 }
 
 /// Blocked Welford accumulator (mirrors `model::outcome::Welford`).
@@ -281,9 +311,9 @@ const _: () = {
     assert!(std::mem::size_of::<GpuArc>() == 32);
     assert!(std::mem::offset_of!(GpuRoad, footprint) == 32 * (ROAD_SEGMENTS + ROAD_ARCS));
     assert!(std::mem::size_of::<GpuRoad>() == 32 * (ROAD_SEGMENTS + ROAD_ARCS) + 48);
-    assert!(std::mem::offset_of!(GpuParams, road) % 16 == 0);
+    assert!(std::mem::size_of::<GpuEvent>() == std::mem::size_of::<GpuRoad>() + 16);
     assert!(std::mem::size_of::<GpuChunk>() == 16);
-    assert!(std::mem::size_of::<GpuDesign>() == 40);
+    assert!(std::mem::size_of::<GpuDesign>() == 44);
     assert!(std::mem::size_of::<GpuStep>() == 16);
     assert!(std::mem::size_of::<GpuWelford>() == 24);
     assert!(std::mem::size_of::<GpuState>() == 284);
@@ -312,9 +342,9 @@ fn six_x3(v: &[[f64; 6]; 3]) -> [[f32; 4]; 6] {
 }
 
 impl GpuParams {
-    /// Converts a model; the same constants as `ModelT<f32>`, so the kernel and the CPU's f32
-    /// path start from identical numbers. `None` where the road does not fit the table.
-    pub fn new(model: &Model, basis: &kc::DualBasis) -> Option<Self> {
+    /// Converts a model's car; the same constants as `ModelT<f32>`, so the kernel and the
+    /// CPU's f32 path start from identical numbers. Its event is [`GpuEvent::new`]'s.
+    pub fn new(model: &Model, basis: &kc::DualBasis) -> Self {
         let m = ModelT::<f32>::new(model);
         let mut elements = [GpuElement::default(); 6];
         for (j, g) in elements.iter_mut().enumerate() {
@@ -340,8 +370,7 @@ impl GpuParams {
                 .map_or([0.0; 2], |u| [t.cum_p[u], t.cum_q[u]]);
             rays_flat[j] = [t.tan[j], t.h0_tan[j], sums[0], sums[1]];
         }
-        let road = GpuRoad::new(&m.road)?;
-        Some(Self {
+        Self {
             elements,
             inertia_b0: rows(model.mass.inertia_b0),
             inertia_cm_inv: rows(model.mass.inertia_cm_inv),
@@ -349,7 +378,6 @@ impl GpuParams {
             kc_loads: six_x3(&basis.loads),
             kc_support: six(&basis.support),
             kc_rows: six_x3(&basis.rows),
-            road,
             coil_rate: m.coil_rate,
             spring_preload: m.spring_preload,
             bumper_gap: m.bumper_gap,
@@ -366,7 +394,6 @@ impl GpuParams {
             comp_high: m.compression.high,
             body_mass: m.body_mass,
             carrier_mass: m.carrier_mass,
-            spin_momentum: m.spin_momentum,
             gravity: m.gravity,
             r0: t.r0,
             h0: t.h0,
@@ -375,25 +402,28 @@ impl GpuParams {
             beta_t: t.beta_t,
             inv_ramp: t.inv_ramp,
             spacing: t.spacing,
-            dt: m.dt,
             limit_extension: m.limit_extension,
             limit_rotation: m.limit_rotation,
             limit_vertical: m.limit_vertical,
             vertical_rate: model.tire.vertical_rate as f32,
-            steps: m.steps,
             ray_count: t.sin.len() as u32,
+            _pad0: 0,
+            _pad1: 0,
+            _pad2: 0,
             rays,
             rays_flat,
-        })
+        }
     }
 }
 
 impl GpuDesign {
-    pub fn new(model: &Model, d: &Design) -> Self {
+    /// Design `d` of `model` on the batch's event `event`.
+    pub fn new(model: &Model, d: &Design, event: u32) -> Self {
         let c = model.rod_damping(d);
         Self {
             k: d.k().map(|k| k as f32),
             c: c.map(|c| c as f32),
+            event,
         }
     }
 }
@@ -518,7 +548,6 @@ mod tests {
                 kc_loads,
                 kc_support,
                 kc_rows,
-                road,
                 coil_rate,
                 spring_preload,
                 bumper_gap,
@@ -535,7 +564,6 @@ mod tests {
                 comp_high,
                 body_mass,
                 carrier_mass,
-                spin_momentum,
                 gravity,
                 r0,
                 h0,
@@ -544,13 +572,14 @@ mod tests {
                 beta_t,
                 inv_ramp,
                 spacing,
-                dt,
                 limit_extension,
                 limit_rotation,
                 limit_vertical,
                 vertical_rate,
-                steps,
                 ray_count,
+                _pad0,
+                _pad1,
+                _pad2,
                 rays,
                 rays_flat,
             ]
@@ -576,14 +605,20 @@ mod tests {
                 _pad1,
             ]
         );
+        check_layout!(
+            &module,
+            "Event",
+            GpuEvent,
+            [road, dt, spin_momentum, steps, _pad]
+        );
         check_layout!(&module, "Step", GpuStep, [road, road_half, road_next, _pad]);
         check_layout!(
             &module,
             "Chunk",
             GpuChunk,
-            [first_step, end_step, count, _pad]
+            [first_step, end_step, count, stride]
         );
-        check_layout!(&module, "Design", GpuDesign, [k, c]);
+        check_layout!(&module, "Design", GpuDesign, [k, c, event]);
         check_layout!(
             &module,
             "Welford",

@@ -14,8 +14,8 @@ use super::{Backend, BackendError, Evaluation, Precision, Progress};
 use crate::model::params::{MAX_RAYS, MAX_STEPS};
 use crate::model::road::{ROAD_ARCS, ROAD_SEGMENTS, Road};
 use crate::model::{Design, Model, kc};
-use buffers::{Fixed, PerCandidate, read_back};
-use layout::{GpuChunk, GpuDesign, GpuKc, GpuParams, GpuState};
+use buffers::{Fixed, MAX_BATCH_EVENTS, PerCandidate, read_back};
+use layout::{GpuChunk, GpuDesign, GpuEvent, GpuKc, GpuParams, GpuState};
 use schedule::{Scheduler, Tally, dispatch};
 
 pub use context::{AdapterPolicy, GpuContext, SHADER};
@@ -49,6 +49,13 @@ pub enum GpuError {
     )]
     Incomplete { index: usize, got: u64, want: u64 },
 }
+
+/// (design, event) pairs a batch should hold on a hardware GPU: 65,536 pairs in workgroups
+/// of 64 give each of an H100's 528 schedulers about two warps; fewer leave most idle.
+pub const HARDWARE_BATCH_PAIRS: usize = 65_536;
+/// The same on a software adapter (lavapipe), whose threads are the CPU's cores: what keeps
+/// them busy, and keeps the work lost to an interrupted sweep small.
+pub const SOFTWARE_BATCH_PAIRS: usize = 4_096;
 
 /// Tuning of the submission pattern; the defaults suit any device.
 #[derive(Clone, Debug)]
@@ -120,37 +127,52 @@ impl GpuBackend {
         self.per = Some(PerCandidate::new(&self.ctx, &self.fixed, cap));
     }
 
-    fn upload_params(&mut self, model: &Model) -> Result<(), BackendError> {
-        let (rays, steps) = (model.params.tire.ray_count, model.params.event.steps);
-        if rays > MAX_RAYS || steps > MAX_STEPS {
-            return Err(GpuError::TooLarge { rays, steps }.into());
-        }
-        let basis = kc::DualBasis::new(model).ok_or(BackendError::DependentLines)?;
-        let params = GpuParams::new(model, &basis).ok_or_else(|| {
-            let road = Road::of_event(&model.params.event);
-            GpuError::RoadTooLarge {
-                segments: road.as_ref().map_or(0, |r| r.segments.len()),
-                arcs: road.as_ref().map_or(0, |r| r.arcs.len()),
+    /// Uploads the car of `models` (one group: [`car_groups`]) and their events' table.
+    fn upload(&mut self, models: &[&Model]) -> Result<(), BackendError> {
+        for model in models {
+            let (rays, steps) = (model.params.tire.ray_count, model.params.event.steps);
+            if rays > MAX_RAYS || steps > MAX_STEPS {
+                return Err(GpuError::TooLarge { rays, steps }.into());
             }
-        })?;
-        self.scheduler.road_pieces = (params.road.segment_count + params.road.arc_count) as usize;
-        self.ctx
-            .queue
-            .write_buffer(&self.fixed.params, 0, bytemuck::bytes_of(&params));
+        }
+        let basis = kc::DualBasis::new(models[0]).ok_or(BackendError::DependentLines)?;
+        let params = GpuParams::new(models[0], &basis);
+        let mut events = Vec::with_capacity(models.len());
+        for model in models {
+            events.push(GpuEvent::new(model).ok_or_else(|| {
+                let road = Road::of_event(&model.params.event);
+                GpuError::RoadTooLarge {
+                    segments: road.as_ref().map_or(0, |r| r.segments.len()),
+                    arcs: road.as_ref().map_or(0, |r| r.arcs.len()),
+                }
+            })?);
+        }
+        self.scheduler.road_pieces = events
+            .iter()
+            .map(|e| (e.road.segment_count + e.road.arc_count) as usize)
+            .max()
+            .unwrap_or(0);
+        let queue = &self.ctx.queue;
+        queue.write_buffer(&self.fixed.params, 0, bytemuck::bytes_of(&params));
+        queue.write_buffer(&self.fixed.events, 0, bytemuck::cast_slice(&events));
         Ok(())
     }
 
-    /// Runs one sub-batch that fits the device: the K&C rig, then the event chunk by chunk.
+    /// Runs one sub-batch of (event, design) pairs that fits the device, their events those
+    /// of the `models` uploaded: the K&C rig, then the events chunk by chunk.
     fn run_sub_batch(
         &mut self,
-        model: &Model,
-        designs: &[Design],
+        models: &[&Model],
+        pairs: &[(u32, &Design)],
         tally: &mut Tally<'_>,
     ) -> Result<(Vec<GpuState>, Vec<GpuKc>), GpuError> {
-        let n = designs.len();
+        let n = pairs.len();
         self.ensure_capacity(n);
         let per = self.per.as_ref().expect("allocated");
-        let gd: Vec<GpuDesign> = designs.iter().map(|d| GpuDesign::new(model, d)).collect();
+        let gd: Vec<GpuDesign> = pairs
+            .iter()
+            .map(|&(e, d)| GpuDesign::new(models[e as usize], d, e))
+            .collect();
         let init = vec![GpuState::initial(); n];
         let queue = &self.ctx.queue;
         queue.write_buffer(&per.designs, 0, bytemuck::cast_slice(&gd));
@@ -161,30 +183,122 @@ impl GpuBackend {
             ..Default::default()
         };
         dispatch(&self.ctx, &self.fixed, per, &self.ctx.kc, kc_chunk)?;
+        let samples = sub_batch_samples(models, pairs);
         self.scheduler.run_event(
             &self.ctx,
             &self.fixed,
             per,
             &self.options,
-            model,
+            models,
+            samples,
             count,
             tally,
         )?;
         let states = read_back::<GpuState>(&self.ctx, &per.states, &per.read_states, n)?;
-        // Every candidate that did not diverge must have taken every sample.
-        let samples = model.params.event.steps as u64 + 1;
-        for (index, s) in states.iter().enumerate() {
-            if s.status == 0 && s.samples() != samples {
+        // Every candidate that did not diverge must have taken every sample of its event.
+        for (index, (s, &(e, _))) in states.iter().zip(pairs).enumerate() {
+            let want = models[e as usize].params.event.steps as u64 + 1;
+            if s.status == 0 && s.samples() != want {
                 return Err(GpuError::Incomplete {
                     index,
                     got: s.samples(),
-                    want: samples,
+                    want,
                 });
             }
         }
         let kc = read_back::<GpuKc>(&self.ctx, &per.kc, &per.read_kc, n)?;
         Ok((states, kc))
     }
+
+    /// Every design of `designs` on every model of `models`, `[e][d]`: the pairs of the
+    /// events of one car ([`car_groups`]) flattened event by event into one batch, cut into
+    /// sub-batches only where the device's limits (or `max_batch`) require.
+    fn run_events(
+        &mut self,
+        models: &[&Model],
+        designs: &[Design],
+        progress: &dyn Progress,
+    ) -> Result<Vec<Vec<Evaluation>>, BackendError> {
+        let mut out: Vec<Vec<Evaluation>> = vec![Vec::with_capacity(designs.len()); models.len()];
+        if designs.is_empty() {
+            return Ok(out);
+        }
+        let limit = self.batch_limit();
+        let groups = car_groups(models);
+        // The work as the sub-batches will run it: each one's samples count to the end of
+        // its longest event.
+        let mut total = 0u64;
+        for g in &groups {
+            let ms: Vec<&Model> = g.iter().map(|&e| models[e]).collect();
+            let pairs = flat_pairs(g.len(), designs);
+            for sub in pairs.chunks(limit) {
+                total += sub.len() as u64 * u64::from(sub_batch_samples(&ms, sub));
+            }
+        }
+        let mut tally = Tally {
+            done: 0,
+            total,
+            progress,
+        };
+        for g in groups {
+            let ms: Vec<&Model> = g.iter().map(|&e| models[e]).collect();
+            self.upload(&ms)?;
+            let pairs = flat_pairs(g.len(), designs);
+            for sub in pairs.chunks(limit) {
+                let (states, kc) = self.run_sub_batch(&ms, sub, &mut tally)?;
+                for ((&(e, d), s), k) in sub.iter().zip(&states).zip(&kc) {
+                    let model = ms[e as usize];
+                    out[g[e as usize]].push(Evaluation {
+                        design: *d,
+                        kc: k.result(model),
+                        dynamic: s.outcome(model),
+                    });
+                }
+            }
+        }
+        Ok(out)
+    }
+}
+
+/// The events of `models` in groups that share one car (the same kernel parameters: every
+/// number but the event's), in order, at most [`MAX_BATCH_EVENTS`] a group: each group is
+/// one batch. The events of one study are one group.
+pub fn car_groups(models: &[&Model]) -> Vec<Vec<usize>> {
+    let mut keys: Vec<Option<Vec<u8>>> = Vec::new();
+    let mut groups: Vec<Vec<usize>> = Vec::new();
+    for (e, model) in models.iter().enumerate() {
+        let key = kc::DualBasis::new(model)
+            .map(|basis| bytemuck::bytes_of(&GpuParams::new(model, &basis)).to_vec());
+        let found = keys
+            .iter()
+            .zip(&groups)
+            .position(|(k, g)| key.is_some() && *k == key && g.len() < MAX_BATCH_EVENTS);
+        match found {
+            Some(i) => groups[i].push(e),
+            None => {
+                keys.push(key);
+                groups.push(vec![e]);
+            }
+        }
+    }
+    groups
+}
+
+/// The (event, design) pairs of `events` events and `designs`, event by event (neighbouring
+/// invocations on one road take the same branches).
+fn flat_pairs(events: usize, designs: &[Design]) -> Vec<(u32, &Design)> {
+    (0..events as u32)
+        .flat_map(|e| designs.iter().map(move |d| (e, d)))
+        .collect()
+}
+
+/// Samples of the longest event among `pairs`.
+fn sub_batch_samples(models: &[&Model], pairs: &[(u32, &Design)]) -> u32 {
+    let (lo, hi) = (pairs[0].0, pairs[pairs.len() - 1].0);
+    (lo..=hi)
+        .map(|e| models[e as usize].params.event.steps + 1)
+        .max()
+        .unwrap_or(1)
 }
 
 impl Backend for GpuBackend {
@@ -202,27 +316,24 @@ impl Backend for GpuBackend {
         designs: &[Design],
         progress: &dyn Progress,
     ) -> Result<Vec<Evaluation>, BackendError> {
-        if designs.is_empty() {
-            return Ok(Vec::new());
-        }
-        self.upload_params(model)?;
-        let mut tally = Tally {
-            done: 0,
-            total: designs.len() as u64 * (model.params.event.steps as u64 + 1),
-            progress,
-        };
-        let mut out = Vec::with_capacity(designs.len());
-        let limit = self.batch_limit();
-        for sub in designs.chunks(limit) {
-            let (states, kc) = self.run_sub_batch(model, sub, &mut tally)?;
-            for ((d, s), k) in sub.iter().zip(&states).zip(&kc) {
-                out.push(Evaluation {
-                    design: *d,
-                    kc: k.result(model),
-                    dynamic: s.outcome(model),
-                });
-            }
-        }
-        Ok(out)
+        let mut out = self.run_events(&[model], designs, progress)?;
+        Ok(out.pop().expect("one event"))
+    }
+
+    fn evaluate_events(
+        &mut self,
+        models: &[&Model],
+        designs: &[Design],
+        progress: &dyn Progress,
+    ) -> Result<Vec<Vec<Evaluation>>, BackendError> {
+        self.run_events(models, designs, progress)
+    }
+
+    fn preferred_pairs(&self) -> Option<usize> {
+        Some(if self.ctx.is_software() {
+            SOFTWARE_BATCH_PAIRS
+        } else {
+            HARDWARE_BATCH_PAIRS
+        })
     }
 }

@@ -4,7 +4,7 @@
 
 use std::time::Instant;
 
-use super::buffers::{Fixed, MAX_STEPS_PER_SUBMIT, PerCandidate};
+use super::buffers::{Fixed, MAX_STEPS_PER_SUBMIT, PerCandidate, STEP_TABLE_ENTRIES};
 use super::context::GpuContext;
 use super::layout::{GpuChunk, GpuStep, WORKGROUP_SIZE};
 use super::{GpuError, GpuOptions};
@@ -105,7 +105,8 @@ pub(super) struct Tally<'a> {
 }
 
 impl Scheduler {
-    /// Integrates the whole event of the `count` candidates already in `per`, chunk by chunk.
+    /// Integrates the events of the `count` candidates already in `per` (of the uploaded
+    /// events `models`) over their first `samples` samples, chunk by chunk.
     #[allow(clippy::too_many_arguments)]
     pub fn run_event(
         &mut self,
@@ -113,17 +114,19 @@ impl Scheduler {
         fixed: &Fixed,
         per: &PerCandidate,
         options: &GpuOptions,
-        model: &Model,
+        models: &[&Model],
+        samples: u32,
         count: u32,
         tally: &mut Tally<'_>,
     ) -> Result<(), GpuError> {
-        let event = &model.params.event;
-        let samples = event.steps + 1;
+        // The step table holds every event's rows of one submission.
+        let table_cap = (STEP_TABLE_ENTRIES / models.len().max(1) as u32).max(1);
         let cap = if ctx.is_software() && !options.ignore_software_limit {
-            software_steps_limit(model.params.tire.ray_count, self.road_pieces)
+            software_steps_limit(models[0].params.tire.ray_count, self.road_pieces)
         } else {
             MAX_STEPS_PER_SUBMIT
-        };
+        }
+        .min(table_cap);
         let mut steps = match options.steps_per_submit {
             Some(n) => n,
             None => self
@@ -134,7 +137,10 @@ impl Scheduler {
         let mut first = 0u32;
         while first < samples {
             let end = first.saturating_add(steps).min(samples);
-            let table = GpuStep::chunk(model, first, end);
+            let table: Vec<GpuStep> = models
+                .iter()
+                .flat_map(|m| GpuStep::chunk(m, first, end))
+                .collect();
             ctx.queue
                 .write_buffer(&fixed.steps, 0, bytemuck::cast_slice(&table));
             let t0 = Instant::now();
@@ -147,7 +153,7 @@ impl Scheduler {
                     first_step: first,
                     end_step: end,
                     count,
-                    _pad: 0,
+                    stride: end - first,
                 },
             )?;
             let elapsed = t0.elapsed().as_secs_f64();

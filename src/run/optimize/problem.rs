@@ -89,16 +89,15 @@ impl Problem {
         &self.events[0].c0
     }
 
-    /// Evaluates `designs` on every event (one batch per event) on `backend`.
+    /// Evaluates `designs` on every event on `backend`, the (design, event) pairs as one
+    /// batch.
     pub fn evaluate(
         &self,
         backend: &mut dyn Backend,
         designs: &[Design],
     ) -> Result<Vec<Evaluated>, BackendError> {
-        let mut by_event = Vec::with_capacity(self.events.len());
-        for ev in &self.events {
-            by_event.push(backend.evaluate(&ev.model, designs, &NoProgress)?);
-        }
+        let models: Vec<&Model> = self.events.iter().map(|e| &e.model).collect();
+        let by_event = backend.evaluate_events(&models, designs, &NoProgress)?;
         Ok((0..designs.len())
             .map(|n| {
                 let per_event: Vec<Evaluation> = by_event.iter().map(|evals| evals[n]).collect();

@@ -436,6 +436,7 @@ pub fn run(
     let layout = layout();
     let mut evaluate_seconds = 0.0;
     let mut done = 0usize;
+    let gathered = backend.preferred_pairs().unwrap_or(0);
     let (send, receive) = mpsc::sync_channel::<(usize, Vec<Vec<Evaluation>>)>(1);
     let written = std::thread::scope(|scope| -> Result<usize, SweepError> {
         let writer = scope.spawn(|| -> Result<usize, SweepError> {
@@ -452,38 +453,51 @@ pub fn run(
             Ok(n)
         });
         let mut failure = None;
-        for &b in &todo {
-            let range = spec.batch_range(b);
-            let own;
-            let batch: &[Design] = match &all {
-                Some(all) => &all[range.clone()],
-                None => {
-                    own = designs_in(spec, range.clone());
-                    &own
-                }
-            };
-            let mut per_event = Vec::with_capacity(file.models.len());
-            let t = Instant::now();
-            for (e, model) in file.models.iter().enumerate() {
-                let inner = Within {
-                    outer: progress,
-                    done,
-                    size: batch.len(),
-                    part: e,
-                    parts: file.models.len(),
-                    total,
-                };
-                match backend.evaluate(model, batch, &inner) {
-                    Ok(evals) => per_event.push(evals),
-                    Err(err) => {
-                        failure = Some(SweepError::Backend(err));
-                        break;
-                    }
+        let models: Vec<&Model> = file.models.iter().collect();
+        for group in gather(&todo, |b| spec.batch_range(b).len(), models.len(), gathered) {
+            // The designs of the group's parts, part after part: one backend batch of
+            // designs x events pairs.
+            let mut batch: Vec<Design> = Vec::new();
+            let mut sizes = Vec::with_capacity(group.len());
+            for &b in &group {
+                let range = spec.batch_range(b);
+                sizes.push(range.len());
+                match &all {
+                    Some(all) => batch.extend_from_slice(&all[range]),
+                    None => batch.extend(designs_in(spec, range)),
                 }
             }
+            let inner = Within {
+                outer: progress,
+                done,
+                size: batch.len(),
+                total,
+            };
+            let t = Instant::now();
+            let result = backend.evaluate_events(&models, &batch, &inner);
             evaluate_seconds += t.elapsed().as_secs_f64();
-            if failure.is_some() || send.send((b, per_event)).is_err() {
-                // The writer stopped (its error is returned below) or the backend failed.
+            let by_event = match result {
+                Ok(by_event) => by_event,
+                Err(err) => {
+                    failure = Some(SweepError::Backend(err));
+                    break;
+                }
+            };
+            let mut start = 0;
+            let mut stopped = false;
+            for (&b, &n) in group.iter().zip(&sizes) {
+                let per_event: Vec<Vec<Evaluation>> = by_event
+                    .iter()
+                    .map(|evals| evals[start..start + n].to_vec())
+                    .collect();
+                start += n;
+                if send.send((b, per_event)).is_err() {
+                    // The writer stopped: its error is returned below.
+                    stopped = true;
+                    break;
+                }
+            }
+            if stopped {
                 break;
             }
             done += batch.len();
@@ -560,22 +574,45 @@ fn remove_stale_temporaries(dir: &Path) {
     }
 }
 
-/// Progress inside one batch as designs of the whole run.
+/// Progress inside one backend batch as designs of the whole run.
 struct Within<'a> {
     outer: &'a dyn Progress,
     done: usize,
     size: usize,
-    part: usize,
-    parts: usize,
     total: usize,
 }
 
 impl Progress for Within<'_> {
     fn update(&self, done: u64, total: u64) {
-        let fraction = (self.part as f64 + done as f64 / total.max(1) as f64) / self.parts as f64;
+        let fraction = done as f64 / total.max(1) as f64;
         let at = self.done + (fraction * self.size as f64) as usize;
         self.outer.update(at as u64, self.total as u64);
     }
+}
+
+/// The batches `todo` in groups of consecutive ones (in `todo`'s order), each group one
+/// backend batch: parts are gathered until their designs times `events` reach `pairs`, so a
+/// GPU sees its preferred batch whatever the part size (each part is still written alone).
+/// `pairs` 0 leaves every part its own batch.
+fn gather(
+    todo: &[usize],
+    size: impl Fn(usize) -> usize,
+    events: usize,
+    pairs: usize,
+) -> Vec<Vec<usize>> {
+    let mut groups: Vec<Vec<usize>> = Vec::new();
+    let mut held = 0;
+    for &b in todo {
+        match groups.last_mut() {
+            Some(g) if held * events < pairs => g.push(b),
+            _ => {
+                groups.push(vec![b]);
+                held = 0;
+            }
+        }
+        held += size(b);
+    }
+    groups
 }
 
 /// The manifest of the sweep in `dir` and the batches whose parts are present, once every

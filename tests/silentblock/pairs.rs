@@ -1,0 +1,125 @@
+//! Designs x events as one batch of (design, event) pairs (`Backend::evaluate_events`): every
+//! backend gives each pair the evaluation that the event's own batch gives it, bit for bit,
+//! whatever the events differ in (road, speed, time step, duration) and however the GPU cuts
+//! the pairs into sub-batches and submissions.
+
+use silentblock::backend::gpu::{GpuOptions, car_groups};
+use silentblock::backend::vector::VectorBackend;
+use silentblock::backend::{Backend, CpuBackend, Evaluation, NoProgress, Precision};
+use silentblock::model::params::RoadKind;
+use silentblock::model::{Design, Model, Params};
+use silentblock::search::sample::uniform_log;
+
+/// Four events that differ in everything an event holds.
+fn events() -> Vec<Model> {
+    let event = |road: RoadKind, speed_km_h: f64, step: f64, duration: f64| {
+        let mut p = Params::default();
+        p.event.road = road;
+        p.event.speed = speed_km_h / 3.6;
+        p.event.step = step;
+        p.event.steps = (duration / step).round() as u32;
+        Model::new(p).unwrap()
+    };
+    vec![
+        event(RoadKind::Triangle, 60.0, 1e-4, 0.25),
+        event(
+            RoadKind::Pothole {
+                depth: 0.03,
+                ramp: 0.06,
+                floor: 0.28,
+            },
+            40.0,
+            1e-4,
+            0.3,
+        ),
+        event(
+            RoadKind::Ramp {
+                rise: 0.04,
+                length: 0.08,
+            },
+            80.0,
+            2e-4,
+            0.2,
+        ),
+        event(
+            RoadKind::Trapezoid {
+                ramp: 0.1,
+                top: 0.3,
+            },
+            30.0,
+            1e-4,
+            0.35,
+        ),
+    ]
+}
+
+fn designs(m: &Model) -> Vec<Design> {
+    let mut d = uniform_log(&m.params.design, 13, 21);
+    d.push(Design::baseline(&m.params.design));
+    d
+}
+
+fn same(a: &Evaluation, b: &Evaluation) -> bool {
+    format!("{a:?}") == format!("{b:?}")
+}
+
+/// `backend`'s batch of pairs against its event-by-event batches.
+fn check(label: &str, backend: &mut dyn Backend, models: &[Model]) {
+    let ds = designs(&models[0]);
+    let refs: Vec<&Model> = models.iter().collect();
+    let pairs = backend.evaluate_events(&refs, &ds, &NoProgress).unwrap();
+    assert_eq!(pairs.len(), models.len(), "{label}: one list per event");
+    for (e, m) in models.iter().enumerate() {
+        let alone = backend.evaluate(m, &ds, &NoProgress).unwrap();
+        assert_eq!(pairs[e].len(), ds.len(), "{label} event {e}");
+        for (d, (a, b)) in pairs[e].iter().zip(&alone).enumerate() {
+            assert!(
+                same(a, b),
+                "{label}: event {e} design {d} differs in the batch of pairs:\n{a:?}\n{b:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn every_cpu_backend_evaluates_a_batch_of_pairs_as_each_event_alone() {
+    let models = events();
+    check("cpu f64", &mut CpuBackend::new(Precision::F64), &models);
+    check("cpu f32", &mut CpuBackend::new(Precision::F32), &models);
+    check(
+        "lanes f64",
+        &mut VectorBackend::new(Precision::F64),
+        &models,
+    );
+    check(
+        "lanes f32",
+        &mut VectorBackend::new(Precision::F32),
+        &models,
+    );
+}
+
+#[test]
+fn the_kernel_evaluates_a_batch_of_pairs_as_each_event_alone() {
+    let Some(mut g) =
+        crate::common::gpu("the_kernel_evaluates_a_batch_of_pairs_as_each_event_alone")
+    else {
+        return;
+    };
+    let mut models = events();
+    check("gpu", &mut *g, &models);
+    // Sub-batches that straddle events, and submissions of a fixed odd length that end
+    // inside every event but the longest.
+    g.options = GpuOptions {
+        max_batch: Some(9),
+        steps_per_submit: Some(777),
+        ..GpuOptions::default()
+    };
+    check("gpu in sub-batches of 9", &mut *g, &models);
+    // Another car (a stiffer coil) among the events: it runs as its own batch.
+    let mut p = models[1].params.clone();
+    p.module.coil_rate *= 1.5;
+    models.push(Model::new(p).unwrap());
+    let refs: Vec<&Model> = models.iter().collect();
+    assert_eq!(car_groups(&refs), vec![vec![0, 1, 2, 3], vec![4]]);
+    check("gpu over two cars", &mut *g, &models);
+}
