@@ -80,10 +80,17 @@ pub(super) fn run(a: &OptimizeArgs) -> Result<(), CliError> {
             instances: None,
         };
         let name = method.name();
+        let events = problem.events.len();
         let mut line = |r: &GenerationRecord| {
+            // With several events a batch is its designs times the events, as the backend sees it.
+            let batch = if events > 1 {
+                format!("batch {:>5} x {events} events", r.batch)
+            } else {
+                format!("batch {:>5}", r.batch)
+            };
             eprintln!(
-                "{name} gen {:>4}: {:>7} evaluations (batch {:>5}), best gamma {:+.5}, hypervolume {:.5}, {:.1} s",
-                r.generation, r.evaluations, r.batch, r.best_gamma, r.hypervolume, r.seconds
+                "{name} gen {:>4}: {:>7} evaluations ({batch}), best gamma {:+.5}, hypervolume {:.5}, {:.1} s",
+                r.generation, r.evaluations, r.best_gamma, r.hypervolume, r.seconds
             );
         };
         let result = optimize::run(

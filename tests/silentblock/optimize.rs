@@ -343,7 +343,16 @@ fn killed_run_over_events_resumes_to_the_uninterrupted_result() {
     let whole = ok(&optimize_cmd(&d.join("whole"), &args, None)
         .output()
         .unwrap());
-    assert_eq!(whole["per_event"].as_array().unwrap().len(), 4);
+    let events = whole["per_event"].as_array().unwrap().len();
+    assert_eq!(events, 13);
+    // A row per design and event, the events in file order under each design.
+    let t = rows(&d.join("whole"));
+    assert_eq!(t.rows(), 48 * events);
+    let event = t.u64s("event").unwrap();
+    assert!((0..t.rows()).all(|r| event[r] == Some((r % events) as u64)));
+    let names = t.strs("event_name").unwrap();
+    assert_eq!(names[0].as_deref(), Some("bump 30"));
+    assert_eq!(names[12].as_deref(), Some("washboard 90"));
     let cut = d.join("cut");
     let killed = optimize_cmd(&cut, &args, None)
         .env(optimize::ABORT_AT_GENERATION, "3")

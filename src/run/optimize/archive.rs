@@ -93,7 +93,8 @@ impl Archive {
         }
     }
 
-    /// Fills the front from `table`, the rows of the parts, after a restore.
+    /// Fills the front from `table`, the rows of the parts (the first event's), after a
+    /// restore.
     pub fn restore_front(&mut self, table: &Table, model: &Model) -> Result<(), String> {
         let need: HashMap<(u64, u64), usize> = self
             .front_rows
@@ -105,6 +106,7 @@ impl Archive {
         let generation = table.u64s("generation").ok_or("no column generation")?;
         let index = table.u64s("index").ok_or("no column index")?;
         let instance = table.u64s("instance").ok_or("no column instance")?;
+        let event = table.u64s("event");
         let gamma = col("gamma")?;
         let r: Vec<&[Option<f64>]> = CriterionId::ALL
             .iter()
@@ -118,6 +120,9 @@ impl Archive {
             let (Some(g), Some(i)) = (generation[row], index[row]) else {
                 continue;
             };
+            if event.is_some_and(|e| e[row] != Some(0)) {
+                continue;
+            }
             if let Some(&n) = need.get(&(g, i)) {
                 let value = |c: &[Option<f64>]| c[row].unwrap_or(f64::NAN);
                 front[n] = Some(Candidate {

@@ -60,7 +60,7 @@ pub fn exists(dir: &Path) -> bool {
 /// The format tag of a sealed checkpoint (see [`crate::run::sealed`]). 3: the generations'
 /// rows gained the bushings' deflections (MODEL.md 1.2), so a run of format 2 is not resumed
 /// into.
-pub const FORMAT: &str = "silentblock-optimize-checkpoint/3";
+pub const FORMAT: &str = "silentblock-optimize-checkpoint/4";
 
 /// The checkpoint held in `dir`: sealed, so an edited, damaged or foreign file is refused,
 /// and exact, NaN and infinities included. The archive's front is not in it: see

@@ -12,7 +12,7 @@ use super::{
     OptimizeSpec, Problem, RunOptions, RunResult, default_budget, default_instances, fingerprint,
     layout,
 };
-use crate::backend::{Backend, Evaluation};
+use crate::backend::Backend;
 use crate::files::Durability;
 use crate::model::Design;
 use crate::run::lock::{Access, DirLock};
@@ -56,7 +56,7 @@ pub fn run(
     })?;
     let lock = DirLock::acquire(dir, Access::Alone)?;
     let print = fingerprint(file, method, instances, budget, backend.precision());
-    let mut state = match open(dir, options.resume, &print, problem.model())? {
+    let mut state = match open(dir, options.resume, &print, problem)? {
         Some(held) => held,
         None => Checkpoint {
             fingerprint: print,
@@ -180,7 +180,7 @@ fn open(
     dir: &Path,
     resume: bool,
     print: &str,
-    model: &crate::model::Model,
+    problem: &Problem,
 ) -> Result<Option<Checkpoint>, OptimizeError> {
     if !checkpoint::exists(dir) {
         let parts = parts::candidates(dir)?;
@@ -205,7 +205,7 @@ fn open(
             now: print.to_string(),
         });
     }
-    for stale in checked_parts(dir, &c)? {
+    for stale in checked_parts(dir, &c, problem.events.len())? {
         std::fs::remove_file(&stale).map_err(|source| OptimizeError::Io {
             path: stale.clone(),
             source,
@@ -214,7 +214,7 @@ fn open(
     // The front's rows are in the parts up to the checkpoint.
     let table = layout().read_dir(dir)?;
     c.archive
-        .restore_front(&table, model)
+        .restore_front(&table, problem.model())
         .map_err(|message| OptimizeError::Checkpoint {
             path: checkpoint::path(dir),
             message,
@@ -226,9 +226,14 @@ fn open(
 pub const RUN_KEY: &str = "silentblock.run";
 
 /// Checks every part of `dir` against checkpoint `c` by its footer: each generation up to the
-/// checkpoint's present, this run's, with its batch's rows; the parts past it (this run's,
-/// written before a kill) are returned, to be removed. Any other part refuses the directory.
-fn checked_parts(dir: &Path, c: &Checkpoint) -> Result<Vec<std::path::PathBuf>, OptimizeError> {
+/// checkpoint's present, this run's, with its batch's rows (a row per design and event of
+/// `events`); the parts past it (this run's, written before a kill) are returned, to be
+/// removed. Any other part refuses the directory.
+fn checked_parts(
+    dir: &Path,
+    c: &Checkpoint,
+    events: usize,
+) -> Result<Vec<std::path::PathBuf>, OptimizeError> {
     let files = parts::candidates(dir)?;
     let mut problems = Vec::new();
     let mut seen = std::collections::BTreeSet::new();
@@ -266,7 +271,7 @@ fn checked_parts(dir: &Path, c: &Checkpoint) -> Result<Vec<std::path::PathBuf>, 
             }
             continue;
         }
-        let want = c.history[g as usize - 1].batch as u64;
+        let want = (c.history[g as usize - 1].batch * events) as u64;
         if footer.rows != want || footer.ranges.get("generation") != Some(&[g, g]) {
             problems.push(format!(
                 "{name}: holds {} rows of generations {:?} where generation {g} has {want}",
@@ -379,8 +384,6 @@ impl Loop<'_> {
             .iter()
             .map(|e| problem.score(self.method, self.spec, e))
             .collect();
-        // The rows are the first event's (the result says so where there are more).
-        let evals: Vec<Evaluation> = evaluated.iter().map(|e| e.per_event[0]).collect();
         if !cut {
             state.engine.optimizer().tell(&asked, &scores)?;
         }
@@ -392,7 +395,7 @@ impl Loop<'_> {
         state
             .archive
             .add(problem, candidates(generation, &asked, &evaluated, &gammas));
-        state.evaluations += evals.len() as u64;
+        state.evaluations += designs.len() as u64;
         state.generation = generation;
         let tell_seconds = to.elapsed().as_secs_f64();
         let tr = Instant::now();
@@ -412,14 +415,14 @@ impl Loop<'_> {
             generation,
             &state.fingerprint,
             &asked,
-            &evals,
+            &evaluated,
             &gammas,
             durability,
         )?;
         let record = GenerationRecord {
             generation,
             evaluations: state.evaluations,
-            batch: evals.len(),
+            batch: designs.len(),
             best_gamma: state.archive.best.as_ref().map_or(f64::NAN, |b| b.gamma),
             hypervolume: hv,
             seconds: self.seconds_before + self.t0.elapsed().as_secs_f64(),
@@ -439,30 +442,31 @@ impl Loop<'_> {
         Ok(true)
     }
 
-    /// The rows of a generation as its Parquet part.
+    /// The rows of a generation as its Parquet part: design by design, each on every event
+    /// (its own criteria there; `gamma` the design's, of its effective criteria).
     fn write_part(
         &self,
         generation: u64,
         run: &str,
         asked: &[(usize, Vec<f64>)],
-        evals: &[Evaluation],
+        evaluated: &[Evaluated],
         gammas: &[Option<f64>],
         durability: Durability,
     ) -> Result<(), OptimizeError> {
         let space = &self.problem.model().params.design;
-        let rows: Vec<_> = asked
-            .iter()
-            .zip(evals)
-            .enumerate()
-            .map(|(n, ((instance, _), e))| {
+        let mut rows = Vec::with_capacity(evaluated.len() * self.problem.events.len());
+        for (n, ((instance, _), e)) in asked.iter().zip(evaluated).enumerate() {
+            for (i, (eval, ev)) in e.per_event.iter().zip(&self.problem.events).enumerate() {
                 let keys = vec![
                     Cell::U64(Some(generation)),
                     Cell::U64(Some(*instance as u64)),
                     Cell::F64(gammas[n]),
+                    Cell::U64(Some(i as u64)),
+                    Cell::Str(Some(ev.name.clone())),
                 ];
-                (keys, ResultRow::new(n as u64, e, space, &self.source))
-            })
-            .collect();
+                rows.push((keys, ResultRow::new(n as u64, eval, space, &self.source)));
+            }
+        }
         let part = self.dir.join(format!("part-{generation:06}.parquet"));
         let table = self
             .layout
@@ -510,7 +514,7 @@ fn candidates(
         .collect()
 }
 
-/// After a restore over several events: the parts hold the first event's rows, so the
+/// After a restore over several events: the parts hold each event's own criteria, so the
 /// front's effective criteria are evaluated again from its designs (the best candidate is in
 /// the checkpoint whole).
 fn refresh_front(

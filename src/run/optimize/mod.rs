@@ -37,10 +37,12 @@ pub use problem::Problem;
 pub use spec::{Method, Objective, OptimizeFile, OptimizeSpec};
 
 /// The columns an optimization puts before the result row's.
-pub const KEY_COLUMNS: [(&str, ColType); 3] = [
+pub const KEY_COLUMNS: [(&str, ColType); 5] = [
     ("generation", ColType::U64),
     ("instance", ColType::U64),
     ("gamma", ColType::F64),
+    ("event", ColType::U64),
+    ("event_name", ColType::Str),
 ];
 
 /// The layout of an optimization's part files.

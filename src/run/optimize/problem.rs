@@ -11,7 +11,7 @@
 use super::{Method, OptimizeError, OptimizeSpec};
 use crate::backend::{Backend, BackendError, Evaluation, NoProgress};
 use crate::model::criteria::Source;
-use crate::model::objectives::{Criteria, CriterionId, Objectives};
+use crate::model::objectives::{Aggregate, Criteria, CriterionId, Objectives};
 use crate::model::{Design, Model};
 use crate::search::Score;
 use crate::search::goal::Targets;
@@ -189,20 +189,54 @@ impl Problem {
             .collect()
     }
 
-    /// What goal attainment needs of the problem: the goal and weight of each chosen
-    /// criterion (in the order of [`Problem::front_point`], its scores), and C0 as the first
-    /// start.
+    /// Whether chosen criterion `c` enters goal attainment as one constraint per event: an
+    /// event criterion whose aggregate is the worst case over several events. max_e q_e -
+    /// w gamma <= g is the E smooth constraints q_e - w gamma <= g, which SLSQP's
+    /// linearization can follow where the max's kinks would stall it.
+    fn per_event_constraints(&self, c: CriterionId) -> bool {
+        self.events.len() > 1
+            && self.objectives.aggregate == Aggregate::Worst
+            && c.entry().source != Source::Kc
+    }
+
+    /// What goal attainment needs of the problem: the goal and weight of each constraint (in
+    /// the order of [`Problem::goal_point`], its scores), and C0 as the first start.
     pub fn goal_targets(&self) -> Targets {
         let o = &self.objectives;
         let space = &self.model().params.design;
+        let mut objectives = Vec::new();
+        for c in &o.criteria {
+            let n = if self.per_event_constraints(*c) {
+                self.events.len()
+            } else {
+                1
+            };
+            objectives.extend(std::iter::repeat_n(
+                (o.goals[c.index()], o.weights[c.index()]),
+                n,
+            ));
+        }
         Targets {
-            objectives: o
-                .criteria
-                .iter()
-                .map(|c| (o.goals[c.index()], o.weights[c.index()]))
-                .collect(),
+            objectives,
             first_start: Design::baseline(space).to_unit(space).to_vec(),
         }
+    }
+
+    /// Goal attainment's constraint values of a design: each chosen criterion relative to C0
+    /// ([`Problem::front_point`]), a worst case over events as its ratio on each event. None
+    /// where an event diverged.
+    pub fn goal_point(&self, e: &Evaluated) -> Option<Vec<f64>> {
+        let r = e.criteria?;
+        let per_event = self.per_event_relative(&e.per_event)?;
+        let mut out = Vec::new();
+        for c in &self.objectives.criteria {
+            if self.per_event_constraints(*c) {
+                out.extend(per_event.iter().map(|q| q[c.index()]));
+            } else {
+                out.push(r[c.index()] / self.c0()[c.index()]);
+            }
+        }
+        Some(out)
     }
 
     /// What `method` is told of design evaluation `e`; None for a diverged event. CMA-ES
@@ -213,7 +247,7 @@ impl Problem {
         Some(match method {
             Method::Cmaes => Score::feasible(vec![self.gamma(&r)]),
             Method::Nsga2 => self.nsga2_score(spec, &e.per_event[0], &r),
-            Method::Goal => Score::feasible(self.front_point(&r)),
+            Method::Goal => Score::feasible(self.goal_point(e)?),
         })
     }
 
