@@ -126,11 +126,13 @@ pub fn simulate_batch_lanes<T: Lanes>(
     out.pop().expect("one event")
 }
 
+/// One rayon task of a batch of pairs: an event, its chunk of outcomes and their designs.
+type Task<'a> = (usize, &'a mut [Option<Outcome>], &'a [Design]);
+
 /// The bump events of every design of `designs` on every event of `models`, `[e][d]`, as one
-/// batch: the (design, event) pairs are cut into chunks of whole packs of one event, about
-/// four per thread over all pairs, and the chunks of every event share one rayon pool, so no
-/// event waits for another's stragglers. A candidate's outcome does not depend on the chunk
-/// it ran in.
+/// batch: each event's designs are cut into chunks of whole packs as in its own batch, and
+/// the chunks of every event share one rayon pool, so no event waits for another's
+/// stragglers. A candidate's outcome does not depend on the chunk it ran in.
 pub fn simulate_events_lanes<T: Lanes>(
     isa: Isa,
     models: &[&Model],
@@ -138,14 +140,16 @@ pub fn simulate_events_lanes<T: Lanes>(
     progress: &dyn Progress,
 ) -> Vec<Vec<Outcome>> {
     let ms: Vec<ModelT<T>> = models.iter().map(|m| ModelT::<T>::new(m)).collect();
-    let pairs = designs.len() * models.len();
-    let total = pairs as u64;
+    let total = (designs.len() * models.len()) as u64;
     let done = AtomicU64::new(0);
     let lanes = run_lanes::<T>(isa);
+    // Each event is cut as its own batch would be: the events' costs a step differ (a
+    // plateau's rays cost more than the flat road's), and chunks cut across all pairs left
+    // one costly event's chunk as the tail.
     let tasks = rayon::current_num_threads() * 4;
-    let chunk = pairs.div_ceil(tasks).div_ceil(lanes).max(1) * lanes;
+    let chunk = designs.len().div_ceil(tasks).div_ceil(lanes).max(1) * lanes;
     let mut out: Vec<Vec<Option<Outcome>>> = vec![vec![None; designs.len()]; models.len()];
-    let work: Vec<(usize, &mut [Option<Outcome>], &[Design])> = out
+    let work: Vec<Task<'_>> = out
         .iter_mut()
         .enumerate()
         .flat_map(|(e, out)| {

@@ -22,6 +22,9 @@ pub(super) fn run(
     let designs = uniform_log(&model.params.design, n, seed);
     let fail = |e: crate::backend::BackendError| CliError::Failed(e.to_string());
     let json = |v: &dyn erased::Json| inputs.print_json(&v.json());
+    if !inputs.events.is_empty() {
+        return events(inputs, &designs, choice, rounds);
+    }
     if matches!(choice, BackendChoice::Cpu | BackendChoice::CpuF32) {
         eprintln!(
             "backend: cpu, vector (f64 and f32 lanes) against the scalar reference, {} threads",
@@ -138,4 +141,61 @@ mod erased {
             serde_json::to_value(self).expect("serializes")
         }
     }
+}
+
+/// `bench` with a scenario that lists `[[events]]`: the pairs of designs x events as one
+/// batch against one batch per event and against the first event alone, on one backend.
+fn events(
+    inputs: &Inputs,
+    designs: &[crate::model::Design],
+    choice: BackendChoice,
+    rounds: usize,
+) -> Result<(), CliError> {
+    use crate::run::bench::events_throughput;
+    let mut backend =
+        crate::backend::select(choice).map_err(|e| CliError::Failed(format!("bench: {e}")))?;
+    let models: Vec<&crate::model::Model> = inputs.events.iter().map(|e| &e.model).collect();
+    eprintln!(
+        "backend: {}, {} events, {} threads",
+        backend.describe(),
+        models.len(),
+        rayon::current_num_threads()
+    );
+    let s = events_throughput(&models, designs, rounds, backend.as_mut(), &bars)
+        .map_err(|e| CliError::Failed(e.to_string()))?;
+    if inputs.json {
+        inputs.print_json(&serde_json::to_value(&s).expect("a report serializes"));
+        return Ok(());
+    }
+    println!(
+        "{}: {} events, {} pairs in slices of {} designs x {} events = {} pairs, {rounds} rounds; \
+         rates and ratios: the median over the slices, which every path runs in turn",
+        s.backend, s.events, s.pairs, s.designs_per_slice, s.events, s.pairs_per_slice
+    );
+    println!(
+        "one batch of pairs      {:>10.1} pairs/s",
+        s.pairs_per_s_one_batch
+    );
+    println!(
+        "one batch per event     {:>10.1} pairs/s   one batch x{:.3}",
+        s.pairs_per_s_by_event, s.one_batch_over_by_event
+    );
+    println!(
+        "first event alone       {:>10.1} designs/s one batch x{:.3} per step (the events' steps x{:.3} the first's)",
+        s.candidates_per_s_first_event_alone, s.one_batch_over_first_event_alone, s.steps_ratio
+    );
+    println!(
+        "the one batch gives every pair its event's own evaluation: {}",
+        if s.bitwise_equal {
+            "bit for bit"
+        } else {
+            "NOT bit for bit"
+        }
+    );
+    if !s.bitwise_equal {
+        return Err(CliError::Failed(
+            "bench: the batch of pairs differs from the events' own batches".into(),
+        ));
+    }
+    Ok(())
 }

@@ -402,26 +402,11 @@ fn run(cli: &Cli) -> Result<(), CliError> {
             seed,
             backend,
             rounds,
-        } => {
-            one_event(&inputs, "bench")?;
-            bench::run(&inputs, *n, *seed, (*backend).into(), *rounds)
-        }
+        } => bench::run(&inputs, *n, *seed, (*backend).into(), *rounds),
         Command::Sweep { .. } | Command::Summarize { .. } | Command::Optimize { .. } => {
             unreachable!("handled above")
         }
     }
-}
-
-/// Refuses a scenario that lists `[[events]]` for a command that runs one event, rather than
-/// running `[event]` alone unsaid.
-fn one_event(inputs: &Inputs, command: &str) -> Result<(), CliError> {
-    if inputs.events.is_empty() {
-        return Ok(());
-    }
-    Err(CliError::Input(format!(
-        "--scenario lists {} [[events]]: {command} runs one event, [event]; leave the list out",
-        inputs.events.len()
-    )))
 }
 
 /// A progress bar on stderr (hidden when stderr is not a terminal).

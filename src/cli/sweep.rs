@@ -72,12 +72,16 @@ pub(super) fn run(a: &SweepArgs) -> Result<(), CliError> {
         eprintln!("repaired (removed, then evaluated anew where this run's): {p}");
     }
     eprintln!(
-        "{} parts written, {} present already; {} candidates in {:.1} s: {:.1} candidates/s",
+        "{} parts written, {} present already; {} candidates in {:.1} s: {:.1} candidates/s \
+         ({:.1} % of the time in the backend; {} backend batches of up to {} pairs)",
         report.parts_written,
         report.parts_skipped,
         report.candidates,
         report.seconds,
-        report.candidates_per_second
+        report.candidates_per_second,
+        100.0 * report.evaluate_seconds / report.seconds.max(1e-12),
+        report.backend_batches,
+        report.largest_batch_pairs
     );
     if shard != Shard::ALL {
         // A shard's summary would be of a part of the sweep: `summarize` reads every shard.

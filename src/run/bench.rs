@@ -12,6 +12,8 @@ use crate::backend::{
     Backend, BackendError, CpuBackend, Evaluation, GpuBackend, NoProgress, Precision, Progress,
     VectorBackend,
 };
+use std::time::Instant;
+
 use crate::model::{Design, Model};
 
 /// The CPU reference on one thread against all threads.
@@ -337,6 +339,118 @@ pub fn gpu_vs_cpu(
         r4_max_rel_err: agree.r4_max_rel_err,
         kc_max_abs_err_deg: agree.kc_max(),
         agree: agree.passes(),
+    })
+}
+
+/// Throughput with events: one backend on the (design, event) pairs of `models` x designs,
+/// three ways on the same pairs, paired slice by slice (see [`SLICE`]).
+#[derive(Clone, Debug, Serialize)]
+pub struct EventsThroughput {
+    pub backend: String,
+    pub events: usize,
+    /// Designs per slice and pairs per slice (designs times events).
+    pub designs_per_slice: usize,
+    pub pairs_per_slice: usize,
+    pub pairs: usize,
+    pub rounds: usize,
+    /// Pairs per second: the pairs as one batch (`Backend::evaluate_events`), the same pairs
+    /// as one batch per event, and as many designs on the first event alone.
+    pub pairs_per_s_one_batch: f64,
+    pub pairs_per_s_by_event: f64,
+    pub candidates_per_s_first_event_alone: f64,
+    /// One batch over one batch per event, and over the first event alone (its steps times
+    /// the events' mean steps over its own, so that a ratio of 1 is the same work per step):
+    /// the median over the slices of the ratio on each.
+    pub one_batch_over_by_event: f64,
+    pub one_batch_over_first_event_alone: f64,
+    /// Mean steps of the events over the first event's.
+    pub steps_ratio: f64,
+    /// Whether the one batch gave every pair the evaluation of its event's own batch, bit
+    /// for bit.
+    pub bitwise_equal: bool,
+}
+
+/// Times `backend` on designs x `models` three ways, slice by slice in turn, `rounds` times:
+/// one batch of pairs, one batch per event, and the first event alone on as many designs as
+/// the slice has pairs. `designs` holds the pairs' designs (a slice holds
+/// `SLICE / events` of them, at least one) and at least as many again for the first event
+/// alone.
+pub fn events_throughput(
+    models: &[&Model],
+    designs: &[Design],
+    rounds: usize,
+    backend: &mut dyn Backend,
+    progress: &dyn Fn(&str) -> Box<dyn Progress>,
+) -> Result<EventsThroughput, BackendError> {
+    let e = models.len();
+    let per = (SLICE / e).max(1);
+    let n = (designs.len() / per).max(1) * per;
+    let pairs_designs = &designs[..n.min(designs.len())];
+    // Warm buffers and the GPU's chunk size.
+    backend.evaluate_events(models, &pairs_designs[..1], &NoProgress)?;
+    let mut t = [Vec::new(), Vec::new(), Vec::new()];
+    let mut equal = true;
+    let mut sizes = Vec::new();
+    for round in 1..=rounds {
+        let bar = progress(&format!(
+            "round {round}/{rounds}: one batch, by event, first alone"
+        ));
+        let slices: Vec<&[Design]> = pairs_designs.chunks(per).collect();
+        for (s, slice) in slices.iter().enumerate() {
+            bar.update(s as u64, slices.len() as u64);
+            let pairs = slice.len() * e;
+            sizes.push(pairs);
+            let t0 = Instant::now();
+            let one = backend.evaluate_events(models, slice, &NoProgress)?;
+            t[0].push(t0.elapsed().as_secs_f64());
+            let t0 = Instant::now();
+            let mut by_event = Vec::with_capacity(e);
+            for m in models {
+                by_event.push(backend.evaluate(m, slice, &NoProgress)?);
+            }
+            t[1].push(t0.elapsed().as_secs_f64());
+            // As many designs as the slice has pairs, on the first event.
+            let alone: Vec<Design> = (0..pairs).map(|i| designs[i % designs.len()]).collect();
+            let t0 = Instant::now();
+            backend.evaluate(models[0], &alone, &NoProgress)?;
+            t[2].push(t0.elapsed().as_secs_f64());
+            equal &= one == by_event;
+        }
+        bar.update(slices.len() as u64, slices.len() as u64);
+    }
+    let steps = |m: &Model| f64::from(m.params.event.steps + 1);
+    let steps_ratio = models.iter().map(|m| steps(m)).sum::<f64>() / e as f64 / steps(models[0]);
+    let rate = |p: usize| {
+        median(
+            sizes
+                .iter()
+                .zip(&t[p])
+                .map(|(&n, s)| n as f64 / s.max(1e-12))
+                .collect(),
+        )
+    };
+    let ratio = |a: usize, b: usize, scale: f64| {
+        median(
+            t[b].iter()
+                .zip(&t[a])
+                .map(|(tb, ta)| scale * tb / ta.max(1e-12))
+                .collect(),
+        )
+    };
+    Ok(EventsThroughput {
+        backend: backend.describe(),
+        events: e,
+        designs_per_slice: per,
+        pairs_per_slice: per * e,
+        pairs: pairs_designs.len() * e,
+        rounds,
+        pairs_per_s_one_batch: rate(0),
+        pairs_per_s_by_event: rate(1),
+        candidates_per_s_first_event_alone: rate(2),
+        one_batch_over_by_event: ratio(0, 1, 1.0),
+        one_batch_over_first_event_alone: ratio(0, 2, steps_ratio),
+        steps_ratio,
+        bitwise_equal: equal,
     })
 }
 

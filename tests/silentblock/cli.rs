@@ -328,13 +328,35 @@ fn simulate_and_evaluate_run_every_event_of_the_file() {
 }
 
 #[test]
-fn bench_refuses_a_list_of_events() {
-    let path = tmp("events-one.toml");
-    std::fs::write(&path, EVENTS).unwrap();
-    refused(
-        &["bench", "--scenario", path.to_str().unwrap(), "--n", "4"],
-        &["bench runs one event"],
-    );
+fn bench_over_a_list_of_events_times_the_pairs_three_ways() {
+    let path = tmp("events-bench.toml");
+    // Short events: the bench runs three paths on every slice.
+    std::fs::write(&path, format!("[event]\nduration_s = 0.1\n{EVENTS}")).unwrap();
+    let v = json(&[
+        "bench",
+        "--scenario",
+        path.to_str().unwrap(),
+        "--n",
+        "48",
+        "--rounds",
+        "1",
+        "--backend",
+        "cpu",
+        "--json",
+    ]);
+    assert_eq!(v["events"], 3, "{v}");
+    // 128 / 3 designs a slice: one slice of 42 designs, 126 pairs.
+    assert_eq!(v["designs_per_slice"], 42, "{v}");
+    assert_eq!(v["pairs"], 126, "{v}");
+    assert_eq!(v["bitwise_equal"], true, "{v}");
+    for key in [
+        "pairs_per_s_one_batch",
+        "pairs_per_s_by_event",
+        "candidates_per_s_first_event_alone",
+        "one_batch_over_by_event",
+    ] {
+        assert!(v[key].as_f64().unwrap() > 0.0, "{key}: {v}");
+    }
 }
 
 /// The paper's bump, a pothole and a ramp, for verify.

@@ -123,3 +123,76 @@ fn the_kernel_evaluates_a_batch_of_pairs_as_each_event_alone() {
     assert_eq!(car_groups(&refs), vec![vec![0, 1, 2, 3], vec![4]]);
     check("gpu over two cars", &mut *g, &models);
 }
+
+/// The vector backend asking for batches of `pairs` pairs, as a GPU does.
+struct Gathering(VectorBackend, usize);
+
+impl Backend for Gathering {
+    fn describe(&self) -> String {
+        self.0.describe()
+    }
+    fn precision(&self) -> Precision {
+        self.0.precision()
+    }
+    fn evaluate(
+        &mut self,
+        model: &Model,
+        designs: &[Design],
+        progress: &dyn silentblock::backend::Progress,
+    ) -> Result<Vec<Evaluation>, silentblock::backend::BackendError> {
+        self.0.evaluate(model, designs, progress)
+    }
+    fn evaluate_events(
+        &mut self,
+        models: &[&Model],
+        designs: &[Design],
+        progress: &dyn silentblock::backend::Progress,
+    ) -> Result<Vec<Vec<Evaluation>>, silentblock::backend::BackendError> {
+        self.0.evaluate_events(models, designs, progress)
+    }
+    fn preferred_pairs(&self) -> Option<usize> {
+        Some(self.1)
+    }
+}
+
+#[test]
+fn a_sweep_that_gathers_parts_into_larger_batches_writes_the_same_parts() {
+    use silentblock::run::sweep::{self, RunOptions, Shard};
+    let text = "[event]\nduration_s = 0.2\n\
+                [sweep]\nvary = [\"k1\", \"k2\", \"k4\"]\nsampler = \"lhs\"\ncount = 40\nseed = 3\nbatch = 8\n\
+                [[events]]\nname = \"bump\"\n\
+                [[events]]\nname = \"pothole\"\nroad = \"pothole\"\ndepth_mm = 30\nramp_mm = 60\nfloor_mm = 280\nspeed_km_h = 40\n\
+                [[events]]\nname = \"fast\"\nspeed_km_h = 90\n";
+    let file = sweep::spec::parse(text, "gather.toml").unwrap();
+    let root = std::env::temp_dir().join(format!("silentblock-gather-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&root);
+    let run = |name: &str, backend: &mut dyn Backend| {
+        let out = root.join(name);
+        sweep::dir::create(&out).unwrap();
+        let options = RunOptions {
+            out: out.clone(),
+            resume: false,
+            repair: false,
+            shard: Shard::ALL,
+        };
+        let report = sweep::run(&file, backend, &options, &NoProgress).unwrap();
+        (report, sweep::layout().read_dir(&out).unwrap())
+    };
+    let (alone, a) = run("alone", &mut VectorBackend::new(Precision::F64));
+    // 8 designs x 3 events = 24 pairs a part: 50 pairs gather three parts, the last two.
+    let (gathered, b) = run(
+        "gathered",
+        &mut Gathering(VectorBackend::new(Precision::F64), 50),
+    );
+    assert_eq!((alone.parts_written, gathered.parts_written), (5, 5));
+    assert_eq!(alone.backend_batches, 5);
+    assert_eq!(alone.largest_batch_pairs, 24);
+    assert_eq!(gathered.backend_batches, 2);
+    assert_eq!(gathered.largest_batch_pairs, 72);
+    assert_eq!(a.rows(), 40 * 3);
+    assert!(
+        format!("{a:?}") == format!("{b:?}"),
+        "the gathered sweep's rows differ"
+    );
+    let _ = std::fs::remove_dir_all(&root);
+}

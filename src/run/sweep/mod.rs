@@ -287,9 +287,14 @@ pub struct RunReport {
     pub seconds: f64,
     /// Evaluated candidates per second of wall time (rows written included).
     pub candidates_per_second: f64,
-    /// Seconds inside the backend's `evaluate`.
+    /// Seconds inside the backend's `evaluate_events`.
     pub evaluate_seconds: f64,
     pub backend: String,
+    /// Backend batches this run handed over, and the (design, event) pairs of the largest:
+    /// parts are gathered into batches of the backend's preferred size
+    /// (`Backend::preferred_pairs`).
+    pub backend_batches: usize,
+    pub largest_batch_pairs: usize,
 }
 
 /// The name of batch `b`'s part file.
@@ -437,6 +442,7 @@ pub fn run(
     let mut evaluate_seconds = 0.0;
     let mut done = 0usize;
     let gathered = backend.preferred_pairs().unwrap_or(0);
+    let (mut backend_batches, mut largest_batch_pairs) = (0, 0);
     let (send, receive) = mpsc::sync_channel::<(usize, Vec<Vec<Evaluation>>)>(1);
     let written = std::thread::scope(|scope| -> Result<usize, SweepError> {
         let writer = scope.spawn(|| -> Result<usize, SweepError> {
@@ -473,6 +479,8 @@ pub fn run(
                 size: batch.len(),
                 total,
             };
+            backend_batches += 1;
+            largest_batch_pairs = largest_batch_pairs.max(batch.len() * models.len());
             let t = Instant::now();
             let result = backend.evaluate_events(&models, &batch, &inner);
             evaluate_seconds += t.elapsed().as_secs_f64();
@@ -521,6 +529,8 @@ pub fn run(
         candidates_per_second: candidates as f64 / seconds.max(1e-12),
         evaluate_seconds,
         backend: source.backend,
+        backend_batches,
+        largest_batch_pairs,
     })
 }
 
@@ -638,6 +648,22 @@ pub fn verified(dir: &Path) -> Result<(Manifest, std::collections::BTreeSet<usiz
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn parts_are_gathered_into_batches_of_the_preferred_pairs() {
+        let todo = [0, 2, 3, 5, 6, 9];
+        let size = |b: usize| if b == 9 { 10 } else { 100 };
+        // 4 events: 100 designs are 400 pairs; 1,000 pairs take three parts.
+        assert_eq!(
+            gather(&todo, size, 4, 1000),
+            vec![vec![0, 2, 3], vec![5, 6, 9]]
+        );
+        assert_eq!(gather(&todo, size, 4, 400), todo.map(|b| vec![b]).to_vec());
+        // No preference: every part alone.
+        assert_eq!(gather(&todo, size, 4, 0), todo.map(|b| vec![b]).to_vec());
+        assert_eq!(gather(&todo, size, 1, 1 << 20), vec![todo.to_vec()]);
+        assert!(gather(&[], size, 4, 1000).is_empty());
+    }
 
     #[test]
     fn uniform_designs_are_seeded_and_inside_the_box() {
