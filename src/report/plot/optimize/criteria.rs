@@ -11,7 +11,7 @@ use super::{C1_COLOR, MARGIN, Mark, OptimizeFigures, REFERENCE_COLOR, spans_deca
 
 /// The change from C0 as a percentage, e.g. "-78 %" or "+12 %": whole percent from 10 % on,
 /// one decimal below, and enough decimals near -100 % to tell it apart from a zero.
-fn change_label(relative: f64) -> String {
+pub(super) fn change_label(relative: f64) -> String {
     if !relative.is_finite() {
         return "n/a".to_string();
     }

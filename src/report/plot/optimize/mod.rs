@@ -5,6 +5,7 @@
 mod bars;
 mod convergence;
 mod criteria;
+mod events;
 mod front;
 mod stiffness;
 
@@ -14,6 +15,8 @@ use std::path::{Path, PathBuf};
 use plotters::coord::Shift;
 use plotters::element::ComposedElement;
 use plotters::prelude::*;
+
+pub use events::{EventBars, EventFigures, SpeedSeries, write_event_figures};
 
 use super::frame::{LegendLayout, LegendMark, LegendRows, message};
 use super::{BLUE, DrawErr, Figure, PlotError, RED, render};
