@@ -116,6 +116,9 @@ pub(super) fn run(a: &OptimizeArgs) -> Result<(), CliError> {
         atomic_write(&out.join("_result.json"), text.as_bytes())
             .map_err(|e| CliError::Failed(format!("{}: {e}", out.display())))?;
         figures(&out, &file, &problem, std::slice::from_ref(&result))?;
+        if let Some(p) = &per_event {
+            event_figures(&out, &file, &problem, &result, p)?;
+        }
         results.push((out, result, report, per_event));
     }
     if compare {
@@ -199,8 +202,8 @@ fn event_criteria(problem: &Problem) -> Vec<CriterionId> {
 /// The one JSON object of a run: method, evaluations, gamma, C1, its criteria and them
 /// relative to C0; over several events also the events, the aggregate, and C1's criteria on
 /// each event relative to C0's (`per_event`). There the criteria are the effective ones (an
-/// event criterion as its aggregate ratio times its value at C0 on the first event) and the
-/// parts hold the first event's rows.
+/// event criterion as its aggregate ratio times its value at C0 on the first event); the
+/// parts hold a row per design and event, with the event's own criteria.
 fn report(problem: &Problem, r: &RunResult, per_event: Option<&[Criteria]>) -> Value {
     let mut out = report_of_one(problem, r);
     if problem.events.len() > 1 {
@@ -212,8 +215,7 @@ fn report(problem: &Problem, r: &RunResult, per_event: Option<&[Criteria]>) -> V
         map.insert(
             "rows".into(),
             format!(
-                "the parts hold each design's rows on the first event, {:?}, with the gamma of all {} events",
-                problem.events[0].name,
+                "the parts hold a row per design and event (columns event, event_name), each with the event's own criteria and the design's gamma over all {} events",
                 problem.events.len()
             )
             .into(),
@@ -494,4 +496,96 @@ fn figures(
     write_optimize_figures(&dir.join("_plots"), &fig)
         .map(|_| ())
         .map_err(|e| CliError::Failed(e.to_string()))
+}
+
+/// Over several events, `_plots/events.{png,svg}` (C1's event criteria relative to C0 on each
+/// event, and their aggregate) and, where events differ in speed only,
+/// `_plots/r4_speed.{png,svg}` (C1's r4 relative to C0 against speed).
+fn event_figures(
+    dir: &Path,
+    file: &OptimizeFile,
+    problem: &Problem,
+    run: &RunResult,
+    per_event: &[Criteria],
+) -> Result<(), CliError> {
+    use crate::report::plot::optimize::{
+        EventBars, EventFigures, SpeedSeries, write_event_figures,
+    };
+    let Some(b) = &run.archive.best else {
+        return Ok(());
+    };
+    let shown = event_criteria(problem);
+    let names: Vec<&str> = shown.iter().map(|c| c.name()).collect();
+    let events: Vec<EventBars> = problem
+        .events
+        .iter()
+        .zip(per_event)
+        .map(|(ev, q)| EventBars {
+            name: &ev.name,
+            relative: shown.iter().map(|c| q[c.index()]).collect(),
+        })
+        .collect();
+    let rel = problem.relative(&b.criteria);
+    let aggregate: Vec<f64> = shown.iter().map(|c| rel[c.index()]).collect();
+    let groups = speed_groups(problem);
+    let labels: Vec<String> = groups.iter().map(|g| group_label(problem, g)).collect();
+    let speed: Vec<SpeedSeries> = groups
+        .iter()
+        .zip(&labels)
+        .map(|(g, label)| SpeedSeries {
+            label,
+            points: g
+                .iter()
+                .map(|&e| {
+                    let kmh = problem.events[e].model.params.event.speed * 3.6;
+                    (kmh, per_event[e][CriterionId::R4.index()])
+                })
+                .collect(),
+        })
+        .collect();
+    let title = format!("{}: C1 by {} on each event", file.origin, run.method.name());
+    let fig = EventFigures {
+        title: &title,
+        criteria: &names,
+        events: &events,
+        aggregate: (problem.objectives.aggregate.name(), &aggregate),
+        speed: &speed,
+    };
+    write_event_figures(&dir.join("_plots"), &fig)
+        .map(|_| ())
+        .map_err(|e| CliError::Failed(e.to_string()))
+}
+
+/// The problem's events in groups that differ in speed only (every other parameter equal),
+/// in file order, each of two events or more.
+fn speed_groups(problem: &Problem) -> Vec<Vec<usize>> {
+    let without_speed = |e: usize| {
+        let mut p = problem.events[e].model.params.clone();
+        p.event.speed = 0.0;
+        p
+    };
+    let mut groups: Vec<Vec<usize>> = Vec::new();
+    for e in 0..problem.events.len() {
+        let key = without_speed(e);
+        match groups.iter_mut().find(|g| without_speed(g[0]) == key) {
+            Some(g) => g.push(e),
+            None => groups.push(vec![e]),
+        }
+    }
+    groups.retain(|g| g.len() > 1);
+    groups
+}
+
+/// A speed group's legend: its first event's name without a trailing speed ("pothole 30"
+/// gives "pothole"), else its road's kind.
+fn group_label(problem: &Problem, group: &[usize]) -> String {
+    let ev = &problem.events[group[0]];
+    let name = ev
+        .name
+        .trim_end_matches(|c: char| c.is_ascii_digit() || c == '.' || c == ' ');
+    if name.is_empty() {
+        ev.model.params.event.road.name().to_string()
+    } else {
+        name.to_string()
+    }
 }
