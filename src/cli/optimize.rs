@@ -319,6 +319,15 @@ fn fig8_text(problem: &Problem, r: &RunResult, file: &OptimizeFile) -> String {
     if problem.reported().len() > problem.objectives.criteria.len() {
         let _ = writeln!(out, "  (* not among the criteria minimized)");
     }
+    if problem.events.len() > 1 {
+        let _ = writeln!(
+            out,
+            "  (over {} events: C0 on the first event, {:?}; an event criterion's C1 is its {} ratio to C0 over the events times that C0)",
+            problem.events.len(),
+            problem.events[0].name,
+            problem.objectives.aggregate.name()
+        );
+    }
     out
 }
 

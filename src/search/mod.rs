@@ -7,6 +7,7 @@ pub mod hypervolume;
 pub mod nsga2;
 pub mod pareto;
 pub mod sample;
+pub mod sensitivity;
 pub mod stream;
 
 pub use ask_tell::{AskTell, Instances, Score, SearchError, instance_seed};

@@ -49,6 +49,12 @@ pub enum Sampler {
     Grid,
     /// Independent uniform points (ChaCha8).
     Random,
+    /// The Saltelli design of variance-based sensitivity analysis: N base points of one
+    /// scrambled Sobol sequence of dimension 2d give the matrices A (its first d coordinates)
+    /// and B (its last d), and each base point runs as d + 2 designs in a row: A, B, then
+    /// A with coordinate i taken from B (AB_i) for each i ([`saltelli_block`]). `count` is
+    /// N (d + 2); the estimators are in `search::sensitivity`.
+    Saltelli,
 }
 
 /// Points of one Sobol scramble (`sobol_burley`'s sequence length, 2^16).
@@ -56,7 +62,13 @@ pub const SOBOL_MAX: usize = 1 << 16;
 
 impl Sampler {
     /// Every sampler, by its name in sweep files.
-    pub const ALL: [Sampler; 4] = [Sampler::Sobol, Sampler::Lhs, Sampler::Grid, Sampler::Random];
+    pub const ALL: [Sampler; 5] = [
+        Sampler::Sobol,
+        Sampler::Lhs,
+        Sampler::Grid,
+        Sampler::Random,
+        Sampler::Saltelli,
+    ];
 
     /// Its name in sweep files.
     pub fn name(self) -> &'static str {
@@ -65,6 +77,7 @@ impl Sampler {
             Sampler::Lhs => "lhs",
             Sampler::Grid => "grid",
             Sampler::Random => "random",
+            Sampler::Saltelli => "saltelli",
         }
     }
 
@@ -85,6 +98,7 @@ pub fn points(
 ) -> Vec<Vec<f64>> {
     match sampler {
         Sampler::Sobol => sobol(dims, count, seed),
+        Sampler::Saltelli => (0..count).map(|j| saltelli_point(dims, j, seed)).collect(),
         Sampler::Lhs => lhs(dims, count, seed),
         Sampler::Grid => grid(points_per_axis),
         Sampler::Random => {
@@ -111,6 +125,7 @@ pub fn points_in(
     let range = range.start.min(count)..range.end.min(count);
     match sampler {
         Sampler::Sobol => range.map(|i| sobol_point(dims, i, seed)).collect(),
+        Sampler::Saltelli => range.map(|j| saltelli_point(dims, j, seed)).collect(),
         Sampler::Grid => range.map(|i| grid_point(points_per_axis, i)).collect(),
         Sampler::Random => {
             let mut rng = ChaCha8Rng::seed_from_u64(seed);
@@ -141,6 +156,28 @@ fn sobol_point(dims: usize, i: usize, seed: u64) -> Vec<f64> {
     (0..dims as u32)
         .map(|d| f64::from(sobol_burley::sample(index, d, s)))
         .collect()
+}
+
+/// Which matrix design `j` of a Saltelli design over `dims` coordinates is of: its base point
+/// j / (dims + 2) and its block, 0 for A, 1 for B, 2 + i for AB_i.
+pub fn saltelli_block(dims: usize, j: usize) -> (usize, usize) {
+    (j / (dims + 2), j % (dims + 2))
+}
+
+/// Design `j` of the Saltelli design over `dims` coordinates ([`Sampler::Saltelli`]).
+fn saltelli_point(dims: usize, j: usize, seed: u64) -> Vec<f64> {
+    let (base, block) = saltelli_block(dims, j);
+    let x = sobol_point(2 * dims, base, seed);
+    let (a, b) = x.split_at(dims);
+    match block {
+        0 => a.to_vec(),
+        1 => b.to_vec(),
+        k => {
+            let mut p = a.to_vec();
+            p[k - 2] = b[k - 2];
+            p
+        }
+    }
 }
 
 /// A 64-bit seed as the 32-bit scramble seed `sobol_burley` takes.

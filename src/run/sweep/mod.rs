@@ -7,6 +7,7 @@
 //! batch b + 1, a writer thread builds the rows of batch b and writes its part.
 
 pub mod dir;
+pub mod sensitivity;
 pub mod spec;
 pub mod summary;
 
@@ -32,17 +33,33 @@ pub const MANIFEST: &str = "_manifest.json";
 
 /// The format tag of the manifest: the layout of the rows its parts hold. 2: rows gained
 /// `event_name` and the bushings' deflections (MODEL.md 1.2), so a directory of format 1 is
-/// not resumed into (its parts would not read as one dataset with the new ones).
-pub const FORMAT: &str = "silentblock-sweep/2";
+/// not resumed into (its parts would not read as one dataset with the new ones). 3: rows
+/// gained `block`, a Saltelli design's matrix.
+pub const FORMAT: &str = "silentblock-sweep/3";
 
-/// The columns a sweep puts before the result row's: which event the row is of.
-pub const KEY_COLUMNS: [(&str, ColType); 5] = [
+/// The columns a sweep puts before the result row's: which event the row is of, and for the
+/// saltelli sampler which matrix of the design the row's sample is of ("A", "B" or "AB_k2":
+/// A with k2 from B; null for the other samplers).
+pub const KEY_COLUMNS: [(&str, ColType); 6] = [
     ("event", ColType::U64),
     ("event_name", ColType::Str),
     ("event_speed_km_h", ColType::F64),
     ("event_bump_height_mm", ColType::F64),
     ("event_bump_base_mm", ColType::F64),
+    ("block", ColType::Str),
 ];
+
+/// The `block` of sample `j` of `spec` (None unless its sampler is saltelli).
+pub fn block_of(spec: &SweepSpec, j: usize) -> Option<String> {
+    if spec.sampler != sample::Sampler::Saltelli {
+        return None;
+    }
+    Some(match sample::saltelli_block(spec.dims(), j).1 {
+        0 => "A".to_string(),
+        1 => "B".to_string(),
+        k => format!("AB_k{}", spec.vary[k - 2] + 1),
+    })
+}
 
 /// The layout of a sweep's part files.
 pub fn layout() -> Layout {
@@ -560,6 +577,7 @@ fn batch_rows(
                 Cell::F64(Some(ev.speed_km_h)),
                 Cell::F64(height),
                 Cell::F64(base),
+                Cell::Str(block_of(&file.spec, sample)),
             ];
             rows.push((
                 keys,

@@ -7,8 +7,9 @@
 //! bounds_kn_per_mm = [0.14, 14.0]        # one pair for all, or one pair per variable
 //! fixed_kn_per_mm = [5, 8, 1.5, 3, 1.5]  # the rods not varied (default: [design] baseline)
 //! scale = "log"                          # "log" (default) or "linear"
-//! sampler = "sobol"                      # "sobol", "lhs", "grid" or "random"
-//! count = 4096                           # designs (grid: the product of points_per_axis)
+//! sampler = "sobol"                      # "sobol", "lhs", "grid", "random" or "saltelli"
+//! count = 4096                           # designs (grid: the product of points_per_axis;
+//!                                        #   saltelli: N, a power of two, for N (d + 2) designs)
 //! points_per_axis = 9                    # grid only: one count for all, or one per variable
 //! seed = 1
 //! batch = 1024                           # designs per part file
@@ -56,8 +57,8 @@ const FIELDS: &[Field<Draft>] = &[
     field("bounds_kn_per_mm", KnPerMm, "[lo, hi] for every varied rod, or one [lo, hi] per varied rod; default [design] bounds", read_bounds),
     field("fixed_kn_per_mm", KnPerMm, "k1..k5 of the rods not varied; default [design] baseline", read_fixed),
     field("scale", One, "\"log\" (default) or \"linear\" between the bounds", |v, d| { d.scale = v.choice(Scale::from_name, "must be \"log\" or \"linear\"")?; Ok(()) }),
-    field("sampler", One, "\"sobol\" (default), \"lhs\", \"grid\" or \"random\"", |v, d| { d.sampler = v.choice(Sampler::from_name, "must be \"sobol\", \"lhs\", \"grid\" or \"random\"")?; Ok(()) }),
-    field("count", One, "number of designs; for a grid the product of points_per_axis", |v, d| { d.count = Some((v.pos(), v.whole(1)?)); Ok(()) }),
+    field("sampler", One, "\"sobol\" (default), \"lhs\", \"grid\", \"random\" or \"saltelli\"", |v, d| { d.sampler = v.choice(Sampler::from_name, "must be \"sobol\", \"lhs\", \"grid\", \"random\" or \"saltelli\"")?; Ok(()) }),
+    field("count", One, "number of designs; for a grid the product of points_per_axis; for saltelli the base count N, a power of two (N (d + 2) designs)", |v, d| { d.count = Some((v.pos(), v.whole(1)?)); Ok(()) }),
     field("points_per_axis", One, "grid only: one count for all axes or one per varied rod", read_per_axis),
     whole("seed", 0..=MAX_WHOLE, "seed of the sampler (whole number in 0..=2^63 - 1); default 1", |d, n| d.seed = n),
     whole("batch", 1..=MAX_WHOLE, "designs per part file (a unit of resumption); default 1024", |d, n| d.batch = n.min(MAX_COUNT as u64) as usize),
@@ -478,6 +479,30 @@ impl Reader<'_> {
                     "(not set)".into(),
                     "the number of designs is required".into(),
                 ));
+            }
+            (Sampler::Saltelli, Some((pos, c))) => {
+                let designs = (c as u128) * (vary.len() as u128 + 2);
+                if !c.is_power_of_two() || c < 2 {
+                    return Err(self.invalid(
+                        pos,
+                        &f("count"),
+                        c.to_string(),
+                        "the saltelli sampler's base count N must be a power of two, at least 2"
+                            .into(),
+                    ));
+                }
+                if designs > MAX_COUNT as u128 {
+                    return Err(self.invalid(
+                        pos,
+                        &f("count"),
+                        c.to_string(),
+                        format!(
+                            "gives N (d + 2) = {designs} designs over {} rods: at most {MAX_COUNT}",
+                            vary.len()
+                        ),
+                    ));
+                }
+                designs as usize
             }
             (_, Some((pos, c))) => {
                 if c > MAX_COUNT as u64 {

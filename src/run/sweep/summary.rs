@@ -15,6 +15,7 @@ use serde::Serialize;
 use serde::ser::{SerializeMap, SerializeStruct, Serializer};
 
 use super::Manifest;
+use super::sensitivity::Sensitivity;
 use crate::model::Model;
 use crate::model::criteria::{COUNT, Criteria, CriterionId, Source};
 use crate::run::row::CriteriaRow;
@@ -139,6 +140,9 @@ pub struct Summary {
     /// The events' names, in event order, where the scenario lists its `[[events]]`.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub event_names: Vec<String>,
+    /// The Sobol indices of a Saltelli sweep (`sensitivity`), by output name.
+    #[serde(skip_serializing_if = "Sensitivity::is_empty")]
+    pub sensitivity: Sensitivity,
 }
 
 /// Why a table could not be summarized.
@@ -339,6 +343,7 @@ pub fn summarize(
         Vec::new()
     };
     let ok = designs.len();
+    let sensitivity = super::sensitivity::of_sweep(&manifest.sweep, table, &criteria, models)?;
     let summary = Summary {
         sweep_file: manifest.sweep_file.clone(),
         rows: table.rows(),
@@ -365,6 +370,7 @@ pub fn summarize(
             .map(|e| e.name.clone())
             .collect::<Option<Vec<_>>>()
             .unwrap_or_default(),
+        sensitivity,
     };
     Ok((summary, designs, flags))
 }
@@ -524,6 +530,7 @@ pub fn text(s: &Summary) -> String {
             );
         }
     }
+    out.push_str(&super::sensitivity::text(&s.sensitivity));
     out
 }
 
