@@ -10,6 +10,7 @@ mod axis;
 mod event;
 mod frame;
 pub mod optimize;
+pub mod sensitivity;
 pub mod sweep;
 #[cfg(test)]
 mod testing;
