@@ -232,7 +232,66 @@ fn figures(
         varied: &s.vary,
         grid,
     };
-    write_sweep_figures(&plots, &fig).map_err(|e| CliError::Failed(e.to_string()))
+    let mut files =
+        write_sweep_figures(&plots, &fig).map_err(|e| CliError::Failed(e.to_string()))?;
+    files.extend(sensitivity_figure(&plots, manifest, summary)?);
+    Ok(files)
+}
+
+/// `_plots/sensitivity.{png,svg}` of a Saltelli sweep: the indices on the logarithm of each
+/// criterion (with several events, the K&C criteria and each event's r4), at most 12 panels.
+fn sensitivity_figure(
+    plots: &Path,
+    manifest: &Manifest,
+    summary: &Summary,
+) -> Result<Vec<PathBuf>, CliError> {
+    use crate::report::plot::sensitivity::{
+        CriterionIndices, SensitivityFigure, write_sensitivity_figure,
+    };
+    let s = &summary.sensitivity;
+    if s.is_empty() {
+        return Ok(Vec::new());
+    }
+    let shown: Vec<(&str, &crate::run::sweep::sensitivity::Entry)> = s
+        .entries
+        .iter()
+        .filter(|(name, _)| {
+            name.ends_with("_log")
+                && (summary.events == 1 || !name.contains('@') || name.starts_with("r4@"))
+        })
+        .take(12)
+        .map(|(name, e)| (name.as_str(), e))
+        .collect();
+    let Some(first) = shown.first() else {
+        return Ok(Vec::new());
+    };
+    let vary: Vec<&str> = first.1.vary.iter().map(String::as_str).collect();
+    let criteria: Vec<CriterionIndices> = shown
+        .iter()
+        .map(|(name, e)| CriterionIndices {
+            name,
+            first: &e.indices.first,
+            first_ci: &e.indices.first_ci,
+            total: &e.indices.total,
+            total_ci: &e.indices.total_ci,
+        })
+        .collect();
+    let title = format!("{}: Sobol indices", manifest.sweep_file);
+    let note = format!(
+        "Saltelli design, N = {} base points ({} evaluations); on each criterion's logarithm \
+         (_log; the raw values' indices are in _summary.json); first order by Saltelli 2010, \
+         total by Jansen; intervals: 95 % bootstrap percentiles over {} resamples.",
+        s.base,
+        s.evaluations,
+        crate::search::sensitivity::RESAMPLES
+    );
+    let fig = SensitivityFigure {
+        title: &title,
+        vary: &vary,
+        criteria: &criteria,
+        note: &note,
+    };
+    write_sensitivity_figure(plots, &fig).map_err(|e| CliError::Failed(e.to_string()))
 }
 
 fn sweep_error(e: SweepError) -> CliError {

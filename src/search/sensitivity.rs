@@ -42,11 +42,7 @@ pub struct Group {
 /// `groups`, repeats allowed).
 fn estimate(groups: &[Group], pick: &[usize], d: usize) -> (Vec<f64>, Vec<f64>) {
     let n = pick.len() as f64;
-    let mean = pick
-        .iter()
-        .map(|&j| groups[j].a + groups[j].b)
-        .sum::<f64>()
-        / (2.0 * n);
+    let mean = pick.iter().map(|&j| groups[j].a + groups[j].b).sum::<f64>() / (2.0 * n);
     let var = pick
         .iter()
         .map(|&j| (groups[j].a - mean).powi(2) + (groups[j].b - mean).powi(2))
@@ -152,12 +148,18 @@ mod tests {
     /// Every exact value inside its interval, each interval narrower than `width`.
     fn within(what: &str, got: &[f64], ci: &[[f64; 2]], want: &[f64], width: f64) {
         for (i, ((g, c), w)) in got.iter().zip(ci).zip(want).enumerate() {
-            eprintln!("{what} {i}: {g:.4} in [{:.4}, {:.4}], exact {w:.4}", c[0], c[1]);
+            eprintln!(
+                "{what} {i}: {g:.4} in [{:.4}, {:.4}], exact {w:.4}",
+                c[0], c[1]
+            );
             assert!(
                 c[0] <= *w && *w <= c[1],
                 "{what} {i}: exact {w} outside the interval {c:?} (estimate {g})"
             );
-            assert!(c[1] - c[0] < width, "{what} {i}: interval {c:?} wider than {width}");
+            assert!(
+                c[1] - c[0] < width,
+                "{what} {i}: interval {c:?} wider than {width}"
+            );
         }
     }
 
@@ -168,8 +170,20 @@ mod tests {
             let x: Vec<f64> = u.iter().map(|u| -PI + 2.0 * PI * u).collect();
             x[0].sin() + a * x[1].sin().powi(2) + b * x[2].powi(4) * x[0].sin()
         });
-        within("ishigami S", &r.first, &r.first_ci, &[0.3139, 0.4424, 0.0], 0.05);
-        within("ishigami ST", &r.total, &r.total_ci, &[0.5576, 0.4424, 0.2437], 0.05);
+        within(
+            "ishigami S",
+            &r.first,
+            &r.first_ci,
+            &[0.3139, 0.4424, 0.0],
+            0.05,
+        );
+        within(
+            "ishigami ST",
+            &r.total,
+            &r.total_ci,
+            &[0.5576, 0.4424, 0.2437],
+            0.05,
+        );
         assert_eq!(r.n, 1 << 14);
     }
 
@@ -182,7 +196,10 @@ mod tests {
                 .map(|(x, a)| ((4.0 * x - 2.0).abs() + a) / (1.0 + a))
                 .product()
         });
-        let vi: Vec<f64> = a.iter().map(|a| 1.0 / (3.0 * (1.0 + a) * (1.0 + a))).collect();
+        let vi: Vec<f64> = a
+            .iter()
+            .map(|a| 1.0 / (3.0 * (1.0 + a) * (1.0 + a)))
+            .collect();
         let v = vi.iter().map(|v| 1.0 + v).product::<f64>() - 1.0;
         let first: Vec<f64> = vi.iter().map(|x| x / v).collect();
         let total: Vec<f64> = (0..a.len())

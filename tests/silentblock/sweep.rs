@@ -511,3 +511,62 @@ fn gpu_sweep_records_f32_and_refuses_to_join_an_f64_directory() {
         "{err}"
     );
 }
+
+#[test]
+fn a_saltelli_sweep_writes_its_blocks_and_summarizes_sobol_indices() {
+    let d = dir("saltelli");
+    let path = d.join("saltelli.toml");
+    // N = 16 base points over three rods: 16 x 5 = 80 designs in parts of 30.
+    let text = "[event]\nduration_s = 0.2\n\
+                [sweep]\nvary = [\"k1\", \"k3\", \"k4\"]\nsampler = \"saltelli\"\ncount = 16\nseed = 3\nbatch = 30\n";
+    std::fs::write(&path, text).unwrap();
+    let out = d.join("out");
+    let o = sweep(&path, &out, &["--json"], None);
+    ok(&o);
+    let t = rows(&out);
+    assert_eq!(t.rows(), 80);
+    let index = t.u64s("index").unwrap();
+    let block = t.strs("block").unwrap();
+    let names = ["A", "B", "AB_k1", "AB_k3", "AB_k4"];
+    for r in 0..t.rows() {
+        let j = index[r].unwrap() as usize;
+        assert_eq!(block[r].as_deref(), Some(names[j % 5]), "row {r}");
+    }
+    // AB_k3 is A with k3 from B: its k1 and k4 are A's, its k3 B's.
+    let k = |i: usize| t.f64s(&format!("design_kN_per_mm_{i}")).unwrap();
+    let at = |j: usize| (0..t.rows()).find(|&r| index[r] == Some(j as u64)).unwrap();
+    let (a, b, ab3) = (at(10), at(11), at(13));
+    assert_eq!((k(1)[ab3], k(4)[ab3]), (k(1)[a], k(4)[a]));
+    assert_eq!(k(3)[ab3], k(3)[b]);
+    assert_ne!(k(3)[a], k(3)[b]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let s = &v["summary"]["sensitivity"];
+    for name in ["r4_log", "r4", "r1_log", "compliance_log"] {
+        let e = &s[name];
+        assert_eq!(
+            e["vary"],
+            serde_json::json!(["k1", "k3", "k4"]),
+            "{name}: {s}"
+        );
+        assert_eq!(e["first"].as_array().unwrap().len(), 3, "{name}");
+        assert_eq!(e["total_ci"].as_array().unwrap().len(), 3, "{name}");
+        assert_eq!(e["n"], 16, "{name}");
+        let total: Vec<f64> = e["total"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect();
+        assert!(total.iter().all(|t| *t >= 0.0), "{name}: {total:?}");
+    }
+    assert!(out.join("_plots/sensitivity.png").is_file());
+    // A base count that is not a power of two is refused, naming the rule.
+    std::fs::write(&path, text.replace("count = 16", "count = 12")).unwrap();
+    let o = sweep(&path, &d.join("out2"), &[], None);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("count") && err.contains("power of two"),
+        "{err}"
+    );
+}
