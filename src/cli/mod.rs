@@ -149,6 +149,8 @@ pub enum Command {
     /// Throughput, candidates per second: GPU against the CPU reference; `--backend cpu`: the
     /// vector CPU backend (f64 and f32 lanes) against the scalar reference on one thread, and
     /// on all threads; `--backend cpu-reference`: the reference on one thread against all.
+    /// With a --scenario that lists [[events]]: the designs x events pairs on the chosen
+    /// backend as one batch, against one batch per event and the first event alone.
     Bench {
         #[arg(long, default_value_t = 1024)]
         n: usize,
