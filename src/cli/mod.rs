@@ -4,6 +4,7 @@
 
 mod bench;
 mod evaluate;
+mod explore;
 mod kc;
 mod modes;
 mod optimize;
@@ -209,13 +210,20 @@ pub enum Command {
         #[arg(long)]
         resume: bool,
     },
-    /// The summary and figures of a results directory (every shard's parts).
+    /// The summary, figures and explorer page of a results directory (every shard's parts).
     Summarize {
         /// The results directory of a sweep.
         dir: PathBuf,
         /// Also write every row as DIR/_results.csv.
         #[arg(long)]
         csv: bool,
+    },
+    /// An explorer page of a results directory (a sweep's or an optimize run's):
+    /// DIR/_explore/index.html, parallel coordinates with brushing, a scatter, the brushed
+    /// rows as a table and CSV; opens from the file system, offline.
+    Explore {
+        /// The results directory of a sweep or of an optimize run.
+        dir: PathBuf,
     },
 }
 
@@ -354,6 +362,14 @@ fn run(cli: &Cli) -> Result<(), CliError> {
             });
         }
         Command::Summarize { dir, csv } => return sweep::summarize(dir, *csv, cli.json),
+        Command::Explore { dir } => {
+            if cli.scenario.is_some() {
+                return Err(CliError::Input(
+                    "--scenario: explore reads its results directory alone (a sweep's names its file)".into(),
+                ));
+            }
+            return explore::run(dir, cli.json);
+        }
         Command::Optimize {
             file,
             method,
@@ -405,7 +421,10 @@ fn run(cli: &Cli) -> Result<(), CliError> {
             backend,
             rounds,
         } => bench::run(&inputs, *n, *seed, (*backend).into(), *rounds),
-        Command::Sweep { .. } | Command::Summarize { .. } | Command::Optimize { .. } => {
+        Command::Sweep { .. }
+        | Command::Summarize { .. }
+        | Command::Explore { .. }
+        | Command::Optimize { .. } => {
             unreachable!("handled above")
         }
     }

@@ -1,7 +1,8 @@
 //! `silentblock optimize [FILE]`: the paper's problem (or a file's) solved by CMA-ES-IPOP,
 //! NSGA-II or the paper's gradient-based goal attainment; C1 and its criteria relative to C0
 //! (the paper's Figs. 7 and 8), the figures, and with several methods a comparison; over a
-//! study's `[[events]]` (MODEL.md 5.2) also C1's criteria on each event.
+//! study's `[[events]]` (MODEL.md 5.2) also C1's criteria on each event; the explorer page of
+//! its rows (`_explore/`).
 
 use std::path::{Path, PathBuf};
 
@@ -119,6 +120,7 @@ pub(super) fn run(a: &OptimizeArgs) -> Result<(), CliError> {
         if let Some(p) = &per_event {
             event_figures(&out, &file, &problem, &result, p)?;
         }
+        super::explore::optimize_dir(&out)?;
         results.push((out, result, report, per_event));
     }
     if compare {
@@ -240,9 +242,16 @@ fn report(problem: &Problem, r: &RunResult, per_event: Option<&[Criteria]>) -> V
 
 /// The report's fields of every run.
 fn report_of_one(problem: &Problem, r: &RunResult) -> Value {
+    let objectives: Vec<&str> = problem
+        .objectives
+        .criteria
+        .iter()
+        .map(|c| c.name())
+        .collect();
     match &r.archive.best {
         None => json!({
             "method": r.method.name(),
+            "objectives": objectives,
             "evaluations": r.evaluations,
             "gamma": null,
             "c1_kN_per_mm": null,
@@ -251,6 +260,7 @@ fn report_of_one(problem: &Problem, r: &RunResult) -> Value {
         }),
         Some(b) => json!({
             "method": r.method.name(),
+            "objectives": objectives,
             "evaluations": r.evaluations,
             "gamma": b.gamma,
             "c1_kN_per_mm": b.k_kn_per_mm,

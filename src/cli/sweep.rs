@@ -1,5 +1,5 @@
 //! `silentblock sweep FILE` and `silentblock summarize DIR`: a sampled design space evaluated
-//! into a Parquet dataset, then its summary and figures.
+//! into a Parquet dataset, then its summary, figures and explorer page.
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -131,30 +131,33 @@ pub(super) fn summarize(dir: &Path, csv: bool, json: bool) -> Result<(), CliErro
     Ok(())
 }
 
-/// Reads every part in `dir`, writes `summary.json`, the figures and (with `csv`)
-/// `results.csv` next to them, and returns the summary and the files written. `models` are
-/// the sweep's (one per event); None: those of the sweep file the manifest names, where it is
-/// found unchanged, else the criteria that need them are left out, with a note.
-fn summarize_dir(
-    dir: &Path,
-    csv: bool,
-    models: Option<&[Model]>,
-) -> Result<(Summary, Vec<PathBuf>), CliError> {
+/// A sweep's directory read and summarized.
+struct Summarized {
+    manifest: Manifest,
+    table: crate::run::store::Table,
+    /// The sweep's models (one per event) where known.
+    models: Option<Vec<Model>>,
+    summary: Summary,
+    designs: Vec<summary::DesignSummary>,
+    flags: Vec<bool>,
+}
+
+/// Reads every part in `dir` and summarizes them. `models` are the sweep's (one per event);
+/// None: those of the sweep file the manifest names, where it is found unchanged, else the
+/// criteria that need them are left out, with a note.
+fn summarized(dir: &Path, models: Option<&[Model]>) -> Result<Summarized, CliError> {
     let (manifest, present) = sweep::verified(dir).map_err(sweep_error)?;
     let layout = sweep::layout();
     let table = layout
         .read_dir(dir)
         .map_err(|e| CliError::Failed(e.to_string()))?;
-    let found;
     let models = match models {
-        Some(m) => Some(m),
-        None => {
-            found = manifest.models();
-            found.as_deref()
-        }
+        Some(m) => Some(m.to_vec()),
+        None => manifest.models(),
     };
-    let (summary, designs, flags) = summary::summarize(&manifest, &table, present.len(), models)
-        .map_err(|e| CliError::Failed(format!("{}: {e}", dir.display())))?;
+    let (summary, designs, flags) =
+        summary::summarize(&manifest, &table, present.len(), models.as_deref())
+            .map_err(|e| CliError::Failed(format!("{}: {e}", dir.display())))?;
     let left_out: Vec<&str> = CriterionId::ALL
         .into_iter()
         .filter(|c| c.needs_model() && !summary.criteria.contains(c))
@@ -169,6 +172,25 @@ fn summarize_dir(
             manifest.sweep_file
         );
     }
+    Ok(Summarized {
+        manifest,
+        table,
+        models,
+        summary,
+        designs,
+        flags,
+    })
+}
+
+/// Reads every part in `dir`, writes `_summary.json`, the figures, the explorer
+/// (`_explore/`) and (with `csv`) `_results.csv` next to them, and returns the summary and
+/// the files written. `models` as for [`summarized`].
+fn summarize_dir(
+    dir: &Path,
+    csv: bool,
+    models: Option<&[Model]>,
+) -> Result<(Summary, Vec<PathBuf>), CliError> {
+    let s = summarized(dir, models)?;
     let mut files = Vec::new();
     let write = |path: PathBuf, bytes: &[u8], files: &mut Vec<PathBuf>| {
         atomic_write(&path, bytes)
@@ -176,17 +198,31 @@ fn summarize_dir(
         files.push(path);
         Ok::<(), CliError>(())
     };
-    let text = serde_json::to_string_pretty(&summary).expect("a summary serializes");
+    let text = serde_json::to_string_pretty(&s.summary).expect("a summary serializes");
     write(dir.join("_summary.json"), text.as_bytes(), &mut files)?;
     if csv {
         write(
             dir.join("_results.csv"),
-            table.to_csv().as_bytes(),
+            s.table.to_csv().as_bytes(),
             &mut files,
         )?;
     }
-    files.extend(figures(dir, &manifest, &summary, &designs, &flags)?);
-    Ok((summary, files))
+    files.extend(figures(dir, &s.manifest, &s.summary, &s.designs, &s.flags)?);
+    files.extend(super::explore::write_sweep(
+        dir,
+        &s.manifest,
+        &s.table,
+        &s.summary,
+        s.models.as_deref(),
+    )?);
+    Ok((s.summary, files))
+}
+
+/// The explorer of the sweep in `dir` alone (`silentblock explore`): the files written, the
+/// page first.
+pub(super) fn explore_dir(dir: &Path) -> Result<Vec<PathBuf>, CliError> {
+    let s = summarized(dir, None)?;
+    super::explore::write_sweep(dir, &s.manifest, &s.table, &s.summary, s.models.as_deref())
 }
 
 /// The sweep's figures, in `dir/_plots`.

@@ -1,4 +1,5 @@
-//! Reports: K&C tables, event traces (CSV) and plots (PNG/SVG).
+//! Reports: K&C tables, event traces (CSV), plots (PNG/SVG) and the explorer page (HTML).
 
+pub mod explore;
 pub mod plot;
 pub mod trace;

@@ -5,6 +5,7 @@ mod cli;
 mod common;
 mod deflection;
 mod evaluate;
+mod explore;
 mod fuzz;
 mod gpu;
 mod kernel;
