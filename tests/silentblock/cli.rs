@@ -459,7 +459,12 @@ fn optimize_over_a_list_of_events_writes_per_event_results() {
         );
         assert!((r1 - a1).abs() < 1e-9 * a1, "{r1} vs {a1}");
     }
-    assert!(v["rows"].as_str().unwrap().contains("a row per design and event"));
+    assert!(
+        v["rows"]
+            .as_str()
+            .unwrap()
+            .contains("a row per design and event")
+    );
     // The parts: every design on each of the three events, and the figures by event.
     let t = silentblock::run::optimize::layout().read_dir(&out).unwrap();
     assert_eq!(t.rows(), 3 * v["evaluations"].as_u64().unwrap() as usize);
