@@ -109,13 +109,6 @@ impl Backend for CpuBackend {
             Precision::F64 => simulate_events::<f64>(models, designs, progress),
             Precision::F32 => simulate_events::<f32>(models, designs, progress),
         };
-        models
-            .iter()
-            .zip(dynamic)
-            .map(|(model, dynamic)| {
-                let kc = super::kc_batch_in(model, designs, self.precision)?;
-                Ok(Evaluation::zip(designs, kc, dynamic))
-            })
-            .collect()
+        super::with_kc(models, designs, dynamic, self.precision)
     }
 }

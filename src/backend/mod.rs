@@ -176,6 +176,24 @@ pub fn select(choice: BackendChoice) -> Result<Box<dyn Backend>, GpuError> {
     }
 }
 
+/// The evaluations `[e][d]` of `designs` on every event of `models` from their events'
+/// outcomes `dynamic` (`[e][d]`), each joined with its K&C results in `precision`.
+fn with_kc(
+    models: &[&Model],
+    designs: &[Design],
+    dynamic: Vec<Vec<Outcome>>,
+    precision: Precision,
+) -> Result<Vec<Vec<Evaluation>>, BackendError> {
+    models
+        .iter()
+        .zip(dynamic)
+        .map(|(model, dynamic)| {
+            let kc = kc_batch_in(model, designs, precision)?;
+            Ok(Evaluation::zip(designs, kc, dynamic))
+        })
+        .collect()
+}
+
 /// K&C criteria of a batch on the CPU in f64 (rayon); cheap next to the bump event.
 pub fn kc_batch(model: &Model, designs: &[Design]) -> Vec<KcResult> {
     use rayon::prelude::*;

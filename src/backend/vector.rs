@@ -271,13 +271,6 @@ impl Backend for VectorBackend {
         progress: &dyn Progress,
     ) -> Result<Vec<Vec<Evaluation>>, BackendError> {
         let dynamic = self.simulate_events(models, designs, progress);
-        models
-            .iter()
-            .zip(dynamic)
-            .map(|(model, dynamic)| {
-                let kc = super::kc_batch_in(model, designs, self.precision)?;
-                Ok(Evaluation::zip(designs, kc, dynamic))
-            })
-            .collect()
+        super::with_kc(models, designs, dynamic, self.precision)
     }
 }
