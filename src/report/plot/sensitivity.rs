@@ -4,16 +4,13 @@
 
 use std::fs;
 use std::iter::once;
-use std::ops::Range;
 use std::path::{Path, PathBuf};
 
 use plotters::coord::Shift;
-use plotters::coord::ranged1d::{DefaultFormatting, KeyPointHint};
-use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use super::axis::{Scale, Ticked};
+use super::axis::{Categories, Scale, Ticked};
 use super::frame::{
     Axes, LegendItem, LegendLayout, LegendMark, LegendRows, NOTE_COLOR, TICK_FONT, frame,
     mesh_chart,
@@ -140,45 +137,7 @@ impl Figure for Plot<'_> {
     }
 }
 
-/// A rod axis: slot `i` of `n` centred at `i` (the range is -0.5..n-0.5), labelled at the
-/// centres.
-struct Rods {
-    linear: RangedCoordf64,
-    n: usize,
-}
-
-impl Rods {
-    fn new(n: usize) -> Self {
-        Rods {
-            linear: (-0.5..n as f64 - 0.5).into(),
-            n,
-        }
-    }
-}
-
-impl Ranged for Rods {
-    // The rods' names come through the mesh's formatter.
-    type FormatOption = DefaultFormatting;
-    type ValueType = f64;
-
-    fn map(&self, value: &f64, limit: (i32, i32)) -> i32 {
-        self.linear.map(value, limit)
-    }
-
-    fn key_points<Hint: KeyPointHint>(&self, hint: Hint) -> Vec<f64> {
-        if hint.weight().allow_light_points() {
-            Vec::new()
-        } else {
-            (0..self.n).map(|i| i as f64).collect()
-        }
-    }
-
-    fn range(&self) -> Range<f64> {
-        self.linear.range()
-    }
-}
-
-type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<Rods, Ticked>>;
+type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<Categories, Ticked>>;
 
 /// How the legend marks an item.
 #[derive(Clone, Copy)]
@@ -456,7 +415,7 @@ impl Panel {
         };
         let mut chart = mesh_chart(
             cell,
-            Rods::new(n),
+            Categories::new(n),
             &x_label,
             &y,
             &Axes {
