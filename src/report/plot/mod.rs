@@ -91,6 +91,27 @@ trait Figure {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawErr>;
 }
 
+/// Writes each figure `(name, figure)` of `figures` into `dir` (created if missing) as
+/// `NAME.png` and `NAME.svg`, and returns the paths written, in order.
+fn write_figures<F: Figure>(
+    dir: &Path,
+    figures: impl IntoIterator<Item = (&'static str, F)>,
+) -> Result<Vec<PathBuf>, PlotError> {
+    std::fs::create_dir_all(dir).map_err(|source| PlotError::Io {
+        path: dir.to_path_buf(),
+        source,
+    })?;
+    let mut written = Vec::new();
+    for (name, figure) in figures {
+        for ext in ["png", "svg"] {
+            let path = dir.join(format!("{name}.{ext}"));
+            render(&path, &figure)?;
+            written.push(path);
+        }
+    }
+    Ok(written)
+}
+
 /// The one place that picks the backend: checks the extension before drawing anything, then
 /// renders `figure` and puts the file in place atomically.
 fn render(path: &Path, figure: &impl Figure) -> Result<(), PlotError> {

@@ -2,7 +2,6 @@
 //! each criterion to the varied rods, one panel a criterion, the first-order and the total
 //! index of each rod as bars side by side with their bootstrap intervals.
 
-use std::fs;
 use std::iter::once;
 use std::path::{Path, PathBuf};
 
@@ -15,7 +14,7 @@ use super::frame::{
     Axes, LegendItem, LegendLayout, LegendMark, LegendRows, NOTE_COLOR, TICK_FONT, frame,
     mesh_chart,
 };
-use super::{BLUE, DrawErr, FONT, Figure, PlotError, RED, render};
+use super::{BLUE, DrawErr, FONT, Figure, PlotError, RED, write_figures};
 
 /// One criterion's indices over the varied rods.
 #[derive(Clone, Debug, PartialEq)]
@@ -84,17 +83,7 @@ pub fn write_sensitivity_figure(
         path: dir.to_path_buf(),
         message,
     })?;
-    fs::create_dir_all(dir).map_err(|source| PlotError::Io {
-        path: dir.to_path_buf(),
-        source,
-    })?;
-    let mut written = Vec::new();
-    for ext in ["png", "svg"] {
-        let path = dir.join(format!("{FIGURE_NAME}.{ext}"));
-        render(&path, &Plot(fig))?;
-        written.push(path);
-    }
-    Ok(written)
+    write_figures(dir, [(FIGURE_NAME, Plot(fig))])
 }
 
 /// Why `fig` cannot be drawn, if it cannot.

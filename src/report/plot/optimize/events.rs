@@ -3,7 +3,6 @@
 //! over the events as a line across them; and C1's r4 relative to C0 against speed for the
 //! events that differ in speed only.
 
-use std::fs;
 use std::iter::once;
 use std::path::{Path, PathBuf};
 
@@ -13,7 +12,7 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::super::axis::{Scale, Ticked, fmt_value, range};
 use super::super::frame::{Axes, LegendItem, frame, mesh_chart};
-use super::super::{DrawErr, FONT, Figure, PlotError, render};
+use super::super::{DrawErr, FONT, Figure, PlotError, write_figures};
 use super::bars::{Categories, guide};
 use super::criteria::change_label;
 use super::{C1_COLOR, MARGIN, Mark, PAD, REFERENCE_COLOR, method_color, spans_decades};
@@ -65,24 +64,16 @@ pub fn write_event_figures(dir: &Path, fig: &EventFigures) -> Result<Vec<PathBuf
         path: dir.to_path_buf(),
         message,
     })?;
-    fs::create_dir_all(dir).map_err(|source| PlotError::Io {
-        path: dir.to_path_buf(),
-        source,
-    })?;
     let mut kinds = vec![Kind::Events];
     if fig.speed.iter().any(|s| speeds(s) >= 2) {
         kinds.push(Kind::Speed);
     }
-    let mut written = Vec::new();
-    for kind in kinds {
-        let plot = Plot { fig, kind };
-        for ext in ["png", "svg"] {
-            let path = dir.join(format!("{}.{ext}", kind.name()));
-            render(&path, &plot)?;
-            written.push(path);
-        }
-    }
-    Ok(written)
+    write_figures(
+        dir,
+        kinds
+            .into_iter()
+            .map(|kind| (kind.name(), Plot { fig, kind })),
+    )
 }
 
 /// Why `fig` cannot be drawn, if it cannot.

@@ -9,7 +9,6 @@ mod events;
 mod front;
 mod stiffness;
 
-use std::fs;
 use std::path::{Path, PathBuf};
 
 use plotters::coord::Shift;
@@ -19,7 +18,7 @@ use plotters::prelude::*;
 pub use events::{EventBars, EventFigures, SpeedSeries, write_event_figures};
 
 use super::frame::{LegendLayout, LegendMark, LegendRows, message};
-use super::{BLUE, DrawErr, Figure, PlotError, RED, render};
+use super::{BLUE, DrawErr, Figure, PlotError, RED, write_figures};
 
 /// One method's progress, one entry per generation (batch of evaluations), in order; the four
 /// series have the same length.
@@ -96,20 +95,7 @@ pub fn write_optimize_figures(
         path: dir.to_path_buf(),
         message,
     })?;
-    fs::create_dir_all(dir).map_err(|source| PlotError::Io {
-        path: dir.to_path_buf(),
-        source,
-    })?;
-    let mut written = Vec::new();
-    for kind in Kind::ALL {
-        let plot = Plot { fig, kind };
-        for ext in ["png", "svg"] {
-            let path = dir.join(format!("{}.{ext}", kind.name()));
-            render(&path, &plot)?;
-            written.push(path);
-        }
-    }
-    Ok(written)
+    write_figures(dir, Kind::ALL.map(|kind| (kind.name(), Plot { fig, kind })))
 }
 
 /// Why `fig` cannot be drawn, if it cannot.
@@ -339,6 +325,8 @@ fn spans_decades(values: impl Iterator<Item = f64>) -> bool {
 
 #[cfg(test)]
 mod tests {
+    use std::fs;
+
     use super::super::frame::{LegendItem, legend_rows};
     use super::super::testing::{PNG_SIGNATURE, Rng, TempDir, file_names};
     use super::front::strided;

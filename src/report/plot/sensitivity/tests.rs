@@ -3,6 +3,7 @@
 use super::super::FIGURE_SIZE;
 use super::super::testing::{PNG_SIGNATURE, Rng, TempDir, file_names};
 use super::*;
+use std::fs;
 
 const RODS: [&str; 5] = ["k1", "k2", "k3", "k4", "k5"];
 

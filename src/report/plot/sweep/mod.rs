@@ -8,7 +8,6 @@ mod histograms;
 mod r4_vs_compliance;
 mod scatter_matrix;
 
-use std::fs;
 use std::path::{Path, PathBuf};
 
 use plotters::coord::Shift;
@@ -16,7 +15,7 @@ use plotters::prelude::*;
 
 use super::axis::{Scale, Ticked, thousands, unit};
 use super::frame::{Axes, LegendItem, LegendLayout, LegendMark, LegendRows, mesh_chart, message};
-use super::{BLUE, DrawErr, Figure, PlotError, RED, render};
+use super::{BLUE, DrawErr, Figure, PlotError, RED, write_figures};
 use crate::model::criteria::{COUNT, Criteria, CriterionId};
 use heatmap::{Grid, ring};
 
@@ -113,27 +112,18 @@ pub fn write_sweep_figures(dir: &Path, fig: &SweepFigures) -> Result<Vec<PathBuf
             Some(Grid::build(fig.points, [a, b], size).map_err(refuse)?)
         }
     };
-    fs::create_dir_all(dir).map_err(|source| PlotError::Io {
-        path: dir.to_path_buf(),
-        source,
-    })?;
     let sweep = Sweep::new(fig, grid);
-    let mut written = Vec::new();
-    for kind in Kind::ALL {
-        if kind == Kind::Heatmap && fig.grid.is_none() {
-            continue;
-        }
-        let plot = Plot {
-            sweep: &sweep,
-            kind,
-        };
-        for ext in ["png", "svg"] {
-            let path = dir.join(format!("{}.{ext}", kind.name()));
-            render(&path, &plot)?;
-            written.push(path);
-        }
-    }
-    Ok(written)
+    let plots = Kind::ALL
+        .into_iter()
+        .filter(|&kind| kind != Kind::Heatmap || fig.grid.is_some())
+        .map(|kind| {
+            let plot = Plot {
+                sweep: &sweep,
+                kind,
+            };
+            (kind.name(), plot)
+        });
+    write_figures(dir, plots)
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

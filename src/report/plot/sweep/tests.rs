@@ -2,6 +2,7 @@
 
 use super::super::testing::{PNG_SIGNATURE, Rng, TempDir, file_names};
 use super::*;
+use std::fs;
 
 /// The default criteria r1..r5 drawn by a sweep.
 fn defaults() -> Vec<CriterionId> {

@@ -3,6 +3,7 @@
 use super::super::super::FIGURE_SIZE;
 use super::super::super::testing::{PNG_SIGNATURE, TempDir, file_names};
 use super::*;
+use std::fs;
 
 /// The events of sweeps/roads.toml.
 const ROADS: [&str; 13] = [
