@@ -70,3 +70,25 @@ impl Rng {
         (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
     }
 }
+
+/// Every file of `paths` is a PNG of `size` (width, height) pixels or a complete SVG.
+pub(super) fn check_figure_files(paths: &[PathBuf], size: (u32, u32)) {
+    for path in paths {
+        let bytes = fs::read(path).unwrap();
+        match path.extension().unwrap().to_str().unwrap() {
+            "png" => {
+                assert!(bytes.len() > 1000, "{}", path.display());
+                assert_eq!(bytes[..8], PNG_SIGNATURE, "{}", path.display());
+                // The header chunk: its width and height, big-endian.
+                assert_eq!(&bytes[12..16], b"IHDR", "{}", path.display());
+                let at = |i: usize| u32::from_be_bytes(bytes[i..i + 4].try_into().unwrap());
+                assert_eq!((at(16), at(20)), size, "{}", path.display());
+            }
+            _ => {
+                let text = String::from_utf8(bytes).unwrap();
+                assert!(text.contains("<svg"), "{}", path.display());
+                assert!(text.trim_end().ends_with("</svg>"), "{}", path.display());
+            }
+        }
+    }
+}

@@ -1,7 +1,7 @@
 //! The tests of the sensitivity figure: the files written, what they say, what is refused.
 
 use super::super::FIGURE_SIZE;
-use super::super::testing::{PNG_SIGNATURE, Rng, TempDir, file_names};
+use super::super::testing::{Rng, TempDir, check_figure_files, file_names};
 use super::*;
 use std::fs;
 
@@ -65,24 +65,7 @@ fn synthetic(rng: &mut Rng, rods: usize) -> Owned {
 /// Every file is a PNG of [`FIGURE_SIZE`] or a complete SVG.
 fn check_files(paths: &[PathBuf]) {
     assert_eq!(file_names(paths), ["sensitivity.png", "sensitivity.svg"]);
-    for path in paths {
-        let bytes = fs::read(path).unwrap();
-        match path.extension().unwrap().to_str().unwrap() {
-            "png" => {
-                assert!(bytes.len() > 1000, "{}", path.display());
-                assert_eq!(bytes[..8], PNG_SIGNATURE, "{}", path.display());
-                // The header chunk: its width and height, big-endian.
-                assert_eq!(&bytes[12..16], b"IHDR", "{}", path.display());
-                let size = |at: usize| u32::from_be_bytes(bytes[at..at + 4].try_into().unwrap());
-                assert_eq!((size(16), size(20)), FIGURE_SIZE, "{}", path.display());
-            }
-            _ => {
-                let text = String::from_utf8(bytes).unwrap();
-                assert!(text.contains("<svg"), "{}", path.display());
-                assert!(text.trim_end().ends_with("</svg>"), "{}", path.display());
-            }
-        }
-    }
+    check_figure_files(paths, FIGURE_SIZE);
 }
 
 /// The SVG's text elements' contents.
