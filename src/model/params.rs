@@ -15,6 +15,10 @@ pub const MODULE: usize = 5;
 /// Number of rods, and of design variables.
 pub const RODS: usize = 5;
 
+/// Progression delta_p of the bushings where a study asks for progressive bushings without a
+/// value, m (MODEL.md 4.2, 1.3: **assumed**).
+pub const DEFAULT_PROGRESSION: f64 = 2.0 * MM;
+
 /// Most tire rays a scenario may have: the GPU kernel's uniform holds this many (one
 /// definition for the scenario's rule and the kernel's buffer).
 pub const MAX_RAYS: usize = 255;
@@ -146,11 +150,15 @@ pub struct Tire {
     pub contact_ramp: f64,
 }
 
-/// Rod bushing damping (MODEL.md section 2).
+/// Rod bushings: damping (MODEL.md section 2) and the optional progressive characteristic
+/// (MODEL.md 4.2, 1.3).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Bushings {
     /// c_i = beta_b k_i, s. Default 5e-4 (assumed).
     pub loss_factor: f64,
+    /// Progression delta_p of each rod's bushings, m: F(delta) = k (delta + delta^3 /
+    /// (3 delta_p^2)), the tangent doubling at delta_p. None (the default): linear.
+    pub progression: Option<[f64; RODS]>,
 }
 
 /// The kinds of road of MODEL.md 4.7, lengths in m. The triangle's height and base are the
@@ -359,7 +367,10 @@ impl Default for Tire {
 
 impl Default for Bushings {
     fn default() -> Self {
-        Self { loss_factor: 5e-4 }
+        Self {
+            loss_factor: 5e-4,
+            progression: None,
+        }
     }
 }
 
