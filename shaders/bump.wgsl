@@ -66,6 +66,8 @@ struct Params {
     inertia_b0: array<vec4<f32>, 3>,
     inertia_cm_inv: array<vec4<f32>, 3>,
     centre: vec4<f32>,
+    // 1 / delta_p^2 of rods 1..4, rod 5 in [1].x (zeros when the bushings are linear).
+    inv_progression2: array<vec4<f32>, 2>,
     kc_loads: array<vec4<f32>, 6>,
     kc_support: array<vec4<f32>, 2>,
     kc_rows: array<vec4<f32>, 6>,
@@ -98,7 +100,8 @@ struct Params {
     limit_vertical: f32,
     vertical_rate: f32,
     ray_count: u32,
-    _pad0: u32,
+    // 1: the rods' bushings are progressive (MODEL.md 1.3); 0: the linear model's forces.
+    progressive: u32,
     _pad1: u32,
     _pad2: u32,
     rays: array<vec4<f32>, 256>,
@@ -131,10 +134,12 @@ struct Step {
     _pad: f32,
 }
 
-// One (design, event) pair: the design's rods and the index of its event in `events`.
+// One (design, event) pair: the design's rods, its bushings' static deflections (read by a
+// progressive model only) and the index of its event in `events`.
 struct Design {
     k: array<f32, 5>,
     c: array<f32, 5>,
+    delta0: array<f32, 5>,
     event: u32,
 }
 
@@ -634,6 +639,13 @@ struct ElementForce {
     s_d_rate: f32,
 }
 
+// A progressive rod's force beyond its preload for an extension e past rest (dynamics.rs
+// rod_increment): k e (1 + (delta0^2 + delta0 e + e^2/3) / delta_p^2).
+fn rod_increment(k: f32, delta0: f32, inv_progression2: f32, e: f32) -> f32 {
+    let grow = (delta0 * delta0 + delta0 * e + e * e / 3.0) * inv_progression2;
+    return k * e * (1.0 + grow);
+}
+
 fn element(
     j: u32,
     cand: ptr<function, Design>,
@@ -658,7 +670,14 @@ fn element(
     var tension: f32;
     var s_d_rate = 0.0;
     if (j < RODS) {
-        tension = el.d0.w + (*cand).k[j] * e + (*cand).c[j] * e_rate;
+        var spring: f32;
+        if (P.progressive != 0u) {
+            let ip2 = P.inv_progression2[j / 4u][j % 4u];
+            spring = rod_increment((*cand).k[j], (*cand).delta0[j], ip2, e);
+        } else {
+            spring = (*cand).k[j] * e;
+        }
+        tension = el.d0.w + spring + (*cand).c[j] * e_rate;
     } else {
         let top_mount = P.top_mount_rate * (e - s_d);
         tension = top_mount - spring_force(-e);

@@ -201,12 +201,17 @@ pub fn kc_batch(model: &Model, designs: &[Design]) -> Vec<KcResult> {
 }
 
 /// K&C criteria of a batch on the CPU in `precision`: f64 as [`kc_batch`], f32 by the
-/// kernel's dual basis in f32 (the CPU backends' mirror of the kernel).
+/// kernel's dual basis in f32 (the CPU backends' mirror of the kernel). With progressive
+/// bushings every precision takes the f64 Newton at the load, as the GPU backend does on the
+/// host: f32 cannot reach its residual bound of 1e-10 |w|.
 pub fn kc_batch_in(
     model: &Model,
     designs: &[Design],
     precision: Precision,
 ) -> Result<Vec<KcResult>, BackendError> {
+    if model.progressive() {
+        return Ok(kc_batch(model, designs));
+    }
     match precision {
         Precision::F64 => Ok(kc_batch(model, designs)),
         Precision::F32 => {

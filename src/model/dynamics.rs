@@ -46,6 +46,11 @@ pub struct ModelT<T> {
     pub l0: [T; 6],
     /// Rod preloads T_i0, N (the module's lives in `spring_preload`).
     pub preload: [T; RODS],
+    /// Whether the rods' bushings are progressive (MODEL.md 4.2, 1.3); when not, the rods'
+    /// forces are computed exactly as by the linear model.
+    pub progressive: bool,
+    /// 1 / delta_p^2 of each rod, 1/m^2 (zeros when linear).
+    pub inv_progression2: [T; RODS],
     pub beta_b: T,
     pub coil_rate: T,
     pub spring_preload: T,
@@ -101,6 +106,8 @@ impl<T: Real> ModelT<T> {
             }),
             l0: el.map(|e| T::c(e.length)),
             preload: [0, 1, 2, 3, 4].map(|i| T::c(m.preload[i])),
+            progressive: m.progressive(),
+            inv_progression2: m.inv_progression2().map(T::c),
             beta_b: T::c(p.bushings.loss_factor),
             coil_rate: T::c(md.coil_rate),
             spring_preload: T::c(m.spring_preload()),
@@ -179,7 +186,15 @@ pub fn energy<T: Real>(m: &ModelT<T>, cand: &Candidate<T>, y: &State<T>) -> T {
         + half * omega.dot(i_omega);
     let mut elastic = T::zero();
     for i in 0..RODS {
-        elastic += half * cand.k[i] * aux.ext[i] * aux.ext[i];
+        let e = aux.ext[i];
+        elastic += half * cand.k[i] * e * e;
+        if m.progressive {
+            // The integral of G over 0..e beyond the linear part.
+            let d0 = cand.delta0[i];
+            let quartic = half * d0 * d0 * e * e + d0 * e * e * e / T::c(3.0)
+                + e * e * e * e / T::c(12.0);
+            elastic += cand.k[i] * quartic * m.inv_progression2[i];
+        }
     }
     let x = -aux.ext[MODULE];
     elastic += half * m.coil_rate * x * x;
@@ -194,11 +209,14 @@ pub fn energy<T: Real>(m: &ModelT<T>, cand: &Candidate<T>, y: &State<T>) -> T {
     kinetic + elastic
 }
 
-/// Per-candidate constants: rod stiffnesses and damping.
+/// Per-candidate constants: rod stiffnesses and damping, and the bushings' static
+/// deflections (read only by a progressive model).
 #[derive(Clone, Copy, Debug)]
 pub struct Candidate<T> {
     pub k: [T; RODS],
     pub c: [T; RODS],
+    /// Static deflection delta_i0 of each rod's bushings, m (`Model::statics`).
+    pub delta0: [T; RODS],
 }
 
 impl<T: Real> Candidate<T> {
@@ -207,6 +225,7 @@ impl<T: Real> Candidate<T> {
         Self {
             k: d.k().map(T::c),
             c: c.map(T::c),
+            delta0: model.statics(d).deflection.map(T::c),
         }
     }
 }
@@ -217,6 +236,7 @@ impl<V: Simd> Candidate<V> {
         Self {
             k: c.k.map(V::splat),
             c: c.c.map(V::splat),
+            delta0: c.delta0.map(V::splat),
         }
     }
 
@@ -225,6 +245,7 @@ impl<V: Simd> Candidate<V> {
         for r in 0..RODS {
             self.k[r].set_lane(i, c.k[r]);
             self.c[r].set_lane(i, c.c[r]);
+            self.delta0[r].set_lane(i, c.delta0[r]);
         }
     }
 }
@@ -419,6 +440,15 @@ pub struct ElementForce<T> {
     pub s_d_rate: T,
 }
 
+/// A progressive rod's force beyond its preload for an extension e past rest (MODEL.md 4.2,
+/// 1.3), without cancellation: G(e) = k e (1 + (delta0^2 + delta0 e + e^2/3) / delta_p^2)
+/// (`bushing::Bushing::increment`; the kernel's `rod_increment`).
+#[inline(always)]
+pub fn rod_increment<V: Simd>(k: V, delta0: V, inv_progression2: V, e: V) -> V {
+    let grow = (delta0 * delta0 + delta0 * e + e * e / V::lit(3.0)) * inv_progression2;
+    k * e * (V::lit(1.0) + grow)
+}
+
 /// Line element j (rods 0..5, the module 5) at the current state. The kernel calls its
 /// `element` with constant j, so after inlining nothing is indexed dynamically.
 #[inline(always)]
@@ -446,8 +476,13 @@ pub fn element<V: Simd>(
     let n = d / l;
     let e_rate = n.dot(v_body - v_b - omega.cross(arm));
     let (tension, s_d_rate) = if j < RODS {
+        let spring = if m.progressive {
+            rod_increment(cand.k[j], cand.delta0[j], V::splat(m.inv_progression2[j]), e)
+        } else {
+            cand.k[j] * e
+        };
         (
-            V::splat(m.preload[j]) + cand.k[j] * e + cand.c[j] * e_rate,
+            V::splat(m.preload[j]) + spring + cand.c[j] * e_rate,
             V::lit(0.0),
         )
     } else {

@@ -82,13 +82,83 @@ pub fn stiffness(model: &Model, design: &Design) -> Matrix6<f64> {
     k
 }
 
-/// Displacement twists d = K^-1 w of the three load cases, or None where K is singular.
+/// Displacement twists of the three load cases, or None where K is singular (or, with
+/// progressive bushings, where Newton does not converge): d = K^-1 w for linear bushings,
+/// the twist at the load ([`solve_at_load`]) for progressive ones.
 pub fn displacements(model: &Model, design: &Design) -> Option<[[f64; 6]; 3]> {
+    if model.progressive() {
+        return solve_at_load(model, design).map(|s| s.displacements);
+    }
     let chol = stiffness(model, design).cholesky()?;
     Some(load_cases(model).map(|w| {
         let d = chol.solve(&Vector6::from(w));
         [d[0], d[1], d[2], d[3], d[4], d[5]]
     }))
+}
+
+/// Newton's residual bound on the K&C rig at the load, relative to |w| (MODEL.md 3, 1.3).
+pub const NEWTON_TOLERANCE: f64 = 1e-10;
+/// Most Newton steps per load case; the potential is strictly convex, so a handful do.
+pub const NEWTON_MAX_STEPS: u32 = 50;
+
+/// The K&C rig solved at the load with progressive bushings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AtLoad {
+    /// Displacement twists [q; eps] of the three load cases.
+    pub displacements: [[f64; 6]; 3],
+    /// Newton steps each case took.
+    pub steps: [u32; 3],
+    /// Each case's final residual |r| / |w|.
+    pub residual: [f64; 3],
+}
+
+/// The twist d of each load case that balances w + sum_i G_i(-s_i.d) s_i - (k_c s_6 s_6^T +
+/// k_tz s_c s_c^T) d = 0 (MODEL.md 3, 1.3), by Newton from d = 0 with the tangent stiffness,
+/// to a residual below [`NEWTON_TOLERANCE`] |w|. None where a tangent is singular or Newton
+/// does not converge in [`NEWTON_MAX_STEPS`]. With linear bushings it is one step of
+/// [`stiffness`]'s solve.
+pub fn solve_at_load(model: &Model, design: &Design) -> Option<AtLoad> {
+    let bushings = model.bushings(design);
+    let delta0 = model.statics(design).deflection;
+    let s: [Vector6<f64>; 6] = model.elements.map(|e| Vector6::from(e.wrench));
+    let sc = Vector6::new(0.0, 0.0, 1.0, 0.0, 0.0, 0.0);
+    let fixed = s[MODULE] * s[MODULE].transpose() * model.params.module.coil_rate
+        + sc * sc.transpose() * model.tire.vertical_rate;
+    let mut out = AtLoad {
+        displacements: [[0.0; 6]; 3],
+        steps: [0; 3],
+        residual: [0.0; 3],
+    };
+    for (case, w) in load_cases(model).iter().enumerate() {
+        let w = Vector6::from(*w);
+        let bound = NEWTON_TOLERANCE * w.norm();
+        let mut d = Vector6::zeros();
+        let residual = |d: &Vector6<f64>| {
+            let mut r = w - fixed * d;
+            for i in 0..RODS {
+                r += s[i] * bushings[i].increment(delta0[i], -s[i].dot(d));
+            }
+            r
+        };
+        let mut r = residual(&d);
+        let mut steps = 0;
+        while r.norm() > bound {
+            if steps == NEWTON_MAX_STEPS {
+                return None;
+            }
+            let mut kt = fixed;
+            for i in 0..RODS {
+                kt += s[i] * s[i].transpose() * bushings[i].tangent(delta0[i] - s[i].dot(&d));
+            }
+            d += kt.cholesky()?.solve(&r);
+            r = residual(&d);
+            steps += 1;
+        }
+        out.displacements[case] = [d[0], d[1], d[2], d[3], d[4], d[5]];
+        out.steps[case] = steps;
+        out.residual[case] = r.norm() / w.norm();
+    }
+    Some(out)
 }
 
 /// The criteria of one design; NaN responses where its K is singular (never for a design in

@@ -4,6 +4,7 @@
 //! the calibrated tire, the static preloads), computed once per scenario. Candidates differ
 //! only by their [`Design`].
 
+pub mod bushing;
 pub mod criteria;
 pub mod design;
 pub mod dynamics;

@@ -40,6 +40,8 @@ pub struct GpuParams {
     pub inertia_cm_inv: [[f32; 4]; 3],
     /// xyz: carrier centre of mass c; w: 0.
     pub centre: [f32; 4],
+    /// 1 / delta_p^2 of rods 1..4, then rod 5 in the second's x, 1/m^2 (zeros when linear).
+    pub inv_progression2: [[f32; 4]; 2],
     /// K&C rig in the dual basis (`model::kc::DualBasis`), six numbers as two vec4 each:
     /// the three load cases, the tire support b, and the rows of T giving q_x, eps_x, eps_z.
     pub kc_loads: [[f32; 4]; 6],
@@ -75,7 +77,8 @@ pub struct GpuParams {
     /// Tangent vertical tire stiffness k_tz for the K&C rig, N/m.
     pub vertical_rate: f32,
     pub ray_count: u32,
-    pub _pad0: u32,
+    /// 1 where the rods' bushings are progressive (MODEL.md 1.3), 0 for the linear model.
+    pub progressive: u32,
     pub _pad1: u32,
     pub _pad2: u32,
     /// Per ray: sin, cos, R0 cos - h0, 1 / cos.
@@ -247,6 +250,8 @@ pub struct GpuDesign {
     pub k: [f32; RODS],
     /// Rod damping, N s/m.
     pub c: [f32; RODS],
+    /// Static deflection of each rod's bushings, m (read by a progressive model only).
+    pub delta0: [f32; RODS],
     /// The pair's event: its index in the batch's [`GpuEvent`] table.
     pub event: u32,
 }
@@ -313,7 +318,7 @@ const _: () = {
     assert!(std::mem::size_of::<GpuRoad>() == 32 * (ROAD_SEGMENTS + ROAD_ARCS) + 48);
     assert!(std::mem::size_of::<GpuEvent>() == std::mem::size_of::<GpuRoad>() + 16);
     assert!(std::mem::size_of::<GpuChunk>() == 16);
-    assert!(std::mem::size_of::<GpuDesign>() == 44);
+    assert!(std::mem::size_of::<GpuDesign>() == 64);
     assert!(std::mem::size_of::<GpuStep>() == 16);
     assert!(std::mem::size_of::<GpuWelford>() == 24);
     assert!(std::mem::size_of::<GpuState>() == 284);
@@ -375,6 +380,10 @@ impl GpuParams {
             inertia_b0: rows(model.mass.inertia_b0),
             inertia_cm_inv: rows(model.mass.inertia_cm_inv),
             centre: v4(model.mass.centre, 0.0),
+            inv_progression2: [
+                [0, 1, 2, 3].map(|i| m.inv_progression2[i]),
+                [m.inv_progression2[4], 0.0, 0.0, 0.0],
+            ],
             kc_loads: six_x3(&basis.loads),
             kc_support: six(&basis.support),
             kc_rows: six_x3(&basis.rows),
@@ -407,7 +416,7 @@ impl GpuParams {
             limit_vertical: m.limit_vertical,
             vertical_rate: model.tire.vertical_rate as f32,
             ray_count: t.sin.len() as u32,
-            _pad0: 0,
+            progressive: u32::from(m.progressive),
             _pad1: 0,
             _pad2: 0,
             rays,
@@ -423,6 +432,7 @@ impl GpuDesign {
         Self {
             k: d.k().map(|k| k as f32),
             c: c.map(|c| c as f32),
+            delta0: model.statics(d).deflection.map(|x| x as f32),
             event,
         }
     }
@@ -545,6 +555,7 @@ mod tests {
                 inertia_b0,
                 inertia_cm_inv,
                 centre,
+                inv_progression2,
                 kc_loads,
                 kc_support,
                 kc_rows,
@@ -577,7 +588,7 @@ mod tests {
                 limit_vertical,
                 vertical_rate,
                 ray_count,
-                _pad0,
+                progressive,
                 _pad1,
                 _pad2,
                 rays,
@@ -618,7 +629,7 @@ mod tests {
             GpuChunk,
             [first_step, end_step, count, stride]
         );
-        check_layout!(&module, "Design", GpuDesign, [k, c, event]);
+        check_layout!(&module, "Design", GpuDesign, [k, c, delta0, event]);
         check_layout!(
             &module,
             "Welford",

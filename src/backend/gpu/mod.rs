@@ -178,11 +178,14 @@ impl GpuBackend {
         queue.write_buffer(&per.designs, 0, bytemuck::cast_slice(&gd));
         queue.write_buffer(&per.states, 0, bytemuck::cast_slice(&init));
         let count = n as u32;
-        let kc_chunk = GpuChunk {
-            count,
-            ..Default::default()
-        };
-        dispatch(&self.ctx, &self.fixed, per, &self.ctx.kc, kc_chunk)?;
+        // With progressive bushings the K&C rig is solved on the host (`run_events`).
+        if !models[0].progressive() {
+            let kc_chunk = GpuChunk {
+                count,
+                ..Default::default()
+            };
+            dispatch(&self.ctx, &self.fixed, per, &self.ctx.kc, kc_chunk)?;
+        }
         let samples = sub_batch_samples(models, pairs);
         self.scheduler.run_event(
             &self.ctx,
@@ -243,14 +246,22 @@ impl GpuBackend {
         for g in groups {
             let ms: Vec<&Model> = g.iter().map(|&e| models[e]).collect();
             self.upload(&ms)?;
+            // Progressive bushings: the K&C rig's Newton at the load runs on the host in f64,
+            // once per design of the car (f32 cannot reach its residual bound, 1e-10 |w|, and
+            // it costs a fraction of a per cent of the bump events; the note of issue 20).
+            let host_kc = ms[0].progressive().then(|| super::kc_batch(ms[0], designs));
             let pairs = flat_pairs(g.len(), designs);
-            for sub in pairs.chunks(limit) {
+            for (c, sub) in pairs.chunks(limit).enumerate() {
                 let (states, kc) = self.run_sub_batch(&ms, sub, &mut tally)?;
-                for ((&(e, d), s), k) in sub.iter().zip(&states).zip(&kc) {
+                for (i, ((&(e, d), s), k)) in sub.iter().zip(&states).zip(&kc).enumerate() {
                     let model = ms[e as usize];
+                    let kc = match &host_kc {
+                        Some(host) => host[(c * limit + i) % designs.len()],
+                        None => k.result(model),
+                    };
                     out[g[e as usize]].push(Evaluation {
                         design: *d,
-                        kc: k.result(model),
+                        kc,
                         dynamic: s.outcome(model),
                     });
                 }
