@@ -163,10 +163,18 @@ mod tests {
             k: 2.0 * KN_PER_MM,
             inv_progression2: 1.0 / (DEFAULT_PROGRESSION * DEFAULT_PROGRESSION),
         };
-        for (d0, e) in [(0.3e-3, 0.1e-3), (-0.9e-3, 2e-3), (4e-3, -5e-3), (0.0, 1e-6)] {
+        for (d0, e) in [
+            (0.3e-3, 0.1e-3),
+            (-0.9e-3, 2e-3),
+            (4e-3, -5e-3),
+            (0.0, 1e-6),
+        ] {
             let diff = b.force(d0 + e) - b.force(d0);
             let g = b.increment(d0, e);
-            assert!((g - diff).abs() <= 1e-9 * diff.abs().max(1.0), "{g} vs {diff}");
+            assert!(
+                (g - diff).abs() <= 1e-9 * diff.abs().max(1.0),
+                "{g} vs {diff}"
+            );
         }
     }
 }

@@ -191,8 +191,8 @@ pub fn energy<T: Real>(m: &ModelT<T>, cand: &Candidate<T>, y: &State<T>) -> T {
         if m.progressive {
             // The integral of G over 0..e beyond the linear part.
             let d0 = cand.delta0[i];
-            let quartic = half * d0 * d0 * e * e + d0 * e * e * e / T::c(3.0)
-                + e * e * e * e / T::c(12.0);
+            let quartic =
+                half * d0 * d0 * e * e + d0 * e * e * e / T::c(3.0) + e * e * e * e / T::c(12.0);
             elastic += cand.k[i] * quartic * m.inv_progression2[i];
         }
     }
@@ -477,7 +477,12 @@ pub fn element<V: Simd>(
     let e_rate = n.dot(v_body - v_b - omega.cross(arm));
     let (tension, s_d_rate) = if j < RODS {
         let spring = if m.progressive {
-            rod_increment(cand.k[j], cand.delta0[j], V::splat(m.inv_progression2[j]), e)
+            rod_increment(
+                cand.k[j],
+                cand.delta0[j],
+                V::splat(m.inv_progression2[j]),
+                e,
+            )
         } else {
             cand.k[j] * e
         };

@@ -13,6 +13,7 @@ mod lanes;
 mod optimize;
 mod pairs;
 mod physics;
+mod progressive;
 mod results_dir;
 mod roads;
 mod sweep;

@@ -1,0 +1,311 @@
+//! Progressive bushings (MODEL.md 4.2 and 3, version 1.3): section 6's reference values, the
+//! linear limit, rest, Newton's residual and energy, in the f64 reference.
+
+use rand::{RngExt, SeedableRng};
+use silentblock::model::dynamics::{
+    Aux, Candidate, ModelT, OMEGA, Observer, State, V_B, VX_A, VZ_A, energy, integrate,
+};
+use silentblock::model::event;
+use silentblock::model::kc::{self, NEWTON_TOLERANCE};
+use silentblock::model::modes;
+use silentblock::model::params::{DEFAULT_PROGRESSION, KN_PER_MM, MM, RODS};
+use silentblock::model::{Design, Model, Params};
+
+use silentblock::backend::vector::VectorBackend;
+use silentblock::backend::{Backend, CpuBackend, Evaluation, NoProgress, Precision};
+use silentblock::run::bench::outcome_rel_diff;
+use silentblock::run::row::{ResultRow, Source};
+use silentblock::run::verify::agreement;
+
+use super::physics::ok;
+
+/// The paper's car with every rod's bushings progressive at `dp` m.
+fn progressive(mut p: Params, dp: f64) -> Model {
+    p.bushings.progression = Some([dp; RODS]);
+    Model::new(p).unwrap()
+}
+
+/// One design's bump event in the f64 reference.
+fn simulate(m: &Model, d: &Design) -> silentblock::model::Outcome {
+    event::simulate(&ModelT::<f64>::new(m), &Candidate::new(m, d))
+}
+
+fn uniform(k: f64) -> Design {
+    Design::unchecked([k * KN_PER_MM; RODS])
+}
+
+#[test]
+fn c0_matches_the_1_3_reference_values() {
+    let m = progressive(Params::default(), DEFAULT_PROGRESSION);
+    let c0 = Design::baseline(&m.params.design);
+    // K&C at the load.
+    let r = kc::evaluate(&m, &c0);
+    let deg = |x: f64| x.to_degrees();
+    for (what, got, want) in [
+        ("eps_z M1", deg(r.r1.response), 0.15688),
+        ("eps_z M2", deg(r.r2.response), 0.02921),
+        ("eps_z M3", deg(r.r3.response), -0.07763),
+        ("eps_x M3", deg(r.r5.response), -0.29094),
+        ("q_x/f_x mm/kN", r.longitudinal_compliance * 1e6, 0.8883),
+    ] {
+        assert!((got - want).abs() < 1e-4, "{what}: {got} vs {want}");
+    }
+    // The paper's event: r4 within 1e-4 relative (linear: 0.40990).
+    let o = simulate(&m, &c0);
+    let r4 = ok(&o).r4;
+    assert!((r4 / 0.25416 - 1.0).abs() < 1e-4, "r4 = {r4}");
+    // Modes at the tangent: bounce, hop, wind-up, the first carrier rotation.
+    let md = modes::analyse(&m, &c0).unwrap();
+    let f = |label: &str| md.find(label).unwrap().frequency_hz;
+    for (label, want) in [
+        ("body bounce", 1.26),
+        ("wheel hop", 14.06),
+        ("carrier longitudinal", 16.67),
+    ] {
+        let got = f(label);
+        assert!((got - want).abs() < 0.01, "{label}: {got} Hz vs {want}");
+    }
+    let rot = md
+        .oscillatory
+        .iter()
+        .map(|x| x.frequency_hz)
+        .find(|&hz| hz > 20.0)
+        .unwrap();
+    assert!(
+        (rot - 26.54).abs() < 0.01,
+        "first carrier rotation {rot} Hz"
+    );
+}
+
+#[test]
+fn the_soft_corner_matches_the_1_3_reference_values() {
+    let m = progressive(Params::default(), DEFAULT_PROGRESSION);
+    let soft = uniform(0.14);
+    let s = m.statics(&soft);
+    for (i, want) in [4.715, -4.137, -1.513, 3.780, -4.269].iter().enumerate() {
+        let got = s.deflection[i] / MM;
+        assert!((got - want).abs() < 5e-4, "rod {}: {got} mm", i + 1);
+    }
+    let got = kc::evaluate(&m, &soft).r1.response.to_degrees();
+    assert!((got - 1.0954).abs() < 1e-4, "eps_z M1 {got} deg");
+    let lin = kc::evaluate(&Model::paper(), &soft)
+        .r1
+        .response
+        .to_degrees();
+    assert!((lin - 1.8606).abs() < 1e-4, "linear eps_z M1 {lin} deg");
+}
+
+#[test]
+fn a_huge_progression_equals_the_linear_model() {
+    let m = progressive(Params::default(), 1e6 * MM);
+    let lin = Model::paper();
+    for d in [
+        Design::baseline(&m.params.design),
+        uniform(0.14),
+        uniform(14.0),
+        Design::from_kn_per_mm(&[12.0, 0.3, 7.0, 1.0, 14.0], &m.params.design).unwrap(),
+    ] {
+        let (a, b) = (kc::evaluate(&m, &d), kc::evaluate(&lin, &d));
+        for (x, y) in [
+            (a.r1.response, b.r1.response),
+            (a.r2.response, b.r2.response),
+            (a.r3.response, b.r3.response),
+            (a.r5.response, b.r5.response),
+            (a.longitudinal_compliance, b.longitudinal_compliance),
+        ] {
+            assert!((x - y).abs() <= 1e-9 * y.abs(), "{x} vs {y}");
+        }
+        let (p, l) = (simulate(&m, &d), simulate(&lin, &d));
+        let (p, l) = (ok(&p), ok(&l));
+        assert!((p.r4 / l.r4 - 1.0).abs() < 1e-9, "r4 {} vs {}", p.r4, l.r4);
+    }
+}
+
+struct MaxAx(f64);
+impl Observer<f64> for MaxAx {
+    fn sample(&mut self, _: u32, _: f64, _: &State<f64>, aux: &Aux<f64>) {
+        self.0 = self.0.max(aux.a_x.abs());
+    }
+}
+
+#[test]
+fn rest_stays_at_rest_with_progression() {
+    let mut p = Params::default();
+    p.event.lead = 1e3;
+    let m = progressive(p, DEFAULT_PROGRESSION);
+    let mt = ModelT::<f64>::new(&m);
+    for d in [Design::baseline(&m.params.design), uniform(0.14)] {
+        let mut obs = MaxAx(0.0);
+        let status = integrate(&mt, &Candidate::new(&m, &d), [0.0; 17], &mut obs);
+        assert_eq!(status, Ok(()));
+        assert!(obs.0 < 1e-9, "max |a_x| at rest = {:e} m/s^2", obs.0);
+    }
+}
+
+#[test]
+fn newton_at_the_load_meets_its_residual_across_the_box() {
+    let m = progressive(Params::default(), DEFAULT_PROGRESSION);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(20);
+    let mut designs: Vec<Design> = (0..500)
+        .map(|_| Design::from_unit(&[0; 5].map(|_| rng.random::<f64>()), &m.params.design))
+        .collect();
+    designs.extend([uniform(0.14), uniform(14.0)]);
+    let (mut max, mut sum, mut cases) = (0, 0u64, 0u64);
+    for d in &designs {
+        let s = kc::solve_at_load(&m, d).expect("Newton converges");
+        for c in 0..3 {
+            assert!(s.residual[c] < NEWTON_TOLERANCE, "{:e}", s.residual[c]);
+            max = max.max(s.steps[c]);
+            sum += u64::from(s.steps[c]);
+            cases += 1;
+        }
+    }
+    let mean = sum as f64 / cases as f64;
+    println!("Newton steps per K&C case over {cases} cases: max {max}, mean {mean:.2}");
+    assert!(max <= 8, "max {max} steps");
+}
+
+#[test]
+fn halving_dt_moves_r4_little_with_progression() {
+    let r4 = |dt: f64| {
+        let mut p = Params::default();
+        p.event.steps = (p.event.duration() / dt).round() as u32;
+        p.event.step = dt;
+        let m = progressive(p, DEFAULT_PROGRESSION);
+        ok(&simulate(&m, &uniform(1.0))).r4
+    };
+    let (a, b) = (r4(1e-4), r4(5e-5));
+    // MODEL.md 6 (1.3): 4e-5 relative at every rod 1 kN/mm.
+    assert!(
+        (a / b - 1.0).abs() < 1e-4,
+        "r4 {a} at 1e-4 s, {b} at 5e-5 s"
+    );
+}
+
+#[test]
+fn energy_is_conserved_with_progression() {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+    let mut y0 = [0.0; 17];
+    for i in [VX_A, VZ_A, V_B, V_B + 1, V_B + 2] {
+        y0[i] = 0.02 * (rng.random::<f64>() - 0.5);
+    }
+    for w in &mut y0[OMEGA..OMEGA + 3] {
+        *w = 0.2 * (rng.random::<f64>() - 0.5);
+    }
+    let drift = |dt: f64| {
+        let mut p = Params::default();
+        p.event.step = dt;
+        p.event.steps = (1.0 / dt).round() as u32;
+        let m = progressive(p, 0.5 * MM);
+        let mt = ModelT::<f64>::new(&m).conservative();
+        let mut c = Candidate::new(&m, &uniform(0.5));
+        c.c = [0.0; 5];
+        let e0 = energy(&mt, &c, &y0);
+        let mut obs = Drift {
+            m: &mt,
+            c: &c,
+            e0,
+            max_rel: 0.0,
+        };
+        assert_eq!(integrate(&mt, &c, y0, &mut obs), Ok(()));
+        obs.max_rel
+    };
+    let (d1, d2) = (drift(1e-4), drift(5e-5));
+    assert!(d1 < 1e-5, "energy drift {d1:e} at dt = 1e-4");
+    assert!(d2 * 10.0 < d1, "drift {d1:e} -> {d2:e} on halving dt");
+}
+
+struct Drift<'a> {
+    m: &'a ModelT<f64>,
+    c: &'a Candidate<f64>,
+    e0: f64,
+    max_rel: f64,
+}
+impl Observer<f64> for Drift<'_> {
+    fn sample(&mut self, _: u32, _: f64, y: &State<f64>, _: &Aux<f64>) {
+        let e = energy(self.m, self.c, y);
+        self.max_rel = self.max_rel.max((e - self.e0).abs() / self.e0);
+    }
+}
+
+/// Designs across the whole box with progression: log-uniform ones, the soft and the stiff
+/// corner, and soft rods beside stiff ones.
+fn across_the_box(m: &Model, n: usize, seed: u64) -> Vec<Design> {
+    let mut designs = silentblock::search::sample::uniform_log(&m.params.design, n, seed);
+    designs.extend([
+        uniform(0.14),
+        uniform(14.0),
+        Design::from_kn_per_mm(&[0.14, 14.0, 0.14, 14.0, 0.14], &m.params.design).unwrap(),
+        Design::from_kn_per_mm(&[14.0, 0.14, 14.0, 0.14, 14.0], &m.params.design).unwrap(),
+    ]);
+    designs
+}
+
+fn rows(m: &Model, e: &[Evaluation], p: Precision) -> Vec<ResultRow> {
+    let source = Source {
+        backend: String::new(),
+        precision: p,
+    };
+    ResultRow::batch(e, &m.params.design, &source)
+}
+
+#[test]
+fn lanes_agree_with_the_reference_with_progression() {
+    let m = progressive(Params::default(), DEFAULT_PROGRESSION);
+    let designs = across_the_box(&m, 120, 13);
+    let reference = CpuBackend::new(Precision::F64)
+        .evaluate(&m, &designs, &NoProgress)
+        .unwrap();
+    let f64_lanes = VectorBackend::new(Precision::F64)
+        .evaluate(&m, &designs, &NoProgress)
+        .unwrap();
+    for (i, (g, r)) in f64_lanes.iter().zip(&reference).enumerate() {
+        assert_eq!(g.kc, r.kc, "design {i}: K&C");
+        let diff = outcome_rel_diff(&g.dynamic, &r.dynamic);
+        assert!(diff <= 1e-10, "design {i}: {diff:e}");
+    }
+    let f32_lanes = VectorBackend::new(Precision::F32)
+        .evaluate(&m, &designs, &NoProgress)
+        .unwrap();
+    let a = agreement(
+        &rows(&m, &f32_lanes, Precision::F32),
+        &rows(&m, &reference, Precision::F64),
+    );
+    assert_eq!(a.compared, designs.len(), "every candidate completes");
+    assert!(a.passes(), "{:?}", a.failures);
+    println!(
+        "f32 lanes vs reference with progression: r4 max rel {:e}",
+        a.r4_max_rel_err
+    );
+}
+
+#[test]
+fn gpu_agrees_with_the_reference_with_progression() {
+    let Some(mut g) = super::common::gpu("gpu_agrees_with_the_reference_with_progression") else {
+        return;
+    };
+    let m = progressive(Params::default(), DEFAULT_PROGRESSION);
+    let designs = across_the_box(&m, 120, 17);
+    let ge = g.evaluate(&m, &designs, &NoProgress).unwrap();
+    let reference = CpuBackend::new(Precision::F64)
+        .evaluate(&m, &designs, &NoProgress)
+        .unwrap();
+    for (i, (g, r)) in ge.iter().zip(&reference).enumerate() {
+        // The K&C rig's Newton runs on the host in f64: the reference's, bit for bit.
+        assert_eq!(g.kc, r.kc, "design {i}: K&C");
+    }
+    let a = agreement(
+        &rows(&m, &ge, Precision::F32),
+        &rows(&m, &reference, Precision::F64),
+    );
+    assert_eq!(a.compared, designs.len(), "every candidate completes");
+    assert!(a.passes(), "{:?}", a.failures);
+    println!(
+        "gpu vs reference with progression: r4 max rel {:e}",
+        a.r4_max_rel_err
+    );
+    // And the kernel does follow the progression: its r4 at C0 is the progressive one.
+    let c0 = Design::baseline(&m.params.design);
+    let r4 = ok(&g.evaluate(&m, &[c0], &NoProgress).unwrap()[0].dynamic).r4;
+    assert!((r4 / 0.25416 - 1.0).abs() < 1e-4, "gpu r4 at C0 {r4}");
+}
