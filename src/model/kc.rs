@@ -3,6 +3,7 @@
 
 use nalgebra::{Matrix6, Vector6};
 
+use super::bushing::Statics;
 use super::params::{Criterion, MODULE, RODS};
 use super::real::Real;
 use super::{Design, Model};
@@ -44,6 +45,9 @@ pub struct KcResult {
     pub r5: CriterionResult,
     /// Longitudinal compliance q_x / f_x in M2, m/N.
     pub longitudinal_compliance: f64,
+    /// The bushings at rest (static deflections, tangents), for progressive bushings only
+    /// (MODEL.md 1.3); None for linear ones, whose rows stay as they were.
+    pub bushings: Option<Statics>,
 }
 
 /// The three load cases (paper Table 1) as wrenches about B0, for a load of `f` N.
@@ -165,7 +169,10 @@ pub fn solve_at_load(model: &Model, design: &Design) -> Option<AtLoad> {
 /// the box: every rod has positive stiffness).
 pub fn evaluate(model: &Model, design: &Design) -> KcResult {
     let d = displacements(model, design).unwrap_or([[f64::NAN; 6]; 3]);
-    from_displacements(model, &d)
+    KcResult {
+        bushings: model.progressive().then(|| model.statics(design)),
+        ..from_displacements(model, &d)
+    }
 }
 
 /// The criteria from the three load cases' displacement twists [q; eps].
@@ -177,6 +184,7 @@ pub fn from_displacements(model: &Model, d: &[[f64; 6]; 3]) -> KcResult {
         r3: CriterionResult::new(d[2][5], &spec.r3),
         r5: CriterionResult::new(d[2][3], &spec.r5),
         longitudinal_compliance: d[1][0] / spec.load,
+        bushings: None,
     }
 }
 

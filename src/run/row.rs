@@ -9,6 +9,8 @@
 //!   "criteria": { "r1": { "response_deg", "range_deg": [lo, hi], "in_range", "residual" },
 //!                 "r2": .., "r3": .., "r5": .. },
 //!   "longitudinal_compliance_mm_per_kN",
+//!   "bushing_static_deflection_mm": [..5], "bushing_tangent_kN_per_mm": [..5],
+//!       (progressive bushings only, MODEL.md 1.3: each rod's deflection and tangent at rest)
 //!   "status": "ok" | "diverged", "diverged_at_step", "diverged_reason",
 //!   "r4", "var_a_z_m2_per_s4", "peak_abs_a_x_m_per_s2", "tire_fz_min_N", "tire_fz_max_N",
 //!   "tire_fz_std_N", "module_extension_min_mm", "module_extension_max_mm",
@@ -145,6 +147,33 @@ impl From<&Outcome> for DynamicRow {
     }
 }
 
+/// What progressive bushings do to a design at rest (MODEL.md 4.2, 1.3).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct BushingRow {
+    /// Each rod's static deflection delta_i0 from the unloaded bushing under its preload, mm.
+    pub bushing_static_deflection_mm: [f64; 5],
+    /// Each rod's tangent stiffness at that deflection, kN/mm.
+    #[serde(rename = "bushing_tangent_kN_per_mm")]
+    pub bushing_tangent_kn_per_mm: [f64; 5],
+}
+
+impl From<&crate::model::bushing::Statics> for BushingRow {
+    fn from(s: &crate::model::bushing::Statics) -> Self {
+        use crate::model::params::{KN_PER_MM, MM};
+        Self {
+            bushing_static_deflection_mm: s.deflection.map(|x| x / MM),
+            bushing_tangent_kn_per_mm: s.tangent.map(|x| x / KN_PER_MM),
+        }
+    }
+}
+
+/// The column-name prefixes of [`BushingRow`]: the columns only a progressive study's parts
+/// have.
+pub const BUSHING_COLUMNS: [&str; 2] = [
+    "bushing_static_deflection_mm_",
+    "bushing_tangent_kN_per_mm_",
+];
+
 /// One evaluated candidate.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ResultRow {
@@ -159,6 +188,10 @@ pub struct ResultRow {
     /// q_x / f_x in the driving case, mm/kN.
     #[serde(rename = "longitudinal_compliance_mm_per_kN")]
     pub longitudinal_compliance_mm_per_kn: f64,
+    /// The bushings at rest; present for progressive bushings only (MODEL.md 1.3), so the
+    /// rows and columns of a linear study are those they always were.
+    #[serde(flatten, default, skip_serializing_if = "Option::is_none")]
+    pub bushings: Option<BushingRow>,
     /// The bump event; absent where it was not run.
     #[serde(flatten)]
     pub dynamic: Option<DynamicRow>,
@@ -204,6 +237,7 @@ impl ResultRow {
                 r5: (&kc.r5).into(),
             },
             longitudinal_compliance_mm_per_kn: kc.longitudinal_compliance * 1e6,
+            bushings: kc.bushings.as_ref().map(BushingRow::from),
             dynamic: None,
             backend: source.backend.clone(),
             precision: source.precision,
@@ -245,14 +279,21 @@ impl ResultRow {
     /// name, in column order; None where the row has no such number (a diverged event, or
     /// NaN, which JSON writes as null). What verification compares, so an output is compared
     /// as soon as it is a field.
+    /// The bushings' columns are left out of a row without them (linear bushings).
     pub fn outputs(&self) -> Vec<(&'static str, Option<f64>)> {
         let columns: std::collections::HashMap<String, Value> =
             self.columns().into_iter().collect();
         numeric_outputs()
             .iter()
+            .filter(|name| self.bushings.is_some() || !is_bushing_column(name))
             .map(|name| (name.as_str(), columns.get(name).and_then(Value::as_f64)))
             .collect()
     }
+}
+
+/// Whether `name` is a column of [`BushingRow`].
+pub fn is_bushing_column(name: &str) -> bool {
+    BUSHING_COLUMNS.iter().any(|p| name.starts_with(p))
 }
 
 /// The names of the numeric output columns, read off a row whose every field is filled.
@@ -296,6 +337,10 @@ pub(crate) fn full_row_template() -> ResultRow {
             r5: c,
         },
         longitudinal_compliance_mm_per_kn: 0.5,
+        bushings: Some(BushingRow {
+            bushing_static_deflection_mm: [0.5; 5],
+            bushing_tangent_kn_per_mm: [0.5; 5],
+        }),
         dynamic: Some(DynamicRow {
             status: String::new(),
             diverged_at_step: Some(1),

@@ -406,6 +406,7 @@ mod tests {
                 r3: c,
                 r5: c,
                 longitudinal_compliance: 0.9e-6,
+                bushings: None,
             },
             dynamic: if ok {
                 Outcome::Ok(out)

@@ -82,7 +82,7 @@ pub fn run(
         method,
         budget,
         source: Source::of(backend),
-        layout: layout(),
+        layout: layout().with_bushings(problem.events[0].model.progressive()),
         t0,
         seconds_before: state.history.last().map_or(0.0, |h| h.seconds),
         hypervolume: Throttle {

@@ -180,6 +180,11 @@ impl Layout {
         let schema = builder.schema().clone();
         let names: Vec<&str> = schema.fields().iter().map(|f| f.name().as_str()).collect();
         let expected: Vec<&str> = self.names().collect();
+        let other = self.with_bushings(!self.has_bushings());
+        if names != expected && names.iter().copied().eq(other.names()) {
+            // The parts of a study with the other kind of bushings (MODEL.md 1.3).
+            return other.read_part(path);
+        }
         if names != expected {
             return Err(format(format!(
                 "its columns are not those of this version's result rows (first difference: {:?})",
@@ -210,21 +215,40 @@ impl Layout {
     }
 
     /// Every `part-*.parquet` of `dir`, in name order, as one table.
+    /// The parts may have the bushings' columns or not ([`Layout::with_bushings`]), all
+    /// alike.
     pub fn read_dir(&self, dir: &Path) -> Result<Table, StoreError> {
-        let mut table = Table {
+        let mut table: Option<Table> = None;
+        for path in parts(dir)? {
+            let (part, _) = self.read_part(&path)?;
+            match &mut table {
+                None => table = Some(part),
+                Some(t) => {
+                    if !t
+                        .columns
+                        .iter()
+                        .map(|c| &c.0)
+                        .eq(part.columns.iter().map(|c| &c.0))
+                    {
+                        return Err(StoreError::Format {
+                            path,
+                            message: "its columns are not those of the directory's first part"
+                                .into(),
+                        });
+                    }
+                    for ((_, a), (_, b)) in t.columns.iter_mut().zip(part.columns) {
+                        a.extend(b);
+                    }
+                }
+            }
+        }
+        Ok(table.unwrap_or_else(|| Table {
             columns: self
                 .columns
                 .iter()
                 .map(|c| (c.name.clone(), Values::new(c.ty)))
                 .collect(),
-        };
-        for path in parts(dir)? {
-            let (part, _) = self.read_part(&path)?;
-            for ((_, a), (_, b)) in table.columns.iter_mut().zip(part.columns) {
-                a.extend(b);
-            }
-        }
-        Ok(table)
+        }))
     }
 }
 

@@ -9,7 +9,7 @@ use arrow_schema::{DataType, Field, Schema, SchemaRef};
 
 use super::leaves::{self, Error, Leaves};
 use super::table::Cell;
-use crate::run::row::{ResultRow, full_row_template};
+use crate::run::row::{self, ResultRow, full_row_template};
 
 /// The type of a column.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -60,12 +60,14 @@ pub struct Layout {
     pub columns: Vec<Column>,
     keys: usize,
     schema: SchemaRef,
+    bushings: bool,
 }
 
 impl Layout {
-    /// `keys` (name and type) first, then every column of [`ResultRow`].
+    /// `keys` (name and type) first, then every column of [`ResultRow`] but the bushings'
+    /// (the rows of linear bushings: [`Layout::with_bushings`]).
     pub fn new(keys: &[(&str, ColType)]) -> Self {
-        let mut columns: Vec<Column> = keys
+        let keys: Vec<Column> = keys
             .iter()
             .map(|(n, t)| Column {
                 name: n.to_string(),
@@ -73,7 +75,18 @@ impl Layout {
                 null_span: 1,
             })
             .collect();
-        columns.extend(row_columns().iter().cloned());
+        Self::of(keys, false)
+    }
+
+    fn of(keys: Vec<Column>, bushings: bool) -> Self {
+        let n = keys.len();
+        let mut columns = keys;
+        columns.extend(
+            row_columns()
+                .iter()
+                .filter(|c| bushings || !row::is_bushing_column(&c.name))
+                .cloned(),
+        );
         let schema = Arc::new(Schema::new(
             columns
                 .iter()
@@ -82,9 +95,21 @@ impl Layout {
         ));
         Self {
             columns,
-            keys: keys.len(),
+            keys: n,
             schema,
+            bushings,
         }
+    }
+
+    /// The same layout with the bushings' columns (progressive bushings, MODEL.md 1.3:
+    /// `ResultRow::bushings`) or without them.
+    pub fn with_bushings(&self, bushings: bool) -> Self {
+        Self::of(self.keys().to_vec(), bushings)
+    }
+
+    /// Whether its rows have the bushings' columns.
+    pub fn has_bushings(&self) -> bool {
+        self.bushings
     }
 
     /// The Arrow schema of a part.

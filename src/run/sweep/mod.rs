@@ -455,7 +455,7 @@ pub fn run(
         ),
         ("silentblock.backend".to_string(), source.backend.clone()),
     ];
-    let layout = layout();
+    let layout = layout().with_bushings(file.models[0].progressive());
     let mut evaluate_seconds = 0.0;
     let mut done = 0usize;
     let gathered = backend.preferred_pairs().unwrap_or(0);
