@@ -16,7 +16,7 @@ use super::rules::{self, Real, Whole};
 use super::units::{Unit, user, user_array};
 use crate::model::criteria::{COUNT, REGISTRY};
 use crate::model::objectives::{Aggregate, CriterionId, Objectives};
-use crate::model::params::Params;
+use crate::model::params::{Params, RODS};
 
 /// A field's place: its section and its (dotted) key.
 pub(crate) type Key = (&'static str, &'static str);
@@ -135,6 +135,13 @@ pub(crate) enum Kind {
         get: Get<Vec<[f64; 2]>>,
         set: Set<Vec<[f64; 2]>>,
     },
+    /// A number per rod, given as one for every rod or as an array of one per rod, each
+    /// within `rule`; not given: None (and left out).
+    PerRod {
+        rule: Real,
+        get: Get<Option<[f64; RODS]>>,
+        set: Set<Option<[f64; RODS]>>,
+    },
     /// Another name of the field `of` of the same section, read into its place; never
     /// written, and refused beside it.
     Alias { of: &'static str },
@@ -204,6 +211,7 @@ impl Field {
         match &self.kind {
             Kind::Choice { get, .. } => get(d) == get(&Draft::default()),
             Kind::RoadParam { get, .. } => get(d).is_none(),
+            Kind::PerRod { get, .. } => get(d).is_none(),
             Kind::Points { get, .. } => get(d).is_empty(),
             Kind::Alias { .. } => true,
             Kind::PerCriterion {
@@ -233,6 +241,11 @@ impl Field {
             Kind::Choice { choices, get, .. } => format!("{:?}", choices()[*get(d)]),
             Kind::RoadParam { get, .. } => match get(d) {
                 Some(x) => user(self.unit, *x),
+                None => "none".into(),
+            },
+            Kind::PerRod { get, .. } => match get(d) {
+                Some(xs) if same(xs) => user(self.unit, xs[0]),
+                Some(xs) => user_array(self.unit, xs),
                 None => "none".into(),
             },
             Kind::Points { get, .. } => road::points_text(get(d)),
@@ -268,6 +281,10 @@ impl Field {
                 .iter()
                 .flatten()
                 .all(|&x| self.unit.exact_user_value(x).is_some()),
+            Kind::PerRod { get, .. } => get(d)
+                .iter()
+                .flatten()
+                .all(|&x| self.unit.exact_user_value(x).is_some()),
             Kind::Whole { .. } | Kind::Names { .. } | Kind::Choice { .. } | Kind::Alias { .. } => {
                 true
             }
@@ -291,8 +308,20 @@ impl Field {
                 rule, kinds, get, ..
             } => road::check_param(d, *get(d), kinds, *rule, self.unit),
             Kind::Points { rule, .. } => road::check_points(d, *rule, self.unit),
+            // As written: one number, or every component of the array.
+            Kind::PerRod { rule, get, .. } => match get(d) {
+                Some(xs) if same(xs) => rule.check(self.unit, xs[0]),
+                Some(xs) => rule.check_all(self.unit, xs),
+                None => Ok(()),
+            },
         }
     }
+}
+
+/// Whether every rod's value is the same (bit for bit: the one number written reads back to
+/// all of them).
+fn same(xs: &[f64; RODS]) -> bool {
+    xs.iter().all(|x| x.to_bits() == xs[0].to_bits())
 }
 
 /// The name of the section that holds `field`.
@@ -356,8 +385,8 @@ use Unit::{Deg, Kg, KgM2, KmH, Kn, KnPerMm, MPerS, MPerS2, Mm, NPerMm, NPerMm2, 
 use rules::{
     ANGLE, BODY_MASS, BUMP_BASE, BUMP_HEIGHT, CALIBRATION_STEP, CARRIER_INERTIA,
     CARRIER_INERTIA_AXIS, CONTACT_RAMP, DAMPING, GAP, GOAL, GRAVITY, HALF_ANGLE, INTERRADIAL, KNEE,
-    LOAD, LOSS, MOMENT_ARM, PART_MASS, POINT, QUADRATIC_RATE, RADIUS, RATE, RAYS, ROD_MASS, SPEED,
-    STIFFNESS, TIRE_RATE, TRAIL, WEIGHT, WHEEL_INERTIA,
+    LOAD, LOSS, MOMENT_ARM, PART_MASS, POINT, PROGRESSION, QUADRATIC_RATE, RADIUS, RATE, RAYS,
+    ROD_MASS, SPEED, STIFFNESS, TIRE_RATE, TRAIL, WEIGHT, WHEEL_INERTIA,
 };
 
 const POSITIVE: Real = Real::POSITIVE;
@@ -538,6 +567,7 @@ const TIRE: &[Field] = &[
 #[rustfmt::skip]
 const BUSHINGS: &[Field] = &[
     num("loss_factor_s", S, LOSS, "beta_b, rod damping c_i = beta_b k_i", at!(params.bushings.loss_factor)),
+    Field { key: "progression_mm", unit: Mm, doc: "delta_p, progression of the bushings: the tangent k_i (1 + delta^2/delta_p^2) doubles at delta_p (MODEL.md 4.2, 1.3); one value for every rod or one per rod; absent: linear", kind: Kind::PerRod { rule: PROGRESSION, get: |d| &d.params.bushings.progression, set: |d| &mut d.params.bushings.progression } },
 ];
 
 #[rustfmt::skip]
@@ -760,6 +790,7 @@ mod tests {
                 Kind::Choice { set, .. } => *set(&mut d) += 1,
                 Kind::RoadParam { set, .. } => *set(&mut d) = Some(1.0),
                 Kind::Points { set, .. } => set(&mut d).push([0.0, 0.0]),
+                Kind::PerRod { set, .. } => *set(&mut d) = Some([1.0; RODS]),
                 // Its field's place: tested there.
                 Kind::Alias { .. } => continue,
             }

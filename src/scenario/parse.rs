@@ -11,6 +11,7 @@ use super::events;
 use super::fields::{self, Draft, Field, Key, Kind, Section};
 use super::rules::{self, Finding};
 use super::table;
+use crate::model::params::RODS;
 
 /// Parses `text` (the file `origin`) into a scenario; the top-level tables named in
 /// `extensions` are left to the caller (a sweep file's `[sweep]`).
@@ -339,6 +340,36 @@ impl<'a> Reader<'a> {
                     xs.push(unit.to_si(x));
                 }
                 set(&mut self.draft).copy_from_slice(&xs);
+            }
+            (Kind::PerRod { set, .. }, DeValue::Array(items)) => {
+                if items.len() != RODS {
+                    let m = format!(
+                        "invalid length {}, expected one number or an array of {RODS} numbers",
+                        items.len()
+                    );
+                    return Err(self.type_error(pos, name, m));
+                }
+                let mut xs = [0.0; RODS];
+                for (i, item) in items.iter().enumerate() {
+                    let x = number(item.get_ref()).map_err(|m| {
+                        self.type_error(item.span().start, format!("{name}[{i}]"), m)
+                    })?;
+                    xs[i] = unit.to_si(x);
+                }
+                *set(&mut self.draft) = Some(xs);
+            }
+            (Kind::PerRod { set, .. }, v) => {
+                let x = number(v).map_err(|m| {
+                    let m = match v {
+                        DeValue::Float(_) | DeValue::Integer(_) => m,
+                        _ => format!(
+                            "invalid type: {}, expected one number or an array of {RODS} numbers",
+                            describe(v)
+                        ),
+                    };
+                    self.type_error(pos, name, m)
+                })?;
+                *set(&mut self.draft) = Some([unit.to_si(x); RODS]);
             }
             (Kind::Whole { rule, set, .. }, DeValue::Integer(i)) => {
                 let n = i64::from_str_radix(i.as_str(), i.radix())

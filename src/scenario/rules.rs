@@ -319,6 +319,11 @@ pub(crate) const INTERRADIAL: Real = Real::NON_NEGATIVE
 pub(crate) const CONTACT_RAMP: Real = Real::FINITE.at_least(1e-3).at_most(100.0).because(
     "the damping is c_j = min(1, delta_j / delta_s): below a micrometre it is a step; 100 mm is more than the tire deflects",
 );
+/// Progression of the rod bushings, mm: the deflection at which their tangent doubles. No
+/// upper limit: a huge delta_p is the linear limit.
+pub(crate) const PROGRESSION: Real = Real::FINITE.at_least(1e-3).because(
+    "the tangent is k_i (1 + delta^2 / delta_p^2): below a micrometre the bushing is rigid at once; leave the field out for linear bushings",
+);
 /// Forward speed, km/h.
 pub(crate) const SPEED: Real = Real::FINITE
     .at_least(0.1)
