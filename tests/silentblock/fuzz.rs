@@ -1,6 +1,7 @@
 //! Scenario files fuzzed through the binary: seeded mutations of `sweeps/paper.toml` (lines
 //! deleted, duplicated, truncated; numbers and strings replaced by 0, -0, negatives, huge,
-//! tiny, nan, inf, a string, an array, an inline table), each run with `kc`, `modes`,
+//! tiny, nan, inf, a string, an array, an inline table; in a quarter of the cases a
+//! `[bushings] progression_mm` line, good or bad, added too), each run with `kc`, `modes`,
 //! `simulate` and `bench` on the CPU. Every run must end within a time limit with exit code 0
 //! (and one JSON object), 1 or 2 (naming the file), never by a signal, never with a panic.
 //!
@@ -56,6 +57,36 @@ const REPLACEMENTS: [&str; 14] = [
     "[1, 2]",
     "{ a = 1 }",
     "[]",
+];
+
+/// Values of the `progression_mm` line that a case may add to `[bushings]` (paper.toml has
+/// none: linear bushings): one for every rod or one per rod, good and bad.
+const PROGRESSIONS: [&str; 25] = [
+    "2.0",
+    "2",
+    "0.5",
+    "0.001",
+    "1e6",
+    "[2.0, 2.0, 3.0, 2.0, 2.0]",
+    "[1, 2, 3, 4, 5]",
+    "0",
+    "-0.0",
+    "-2.0",
+    "1e-30",
+    "1e-320",
+    "1e30",
+    "nan",
+    "inf",
+    "-inf",
+    "1e400",
+    "[2, 2, 2, 2]",
+    "[2, 2, 2, 2, 2, 2]",
+    "[2, 2, nan, 2, 2]",
+    "[2, 2, -1, 2, 2]",
+    "[2, \"a\", 2, 2, 2]",
+    "\"text\"",
+    "true",
+    "{ a = 1 }",
 ];
 
 /// splitmix64: a small seeded generator, so a case is the same on every machine.
@@ -204,6 +235,29 @@ fn mutate(lines: &mut Vec<String>, rng: &mut Rng) -> Mutation {
     }
 }
 
+/// Adds a `progression_mm` line with one of [`PROGRESSIONS`] below the `[bushings]` header (at
+/// the end under a new one where an edit removed it).
+fn add_progression(lines: &mut Vec<String>, rng: &mut Rng) -> Mutation {
+    let line = format!(
+        "progression_mm = {}",
+        PROGRESSIONS[rng.below(PROGRESSIONS.len())]
+    );
+    let n = match lines.iter().position(|l| l.trim() == "[bushings]") {
+        Some(header) => header + 1,
+        None => {
+            lines.push("[bushings]".into());
+            lines.len()
+        }
+    };
+    lines.insert(n, line.clone());
+    Mutation {
+        what: "insert",
+        line: n + 1,
+        old: String::new(),
+        new: Some(line),
+    }
+}
+
 fn env_or<T: std::str::FromStr>(name: &str, default: T) -> T {
     match std::env::var(name) {
         Ok(v) => v
@@ -238,8 +292,13 @@ fn fuzzed_scenarios_end_cleanly() {
     std::fs::create_dir_all(&dir).unwrap();
 
     let mut rng = Rng(seed);
+    // Its own sequence (seeded with "bushings"), so that the other edits of each case stay
+    // those of the seed.
+    let mut progression_rng = Rng(seed ^ 0x6275_7368_696e_6773);
     let mut failures = Vec::new();
     let mut codes = [0usize; 3];
+    // The exit codes of the cases with a progression_mm line.
+    let mut progression_codes = [0usize; 3];
     let started = Instant::now();
     for case in 0..cases {
         let mut lines: Vec<String> = paper.lines().map(String::from).collect();
@@ -248,13 +307,23 @@ fn fuzzed_scenarios_end_cleanly() {
             12..=16 => 2,
             _ => 3,
         };
-        let mutations: Vec<Mutation> = (0..edits).map(|_| mutate(&mut lines, &mut rng)).collect();
+        let mut mutations: Vec<Mutation> =
+            (0..edits).map(|_| mutate(&mut lines, &mut rng)).collect();
+        let progressive = progression_rng.below(4) == 0;
+        if progressive {
+            mutations.push(add_progression(&mut lines, &mut progression_rng));
+        }
         let file: PathBuf = dir.join(format!("case-{case}.toml"));
         std::fs::write(&file, lines.join("\n") + "\n").unwrap();
         let mut failed = false;
         for args in COMMANDS {
             match run(&file, args, limit, &dir) {
-                Ok(code) => codes[code as usize] += 1,
+                Ok(code) => {
+                    codes[code as usize] += 1;
+                    if progressive {
+                        progression_codes[code as usize] += 1;
+                    }
+                }
                 Err(why) => {
                     failed = true;
                     let edits: Vec<String> = mutations.iter().map(|m| format!("  {m}")).collect();
@@ -272,13 +341,19 @@ fn fuzzed_scenarios_end_cleanly() {
         }
     }
     eprintln!(
-        "fuzz: {cases} cases (seed {seed}) in {:.1} s; exit codes 0/1/2: {codes:?}; {} failures",
+        "fuzz: {cases} cases (seed {seed}) in {:.1} s; exit codes 0/1/2: {codes:?} \
+         ({progression_codes:?} with a progression_mm line); {} failures",
         started.elapsed().as_secs_f64(),
         failures.len()
     );
     if failures.is_empty() {
         let _ = std::fs::remove_dir_all(&dir);
     }
+    // Among enough cases, some progression_mm lines are read and run, and some refused.
+    assert!(
+        cases < 100 || (progression_codes[0] > 0 && progression_codes[2] > 0),
+        "{progression_codes:?}"
+    );
     assert!(
         failures.is_empty(),
         "{} of {} runs failed (files kept in {}):\n\n{}",
@@ -315,6 +390,23 @@ fn value_tokens_are_the_values_only() {
         .collect();
     assert_eq!(t, ["\"r1\"", "\"r2\""]);
     assert!(value_tokens("[vehicle]").is_empty() && value_tokens("# x = 1").is_empty());
+}
+
+#[test]
+fn progression_lines_land_in_bushings() {
+    let mut rng = Rng(1);
+    let mut lines: Vec<String> = ["[tire]", "[bushings]", "loss_factor_s = 5e-4", "[event]"]
+        .map(String::from)
+        .to_vec();
+    let m = add_progression(&mut lines, &mut rng);
+    assert_eq!(m.line, 3);
+    assert!(lines[2].starts_with("progression_mm = "), "{lines:?}");
+    assert_eq!(lines.len(), 5);
+    // Without the header (an edit removed it), under a new one at the end.
+    let mut lines = vec!["[tire]".to_string()];
+    add_progression(&mut lines, &mut rng);
+    assert_eq!(lines[1], "[bushings]");
+    assert!(lines[2].starts_with("progression_mm = "), "{lines:?}");
 }
 
 /// A small sweep (16 designs in parts of 8, two events) for the sweep-file fuzz.
