@@ -8,6 +8,7 @@ mod explore;
 mod kc;
 mod modes;
 mod optimize;
+mod progression;
 mod simulate;
 mod sweep;
 mod verify;

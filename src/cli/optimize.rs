@@ -80,20 +80,7 @@ pub(super) fn run(a: &OptimizeArgs) -> Result<(), CliError> {
             budget: a.budget,
             instances: None,
         };
-        let name = method.name();
-        let events = problem.events.len();
-        let mut line = |r: &GenerationRecord| {
-            // With several events a batch is its designs times the events, as the backend sees it.
-            let batch = if events > 1 {
-                format!("batch {:>5} x {events} events", r.batch)
-            } else {
-                format!("batch {:>5}", r.batch)
-            };
-            eprintln!(
-                "{name} gen {:>4}: {:>7} evaluations ({batch}), best gamma {:+.5}, hypervolume {:.5}, {:.1} s",
-                r.generation, r.evaluations, r.best_gamma, r.hypervolume, r.seconds
-            );
-        };
+        let mut line = generation_line(method.name().to_string(), problem.events.len());
         let result = optimize::run(
             &file,
             &problem,
@@ -112,7 +99,22 @@ pub(super) fn run(a: &OptimizeArgs) -> Result<(), CliError> {
             )));
         }
         let per_event = per_event(&problem, &result, backend.as_mut()).map_err(fail)?;
-        let report = report(&problem, &result, per_event.as_deref());
+        let mut report = report(&problem, &result, per_event.as_deref());
+        if file.scenario.params.bushings.progression.is_some() {
+            let mut twin_line =
+                generation_line(format!("{} (linear)", method.name()), problem.events.len());
+            let p = super::progression::run(
+                &out,
+                &file,
+                &problem,
+                method,
+                &result,
+                backend.as_mut(),
+                &options,
+                &mut twin_line,
+            )?;
+            report["progression"] = p;
+        }
         let text = serde_json::to_string_pretty(&report).expect("a report serializes");
         atomic_write(&out.join("_result.json"), text.as_bytes())
             .map_err(|e| CliError::Failed(format!("{}: {e}", out.display())))?;
@@ -153,10 +155,29 @@ pub(super) fn run(a: &OptimizeArgs) -> Result<(), CliError> {
         } else {
             print!("{}", fig8_text(&problem, result, &file));
             print!("{}", per_event_text(&problem, result, per_event.as_deref()));
+            if let Some(p) = report.get("progression") {
+                print!("{}", super::progression::text(p));
+            }
             println!("results in {}", out.display());
         }
     }
     Ok(())
+}
+
+/// The line printed after each generation of method `name`'s run over `events` events.
+fn generation_line(name: String, events: usize) -> impl FnMut(&GenerationRecord) {
+    move |r: &GenerationRecord| {
+        // With several events a batch is its designs times the events, as the backend sees it.
+        let batch = if events > 1 {
+            format!("batch {:>5} x {events} events", r.batch)
+        } else {
+            format!("batch {:>5}", r.batch)
+        };
+        eprintln!(
+            "{name} gen {:>4}: {:>7} evaluations ({batch}), best gamma {:+.5}, hypervolume {:.5}, {:.1} s",
+            r.generation, r.evaluations, r.best_gamma, r.hypervolume, r.seconds
+        );
+    }
 }
 
 fn fail(e: OptimizeError) -> CliError {
@@ -206,7 +227,7 @@ fn event_criteria(problem: &Problem) -> Vec<CriterionId> {
 /// each event relative to C0's (`per_event`). There the criteria are the effective ones (an
 /// event criterion as its aggregate ratio times its value at C0 on the first event); the
 /// parts hold a row per design and event, with the event's own criteria.
-fn report(problem: &Problem, r: &RunResult, per_event: Option<&[Criteria]>) -> Value {
+pub(super) fn report(problem: &Problem, r: &RunResult, per_event: Option<&[Criteria]>) -> Value {
     let mut out = report_of_one(problem, r);
     if problem.events.len() > 1 {
         let map = out.as_object_mut().expect("a report is an object");

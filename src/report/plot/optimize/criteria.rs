@@ -42,6 +42,21 @@ pub(super) fn criteria<DB: DrawingBackend>(
     if let Some((name, values)) = fig.reference {
         sets.push((name, values, REFERENCE_COLOR));
     }
+    relative_bars(root, title, fig.criteria, &sets)
+}
+
+/// One set of bars of [`relative_bars`]: its legend name, its values relative to C0 (one per
+/// criterion) and its colour.
+pub(super) type BarSet<'a> = (&'a str, &'a [f64], RGBColor);
+
+/// Criteria relative to C0 as bars against C0's level 1, one bar per set side by side for
+/// each criterion, each labelled with its change from C0.
+pub(super) fn relative_bars<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    criteria: &[&str],
+    sets: &[BarSet],
+) -> Result<(), DrawErr> {
     let mut legend: Vec<LegendItem<Mark>> = sets
         .iter()
         .map(|&(name, _, color)| LegendItem::new(Mark::Bar(color), name))
@@ -77,9 +92,9 @@ pub(super) fn criteria<DB: DrawingBackend>(
         ));
     }
     let body = frame(root, title, &legend, &notes)?;
-    let n = fig.criteria.len();
+    let n = criteria.len();
     let x_label = |v: &f64| {
-        fig.criteria
+        criteria
             .get(v.round() as usize)
             .map(|s| s.to_string())
             .unwrap_or_default()
@@ -105,7 +120,12 @@ pub(super) fn criteria<DB: DrawingBackend>(
             margin: MARGIN,
         },
     )?;
-    let width = if sets.len() == 1 { 0.5 } else { 0.36 };
+    // One bar half a category wide; more share 0.72 of it.
+    let width = if sets.len() == 1 {
+        0.5
+    } else {
+        0.72 / sets.len() as f64
+    };
     for (s, &(_, values, color)) in sets.iter().enumerate() {
         let offset = (s as f64 - (sets.len() - 1) as f64 / 2.0) * (width + 0.02);
         for (i, &v) in values.iter().enumerate() {

@@ -7,6 +7,7 @@ mod convergence;
 mod criteria;
 mod events;
 mod front;
+mod progression;
 mod stiffness;
 
 use std::path::{Path, PathBuf};
@@ -16,6 +17,9 @@ use plotters::element::ComposedElement;
 use plotters::prelude::*;
 
 pub use events::{EventBars, EventFigures, SpeedSeries, write_event_figures};
+pub use progression::{
+    ModelPanel, PROGRESSION_FIGURE, ProgressionFigure, write_progression_figure,
+};
 
 use super::frame::{LegendLayout, LegendMark, LegendRows, message};
 use super::{BLUE, DrawErr, Figure, PlotError, RED, write_figures};
