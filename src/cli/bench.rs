@@ -22,6 +22,9 @@ pub(super) fn run(
     let designs = uniform_log(&model.params.design, n, seed);
     let fail = |e: crate::backend::BackendError| CliError::Failed(e.to_string());
     let json = |v: &dyn erased::Json| inputs.print_json(&v.json());
+    if model.progressive() {
+        return progression(inputs, &designs, choice, rounds);
+    }
     if !inputs.events.is_empty() {
         return events(inputs, &designs, choice, rounds);
     }
@@ -196,6 +199,75 @@ fn events(
         return Err(CliError::Failed(
             "bench: the batch of pairs differs from the events' own batches".into(),
         ));
+    }
+    Ok(())
+}
+
+/// With progressive bushings (MODEL.md 1.3): each event on its progressive model against its
+/// linear twin, on the chosen backend.
+fn progression(
+    inputs: &Inputs,
+    designs: &[crate::model::Design],
+    choice: BackendChoice,
+    rounds: usize,
+) -> Result<(), CliError> {
+    use crate::model::Model;
+    use crate::run::bench::progression_cost;
+    let mut backend =
+        crate::backend::select(choice).map_err(|e| CliError::Failed(format!("bench: {e}")))?;
+    let studied: Vec<(&str, &Model)> = if inputs.events.is_empty() {
+        vec![("event", &inputs.model)]
+    } else {
+        inputs
+            .events
+            .iter()
+            .map(|e| (e.name.as_str(), &e.model))
+            .collect()
+    };
+    let twins: Vec<Model> = studied
+        .iter()
+        .map(|(_, m)| {
+            let mut p = m.params.clone();
+            p.bushings.progression = None;
+            Model::new(p).map_err(|e| CliError::Failed(format!("bench: the linear twin: {e}")))
+        })
+        .collect::<Result<_, _>>()?;
+    let events: Vec<(&str, &Model, &Model)> = studied
+        .iter()
+        .zip(&twins)
+        .map(|(&(n, m), t)| (n, m, t))
+        .collect();
+    eprintln!(
+        "backend: {}, progressive bushings against linear ones on {} events, {} threads",
+        backend.describe(),
+        events.len(),
+        rayon::current_num_threads()
+    );
+    let rows = progression_cost(&events, designs, rounds, backend.as_mut(), &bars)
+        .map_err(|e| CliError::Failed(e.to_string()))?;
+    if inputs.json {
+        let v = serde_json::json!({ "backend": backend.describe(), "designs": designs.len(), "rounds": rounds, "events": rows });
+        inputs.print_json(&v);
+        return Ok(());
+    }
+    println!(
+        "{}: {} designs, {rounds} rounds; rates and ratios: the median over slices of {SLICE} \
+         designs, which both models run in turn",
+        backend.describe(),
+        designs.len()
+    );
+    println!(
+        "{:<24} {:>14} {:>14} {:>12}",
+        "event", "linear /s", "progressive /s", "time ratio"
+    );
+    for r in &rows {
+        println!(
+            "{:<24} {:>14.1} {:>14.1} {:>11.3}x",
+            r.event,
+            r.linear_candidates_per_s,
+            r.progressive_candidates_per_s,
+            r.progressive_over_linear
+        );
     }
     Ok(())
 }

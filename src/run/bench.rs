@@ -454,6 +454,77 @@ pub fn events_throughput(
     })
 }
 
+/// The cost of progressive bushings (MODEL.md 1.3) on one event: the same designs on the
+/// event's progressive model and on its linear twin, paired slice by slice.
+#[derive(Clone, Debug, Serialize)]
+pub struct ProgressionCost {
+    pub event: String,
+    pub linear_candidates_per_s: f64,
+    pub progressive_candidates_per_s: f64,
+    /// Progressive time over linear time, the median over the slices of the ratio on each.
+    pub progressive_over_linear: f64,
+}
+
+/// Times `backend` on `designs` for each event (name, progressive model, linear twin), the
+/// two models in turn on each slice (see [`SLICE`]), the order swapped every other slice,
+/// `rounds` times over.
+pub fn progression_cost(
+    events: &[(&str, &Model, &Model)],
+    designs: &[Design],
+    rounds: usize,
+    backend: &mut dyn Backend,
+    progress: &dyn Fn(&str) -> Box<dyn Progress>,
+) -> Result<Vec<ProgressionCost>, BackendError> {
+    let mut out = Vec::with_capacity(events.len());
+    for &(name, progressive, linear) in events {
+        // Warm buffers and the GPU's chunk size.
+        for m in [linear, progressive] {
+            backend.evaluate(m, &designs[..1], &NoProgress)?;
+        }
+        let mut t: [Vec<f64>; 2] = [Vec::new(), Vec::new()];
+        let mut sizes = Vec::new();
+        for round in 1..=rounds {
+            let bar = progress(&format!(
+                "{name}, round {round}/{rounds}: linear and progressive"
+            ));
+            let slices: Vec<&[Design]> = designs.chunks(SLICE).collect();
+            for (s, slice) in slices.iter().enumerate() {
+                bar.update(s as u64, slices.len() as u64);
+                sizes.push(slice.len());
+                let order = if s % 2 == 0 { [0, 1] } else { [1, 0] };
+                for p in order {
+                    let m = [linear, progressive][p];
+                    let t0 = Instant::now();
+                    backend.evaluate(m, slice, &NoProgress)?;
+                    t[p].push(t0.elapsed().as_secs_f64());
+                }
+            }
+            bar.update(slices.len() as u64, slices.len() as u64);
+        }
+        let rate = |p: usize| {
+            median(
+                sizes
+                    .iter()
+                    .zip(&t[p])
+                    .map(|(&n, s)| n as f64 / s.max(1e-12))
+                    .collect(),
+            )
+        };
+        out.push(ProgressionCost {
+            event: name.to_string(),
+            linear_candidates_per_s: rate(0),
+            progressive_candidates_per_s: rate(1),
+            progressive_over_linear: median(
+                t[1].iter()
+                    .zip(&t[0])
+                    .map(|(p, l)| p / l.max(1e-12))
+                    .collect(),
+            ),
+        });
+    }
+    Ok(out)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
