@@ -8,8 +8,13 @@ use crate::run::row::{CriteriaRow, ResultRow, Source};
 
 pub(super) fn run(inputs: &Inputs, design: &Design) -> Result<(), CliError> {
     let r = kc::evaluate(&inputs.model, design);
+    let solver = if inputs.model.progressive() {
+        "cpu (f64 Newton at the load)"
+    } else {
+        "cpu (f64 Cholesky)"
+    };
     let source = Source {
-        backend: "cpu (f64 Cholesky)".into(),
+        backend: solver.into(),
         precision: Precision::F64,
     };
     let row = ResultRow::kc_only(0, design, &r, &inputs.model.params.design, &source);
@@ -46,5 +51,22 @@ pub(super) fn run(inputs: &Inputs, design: &Design) -> Result<(), CliError> {
         "longitudinal compliance q_x/f_x (M2): {:.4} mm/kN",
         row.longitudinal_compliance_mm_per_kn
     );
+    if let Some(b) = &row.bushings {
+        let p = inputs.model.params.bushings.progression.unwrap_or_default();
+        println!("progressive bushings at rest (MODEL.md 1.3; K&C solved at the load):");
+        println!(
+            "    {:>8} {:>10} {:>14} {:>16}",
+            "rod", "delta_p mm", "deflection mm", "tangent kN/mm"
+        );
+        for i in 0..5 {
+            println!(
+                "    {:>8} {:>10.3} {:>14.3} {:>16.3}",
+                i + 1,
+                p[i] * 1e3,
+                b.bushing_static_deflection_mm[i],
+                b.bushing_tangent_kn_per_mm[i]
+            );
+        }
+    }
     Ok(())
 }

@@ -35,7 +35,12 @@ pub(super) fn run(
     seed: u64,
     choice: BackendChoice,
 ) -> Result<(), CliError> {
-    let designs = uniform_log(&inputs.model.params.design, n, seed);
+    let mut designs = uniform_log(&inputs.model.params.design, n, seed);
+    if inputs.model.progressive() {
+        // Progression is strongest at the box's corners (the soft one's bushings sit 4 to
+        // 5 mm deep at rest): they are checked beside the random designs.
+        designs.extend(corners(&inputs.model.params.design));
+    }
     let mut tested = match choice {
         BackendChoice::Cpu => lanes_backend(Precision::F64),
         BackendChoice::CpuF32 => lanes_backend(Precision::F32),
@@ -103,6 +108,33 @@ pub(super) fn run(
         Err(CliError::Failed(failed.join("\n")))
     }
 }
+
+/// The 2^5 corners of the design box, every rod at its lower or its upper bound.
+fn corners(space: &crate::model::params::DesignSpace) -> Vec<Design> {
+    (0..CORNERS)
+        .map(|bits| {
+            Design::unchecked(std::array::from_fn(|i| {
+                space.bounds[((bits >> i) & 1) as usize]
+            }))
+        })
+        .collect()
+}
+
+/// What the `n` designs of `model` are, for the tables' heads: random ones (seed `seed`)
+/// and, with progression, the box's corners past them.
+fn described(model: &Model, n: usize, seed: u64) -> String {
+    if model.progressive() {
+        format!(
+            "{} random designs (seed {seed}) and the box's {CORNERS} corners",
+            n - CORNERS
+        )
+    } else {
+        format!("{n} random designs (seed {seed})")
+    }
+}
+
+/// The design box's corners.
+const CORNERS: usize = 1 << 5;
 
 fn lanes_backend(precision: Precision) -> Tested {
     let vector = VectorBackend::new(precision);
@@ -177,7 +209,10 @@ fn kernel(
             "pass": pass,
         });
     } else {
-        println!("{n} random designs (seed {seed}) across the box, device {device}");
+        println!(
+            "{} across the box, device {device}",
+            described(model, n, seed)
+        );
         println!(
             "{:<34} {:>14} {:>14} {:>14} {:>14}",
             "output (gpu f32 vs cpu f64)", "max err", "p99 err", "vs cpu f32", "f32 vs f64"
@@ -243,7 +278,7 @@ fn lanes(
             "pass": pass,
         });
     } else {
-        println!("{n} random designs (seed {seed}) across the box: {what}");
+        println!("{} across the box: {what}", described(model, n, seed));
         println!("{:<34} {:>14} {:>14}", "output", "max err", "p99 err");
         for o in &a.outputs {
             println!("{:<34} {:>14.3e} {:>14.3e}", o.name, o.max, o.p99);

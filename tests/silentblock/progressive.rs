@@ -146,10 +146,16 @@ fn rest_stays_at_rest_with_progression() {
 fn newton_at_the_load_meets_its_residual_across_the_box() {
     let m = progressive(Params::default(), DEFAULT_PROGRESSION);
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(20);
-    let mut designs: Vec<Design> = (0..500)
+    let mut designs: Vec<Design> = (0..2000)
         .map(|_| Design::from_unit(&[0; 5].map(|_| rng.random::<f64>()), &m.params.design))
         .collect();
-    designs.extend([uniform(0.14), uniform(14.0)]);
+    // And the box's 32 corners.
+    designs.extend((0..32u32).map(|bits| {
+        Design::from_unit(
+            &std::array::from_fn(|i| f64::from((bits >> i) & 1)),
+            &m.params.design,
+        )
+    }));
     let (mut max, mut sum, mut cases) = (0, 0u64, 0u64);
     for d in &designs {
         let s = kc::solve_at_load(&m, d).expect("Newton converges");
@@ -308,4 +314,140 @@ fn gpu_agrees_with_the_reference_with_progression() {
     let c0 = Design::baseline(&m.params.design);
     let r4 = ok(&g.evaluate(&m, &[c0], &NoProgress).unwrap()[0].dynamic).r4;
     assert!((r4 / 0.25416 - 1.0).abs() < 1e-4, "gpu r4 at C0 {r4}");
+}
+
+fn scratch(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("silentblock-prog-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn run_ok(args: &[&str]) -> serde_json::Value {
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_silentblock"))
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "{args:?} failed ({:?}): {}",
+        o.status,
+        String::from_utf8_lossy(&o.stderr)
+    );
+    serde_json::from_slice(&o.stdout).unwrap()
+}
+
+#[test]
+fn a_progressive_sweep_reports_the_bushings_at_rest_and_a_linear_one_is_unchanged() {
+    use silentblock::run::sweep;
+    let d = scratch("sweep");
+    let head = "[sweep]\nvary = [\"k1\", \"k2\", \"k3\", \"k4\", \"k5\"]\nsampler = \"sobol\"\ncount = 8\nseed = 3\nbatch = 4\n[event]\nduration_s = 0.1\n";
+    let prog = d.join("prog.toml");
+    std::fs::write(
+        &prog,
+        format!("{head}[bushings]\nprogression_mm = [2.0, 2.0, 3.0, 2.0, 2.0]\n"),
+    )
+    .unwrap();
+    let lin = d.join("lin.toml");
+    std::fs::write(&lin, head).unwrap();
+    for (file, out) in [(&prog, "p"), (&lin, "l")] {
+        let out = d.join(out);
+        let args = [
+            "sweep",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        run_ok(&[&args[..], &["--backend", "cpu", "--json"]].concat());
+    }
+    let t = sweep::layout().read_dir(&d.join("p")).unwrap();
+    assert_eq!(t.rows(), 8);
+    // Each row's static deflections are the model's for its design.
+    let mut p = Params::default();
+    p.bushings.progression = Some([2.0, 2.0, 3.0, 2.0, 2.0].map(|x| x * MM));
+    let m = Model::new(p).unwrap();
+    for r in 0..8 {
+        let k: [f64; 5] = std::array::from_fn(|i| {
+            t.f64s(&format!("design_kN_per_mm_{}", i + 1)).unwrap()[r].unwrap()
+        });
+        let s = m.statics(&Design::unchecked(k.map(|x| x * KN_PER_MM)));
+        for i in 0..5 {
+            let got = t
+                .f64s(&format!("bushing_static_deflection_mm_{}", i + 1))
+                .unwrap()[r];
+            assert_eq!(got, Some(s.deflection[i] / MM), "row {r} rod {}", i + 1);
+            let tan = t
+                .f64s(&format!("bushing_tangent_kN_per_mm_{}", i + 1))
+                .unwrap()[r];
+            assert_eq!(tan, Some(s.tangent[i] / KN_PER_MM), "row {r} rod {}", i + 1);
+        }
+    }
+    // A linear sweep's parts have exactly the columns they always had.
+    let l = sweep::layout().read_dir(&d.join("l")).unwrap();
+    assert_eq!(l.rows(), 8);
+    assert!(l.f64s("bushing_static_deflection_mm_1").is_none());
+    assert_eq!(l.columns.len() + 10, t.columns.len());
+    // Resuming a finished progressive sweep reads its parts and writes nothing new.
+    let out = d.join("p");
+    let args = [
+        "sweep",
+        prog.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--resume",
+    ];
+    run_ok(&[&args[..], &["--backend", "cpu", "--json"]].concat());
+    assert_eq!(sweep::layout().read_dir(&out).unwrap().rows(), 8);
+}
+
+#[test]
+fn optimize_on_progressive_bushings_solves_the_linear_twin_and_compares_both() {
+    let d = scratch("optimize");
+    let file = concat!(env!("CARGO_MANIFEST_DIR"), "/sweeps/progressive.toml");
+    let common = ["--backend", "cpu", "--json", "--budget", "96"];
+    let out = d.join("prog");
+    let v = run_ok(
+        &[
+            &["optimize", file, "--out", out.to_str().unwrap()][..],
+            &common,
+        ]
+        .concat(),
+    );
+    let p = &v["progression"];
+    assert_eq!(
+        p["progression_mm"],
+        serde_json::json!([2.0, 2.0, 2.0, 2.0, 2.0])
+    );
+    // The linear twin is the paper's problem: its C1 is the main job's on the same budget.
+    let paper = d.join("paper");
+    let main = run_ok(&[&["optimize", "--out", paper.to_str().unwrap()][..], &common].concat());
+    assert_eq!(p["designs"][1]["k_kN_per_mm"], main["c1_kN_per_mm"]);
+    let twin: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(out.join("linear").join("_result.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(twin["gamma"], main["gamma"]);
+    // Each C1 under its own model is the run's own answer.
+    assert_eq!(p["designs"][0]["k_kN_per_mm"], v["c1_kN_per_mm"]);
+    let models = p["models"].as_array().unwrap();
+    assert_eq!(models[0]["model"], "progressive bushings");
+    // (Evaluated again from the stiffnesses in kN/mm: to rounding.)
+    let near = |a: &serde_json::Value, b: &serde_json::Value| {
+        let (a, b) = (a.as_f64().unwrap(), b.as_f64().unwrap());
+        assert!((a - b).abs() <= 1e-12 * b.abs(), "{a} vs {b}");
+    };
+    near(&models[0]["designs"][0]["gamma"], &v["gamma"]);
+    near(&models[1]["designs"][1]["gamma"], &main["gamma"]);
+    assert_eq!(models[1]["c0_criteria"], main["c0_criteria"]);
+    assert_eq!(models[0]["c0_criteria"], v["c0_criteria"]);
+    for f in ["progression.png", "progression.svg"] {
+        assert!(out.join("_plots").join(f).is_file(), "{f}");
+    }
+    // Its parts carry the bushings at rest, the linear run's do not.
+    let t = silentblock::run::optimize::layout().read_dir(&out).unwrap();
+    assert!(t.f64s("bushing_tangent_kN_per_mm_5").is_some());
+    let t = silentblock::run::optimize::layout()
+        .read_dir(&out.join("linear"))
+        .unwrap();
+    assert!(t.f64s("bushing_tangent_kN_per_mm_5").is_none());
 }
