@@ -257,17 +257,22 @@ fn progression(
         designs.len()
     );
     println!(
-        "{:<24} {:>14} {:>14} {:>12}",
-        "event", "linear /s", "progressive /s", "time ratio"
+        "{:<24} {:>14} {:>14} {:>12} {:>16}",
+        "event", "linear /s", "progressive /s", "time ratio", "K&C Newton share"
     );
     for r in &rows {
         println!(
-            "{:<24} {:>14.1} {:>14.1} {:>11.3}x",
+            "{:<24} {:>14.1} {:>14.1} {:>11.3}x {:>15.2}%",
             r.event,
             r.linear_candidates_per_s,
             r.progressive_candidates_per_s,
-            r.progressive_over_linear
+            r.progressive_over_linear,
+            100.0 * r.kc_newton_share
         );
     }
+    println!(
+        "(the share: the K&C rig's Newton at the load alone, f64 on every thread, over the \
+         progressive evaluation, which includes it)"
+    );
     Ok(())
 }

@@ -58,11 +58,11 @@ pub(super) fn run(inputs: &Inputs, design: &Design) -> Result<(), CliError> {
             "    {:>8} {:>10} {:>14} {:>16}",
             "rod", "delta_p mm", "deflection mm", "tangent kN/mm"
         );
-        for i in 0..5 {
+        for (i, dp) in p.iter().enumerate() {
             println!(
                 "    {:>8} {:>10.3} {:>14.3} {:>16.3}",
                 i + 1,
-                p[i] * 1e3,
+                dp * 1e3,
                 b.bushing_static_deflection_mm[i],
                 b.bushing_tangent_kn_per_mm[i]
             );

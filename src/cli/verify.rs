@@ -112,11 +112,7 @@ pub(super) fn run(
 /// The 2^5 corners of the design box, every rod at its lower or its upper bound.
 fn corners(space: &crate::model::params::DesignSpace) -> Vec<Design> {
     (0..CORNERS)
-        .map(|bits| {
-            Design::unchecked(std::array::from_fn(|i| {
-                space.bounds[((bits >> i) & 1) as usize]
-            }))
-        })
+        .map(|bits| Design::unchecked(std::array::from_fn(|i| space.bounds[(bits >> i) & 1])))
         .collect()
 }
 

@@ -463,6 +463,11 @@ pub struct ProgressionCost {
     pub progressive_candidates_per_s: f64,
     /// Progressive time over linear time, the median over the slices of the ratio on each.
     pub progressive_over_linear: f64,
+    /// The K&C rig's Newton at the load alone (`backend::kc_batch`, f64 on every thread: what
+    /// the GPU backend runs on the host with progression): designs per second, and its time
+    /// over the progressive evaluation's, the median over the slices.
+    pub kc_newton_candidates_per_s: f64,
+    pub kc_newton_share: f64,
 }
 
 /// Times `backend` on `designs` for each event (name, progressive model, linear twin), the
@@ -481,7 +486,7 @@ pub fn progression_cost(
         for m in [linear, progressive] {
             backend.evaluate(m, &designs[..1], &NoProgress)?;
         }
-        let mut t: [Vec<f64>; 2] = [Vec::new(), Vec::new()];
+        let mut t: [Vec<f64>; 3] = [Vec::new(), Vec::new(), Vec::new()];
         let mut sizes = Vec::new();
         for round in 1..=rounds {
             let bar = progress(&format!(
@@ -498,6 +503,9 @@ pub fn progression_cost(
                     backend.evaluate(m, slice, &NoProgress)?;
                     t[p].push(t0.elapsed().as_secs_f64());
                 }
+                let t0 = Instant::now();
+                std::hint::black_box(crate::backend::kc_batch(progressive, slice));
+                t[2].push(t0.elapsed().as_secs_f64());
             }
             bar.update(slices.len() as u64, slices.len() as u64);
         }
@@ -518,6 +526,13 @@ pub fn progression_cost(
                 t[1].iter()
                     .zip(&t[0])
                     .map(|(p, l)| p / l.max(1e-12))
+                    .collect(),
+            ),
+            kc_newton_candidates_per_s: rate(2),
+            kc_newton_share: median(
+                t[2].iter()
+                    .zip(&t[1])
+                    .map(|(k, p)| k / p.max(1e-12))
                     .collect(),
             ),
         });
