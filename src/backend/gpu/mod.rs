@@ -247,12 +247,21 @@ impl GpuBackend {
             let ms: Vec<&Model> = g.iter().map(|&e| models[e]).collect();
             self.upload(&ms)?;
             // Progressive bushings: the K&C rig's Newton at the load runs on the host in f64,
-            // once per design of the car (f32 cannot reach its residual bound, 1e-10 |w|, and
-            // it costs a fraction of a per cent of the bump events; the note of issue 20).
-            let host_kc = ms[0].progressive().then(|| super::kc_batch(ms[0], designs));
+            // once per design of the car, on its own thread while the device runs the events
+            // (f32 cannot reach its residual bound, 1e-10 |w|; docs/architecture.md).
             let pairs = flat_pairs(g.len(), designs);
-            for (c, sub) in pairs.chunks(limit).enumerate() {
-                let (states, kc) = self.run_sub_batch(&ms, sub, &mut tally)?;
+            let (host_kc, subs) = std::thread::scope(|scope| {
+                let host = ms[0]
+                    .progressive()
+                    .then(|| scope.spawn(|| super::kc_batch(ms[0], designs)));
+                let subs: Result<Vec<_>, GpuError> = pairs
+                    .chunks(limit)
+                    .map(|sub| self.run_sub_batch(&ms, sub, &mut tally))
+                    .collect();
+                let host = host.map(|h| h.join().expect("the K&C thread does not panic"));
+                (host, subs)
+            });
+            for (c, (sub, (states, kc))) in pairs.chunks(limit).zip(subs?).enumerate() {
                 for (i, ((&(e, d), s), k)) in sub.iter().zip(&states).zip(&kc).enumerate() {
                     let model = ms[e as usize];
                     let kc = match &host_kc {
