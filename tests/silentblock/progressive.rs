@@ -387,6 +387,10 @@ fn a_progressive_sweep_reports_the_bushings_at_rest_and_a_linear_one_is_unchange
     assert_eq!(l.rows(), 8);
     assert!(l.f64s("bushing_static_deflection_mm_1").is_none());
     assert_eq!(l.columns.len() + 10, t.columns.len());
+    // The explorer offers the tangents and deflections at rest where the rows have them.
+    let data = |dir: &str| std::fs::read_to_string(d.join(dir).join("_explore/data.js")).unwrap();
+    assert!(data("p").contains("\"kt5\"") && data("p").contains("\"d1\""));
+    assert!(!data("l").contains("\"kt1\""));
     // Resuming a finished progressive sweep reads its parts and writes nothing new.
     let out = d.join("p");
     let args = [

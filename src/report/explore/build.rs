@@ -76,6 +76,30 @@ fn criterion_column(
     }))
 }
 
+/// With progressive bushings (MODEL.md 1.3), each rod's tangent and static deflection at rest
+/// (`kt1`.., `d1`..), for the menus, the table and the CSV; none for linear bushings.
+fn bushing_columns(table: &Table) -> Vec<Column> {
+    let groups = [
+        ("bushing_tangent_kN_per_mm_", "kt", "kN/mm", "tangent"),
+        ("bushing_static_deflection_mm_", "d", "mm", "deflection"),
+    ];
+    let mut out = Vec::new();
+    for (prefix, key, unit, what) in groups {
+        for i in 1..=5 {
+            if let Some(values) = table.f64s(&format!("{prefix}{i}")) {
+                out.push(Column {
+                    key: format!("{key}{i}"),
+                    unit: unit.into(),
+                    what: format!("rod {i}'s bushing {what} at rest (progressive bushings)"),
+                    role: Role::Extra,
+                    values: values.to_vec(),
+                });
+            }
+        }
+    }
+    out
+}
+
 /// A u64 column as numbers.
 fn extra_u64(table: &Table, name: &str, what: &str) -> Option<Column> {
     let v = table.u64s(name)?;
@@ -137,6 +161,7 @@ pub fn of_sweep(
             "the event's position in the sweep",
         ));
     }
+    columns.extend(bushing_columns(table));
     let left_out: Vec<CriterionId> = CriterionId::ALL
         .into_iter()
         .filter(|c| !summary.criteria.contains(c) && table.f64s(c.entry().column).is_some())
@@ -355,6 +380,7 @@ pub fn of_optimize(
     for &c in &covered {
         columns.extend(criterion_column(table, c, None)?);
     }
+    columns.extend(bushing_columns(table));
     columns.extend(extra_u64(
         table,
         "generation",
