@@ -155,8 +155,7 @@ fn events(
     rounds: usize,
 ) -> Result<(), CliError> {
     use crate::run::bench::events_throughput;
-    let mut backend =
-        crate::backend::select(choice).map_err(|e| CliError::Failed(format!("bench: {e}")))?;
+    let mut backend = select(choice)?;
     let models: Vec<&crate::model::Model> = inputs.events.iter().map(|e| &e.model).collect();
     eprintln!(
         "backend: {}, {} events, {} threads",
@@ -213,8 +212,7 @@ fn progression(
 ) -> Result<(), CliError> {
     use crate::model::Model;
     use crate::run::bench::progression_cost;
-    let mut backend =
-        crate::backend::select(choice).map_err(|e| CliError::Failed(format!("bench: {e}")))?;
+    let mut backend = select(choice)?;
     let studied: Vec<(&str, &Model)> = if inputs.events.is_empty() {
         vec![("event", &inputs.model)]
     } else {
@@ -275,4 +273,9 @@ fn progression(
          progressive evaluation, which includes it)"
     );
     Ok(())
+}
+
+/// The backend of `choice` for a bench.
+fn select(choice: BackendChoice) -> Result<Box<dyn crate::backend::Backend>, CliError> {
+    crate::backend::select(choice).map_err(|e| CliError::Failed(format!("bench: {e}")))
 }

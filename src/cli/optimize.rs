@@ -48,16 +48,8 @@ pub(super) fn run(a: &OptimizeArgs) -> Result<(), CliError> {
         Some(m) => vec![m],
         None => file.spec.methods.clone(),
     };
-    let events = file
-        .scenario
-        .event_models()
-        .map_err(|e| CliError::Input(format!("{}: {e}", file.origin)))?
-        .into_iter()
-        .map(|(e, m)| (e.name, e.share, m))
-        .collect();
     let mut backend = open_backend(a.backend)?;
-    let problem = Problem::of_events(events, file.scenario.objectives.clone(), backend.as_mut())
-        .map_err(fail)?;
+    let problem = problem_of(&file, backend.as_mut())?;
     let stem = a
         .file
         .and_then(|p| p.file_stem())
@@ -178,6 +170,21 @@ fn generation_line(name: String, events: usize) -> impl FnMut(&GenerationRecord)
             r.generation, r.evaluations, r.best_gamma, r.hypervolume, r.seconds
         );
     }
+}
+
+/// The problem of `file`: its events' models and objectives, C0 evaluated on `backend`.
+pub(super) fn problem_of(
+    file: &OptimizeFile,
+    backend: &mut dyn crate::backend::Backend,
+) -> Result<Problem, CliError> {
+    let events = file
+        .scenario
+        .event_models()
+        .map_err(|e| CliError::Input(format!("{}: {e}", file.origin)))?
+        .into_iter()
+        .map(|(e, m)| (e.name, e.share, m))
+        .collect();
+    Problem::of_events(events, file.scenario.objectives.clone(), backend).map_err(fail)
 }
 
 fn fail(e: OptimizeError) -> CliError {

@@ -45,15 +45,7 @@ pub(super) fn run(
 ) -> Result<Value, CliError> {
     let failed = |e: optimize::OptimizeError| CliError::Failed(e.to_string());
     let twin = linear_twin(file);
-    let events = twin
-        .scenario
-        .event_models()
-        .map_err(|e| CliError::Input(format!("{}: {e}", twin.origin)))?
-        .into_iter()
-        .map(|(e, m)| (e.name, e.share, m))
-        .collect();
-    let twin_problem =
-        Problem::of_events(events, twin.scenario.objectives.clone(), backend).map_err(failed)?;
+    let twin_problem = super::optimize::problem_of(&twin, backend)?;
     let dir = out.join("linear");
     eprintln!(
         "the same problem with linear bushings (the model without progression), into {}",

@@ -55,6 +55,22 @@ fn median(mut v: Vec<f64>) -> f64 {
     }
 }
 
+/// Items per second over paired slices (`sizes[s]` items in `seconds[s]`), the median.
+fn median_rate(sizes: &[usize], seconds: &[f64]) -> f64 {
+    median(
+        sizes
+            .iter()
+            .zip(seconds)
+            .map(|(&n, t)| n as f64 / t.max(1e-12))
+            .collect(),
+    )
+}
+
+/// `a[s] / b[s]` over paired slices, the median.
+fn median_ratio(a: &[f64], b: &[f64]) -> f64 {
+    median(a.iter().zip(b).map(|(x, y)| x / y.max(1e-12)).collect())
+}
+
 /// Reports a slice's progress as part of a whole round's.
 struct Part<'a> {
     round: &'a dyn Progress,
@@ -79,23 +95,11 @@ struct Slices {
 impl Slices {
     /// Path `a`'s time over path `b`'s (b's rate over a's), the median over the slices.
     fn ratio(&self, a: usize, b: usize) -> f64 {
-        median(
-            self.seconds[a]
-                .iter()
-                .zip(&self.seconds[b])
-                .map(|(x, y)| x / y.max(1e-12))
-                .collect(),
-        )
+        median_ratio(&self.seconds[a], &self.seconds[b])
     }
     /// Path `p`'s candidates per second, the median over the slices.
     fn rate(&self, p: usize) -> f64 {
-        median(
-            self.sizes
-                .iter()
-                .zip(&self.seconds[p])
-                .map(|(&n, t)| n as f64 / t.max(1e-12))
-                .collect(),
-        )
+        median_rate(&self.sizes, &self.seconds[p])
     }
 }
 
@@ -420,23 +424,8 @@ pub fn events_throughput(
     }
     let steps = |m: &Model| f64::from(m.params.event.steps + 1);
     let steps_ratio = models.iter().map(|m| steps(m)).sum::<f64>() / e as f64 / steps(models[0]);
-    let rate = |p: usize| {
-        median(
-            sizes
-                .iter()
-                .zip(&t[p])
-                .map(|(&n, s)| n as f64 / s.max(1e-12))
-                .collect(),
-        )
-    };
-    let ratio = |a: usize, b: usize, scale: f64| {
-        median(
-            t[b].iter()
-                .zip(&t[a])
-                .map(|(tb, ta)| scale * tb / ta.max(1e-12))
-                .collect(),
-        )
-    };
+    let rate = |p: usize| median_rate(&sizes, &t[p]);
+    let ratio = |a: usize, b: usize, scale: f64| scale * median_ratio(&t[b], &t[a]);
     Ok(EventsThroughput {
         backend: backend.describe(),
         events: e,
@@ -509,32 +498,14 @@ pub fn progression_cost(
             }
             bar.update(slices.len() as u64, slices.len() as u64);
         }
-        let rate = |p: usize| {
-            median(
-                sizes
-                    .iter()
-                    .zip(&t[p])
-                    .map(|(&n, s)| n as f64 / s.max(1e-12))
-                    .collect(),
-            )
-        };
+        let rate = |p: usize| median_rate(&sizes, &t[p]);
         out.push(ProgressionCost {
             event: name.to_string(),
             linear_candidates_per_s: rate(0),
             progressive_candidates_per_s: rate(1),
-            progressive_over_linear: median(
-                t[1].iter()
-                    .zip(&t[0])
-                    .map(|(p, l)| p / l.max(1e-12))
-                    .collect(),
-            ),
+            progressive_over_linear: median_ratio(&t[1], &t[0]),
             kc_newton_candidates_per_s: rate(2),
-            kc_newton_share: median(
-                t[2].iter()
-                    .zip(&t[1])
-                    .map(|(k, p)| k / p.max(1e-12))
-                    .collect(),
-            ),
+            kc_newton_share: median_ratio(&t[2], &t[1]),
         });
     }
     Ok(out)

@@ -19,7 +19,8 @@ fn c0(m: &Model) -> Design {
     Design::baseline(&m.params.design)
 }
 
-struct MaxAx(f64);
+/// The largest |a_x| of an event.
+pub struct MaxAx(pub f64);
 impl Observer<f64> for MaxAx {
     fn sample(&mut self, _: u32, _: f64, _: &State<f64>, aux: &Aux<f64>) {
         self.0 = self.0.max(aux.a_x.abs());
@@ -219,7 +220,11 @@ impl Observer<f64> for EnergyDrift<'_> {
 
 /// Largest relative energy change over 1 s of the conservative model from `y0` at step dt.
 fn energy_drift(design: &Design, y0: State<f64>, dt: f64) -> f64 {
-    let mut p = Params::default();
+    energy_drift_of(Params::default(), design, y0, dt)
+}
+
+/// [`energy_drift`] for the car of `p`.
+pub fn energy_drift_of(mut p: Params, design: &Design, y0: State<f64>, dt: f64) -> f64 {
     p.event.step = dt;
     p.event.steps = (1.0 / dt).round() as u32;
     let m = Model::new(p).unwrap();
@@ -237,9 +242,9 @@ fn energy_drift(design: &Design, y0: State<f64>, dt: f64) -> f64 {
     obs.max_rel
 }
 
-#[test]
-fn energy_is_conserved_without_dissipation_and_drift_falls_with_dt() {
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+/// Small random body and carrier velocities (seeded), the rest at the design state.
+pub fn random_velocities(seed: u64) -> State<f64> {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     let mut y0 = [0.0; 17];
     for i in [VX_A, VZ_A, V_B, V_B + 1, V_B + 2] {
         y0[i] = 0.02 * (rng.random::<f64>() - 0.5);
@@ -247,6 +252,12 @@ fn energy_is_conserved_without_dissipation_and_drift_falls_with_dt() {
     for w in &mut y0[OMEGA..OMEGA + 3] {
         *w = 0.2 * (rng.random::<f64>() - 0.5);
     }
+    y0
+}
+
+#[test]
+fn energy_is_conserved_without_dissipation_and_drift_falls_with_dt() {
+    let y0 = random_velocities(3);
     let m = Model::paper();
     for design in [
         c0(&m),

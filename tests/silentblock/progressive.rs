@@ -2,9 +2,7 @@
 //! linear limit, rest, Newton's residual and energy, in the f64 reference.
 
 use rand::{RngExt, SeedableRng};
-use silentblock::model::dynamics::{
-    Aux, Candidate, ModelT, OMEGA, Observer, State, V_B, VX_A, VZ_A, energy, integrate,
-};
+use silentblock::model::dynamics::{Candidate, ModelT, integrate};
 use silentblock::model::event;
 use silentblock::model::kc::{self, NEWTON_TOLERANCE};
 use silentblock::model::modes;
@@ -17,7 +15,7 @@ use silentblock::run::bench::outcome_rel_diff;
 use silentblock::run::row::{ResultRow, Source};
 use silentblock::run::verify::agreement;
 
-use super::physics::ok;
+use super::physics::{MaxAx, energy_drift_of, ok, random_velocities};
 
 /// The paper's car with every rod's bushings progressive at `dp` m.
 fn progressive(mut p: Params, dp: f64) -> Model {
@@ -121,13 +119,6 @@ fn a_huge_progression_equals_the_linear_model() {
     }
 }
 
-struct MaxAx(f64);
-impl Observer<f64> for MaxAx {
-    fn sample(&mut self, _: u32, _: f64, _: &State<f64>, aux: &Aux<f64>) {
-        self.0 = self.0.max(aux.a_x.abs());
-    }
-}
-
 #[test]
 fn rest_stays_at_rest_with_progression() {
     let mut p = Params::default();
@@ -190,48 +181,13 @@ fn halving_dt_moves_r4_little_with_progression() {
 
 #[test]
 fn energy_is_conserved_with_progression() {
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
-    let mut y0 = [0.0; 17];
-    for i in [VX_A, VZ_A, V_B, V_B + 1, V_B + 2] {
-        y0[i] = 0.02 * (rng.random::<f64>() - 0.5);
-    }
-    for w in &mut y0[OMEGA..OMEGA + 3] {
-        *w = 0.2 * (rng.random::<f64>() - 0.5);
-    }
-    let drift = |dt: f64| {
-        let mut p = Params::default();
-        p.event.step = dt;
-        p.event.steps = (1.0 / dt).round() as u32;
-        let m = progressive(p, 0.5 * MM);
-        let mt = ModelT::<f64>::new(&m).conservative();
-        let mut c = Candidate::new(&m, &uniform(0.5));
-        c.c = [0.0; 5];
-        let e0 = energy(&mt, &c, &y0);
-        let mut obs = Drift {
-            m: &mt,
-            c: &c,
-            e0,
-            max_rel: 0.0,
-        };
-        assert_eq!(integrate(&mt, &c, y0, &mut obs), Ok(()));
-        obs.max_rel
-    };
+    let y0 = random_velocities(3);
+    let mut p = Params::default();
+    p.bushings.progression = Some([0.5 * MM; RODS]);
+    let drift = |dt: f64| energy_drift_of(p.clone(), &uniform(0.5), y0, dt);
     let (d1, d2) = (drift(1e-4), drift(5e-5));
     assert!(d1 < 1e-5, "energy drift {d1:e} at dt = 1e-4");
     assert!(d2 * 10.0 < d1, "drift {d1:e} -> {d2:e} on halving dt");
-}
-
-struct Drift<'a> {
-    m: &'a ModelT<f64>,
-    c: &'a Candidate<f64>,
-    e0: f64,
-    max_rel: f64,
-}
-impl Observer<f64> for Drift<'_> {
-    fn sample(&mut self, _: u32, _: f64, y: &State<f64>, _: &Aux<f64>) {
-        let e = energy(self.m, self.c, y);
-        self.max_rel = self.max_rel.max((e - self.e0).abs() / self.e0);
-    }
 }
 
 /// Designs across the whole box with progression: log-uniform ones, the soft and the stiff
