@@ -279,7 +279,7 @@ fn scratch(name: &str) -> std::path::PathBuf {
     d
 }
 
-fn run_ok(args: &[&str]) -> serde_json::Value {
+fn run_ok<S: AsRef<std::ffi::OsStr> + std::fmt::Debug>(args: &[S]) -> serde_json::Value {
     let o = std::process::Command::new(env!("CARGO_BIN_EXE_silentblock"))
         .args(args)
         .output()
@@ -410,4 +410,44 @@ fn optimize_on_progressive_bushings_solves_the_linear_twin_and_compares_both() {
         .read_dir(&out.join("linear"))
         .unwrap();
     assert!(t.f64s("bushing_tangent_kN_per_mm_5").is_none());
+}
+
+#[test]
+fn a_killed_progressive_optimize_resumes_to_the_uninterrupted_answer() {
+    let d = scratch("resume");
+    let file = concat!(env!("CARGO_MANIFEST_DIR"), "/sweeps/progressive.toml");
+    let args = |out: &std::path::Path| {
+        vec![
+            "optimize".to_string(),
+            file.into(),
+            "--out".into(),
+            out.display().to_string(),
+            "--backend".into(),
+            "cpu".into(),
+            "--json".into(),
+            "--budget".into(),
+            "160".into(),
+        ]
+    };
+    let whole = run_ok(&args(&d.join("whole")));
+    let cut = d.join("cut");
+    let killed = std::process::Command::new(env!("CARGO_BIN_EXE_silentblock"))
+        .args(args(&cut))
+        .env(silentblock::run::optimize::ABORT_AT_GENERATION, "3")
+        .output()
+        .unwrap();
+    assert!(!killed.status.success(), "the run was not killed");
+    assert!(
+        !cut.join("linear").exists(),
+        "killed before the linear twin began"
+    );
+    let mut resumed_args = args(&cut);
+    resumed_args.push("--resume".into());
+    let resumed = run_ok(&resumed_args);
+    let strip = |v: &serde_json::Value| {
+        let mut p = v["progression"].clone();
+        p.as_object_mut().unwrap().remove("linear_run");
+        (p, v["c1_kN_per_mm"].clone(), v["gamma"].clone())
+    };
+    assert_eq!(strip(&resumed), strip(&whole));
 }
