@@ -57,8 +57,10 @@ struct Road {
     flat_first: u32,
     segment_count: u32,
     arc_count: u32,
-    _pad0: u32,
-    _pad1: u32,
+    // A step's exit (road.rs RoadT::exit): past exit_x the road is exit_level everywhere a
+    // ray reaches (1e30 and 0 for a road that ends at the flat road's level).
+    exit_x: f32,
+    exit_level: f32,
 }
 
 struct Params {
@@ -554,8 +556,12 @@ fn walk_road(hub: vec2<f32>, hub_vel: vec2<f32>, px: f32) -> vec2<f32> {
 // tire_force): the flat road's, and with the road near what it changes.
 fn tire_force(road_x: f32, hub: vec2<f32>, hub_vel: vec2<f32>) -> vec2<f32> {
     let px = hub.x - road_x;
-    let near = px > events[EV].road.near.x && px < events[EV].road.near.y;
-    var f = walk_flat(contact_half_width(hub.y, 0.0), hub, hub_vel);
+    // Past a step's exit: the flat road's force with the hub lowered by the exit's level
+    // (dynamics.rs tire_force).
+    let past = px > events[EV].road.exit_x;
+    let near = px > events[EV].road.near.x && px < events[EV].road.near.y && !past;
+    let flat_hub = select(hub, vec2<f32>(hub.x, hub.y - events[EV].road.exit_level), past);
+    var f = walk_flat(contact_half_width(flat_hub.y, 0.0), flat_hub, hub_vel);
     for (var k = once(near); k < 1u; k++) {
         f += walk_road(hub, hub_vel, px);
     }

@@ -409,8 +409,13 @@ pub fn tire_force<V: Simd>(
     let tp = &m.tire;
     let road = &m.road;
     let px = hub[0] - road_x;
-    let near = px.simd_gt(V::splat(road.near[0])) & px.simd_lt(V::splat(road.near[1]));
-    let flat = tp.flat_road_force(hub[1], hub_vel[1]);
+    // Past a step's exit every ray meets only the level after it: the flat road's force,
+    // the hub lowered by that level (a road ending at the flat's level never gets here, and
+    // hub - 0 is the hub bit for bit).
+    let past = px.simd_gt(V::splat(road.exit[0]));
+    let near = px.simd_gt(V::splat(road.near[0])) & px.simd_lt(V::splat(road.near[1])) & !past;
+    let hub_z = V::select(past, hub[1] - V::splat(road.exit[1]), hub[1]);
+    let flat = tp.flat_road_force(hub_z, hub_vel[1]);
     let zero = V::lit(0.0);
     // Near the bump in a few per cent of the steps. On packs its code is marked cold, which
     // keeps it out of the hot path and leaves the register allocator the flat road's: 3 %

@@ -60,6 +60,10 @@ pub struct Road {
     /// road leaves the flat `lead[0]` before the first vertex and joins it `lead[1]` after the
     /// last.
     pub lead: [f64; 2],
+    /// A road that ends off the flat (a step): where its level after the last vertex begins
+    /// (the last arc's end, or the last vertex) and that level, m; None where the road ends
+    /// at the flat road's level.
+    pub exit: Option<[f64; 2]>,
 }
 
 impl Road {
@@ -115,6 +119,7 @@ impl Road {
             ],
             arcs,
             lead: [foot, foot],
+            exit: None,
         }
     }
 
@@ -259,7 +264,14 @@ pub struct RoadT<T> {
     /// The hub's x relative to the profile's start between which rays can reach the road:
     /// the footprint widened by the tire's reach R0 sin(half angle), m.
     pub near: [T; 2],
+    /// A road that ends off the flat: the hub's x past which every ray reaches only its level
+    /// after the last vertex (where that level begins, plus the reach), and the level, m;
+    /// [`NO_EXIT`] and 0 for a road that ends at the flat road's level.
+    pub exit: [T; 2],
 }
+
+/// `RoadT::exit`'s x for a road without an exit level: past every hub position.
+pub const NO_EXIT: f64 = 1e30;
 
 impl<T: Real> RoadT<T> {
     /// The road of an event for a tire whose rays span +-`half_angle` and reach `reach` m
@@ -310,6 +322,9 @@ impl<T: Real> RoadT<T> {
             inv_fillet: c(if r > 0.0 { 1.0 / r } else { 0.0 }),
             flat_first: road.steepest() * half_angle.tan() < 1.0,
             near: [c(lo - reach), c(hi + reach)],
+            exit: road
+                .exit
+                .map_or([c(NO_EXIT), c(0.0)], |[x, z]| [c(x + reach), c(z)]),
         }
     }
 

@@ -214,3 +214,49 @@ fn r4_on_the_pothole_is_smooth_in_k1() {
         "second difference {worst:e} of r4 at k1 = {k1} kN/mm"
     );
 }
+
+#[test]
+fn past_a_step_the_tire_on_its_level_is_the_road_walk() {
+    // Past the exit of a step up and a step down, the tire's force is the flat road's with
+    // the hub lowered by the step's level: the full walk over every road piece gives the
+    // same force to rounding, over hub heights from lifted off to 40 mm deflected, at rest
+    // and moving.
+    for rise in [0.04, -0.04] {
+        let m = model(RoadKind::Ramp { rise, length: 0.08 }, 1e-4);
+        let mt = ModelT::<f64>::new(&m);
+        let (road, tire) = (&mt.road, &mt.tire);
+        assert!(
+            road.exit[0] < road.near[1],
+            "the exit lies inside the run-out"
+        );
+        assert_eq!(road.exit[1], rise);
+        let mut compared = 0;
+        for px in [road.exit[0] + 1e-6, road.exit[0] + 0.05, road.exit[0] + 2.0] {
+            for dz in [-0.04, -0.02, -0.005, 0.0, 0.01, 0.05] {
+                for vz in [-0.5, 0.0, 0.3] {
+                    let z = rise + dz;
+                    let shifted = silentblock::model::dynamics::tire_force(
+                        &mt,
+                        0.0 - px,
+                        [0.0, z],
+                        [0.0, vz],
+                    );
+                    let flat = tire.flat_road_force(z, vz);
+                    let [fx, fz] = tire.road_correction(road, [0.0, z], [0.0, vz], px, true);
+                    let walk = [fx, flat + fz];
+                    let scale = walk[1].abs().max(1.0);
+                    assert!(
+                        (shifted[1] - walk[1]).abs() <= 1e-9 * scale,
+                        "rise {rise} px {px} dz {dz} vz {vz}: {shifted:?} vs {walk:?}"
+                    );
+                    assert!(
+                        (shifted[0] - walk[0]).abs() <= 1e-9 * scale,
+                        "fx {shifted:?} vs {walk:?}"
+                    );
+                    compared += 1;
+                }
+            }
+        }
+        assert_eq!(compared, 54);
+    }
+}

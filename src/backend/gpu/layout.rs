@@ -157,8 +157,10 @@ pub struct GpuRoad {
     pub flat_first: u32,
     pub segment_count: u32,
     pub arc_count: u32,
-    pub _pad0: u32,
-    pub _pad1: u32,
+    /// A step's exit (`RoadT::exit`): the hub's x past which the road is its level after the
+    /// last vertex, and that level, m.
+    pub exit_x: f32,
+    pub exit_level: f32,
 }
 
 impl GpuRoad {
@@ -193,8 +195,8 @@ impl GpuRoad {
             flat_first: road.flat_first as u32,
             segment_count: road.segments.len() as u32,
             arc_count: road.arcs.len() as u32,
-            _pad0: 0,
-            _pad1: 0,
+            exit_x: road.exit[0],
+            exit_level: road.exit[1],
         })
     }
 }
@@ -612,8 +614,8 @@ mod tests {
                 flat_first,
                 segment_count,
                 arc_count,
-                _pad0,
-                _pad1,
+                exit_x,
+                exit_level,
             ]
         );
         check_layout!(

@@ -162,8 +162,10 @@ impl Road {
             .collect();
         let last = vertices[n - 1];
         let mut lead = [tangent[0], tangent[n - 1]];
+        let mut exit_at = None;
         if exit {
             let lo = arc_of[n - 1].map_or(last[0], |k| arcs[k].span[1]);
+            exit_at = Some([lo, last[1]]);
             let end = last[0] + tangent[n - 1] + runout;
             segments.push(Segment {
                 slope: 0.0,
@@ -187,6 +189,7 @@ impl Road {
             segments,
             arcs,
             lead,
+            exit: exit_at,
         })
     }
 
