@@ -225,9 +225,9 @@ fn is_finite(x: f32) -> bool {
     return (bitcast<u32>(x) & 0x7f800000u) != 0x7f800000u;
 }
 
-// ---------------------------------------------------------------- rotation (dynamics.rs)
+// ---------------------------------------------------------------- rotation (dynamics/rotation.rs)
 
-// sin(x)/x (dynamics.rs sinc); its series below 0.5 (exact in f32 there), because GPU sin has
+// sin(x)/x (dynamics/rotation.rs sinc); its series below 0.5 (exact in f32 there), because GPU sin has
 // only an absolute error bound, which sin(x)/x would turn into a large relative one for small x.
 fn sinc(x: f32) -> f32 {
     if (x < 0.5) {

@@ -1,5 +1,6 @@
 //! H1, the bump event (MODEL.md section 4): the 17-state right-hand side and fixed-step RK4,
-//! generic over the float type. `shaders/bump.wgsl` follows this file function by function.
+//! generic over the float type. `shaders/bump.wgsl` follows this module (the carrier's rotation
+//! in `rotation.rs`) function by function.
 //!
 //! State layout: body X_a, Z_a, their rates; carrier B0 displacement q, rotation vector theta,
 //! velocity v_B, world angular velocity omega; damper stroke s_d.
@@ -13,7 +14,9 @@ use super::tire::TireT;
 use super::{Design, Model};
 
 mod rk4;
+mod rotation;
 pub use rk4::{FOLD_STEPS, Rk4, Sampler, StepPlan, integrate, rk4_step};
+pub use rotation::{rotation_minus_identity, rotation_rate, sinc_and_half};
 
 pub const N_STATE: usize = 17;
 pub const X_A: usize = 0;
@@ -278,77 +281,6 @@ fn set3<T: Simd>(y: &mut State<T>, i: usize, v: V3<T>) {
     y[i] = v.x;
     y[i + 1] = v.y;
     y[i + 2] = v.z;
-}
-
-/// The series' quotients x^2/6, x^2/20, x^2/42, x^2/72 of [`sinc`].
-#[inline(always)]
-fn sinc_quotients<V: Simd>(x2: V) -> [V; 4] {
-    [6.0, 20.0, 42.0, 72.0].map(|d| x2 / V::lit(d))
-}
-
-/// sin(x)/x, from its series below `T::SINC_SERIES_BELOW` (the kernel's `sinc`), given the
-/// series' quotients `q` of x ([`sinc_quotients`]).
-#[inline(always)]
-fn sinc<V: Simd>(x: V, q: [V; 4]) -> V {
-    let small = x.simd_lt(V::lit(V::Scalar::SINC_SERIES_BELOW));
-    let one = V::lit(1.0);
-    branch!(
-        V,
-        small,
-        one - q[0] * (one - q[1] * (one - q[2] * (one - q[3]))),
-        x.simd_sin() / x
-    )
-}
-
-/// [`sinc`] of x and of x/2, bit for bit, with the four divisions of one series: x/2 is exact,
-/// so (x/2)^2 = x^2/4 and each quotient of the half angle is the full angle's times 1/4, also
-/// exactly (scaling by a power of two commutes with rounding; only below 1e-150 rad, where
-/// every term vanishes against 1, could an underflow tell the two apart). On the carrier's
-/// small angles this halves the divisions at the head of every right-hand side's longest chain.
-#[inline(always)]
-pub fn sinc_and_half<V: Simd>(x: V) -> (V, V) {
-    let q = sinc_quotients(x * x);
-    let quarter = V::lit(0.25);
-    let half = x * V::lit(0.5);
-    (sinc(x, q), sinc(half, q.map(|v| v * quarter)))
-}
-
-/// R - I for the rotation vector theta, R = exp([theta]x), without cancellation:
-/// R - I = a [theta]x + b [theta]x^2, a = sin|t|/|t|, b = (1 - cos|t|)/|t|^2 = sinc(|t|/2)^2 / 2.
-#[inline(always)]
-pub fn rotation_minus_identity<V: Simd>(th: V3<V>) -> M3<V> {
-    let t = th.norm2().simd_sqrt();
-    let (a, h) = sinc_and_half(t);
-    let b = V::lit(0.5) * h * h;
-    let (x, y, z) = (th.x, th.y, th.z);
-    M3 {
-        r: [
-            V3::new(-b * (y * y + z * z), -a * z + b * x * y, a * y + b * x * z),
-            V3::new(a * z + b * x * y, -b * (x * x + z * z), -a * x + b * y * z),
-            V3::new(-a * y + b * x * z, a * x + b * y * z, -b * (x * x + y * y)),
-        ],
-    }
-}
-
-/// d theta / dt for a world-frame angular velocity omega (exact rotation-vector kinematics);
-/// the factor (1 - (t/2) cot(t/2)) / t^2 from its series below `T::RATE_SERIES_BELOW` (the
-/// kernel's `rotation_rate`).
-#[inline(always)]
-pub fn rotation_rate<V: Simd>(th: V3<V>, omega: V3<V>) -> V3<V> {
-    let t2 = th.norm2();
-    let c = V::lit;
-    let f = branch!(
-        V,
-        t2.simd_lt(c(V::Scalar::RATE_SERIES_BELOW)),
-        c(1.0 / 12.0)
-            + t2 * (c(1.0 / 720.0)
-                + t2 * (c(1.0 / 30240.0) + t2 * (c(1.0 / 1209600.0) + t2 / c(47900160.0)))),
-        {
-            let h = t2.simd_sqrt() * c(0.5);
-            (c(1.0) - h * h.simd_cos() / h.simd_sin()) / t2
-        }
-    );
-    omega - th.cross(omega).scale(c(0.5)) + th.cross(th.cross(omega)).scale(f)
 }
 
 /// Inverse of the damper characteristic: stroke rate for a damper force (extension positive).
@@ -670,136 +602,4 @@ impl<T> Observer<T> for () {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use nalgebra::{Matrix3, Rotation3, Vector3};
-
-    fn v3(a: [f64; 3]) -> V3<f64> {
-        V3::new(a[0], a[1], a[2])
-    }
-
-    #[test]
-    fn rotation_minus_identity_matches_rodrigues() {
-        for th in [
-            [1e-7, -2e-7, 3e-8],
-            [1e-3, 2e-4, -5e-4],
-            [0.2, -0.1, 0.05],
-            [0.7, 0.4, -0.3],
-            [-1.5, 1.2, 0.9],
-        ] {
-            let want =
-                Rotation3::from_scaled_axis(Vector3::from(th)).into_inner() - Matrix3::identity();
-            let got = rotation_minus_identity(v3(th));
-            let got32 = rotation_minus_identity(V3::new(th[0] as f32, th[1] as f32, th[2] as f32));
-            let scale = Vector3::from(th).norm();
-            for i in 0..3 {
-                let (r, r32) = (got.r[i].to_f64(), got32.r[i].to_f64());
-                for j in 0..3 {
-                    let w = want[(i, j)];
-                    assert!((r[j] - w).abs() < 1e-15 + 1e-15 * scale, "{th:?} ({i},{j})");
-                    assert!(
-                        (r32[j] - w).abs() < 3e-7 * scale.max(1e-3),
-                        "f32 {th:?} ({i},{j})"
-                    );
-                }
-            }
-        }
-    }
-
-    #[test]
-    fn rotation_rate_is_the_derivative_of_the_rotation_vector() {
-        // theta(t) with R(theta(t)) = exp(t [omega]) R(theta0) for a world-frame omega;
-        // theta-dot by a central difference of nalgebra's logarithm.
-        let omega = [0.3, -1.1, 0.7];
-        for th in [
-            [1e-4, 0.0, -2e-4],
-            [0.05, 0.02, -0.03],
-            [0.6, -0.4, 0.2],
-            [1.3, 0.9, -1.0],
-        ] {
-            let r0 = Rotation3::from_scaled_axis(Vector3::from(th));
-            let at =
-                |h: f64| (Rotation3::from_scaled_axis(Vector3::from(omega) * h) * r0).scaled_axis();
-            // nalgebra's logarithm goes through acos, good to about 1e-16 / |theta| absolute:
-            // a step of 1e-4 keeps that and the difference's own error near 1e-9.
-            let h = 1e-4;
-            let fd = (at(h) - at(-h)) / (2.0 * h);
-            for (got, tol) in [
-                (rotation_rate(v3(th), v3(omega)).to_f64(), 2e-8),
-                (
-                    rotation_rate(
-                        V3::new(th[0] as f32, th[1] as f32, th[2] as f32),
-                        V3::new(omega[0] as f32, omega[1] as f32, omega[2] as f32),
-                    )
-                    .to_f64(),
-                    2e-6,
-                ),
-            ] {
-                for k in 0..3 {
-                    assert!((got[k] - fd[k]).abs() < tol, "{th:?}: {got:?} vs {fd:?}");
-                }
-            }
-        }
-    }
-
-    fn paper() -> ModelT<f64> {
-        ModelT::new(&Model::paper())
-    }
-
-    #[test]
-    fn damper_inverse_inverts_each_branch_of_the_damper() {
-        // The damper force D(v) of MODEL.md 4.3, written out: 3500 N s/m up to 0.13 m/s in
-        // extension, then 1200; 1300 up to 0.13 m/s in compression, then 500.
-        let d = |v: f64| {
-            if v >= 0.0 {
-                if v <= 0.13 {
-                    3500.0 * v
-                } else {
-                    3500.0 * 0.13 + 1200.0 * (v - 0.13)
-                }
-            } else if v >= -0.13 {
-                1300.0 * v
-            } else {
-                -1300.0 * 0.13 + 500.0 * (v + 0.13)
-            }
-        };
-        let m = paper();
-        for v in [0.0, 0.05, 0.13, 0.2, 1.5, -0.05, -0.13, -0.4, -2.0] {
-            let back = damper_rate(&m, d(v));
-            assert!((back - v).abs() < 1e-12, "v {v}: {back}");
-        }
-    }
-
-    #[test]
-    fn spring_path_force_in_each_branch() {
-        // MODEL.md 4.3: F = F_sp0 + k_c x, plus k_b1 (x - g_b) + k_b2 (x - g_b)^2 past the
-        // 50 mm bumper gap, minus k_rb (-x - g_r) past the 70 mm rebound gap.
-        let m = paper();
-        let f0 = m.spring_preload;
-        let cases = [
-            (0.0, f0),
-            (0.03, f0 + 32e3 * 0.03),
-            (-0.05, f0 - 32e3 * 0.05),
-            (0.06, f0 + 32e3 * 0.06 + 100e3 * 0.01 + 20e6 * 0.01 * 0.01),
-            (-0.08, f0 - 32e3 * 0.08 - 200e3 * 0.01),
-        ];
-        for (x, want) in cases {
-            let got = spring_force(&m, x);
-            assert!(
-                (got - want).abs() < 1e-9 * want.abs(),
-                "x {x}: {got} vs {want}"
-            );
-        }
-    }
-
-    #[test]
-    fn extension_without_cancellation_equals_the_length_change() {
-        let d0 = v3([0.1, -0.4, 0.05]);
-        for disp in [[1e-3, 2e-4, -3e-4], [0.02, -0.01, 0.03], [-0.05, 0.0, 0.01]] {
-            let d = d0 + v3(disp);
-            let want = d.norm() - d0.norm();
-            let got = extension(d0, v3(disp), d.norm(), d0.norm());
-            assert!((got - want).abs() < 1e-15, "{got} vs {want}");
-        }
-    }
-}
+mod tests;

@@ -22,7 +22,7 @@ pub trait Real:
     /// Converts a model constant (always held in f64) to this type.
     fn c(x: f64) -> Self;
     fn f64(self) -> f64;
-    /// Below this argument sin(x)/x is taken from its five-term series (`dynamics::sinc`),
+    /// Below this argument sin(x)/x is taken from its five-term series (`dynamics::rotation::sinc`),
     /// whose first dropped term, x^10/11!, is there under 0.03 ulp. In f64, 0.1: over [0, 0.1]
     /// the series and libm's sin(x)/x differ by at most 1.1e-16 relative (one rounding), and a
     /// carrier's rotation stays far below 0.1 rad, so the event needs no sin at all (on SIMD
