@@ -496,13 +496,7 @@ fn figures(
         .iter()
         .map(|c| c.name())
         .collect();
-    let rel = problem.relative(&b.criteria);
-    let c1_relative: Vec<f64> = problem
-        .objectives
-        .criteria
-        .iter()
-        .map(|c| rel[c.index()])
-        .collect();
+    let c1_point = problem.front_point(&b.criteria);
     let paper: Vec<f64> = problem
         .objectives
         .criteria
@@ -533,11 +527,11 @@ fn figures(
         c1_kn_per_mm: b.k_kn_per_mm,
         bounds_kn_per_mm: space.bounds.map(|x| x / crate::model::params::KN_PER_MM),
         criteria: &names,
-        c1_relative: &c1_relative,
+        c1_relative: &c1_point,
         reference: (file.scenario == Scenario::default())
             .then_some(("paper (its own model)", paper.as_slice())),
         front: &front,
-        c1_point: &problem.front_point(&b.criteria),
+        c1_point: &c1_point,
         convergence: &convergence,
     };
     write_optimize_figures(&dir.join("_plots"), &fig)

@@ -92,13 +92,7 @@ pub(super) fn run(
                 .criteria
                 .unwrap_or([f64::NAN; crate::model::criteria::COUNT]);
             let rel = p.relative(&r);
-            relative.push(
-                p.objectives
-                    .criteria
-                    .iter()
-                    .map(|c| rel[c.index()])
-                    .collect::<Vec<f64>>(),
-            );
+            relative.push(p.front_point(&r));
             rows.push(json!({
                 "name": name,
                 "gamma": e.criteria.map(|r| p.gamma(&r)),

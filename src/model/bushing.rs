@@ -96,6 +96,16 @@ impl Model {
         })
     }
 
+    /// The static deflections the dynamics read: [`Model::statics`]'s for progressive
+    /// bushings; zeros for linear ones, whose forces do not read them.
+    pub fn static_deflection(&self, d: &Design) -> [f64; RODS] {
+        if self.progressive() {
+            self.statics(d).deflection
+        } else {
+            [0.0; RODS]
+        }
+    }
+
     /// Static deflections and tangents at rest of design `d`.
     pub fn statics(&self, d: &Design) -> Statics {
         let b = self.bushings(d);

@@ -218,7 +218,8 @@ pub fn energy<T: Real>(m: &ModelT<T>, cand: &Candidate<T>, y: &State<T>) -> T {
 pub struct Candidate<T> {
     pub k: [T; RODS],
     pub c: [T; RODS],
-    /// Static deflection delta_i0 of each rod's bushings, m (`Model::statics`).
+    /// Static deflection delta_i0 of each rod's bushings, m (`Model::static_deflection`: 0
+    /// for linear bushings, which do not read it).
     pub delta0: [T; RODS],
 }
 
@@ -228,7 +229,7 @@ impl<T: Real> Candidate<T> {
         Self {
             k: d.k().map(T::c),
             c: c.map(T::c),
-            delta0: model.statics(d).deflection.map(T::c),
+            delta0: model.static_deflection(d).map(T::c),
         }
     }
 }

@@ -122,8 +122,13 @@ pub struct AtLoad {
 /// does not converge in [`NEWTON_MAX_STEPS`]. With linear bushings it is one step of
 /// [`stiffness`]'s solve.
 pub fn solve_at_load(model: &Model, design: &Design) -> Option<AtLoad> {
+    at_load(model, design, &model.statics(design))
+}
+
+/// [`solve_at_load`] with the design's bushings at rest, `statics`.
+fn at_load(model: &Model, design: &Design, statics: &Statics) -> Option<AtLoad> {
     let bushings = model.bushings(design);
-    let delta0 = model.statics(design).deflection;
+    let delta0 = statics.deflection;
     let s: [Vector6<f64>; 6] = model.elements.map(|e| Vector6::from(e.wrench));
     let sc = Vector6::new(0.0, 0.0, 1.0, 0.0, 0.0, 0.0);
     let fixed = s[MODULE] * s[MODULE].transpose() * model.params.module.coil_rate
@@ -168,9 +173,14 @@ pub fn solve_at_load(model: &Model, design: &Design) -> Option<AtLoad> {
 /// The criteria of one design; NaN responses where its K is singular (never for a design in
 /// the box: every rod has positive stiffness).
 pub fn evaluate(model: &Model, design: &Design) -> KcResult {
-    let d = displacements(model, design).unwrap_or([[f64::NAN; 6]; 3]);
+    if !model.progressive() {
+        let d = displacements(model, design).unwrap_or([[f64::NAN; 6]; 3]);
+        return from_displacements(model, &d);
+    }
+    let statics = model.statics(design);
+    let d = at_load(model, design, &statics).map_or([[f64::NAN; 6]; 3], |s| s.displacements);
     KcResult {
-        bushings: model.progressive().then(|| model.statics(design)),
+        bushings: Some(statics),
         ..from_displacements(model, &d)
     }
 }

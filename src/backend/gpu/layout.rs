@@ -252,7 +252,7 @@ pub struct GpuDesign {
     pub k: [f32; RODS],
     /// Rod damping, N s/m.
     pub c: [f32; RODS],
-    /// Static deflection of each rod's bushings, m (read by a progressive model only).
+    /// Static deflection of each rod's bushings, m (0 for linear bushings, which do not read it).
     pub delta0: [f32; RODS],
     /// The pair's event: its index in the batch's [`GpuEvent`] table.
     pub event: u32,
@@ -434,7 +434,7 @@ impl GpuDesign {
         Self {
             k: d.k().map(|k| k as f32),
             c: c.map(|c| c as f32),
-            delta0: model.statics(d).deflection.map(|x| x as f32),
+            delta0: model.static_deflection(d).map(|x| x as f32),
             event,
         }
     }

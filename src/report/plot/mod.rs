@@ -112,6 +112,20 @@ fn write_figures<F: Figure>(
     Ok(written)
 }
 
+/// [`write_figures`] for input that `checked` (a figure's own check of its lengths and values)
+/// found drawable; else its message, naming `dir`, and nothing written.
+fn write_checked<F: Figure>(
+    dir: &Path,
+    checked: Result<(), String>,
+    figures: impl IntoIterator<Item = (&'static str, F)>,
+) -> Result<Vec<PathBuf>, PlotError> {
+    checked.map_err(|message| PlotError::Draw {
+        path: dir.to_path_buf(),
+        message,
+    })?;
+    write_figures(dir, figures)
+}
+
 /// The one place that picks the backend: checks the extension before drawing anything, then
 /// renders `figure` and puts the file in place atomically.
 fn render(path: &Path, figure: &impl Figure) -> Result<(), PlotError> {

@@ -14,7 +14,7 @@ use super::frame::{
     Axes, LegendItem, LegendLayout, LegendMark, LegendRows, NOTE_COLOR, TICK_FONT, frame,
     mesh_chart,
 };
-use super::{BLUE, DrawErr, FONT, Figure, PlotError, RED, write_figures};
+use super::{BLUE, DrawErr, FONT, Figure, PlotError, RED, write_checked};
 
 /// One criterion's indices over the varied rods.
 #[derive(Clone, Debug, PartialEq)]
@@ -79,11 +79,7 @@ pub fn write_sensitivity_figure(
     dir: &Path,
     fig: &SensitivityFigure,
 ) -> Result<Vec<PathBuf>, PlotError> {
-    check(fig).map_err(|message| PlotError::Draw {
-        path: dir.to_path_buf(),
-        message,
-    })?;
-    write_figures(dir, [(FIGURE_NAME, Plot(fig))])
+    write_checked(dir, check(fig), [(FIGURE_NAME, Plot(fig))])
 }
 
 /// Why `fig` cannot be drawn, if it cannot.

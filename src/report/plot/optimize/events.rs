@@ -12,8 +12,8 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::super::axis::{Scale, Ticked, fmt_value, range};
 use super::super::frame::{Axes, LegendItem, frame, mesh_chart};
-use super::super::{DrawErr, FONT, Figure, PlotError, write_figures};
-use super::bars::{Categories, guide};
+use super::super::{DrawErr, FONT, Figure, PlotError, write_checked};
+use super::bars::{Categories, guide, label_at};
 use super::criteria::change_label;
 use super::{C1_COLOR, MARGIN, Mark, PAD, REFERENCE_COLOR, method_color, spans_decades};
 
@@ -60,16 +60,13 @@ const AGGREGATE_TEXT: RGBColor = RGBColor(190, 85, 0);
 /// length) is refused with PlotError before anything is written. `dir` is created if missing;
 /// a value that is not finite (a diverged event) is drawn as absent, and a note says so.
 pub fn write_event_figures(dir: &Path, fig: &EventFigures) -> Result<Vec<PathBuf>, PlotError> {
-    check(fig).map_err(|message| PlotError::Draw {
-        path: dir.to_path_buf(),
-        message,
-    })?;
     let mut kinds = vec![Kind::Events];
     if fig.speed.iter().any(|s| speeds(s) >= 2) {
         kinds.push(Kind::Speed);
     }
-    write_figures(
+    write_checked(
         dir,
+        check(fig),
         kinds
             .into_iter()
             .map(|kind| (kind.name(), Plot { fig, kind })),
@@ -531,10 +528,9 @@ fn grounded_label<DB: DrawingBackend>(
     let (half, h) = (w as i32 / 2 + 2, h as i32);
     chart.draw_series(once(
         EmptyElement::at(at)
-            + Rectangle::new([(-half, -4 - h), (half, -2)], WHITE.mix(0.85).filled())
-            + Text::new(text, (0, -3), style),
+            + Rectangle::new([(-half, -4 - h), (half, -2)], WHITE.mix(0.85).filled()),
     ))?;
-    Ok(())
+    label_at(chart, at, text, size)
 }
 
 /// The events' names under the chart's axis (at `lo`, axis units), one a slot.

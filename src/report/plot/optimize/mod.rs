@@ -22,7 +22,7 @@ pub use progression::{
 };
 
 use super::frame::{LegendLayout, LegendMark, LegendRows, message};
-use super::{BLUE, DrawErr, Figure, PlotError, RED, write_figures};
+use super::{BLUE, DrawErr, Figure, PlotError, RED, write_checked};
 
 /// One method's progress, one entry per generation (batch of evaluations), in order; the four
 /// series have the same length.
@@ -95,11 +95,11 @@ pub fn write_optimize_figures(
     dir: &Path,
     fig: &OptimizeFigures,
 ) -> Result<Vec<PathBuf>, PlotError> {
-    check(fig).map_err(|message| PlotError::Draw {
-        path: dir.to_path_buf(),
-        message,
-    })?;
-    write_figures(dir, Kind::ALL.map(|kind| (kind.name(), Plot { fig, kind })))
+    write_checked(
+        dir,
+        check(fig),
+        Kind::ALL.map(|kind| (kind.name(), Plot { fig, kind })),
+    )
 }
 
 /// Why `fig` cannot be drawn, if it cannot.

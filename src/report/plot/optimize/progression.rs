@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::super::{DrawErr, Figure, PlotError, write_figures};
+use super::super::{DrawErr, Figure, PlotError, write_checked};
 use super::criteria::{BarSet, relative_bars};
 use super::{C1_COLOR, REFERENCE_COLOR, method_color};
 
@@ -41,11 +41,7 @@ pub fn write_progression_figure(
     dir: &Path,
     fig: &ProgressionFigure,
 ) -> Result<Vec<PathBuf>, PlotError> {
-    check(fig).map_err(|message| PlotError::Draw {
-        path: dir.to_path_buf(),
-        message,
-    })?;
-    write_figures(dir, [(PROGRESSION_FIGURE, Plot { fig })])
+    write_checked(dir, check(fig), [(PROGRESSION_FIGURE, Plot { fig })])
 }
 
 /// Why `fig` cannot be drawn, if it cannot.
