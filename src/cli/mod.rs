@@ -8,7 +8,6 @@ mod explore;
 mod kc;
 mod modes;
 mod optimize;
-mod progression;
 mod simulate;
 mod sweep;
 mod verify;
@@ -245,6 +244,36 @@ impl CliError {
             CliError::Input(_) => 2,
             CliError::Failed(_) => 1,
         }
+    }
+
+    /// A lower layer's error `e`: bad input where `input`, else the work's failure.
+    fn of(e: impl std::fmt::Display, input: bool) -> Self {
+        if input {
+            CliError::Input(e.to_string())
+        } else {
+            CliError::Failed(e.to_string())
+        }
+    }
+}
+
+impl From<crate::run::optimize::OptimizeError> for CliError {
+    fn from(e: crate::run::optimize::OptimizeError) -> Self {
+        let input = e.is_input();
+        Self::of(e, input)
+    }
+}
+
+impl From<crate::run::sweep::SweepError> for CliError {
+    fn from(e: crate::run::sweep::SweepError) -> Self {
+        let input = e.is_input();
+        Self::of(e, input)
+    }
+}
+
+impl From<crate::report::ReportError> for CliError {
+    fn from(e: crate::report::ReportError) -> Self {
+        let input = e.is_input();
+        Self::of(e, input)
     }
 }
 

@@ -6,12 +6,11 @@ use std::path::{Path, PathBuf};
 
 use super::{CliError, open_backend};
 use crate::backend::{BackendChoice, Progress};
-use crate::files::atomic_write;
 use crate::model::Model;
-use crate::model::criteria::CriterionId;
+use crate::report;
 use crate::run::lock::{Access, DirLock};
 use crate::run::sweep::summary::{self, Summary};
-use crate::run::sweep::{self, Manifest, RunOptions, Shard, SweepError, spec};
+use crate::run::sweep::{self, RunOptions, Shard, SweepError, spec};
 
 /// What `sweep` was asked.
 pub(super) struct SweepArgs<'a> {
@@ -131,203 +130,21 @@ pub(super) fn summarize(dir: &Path, csv: bool, json: bool) -> Result<(), CliErro
     Ok(())
 }
 
-/// A sweep's directory read and summarized.
-struct Summarized {
-    manifest: Manifest,
-    table: crate::run::store::Table,
-    /// The sweep's models (one per event) where known.
-    models: Option<Vec<Model>>,
-    summary: Summary,
-    designs: Vec<summary::DesignSummary>,
-    flags: Vec<bool>,
-}
-
-/// Reads every part in `dir` and summarizes them. `models` are the sweep's (one per event);
-/// None: those of the sweep file the manifest names, where it is found unchanged, else the
-/// criteria that need them are left out, with a note.
-fn summarized(dir: &Path, models: Option<&[Model]>) -> Result<Summarized, CliError> {
-    let (manifest, present) = sweep::verified(dir).map_err(sweep_error)?;
-    let layout = sweep::layout();
-    let table = layout
-        .read_dir(dir)
-        .map_err(|e| CliError::Failed(e.to_string()))?;
-    let models = match models {
-        Some(m) => Some(m.to_vec()),
-        None => manifest.models(),
-    };
-    let (summary, designs, flags) =
-        summary::summarize(&manifest, &table, present.len(), models.as_deref())
-            .map_err(|e| CliError::Failed(format!("{}: {e}", dir.display())))?;
-    let left_out: Vec<&str> = CriterionId::ALL
-        .into_iter()
-        .filter(|c| c.needs_model() && !summary.criteria.contains(c))
-        .filter(|c| table.f64s(c.entry().column).is_some())
-        .map(CriterionId::name)
-        .collect();
-    if !left_out.is_empty() {
-        eprintln!(
-            "note: {} left out of the summary: it needs the sweep's scenario, and {} is not \
-             found from here or is no longer this sweep's",
-            left_out.join(", "),
-            manifest.sweep_file
-        );
-    }
-    Ok(Summarized {
-        manifest,
-        table,
-        models,
-        summary,
-        designs,
-        flags,
-    })
-}
-
-/// Reads every part in `dir`, writes `_summary.json`, the figures, the explorer
-/// (`_explore/`) and (with `csv`) `_results.csv` next to them, and returns the summary and
-/// the files written. `models` as for [`summarized`].
+/// Reads every part in `dir`, summarizes them and writes the summary, figures, explorer and
+/// (with `csv`) `_results.csv`; returns the summary and the files written. `models` are the
+/// sweep's (one per event); None: those of the sweep file the manifest names, where it is
+/// found unchanged, else the criteria that need them are left out, with a note.
 fn summarize_dir(
     dir: &Path,
     csv: bool,
     models: Option<&[Model]>,
 ) -> Result<(Summary, Vec<PathBuf>), CliError> {
-    let s = summarized(dir, models)?;
-    let mut files = Vec::new();
-    let write = |path: PathBuf, bytes: &[u8], files: &mut Vec<PathBuf>| {
-        atomic_write(&path, bytes)
-            .map_err(|e| CliError::Failed(format!("{}: {e}", path.display())))?;
-        files.push(path);
-        Ok::<(), CliError>(())
-    };
-    let text = serde_json::to_string_pretty(&s.summary).expect("a summary serializes");
-    write(dir.join("_summary.json"), text.as_bytes(), &mut files)?;
-    if csv {
-        write(
-            dir.join("_results.csv"),
-            s.table.to_csv().as_bytes(),
-            &mut files,
-        )?;
+    let s = summary::read_dir(dir, models)?;
+    if let Some(note) = s.left_out_note() {
+        eprintln!("{note}");
     }
-    files.extend(figures(dir, &s.manifest, &s.summary, &s.designs, &s.flags)?);
-    files.extend(super::explore::write_sweep(
-        dir,
-        &s.manifest,
-        &s.table,
-        &s.summary,
-        s.models.as_deref(),
-    )?);
+    let files = report::sweep::write(dir, &s, csv)?;
     Ok((s.summary, files))
-}
-
-/// The explorer of the sweep in `dir` alone (`silentblock explore`): the files written, the
-/// page first.
-pub(super) fn explore_dir(dir: &Path) -> Result<Vec<PathBuf>, CliError> {
-    let s = summarized(dir, None)?;
-    super::explore::write_sweep(dir, &s.manifest, &s.table, &s.summary, s.models.as_deref())
-}
-
-/// The sweep's figures, in `dir/_plots`.
-fn figures(
-    dir: &Path,
-    manifest: &Manifest,
-    summary: &Summary,
-    designs: &[summary::DesignSummary],
-    flags: &[bool],
-) -> Result<Vec<PathBuf>, CliError> {
-    use crate::report::plot::sweep::{PlotPoint, SweepFigures, write_sweep_figures};
-    let plots = dir.join("_plots");
-    std::fs::create_dir_all(&plots)
-        .map_err(|e| CliError::Failed(format!("{}: {e}", plots.display())))?;
-    let points: Vec<PlotPoint> = designs
-        .iter()
-        .zip(flags)
-        .map(|(d, &nd)| PlotPoint {
-            criteria: d.criteria,
-            compliance_mm_per_kn: d.compliance_mm_per_kn,
-            design_kn_per_mm: d.design_kn_per_mm,
-            non_dominated: nd,
-        })
-        .collect();
-    let s = &manifest.sweep;
-    let grid = (s.sampler == crate::search::sample::Sampler::Grid && s.dims() == 2)
-        .then(|| [s.points_per_axis[0], s.points_per_axis[1]]);
-    let title = format!(
-        "{}: {} designs ({} ok){}",
-        manifest.sweep_file,
-        summary.designs,
-        summary.ok,
-        if summary.events > 1 {
-            format!(", {} worst of {} events", CriterionId::R4, summary.events)
-        } else {
-            String::new()
-        }
-    );
-    let fig = SweepFigures {
-        title: &title,
-        criteria: &CriterionId::defaults(),
-        points: &points,
-        varied: &s.vary,
-        grid,
-    };
-    let mut files =
-        write_sweep_figures(&plots, &fig).map_err(|e| CliError::Failed(e.to_string()))?;
-    files.extend(sensitivity_figure(&plots, manifest, summary)?);
-    Ok(files)
-}
-
-/// `_plots/sensitivity.{png,svg}` of a Saltelli sweep: the indices on the logarithm of each
-/// criterion (with several events, the K&C criteria and each event's r4), at most 12 panels.
-fn sensitivity_figure(
-    plots: &Path,
-    manifest: &Manifest,
-    summary: &Summary,
-) -> Result<Vec<PathBuf>, CliError> {
-    use crate::report::plot::sensitivity::{
-        CriterionIndices, SensitivityFigure, write_sensitivity_figure,
-    };
-    let s = &summary.sensitivity;
-    if s.is_empty() {
-        return Ok(Vec::new());
-    }
-    let shown: Vec<(&str, &crate::run::sweep::sensitivity::Entry)> = s
-        .entries
-        .iter()
-        .filter(|(name, _)| {
-            name.ends_with("_log")
-                && (summary.events == 1 || !name.contains('@') || name.starts_with("r4@"))
-        })
-        .take(12)
-        .map(|(name, e)| (name.as_str(), e))
-        .collect();
-    let Some(first) = shown.first() else {
-        return Ok(Vec::new());
-    };
-    let vary: Vec<&str> = first.1.vary.iter().map(String::as_str).collect();
-    let criteria: Vec<CriterionIndices> = shown
-        .iter()
-        .map(|(name, e)| CriterionIndices {
-            name,
-            first: &e.indices.first,
-            first_ci: &e.indices.first_ci,
-            total: &e.indices.total,
-            total_ci: &e.indices.total_ci,
-        })
-        .collect();
-    let title = format!("{}: Sobol indices", manifest.sweep_file);
-    let note = format!(
-        "Saltelli design, N = {} base points ({} evaluations); on each criterion's logarithm \
-         (_log; the raw values' indices are in _summary.json); first order by Saltelli 2010, \
-         total by Jansen; intervals: 95 % bootstrap percentiles over {} resamples.",
-        s.base,
-        s.evaluations,
-        crate::search::sensitivity::RESAMPLES
-    );
-    let fig = SensitivityFigure {
-        title: &title,
-        vary: &vary,
-        criteria: &criteria,
-        note: &note,
-    };
-    write_sensitivity_figure(plots, &fig).map_err(|e| CliError::Failed(e.to_string()))
 }
 
 fn sweep_error(e: SweepError) -> CliError {

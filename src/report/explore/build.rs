@@ -2,7 +2,7 @@
 //! non-dominated set, the Sobol indices) or an optimization's (with its `_result.json`: C0 and
 //! C1). One entry per row, a design on one event, as the parts hold them.
 
-use std::collections::{BTreeMap, HashSet};
+use std::collections::HashSet;
 
 use serde_json::{Map, Value};
 
@@ -10,13 +10,13 @@ use super::{
     Column, Explorer, Labels, MAX_DRAWN, PLOTLY_VERSION, Reference, Role, Sensitivity,
     SensitivityEntry, Simulate,
 };
-use crate::backend::{Backend, CpuBackend, NoProgress, Precision};
-use crate::model::criteria::{CriterionId, Source};
-use crate::model::{Design, Model};
+use crate::model::Model;
+use crate::model::criteria::CriterionId;
+use crate::run::optimize::report::{Named, RunReport};
+use crate::run::optimize::rows::RunRows;
 use crate::run::store::Table;
-use crate::run::sweep::Manifest;
-use crate::run::sweep::summary::{self, Summary};
-use crate::search::pareto;
+use crate::run::sweep::baseline::Baseline;
+use crate::run::sweep::summary::Summarized;
 
 /// The k1..k5 columns of `table`, kN/mm.
 fn k_columns(table: &Table) -> Result<Vec<Column>, String> {
@@ -132,15 +132,11 @@ fn names(criteria: &[CriterionId]) -> String {
         .join(", ")
 }
 
-/// The explorer of a sweep: `table` its rows, `summary` their summary, `models` the sweep's
-/// (one per event) where known: they read the criteria that need them and evaluate C0.
-pub fn of_sweep(
-    source: &str,
-    manifest: &Manifest,
-    table: &Table,
-    summary: &Summary,
-    models: Option<&[Model]>,
-) -> Result<Explorer, String> {
+/// The explorer of a sweep read as `s`: its rows, their summary, the sweep's models (one per
+/// event) where known (they read the criteria that need them) and C0 on its events.
+pub fn of_sweep(source: &str, s: &Summarized) -> Result<Explorer, String> {
+    let (manifest, table, summary) = (&s.manifest, &s.table, &s.summary);
+    let models = s.models.as_deref();
     let rows = table.rows();
     let events = summary.events;
     let index = table
@@ -193,11 +189,12 @@ pub fn of_sweep(
         }
     );
     let mut references = Vec::new();
-    match models {
-        Some(models) => {
-            references.extend(sweep_c0(models, &summary.criteria, &summary.event_names))
+    match (models, &s.baseline) {
+        (Some(models), Some(b)) => {
+            references.extend(sweep_c0(b, models.len(), &summary.event_names));
+            notes.extend(b.notes.iter().cloned());
         }
-        None => notes.push(format!(
+        _ => notes.push(format!(
             "C0 not shown: its scenario, {}, is not found from here (run `silentblock explore` \
              from the directory the sweep ran in)",
             manifest.sweep_file
@@ -267,42 +264,30 @@ pub fn of_sweep(
     })
 }
 
-/// C0, the scenario's baseline, on each of the sweep's events (its K&C criteria are the same
-/// on all), evaluated by the CPU reference in f64; a C0 whose event diverged is left out.
-fn sweep_c0(models: &[Model], criteria: &[CriterionId], event_names: &[String]) -> Vec<Reference> {
-    let Some(first) = models.first() else {
-        return Vec::new();
-    };
-    let design = Design::baseline(&first.params.design);
-    let mut cpu = CpuBackend::new(Precision::F64);
-    let mut out = Vec::new();
-    for (e, model) in models.iter().enumerate() {
-        let Ok(evals) = cpu.evaluate(model, &[design], &NoProgress) else {
-            continue;
-        };
-        let Some(eval) = evals.first() else {
-            continue;
-        };
-        let mut values = k_values(&design.kn_per_mm());
-        for &c in criteria {
-            let v = c.value(eval, model);
-            if v.is_finite() {
-                values.insert(c.name().into(), v.into());
+/// C0, the scenario's baseline, on each of the sweep's `events` that it was evaluated on (by
+/// the CPU reference, in f64: [`Baseline`]), with its finite criteria.
+fn sweep_c0(b: &Baseline, events: usize, event_names: &[String]) -> Vec<Reference> {
+    b.events
+        .iter()
+        .map(|ev| {
+            let mut values = k_values(&b.k_kn_per_mm);
+            for (c, v) in &ev.criteria {
+                values.insert(c.name().into(), (*v).into());
             }
-        }
-        let name = match (models.len(), event_names.get(e)) {
-            (1, _) => "C0".to_string(),
-            (_, Some(n)) => format!("C0 {n}"),
-            (_, None) => format!("C0 event {e}"),
-        };
-        out.push(Reference {
-            name,
-            note: "the scenario's baseline, evaluated by the CPU reference (f64)".into(),
-            k: design.kn_per_mm(),
-            values,
-        });
-    }
-    out
+            let e = ev.event;
+            let name = match (events, event_names.get(e)) {
+                (1, _) => "C0".to_string(),
+                (_, Some(n)) => format!("C0 {n}"),
+                (_, None) => format!("C0 event {e}"),
+            };
+            Reference {
+                name,
+                note: "the scenario's baseline, evaluated by the CPU reference (f64)".into(),
+                k: b.k_kn_per_mm,
+                values,
+            }
+        })
+        .collect()
 }
 
 /// k1..k5 by key.
@@ -313,71 +298,128 @@ fn k_values(k: &[f64; 5]) -> Map<String, Value> {
         .collect()
 }
 
-/// The criteria named by the keys of `v` (a JSON object), in registry order.
-fn criteria_of(v: &Value) -> Vec<CriterionId> {
-    let Some(m) = v.as_object() else {
-        return Vec::new();
-    };
-    CriterionId::ALL
-        .into_iter()
-        .filter(|c| m.contains_key(c.name()))
-        .collect()
-}
-
-/// A design of `result` (`c1_kN_per_mm` with `criteria`, or `c0_kN_per_mm` with
-/// `c0_criteria`) as a reference.
-fn result_reference(
-    result: &Value,
-    k: &str,
-    criteria: &str,
-    name: &str,
-    note: &str,
-) -> Option<Reference> {
-    let k: Vec<f64> = result[k]
-        .as_array()?
-        .iter()
-        .map(Value::as_f64)
-        .collect::<Option<_>>()?;
-    let k: [f64; 5] = k.try_into().ok()?;
+/// A design of a run's report (stiffnesses `k`, criteria `criteria`) as a reference.
+fn result_reference(k: [f64; 5], criteria: Option<&Named>, name: &str, note: &str) -> Reference {
     let mut values = k_values(&k);
-    if let Some(m) = result[criteria].as_object() {
-        for (key, v) in m {
-            if v.is_number() {
-                values.insert(key.clone(), v.clone());
-            }
+    for (c, v) in criteria.map(|n| n.0.as_slice()).unwrap_or_default() {
+        if v.is_finite() {
+            values.insert(c.name().into(), (*v).into());
         }
     }
-    Some(Reference {
+    Reference {
         name: name.into(),
         note: note.into(),
         k,
         values,
-    })
+    }
 }
 
-/// The explorer of an optimization: `table` its parts' rows, `result` its `_result.json`
-/// where the run has finished. The non-dominated set is over the run's objectives
-/// (`result`'s `objectives`; else its reported criteria; else r1..r5), each design's event
-/// criteria folded to their worst over the events.
-pub fn of_optimize(
-    source: &str,
-    table: &Table,
-    result: Option<&Value>,
-) -> Result<Explorer, String> {
+/// C0 and C1 of a finished run's `report`, over `events` events.
+fn result_references(report: &RunReport, events: usize) -> Vec<Reference> {
+    let several = events > 1;
+    let mut out = Vec::new();
+    if let Some(f) = &report.found {
+        out.push(result_reference(
+            f.c0_kN_per_mm,
+            Some(&f.c0_criteria),
+            "C0",
+            if several {
+                "the baseline, its criteria on the first event (_result.json)"
+            } else {
+                "the baseline (_result.json)"
+            },
+        ));
+    }
+    if let Some(k) = report.c1_kN_per_mm {
+        out.push(result_reference(
+            k,
+            report.criteria.as_ref(),
+            "C1",
+            if several {
+                "the run's best design, its effective criteria over the events (_result.json)"
+            } else {
+                "the run's best design (_result.json)"
+            },
+        ));
+    }
+    out
+}
+
+/// The explorer of an optimization read as `r`: its parts' rows, its report where the run
+/// has finished, and its front (over the run's objectives, each design's event criteria
+/// folded to their worst over the events).
+pub fn of_optimize(source: &str, r: &RunRows) -> Result<Explorer, String> {
+    let (table, events) = (&r.table, r.events);
     let rows = table.rows();
     let index = table
         .u64s("index")
         .ok_or("the results have no column index")?
         .to_vec();
-    let generation = table
-        .u64s("generation")
-        .ok_or("the results have no column generation")?;
-    let event_count = table.u64s("event").map_or(1, |e| {
-        e.iter().flatten().collect::<HashSet<_>>().len().max(1)
-    });
+    let columns = optimize_columns(r)?;
+    let mut notes = Vec::new();
+    let left_out: Vec<CriterionId> = CriterionId::ALL
+        .into_iter()
+        .filter(|c| !r.covered.contains(c) && table.f64s(c.entry().column).is_some())
+        .collect();
+    if !left_out.is_empty() {
+        notes.push(format!(
+            "{} left out: it needs the run's scenario, which the results directory does not name",
+            names(&left_out)
+        ));
+    }
+    let references = match &r.report {
+        Some(report) => result_references(report, events),
+        None => {
+            notes.push("C0 and C1 not shown: the run has not finished (no _result.json)".into());
+            Vec::new()
+        }
+    };
+    let method = r
+        .report
+        .as_ref()
+        .map_or("unfinished run", |r| r.method.as_str());
+    let evaluations = r.report.as_ref().map(|r| r.evaluations);
+    Ok(Explorer {
+        kind: "optimize",
+        title: format!(
+            "{source}: {method}{}",
+            evaluations.map_or(String::new(), |e| format!(", {e} evaluations"))
+        ),
+        source: source.into(),
+        rows_note: format!(
+            "one entry per row of the parts: a design asked in a generation, on one event \
+             ({rows} rows, {events} event{}); index is the design's position in its \
+             generation",
+            if events == 1 { "" } else { "s" }
+        ),
+        rows,
+        index,
+        columns,
+        labels: labels(table),
+        non_dominated: r.front.flags.clone(),
+        non_dominated_note: front_note(r),
+        references,
+        simulate: Simulate {
+            scenario: None,
+            event: events > 1,
+            note: Some(
+                "add --scenario FILE, the run's scenario file (the results do not name it)".into(),
+            ),
+        },
+        sensitivity: None,
+        notes,
+        version: env!("CARGO_PKG_VERSION").into(),
+        plotly: PLOTLY_VERSION,
+        max_drawn: MAX_DRAWN,
+    })
+}
+
+/// The columns of an optimization's rows: k1..k5, the criteria covered, the bushings at rest,
+/// generation, instance, gamma and (several events) the event.
+fn optimize_columns(r: &RunRows) -> Result<Vec<Column>, String> {
+    let table = &r.table;
     let mut columns = k_columns(table)?;
-    let covered = summary::covered(table, None);
-    for &c in &covered {
+    for &c in &r.covered {
         columns.extend(criterion_column(table, c, None)?);
     }
     columns.extend(bushing_columns(table));
@@ -400,182 +442,29 @@ pub fn of_optimize(
             values: g.to_vec(),
         });
     }
-    if event_count > 1 {
+    if r.events > 1 {
         columns.extend(extra_u64(
             table,
             "event",
             "the event's position in the study",
         ));
     }
-    let mut notes = Vec::new();
-    let left_out: Vec<CriterionId> = CriterionId::ALL
-        .into_iter()
-        .filter(|c| !covered.contains(c) && table.f64s(c.entry().column).is_some())
-        .collect();
-    if !left_out.is_empty() {
-        notes.push(format!(
-            "{} left out: it needs the run's scenario, which the results directory does not name",
-            names(&left_out)
-        ));
-    }
+    Ok(columns)
+}
 
-    // The objectives of the non-dominated set.
-    let from_result = |key: &str| -> Vec<CriterionId> {
-        let Some(r) = result else { return Vec::new() };
-        match &r[key] {
-            Value::Array(a) => a
-                .iter()
-                .filter_map(|n| CriterionId::from_name(n.as_str()?))
-                .collect(),
-            v => criteria_of(v),
-        }
-    };
-    let mut objectives = from_result("objectives");
-    let mut how = "the run's objectives";
-    if objectives.is_empty() {
-        objectives = from_result("criteria");
-        how = "the run's reported criteria";
-    }
-    if objectives.is_empty() {
-        objectives = CriterionId::defaults();
-        how = "the default criteria (the run has no _result.json yet)";
-    }
-    objectives.retain(|c| covered.contains(c));
-    let flags = optimize_non_dominated(table, generation, &index, &objectives, &columns);
-    let members = flags.iter().filter(|&&f| f == 1).count();
-    let non_dominated_note = format!(
-        "non-dominated over {} ({how}){}: {members} of {rows} rows",
-        names(&objectives),
-        if event_count > 1 {
+/// What the front of run `r` is over, and how many rows it flags.
+fn front_note(r: &RunRows) -> String {
+    let members = r.front.flags.iter().filter(|&&f| f == 1).count();
+    format!(
+        "non-dominated over {} ({}){}: {members} of {} rows",
+        names(&r.front.objectives),
+        r.front.how,
+        if r.events > 1 {
             ", a design (generation, index) on all its events, an event's criterion taken as its \
              worst over them; every row of such a design is flagged"
         } else {
             ""
-        }
-    );
-
-    let mut references = Vec::new();
-    match result {
-        Some(r) => {
-            let several = event_count > 1;
-            references.extend(result_reference(
-                r,
-                "c0_kN_per_mm",
-                "c0_criteria",
-                "C0",
-                if several {
-                    "the baseline, its criteria on the first event (_result.json)"
-                } else {
-                    "the baseline (_result.json)"
-                },
-            ));
-            references.extend(result_reference(
-                r,
-                "c1_kN_per_mm",
-                "criteria",
-                "C1",
-                if several {
-                    "the run's best design, its effective criteria over the events (_result.json)"
-                } else {
-                    "the run's best design (_result.json)"
-                },
-            ));
-        }
-        None => notes
-            .push("C0 and C1 not shown: the run has not finished (no _result.json)".to_string()),
-    }
-    let method = result
-        .and_then(|r| r["method"].as_str())
-        .unwrap_or("unfinished run");
-    let evaluations = result.and_then(|r| r["evaluations"].as_u64());
-    Ok(Explorer {
-        kind: "optimize",
-        title: format!(
-            "{source}: {method}{}",
-            evaluations.map_or(String::new(), |e| format!(", {e} evaluations"))
-        ),
-        source: source.into(),
-        rows_note: format!(
-            "one entry per row of the parts: a design asked in a generation, on one event \
-             ({rows} rows, {event_count} event{}); index is the design's position in its \
-             generation",
-            if event_count == 1 { "" } else { "s" }
-        ),
-        rows,
-        index,
-        columns,
-        labels: labels(table),
-        non_dominated: flags,
-        non_dominated_note,
-        references,
-        simulate: Simulate {
-            scenario: None,
-            event: event_count > 1,
-            note: Some(
-                "add --scenario FILE, the run's scenario file (the results do not name it)".into(),
-            ),
         },
-        sensitivity: None,
-        notes,
-        version: env!("CARGO_PKG_VERSION").into(),
-        plotly: PLOTLY_VERSION,
-        max_drawn: MAX_DRAWN,
-    })
-}
-
-/// Each row's flag: its design (generation, index) is non-dominated over `objectives`, a
-/// design's event criteria its worst over its rows; designs with a row not ok or a value
-/// missing take no part.
-fn optimize_non_dominated(
-    table: &Table,
-    generation: &[Option<u64>],
-    index: &[Option<u64>],
-    objectives: &[CriterionId],
-    columns: &[Column],
-) -> Vec<u8> {
-    let rows = table.rows();
-    let status = table.strs("status");
-    let values: Vec<&[Option<f64>]> = objectives
-        .iter()
-        .filter_map(|c| columns.iter().find(|col| col.key == c.name()))
-        .map(|col| col.values.as_slice())
-        .collect();
-    let mut designs: BTreeMap<(u64, u64), Vec<usize>> = BTreeMap::new();
-    for row in 0..rows {
-        if let (Some(g), Some(i)) = (generation[row], index[row]) {
-            designs.entry((g, i)).or_default().push(row);
-        }
-    }
-    let mut points = Vec::new();
-    let mut of_point = Vec::new();
-    for rows_of in designs.values() {
-        let healthy = rows_of.iter().all(|&r| {
-            status.is_some_and(|s| s[r].as_deref() == Some("ok"))
-                && values.iter().all(|v| v[r].is_some_and(f64::is_finite))
-        });
-        if !healthy || values.is_empty() {
-            continue;
-        }
-        let point: Vec<f64> = objectives
-            .iter()
-            .zip(&values)
-            .map(|(c, v)| {
-                let of_rows = rows_of.iter().map(|&r| v[r].unwrap_or(f64::NAN));
-                if c.entry().source == Source::Kc {
-                    v[rows_of[0]].unwrap_or(f64::NAN)
-                } else {
-                    of_rows.fold(f64::NEG_INFINITY, f64::max)
-                }
-            })
-            .collect();
-        points.push(point);
-        of_point.push(rows_of);
-    }
-    let mut flags = vec![0u8; rows];
-    for m in pareto::non_dominated(&points) {
-        for &r in of_point[m] {
-            flags[r] = 1;
-        }
-    }
-    flags
+        r.table.rows()
+    )
 }

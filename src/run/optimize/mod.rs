@@ -11,14 +11,21 @@
 //!
 //! The rooms: [`problem`] (the model, C0 and how an evaluation becomes a score), [`engine`]
 //! (the methods behind one ask/tell trait), [`archive`] (the best and the non-dominated
-//! designs), [`checkpoint`] (the state on disk) and [`generation`] (the loop).
+//! designs), [`checkpoint`] (the state on disk), [`generation`] (the loop), [`study`] (one
+//! method's run of a study carried to its report), [`report`] (`_result.json`) and
+//! [`progression`] (a progressive study against its linear twin); [`rows`] reads a run's
+//! directory back for the explorer.
 
 pub mod archive;
 pub mod checkpoint;
 pub mod engine;
 pub mod generation;
 pub mod problem;
+pub mod progression;
+pub mod report;
+pub mod rows;
 pub mod spec;
+pub mod study;
 
 use std::path::PathBuf;
 
@@ -26,7 +33,6 @@ use serde::Serialize;
 
 use super::store::{ColType, Layout, StoreError};
 use crate::backend::{BackendError, Precision};
-use crate::model::objectives::{Criteria, CriterionId};
 use crate::search::SearchError;
 pub use crate::search::instance_seed;
 pub use archive::{Archive, Candidate};
@@ -34,6 +40,7 @@ pub use checkpoint::{CHECKPOINT, Checkpoint, GenerationRecord};
 pub use engine::Engine;
 pub use generation::{ABORT_AT_GENERATION, run};
 pub use problem::Problem;
+pub use report::{RESULT, RunReport};
 pub use spec::{Method, Objective, OptimizeFile, OptimizeSpec};
 
 /// The columns an optimization puts before the result row's.
@@ -102,6 +109,27 @@ pub enum OptimizeError {
         "the baseline C0 has no criteria on this backend (its event diverged): nothing to normalize by"
     )]
     Baseline,
+    #[error("{origin}: {message}")]
+    Scenario { origin: String, message: String },
+    /// The rows of a results directory refused (unreadable, none, a column missing).
+    #[error("{0}")]
+    Rows(String),
+    #[error("{}: {message}", path.display())]
+    ResultFile { path: PathBuf, message: String },
+    #[error(
+        "{}: none of the {evaluations} candidates of {generations} generations finished its event with finite criteria, so there is no C1 (the checkpoint and the parts hold them)",
+        dir.display()
+    )]
+    NoC1 {
+        dir: PathBuf,
+        evaluations: u64,
+        generations: u64,
+    },
+    #[error("{}: evaluating the two C1s: {source}", dir.display())]
+    Comparing {
+        dir: PathBuf,
+        source: Box<OptimizeError>,
+    },
     #[error(transparent)]
     Search(#[from] SearchError),
     #[error(transparent)]
@@ -117,6 +145,8 @@ impl OptimizeError {
             self,
             OptimizeError::Io { .. }
                 | OptimizeError::Baseline
+                | OptimizeError::NoC1 { .. }
+                | OptimizeError::Comparing { .. }
                 | OptimizeError::Search(_)
                 | OptimizeError::Store(_)
                 | OptimizeError::Backend(_)
@@ -219,12 +249,4 @@ pub struct RunResult {
     /// writes the result's files before another run may enter.
     #[serde(skip)]
     pub lock: Option<crate::run::lock::DirLock>,
-}
-
-/// Criteria `shown` of `r` by name, for reports.
-pub fn named(r: &Criteria, shown: &[CriterionId]) -> serde_json::Map<String, serde_json::Value> {
-    shown
-        .iter()
-        .map(|c| (c.name().to_string(), serde_json::json!(r[c.index()])))
-        .collect()
 }

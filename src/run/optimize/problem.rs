@@ -8,7 +8,7 @@
 //! ratio to [`Problem::c0`] (gamma, the front, goal attainment's constraints) is a_i. With
 //! one event they are the event's criteria, unchanged.
 
-use super::{Method, OptimizeError, OptimizeSpec};
+use super::{Method, OptimizeError, OptimizeFile, OptimizeSpec};
 use crate::backend::{Backend, BackendError, Evaluation, NoProgress};
 use crate::model::criteria::Source;
 use crate::model::objectives::{Aggregate, Criteria, CriterionId, Objectives};
@@ -51,6 +51,21 @@ impl Problem {
         backend: &mut dyn Backend,
     ) -> Result<Self, OptimizeError> {
         Self::of_events(vec![("event".into(), 1.0, model)], objectives, backend)
+    }
+
+    /// The problem of `file`: its events' models and objectives, C0 evaluated on `backend`.
+    pub fn of_file(file: &OptimizeFile, backend: &mut dyn Backend) -> Result<Self, OptimizeError> {
+        let events = file
+            .scenario
+            .event_models()
+            .map_err(|e| OptimizeError::Scenario {
+                origin: file.origin.clone(),
+                message: e.to_string(),
+            })?
+            .into_iter()
+            .map(|(e, m)| (e.name, e.share, m))
+            .collect();
+        Self::of_events(events, file.scenario.objectives.clone(), backend)
     }
 
     /// The problem over `events` (name, share, model; at least one) and `objectives`, the

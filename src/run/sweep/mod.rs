@@ -6,6 +6,7 @@
 //! and a part holds the same rows whichever shard or run wrote it. While the backend computes
 //! batch b + 1, a writer thread builds the rows of batch b and writes its part.
 
+pub mod baseline;
 pub mod dir;
 pub mod sensitivity;
 pub mod spec;
@@ -274,6 +275,8 @@ pub enum SweepError {
         present: usize,
         owned: usize,
     },
+    #[error("{}: {message}", dir.display())]
+    Summary { dir: PathBuf, message: String },
     #[error(transparent)]
     Store(#[from] StoreError),
     #[error(transparent)]
@@ -285,7 +288,10 @@ impl SweepError {
     pub fn is_input(&self) -> bool {
         !matches!(
             self,
-            SweepError::Io { .. } | SweepError::Store(_) | SweepError::Backend(_)
+            SweepError::Io { .. }
+                | SweepError::Summary { .. }
+                | SweepError::Store(_)
+                | SweepError::Backend(_)
         )
     }
 }

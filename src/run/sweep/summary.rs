@@ -10,12 +10,14 @@
 //! design counts as ok when every one of its events is.
 
 use std::collections::BTreeMap;
+use std::path::Path;
 
 use serde::Serialize;
 use serde::ser::{SerializeMap, SerializeStruct, Serializer};
 
-use super::Manifest;
+use super::baseline::{self, Baseline};
 use super::sensitivity::Sensitivity;
+use super::{Manifest, SweepError};
 use crate::model::Model;
 use crate::model::criteria::{COUNT, Criteria, CriterionId, Source};
 use crate::run::row::CriteriaRow;
@@ -440,6 +442,74 @@ pub fn spearman(x: &[f64], y: &[f64]) -> Option<Correlation> {
         rho,
         ci95: [(z - half).tanh(), (z + half).tanh()],
         n,
+    })
+}
+
+/// A sweep's results directory read and summarized: what its figures and explorer show.
+#[derive(Debug)]
+pub struct Summarized {
+    pub manifest: Manifest,
+    pub table: Table,
+    /// The sweep's models (one per event) where known.
+    pub models: Option<Vec<Model>>,
+    pub summary: Summary,
+    pub designs: Vec<DesignSummary>,
+    /// Each design's flag: non-dominated.
+    pub flags: Vec<bool>,
+    /// Criteria whose column the rows hold but that need the sweep's models, which are not
+    /// known: left out of the summary.
+    pub left_out: Vec<CriterionId>,
+    /// C0 on each event, where the models are known.
+    pub baseline: Option<Baseline>,
+}
+
+impl Summarized {
+    /// The note on the criteria left out of the summary, where there are any.
+    pub fn left_out_note(&self) -> Option<String> {
+        let names: Vec<&str> = self.left_out.iter().map(|c| c.name()).collect();
+        (!names.is_empty()).then(|| {
+            format!(
+                "note: {} left out of the summary: it needs the sweep's scenario, and {} is not \
+                 found from here or is no longer this sweep's",
+                names.join(", "),
+                self.manifest.sweep_file
+            )
+        })
+    }
+}
+
+/// Reads every part in `dir`, once each has passed its checks, and summarizes them. `models`
+/// are the sweep's (one per event); None: those of the sweep file the manifest names, where it
+/// is found unchanged, else the criteria that need them are left out ([`Summarized::left_out`]).
+pub fn read_dir(dir: &Path, models: Option<&[Model]>) -> Result<Summarized, SweepError> {
+    let (manifest, present) = super::verified(dir)?;
+    let table = super::layout().read_dir(dir)?;
+    let models = match models {
+        Some(m) => Some(m.to_vec()),
+        None => manifest.models(),
+    };
+    let (summary, designs, flags) = summarize(&manifest, &table, present.len(), models.as_deref())
+        .map_err(|e| SweepError::Summary {
+            dir: dir.to_path_buf(),
+            message: e.to_string(),
+        })?;
+    let left_out = CriterionId::ALL
+        .into_iter()
+        .filter(|c| c.needs_model() && !summary.criteria.contains(c))
+        .filter(|c| table.f64s(c.entry().column).is_some())
+        .collect();
+    let baseline = models
+        .as_deref()
+        .map(|m| baseline::on_events(m, &summary.criteria, &summary.event_names));
+    Ok(Summarized {
+        manifest,
+        table,
+        models,
+        summary,
+        designs,
+        flags,
+        left_out,
+        baseline,
     })
 }
 

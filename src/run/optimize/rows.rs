@@ -1,0 +1,152 @@
+//! An optimize run's results directory read back for the explorer: its parts' rows, its
+//! report where the run has finished, and which rows belong to the non-dominated set over the
+//! run's objectives.
+
+use std::collections::{BTreeMap, HashSet};
+use std::path::Path;
+
+use super::{OptimizeError, RunReport};
+use crate::model::criteria::{CriterionId, Source};
+use crate::run::store::Table;
+use crate::run::sweep::summary;
+use crate::search::pareto;
+
+/// The rows of a run, its report and its front.
+#[derive(Debug)]
+pub struct RunRows {
+    pub table: Table,
+    /// `_result.json`, where the run has finished.
+    pub report: Option<RunReport>,
+    /// Events in the rows (at least 1).
+    pub events: usize,
+    /// The criteria of the registry that the rows hold and that read without a model.
+    pub covered: Vec<CriterionId>,
+    pub front: RowFront,
+}
+
+/// Each row's flag (1: its design is non-dominated), over which objectives and why those.
+#[derive(Clone, Debug)]
+pub struct RowFront {
+    pub flags: Vec<u8>,
+    pub objectives: Vec<CriterionId>,
+    /// Where the objectives come from, in words.
+    pub how: &'static str,
+}
+
+/// Reads the parts and the report of the run in `dir`.
+pub fn read_dir(dir: &Path) -> Result<RunRows, OptimizeError> {
+    let table = super::layout()
+        .read_dir(dir)
+        .map_err(|e| OptimizeError::Rows(e.to_string()))?;
+    if table.rows() == 0 {
+        return Err(OptimizeError::Rows(format!(
+            "{}: holds no rows yet (no part-*.parquet): nothing to explore",
+            dir.display()
+        )));
+    }
+    let report = RunReport::read(dir)?;
+    let in_dir = |m: String| OptimizeError::Rows(format!("{}: {m}", dir.display()));
+    let events = table.u64s("event").map_or(1, |e| {
+        e.iter().flatten().collect::<HashSet<_>>().len().max(1)
+    });
+    let covered = summary::covered(&table, None);
+    let (objectives, how) = objectives(report.as_ref(), &covered);
+    let flags = flags(&table, &objectives).map_err(in_dir)?;
+    Ok(RunRows {
+        table,
+        report,
+        events,
+        covered,
+        front: RowFront {
+            flags,
+            objectives,
+            how,
+        },
+    })
+}
+
+/// The objectives of the front: the run's (its report's), else its reported criteria, else
+/// the default criteria; those the rows hold (`covered`) only.
+fn objectives(
+    report: Option<&RunReport>,
+    covered: &[CriterionId],
+) -> (Vec<CriterionId>, &'static str) {
+    let mut objectives = report.map(RunReport::objective_ids).unwrap_or_default();
+    let mut how = "the run's objectives";
+    if objectives.is_empty() {
+        objectives = report
+            .and_then(|r| r.criteria.as_ref())
+            .map(|c| c.ids())
+            .unwrap_or_default();
+        how = "the run's reported criteria";
+    }
+    if objectives.is_empty() {
+        objectives = CriterionId::defaults();
+        how = "the default criteria (the run has no _result.json yet)";
+    }
+    objectives.retain(|c| covered.contains(c));
+    (objectives, how)
+}
+
+/// Each row's flag: its design (generation, index) is non-dominated over `objectives`, a
+/// design's event criteria its worst over its rows; designs with a row not ok or a value
+/// missing take no part.
+pub fn flags(table: &Table, objectives: &[CriterionId]) -> Result<Vec<u8>, String> {
+    let column = |name: &str| format!("the results have no column {name}");
+    let index = table.u64s("index").ok_or_else(|| column("index"))?;
+    let generation = table
+        .u64s("generation")
+        .ok_or_else(|| column("generation"))?;
+    let values = objectives
+        .iter()
+        .map(|c| criterion_values(table, *c).ok_or_else(|| column(c.entry().column)))
+        .collect::<Result<Vec<_>, _>>()?;
+    let status = table.strs("status");
+    let rows = table.rows();
+    let mut designs: BTreeMap<(u64, u64), Vec<usize>> = BTreeMap::new();
+    for row in 0..rows {
+        if let (Some(g), Some(i)) = (generation[row], index[row]) {
+            designs.entry((g, i)).or_default().push(row);
+        }
+    }
+    let mut points = Vec::new();
+    let mut of_point = Vec::new();
+    for rows_of in designs.values() {
+        let healthy = rows_of.iter().all(|&r| {
+            status.is_some_and(|s| s[r].as_deref() == Some("ok"))
+                && values.iter().all(|v| v[r].is_some_and(f64::is_finite))
+        });
+        if !healthy || values.is_empty() {
+            continue;
+        }
+        let point: Vec<f64> = objectives
+            .iter()
+            .zip(&values)
+            .map(|(c, v)| {
+                if c.entry().source == Source::Kc {
+                    v[rows_of[0]].unwrap_or(f64::NAN)
+                } else {
+                    rows_of
+                        .iter()
+                        .map(|&r| v[r].unwrap_or(f64::NAN))
+                        .fold(f64::NEG_INFINITY, f64::max)
+                }
+            })
+            .collect();
+        points.push(point);
+        of_point.push(rows_of);
+    }
+    let mut flags = vec![0u8; rows];
+    for m in pareto::non_dominated(&points) {
+        for &r in of_point[m] {
+            flags[r] = 1;
+        }
+    }
+    Ok(flags)
+}
+
+/// Criterion `c` of every row, read without a model (None: the rows have no such column).
+fn criterion_values(table: &Table, c: CriterionId) -> Option<Vec<Option<f64>>> {
+    let x = table.f64s(c.entry().column)?;
+    Some(x.iter().map(|v| c.from_column_alone((*v)?)).collect())
+}

@@ -1,0 +1,89 @@
+//! One method's run of a study carried to its report: the run (resumable), C1 evaluated on
+//! each event, with progressive bushings the comparison with the linear twin, and
+//! `_result.json` written. What is drawn from it is the report layer's.
+
+use std::path::PathBuf;
+
+use super::progression::{self, Compared};
+use super::{
+    GenerationRecord, Method, OptimizeError, OptimizeFile, Problem, RunOptions, RunReport,
+    RunResult,
+};
+use crate::backend::Backend;
+use crate::model::objectives::Criteria;
+
+/// A method's run of a study, finished and reported.
+#[derive(Debug)]
+pub struct Solved {
+    /// Its results directory.
+    pub out: PathBuf,
+    pub result: RunResult,
+    /// What `_result.json` holds.
+    pub report: RunReport,
+    /// Over several events, C1's criteria on each event relative to C0's on it.
+    pub per_event: Option<Vec<Criteria>>,
+    /// With progressive bushings, the two C1s under both models, for the figure.
+    pub progression: Option<Compared>,
+}
+
+/// The lines printed as a run goes: after each generation of the study's run (`main`) and,
+/// with progressive bushings, of its linear twin's (`twin`, told its directory first).
+pub struct Lines<'a> {
+    pub main: &'a mut dyn FnMut(&GenerationRecord),
+    pub twin_dir: &'a mut dyn FnMut(&std::path::Path),
+    pub twin: &'a mut dyn FnMut(&GenerationRecord),
+}
+
+/// Runs `method` on `problem` of `file` into `options.out`, and there writes its report.
+pub fn solve(
+    file: &OptimizeFile,
+    problem: &Problem,
+    method: Method,
+    backend: &mut dyn Backend,
+    options: &RunOptions,
+    lines: Lines,
+) -> Result<Solved, OptimizeError> {
+    let out = options.out.clone();
+    let result = super::run(file, problem, method, backend, options, lines.main)?;
+    if result.archive.best.is_none() {
+        return Err(OptimizeError::NoC1 {
+            dir: out,
+            evaluations: result.evaluations,
+            generations: result.generations,
+        });
+    }
+    let per_event = per_event(problem, &result, backend)?;
+    let mut report = RunReport::of(problem, &result, per_event.as_deref());
+    let progression = if file.scenario.params.bushings.progression.is_some() {
+        (lines.twin_dir)(&progression::twin_dir(&out));
+        let c = progression::compare(
+            &out, file, problem, method, &result, backend, options, lines.twin,
+        )?;
+        report.progression = Some(c.report.clone());
+        Some(c)
+    } else {
+        None
+    };
+    report.write(&out)?;
+    Ok(Solved {
+        out,
+        result,
+        report,
+        per_event,
+        progression,
+    })
+}
+
+/// With several events, C1's criteria on each event relative to C0's on it (C1 evaluated
+/// again on every event from its stiffnesses); None with one event or no C1.
+fn per_event(
+    problem: &Problem,
+    r: &RunResult,
+    backend: &mut dyn Backend,
+) -> Result<Option<Vec<Criteria>>, OptimizeError> {
+    let Some(b) = r.archive.best.as_ref().filter(|_| problem.events.len() > 1) else {
+        return Ok(None);
+    };
+    let e = problem.evaluate(backend, &[b.design()])?;
+    Ok(problem.per_event_relative(&e[0].per_event))
+}
