@@ -34,6 +34,7 @@ pub(super) fn run(
         let k = design.kn_per_mm().map(|v| format!("{v:.3}")).join(", ");
         println!("design k = [{k}] kN/mm");
     }
+    let mut rows = Vec::new();
     for (index, name, model) in chosen {
         let eval = backend
             .evaluate(model, std::slice::from_ref(design), &NoProgress)
@@ -49,7 +50,7 @@ pub(super) fn run(
                 map.insert("event".into(), index.into());
                 map.insert("event_name".into(), name.into());
             }
-            inputs.print_json(&row);
+            rows.push(row);
             continue;
         }
         if let Some(name) = name {
@@ -66,7 +67,20 @@ pub(super) fn run(
             }
         }
     }
+    if inputs.json {
+        inputs.print_json(&json_of(rows));
+    }
     Ok(())
+}
+
+/// The one JSON object of `simulate --json`: the event's row, or with several events
+/// `{"events": [row, ..]}`, one row per event in file order.
+fn json_of(mut rows: Vec<serde_json::Value>) -> serde_json::Value {
+    if rows.len() == 1 {
+        rows.remove(0)
+    } else {
+        serde_json::json!({ "events": rows })
+    }
 }
 
 /// An event to run: its index and name in the file's `[[events]]` (no name where it lists

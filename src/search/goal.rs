@@ -298,7 +298,12 @@ impl AskTell for Goal {
             .enumerate()
             .map(|(index, s)| match s {
                 None => Ok(None),
-                Some(s) if s.objectives.len() == expected => Ok(Some(s.objectives.clone())),
+                // A non-finite objective is a failed evaluation: SLSQP steps back from it.
+                Some(s) if s.objectives.len() == expected => Ok(s
+                    .objectives
+                    .iter()
+                    .all(|f| f.is_finite())
+                    .then(|| s.objectives.clone())),
                 Some(s) => Err(SearchError::Objectives {
                     method: "goal attainment",
                     index,

@@ -264,11 +264,12 @@ fn simulate_and_evaluate_run_every_event_of_the_file() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let rows: Vec<Value> = String::from_utf8(out.stdout)
-        .unwrap()
-        .lines()
-        .map(|l| serde_json::from_str(l).unwrap())
-        .collect();
+    // One JSON object on stdout, its `events` a row per event in file order.
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    assert_eq!(stdout.lines().count(), 1, "{stdout}");
+    let v: Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(v.as_object().map(|m| m.len()), Some(1), "{v}");
+    let rows = v["events"].as_array().unwrap();
     let names: Vec<&str> = rows
         .iter()
         .map(|r| r["event_name"].as_str().unwrap())
@@ -286,6 +287,15 @@ fn simulate_and_evaluate_run_every_event_of_the_file() {
     let one = json(&["simulate", "--scenario", p, "--event", "pothole", "--json"]);
     assert_eq!(one["event"], 1);
     assert_eq!(one["r4"].as_f64().unwrap(), r4[1]);
+    // A file of one event: its row, as with --event.
+    let single = tmp("one-event.toml");
+    std::fs::write(&single, "[[events]]\nname = \"paper\"\n").unwrap();
+    let one = json(&["simulate", "--scenario", single.to_str().unwrap(), "--json"]);
+    assert_eq!(
+        (&one["event"], &one["event_name"]),
+        (&0.into(), &"paper".into())
+    );
+    assert_eq!(one["r4"].as_f64().unwrap(), r4[0]);
     refused(
         &[
             "simulate",

@@ -1,5 +1,6 @@
 //! silentblock's integration tests: one binary, one module per area.
 
+mod aggregate;
 mod batch;
 mod cli;
 mod common;
@@ -13,6 +14,7 @@ mod lanes;
 mod optimize;
 mod pairs;
 mod physics;
+mod pipes;
 mod progressive;
 mod results_dir;
 mod roads;

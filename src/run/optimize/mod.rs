@@ -130,6 +130,15 @@ pub enum OptimizeError {
         dir: PathBuf,
         source: Box<OptimizeError>,
     },
+    #[error(
+        "the baseline C0's {what} is {value} on the events {}: nothing to normalize by (an event criterion 0 at C0 has the ratio 0 / 0 there); choose other criteria or events",
+        events.iter().map(|e| format!("{e:?}")).collect::<Vec<_>>().join(", ")
+    )]
+    BaselineNotFinite {
+        what: String,
+        value: f64,
+        events: Vec<String>,
+    },
     #[error(transparent)]
     Search(#[from] SearchError),
     #[error(transparent)]

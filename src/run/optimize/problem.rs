@@ -88,10 +88,62 @@ impl Problem {
                 c0,
             });
         }
-        Ok(Self {
+        let problem = Self {
             objectives,
             events: out,
-        })
+        };
+        problem.check_baseline()?;
+        Ok(problem)
+    }
+
+    /// Refuses a problem whose baseline has a non-finite effective criterion (an event
+    /// criterion that is 0 at C0 on some event: its ratio there is 0 / 0) or gamma (a chosen
+    /// criterion 0 at C0): every design's score would be non-finite too.
+    fn check_baseline(&self) -> Result<(), OptimizeError> {
+        let per_event: Vec<Criteria> = self.events.iter().map(|e| e.c0).collect();
+        let r = self.effective(&per_event);
+        let names = |bad: &dyn Fn(&ProblemEvent) -> bool| -> Vec<String> {
+            let named: Vec<String> = self
+                .events
+                .iter()
+                .filter(|e| bad(e))
+                .map(|e| e.name.clone())
+                .collect();
+            if named.is_empty() {
+                self.events.iter().map(|e| e.name.clone()).collect()
+            } else {
+                named
+            }
+        };
+        if let Some(c) = CriterionId::ALL
+            .into_iter()
+            .find(|c| !r[c.index()].is_finite())
+        {
+            let i = c.index();
+            return Err(OptimizeError::BaselineNotFinite {
+                what: format!("{} of {c}", self.objectives.aggregate.name()),
+                value: r[i],
+                // Its ratio to itself, 0 / 0, is what is not finite.
+                events: names(&|e| e.c0[i] == 0.0),
+            });
+        }
+        let gamma = self.gamma(&r);
+        if !gamma.is_finite() {
+            let zero: Vec<CriterionId> = self
+                .objectives
+                .criteria
+                .iter()
+                .copied()
+                .filter(|c| !(r[c.index()] / self.c0()[c.index()]).is_finite())
+                .collect();
+            let listed: Vec<&str> = zero.iter().map(|c| c.name()).collect();
+            return Err(OptimizeError::BaselineNotFinite {
+                what: format!("gamma (the ratio to C0 of {})", listed.join(", ")),
+                value: gamma,
+                events: names(&|e| zero.iter().any(|c| e.c0[c.index()] == 0.0)),
+            });
+        }
+        Ok(())
     }
 
     /// The first event's model (the design space and the K&C rig are every event's).
@@ -126,14 +178,20 @@ impl Problem {
     }
 
     /// The effective criteria of a design's evaluations on every event (module doc); None
-    /// where an event diverged.
+    /// where an event diverged, or where an effective criterion or gamma is not finite: such
+    /// a design is infeasible, never a number that an optimizer or the archive could rank.
     pub fn criteria(&self, per_event: &[Evaluation]) -> Option<Criteria> {
         let r: Vec<Criteria> = per_event
             .iter()
             .zip(&self.events)
             .map(|(e, ev)| e.criteria(&ev.model))
             .collect::<Option<_>>()?;
-        Some(self.effective(&r))
+        self.admissible(self.effective(&r))
+    }
+
+    /// Effective criteria `r` where every one and their gamma are finite, else None.
+    fn admissible(&self, r: Criteria) -> Option<Criteria> {
+        (r.iter().all(|x| x.is_finite()) && self.gamma(&r).is_finite()).then_some(r)
     }
 
     /// The effective criteria of per-event criteria `r` (one per event, in order): with one
@@ -289,5 +347,106 @@ impl Problem {
             objectives,
             violation,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::Params;
+    use crate::model::criteria::COUNT;
+
+    /// A problem over events (name, share, C0's criteria) of the default model.
+    fn problem(aggregate: Aggregate, events: &[(&str, f64, Criteria)]) -> Problem {
+        let model = Model::new(Params::default()).unwrap();
+        Problem {
+            objectives: Objectives {
+                aggregate,
+                ..Objectives::default()
+            },
+            events: events
+                .iter()
+                .map(|&(name, share, c0)| ProblemEvent {
+                    name: name.into(),
+                    share,
+                    model: model.clone(),
+                    c0,
+                })
+                .collect(),
+        }
+    }
+
+    /// Criteria 1 everywhere but r4 = `r4`.
+    fn with_r4(r4: f64) -> Criteria {
+        let mut c = [1.0; COUNT];
+        c[CriterionId::R4.index()] = r4;
+        c
+    }
+
+    #[test]
+    fn huge_and_tiny_shares_give_the_true_mean_and_gamma() {
+        // Per-event r4 ratios 2.43 and 1.77 (the probe's): the mean is 2.1 and gamma with it.
+        for share in [1e308, 5e-324, 1.0] {
+            let p = problem(
+                Aggregate::Mean,
+                &[("a", share, with_r4(1.0)), ("b", share, with_r4(2.0))],
+            );
+            p.check_baseline().unwrap();
+            let r = p.admissible(p.effective(&[with_r4(2.43), with_r4(3.54)]));
+            let r = r.unwrap_or_else(|| panic!("share {share}: refused"));
+            let r4 = r[CriterionId::R4.index()];
+            assert!((r4 - 2.1).abs() < 1e-12, "share {share}: r4 {r4}");
+            assert!((p.gamma(&r) - 2.1).abs() < 1e-12, "share {share}");
+        }
+    }
+
+    #[test]
+    fn a_non_finite_criterion_or_gamma_makes_the_design_infeasible() {
+        let p = problem(
+            Aggregate::Worst,
+            &[("a", 1.0, with_r4(1.0)), ("b", 1.0, with_r4(2.0))],
+        );
+        assert!(p.admissible(with_r4(f64::NAN)).is_none());
+        assert!(p.admissible(with_r4(f64::INFINITY)).is_none());
+        let mut r = with_r4(1.0);
+        assert!(p.admissible(r).is_some());
+        // A criterion not chosen, non-finite: still infeasible.
+        r[CriterionId::COMFORT.index()] = f64::NAN;
+        assert!(p.admissible(r).is_none());
+        // gamma overflows with a tiny weight.
+        let mut p = p;
+        p.objectives.weights[CriterionId::R1.index()] = 1e-310;
+        assert!(!p.gamma(&with_r4(1.0)).is_finite());
+        assert!(p.admissible(with_r4(1.0)).is_none());
+    }
+
+    #[test]
+    fn a_baseline_without_a_finite_aggregate_or_gamma_is_refused_naming_the_events() {
+        // r4 = 0 at C0 on "b": its ratio there is 0 / 0.
+        let p = problem(
+            Aggregate::Mean,
+            &[("a", 1.0, with_r4(1.0)), ("b", 1.0, with_r4(0.0))],
+        );
+        let e = p.check_baseline().unwrap_err();
+        assert!(e.is_input());
+        let m = e.to_string();
+        assert!(
+            m.contains("mean of r4") && m.contains("\"b\"") && !m.contains("\"a\""),
+            "{m}"
+        );
+        // r1 = 0 at C0 (a K&C criterion, every event's): gamma is 0 / 0.
+        let mut zero = with_r4(1.0);
+        zero[CriterionId::R1.index()] = 0.0;
+        let p = problem(Aggregate::Worst, &[("a", 1.0, zero), ("b", 1.0, zero)]);
+        let m = p.check_baseline().unwrap_err().to_string();
+        assert!(
+            m.contains("gamma (the ratio to C0 of r1)") && m.contains("\"a\", \"b\""),
+            "{m}"
+        );
+        // One event: its own criteria, gamma checked the same.
+        let p = problem(Aggregate::Mean, &[("event", 1.0, zero)]);
+        assert!(p.check_baseline().is_err());
+        let p = problem(Aggregate::Mean, &[("event", 1.0, with_r4(1.0))]);
+        p.check_baseline().unwrap();
     }
 }

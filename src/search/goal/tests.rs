@@ -105,3 +105,23 @@ fn a_score_of_the_wrong_length_is_refused() {
         Err(SearchError::Objectives { got: 1, .. })
     ));
 }
+
+#[test]
+fn a_non_finite_objective_is_a_failed_point_never_the_best() {
+    // f2 is NaN left of u0 = 0.5 (a non-finite criterion there): the answer is the feasible
+    // side's minimax, u0 = 0.5 with gamma 1.5, never a NaN point whose gamma ignores f2.
+    let f = |u: &[f64]| {
+        let f2 = if u[0] < 0.5 { f64::NAN } else { 2.0 - u[0] };
+        vec![1.0 + u[0], f2]
+    };
+    let (u, gamma, g) = solve_analytic(f, targets(vec![(0.0, 1.0), (0.0, 1.0)], [0.9; 5]), 2, 400);
+    assert!(u[0] >= 0.5, "{u:?}");
+    assert!((1.5..1.5 + 1e-3).contains(&gamma), "{gamma}");
+    // Every point told a NaN is kept as failed.
+    assert!(g.scored.iter().any(|(u, o)| u[0] < 0.5 && o.is_none()));
+    assert!(
+        g.scored
+            .iter()
+            .all(|(_, o)| o.iter().flatten().all(|x| x.is_finite()))
+    );
+}
