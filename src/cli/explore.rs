@@ -78,5 +78,5 @@ fn not_results(dir: &Path) -> String {
 }
 
 fn lock(dir: &Path) -> Result<DirLock, CliError> {
-    DirLock::acquire(dir, Access::Alone).map_err(|e| CliError::Input(e.to_string()))
+    Ok(DirLock::acquire(dir, Access::Alone)?)
 }

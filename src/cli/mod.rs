@@ -263,6 +263,15 @@ impl From<crate::run::optimize::OptimizeError> for CliError {
     }
 }
 
+/// A lock that could not be taken: another run's directory is bad input, an I/O error a
+/// failure.
+impl From<crate::run::lock::LockError> for CliError {
+    fn from(e: crate::run::lock::LockError) -> Self {
+        let input = e.is_input();
+        Self::of(e, input)
+    }
+}
+
 impl From<crate::run::sweep::SweepError> for CliError {
     fn from(e: crate::run::sweep::SweepError) -> Self {
         let input = e.is_input();

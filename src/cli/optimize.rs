@@ -121,8 +121,7 @@ fn compared(
     solved: &[Solved],
     json: bool,
 ) -> Result<(), CliError> {
-    let _lock = crate::run::lock::DirLock::acquire(base, crate::run::lock::Access::Alone)
-        .map_err(|e| CliError::Input(e.to_string()))?;
+    let _lock = crate::run::lock::DirLock::acquire(base, crate::run::lock::Access::Alone)?;
     let table = comparison(solved);
     let text = serde_json::to_string_pretty(&table).expect("a table serializes");
     atomic_write(&base.join("_comparison.json"), text.as_bytes())

@@ -52,6 +52,14 @@ pub enum LockError {
     Busy { dir: PathBuf, holders: Vec<String> },
 }
 
+impl LockError {
+    /// Whether the error is the user's to fix (the directory is another run's: exit 2), not
+    /// the machine's (the lock file could not be created or locked: exit 1).
+    pub fn is_input(&self) -> bool {
+        matches!(self, LockError::Busy { .. })
+    }
+}
+
 /// A held lock on a results directory; released when its last clone is dropped (or the
 /// process ends).
 #[derive(Clone, Debug)]

@@ -399,3 +399,42 @@ fn explore_refuses_a_directory_that_holds_no_results() {
         assert!(err.contains(&path.display().to_string()), "{err}");
     }
 }
+
+/// A sweep with no parts yet (here a shard that owns no batch): the page says "no rows" and
+/// finishes loading.
+#[test]
+fn an_empty_sweep_is_a_page_that_says_no_rows() {
+    let d = dir("empty");
+    let file = d.join("s.toml");
+    std::fs::write(
+        &file,
+        "[sweep]\nvary = [\"k1\", \"k2\"]\nsampler = \"sobol\"\ncount = 8\nseed = 1\nbatch = 8\n",
+    )
+    .unwrap();
+    let out = d.join("out");
+    let o = bin()
+        .arg("sweep")
+        .arg(&file)
+        .arg("--out")
+        .arg(&out)
+        .args(["--backend", "cpu", "--shard", "1/2"])
+        .output()
+        .unwrap();
+    ok(&o);
+    let page = explore(&out);
+    assert_eq!(data(&out)["rows"], 0);
+    let Some(exe) = browser("an_empty_sweep_is_a_page_that_says_no_rows") else {
+        return;
+    };
+    let dom = chromium(
+        &exe,
+        &d.join("profile"),
+        &["--dump-dom".into()],
+        &format!("file://{}", page.display()),
+    );
+    let s = status(&dom);
+    assert_eq!(s["errors"], serde_json::json!([]), "{s}");
+    assert_eq!(s["ready"], true, "{s}");
+    assert_eq!(s["rows"], 0, "{s}");
+    assert!(dom.contains("no rows"), "{}", &dom[..dom.len().min(3000)]);
+}

@@ -9,6 +9,7 @@ mod evaluate;
 mod explore;
 mod fuzz;
 mod gpu;
+mod integrity;
 mod kernel;
 mod lanes;
 mod optimize;

@@ -56,7 +56,13 @@ pub fn run(
     })?;
     let lock = DirLock::acquire(dir, Access::Alone)?;
     let print = fingerprint(file, method, instances, budget, backend.precision());
-    let mut state = match open(dir, options.resume, &print, problem)? {
+    let settings = checkpoint::Settings {
+        fingerprint: print.clone(),
+        method,
+        instances,
+        budget,
+    };
+    let mut state = match open(dir, options.resume, &settings, problem)? {
         Some(held) => held,
         None => Checkpoint {
             fingerprint: print,
@@ -172,14 +178,14 @@ fn check_settings(
     Ok(())
 }
 
-/// The state held in `dir`, to continue (with `resume`, for the same fingerprint `print`);
+/// The state held in `dir`, to continue (with `resume`, for the same `settings`);
 /// None when it holds none. A directory with parts and no checkpoint is refused, and so is a
 /// checkpoint its parts do not match; parts past the checkpoint (written, then killed before
 /// it) are removed, to be written again.
 fn open(
     dir: &Path,
     resume: bool,
-    print: &str,
+    settings: &checkpoint::Settings,
     problem: &Problem,
 ) -> Result<Option<Checkpoint>, OptimizeError> {
     if !checkpoint::exists(dir) {
@@ -198,14 +204,8 @@ fn open(
         });
     }
     let mut c = checkpoint::load(dir)?;
-    if c.fingerprint != print {
-        return Err(OptimizeError::Refused {
-            dir: dir.to_path_buf(),
-            held: c.fingerprint,
-            now: print.to_string(),
-        });
-    }
-    for stale in checked_parts(dir, &c, problem.events.len())? {
+    settings.same_run(dir, &c)?;
+    for stale in checkpoint::checked_parts(dir, &c, Some(problem.events.len()))? {
         std::fs::remove_file(&stale).map_err(|source| OptimizeError::Io {
             path: stale.clone(),
             source,
@@ -220,86 +220,6 @@ fn open(
             message,
         })?;
     Ok(Some(c))
-}
-
-/// The key-value metadata under which a part names its run (the run's fingerprint).
-pub const RUN_KEY: &str = "silentblock.run";
-
-/// Checks every part of `dir` against checkpoint `c` by its footer: each generation up to the
-/// checkpoint's present, this run's, with its batch's rows (a row per design and event of
-/// `events`); the parts past it (this run's, written before a kill) are returned, to be
-/// removed. Any other part refuses the directory.
-fn checked_parts(
-    dir: &Path,
-    c: &Checkpoint,
-    events: usize,
-) -> Result<Vec<std::path::PathBuf>, OptimizeError> {
-    let files = parts::candidates(dir)?;
-    let mut problems = Vec::new();
-    let mut seen = std::collections::BTreeSet::new();
-    let mut stale = Vec::new();
-    for path in files {
-        let name = path
-            .file_name()
-            .unwrap_or_default()
-            .to_string_lossy()
-            .into_owned();
-        let Some(g) = parts::number_of(&path).map(|g| g as u64) else {
-            problems.push(format!("{name}: not a part's name (part-NNNNNN.parquet)"));
-            continue;
-        };
-        let footer = match parts::footer(&path, &["generation"]) {
-            Ok(f) => f,
-            Err(why) => {
-                problems.push(format!("{name}: {why}"));
-                continue;
-            }
-        };
-        if footer.metadata.get(RUN_KEY).map(String::as_str) != Some(c.fingerprint.as_str()) {
-            problems.push(format!(
-                "{name}: belongs to another run (its fingerprint is {}, the checkpoint's {})",
-                footer.metadata.get(RUN_KEY).map_or("none", String::as_str),
-                c.fingerprint
-            ));
-            continue;
-        }
-        if g == 0 || g > c.generation {
-            if g > c.generation {
-                stale.push(path);
-            } else {
-                problems.push(format!("{name}: there is no generation 0"));
-            }
-            continue;
-        }
-        let want = (c.history[g as usize - 1].batch * events) as u64;
-        if footer.rows != want || footer.ranges.get("generation") != Some(&[g, g]) {
-            problems.push(format!(
-                "{name}: holds {} rows of generations {:?} where generation {g} has {want}",
-                footer.rows,
-                footer.ranges.get("generation")
-            ));
-            continue;
-        }
-        seen.insert(g);
-    }
-    for g in (1..=c.generation).filter(|g| !seen.contains(g)) {
-        let name = parts::name_of(g as usize);
-        if !problems.iter().any(|p| p.starts_with(&name)) {
-            problems.push(format!(
-                "{name}: missing (the checkpoint is at generation {})",
-                c.generation
-            ));
-        }
-    }
-    if problems.is_empty() {
-        Ok(stale)
-    } else {
-        Err(OptimizeError::Parts {
-            dir: dir.to_path_buf(),
-            generation: c.generation,
-            problems,
-        })
-    }
 }
 
 /// The hypervolume is reporting, and in 5-D its cost grows with the front: it is recomputed
@@ -480,7 +400,7 @@ impl Loop<'_> {
             &table,
             &[
                 ("silentblock.method".into(), self.method.name().into()),
-                (RUN_KEY.into(), run.into()),
+                (checkpoint::RUN_KEY.into(), run.into()),
             ],
             durability,
         )?;

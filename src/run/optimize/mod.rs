@@ -150,16 +150,17 @@ pub enum OptimizeError {
 impl OptimizeError {
     /// Whether the error is the input's (files, settings, the directory), not the machine's.
     pub fn is_input(&self) -> bool {
-        !matches!(
-            self,
+        match self {
+            OptimizeError::Store(e) => e.is_input(),
+            OptimizeError::Lock(e) => e.is_input(),
             OptimizeError::Io { .. }
-                | OptimizeError::Baseline
-                | OptimizeError::NoC1 { .. }
-                | OptimizeError::Comparing { .. }
-                | OptimizeError::Search(_)
-                | OptimizeError::Store(_)
-                | OptimizeError::Backend(_)
-        )
+            | OptimizeError::Baseline
+            | OptimizeError::NoC1 { .. }
+            | OptimizeError::Comparing { .. }
+            | OptimizeError::Search(_)
+            | OptimizeError::Backend(_) => false,
+            _ => true,
+        }
     }
 }
 

@@ -35,9 +35,9 @@ pub struct RowFront {
 
 /// Reads the parts and the report of the run in `dir`.
 pub fn read_dir(dir: &Path) -> Result<RunRows, OptimizeError> {
-    let table = super::layout()
-        .read_dir(dir)
-        .map_err(|e| OptimizeError::Rows(e.to_string()))?;
+    // The parts checked as a resume checks them: the checkpoint's, every one, whole.
+    super::checkpoint::verified(dir)?;
+    let table = super::layout().read_dir(dir)?;
     if table.rows() == 0 {
         return Err(OptimizeError::Rows(format!(
             "{}: holds no rows yet (no part-*.parquet): nothing to explore",

@@ -7,10 +7,14 @@
 //! or `kill -9` loses at most the part in flight and every `part-*.parquet` present is
 //! complete.
 //!
+//! Every part's checksum is recorded when it is committed and checked by every reader
+//! ([`checksum`]), so a damaged part is refused by name, never read.
+//!
 //! Rooms: [`schema`] (the columns, declared by the row type), [`table`] (columns in memory),
 //! `fill` (rows into a table), `leaves` (the serde walk of a row both use), [`parquet`]
-//! (part files) and `csv`.
+//! (part files and their footers), [`checksum`] and `csv`.
 
+pub mod checksum;
 mod csv;
 mod fill;
 mod leaves;
@@ -21,9 +25,10 @@ pub mod table;
 use std::fs;
 use std::path::{Path, PathBuf};
 
-pub use self::parquet::{Footer, read_footer};
+pub use self::parquet::{Footer, examine, read_footer};
+pub use checksum::Damage;
 pub use schema::{ColType, Column, Layout};
-pub use table::{Cell, Table, Values};
+pub use table::{Cell, MissingColumn, Table, Values};
 
 /// Why the store could not be written or read; every message names the file.
 #[derive(Debug, thiserror::Error)]
@@ -34,8 +39,47 @@ pub enum StoreError {
         #[source]
         source: std::io::Error,
     },
+    /// A table the store could not write (the program's failure, not the input's).
     #[error("{}: {message}", path.display())]
     Format { path: PathBuf, message: String },
+    /// A part file that is not whole, or cannot be proven so.
+    #[error("{}: {why}", path.display())]
+    Damaged { path: PathBuf, why: Damage },
+    /// A whole part file that is not one this layout reads (other columns or types).
+    #[error("{}: {message}", path.display())]
+    Foreign { path: PathBuf, message: String },
+}
+
+impl StoreError {
+    /// Whether the error is the directory's content (a damaged or foreign part: exit 2), not
+    /// the machine's (I/O, a table that does not write: exit 1).
+    pub fn is_input(&self) -> bool {
+        matches!(
+            self,
+            StoreError::Damaged { .. } | StoreError::Foreign { .. }
+        )
+    }
+
+    /// The part file the error is about.
+    pub fn path(&self) -> &Path {
+        match self {
+            StoreError::Io { path, .. }
+            | StoreError::Format { path, .. }
+            | StoreError::Damaged { path, .. }
+            | StoreError::Foreign { path, .. } => path,
+        }
+    }
+
+    /// Why, without the path.
+    pub fn why(&self) -> String {
+        match self {
+            StoreError::Io { source, .. } => source.to_string(),
+            StoreError::Format { message, .. } | StoreError::Foreign { message, .. } => {
+                message.clone()
+            }
+            StoreError::Damaged { why, .. } => why.to_string(),
+        }
+    }
 }
 
 /// The complete part files of `dir` (`part-*.parquet`), in name order.

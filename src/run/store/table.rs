@@ -121,6 +121,11 @@ impl Values {
     }
 }
 
+/// A column a reader needs and the table does not hold (or holds of another type).
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("the results have no column {0}")]
+pub struct MissingColumn(pub String);
+
 /// A table in memory: named, typed columns of equal length.
 #[derive(Clone, Debug)]
 pub struct Table {
@@ -168,6 +173,26 @@ impl Table {
             Values::Str(v) => Some(v),
             _ => None,
         }
+    }
+
+    /// A f64 column by name, or the typed error that names it.
+    pub fn require_f64s(&self, name: &str) -> Result<&[Option<f64>], MissingColumn> {
+        self.f64s(name).ok_or_else(|| MissingColumn(name.into()))
+    }
+
+    /// A u64 column by name, or the typed error that names it.
+    pub fn require_u64s(&self, name: &str) -> Result<&[Option<u64>], MissingColumn> {
+        self.u64s(name).ok_or_else(|| MissingColumn(name.into()))
+    }
+
+    /// A bool column by name, or the typed error that names it.
+    pub fn require_bools(&self, name: &str) -> Result<&[Option<bool>], MissingColumn> {
+        self.bools(name).ok_or_else(|| MissingColumn(name.into()))
+    }
+
+    /// A string column by name, or the typed error that names it.
+    pub fn require_strs(&self, name: &str) -> Result<&[Option<String>], MissingColumn> {
+        self.strs(name).ok_or_else(|| MissingColumn(name.into()))
     }
 
     /// The rows reordered by `order` (row indices).

@@ -8,7 +8,8 @@ use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
 use super::{MANIFEST, Manifest, SweepError, SweepSpec};
-use crate::run::parts::{self, Footer};
+use crate::run::parts;
+use crate::run::store::{self, Footer};
 
 /// The key-value metadata under which a part embeds its sweep's manifest.
 pub const MANIFEST_KEY: &str = "silentblock.manifest";
@@ -109,7 +110,7 @@ pub fn check(dir: &Path, manifest: &Manifest) -> Result<Checked, SweepError> {
     let mut out = Checked::default();
     for path in files {
         let batch = parts::number_of(&path).filter(|&b| b < manifest.batches);
-        match problem_of(&path, manifest, spec) {
+        match problem_of(&path, manifest, spec)? {
             Ok(b) => {
                 out.present.insert(b);
             }
@@ -119,26 +120,50 @@ pub fn check(dir: &Path, manifest: &Manifest) -> Result<Checked, SweepError> {
     Ok(out)
 }
 
-/// The batch of a sound part, or why it is not one.
-fn problem_of(path: &Path, manifest: &Manifest, spec: &SweepSpec) -> Result<usize, String> {
+/// The batch of a sound part, or why it is not one; Err: an I/O error (the machine's, not
+/// the part's).
+fn problem_of(
+    path: &Path,
+    manifest: &Manifest,
+    spec: &SweepSpec,
+) -> Result<Result<usize, String>, SweepError> {
     let Some(b) = parts::number_of(path) else {
-        return Err("not a part's name (part-NNNNNN.parquet)".into());
+        return Ok(Err("not a part's name (part-NNNNNN.parquet)".into()));
     };
     if b >= manifest.batches {
-        return Err(format!(
+        return Ok(Err(format!(
             "batch {b} is outside this sweep's {} batches (0..={})",
             manifest.batches,
             manifest.batches.saturating_sub(1)
-        ));
+        )));
     }
-    let footer: Footer = parts::footer(path, &["index", "event"])?;
+    // Whose the part is first, then whether it is whole: a copy of another sweep's part is
+    // named as such.
+    let (footer, whole) = match store::examine(path, &["index", "event"]) {
+        Ok(f) => f,
+        Err(e) if e.is_input() => return Ok(Err(e.why())),
+        Err(e) => return Err(e.into()),
+    };
+    if let Err(why) = identity(&footer, b, manifest, spec) {
+        return Ok(Err(why));
+    }
+    Ok(whole.map(|()| b).map_err(|e| e.why()))
+}
+
+/// Whether `footer` is that of batch `b` of this sweep.
+fn identity(
+    footer: &Footer,
+    b: usize,
+    manifest: &Manifest,
+    spec: &SweepSpec,
+) -> Result<(), String> {
     let embedded = footer
         .metadata
         .get(MANIFEST_KEY)
         .ok_or("carries no sweep manifest: not a part of a sweep")?;
     let theirs: Manifest = serde_json::from_str(embedded)
         .map_err(|e| format!("its embedded manifest does not read: {e}"))?;
-    let differences = manifest.differences(&theirs);
+    let differences = theirs.differences_as(manifest, ["in the part", "in the directory"]);
     if !differences.is_empty() {
         return Err(format!(
             "belongs to another sweep ({})",
@@ -169,5 +194,5 @@ fn problem_of(path: &Path, manifest: &Manifest, spec: &SweepSpec) -> Result<usiz
     if footer.ranges.get("event").copied() != Some([0, events as u64 - 1]) {
         return Err(format!("does not hold all {events} events of its designs"));
     }
-    Ok(b)
+    Ok(())
 }

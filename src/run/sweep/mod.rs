@@ -127,10 +127,16 @@ impl Manifest {
     /// Why a directory holding `self` cannot take rows of `other`, field by field; empty when
     /// it can.
     pub fn differences(&self, other: &Manifest) -> Vec<String> {
+        self.differences_as(other, ["in the directory", "now"])
+    }
+
+    /// [`Manifest::differences`], each value said `at` where it is (`self`'s, `other`'s).
+    pub fn differences_as(&self, other: &Manifest, at: [&str; 2]) -> Vec<String> {
         let mut out = Vec::new();
+        let [here, there] = at;
         let mut differ = |what: &str, a: String, b: String| {
             if a != b {
-                out.push(format!("{what}: {a} in the directory, {b} now"));
+                out.push(format!("{what}: {a} {here}, {b} {there}"));
             }
         };
         differ("format", self.format.clone(), other.format.clone());
@@ -161,7 +167,7 @@ impl Manifest {
         );
         if out.is_empty() && self.fingerprint != other.fingerprint {
             out.push(format!(
-                "the scenario or [sweep] table changed (fingerprint {} in the directory, {} now)",
+                "the scenario or [sweep] table changed (fingerprint {} {here}, {} {there})",
                 self.fingerprint, other.fingerprint
             ));
         }
@@ -286,13 +292,12 @@ pub enum SweepError {
 impl SweepError {
     /// Whether the error is the input's (the files, the directory), not the machine's.
     pub fn is_input(&self) -> bool {
-        !matches!(
-            self,
-            SweepError::Io { .. }
-                | SweepError::Summary { .. }
-                | SweepError::Store(_)
-                | SweepError::Backend(_)
-        )
+        match self {
+            SweepError::Store(e) => e.is_input(),
+            SweepError::Lock(e) => e.is_input(),
+            SweepError::Io { .. } | SweepError::Summary { .. } | SweepError::Backend(_) => false,
+            _ => true,
+        }
     }
 }
 
