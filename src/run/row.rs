@@ -91,11 +91,42 @@ impl CriteriaRow {
     }
 }
 
+/// Whether the bump event finished: stored as its lower-case name, `ok` or `diverged`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Status {
+    Ok,
+    Diverged,
+}
+
+impl Status {
+    /// The status of an event's outcome.
+    pub fn of(o: &Outcome) -> Self {
+        if o.is_ok() {
+            Status::Ok
+        } else {
+            Status::Diverged
+        }
+    }
+
+    /// Its name, as stored (the `status` column's strings).
+    pub fn name(self) -> &'static str {
+        match self {
+            Status::Ok => "ok",
+            Status::Diverged => "diverged",
+        }
+    }
+
+    /// Whether a stored `status` cell says ok.
+    pub fn is_ok_cell(cell: Option<&str>) -> bool {
+        cell == Some(Status::Ok.name())
+    }
+}
+
 /// The bump event's status and outputs (MODEL.md 4.7); every number None when it diverged.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct DynamicRow {
-    /// `ok` or `diverged`.
-    pub status: String,
+    pub status: Status,
     /// The first bad sample of a diverged event.
     pub diverged_at_step: Option<u32>,
     /// Which state or limit it crossed, in words.
@@ -127,7 +158,7 @@ impl From<&Outcome> for DynamicRow {
         let out = o.outputs();
         let num = |f: fn(&crate::model::EventOutputs) -> f64| out.map(f);
         Self {
-            status: o.status_word().into(),
+            status: Status::of(o),
             diverged_at_step: o.divergence().map(|d| d.step),
             diverged_reason: o.divergence().map(|d| d.describe()),
             r4: num(|e| e.r4),
@@ -342,7 +373,7 @@ pub(crate) fn full_row_template() -> ResultRow {
             bushing_tangent_kn_per_mm: [0.5; 5],
         }),
         dynamic: Some(DynamicRow {
-            status: String::new(),
+            status: Status::Ok,
             diverged_at_step: Some(1),
             diverged_reason: Some(String::new()),
             r4: x,
@@ -473,6 +504,16 @@ mod tests {
         let row = ResultRow::new(0, &e, &m.params.design, &source());
         let v = row.to_json();
         assert_eq!(v["status"], "diverged");
+        assert_eq!(row.dynamic.as_ref().unwrap().status, Status::Diverged);
+        // The names on disk are the enum's, both ways.
+        for s in [Status::Ok, Status::Diverged] {
+            assert_eq!(serde_json::to_value(s).unwrap(), s.name());
+            assert_eq!(
+                serde_json::from_value::<Status>(s.name().into()).unwrap(),
+                s
+            );
+        }
+        assert!(Status::is_ok_cell(Some("ok")) && !Status::is_ok_cell(Some("diverged")));
         assert_eq!(v["diverged_at_step"], 41);
         assert_eq!(v["diverged_reason"], "rod 3 extension past its limit");
         assert!(v["r4"].is_null() && v["rod_peak_tension_N"].is_null());

@@ -147,7 +147,9 @@ fn percentile(v: &mut [f64], q: f64) -> f64 {
 }
 
 fn is_ok(r: &ResultRow) -> bool {
-    r.dynamic.as_ref().is_some_and(|d| d.status == "ok")
+    r.dynamic
+        .as_ref()
+        .is_some_and(|d| d.status == crate::run::row::Status::Ok)
 }
 
 fn status(r: &ResultRow) -> String {
@@ -155,7 +157,7 @@ fn status(r: &ResultRow) -> String {
         None => "no event".into(),
         Some(d) => match (&d.diverged_at_step, &d.diverged_reason) {
             (Some(step), Some(why)) => format!("diverged at step {step}: {why}"),
-            _ => d.status.clone(),
+            _ => d.status.name().into(),
         },
     }
 }

@@ -14,7 +14,7 @@ use crate::model::Model;
 use crate::model::criteria::CriterionId;
 use crate::run::optimize::report::{Named, RunReport};
 use crate::run::optimize::rows::RunRows;
-use crate::run::store::Table;
+use crate::run::store::{Table, names as cols};
 use crate::run::sweep::baseline::Baseline;
 use crate::run::sweep::summary::Summarized;
 
@@ -22,10 +22,9 @@ use crate::run::sweep::summary::Summarized;
 fn k_columns(table: &Table) -> Result<Vec<Column>, String> {
     (1..=5)
         .map(|i| {
-            let name = format!("design_kN_per_mm_{i}");
             let values = table
-                .f64s(&name)
-                .ok_or_else(|| format!("the results have no column {name}"))?;
+                .require_f64s(&cols::design_k(i))
+                .map_err(|e| e.to_string())?;
             Ok(Column {
                 key: format!("k{i}"),
                 unit: "kN/mm".into(),
@@ -45,10 +44,8 @@ fn criterion_column(
     models: Option<&[Model]>,
 ) -> Result<Option<Column>, String> {
     let name = c.entry().column;
-    let x = table
-        .f64s(name)
-        .ok_or_else(|| format!("the results have no column {name}"))?;
-    let event = table.u64s("event");
+    let x = table.require_f64s(name).map_err(|e| e.to_string())?;
+    let event = table.u64s(cols::EVENT);
     let model_of = |row: usize| {
         let e = usize::try_from(event?[row]?).ok()?;
         models?.get(e)
@@ -114,11 +111,11 @@ fn extra_u64(table: &Table, name: &str, what: &str) -> Option<Column> {
 
 /// The text columns the page shows: status, event_name and a Saltelli sweep's block.
 fn labels(table: &Table) -> Vec<Labels> {
-    ["status", "event_name", "block"]
+    [cols::STATUS, cols::EVENT_NAME, cols::BLOCK]
         .into_iter()
         .filter_map(|name| {
             let v = table.strs(name)?;
-            (name == "status" || v.iter().any(Option::is_some)).then(|| Labels::of(name, v))
+            (name == cols::STATUS || v.iter().any(Option::is_some)).then(|| Labels::of(name, v))
         })
         .collect()
 }
@@ -140,8 +137,8 @@ pub fn of_sweep(source: &str, s: &Summarized) -> Result<Explorer, String> {
     let rows = table.rows();
     let events = summary.events;
     let index = table
-        .u64s("index")
-        .ok_or("the results have no column index")?
+        .require_u64s(cols::INDEX)
+        .map_err(|e| e.to_string())?
         .to_vec();
     let mut columns = k_columns(table)?;
     let mut notes = Vec::new();
@@ -153,7 +150,7 @@ pub fn of_sweep(source: &str, s: &Summarized) -> Result<Explorer, String> {
     if events > 1 {
         columns.extend(extra_u64(
             table,
-            "event",
+            cols::EVENT,
             "the event's position in the sweep",
         ));
     }
@@ -352,8 +349,8 @@ pub fn of_optimize(source: &str, r: &RunRows) -> Result<Explorer, String> {
     let (table, events) = (&r.table, r.events);
     let rows = table.rows();
     let index = table
-        .u64s("index")
-        .ok_or("the results have no column index")?
+        .require_u64s(cols::INDEX)
+        .map_err(|e| e.to_string())?
         .to_vec();
     let columns = optimize_columns(r)?;
     let mut notes = Vec::new();
@@ -425,17 +422,17 @@ fn optimize_columns(r: &RunRows) -> Result<Vec<Column>, String> {
     columns.extend(bushing_columns(table));
     columns.extend(extra_u64(
         table,
-        "generation",
+        cols::GENERATION,
         "the generation the design was asked in",
     ));
     columns.extend(extra_u64(
         table,
-        "instance",
+        cols::INSTANCE,
         "the optimizer instance that asked it",
     ));
-    if let Some(g) = table.f64s("gamma") {
+    if let Some(g) = table.f64s(cols::GAMMA) {
         columns.push(Column {
-            key: "gamma".into(),
+            key: cols::GAMMA.into(),
             unit: String::new(),
             what: "goal-attainment factor of the design over all events".into(),
             role: Role::Extra,
@@ -445,7 +442,7 @@ fn optimize_columns(r: &RunRows) -> Result<Vec<Column>, String> {
     if r.events > 1 {
         columns.extend(extra_u64(
             table,
-            "event",
+            cols::EVENT,
             "the event's position in the study",
         ));
     }

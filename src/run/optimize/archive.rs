@@ -9,7 +9,7 @@ use super::Problem;
 use crate::model::objectives::{Criteria, CriterionId};
 use crate::model::params::KN_PER_MM;
 use crate::model::{Design, Model};
-use crate::run::store::Table;
+use crate::run::store::{MissingColumn, Table, names};
 use crate::search::hypervolume::hypervolume;
 use crate::search::pareto::dominates;
 
@@ -102,18 +102,19 @@ impl Archive {
             .enumerate()
             .map(|(n, r)| (*r, n))
             .collect();
-        let col = |name: &str| table.f64s(name).ok_or(format!("no column {name}"));
-        let generation = table.u64s("generation").ok_or("no column generation")?;
-        let index = table.u64s("index").ok_or("no column index")?;
-        let instance = table.u64s("instance").ok_or("no column instance")?;
-        let event = table.u64s("event");
-        let gamma = col("gamma")?;
+        let missing = |e: MissingColumn| e.to_string();
+        let col = |name: &str| table.require_f64s(name).map_err(missing);
+        let generation = table.require_u64s(names::GENERATION).map_err(missing)?;
+        let index = table.require_u64s(names::INDEX).map_err(missing)?;
+        let instance = table.require_u64s(names::INSTANCE).map_err(missing)?;
+        let event = table.u64s(names::EVENT);
+        let gamma = col(names::GAMMA)?;
         let r: Vec<&[Option<f64>]> = CriterionId::ALL
             .iter()
             .map(|c| col(c.entry().column))
             .collect::<Result<_, _>>()?;
         let k: Vec<&[Option<f64>]> = (1..=5)
-            .map(|i| col(&format!("design_kN_per_mm_{i}")))
+            .map(|i| col(&names::design_k(i)))
             .collect::<Result<_, _>>()?;
         let mut front: Vec<Option<Candidate>> = vec![None; self.front_rows.len()];
         for row in 0..table.rows() {
@@ -228,20 +229,17 @@ mod tests {
             Values::U64(all.iter().map(|c| Some(get(c))).collect())
         };
         let mut columns = vec![
-            ("generation".to_string(), u(&|c| c.generation)),
-            ("index".to_string(), u(&|c| c.index)),
-            ("instance".to_string(), u(&|c| c.instance)),
-            ("gamma".to_string(), f(&|c| c.gamma)),
+            (names::GENERATION.to_string(), u(&|c| c.generation)),
+            (names::INDEX.to_string(), u(&|c| c.index)),
+            (names::INSTANCE.to_string(), u(&|c| c.instance)),
+            (names::GAMMA.to_string(), f(&|c| c.gamma)),
         ];
         for c in CriterionId::ALL {
             // r1..r5 are their columns' numbers, the others 0 in the tests' candidates.
             columns.push((c.entry().column.to_string(), f(&|k| k.criteria[c.index()])));
         }
         for j in 0..5 {
-            columns.push((
-                format!("design_kN_per_mm_{}", j + 1),
-                f(&|c| c.k_kn_per_mm[j]),
-            ));
+            columns.push((names::design_k(j + 1), f(&|c| c.k_kn_per_mm[j])));
         }
         Table { columns }
     }

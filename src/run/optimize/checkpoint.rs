@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 
 use super::{Archive, Engine, Method, OptimizeError};
 use crate::files::{Durability, replace_file};
-use crate::run::store::{self, Footer};
+use crate::run::store::{self, Footer, names};
 use crate::run::{parts, sealed};
 
 /// The checkpoint's name in a results directory.
@@ -191,7 +191,7 @@ pub fn checked_parts(
             problems.push(format!("{name}: not a part's name (part-NNNNNN.parquet)"));
             continue;
         };
-        let (footer, whole) = match store::examine(&path, &["generation", "event"]) {
+        let (footer, whole) = match store::examine(&path, &[names::GENERATION, names::EVENT]) {
             Ok(f) => f,
             Err(e) if e.is_input() => {
                 problems.push(format!("{name}: {}", e.why()));
@@ -253,15 +253,15 @@ fn identity(
     }
     let held = footer
         .ranges
-        .get("event")
+        .get(names::EVENT)
         .map_or(0, |[_, hi]| *hi as usize + 1);
     let events = *events.get_or_insert(held);
     let want = (c.history[g as usize - 1].batch * events) as u64;
-    if footer.rows != want || footer.ranges.get("generation") != Some(&[g, g]) {
+    if footer.rows != want || footer.ranges.get(names::GENERATION) != Some(&[g, g]) {
         return Err(format!(
             "holds {} rows of generations {:?} where generation {g} has {want}",
             footer.rows,
-            footer.ranges.get("generation")
+            footer.ranges.get(names::GENERATION)
         ));
     }
     Ok(())

@@ -31,7 +31,7 @@ use std::path::PathBuf;
 
 use serde::Serialize;
 
-use super::store::{ColType, Layout, StoreError};
+use super::store::{ColType, Layout, StoreError, names};
 use crate::backend::{BackendError, Precision};
 use crate::search::SearchError;
 pub use crate::search::instance_seed;
@@ -45,11 +45,11 @@ pub use spec::{Method, Objective, OptimizeFile, OptimizeSpec};
 
 /// The columns an optimization puts before the result row's.
 pub const KEY_COLUMNS: [(&str, ColType); 5] = [
-    ("generation", ColType::U64),
-    ("instance", ColType::U64),
-    ("gamma", ColType::F64),
-    ("event", ColType::U64),
-    ("event_name", ColType::Str),
+    (names::GENERATION, ColType::U64),
+    (names::INSTANCE, ColType::U64),
+    (names::GAMMA, ColType::F64),
+    (names::EVENT, ColType::U64),
+    (names::EVENT_NAME, ColType::Str),
 ];
 
 /// The layout of an optimization's part files.

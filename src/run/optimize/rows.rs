@@ -7,7 +7,8 @@ use std::path::Path;
 
 use super::{OptimizeError, RunReport};
 use crate::model::criteria::{CriterionId, Source};
-use crate::run::store::Table;
+use crate::run::row::Status;
+use crate::run::store::{MissingColumn, Table, names};
 use crate::run::sweep::summary;
 use crate::search::pareto;
 
@@ -46,7 +47,7 @@ pub fn read_dir(dir: &Path) -> Result<RunRows, OptimizeError> {
     }
     let report = RunReport::read(dir)?;
     let in_dir = |m: String| OptimizeError::Rows(format!("{}: {m}", dir.display()));
-    let events = table.u64s("event").map_or(1, |e| {
+    let events = table.u64s(names::EVENT).map_or(1, |e| {
         e.iter().flatten().collect::<HashSet<_>>().len().max(1)
     });
     let covered = summary::covered(&table, None);
@@ -92,16 +93,18 @@ fn objectives(
 /// design's event criteria its worst over its rows; designs with a row not ok or a value
 /// missing take no part.
 pub fn flags(table: &Table, objectives: &[CriterionId]) -> Result<Vec<u8>, String> {
-    let column = |name: &str| format!("the results have no column {name}");
-    let index = table.u64s("index").ok_or_else(|| column("index"))?;
+    let missing = |name: &str| MissingColumn(name.into()).to_string();
+    let index = table
+        .require_u64s(names::INDEX)
+        .map_err(|e| e.to_string())?;
     let generation = table
-        .u64s("generation")
-        .ok_or_else(|| column("generation"))?;
+        .require_u64s(names::GENERATION)
+        .map_err(|e| e.to_string())?;
     let values = objectives
         .iter()
-        .map(|c| criterion_values(table, *c).ok_or_else(|| column(c.entry().column)))
+        .map(|c| criterion_values(table, *c).ok_or_else(|| missing(c.entry().column)))
         .collect::<Result<Vec<_>, _>>()?;
-    let status = table.strs("status");
+    let status = table.strs(names::STATUS);
     let rows = table.rows();
     let mut designs: BTreeMap<(u64, u64), Vec<usize>> = BTreeMap::new();
     for row in 0..rows {
@@ -113,7 +116,7 @@ pub fn flags(table: &Table, objectives: &[CriterionId]) -> Result<Vec<u8>, Strin
     let mut of_point = Vec::new();
     for rows_of in designs.values() {
         let healthy = rows_of.iter().all(|&r| {
-            status.is_some_and(|s| s[r].as_deref() == Some("ok"))
+            status.is_some_and(|s| Status::is_ok_cell(s[r].as_deref()))
                 && values.iter().all(|v| v[r].is_some_and(f64::is_finite))
         });
         if !healthy || values.is_empty() {

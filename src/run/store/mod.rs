@@ -12,12 +12,13 @@
 //!
 //! Rooms: [`schema`] (the columns, declared by the row type), [`table`] (columns in memory),
 //! `fill` (rows into a table), `leaves` (the serde walk of a row both use), [`parquet`]
-//! (part files and their footers), [`checksum`] and `csv`.
+//! (part files and their footers), [`checksum`], [`names`] (the column names) and `csv`.
 
 pub mod checksum;
 mod csv;
 mod fill;
 mod leaves;
+pub mod names;
 pub mod parquet;
 pub mod schema;
 pub mod table;

@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 
 use super::{MANIFEST, Manifest, SweepError, SweepSpec};
 use crate::run::parts;
-use crate::run::store::{self, Footer};
+use crate::run::store::{self, Footer, names};
 
 /// The key-value metadata under which a part embeds its sweep's manifest.
 pub const MANIFEST_KEY: &str = "silentblock.manifest";
@@ -139,7 +139,7 @@ fn problem_of(
     }
     // Whose the part is first, then whether it is whole: a copy of another sweep's part is
     // named as such.
-    let (footer, whole) = match store::examine(path, &["index", "event"]) {
+    let (footer, whole) = match store::examine(path, &[names::INDEX, names::EVENT]) {
         Ok(f) => f,
         Err(e) if e.is_input() => return Ok(Err(e.why())),
         Err(e) => return Err(e.into()),
@@ -179,7 +179,7 @@ fn identity(
             footer.rows
         ));
     }
-    let index = footer.ranges.get("index").copied();
+    let index = footer.ranges.get(names::INDEX).copied();
     let wanted = [range.start as u64, range.end as u64 - 1];
     if index != Some(wanted) {
         let held = index.map_or("no sample".to_string(), |[lo, hi]| {
@@ -191,7 +191,7 @@ fn identity(
             wanted[0], wanted[1]
         ));
     }
-    if footer.ranges.get("event").copied() != Some([0, events as u64 - 1]) {
+    if footer.ranges.get(names::EVENT).copied() != Some([0, events as u64 - 1]) {
         return Err(format!("does not hold all {events} events of its designs"));
     }
     Ok(())

@@ -20,7 +20,7 @@ use serde::{Deserialize, Serialize};
 
 use super::lock::{Access, DirLock, LockError};
 use super::row::{ResultRow, Source};
-use super::store::{Cell, ColType, Layout, StoreError};
+use super::store::{Cell, ColType, Layout, StoreError, names};
 use crate::backend::{Backend, BackendError, Evaluation, Precision, Progress};
 use crate::model::params::RoadKind;
 use crate::model::params::{DesignSpace, RODS};
@@ -42,12 +42,12 @@ pub const FORMAT: &str = "silentblock-sweep/3";
 /// saltelli sampler which matrix of the design the row's sample is of ("A", "B" or "AB_k2":
 /// A with k2 from B; null for the other samplers).
 pub const KEY_COLUMNS: [(&str, ColType); 6] = [
-    ("event", ColType::U64),
-    ("event_name", ColType::Str),
-    ("event_speed_km_h", ColType::F64),
-    ("event_bump_height_mm", ColType::F64),
-    ("event_bump_base_mm", ColType::F64),
-    ("block", ColType::Str),
+    (names::EVENT, ColType::U64),
+    (names::EVENT_NAME, ColType::Str),
+    (names::EVENT_SPEED, ColType::F64),
+    (names::EVENT_BUMP_HEIGHT, ColType::F64),
+    (names::EVENT_BUMP_BASE, ColType::F64),
+    (names::BLOCK, ColType::Str),
 ];
 
 /// The `block` of sample `j` of `spec` (None unless its sampler is saltelli).

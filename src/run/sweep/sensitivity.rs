@@ -11,10 +11,10 @@
 use serde::ser::{Serialize, SerializeMap, Serializer};
 
 use super::SweepSpec;
-use super::summary::MissingColumn;
 use crate::model::Model;
 use crate::model::criteria::{CriterionId, Source};
 use crate::run::store::Table;
+use crate::run::store::{MissingColumn, names};
 use crate::search::sample::Sampler;
 use crate::search::sensitivity::{self, Indices};
 
@@ -69,9 +69,8 @@ pub fn of_sweep(
     if spec.sampler != Sampler::Saltelli {
         return Ok(Sensitivity::default());
     }
-    let col = |name: &str| MissingColumn(name.to_string());
-    let index = table.u64s("index").ok_or_else(|| col("index"))?;
-    let event = table.u64s("event").ok_or_else(|| col("event"))?;
+    let index = table.require_u64s(names::INDEX)?;
+    let event = table.require_u64s(names::EVENT)?;
     let d = spec.dims();
     let events = spec.events.len();
     let vary: Vec<String> = spec.vary.iter().map(|i| format!("k{}", i + 1)).collect();
@@ -81,9 +80,7 @@ pub fn of_sweep(
         ..Sensitivity::default()
     };
     for &c in criteria {
-        let values = table
-            .f64s(c.entry().column)
-            .ok_or_else(|| col(c.entry().column))?;
+        let values = table.require_f64s(c.entry().column)?;
         let on_events: Vec<usize> = if c.entry().source == Source::Kc {
             vec![0]
         } else {

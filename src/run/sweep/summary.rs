@@ -20,8 +20,8 @@ use super::sensitivity::Sensitivity;
 use super::{Manifest, SweepError};
 use crate::model::Model;
 use crate::model::criteria::{COUNT, Criteria, CriterionId, Source};
-use crate::run::row::CriteriaRow;
-use crate::run::store::Table;
+use crate::run::row::{CriteriaRow, Status};
+use crate::run::store::{Table, names};
 use crate::search::pareto;
 
 /// The criterion the summary sorts the non-dominated set by and correlates with the compliance.
@@ -148,9 +148,7 @@ pub struct Summary {
 }
 
 /// Why a table could not be summarized.
-#[derive(Debug, thiserror::Error)]
-#[error("the results have no column {0}")]
-pub struct MissingColumn(pub String);
+pub use crate::run::store::MissingColumn;
 
 /// The criteria of the registry that `table` holds the column of and that can be read without
 /// a model, or with `models` where they are given: what a summary covers.
@@ -171,12 +169,11 @@ pub fn designs(
     criteria: &[CriterionId],
     models: Option<&[Model]>,
 ) -> Result<(Vec<DesignSummary>, usize), MissingColumn> {
-    let col = |name: &str| MissingColumn(name.to_string());
-    let f64s = |name: &str| table.f64s(name).ok_or_else(|| col(name));
-    let index = table.u64s("index").ok_or_else(|| col("index"))?;
-    let status = table.strs("status").ok_or_else(|| col("status"))?;
+    let f64s = |name: &str| table.require_f64s(name);
+    let index = table.require_u64s(names::INDEX)?;
+    let status = table.require_strs(names::STATUS)?;
     let event = match models {
-        Some(_) => Some(table.u64s("event").ok_or_else(|| col("event"))?),
+        Some(_) => Some(table.require_u64s(names::EVENT)?),
         None => None,
     };
     let compliance = f64s(COMPLIANCE.entry().column)?;
@@ -191,11 +188,11 @@ pub fn designs(
     let ranges: Vec<&[Option<bool>]> = CriteriaRow::criteria()
         .map(|c| {
             let name = CriteriaRow::column(c, "in_range");
-            table.bools(&name).ok_or_else(|| col(&name))
+            table.require_bools(&name)
         })
         .collect::<Result<_, _>>()?;
     let k: Vec<&[Option<f64>]> = (1..=5)
-        .map(|i| f64s(&format!("design_kN_per_mm_{i}")))
+        .map(|i| f64s(&names::design_k(i)))
         .collect::<Result<_, _>>()?;
     // A design needs every default criterion of the event at every event to count as ok.
     let required: Vec<&[Option<f64>]> = CriterionId::defaults()
@@ -229,7 +226,7 @@ pub fn designs(
     for (&i, rows) in &by_design {
         let healthy = rows.len() == events
             && rows.iter().all(|&r| {
-                status[r].as_deref() == Some("ok") && required.iter().all(|c| c[r].is_some())
+                Status::is_ok_cell(status[r].as_deref()) && required.iter().all(|c| c[r].is_some())
             });
         if !healthy {
             diverged += 1;
