@@ -3,6 +3,8 @@
 //! This is the one place where a value of `shared/MODEL.md` lives in the code. Scenario files
 //! (`crate::scenario`) override these fields in user units; nothing else defines a constant.
 
+use super::road::kinds::{self, Class, KINDS, Kind, Place};
+
 /// Millimetres to metres.
 pub const MM: f64 = 1e-3;
 /// kN/mm to N/m.
@@ -18,6 +20,12 @@ pub const RODS: usize = 5;
 /// Progression delta_p of the bushings where a study asks for progressive bushings without a
 /// value, m (MODEL.md 4.2, 1.3: **assumed**).
 pub const DEFAULT_PROGRESSION: f64 = 2.0 * MM;
+
+/// The floor of the progression delta_p, m (MODEL.md 4.2, 1.4): a bushing whose tangent
+/// doubles within half a millimetre is a hard stop. Halving dt moves r4 at the box's 32
+/// corners by at most 1.31e-4 at this floor, as much as it does with linear bushings
+/// (1.33e-4, at the stiff corner), so no higher floor brings that corner below 1e-4.
+pub const MIN_PROGRESSION: f64 = 0.5 * MM;
 
 /// Most tire rays a scenario may have: the GPU kernel's uniform holds this many (one
 /// definition for the scenario's rule and the kernel's buffer).
@@ -161,59 +169,73 @@ pub struct Bushings {
     pub progression: Option<[f64; RODS]>,
 }
 
-/// The kinds of road of MODEL.md 4.7, lengths in m. The triangle's height and base are the
-/// event's `bump_height` and `bump_base` (the paper's bump); the trapezoid's height is
-/// `bump_height` too (one `height_mm` in files).
+/// The road of an event (MODEL.md 4.7): a kind of the table `road::kinds::KINDS`, the
+/// values of its own parameters (SI, in the table's order) and a profile's points. The
+/// triangle's height and base and the trapezoid's height are the event's `bump_height` and
+/// `bump_base` (one `height_mm` in files). `Default` is the paper's triangle.
 #[derive(Clone, Debug, PartialEq, Default)]
-pub enum RoadKind {
-    /// The paper's isosceles triangle: (0, 0), (b/2, h), (b, 0).
-    #[default]
-    Triangle,
-    /// A speed table: (0, 0), (a, h), (a + c, h), (2a + c, 0), h the event's `bump_height`.
-    Trapezoid { ramp: f64, top: f64 },
-    /// A step taken on a slope: (0, 0), (a, h), the road flat at h after it (h < 0: down).
-    Ramp { rise: f64, length: f64 },
-    /// (0, 0), (a, -d), (a + c, -d), (2a + c, 0).
-    Pothole { depth: f64, ramp: f64, floor: f64 },
-    /// The vertices as given, the first at (0, 0); the road stays at the last one's height.
-    Profile { points: Vec<[f64; 2]> },
+pub struct RoadKind {
+    /// Index into `KINDS`.
+    pub index: usize,
+    /// One per own parameter of the kind (`Kind::own`), m (a count as a number).
+    pub values: Vec<f64>,
+    /// A profile's vertices (s, z), m, the first at (0, 0); empty for the other kinds.
+    pub points: Vec<[f64; 2]>,
 }
 
 impl RoadKind {
-    /// The kind's name in files.
-    pub fn name(&self) -> &'static str {
-        match self {
-            RoadKind::Triangle => "triangle",
-            RoadKind::Trapezoid { .. } => "trapezoid",
-            RoadKind::Ramp { .. } => "ramp",
-            RoadKind::Pothole { .. } => "pothole",
-            RoadKind::Profile { .. } => "profile",
+    /// The kind called `name` with its own parameters' `values`, for code that names a kind
+    /// literally. Panics where the table has no such kind or it takes another number of
+    /// values.
+    pub fn of(name: &str, values: &[f64]) -> Self {
+        let index = kinds::kind(name).unwrap_or_else(|| panic!("no road kind {name:?}"));
+        assert_eq!(KINDS[index].own().count(), values.len(), "{name}'s values");
+        Self {
+            index,
+            values: values.to_vec(),
+            points: Vec::new(),
         }
     }
 
-    /// The profile's vertices (s, z), m; `triangle` is the event's (height, base), which the
-    /// triangle and the trapezoid take their height from.
-    pub fn vertices(&self, triangle: [f64; 2]) -> Vec<[f64; 2]> {
-        match *self {
-            RoadKind::Triangle => {
-                let [h, b] = triangle;
-                vec![[0.0, 0.0], [0.5 * b, h], [b, 0.0]]
-            }
-            RoadKind::Trapezoid { ramp, top } => vec![
-                [0.0, 0.0],
-                [ramp, triangle[0]],
-                [ramp + top, triangle[0]],
-                [2.0 * ramp + top, 0.0],
-            ],
-            RoadKind::Ramp { rise, length } => vec![[0.0, 0.0], [length, rise]],
-            RoadKind::Pothole { depth, ramp, floor } => vec![
-                [0.0, 0.0],
-                [ramp, -depth],
-                [ramp + floor, -depth],
-                [2.0 * ramp + floor, 0.0],
-            ],
-            RoadKind::Profile { ref points } => points.clone(),
+    /// A profile of the vertices `points`, m.
+    pub fn profile(points: Vec<[f64; 2]>) -> Self {
+        Self {
+            points,
+            ..Self::of("profile", &[])
         }
+    }
+
+    /// The kind's entry in the table.
+    pub fn kind(&self) -> &'static Kind {
+        &KINDS[self.index]
+    }
+
+    /// The kind's name in files.
+    pub fn name(&self) -> &'static str {
+        self.kind().name
+    }
+
+    /// Whether the road is the paper's triangle.
+    pub fn is_triangle(&self) -> bool {
+        self.index == kinds::TRIANGLE
+    }
+
+    /// The profile's vertices (s, z), m; `triangle` is the event's (height, base), the values
+    /// of the parameters the kind shares with the event.
+    pub fn vertices(&self, triangle: [f64; 2]) -> Vec<[f64; 2]> {
+        let kind = self.kind();
+        let mut own = self.values.iter();
+        let values: Vec<f64> = kind
+            .params
+            .iter()
+            .filter(|p| p.class != Class::Points)
+            .map(|p| match p.place {
+                Place::Height => triangle[0],
+                Place::Base => triangle[1],
+                Place::Own => own.next().copied().unwrap_or(f64::NAN),
+            })
+            .collect();
+        (kind.vertices)(&values, &self.points)
     }
 }
 
@@ -382,7 +404,7 @@ impl Default for BumpEvent {
             bump_base: 0.20,
             fillet_radius: 10.0 * MM,
             lead: 0.5,
-            road: RoadKind::Triangle,
+            road: RoadKind::default(),
             step: 1e-4,
             steps: 10_000,
         }

@@ -3,11 +3,12 @@
 //! normal there; and the band of rays that can meet it at all. The paper's triangle is one
 //! constructor ([`Road::bump`]); the tire asks the road and knows no triangle.
 
+pub mod kinds;
 mod profile;
 
 pub use profile::RoadError;
 
-use super::params::{BumpEvent, RoadKind};
+use super::params::BumpEvent;
 use super::real::Real;
 use super::simd::{Mask, Simd};
 
@@ -127,19 +128,17 @@ impl Road {
     /// always were), every other kind by [`Road::profile`], its level after the last vertex
     /// running on past where the event ends (the road's travel v T, and a metre).
     pub fn of_event(ev: &BumpEvent) -> Result<Self, RoadError> {
-        match &ev.road {
-            RoadKind::Triangle => {
-                let road = Self::bump(ev.bump_height, ev.bump_base, ev.fillet_radius);
-                // The bump's own rules of the general profile: its fillets' room.
-                Self::profile(&road.vertices, ev.fillet_radius, 0.0)?;
-                Ok(road)
-            }
-            kind => Self::profile(
-                &kind.vertices([ev.bump_height, ev.bump_base]),
-                ev.fillet_radius,
-                ev.speed * ev.duration() + 1.0,
-            ),
+        if ev.road.is_triangle() {
+            let road = Self::bump(ev.bump_height, ev.bump_base, ev.fillet_radius);
+            // The bump's own rules of the general profile: its fillets' room.
+            Self::profile(&road.vertices, ev.fillet_radius, 0.0)?;
+            return Ok(road);
         }
+        Self::profile(
+            &ev.road.vertices([ev.bump_height, ev.bump_base]),
+            ev.fillet_radius,
+            ev.speed * ev.duration() + 1.0,
+        )
     }
 
     /// The x-range where the road leaves the flat, m.

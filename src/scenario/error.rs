@@ -3,7 +3,7 @@
 
 use std::fmt;
 
-use super::fields::SECTIONS;
+use super::fields::sections;
 
 /// One value (or set of values, for a rule that relates several fields) that breaks a rule.
 #[derive(Clone, Debug, PartialEq)]
@@ -22,7 +22,21 @@ pub struct Violation {
 
 impl fmt::Display for Violation {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{} = {}: {}", self.field, self.value, self.rule)
+        write!(f, "{} = {}: {}", self.field, clip(&self.value), self.rule)
+    }
+}
+
+/// Most characters of a value that a message echoes.
+pub(crate) const ECHO: usize = 80;
+
+/// `text`, or its first [`ECHO`] characters and how many more there are.
+pub(crate) fn clip(text: &str) -> std::borrow::Cow<'_, str> {
+    match text.char_indices().nth(ECHO) {
+        None => text.into(),
+        Some((end, _)) => {
+            let more = text[end..].chars().count();
+            format!("{} ... ({more} more characters)", &text[..end]).into()
+        }
     }
 }
 
@@ -83,7 +97,7 @@ pub enum ScenarioError {
 
 /// `[vehicle], [module], ...`: every section of the format.
 pub(crate) fn section_list() -> String {
-    SECTIONS
+    sections()
         .iter()
         .map(|s| format!("[{}]", s.name))
         .collect::<Vec<_>>()

@@ -18,9 +18,10 @@
 
 use toml::de::{DeTable, DeValue};
 
+use super::buildable;
 use super::error::{ScenarioError, Violation};
 use super::fields::{self, Draft, Field, Kind};
-use super::parse::{Reader, describe, key_in, line_column, number};
+use super::parse::{Reader, as_written, describe, line_column, number, written_in};
 use super::road::RoadDraft;
 use super::rules::{self, Finding};
 use super::units::user;
@@ -111,11 +112,11 @@ pub(super) fn read(
             Some(v) => {
                 let x = number(v.get_ref())
                     .map_err(|m| type_error(v.span().start, format!("{label} share"), m))?;
-                if !(x.is_finite() && x > 0.0) {
+                if let Err(rule) = rules::SHARE.check(Unit::One, x) {
                     violations.push(Violation {
                         field: format!("{label} share"),
                         value: user(Unit::One, x),
-                        rule: "must be a finite number > 0 (its weight in the mean)".into(),
+                        rule,
                         location: Some(line_column(text, v.span().start)),
                     });
                 }
@@ -127,7 +128,10 @@ pub(super) fn read(
                 field: format!("{label} name"),
                 value: format!("{name:?}"),
                 rule: "must differ from every other event's".into(),
-                location: t.get("name").map(|v| line_column(text, v.span().start)),
+                location: Some(line_column(
+                    text,
+                    t.get("name").map_or(item.span().start, |v| v.span().start),
+                )),
             });
         }
         let mut draft = main.clone();
@@ -146,7 +150,15 @@ pub(super) fn read(
             ..
         } = reader;
         findings.extend(rules::check(&draft, &unstored));
-        violations.extend(findings.into_iter().map(|f| located(f, text, t, &label)));
+        if findings.is_empty() {
+            findings.extend(buildable::model_finding(&draft));
+        }
+        let table_pos = item.span().start;
+        violations.extend(
+            findings
+                .into_iter()
+                .map(|f| located(f, text, t, table_pos, &label)),
+        );
         let event = draft.into_scenario().params.event;
         out.push(StudyEvent { name, share, event });
     }
@@ -192,29 +204,20 @@ fn relabel(e: ScenarioError, label: &str) -> ScenarioError {
 }
 
 /// A finding of an event as a violation: located at the first of its keys the event's table
-/// sets, the values it takes from the rest of the file marked so.
-fn located(f: Finding, text: &str, t: &DeTable<'_>, label: &str) -> Violation {
-    let field = f.field();
-    let span = |k: &(&str, &str)| (k.0 == "event").then(|| key_in(t, k.1)).flatten();
-    let location = f
+/// sets (else at the table, which starts at `table_pos`), each named as the table writes it,
+/// the values it takes from the rest of the file marked so.
+fn located(f: Finding, text: &str, t: &DeTable<'_>, table_pos: usize, label: &str) -> Violation {
+    let spots: Vec<_> = f
         .keys
         .iter()
-        .find_map(span)
-        .map(|pos| line_column(text, pos));
-    let values: Vec<String> = f
-        .keys
-        .iter()
-        .zip(f.values)
-        .map(|(k, v)| match span(k) {
-            Some(_) => v,
-            None => format!("{v} (not set in the event)"),
-        })
+        .map(|&(s, k)| (s == "event").then(|| written_in(t, s, k)).flatten())
         .collect();
+    let pos = spots.iter().flatten().map(|&(_, pos)| pos).next();
+    let v = as_written(f, &spots, "(not set in the event)");
     Violation {
-        field: format!("{label} {field}"),
-        value: values.join(", "),
-        rule: f.rule,
-        location,
+        field: format!("{label} {}", v.field),
+        location: Some(line_column(text, pos.unwrap_or(table_pos))),
+        ..v
     }
 }
 
@@ -288,23 +291,13 @@ mod tests {
         assert_eq!(e[0].event.speed, main.speed);
         assert_eq!(
             e[0].event.road,
-            RoadKind::Pothole {
-                depth: 0.03,
-                ramp: 0.06,
-                floor: 0.28
-            }
+            RoadKind::of("pothole", &[0.03, 0.06, 0.28])
         );
         assert_eq!((e[1].name.as_str(), e[1].share), ("event 2", 2.5));
         assert_eq!(e[1].event.speed, 30.0 / 3.6);
-        assert_eq!(e[1].event.road, RoadKind::Triangle);
+        assert_eq!(e[1].event.road, RoadKind::default());
         assert_eq!(e[1].event.bump_height, main.bump_height);
-        assert_eq!(
-            e[2].event.road,
-            RoadKind::Trapezoid {
-                ramp: 0.1,
-                top: 0.3
-            }
-        );
+        assert_eq!(e[2].event.road, RoadKind::of("trapezoid", &[0.1, 0.3]));
         assert_eq!(e[0].share, 1.0);
         // Written out and read back: the same study; and it checks.
         let written = to_toml(&s);
@@ -322,23 +315,49 @@ mod tests {
                     [[events]]\nname = \"deeper\"\ndepth_mm = 33\n";
         let s = parse(text, "x.toml").unwrap();
         let e = s.study_events();
-        assert_eq!(
-            e[0].event.road,
-            RoadKind::Ramp {
-                rise: 0.04,
-                length: 0.08
-            }
-        );
+        assert_eq!(e[0].event.road, RoadKind::of("ramp", &[0.04, 0.08]));
         assert_eq!(
             e[1].event.road,
-            RoadKind::Pothole {
-                depth: 0.033,
-                ramp: 0.06,
-                floor: 0.28
-            }
+            RoadKind::of("pothole", &[0.033, 0.06, 0.28])
         );
         let written = to_toml(&s);
         assert_eq!(parse(&written, "w.toml").unwrap(), s, "{written}");
+    }
+
+    #[test]
+    fn a_key_that_the_event_s_road_does_not_take_is_refused_set_there_or_inherited() {
+        // The kind set in the event.
+        let m = err(
+            "[[events]]\nname = \"step\"\nroad = \"ramp\"\nrise_mm = 40\nlength_mm = 80\nbump_height_mm = 40\n",
+        );
+        assert_has(
+            &m,
+            &[
+                "x.toml:6:1: [[events]] #1 \"step\": [event] bump_height_mm = 40",
+                "is not a parameter of road = \"ramp\"",
+            ],
+        );
+        // The kind inherited from [event].
+        let pothole = "[event]\nroad = \"pothole\"\ndepth_mm = 30\nramp_mm = 60\nfloor_mm = 280\n";
+        for key in ["height_mm", "base_mm", "top_mm"] {
+            let m = err(&format!(
+                "{pothole}[[events]]\nname = \"deeper\"\n{key} = 40\n"
+            ));
+            assert_has(
+                &m,
+                &[
+                    &format!("x.toml:8:1: [[events]] #1 \"deeper\": [event] {key} = 40"),
+                    "is not a parameter of road = \"pothole\"",
+                ],
+            );
+        }
+        // [event]'s own height does not follow an event onto another road.
+        let s = parse(
+            "[event]\nbump_height_mm = 40\n[[events]]\nroad = \"ramp\"\nrise_mm = 40\nlength_mm = 80\n",
+            "x.toml",
+        )
+        .unwrap();
+        assert_eq!(s.events[0].event.road, RoadKind::of("ramp", &[0.04, 0.08]));
     }
 
     #[test]

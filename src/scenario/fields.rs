@@ -7,8 +7,11 @@
 //! num("contact_ramp_mm", Mm, CONTACT_RAMP, "delta_s, ...", at!(params.tire.contact_ramp)),
 //! ```
 //!
-//! and a new section one line in [`SECTIONS`] plus its list. A dotted key
+//! and a new section one line in [`sections`] plus its list. The road's fields of `[event]`
+//! are derived from the model's table of road kinds (`road::fields`). A dotted key
 //! (`damper_extension.knee_m_s`) is a field of an inline table, written back as one.
+
+use std::sync::LazyLock;
 
 use super::Scenario;
 use super::road::{self, RoadDraft};
@@ -76,6 +79,7 @@ pub(crate) struct Section {
 }
 
 /// One field of the file.
+#[derive(Clone)]
 pub(crate) struct Field {
     /// Key in its section, ending in the unit's suffix; dotted for a field of an inline table.
     pub key: &'static str,
@@ -89,6 +93,7 @@ type Get<T> = fn(&Draft) -> &T;
 type Set<T> = fn(&mut Draft) -> &mut T;
 
 /// What a field holds, its rule, and where it lives in [`Draft`] (SI values).
+#[derive(Clone)]
 pub(crate) enum Kind {
     /// A number.
     Num {
@@ -120,14 +125,9 @@ pub(crate) enum Kind {
         get: Get<usize>,
         set: Set<usize>,
     },
-    /// A parameter of the road kinds `kinds` (indices into `road::NAMES`): given, within
-    /// `rule`, where the road is one of them, else not given (None, and left out).
-    RoadParam {
-        rule: Real,
-        kinds: &'static [usize],
-        get: Get<Option<f64>>,
-        set: Set<Option<f64>>,
-    },
+    /// A parameter of the road's kinds, `road::keys()[slot]`: given, within its rule, where
+    /// the road is of a kind that takes it, else not given (None, and left out).
+    RoadParam { slot: usize },
     /// The vertices [s, z] of a profile road, each coordinate within `rule`; empty (and left
     /// out) for another kind.
     Points {
@@ -206,11 +206,14 @@ impl Field {
 
     /// Whether the file leaves the field out: the goal or weight of a criterion outside
     /// MODEL.md 5's defaults, at its default, so that files and fingerprints of studies
-    /// that use none of the added criteria stay as they were.
+    /// that use none of the added criteria stay as they were; a road's parameter that it
+    /// does not take.
     pub fn omitted(&self, d: &Draft) -> bool {
         match &self.kind {
             Kind::Choice { get, .. } => get(d) == get(&Draft::default()),
-            Kind::RoadParam { get, .. } => get(d).is_none(),
+            // The bump's height or base on a road that does not take it.
+            Kind::Num { .. } => road::unshared(d, self.key),
+            Kind::RoadParam { slot } => d.road.values[*slot].is_none(),
             Kind::PerRod { get, .. } => get(d).is_none(),
             Kind::Points { get, .. } => get(d).is_empty(),
             Kind::Alias { .. } => true,
@@ -239,8 +242,8 @@ impl Field {
             Kind::Nums { get, .. } => user_array(self.unit, get(d)),
             Kind::Whole { get, .. } => get(d).to_string(),
             Kind::Choice { choices, get, .. } => format!("{:?}", choices()[*get(d)]),
-            Kind::RoadParam { get, .. } => match get(d) {
-                Some(x) => user(self.unit, *x),
+            Kind::RoadParam { slot } => match d.road.values[*slot] {
+                Some(x) => user(self.unit, x),
                 None => "none".into(),
             },
             Kind::PerRod { get, .. } => match get(d) {
@@ -274,8 +277,8 @@ impl Field {
             Kind::Nums { get, .. } => get(d)
                 .iter()
                 .all(|&x| self.unit.exact_user_value(x).is_some()),
-            Kind::RoadParam { get, .. } => {
-                get(d).is_none_or(|x| self.unit.exact_user_value(x).is_some())
+            Kind::RoadParam { slot } => {
+                d.road.values[*slot].is_none_or(|x| self.unit.exact_user_value(x).is_some())
             }
             Kind::Points { get, .. } => get(d)
                 .iter()
@@ -304,9 +307,7 @@ impl Field {
             Kind::Whole { rule, get, .. } => rule.check(*get(d)),
             Kind::Names { choices, get, .. } => rules::check_names(&choices(), &get(d)),
             Kind::Choice { .. } | Kind::Alias { .. } => Ok(()),
-            Kind::RoadParam {
-                rule, kinds, get, ..
-            } => road::check_param(d, *get(d), kinds, *rule, self.unit),
+            Kind::RoadParam { slot } => road::check_param(d, *slot, self.unit),
             Kind::Points { rule, .. } => road::check_points(d, *rule, self.unit),
             // As written: one number, or every component of the array.
             Kind::PerRod { rule, get, .. } => match get(d) {
@@ -333,14 +334,14 @@ fn section_of(field: &Field) -> &'static str {
 
 /// Every field with its section, in file order.
 pub(crate) fn all() -> impl Iterator<Item = (&'static Section, &'static Field)> {
-    SECTIONS
+    sections()
         .iter()
         .flat_map(|s| s.fields.iter().map(move |f| (s, f)))
 }
 
 /// The section called `name`.
 pub(crate) fn section(name: &str) -> Option<&'static Section> {
-    SECTIONS.iter().find(|s| s.name == name)
+    sections().iter().find(|s| s.name == name)
 }
 
 /// The fields that `key` names: the field itself, or every field of the inline table it
@@ -437,35 +438,6 @@ const fn nums(
     }
 }
 
-const fn road_param(
-    key: &'static str,
-    rule: Real,
-    kinds: &'static [usize],
-    doc: &'static str,
-    at: (Get<Option<f64>>, Set<Option<f64>>),
-) -> Field {
-    Field {
-        key,
-        unit: Mm,
-        doc,
-        kind: Kind::RoadParam {
-            rule,
-            kinds,
-            get: at.0,
-            set: at.1,
-        },
-    }
-}
-
-const fn alias(key: &'static str, unit: Unit, of: &'static str, doc: &'static str) -> Field {
-    Field {
-        key,
-        unit,
-        doc,
-        kind: Kind::Alias { of },
-    }
-}
-
 const fn whole(
     key: &'static str,
     rule: Whole,
@@ -491,17 +463,34 @@ fn criterion_names() -> Vec<&'static str> {
 
 /// The sections, in file order. `Params::limits` (the divergence guards) is not part of the
 /// format and keeps its default.
+pub(crate) fn sections() -> &'static [Section] {
+    static SECTIONS: LazyLock<Vec<Section>> = LazyLock::new(|| {
+        let head = EVENT_HEAD.iter().cloned().map(|mut f| {
+            if f.key == "road" {
+                f.doc = road::choice_doc();
+            }
+            f
+        });
+        let event: Vec<Field> = head
+            .chain(road::fields())
+            .chain(EVENT_TAIL.iter().cloned())
+            .collect();
+        section_list(Box::leak(event.into_boxed_slice()))
+    });
+    &SECTIONS
+}
+
 #[rustfmt::skip]
-pub(crate) static SECTIONS: &[Section] = &[
+fn section_list(event: &'static [Field]) -> Vec<Section> { vec![
     Section { name: "vehicle", doc: "Joint centres (mm, ISO 8855 axes, origin at the wheel centre B0), masses and inertias (MODEL.md 1)", fields: VEHICLE },
     Section { name: "module", doc: "Spring-damper module C1-A6 (MODEL.md 4.3)", fields: MODULE },
     Section { name: "tire", doc: "Radial-interradial spring tire (MODEL.md 4.4)", fields: TIRE },
     Section { name: "bushings", doc: "Rod bushing damping c_i = beta_b k_i (MODEL.md 2)", fields: BUSHINGS },
-    Section { name: "event", doc: "The road test: a triangular bump crossed at constant speed (MODEL.md 4.7)", fields: EVENT },
+    Section { name: "event", doc: "The road test: a triangular bump crossed at constant speed (MODEL.md 4.7)", fields: event },
     Section { name: "kc", doc: "Elastokinematic criteria (MODEL.md 3); a target left out is the middle of its range", fields: KC },
     Section { name: "design", doc: "Rod stiffnesses k_1 .. k_5 (MODEL.md 2)", fields: DESIGN },
     Section { name: "objectives", doc: "The criteria minimized, and the goals and weights of goal attainment (MODEL.md 5)", fields: OBJECTIVES },
-];
+] }
 
 #[rustfmt::skip]
 const VEHICLE: &[Field] = &[
@@ -570,21 +559,18 @@ const BUSHINGS: &[Field] = &[
     Field { key: "progression_mm", unit: Mm, doc: "delta_p, progression of the bushings: the tangent k_i (1 + delta^2/delta_p^2) doubles at delta_p (MODEL.md 4.2, 1.3); one value for every rod or one per rod; absent: linear", kind: Kind::PerRod { rule: PROGRESSION, get: |d| &d.params.bushings.progression, set: |d| &mut d.params.bushings.progression } },
 ];
 
+/// `[event]`'s fields before the road's (which `road::fields` derives from the kinds' table).
 #[rustfmt::skip]
-const EVENT: &[Field] = &[
+const EVENT_HEAD: &[Field] = &[
     num("speed_km_h", KmH, SPEED, "v, forward speed", at!(params.event.speed)),
-    Field { key: "road", unit: One, doc: "the road's kind: triangle (the paper's bump), trapezoid, ramp, pothole or profile (MODEL.md 4.7, 1.2)", kind: Kind::Choice { choices: road::names, get: |d| &d.road.kind, set: |d| &mut d.road.kind } },
+    Field { key: "road", unit: One, doc: "", kind: Kind::Choice { choices: road::names, get: |d| &d.road.kind, set: |d| &mut d.road.kind } },
     num("bump_height_mm", Mm, BUMP_HEIGHT, "height of the isosceles triangular bump", at!(params.event.bump_height)),
     num("bump_base_mm", Mm, BUMP_BASE, "length of the bump's base", at!(params.event.bump_base)),
-    alias("height_mm", Mm, "bump_height_mm", "the height of a triangle or trapezoid"),
-    alias("base_mm", Mm, "bump_base_mm", "the base of a triangle"),
-    road_param("ramp_mm", BUMP_BASE, &[road::TRAPEZOID, road::POTHOLE], "trapezoid, pothole: length a of each sloped side", at!(road.ramp)),
-    road_param("top_mm", BUMP_BASE, &[road::TRAPEZOID], "trapezoid: length c of its flat top", at!(road.top)),
-    road_param("rise_mm", Real::FINITE, &[road::RAMP], "ramp: rise h over its length (< 0: down); the road stays at h after it", at!(road.rise)),
-    road_param("length_mm", BUMP_BASE, &[road::RAMP], "ramp: length a", at!(road.length)),
-    road_param("depth_mm", BUMP_HEIGHT, &[road::POTHOLE], "pothole: depth d of its floor", at!(road.depth)),
-    road_param("floor_mm", BUMP_BASE, &[road::POTHOLE], "pothole: length c of its floor", at!(road.floor)),
-    Field { key: "points_mm", unit: Mm, doc: "profile: vertices [[s, z], ...], the first [0, 0], s increasing; the road stays at the last z", kind: Kind::Points { rule: POINT, get: |d| &d.road.points, set: |d| &mut d.road.points } },
+];
+
+/// `[event]`'s fields after the road's.
+#[rustfmt::skip]
+const EVENT_TAIL: &[Field] = &[
     num("fillet_radius_mm", Mm, NON_NEGATIVE, "r_f, arcs rounding the bump's feet and apex; 0: sharp corners (MODEL.md 4.7, 1.1)", at!(params.event.fillet_radius)),
     num("lead_mm", Mm, NON_NEGATIVE, "distance of the bump's start ahead of the hub at t = 0", at!(params.event.lead)),
     num("step_s", S, POSITIVE, "dt, fixed RK4 step", at!(params.event.step)),

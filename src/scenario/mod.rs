@@ -21,6 +21,7 @@
 //! range's lo < hi, the baseline within the bounds, ...); the error lists every violation, one
 //! per line.
 
+mod buildable;
 mod error;
 mod events;
 mod fields;

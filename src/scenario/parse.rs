@@ -6,7 +6,8 @@ use toml::Spanned;
 use toml::de::{DeTable, DeValue};
 
 use super::Scenario;
-use super::error::{ScenarioError, Violation, section_list};
+use super::buildable;
+use super::error::{ScenarioError, Violation, clip, section_list};
 use super::events;
 use super::fields::{self, Draft, Field, Key, Kind, Section};
 use super::rules::{self, Finding};
@@ -32,6 +33,9 @@ pub(super) fn read(
     } = reader;
     rules::follow(&mut draft, |k| key_span(root, k).is_some());
     findings.extend(rules::check(&draft, &unstored));
+    if findings.is_empty() {
+        findings.extend(buildable::model_finding(&draft));
+    }
     if findings.is_empty() {
         let events = events::read(text, origin, root, &draft)?;
         let mut s = draft.into_scenario();
@@ -67,30 +71,82 @@ pub(crate) fn tree<'i>(text: &'i str, origin: &str) -> Result<Spanned<DeTable<'i
     })
 }
 
-/// A finding as a violation of the file: located at the first of its keys that the file sets,
-/// its other values marked as defaults.
+/// A finding as a violation of the file: located at the first of its keys that the file sets
+/// (else at the table of the first), each named as the file writes it, its other values
+/// marked as defaults.
 fn located(f: Finding, text: &str, root: &DeTable<'_>) -> Violation {
-    let field = f.field();
-    let location = f
+    let table = |section: &str| root.get(section).and_then(|v| v.get_ref().as_table());
+    let header = |section: &str| root.get_key_value(section).map(|(k, _)| k.span().start);
+    let spots: Vec<_> = f
         .keys
         .iter()
-        .find_map(|&k| key_span(root, k))
+        .map(|&(s, k)| table(s).and_then(|t| written_in(t, s, k)))
+        .collect();
+    let location = spots
+        .iter()
+        .flatten()
+        .map(|&(_, pos)| pos)
+        .next()
+        .or_else(|| f.keys.first().and_then(|k| header(k.0)))
         .map(|start| line_column(text, start));
-    let values: Vec<String> = f
+    Violation {
+        location,
+        ..as_written(f, &spots, "(default, not set in the file)")
+    }
+}
+
+/// A finding's violation, each key named as the file writes it where `spots` finds it (an
+/// alias), each value the file does not set marked `unset`.
+pub(super) fn as_written(
+    f: Finding,
+    spots: &[Option<(&'static str, usize)>],
+    unset: &str,
+) -> Violation {
+    let keys: Vec<Key> = f
         .keys
         .iter()
-        .zip(f.values)
-        .map(|(&k, v)| match key_span(root, k) {
-            Some(_) => v,
-            None => format!("{v} (default, not set in the file)"),
+        .zip(spots)
+        .map(|(&(s, k), spot)| (s, spot.map_or(k, |w| w.0)))
+        .collect();
+    let values: Vec<String> = f
+        .values
+        .iter()
+        .zip(spots)
+        .map(|(v, spot)| match spot {
+            Some(_) => v.clone(),
+            None => format!("{v} {unset}"),
         })
         .collect();
+    let named = Finding {
+        keys,
+        values: Vec::new(),
+        rule: String::new(),
+    };
     Violation {
-        field,
+        field: named.field(),
         value: values.join(", "),
         rule: f.rule,
-        location,
+        location: None,
     }
+}
+
+/// Where `table` (of `section`) sets `key` or an alias of it: the key as the file writes it
+/// and the position of its first byte.
+pub(super) fn written_in(
+    table: &DeTable<'_>,
+    section: &str,
+    key: &'static str,
+) -> Option<(&'static str, usize)> {
+    if let Some(pos) = key_in(table, key) {
+        return Some((key, pos));
+    }
+    fields::section(section)?
+        .fields
+        .iter()
+        .find_map(|f| match f.kind {
+            Kind::Alias { of } if of == key => key_in(table, f.key).map(|pos| (f.key, pos)),
+            _ => None,
+        })
 }
 
 /// A finding as a violation of a scenario that has no file.
@@ -210,6 +266,9 @@ impl<'a> Reader<'a> {
                         format!("{dotted} and {twin} name one field: give one of them"),
                     ));
                 }
+                if section.name == "event" {
+                    self.draft.road.note_given(field.key);
+                }
                 self.value(section, field, value)?;
             } else if section.fields.iter().any(|f| is_below(f.key, &dotted)) {
                 match value.get_ref() {
@@ -258,9 +317,9 @@ impl<'a> Reader<'a> {
                     .expect("an alias names a field of its section");
                 return self.value(section, target, value);
             }
-            (Kind::RoadParam { set, .. }, v) => {
+            (Kind::RoadParam { slot }, v) => {
                 let x = number(v).map_err(|m| self.type_error(pos, name, m))?;
-                *set(&mut self.draft) = Some(unit.to_si(x));
+                self.draft.road.values[*slot] = Some(unit.to_si(x));
             }
             (Kind::Choice { choices, set, .. }, v) => {
                 let choices = choices();
@@ -472,16 +531,20 @@ pub(crate) fn number(v: &DeValue<'_>) -> Result<f64, String> {
             let text = f.as_str();
             match text.parse::<f64>() {
                 // A literal too large for f64 reads as inf; only `inf` may.
-                Ok(x) if x.is_infinite() && !text.contains("inf") => {
-                    Err(format!("`{text}` is beyond the range of a 64-bit float"))
-                }
+                Ok(x) if x.is_infinite() && !text.contains("inf") => Err(format!(
+                    "`{}` is beyond the range of a 64-bit float",
+                    clip(text)
+                )),
                 Ok(x) => Ok(x),
-                Err(_) => Err(format!("`{text}` is not a number")),
+                Err(_) => Err(format!("`{}` is not a number", clip(text))),
             }
         }
         DeValue::Integer(i) => i64::from_str_radix(i.as_str(), i.radix())
             .map(|n| n as f64)
-            .map_err(|_| format!("`{i}` is beyond the range of a 64-bit integer")),
+            .map_err(|_| {
+                let text = i.to_string();
+                format!("`{}` is beyond the range of a 64-bit integer", clip(&text))
+            }),
         other => Err(format!(
             "invalid type: {}, expected a number",
             describe(other)
@@ -492,7 +555,7 @@ pub(crate) fn number(v: &DeValue<'_>) -> Result<f64, String> {
 /// A value's type as serde words it: `string "316"`, `floating point `121.0``.
 pub(crate) fn describe(v: &DeValue<'_>) -> String {
     match v {
-        DeValue::String(s) => format!("string {:?}", s.as_ref()),
+        DeValue::String(s) => format!("string {}", clip(&format!("{:?}", s.as_ref()))),
         DeValue::Integer(i) => format!("integer `{i}`"),
         DeValue::Float(f) => format!("floating point `{f}`"),
         DeValue::Boolean(b) => format!("boolean `{b}`"),

@@ -1,121 +1,248 @@
-//! The road of `[event]` (MODEL.md 4.7, 1.2) as the file's fields hold it: a kind by name,
-//! the parameters of each kind (only those of the kind chosen may be given, and each of them
-//! must be), and the rules of the profile they make.
+//! The road of `[event]` (MODEL.md 4.7, 1.2) as the file's fields hold it, derived from the
+//! model's table of kinds (`model::road::kinds::KINDS`): a kind by name, the parameters of
+//! each kind (only those of the kind chosen may be given, and each of them must be), and the
+//! rules of the profile they make. The keys, their fields, rules, docs and messages all come
+//! from the table; nothing here names a kind.
 //!
 //! ```toml
 //! [event]
-//! road = "pothole"    # triangle (default) | trapezoid | ramp | pothole | profile
+//! road = "pothole"    # triangle (default) | trapezoid | ramp | pothole | profile | sine
 //! depth_mm = 30.0     # triangle: height_mm, base_mm; trapezoid: height_mm, ramp_mm, top_mm;
 //! ramp_mm = 60.0      #   ramp: rise_mm (< 0 down), length_mm; pothole: depth_mm, ramp_mm,
-//! floor_mm = 280.0    #   floor_mm; profile: points_mm = [[s, z], ...] from [0, 0]
+//! floor_mm = 280.0    #   floor_mm; profile: points_mm = [[s, z], ...] from [0, 0];
+//!                     #   sine: amplitude_mm, wavelength_mm, count
 //! ```
 //!
 //! `height_mm` and `base_mm` are the triangle's `bump_height_mm` and `bump_base_mm` under the
 //! names the other kinds share; the trapezoid's height is the same field.
 
-use super::fields::Draft;
-use super::rules::Real;
+use std::sync::LazyLock;
+
+use super::fields::{Draft, Field, Key, Kind};
+use super::rules::{BUMP_BASE, BUMP_HEIGHT, Finding, ROAD_POINT, Real};
 use super::units::{Unit, user};
 use crate::model::params::RoadKind;
-use crate::model::road::Road;
+use crate::model::road::kinds::{Class, KINDS, Param, Place, TRIANGLE};
+use crate::model::road::{ROAD_SEGMENTS, Road};
 
-/// The kinds' names in files, indexed by [`RoadDraft::kind`].
-pub(crate) const NAMES: [&str; 5] = ["triangle", "trapezoid", "ramp", "pothole", "profile"];
+/// One own key of the road (a parameter of one or more kinds), each once.
+pub(crate) struct RoadKey {
+    pub key: &'static str,
+    pub class: Class,
+    /// The kinds that take it, indices into `KINDS`.
+    pub kinds: Vec<usize>,
+}
 
-pub(crate) const TRIANGLE: usize = 0;
-pub(crate) const TRAPEZOID: usize = 1;
-pub(crate) const RAMP: usize = 2;
-pub(crate) const POTHOLE: usize = 3;
-pub(crate) const PROFILE: usize = 4;
+/// Every own key of every kind, each once, in the table's order: [`RoadDraft::values`] holds
+/// one value per key.
+pub(crate) fn keys() -> &'static [RoadKey] {
+    static KEYS: LazyLock<Vec<RoadKey>> = LazyLock::new(|| {
+        let mut out: Vec<RoadKey> = Vec::new();
+        for (i, kind) in KINDS.iter().enumerate() {
+            for p in kind.params.iter().filter(|p| p.place == Place::Own) {
+                match out.iter_mut().find(|k| k.key == p.key) {
+                    Some(k) => k.kinds.push(i),
+                    None => out.push(RoadKey {
+                        key: p.key,
+                        class: p.class,
+                        kinds: vec![i],
+                    }),
+                }
+            }
+        }
+        out
+    });
+    &KEYS
+}
 
-/// The names, for a choice field.
+/// The kinds' names in files, indexed by [`RoadDraft::kind`], for a choice field.
 pub(crate) fn names() -> Vec<&'static str> {
-    NAMES.to_vec()
+    KINDS.iter().map(|k| k.name).collect()
+}
+
+/// `a, b and c`.
+fn and_list(items: &[&str]) -> String {
+    match items {
+        [] => String::new(),
+        [one] => one.to_string(),
+        [rest @ .., last] => format!("{} and {last}", rest.join(", ")),
+    }
 }
 
 /// The keys kind `kind` takes, for messages.
-fn keys_of(kind: usize) -> &'static str {
-    match kind {
-        TRIANGLE => "height_mm and base_mm",
-        TRAPEZOID => "height_mm, ramp_mm and top_mm",
-        RAMP => "rise_mm and length_mm",
-        POTHOLE => "depth_mm, ramp_mm and floor_mm",
-        _ => "points_mm",
+fn keys_of(kind: usize) -> String {
+    let keys: Vec<&str> = KINDS[kind].params.iter().map(|p| p.key).collect();
+    and_list(&keys)
+}
+
+/// The event's field that a shared parameter is.
+fn event_field(place: Place) -> Option<&'static str> {
+    match place {
+        Place::Own => None,
+        Place::Height => Some("bump_height_mm"),
+        Place::Base => Some("bump_base_mm"),
     }
+}
+
+/// The field a parameter's value is in (the event's, for a shared one).
+fn field_key(p: &Param) -> &'static str {
+    event_field(p.place).unwrap_or(p.key)
+}
+
+/// The place of the event's field that `key` (a field or an alias of one) names, if the
+/// kinds share it.
+fn shared_place(key: &str) -> Option<Place> {
+    KINDS
+        .iter()
+        .flat_map(|k| k.params)
+        .find(|p| p.place != Place::Own && (p.key == key || field_key(p) == key))
+        .map(|p| p.place)
 }
 
 /// The road's kind and the parameters the file gives, SI; None (no points) where it gives
-/// none. The triangle's and the trapezoid's height and the triangle's base live in the
-/// event (`bump_height`, `bump_base`).
-#[derive(Clone, Debug, PartialEq, Default)]
+/// none. The values the kinds share with the event (the triangle's and the trapezoid's
+/// height, the triangle's base) live in the event (`bump_height`, `bump_base`).
+#[derive(Clone, Debug, PartialEq)]
 pub(crate) struct RoadDraft {
-    /// Index into [`NAMES`].
+    /// Index into `KINDS`.
     pub kind: usize,
-    pub ramp: Option<f64>,
-    pub top: Option<f64>,
-    pub rise: Option<f64>,
-    pub length: Option<f64>,
-    pub depth: Option<f64>,
-    pub floor: Option<f64>,
+    /// One per [`keys`].
+    pub values: Vec<Option<f64>>,
     pub points: Vec<[f64; 2]>,
+    /// The event's shared keys that the file gives for this road, as it writes them
+    /// (`height_mm`, `bump_base_mm`): refused where the kind does not take them.
+    pub given: Vec<&'static str>,
+}
+
+impl Default for RoadDraft {
+    fn default() -> Self {
+        Self {
+            kind: TRIANGLE,
+            values: vec![None; keys().len()],
+            points: Vec::new(),
+            given: Vec::new(),
+        }
+    }
 }
 
 impl RoadDraft {
-    /// The fields of `kind`.
-    pub fn of(kind: &RoadKind) -> Self {
-        let none = Self::default();
-        match *kind {
-            RoadKind::Triangle => none,
-            RoadKind::Trapezoid { ramp, top } => Self {
-                kind: TRAPEZOID,
-                ramp: Some(ramp),
-                top: Some(top),
-                ..none
-            },
-            RoadKind::Ramp { rise, length } => Self {
-                kind: RAMP,
-                rise: Some(rise),
-                length: Some(length),
-                ..none
-            },
-            RoadKind::Pothole { depth, ramp, floor } => Self {
-                kind: POTHOLE,
-                depth: Some(depth),
-                ramp: Some(ramp),
-                floor: Some(floor),
-                ..none
-            },
-            RoadKind::Profile { ref points } => Self {
-                kind: PROFILE,
-                points: points.clone(),
-                ..none
-            },
+    /// The fields of `road`.
+    pub fn of(road: &RoadKind) -> Self {
+        let mut out = Self {
+            kind: road.index,
+            points: road.points.clone(),
+            ..Self::default()
+        };
+        for (p, &x) in road.kind().own().zip(&road.values) {
+            out.values[slot(p.key)] = Some(x);
+        }
+        out
+    }
+
+    /// The road; a parameter the file left out is NaN, which only a draft that breaks its
+    /// fields' rules holds.
+    pub fn kind(&self) -> RoadKind {
+        let kind = &KINDS[self.kind];
+        RoadKind {
+            index: self.kind,
+            values: kind
+                .own()
+                .map(|p| self.values[slot(p.key)].unwrap_or(f64::NAN))
+                .collect(),
+            points: self.points.clone(),
         }
     }
 
-    /// The kind; a parameter the file left out is NaN, which only a draft that breaks its
-    /// fields' rules holds.
-    pub fn kind(&self) -> RoadKind {
-        let x = |p: Option<f64>| p.unwrap_or(f64::NAN);
-        match self.kind {
-            TRAPEZOID => RoadKind::Trapezoid {
-                ramp: x(self.ramp),
-                top: x(self.top),
-            },
-            RAMP => RoadKind::Ramp {
-                rise: x(self.rise),
-                length: x(self.length),
-            },
-            POTHOLE => RoadKind::Pothole {
-                depth: x(self.depth),
-                ramp: x(self.ramp),
-                floor: x(self.floor),
-            },
-            PROFILE => RoadKind::Profile {
-                points: self.points.clone(),
-            },
-            _ => RoadKind::Triangle,
+    /// Notes that the file gives the event's field `key` (or an alias of it), where the
+    /// kinds share it.
+    pub fn note_given(&mut self, key: &'static str) {
+        if shared_place(key).is_some() {
+            self.given.push(key);
         }
+    }
+}
+
+/// The index of own key `key` in [`keys`].
+fn slot(key: &str) -> usize {
+    keys()
+        .iter()
+        .position(|k| k.key == key)
+        .expect("a kind's own key is one of keys()")
+}
+
+/// The fields of the road in `[event]`: the aliases of the shared fields, then one per own
+/// key (a profile's points as an array of points).
+pub(crate) fn fields() -> Vec<Field> {
+    let mut out: Vec<Field> = Vec::new();
+    for (i, kind) in KINDS.iter().enumerate() {
+        for p in kind.params {
+            let aliases = p.aliases.iter().map(|a| (*a, p.key));
+            let shared = event_field(p.place).map(|of| (p.key, of));
+            for (key, of) in shared.into_iter().chain(aliases) {
+                if !out.iter().any(|f| f.key == key) {
+                    let doc = leak(format!("{} of a {}", p.doc, KINDS[i].name));
+                    out.push(Field {
+                        key,
+                        unit: unit_of(p.class),
+                        doc,
+                        kind: Kind::Alias { of },
+                    });
+                }
+            }
+        }
+    }
+    for (slot, k) in keys().iter().enumerate() {
+        let names: Vec<&str> = k.kinds.iter().map(|&i| KINDS[i].name).collect();
+        let first = KINDS[k.kinds[0]].params.iter().find(|p| p.key == k.key);
+        let doc = leak(format!(
+            "{}: {}",
+            names.join(", "),
+            first.map_or("", |p| p.doc)
+        ));
+        let kind = match k.class {
+            Class::Points => Kind::Points {
+                rule: ROAD_POINT,
+                get: |d| &d.road.points,
+                set: |d| &mut d.road.points,
+            },
+            _ => Kind::RoadParam { slot },
+        };
+        out.push(Field {
+            key: k.key,
+            unit: unit_of(k.class),
+            doc,
+            kind,
+        });
+    }
+    out
+}
+
+/// The doc of the `road` field: the kinds by name.
+pub(crate) fn choice_doc() -> &'static str {
+    let names: Vec<String> = KINDS
+        .iter()
+        .enumerate()
+        .map(|(i, k)| match i {
+            TRIANGLE => format!("{} (the paper's bump)", k.name),
+            _ => k.name.to_string(),
+        })
+        .collect();
+    let list = match names.as_slice() {
+        [rest @ .., last] if !rest.is_empty() => format!("{} or {last}", rest.join(", ")),
+        _ => names.join(""),
+    };
+    leak(format!("the road's kind: {list} (MODEL.md 4.7, 1.2)"))
+}
+
+/// A text that lives as long as the format (the table is built once).
+fn leak(s: String) -> &'static str {
+    Box::leak(s.into_boxed_str())
+}
+
+fn unit_of(class: Class) -> Unit {
+    match class {
+        Class::Count { .. } => Unit::One,
+        _ => Unit::Mm,
     }
 }
 
@@ -129,33 +256,48 @@ fn misplaced(kind: usize, given: bool) -> String {
     };
     format!(
         "{what} road = {:?} (which takes {})",
-        NAMES[kind],
+        KINDS[kind].name,
         keys_of(kind)
     )
 }
 
-/// A parameter's own rule: given, and within `rule`, where the chosen kind is one of `kinds`;
-/// else not given.
-pub(crate) fn check_param(
-    d: &Draft,
-    value: Option<f64>,
-    kinds: &[usize],
-    rule: Real,
-    unit: Unit,
-) -> Result<(), String> {
-    let k = d.road.kind;
-    match (kinds.contains(&k), value) {
-        (true, Some(x)) => rule.check(unit, x),
+/// The rule of a class of values, in the file's unit.
+fn rule_of(class: Class) -> Real {
+    match class {
+        Class::Length => BUMP_BASE,
+        Class::Height => BUMP_HEIGHT,
+        Class::Rise => Real::FINITE,
+        Class::Count { max } => Real::FINITE.at_least(1.0).at_most(max as f64),
+        Class::Points => ROAD_POINT,
+    }
+}
+
+/// A parameter's own rule: given, and within its class's rule, where the chosen kind takes
+/// it; else not given.
+pub(crate) fn check_param(d: &Draft, slot: usize, unit: Unit) -> Result<(), String> {
+    let (k, key) = (d.road.kind, &keys()[slot]);
+    match (key.kinds.contains(&k), d.road.values[slot]) {
+        (true, Some(x)) => check_value(key.class, unit, x),
         (false, None) => Ok(()),
         (_, given) => Err(misplaced(k, given.is_some())),
     }
 }
 
-/// The points' own rule: at least two, each coordinate within `rule`, for a profile; none
-/// for another kind.
+fn check_value(class: Class, unit: Unit, x: f64) -> Result<(), String> {
+    rule_of(class).check(unit, x)?;
+    match class {
+        Class::Count { max } if x.fract() != 0.0 => Err(format!(
+            "must be a whole number in 1..={max} (the road table holds {ROAD_SEGMENTS} segments)"
+        )),
+        _ => Ok(()),
+    }
+}
+
+/// The points' own rule: at least two, each coordinate within `rule`, for a kind that takes
+/// them; none for another kind.
 pub(crate) fn check_points(d: &Draft, rule: Real, unit: Unit) -> Result<(), String> {
     let (k, points) = (d.road.kind, &d.road.points);
-    if k != PROFILE {
+    if !KINDS[k].takes_points() {
         return match points.is_empty() {
             true => Ok(()),
             false => Err(misplaced(k, true)),
@@ -168,6 +310,22 @@ pub(crate) fn check_points(d: &Draft, rule: Real, unit: Unit) -> Result<(), Stri
     rule.check_all(unit, &flat)
 }
 
+/// Whether `key` is an event field that the kinds share and the draft's kind does not take.
+pub(crate) fn unshared(d: &Draft, key: &str) -> bool {
+    shared_place(key).is_some_and(|place| !KINDS[d.road.kind].shares(place))
+}
+
+/// The event's shared keys that the file gives but the chosen kind does not take
+/// (`height_mm` on a pothole), each as the file writes it.
+pub(crate) fn shared_misplaced(d: &Draft) -> Vec<Finding> {
+    d.road
+        .given
+        .iter()
+        .filter(|key| unshared(d, key))
+        .map(|&key| Finding::of(d, &[("event", key)], misplaced(d.road.kind, true)))
+        .collect()
+}
+
 /// The points as the file writes them, mm.
 pub(crate) fn points_text(points: &[[f64; 2]]) -> String {
     let items: Vec<String> = points
@@ -177,16 +335,34 @@ pub(crate) fn points_text(points: &[[f64; 2]]) -> String {
     format!("[{}]", items.join(", "))
 }
 
-/// The road of the draft's event is a profile MODEL.md 4.7 allows, where its kind is `kind`:
-/// its fillets fit, every slope stays below cot of the rays' half angle, every vertex below
-/// R0. The triangle's fillets have a rule of their own (`fillets_fit_on_flanks`): for it only
-/// the slopes and heights are checked here.
-pub(crate) fn profile_holds(d: &Draft, kind: usize) -> Result<(), String> {
-    if d.road.kind != kind {
-        return Ok(());
+/// The keys the road's rule involves: the triangle's height and base and the rays' half
+/// angle (its fillets have a rule of their own); for another kind its name, its parameters
+/// and the fillet radius.
+pub(crate) fn relation_keys(d: &Draft) -> Vec<Key> {
+    if d.road.kind == TRIANGLE {
+        return vec![
+            ("event", "bump_height_mm"),
+            ("event", "bump_base_mm"),
+            ("tire", "ray_half_angle_deg"),
+        ];
     }
+    let params = KINDS[d.road.kind]
+        .params
+        .iter()
+        .map(|p| ("event", field_key(p)));
+    std::iter::once(("event", "road"))
+        .chain(params)
+        .chain(std::iter::once(("event", "fillet_radius_mm")))
+        .collect()
+}
+
+/// The road of the draft's event is a profile MODEL.md 4.7 allows: its fillets fit, every
+/// slope stays below cot of the rays' half angle, every vertex below R0. The triangle's
+/// fillets have a rule of their own (`fillets_fit_on_flanks`): for it only the slopes and
+/// heights are checked here.
+pub(crate) fn profile_holds(d: &Draft) -> Result<(), String> {
     let e = &d.params.event;
-    let road = if kind == TRIANGLE {
+    let road = if d.road.kind == TRIANGLE {
         Road::bump(e.bump_height, e.bump_base, e.fillet_radius)
     } else {
         let mut e = e.clone();
@@ -199,139 +375,4 @@ pub(crate) fn profile_holds(d: &Draft, kind: usize) -> Result<(), String> {
 }
 
 #[cfg(test)]
-mod tests {
-    use crate::model::params::RoadKind;
-    use crate::scenario::tests::{assert_has, err, ok};
-    use crate::scenario::{Scenario, to_toml};
-
-    /// One file of each kind, and the road it gives (m).
-    fn files() -> Vec<(&'static str, RoadKind)> {
-        vec![
-            (
-                "road = \"trapezoid\"\nheight_mm = 50\nramp_mm = 100\ntop_mm = 300\n",
-                RoadKind::Trapezoid {
-                    ramp: 0.1,
-                    top: 0.3,
-                },
-            ),
-            (
-                "road = \"ramp\"\nrise_mm = -40\nlength_mm = 80\n",
-                RoadKind::Ramp {
-                    rise: -0.04,
-                    length: 0.08,
-                },
-            ),
-            (
-                "road = \"pothole\"\ndepth_mm = 30\nramp_mm = 60\nfloor_mm = 280\n",
-                RoadKind::Pothole {
-                    depth: 0.03,
-                    ramp: 0.06,
-                    floor: 0.28,
-                },
-            ),
-            (
-                "road = \"profile\"\npoints_mm = [[0, 0], [100, 20], [200, 0], [300, 30], [400, 0]]\n",
-                RoadKind::Profile {
-                    points: vec![[0.0, 0.0], [0.1, 0.02], [0.2, 0.0], [0.3, 0.03], [0.4, 0.0]],
-                },
-            ),
-        ]
-    }
-
-    #[test]
-    fn every_kind_reads_and_writes_back() {
-        for (text, kind) in files() {
-            let s = ok(&format!("[event]\n{text}"));
-            assert_eq!(s.params.event.road, kind, "{text}");
-            let written = to_toml(&s);
-            assert_eq!(ok(&written), s, "{written}");
-        }
-        let s = ok("[event]\nroad = \"trapezoid\"\nheight_mm = 30\nramp_mm = 100\ntop_mm = 300\n");
-        assert!((s.params.event.bump_height - 0.03).abs() < 1e-15);
-    }
-
-    #[test]
-    fn the_triangle_writes_nothing_new_and_its_aliases_name_its_fields() {
-        let written = to_toml(&Scenario::default());
-        for key in ["road", "height_mm", "ramp_mm", "points_mm", "depth_mm"] {
-            assert!(
-                !written.lines().any(|l| l.starts_with(&format!("{key} ="))),
-                "{key} in the default file"
-            );
-        }
-        let s = ok("[event]\nheight_mm = 40\nbase_mm = 150\n");
-        assert_eq!(s.params.event.road, RoadKind::Triangle);
-        assert_eq!(s.params.event.bump_height, 40.0 * 1e-3);
-        assert_eq!(s, ok("[event]\nbump_height_mm = 40\nbump_base_mm = 150\n"));
-        let m = err("[event]\nheight_mm = 40\nbump_height_mm = 40\n");
-        assert_has(
-            &m,
-            &["x.toml:2:1", "height_mm and bump_height_mm name one field"],
-        );
-    }
-
-    #[test]
-    fn a_parameter_missing_or_of_another_kind_is_named() {
-        let m = err("[event]\nroad = \"pothole\"\ndepth_mm = 30\nramp_mm = 60\n");
-        assert_has(
-            &m,
-            &[
-                "[event] floor_mm",
-                "must be given for road = \"pothole\" (which takes depth_mm, ramp_mm and floor_mm)",
-            ],
-        );
-        let m = err("[event]\nroad = \"ramp\"\nrise_mm = 40\nlength_mm = 80\ndepth_mm = 30\n");
-        assert_has(
-            &m,
-            &[
-                "x.toml:5:1: [event] depth_mm = 30",
-                "is not a parameter of road = \"ramp\" (which takes rise_mm and length_mm)",
-            ],
-        );
-        let m = err("[event]\ntop_mm = 300\n");
-        assert_has(&m, &["is not a parameter of road = \"triangle\""]);
-        let m = err("[event]\nroad = \"kerb\"\n");
-        assert_has(
-            &m,
-            &[
-                "x.toml:2:1: [event] road = \"kerb\"",
-                "must be one of \"triangle\", \"trapezoid\"",
-            ],
-        );
-        let m = err("[event]\nroad = 3\n");
-        assert_has(&m, &["[event] road", "expected a string"]);
-        let m = err("[event]\nroad = \"profile\"\npoints_mm = [[0, 0], [100]]\n");
-        assert_has(&m, &["[event] points_mm[1]", "expected a point [s, z]"]);
-        let m = err("[event]\nroad = \"profile\"\npoints_mm = [[0, 0]]\n");
-        assert_has(&m, &["at least two points"]);
-        let m = err("[event]\nroad = \"ramp\"\nrise_mm = nan\nlength_mm = 80\n");
-        assert_has(&m, &["[event] rise_mm = nan", "finite"]);
-    }
-
-    #[test]
-    fn a_road_past_the_slope_rule_is_refused_naming_its_segment() {
-        // 70 x 150 mm: flanks of slope 0.93 (the old sweeps/robust.toml's fourth event).
-        let m = err("[event]\nbump_height_mm = 70\nbump_base_mm = 150\n");
-        assert_has(
-            &m,
-            &[
-                "x.toml:2:1: [event] bump_height_mm, bump_base_mm",
-                "segment 1 has slope 0.9333",
-                "0.5774",
-            ],
-        );
-        let m = err("[event]\nroad = \"pothole\"\ndepth_mm = 50\nramp_mm = 20\nfloor_mm = 300\n");
-        assert_has(
-            &m,
-            &[
-                "[event] road, depth_mm, ramp_mm, floor_mm",
-                "segment 1",
-                "-2.5000",
-            ],
-        );
-        let m = err("[event]\nroad = \"profile\"\npoints_mm = [[0, 0], [100, 20], [90, 0]]\n");
-        assert_has(&m, &["[event] road, points_mm"]);
-        let m = err("[event]\nroad = \"ramp\"\nrise_mm = 400\nlength_mm = 8000\n");
-        assert_has(&m, &["[event] road, rise_mm, length_mm"]);
-    }
-}
+mod tests;

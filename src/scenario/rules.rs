@@ -10,7 +10,7 @@
 use super::fields::{self, Draft, Key};
 use super::road;
 use super::units::{Unit, num, user, user_array};
-use crate::model::params::{Criterion, MAX_RAYS, MAX_STEPS, MM};
+use crate::model::params::{Criterion, MAX_RAYS, MAX_STEPS, MIN_PROGRESSION, MM};
 
 /// Relative tolerance on `duration_s / step_s` being a whole number.
 const STEP_TOLERANCE: f64 = 1e-9;
@@ -207,6 +207,11 @@ pub(crate) const POINT: Real = Real::FINITE
     .at_least(-10_000.0)
     .at_most(10_000.0)
     .because("a joint 10 m from the wheel centre is not on a quarter car");
+/// Coordinates of a road profile's vertices, mm.
+pub(crate) const ROAD_POINT: Real = Real::FINITE
+    .at_least(-10_000.0)
+    .at_most(10_000.0)
+    .because("a road profile reaches at most 10 m from its start, and its heights stay below the tire's radius");
 /// The sprung mass, kg.
 pub(crate) const BODY_MASS: Real = Real::FINITE
     .at_least(1.0)
@@ -319,10 +324,14 @@ pub(crate) const INTERRADIAL: Real = Real::NON_NEGATIVE
 pub(crate) const CONTACT_RAMP: Real = Real::FINITE.at_least(1e-3).at_most(100.0).because(
     "the damping is c_j = min(1, delta_j / delta_s): below a micrometre it is a step; 100 mm is more than the tire deflects",
 );
-/// Progression of the rod bushings, mm: the deflection at which their tangent doubles. No
-/// upper limit: a huge delta_p is the linear limit.
-pub(crate) const PROGRESSION: Real = Real::FINITE.at_least(1e-3).because(
-    "the tangent is k_i (1 + delta^2 / delta_p^2): below a micrometre the bushing is rigid at once; leave the field out for linear bushings",
+/// Progression of the rod bushings, mm: the deflection at which their tangent doubles, at
+/// least MODEL.md 4.2's floor. No upper limit: a huge delta_p is the linear limit.
+pub(crate) const PROGRESSION: Real = Real::FINITE.at_least(MIN_PROGRESSION / MM).because(
+    "the tangent is k_i (1 + delta^2 / delta_p^2): one that doubles within half a millimetre is a hard stop, not a rubber bushing, and RK4 at the event's step no longer converges on it (MODEL.md 4.2); leave the field out for linear bushings",
+);
+/// An event's share in a mean over the events.
+pub(crate) const SHARE: Real = Real::FINITE.at_least(1e-6).at_most(1e6).because(
+    "its weight in the mean over the events: shares a million times apart leave one event alone",
 );
 /// Forward speed, km/h.
 pub(crate) const SPEED: Real = Real::FINITE
@@ -375,6 +384,12 @@ pub(crate) enum Relation {
         keys: &'static [Key],
         rule: fn(&Draft) -> Result<(), String>,
     },
+    /// `rule` must hold, over the keys that `keys` finds in the draft (the road's, which its
+    /// kind chooses); checked as [`Relation::Holds`] is.
+    Derived {
+        keys: fn(&Draft) -> Vec<Key>,
+        rule: fn(&Draft) -> Result<(), String>,
+    },
     /// When the file sets `from` but not `key`, `apply` gives `key` its value from `from`.
     Follows {
         key: Key,
@@ -383,7 +398,7 @@ pub(crate) enum Relation {
     },
 }
 
-use Relation::{Follows, Holds};
+use Relation::{Derived, Follows, Holds};
 
 /// Every relation of the format.
 #[rustfmt::skip]
@@ -415,26 +430,7 @@ pub(crate) static RELATIONS: &[Relation] = &[
         ],
         rule: fillets_fit_on_flanks,
     },
-    Holds {
-        keys: &[("event", "bump_height_mm"), ("event", "bump_base_mm"), ("tire", "ray_half_angle_deg")],
-        rule: |d| road::profile_holds(d, road::TRIANGLE),
-    },
-    Holds {
-        keys: &[("event", "road"), ("event", "bump_height_mm"), ("event", "ramp_mm"), ("event", "top_mm"), ("event", "fillet_radius_mm")],
-        rule: |d| road::profile_holds(d, road::TRAPEZOID),
-    },
-    Holds {
-        keys: &[("event", "road"), ("event", "rise_mm"), ("event", "length_mm"), ("event", "fillet_radius_mm")],
-        rule: |d| road::profile_holds(d, road::RAMP),
-    },
-    Holds {
-        keys: &[("event", "road"), ("event", "depth_mm"), ("event", "ramp_mm"), ("event", "floor_mm"), ("event", "fillet_radius_mm")],
-        rule: |d| road::profile_holds(d, road::POTHOLE),
-    },
-    Holds {
-        keys: &[("event", "road"), ("event", "points_mm"), ("event", "fillet_radius_mm")],
-        rule: |d| road::profile_holds(d, road::PROFILE),
-    },
+    Derived { keys: road::relation_keys, rule: road::profile_holds },
     Holds {
         keys: &[("event", "duration_s"), ("event", "step_s")],
         rule: |d| steps_of(d.duration, d.params.event.step).map(|_| ()),
@@ -561,8 +557,9 @@ pub(crate) fn steps_of(duration: f64, step: f64) -> Result<u32, String> {
     let n = ratio.round();
     if !ratio.is_finite() || (ratio - n).abs() > STEP_TOLERANCE * ratio {
         return Err(format!(
-            "duration_s must be a whole number of step_s (duration_s / step_s = {ratio}, to \
-             {STEP_TOLERANCE:e} relative)"
+            "duration_s must be a whole number of step_s (duration_s / step_s = {}, to \
+             {STEP_TOLERANCE:e} relative)",
+            num(ratio)
         ));
     }
     if n < 1.0 {
@@ -570,8 +567,9 @@ pub(crate) fn steps_of(duration: f64, step: f64) -> Result<u32, String> {
     }
     if n > f64::from(MAX_STEPS) {
         return Err(format!(
-            "{n} steps: at most {MAX_STEPS} steps per event (the statistics count samples \
-             exactly in f32)"
+            "{} steps: at most {MAX_STEPS} steps per event (the statistics count samples \
+             exactly in f32)",
+            num(n)
         ));
     }
     Ok(n as u32)
@@ -635,7 +633,7 @@ pub(crate) struct Finding {
 
 impl Finding {
     /// A finding of the current values of `keys` in `d`.
-    fn of(d: &Draft, keys: &[Key], rule: String) -> Self {
+    pub(crate) fn of(d: &Draft, keys: &[Key], rule: String) -> Self {
         Self {
             keys: keys.to_vec(),
             values: keys.iter().map(|&k| fields::text_of(d, k)).collect(),
@@ -689,13 +687,18 @@ pub(crate) fn check(d: &Draft, skip: &[Key]) -> Vec<Finding> {
             bad.push(key);
         }
     }
+    out.extend(road::shared_misplaced(d));
     for r in RELATIONS {
-        let Holds { keys, rule } = r else { continue };
+        let (keys, rule) = match r {
+            Holds { keys, rule } => (keys.to_vec(), rule),
+            Derived { keys, rule } => (keys(d), rule),
+            Follows { .. } => continue,
+        };
         let fields_ok = keys
             .iter()
             .all(|&k| fields::under(k).all(|(s, f)| !bad.contains(&(s.name, f.key))));
         if fields_ok && let Err(text) = rule(d) {
-            out.push(Finding::of(d, keys, text));
+            out.push(Finding::of(d, &keys, text));
         }
     }
     out
@@ -722,6 +725,13 @@ mod tests {
             "must be in [1, 80] (rays spanning less than a degree cannot hold a contact patch; a ray near 90 deg runs along the road and never meets it)"
         );
         assert!(RAYS.text().starts_with("must be odd and in 3..=255"));
+        assert_eq!(
+            MIN_PROGRESSION / MM,
+            0.5,
+            "the floor reads in mm as written"
+        );
+        assert!(PROGRESSION.check(Unit::Mm, 0.5 * MM).is_ok());
+        assert!(PROGRESSION.check(Unit::Mm, 0.49 * MM).is_err());
         assert_eq!(MAX_RAYS, 255, "the ray rule's text above assumes this");
     }
 

@@ -31,6 +31,8 @@ pub(super) fn assert_has(message: &str, parts: &[&str]) {
     }
 }
 
+mod located;
+mod messages;
 mod progression;
 
 #[test]

@@ -1,7 +1,7 @@
 //! Writing a scenario file: every field of the table, in user units, with its doc.
 
 use super::Scenario;
-use super::fields::{Draft, Field, SECTIONS, Section, inline_table};
+use super::fields::{Draft, Field, Section, inline_table, sections};
 use super::rules::{RELATIONS, Relation};
 
 /// Column at which a field's doc starts, as in `sweeps/paper.toml`.
@@ -14,7 +14,7 @@ pub(super) fn to_toml(s: &Scenario) -> String {
     let d = Draft::of(s);
     let mut out =
         String::from("# silentblock scenario (user units: mm, kg, N/mm, kN/mm, km/h, deg, s)\n");
-    for section in SECTIONS {
+    for section in sections() {
         out.push_str(&format!("\n[{}]\n# {}\n", section.name, section.doc));
         let fields = section.fields;
         let mut i = 0;

@@ -21,35 +21,15 @@ fn events() -> Vec<Model> {
         Model::new(p).unwrap()
     };
     vec![
-        event(RoadKind::Triangle, 60.0, 1e-4, 0.25),
+        event(RoadKind::default(), 60.0, 1e-4, 0.25),
         event(
-            RoadKind::Pothole {
-                depth: 0.03,
-                ramp: 0.06,
-                floor: 0.28,
-            },
+            RoadKind::of("pothole", &[0.03, 0.06, 0.28]),
             40.0,
             1e-4,
             0.3,
         ),
-        event(
-            RoadKind::Ramp {
-                rise: 0.04,
-                length: 0.08,
-            },
-            80.0,
-            2e-4,
-            0.2,
-        ),
-        event(
-            RoadKind::Trapezoid {
-                ramp: 0.1,
-                top: 0.3,
-            },
-            30.0,
-            1e-4,
-            0.35,
-        ),
+        event(RoadKind::of("ramp", &[0.04, 0.08]), 80.0, 2e-4, 0.2),
+        event(RoadKind::of("trapezoid", &[0.1, 0.3]), 30.0, 1e-4, 0.35),
     ]
 }
 

@@ -9,18 +9,11 @@ use silentblock::model::{Design, Model, ModelError, Params};
 use crate::physics::ok;
 
 fn pothole() -> RoadKind {
-    RoadKind::Pothole {
-        depth: 0.03,
-        ramp: 0.06,
-        floor: 0.28,
-    }
+    RoadKind::of("pothole", &[0.03, 0.06, 0.28])
 }
 
 fn ramp_up() -> RoadKind {
-    RoadKind::Ramp {
-        rise: 0.04,
-        length: 0.08,
-    }
+    RoadKind::of("ramp", &[0.04, 0.08])
 }
 
 fn model(road: RoadKind, step: f64) -> Model {
@@ -118,11 +111,7 @@ fn halving_dt_changes_r4_by_less_than_1e_minus_4_on_every_kind() {
 #[test]
 fn a_profile_past_the_slope_rule_is_refused_naming_its_segment() {
     let mut p = Params::default();
-    p.event.road = RoadKind::Pothole {
-        depth: 0.05,
-        ramp: 0.02,
-        floor: 0.3,
-    };
+    p.event.road = RoadKind::of("pothole", &[0.05, 0.02, 0.3]);
     let e = Model::new(p).unwrap_err();
     assert!(matches!(e, ModelError::Road(_)), "{e}");
     let text = e.to_string();
@@ -137,17 +126,16 @@ fn every_other_kind() -> Vec<RoadKind> {
     vec![
         pothole(),
         ramp_up(),
-        RoadKind::Ramp {
-            rise: -0.04,
-            length: 0.08,
-        },
-        RoadKind::Trapezoid {
-            ramp: 0.1,
-            top: 0.3,
-        },
-        RoadKind::Profile {
-            points: vec![[0.0, 0.0], [0.1, 0.02], [0.2, 0.0], [0.3, 0.03], [0.4, 0.0]],
-        },
+        RoadKind::of("ramp", &[-0.04, 0.08]),
+        RoadKind::of("trapezoid", &[0.1, 0.3]),
+        RoadKind::profile(vec![
+            [0.0, 0.0],
+            [0.1, 0.02],
+            [0.2, 0.0],
+            [0.3, 0.03],
+            [0.4, 0.0],
+        ]),
+        RoadKind::of("sine", &[0.02, 0.4, 3.0]),
     ]
 }
 
@@ -222,7 +210,7 @@ fn past_a_step_the_tire_on_its_level_is_the_road_walk() {
     // same force to rounding, over hub heights from lifted off to 40 mm deflected, at rest
     // and moving.
     for rise in [0.04, -0.04] {
-        let m = model(RoadKind::Ramp { rise, length: 0.08 }, 1e-4);
+        let m = model(RoadKind::of("ramp", &[rise, 0.08]), 1e-4);
         let mt = ModelT::<f64>::new(&m);
         let (road, tire) = (&mt.road, &mt.tire);
         assert!(

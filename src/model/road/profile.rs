@@ -13,9 +13,9 @@ use crate::model::params::RoadKind;
 pub enum RoadError {
     #[error("a profile needs at least two vertices, the first at (0, 0); got {0}")]
     TooFew(usize),
-    #[error("the first vertex is ({0} mm, {1} mm); a profile starts at (0, 0)")]
+    #[error("the first vertex is ({0:?} mm, {1:?} mm); a profile starts at (0, 0)")]
     Start(f64, f64),
-    #[error("vertex {index} at s = {s_mm} mm does not lie past the one before (s must increase)")]
+    #[error("vertex {index} at s = {s_mm:?} mm does not lie past the one before (s must increase)")]
     NotIncreasing { index: usize, s_mm: f64 },
     #[error("vertex {index} is not a finite point")]
     NotFinite { index: usize },
@@ -37,7 +37,7 @@ pub enum RoadError {
         half_mm: f64,
     },
     #[error(
-        "vertex {index} stands {z_mm} mm from the flat road; heights and depths stay below the tire's radius R0 = {r0_mm} mm"
+        "vertex {index} stands {z_mm:?} mm from the flat road; heights and depths stay below the tire's radius R0 = {r0_mm:?} mm"
     )]
     TooHigh { index: usize, z_mm: f64, r0_mm: f64 },
     #[error(
@@ -227,7 +227,7 @@ mod tests {
 
     #[test]
     fn the_general_profile_of_the_triangle_is_the_bump() {
-        let general = Road::profile(&RoadKind::Triangle.vertices([0.05, 0.2]), R, 1.0).unwrap();
+        let general = Road::profile(&RoadKind::default().vertices([0.05, 0.2]), R, 1.0).unwrap();
         let bump = Road::bump(0.05, 0.2, R);
         let close = |a: f64, b: f64| assert!((a - b).abs() < 1e-15, "{a} vs {b}");
         assert_eq!(general.segments.len(), bump.segments.len());
@@ -270,26 +270,18 @@ mod tests {
 
     fn kinds() -> Vec<RoadKind> {
         vec![
-            RoadKind::Trapezoid {
-                ramp: 0.1,
-                top: 0.3,
-            },
-            RoadKind::Ramp {
-                rise: 0.04,
-                length: 0.08,
-            },
-            RoadKind::Ramp {
-                rise: -0.04,
-                length: 0.08,
-            },
-            RoadKind::Pothole {
-                depth: 0.03,
-                ramp: 0.06,
-                floor: 0.28,
-            },
-            RoadKind::Profile {
-                points: vec![[0.0, 0.0], [0.1, 0.02], [0.2, 0.0], [0.3, 0.03], [0.4, 0.0]],
-            },
+            RoadKind::of("trapezoid", &[0.1, 0.3]),
+            RoadKind::of("ramp", &[0.04, 0.08]),
+            RoadKind::of("ramp", &[-0.04, 0.08]),
+            RoadKind::of("pothole", &[0.03, 0.06, 0.28]),
+            RoadKind::profile(vec![
+                [0.0, 0.0],
+                [0.1, 0.02],
+                [0.2, 0.0],
+                [0.3, 0.03],
+                [0.4, 0.0],
+            ]),
+            RoadKind::of("sine", &[0.02, 0.4, 3.0]),
         ]
     }
 
@@ -311,11 +303,7 @@ mod tests {
 
     #[test]
     fn the_pothole_has_its_floor_and_its_rounded_edges() {
-        let kind = RoadKind::Pothole {
-            depth: 0.03,
-            ramp: 0.06,
-            floor: 0.28,
-        };
+        let kind = RoadKind::of("pothole", &[0.03, 0.06, 0.28]);
         let road = Road::profile(&kind.vertices([0.0; 2]), R, 1.0).unwrap();
         assert_eq!(road.arcs.len(), 4);
         assert_eq!(road.segments.len(), 3);
@@ -328,7 +316,7 @@ mod tests {
     fn bad_profiles_are_refused_naming_the_segment_or_vertex() {
         let half = 60f64.to_radians();
         // The 70 x 150 mm triangle: flanks of slope 0.93.
-        let steep = Road::profile(&RoadKind::Triangle.vertices([0.07, 0.15]), R, 1.0).unwrap();
+        let steep = Road::profile(&RoadKind::default().vertices([0.07, 0.15]), R, 1.0).unwrap();
         let e = steep.check(half, 0.316).unwrap_err();
         assert!(matches!(e, RoadError::TooSteep { index: 1, .. }), "{e}");
         assert!(e.to_string().contains("0.9333"), "{e}");

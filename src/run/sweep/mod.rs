@@ -22,8 +22,8 @@ use super::lock::{Access, DirLock, LockError};
 use super::row::{ResultRow, Source};
 use super::store::{Cell, ColType, Layout, StoreError, names};
 use crate::backend::{Backend, BackendError, Evaluation, Precision, Progress};
-use crate::model::params::RoadKind;
 use crate::model::params::{DesignSpace, RODS};
+use crate::model::road::kinds::Place;
 use crate::model::{Design, Model};
 use crate::search::sample;
 pub use spec::{SweepFile, SweepSpec};
@@ -576,12 +576,9 @@ fn batch_rows(
         for (e, evals) in per_event.iter().enumerate() {
             let ev = &file.spec.events[e];
             // The bump's height and base where the road has them (a trapezoid its height).
-            let road = &file.models[e].params.event.road;
-            let (height, base) = match road {
-                RoadKind::Triangle => (Some(ev.bump_height_mm), Some(ev.bump_base_mm)),
-                RoadKind::Trapezoid { .. } => (Some(ev.bump_height_mm), None),
-                _ => (None, None),
-            };
+            let road = file.models[e].params.event.road.kind();
+            let height = road.shares(Place::Height).then_some(ev.bump_height_mm);
+            let base = road.shares(Place::Base).then_some(ev.bump_base_mm);
             let keys = vec![
                 Cell::U64(Some(e as u64)),
                 Cell::Str(ev.name.clone()),

@@ -238,9 +238,10 @@ impl EventSpec {
     /// The speed and bump of `e` in the file's units.
     pub fn of(e: &crate::model::params::BumpEvent) -> Self {
         Self {
-            speed_km_h: e.speed * 3.6,
-            bump_height_mm: e.bump_height / MM,
-            bump_base_mm: e.bump_base / MM,
+            // The number the file gave (60, not 60.00000000000001).
+            speed_km_h: KmH.user_value(e.speed),
+            bump_height_mm: Mm.user_value(e.bump_height),
+            bump_base_mm: Mm.user_value(e.bump_base),
             name: None,
         }
     }

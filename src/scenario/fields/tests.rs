@@ -13,9 +13,9 @@ fn no_key_twice() {
         assert!(!seen.contains(&key), "[{}] {} twice", s.name, f.key);
         seen.push(key);
     }
-    for (i, s) in SECTIONS.iter().enumerate() {
+    for (i, s) in sections().iter().enumerate() {
         assert!(
-            SECTIONS[..i].iter().all(|t| t.name != s.name),
+            sections()[..i].iter().all(|t| t.name != s.name),
             "[{}] twice",
             s.name
         );
@@ -24,7 +24,7 @@ fn no_key_twice() {
 
 #[test]
 fn inline_tables_are_one_level_and_together() {
-    for s in SECTIONS {
+    for s in sections() {
         for (i, f) in s.fields.iter().enumerate() {
             assert!(f.key.matches('.').count() <= 1, "{}", f.key);
             // A field's key is not also the head of an inline table.
@@ -108,6 +108,17 @@ fn relations_name_fields_of_the_table() {
                     "{keys:?}: the default breaks it"
                 );
             }
+            Relation::Derived { keys, rule } => {
+                // On every kind of road: the keys it names are fields.
+                for kind in 0..crate::model::road::kinds::KINDS.len() {
+                    let mut d = Draft::default();
+                    d.road.kind = kind;
+                    for k in keys(&d) {
+                        assert!(known(k), "{k:?}");
+                    }
+                }
+                assert_eq!(rule(&Draft::default()), Ok(()), "the default breaks it");
+            }
             Relation::Follows { key, from, .. } => {
                 assert!(known(*key) && known(*from), "{key:?} {from:?}");
             }
@@ -131,7 +142,7 @@ fn every_field_reaches_its_target() {
             Kind::Whole { set, .. } => *set(&mut d) += 2,
             Kind::Names { set, .. } => set(&mut d, vec![0]),
             Kind::Choice { set, .. } => *set(&mut d) += 1,
-            Kind::RoadParam { set, .. } => *set(&mut d) = Some(1.0),
+            Kind::RoadParam { slot } => d.road.values[*slot] = Some(1.0),
             Kind::Points { set, .. } => set(&mut d).push([0.0, 0.0]),
             Kind::PerRod { set, .. } => *set(&mut d) = Some([1.0; RODS]),
             // Its field's place: tested there.

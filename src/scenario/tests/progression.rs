@@ -57,7 +57,7 @@ fn progression_per_rod_is_written_back_as_an_array() {
     assert_eq!(ok(&written), s, "{written}");
     // Awkward values read back bit for bit.
     let s = ok(
-        "[bushings]\nprogression_mm = [0.30000000000000004, 1e-3, 2.7, 1e6, 4.000000000000001]\n",
+        "[bushings]\nprogression_mm = [0.6000000000000001, 5e-1, 2.7, 1e6, 4.000000000000001]\n",
     );
     let back = to_toml(&s);
     assert_eq!(ok(&back), s, "{back}");
@@ -72,7 +72,7 @@ fn progression_per_rod_is_written_back_as_an_array() {
 
 #[test]
 fn bad_progressions_are_refused_naming_the_field_and_rule() {
-    let at_least = "must be >= 0.001 (the tangent is k_i (1 + delta^2 / delta_p^2)";
+    let at_least = "must be >= 0.5 (the tangent is k_i (1 + delta^2 / delta_p^2)";
     for (value, needles) in [
         (
             "0",
@@ -84,6 +84,15 @@ fn bad_progressions_are_refused_naming_the_field_and_rule() {
             &["x.toml:2:1: [bushings] progression_mm = -1.0: ", at_least],
         ),
         ("1e-320", &["[bushings] progression_mm = ", at_least]),
+        // MODEL.md 4.2 (1.4): the floor.
+        (
+            "0.49",
+            &["x.toml:2:1: [bushings] progression_mm = 0.49: ", at_least],
+        ),
+        (
+            "0.001",
+            &["x.toml:2:1: [bushings] progression_mm = 0.001: ", at_least],
+        ),
         (
             "nan",
             &["x.toml:2:1: [bushings] progression_mm = nan: must be a finite number"],
