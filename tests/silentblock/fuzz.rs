@@ -3,7 +3,9 @@
 //! tiny, nan, inf, a string, an array, an inline table; in a quarter of the cases a
 //! `[bushings] progression_mm` line, good or bad, added too), each run with `kc`, `modes`,
 //! `simulate` and `bench` on the CPU. Every run must end within a time limit with exit code 0
-//! (and one JSON object), 1 or 2 (naming the file), never by a signal, never with a panic.
+//! (and one JSON object), 1 or 2 (naming the file), never by a signal, never with a panic; a
+//! refusal (exit 2) of a case with a progression line, and of an event list, names a line of
+//! the file.
 //!
 //! A bounded number of cases runs by default; for many more:
 //!
@@ -317,7 +319,14 @@ fn fuzzed_scenarios_end_cleanly() {
         std::fs::write(&file, lines.join("\n") + "\n").unwrap();
         let mut failed = false;
         for args in COMMANDS {
-            match run(&file, args, limit, &dir) {
+            let r = run(&file, args, limit, &dir).and_then(|code| {
+                if code == 2 && progressive && !located(&dir, &file) {
+                    let stderr = std::fs::read_to_string(dir.join("stderr")).unwrap_or_default();
+                    return Err(format!("exit 2 without a line of the file:\n{stderr}"));
+                }
+                Ok(code)
+            });
+            match r {
                 Ok(code) => {
                     codes[code as usize] += 1;
                     if progressive {
@@ -528,9 +537,33 @@ fn run_naming(
     }
 }
 
+/// Whether every line of a refusal's stderr that names `file` names a line of it too
+/// (`file:L:C:`), and one does.
+fn located(dir: &Path, file: &Path) -> bool {
+    let stderr = std::fs::read_to_string(dir.join("stderr")).unwrap_or_default();
+    let name = file.display().to_string();
+    let number =
+        |p: Option<&str>| p.is_some_and(|p| !p.is_empty() && p.bytes().all(|b| b.is_ascii_digit()));
+    let at_line = |line: &str| {
+        line.match_indices(&name).all(|(i, _)| {
+            let mut parts = line[i + name.len()..].splitn(4, ':');
+            parts.next() == Some("") && number(parts.next()) && number(parts.next())
+        })
+    };
+    let naming: Vec<&str> = stderr.lines().filter(|l| l.contains(&name)).collect();
+    !naming.is_empty() && naming.iter().all(|l| at_line(l))
+}
+
 /// Mutated copies of `base` run as `command FILE --out DIR ...`: each ends cleanly, and a
 /// refused one (exit 2) writes nothing.
-fn fuzz_files(base: &str, command: &[&str], cases: usize, seed: u64, tag: &str) {
+fn fuzz_files(
+    base: &str,
+    command: &[&str],
+    cases: usize,
+    seed: u64,
+    tag: &str,
+    located_lines: bool,
+) {
     let limit = Duration::from_secs(env_or("SILENTBLOCK_FUZZ_TIMEOUT_S", DEFAULT_TIMEOUT_S));
     let dir = std::env::temp_dir().join(format!("silentblock-fuzz-{tag}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
@@ -556,6 +589,9 @@ fn fuzz_files(base: &str, command: &[&str], cases: usize, seed: u64, tag: &str) 
         let r = run_naming(&args, &[&file], limit, &dir).and_then(|code| {
             if code == 2 && out.exists() {
                 Err("exit 2 but the results directory was created".into())
+            } else if code == 2 && located_lines && !located(&dir, &file) {
+                let stderr = std::fs::read_to_string(dir.join("stderr")).unwrap_or_default();
+                Err(format!("exit 2 without a line of the file:\n{stderr}"))
             } else {
                 Ok(code)
             }
@@ -595,6 +631,7 @@ fn fuzzed_sweep_files_end_cleanly() {
         cases,
         11,
         "sweep",
+        false,
     );
 }
 
@@ -607,6 +644,7 @@ fn fuzzed_event_lists_end_cleanly() {
         cases,
         13,
         "events",
+        true,
     );
 }
 
@@ -619,6 +657,7 @@ fn fuzzed_optimize_files_end_cleanly() {
         cases,
         12,
         "optimize",
+        false,
     );
 }
 
