@@ -7,7 +7,7 @@ use silentblock::backend::Precision;
 use silentblock::backend::vector::{Isa, Lanes, lanes, run};
 use silentblock::model::dynamics::{Candidate, ModelT};
 use silentblock::model::event::simulate;
-use silentblock::model::kc::{self, DualBasis};
+use silentblock::model::kc;
 use silentblock::model::{Design, Model};
 use silentblock::search::sample::uniform_log;
 
@@ -64,7 +64,7 @@ fn bump_event_lanes(c: &mut Criterion) {
 fn kc_1000(c: &mut Criterion) {
     let m = Model::paper();
     let designs = uniform_log(&m.params.design, 1000, 1);
-    let basis = DualBasis::new(&m).unwrap();
+    let basis = m.basis.clone();
     let mut g = c.benchmark_group("kc_1000");
     g.throughput(Throughput::Elements(1000));
     g.bench_function("cholesky_f64", |b| {

@@ -91,7 +91,7 @@ impl Backend for CpuBackend {
         designs: &[Design],
         progress: &dyn Progress,
     ) -> Result<Vec<Evaluation>, BackendError> {
-        let kc = super::kc_batch_in(model, designs, self.precision)?;
+        let kc = super::kc_batch_in(model, designs, self.precision);
         let dynamic = match self.precision {
             Precision::F64 => simulate_batch::<f64>(model, designs, progress),
             Precision::F32 => simulate_batch::<f32>(model, designs, progress),
@@ -109,6 +109,6 @@ impl Backend for CpuBackend {
             Precision::F64 => simulate_events::<f64>(models, designs, progress),
             Precision::F32 => simulate_events::<f32>(models, designs, progress),
         };
-        super::with_kc(models, designs, dynamic, self.precision)
+        Ok(super::with_kc(models, designs, dynamic, self.precision))
     }
 }

@@ -5,44 +5,13 @@ pub mod cpu;
 pub mod gpu;
 pub mod vector;
 
-use crate::model::criteria::Criteria;
 use crate::model::kc::{self, KcResult};
 use crate::model::{Design, Model, Outcome};
 
+pub use crate::model::Evaluation;
 pub use cpu::CpuBackend;
 pub use gpu::{AdapterPolicy, GpuBackend, GpuError};
 pub use vector::VectorBackend;
-
-/// One design's full evaluation: the K&C criteria and the bump event.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Evaluation {
-    pub design: Design,
-    pub kc: KcResult,
-    pub dynamic: Outcome,
-}
-
-impl Evaluation {
-    /// The evaluations of `designs`, in order, from their K&C results and event outcomes.
-    pub fn zip(designs: &[Design], kc: Vec<KcResult>, dynamic: Vec<Outcome>) -> Vec<Self> {
-        designs
-            .iter()
-            .zip(kc)
-            .zip(dynamic)
-            .map(|((d, kc), o)| Evaluation {
-                design: *d,
-                kc,
-                dynamic: o,
-            })
-            .collect()
-    }
-
-    /// Every criterion of the registry (`model::criteria`) for this evaluation of `model`;
-    /// None for a candidate whose event diverged or whose K&C solve failed, so a failed
-    /// candidate never enters an optimizer or a statistic as a number.
-    pub fn criteria(&self, model: &Model) -> Option<Criteria> {
-        crate::model::criteria::of(self, model)
-    }
-}
 
 /// Float type of an evaluation.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -82,8 +51,6 @@ impl Progress for NoProgress {
 pub enum BackendError {
     #[error(transparent)]
     Gpu(#[from] GpuError),
-    #[error("the six element lines are linearly dependent: the K&C rig has no dual basis")]
-    DependentLines,
 }
 
 /// Evaluates batches of designs; one outcome per design, in order.
@@ -183,13 +150,12 @@ fn with_kc(
     designs: &[Design],
     dynamic: Vec<Vec<Outcome>>,
     precision: Precision,
-) -> Result<Vec<Vec<Evaluation>>, BackendError> {
+) -> Vec<Vec<Evaluation>> {
     models
         .iter()
         .zip(dynamic)
         .map(|(model, dynamic)| {
-            let kc = kc_batch_in(model, designs, precision)?;
-            Ok(Evaluation::zip(designs, kc, dynamic))
+            Evaluation::zip(designs, kc_batch_in(model, designs, precision), dynamic)
         })
         .collect()
 }
@@ -204,22 +170,15 @@ pub fn kc_batch(model: &Model, designs: &[Design]) -> Vec<KcResult> {
 /// kernel's dual basis in f32 (the CPU backends' mirror of the kernel). With progressive
 /// bushings every precision takes the f64 Newton at the load, as the GPU backend does on the
 /// host: f32 cannot reach its residual bound of 1e-10 |w|.
-pub fn kc_batch_in(
-    model: &Model,
-    designs: &[Design],
-    precision: Precision,
-) -> Result<Vec<KcResult>, BackendError> {
+pub fn kc_batch_in(model: &Model, designs: &[Design], precision: Precision) -> Vec<KcResult> {
     if model.progressive() {
-        return Ok(kc_batch(model, designs));
+        return kc_batch(model, designs);
     }
     match precision {
-        Precision::F64 => Ok(kc_batch(model, designs)),
-        Precision::F32 => {
-            let basis = kc::DualBasis::new(model).ok_or(BackendError::DependentLines)?;
-            Ok(designs
-                .iter()
-                .map(|d| kc::from_dual(model, &basis.solve::<f32>(&d.k().map(|k| k as f32))))
-                .collect())
-        }
+        Precision::F64 => kc_batch(model, designs),
+        Precision::F32 => designs
+            .iter()
+            .map(|d| kc::from_dual(model, &model.basis.solve::<f32>(&d.k().map(|k| k as f32))))
+            .collect(),
     }
 }

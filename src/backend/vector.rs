@@ -259,7 +259,7 @@ impl Backend for VectorBackend {
         designs: &[Design],
         progress: &dyn Progress,
     ) -> Result<Vec<Evaluation>, BackendError> {
-        let kc = super::kc_batch_in(model, designs, self.precision)?;
+        let kc = super::kc_batch_in(model, designs, self.precision);
         let dynamic = self.simulate(model, designs, progress);
         Ok(Evaluation::zip(designs, kc, dynamic))
     }
@@ -271,6 +271,6 @@ impl Backend for VectorBackend {
         progress: &dyn Progress,
     ) -> Result<Vec<Vec<Evaluation>>, BackendError> {
         let dynamic = self.simulate_events(models, designs, progress);
-        super::with_kc(models, designs, dynamic, self.precision)
+        Ok(super::with_kc(models, designs, dynamic, self.precision))
     }
 }

@@ -8,8 +8,7 @@
 
 use std::fmt;
 
-use crate::backend::Evaluation;
-use crate::model::Model;
+use crate::model::{Evaluation, Model};
 
 /// Where a criterion is computed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -309,15 +308,11 @@ mod tests {
         assert!(CriterionId::ROAD_HOLDING.needs_model());
     }
 
-    /// The baseline's evaluation by the CPU reference, with its model.
+    /// The baseline's evaluation by the f64 reference, with its model.
     fn baseline() -> (Evaluation, Model) {
-        use crate::backend::{Backend, CpuBackend, NoProgress, Precision};
         let model = Model::new(crate::model::Params::default()).unwrap();
         let c0 = crate::model::Design::baseline(&model.params.design);
-        let e = CpuBackend::new(Precision::F64)
-            .evaluate(&model, &[c0], &NoProgress)
-            .unwrap();
-        (e[0], model)
+        (Evaluation::reference(&model, &c0), model)
     }
 
     #[test]
@@ -341,22 +336,6 @@ mod tests {
         let peak = o.rod_peak_deflection.iter().copied().fold(0.0, f64::max);
         assert_eq!(r[CriterionId::DEFLECTION.index()], peak * 1e3);
         assert!(r.iter().all(|x| x.is_finite() && *x > 0.0), "{r:?}");
-        // Each column holds the criterion (in the column's unit).
-        use crate::run::row::{ResultRow, Source as RowSource};
-        let source = RowSource {
-            backend: "test".into(),
-            precision: crate::backend::Precision::F64,
-        };
-        let columns = ResultRow::new(0, &e, &m.params.design, &source).columns();
-        for c in CriterionId::ALL {
-            let x = columns
-                .iter()
-                .find(|(name, _)| name == c.entry().column)
-                .and_then(|(_, v)| v.as_f64())
-                .unwrap_or_else(|| panic!("no column {}", c.entry().column));
-            let back = c.from_column(x, &m);
-            assert!((back - r[c.index()]).abs() <= 1e-15 * back.abs(), "{c}");
-        }
     }
 
     #[test]

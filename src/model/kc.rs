@@ -6,7 +6,7 @@ use nalgebra::{Matrix6, Vector6};
 use super::bushing::Statics;
 use super::params::{Criterion, MODULE, RODS};
 use super::real::Real;
-use super::{Design, Model};
+use super::{Design, Element, Model, Params};
 
 /// One criterion's evaluation.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -52,9 +52,14 @@ pub struct KcResult {
 
 /// The three load cases (paper Table 1) as wrenches about B0, for a load of `f` N.
 pub fn load_cases(model: &Model) -> [[f64; 6]; 3] {
-    let f = model.params.kc.load;
-    let rw = model.params.vehicle.moment_arm;
-    let t = model.params.vehicle.pneumatic_trail;
+    load_cases_of(&model.params)
+}
+
+/// The three load cases of `params`' rig ([`load_cases`]).
+fn load_cases_of(params: &Params) -> [[f64; 6]; 3] {
+    let f = params.kc.load;
+    let rw = params.vehicle.moment_arm;
+    let t = params.vehicle.pneumatic_trail;
     let (fx_brake, fx_drive, fy) = (-f, f, -f);
     [
         [fx_brake, 0.0, 0.0, 0.0, -fx_brake * rw, 0.0],
@@ -220,20 +225,22 @@ pub struct DualBasis {
 pub type DualResponses<T> = [T; 5];
 
 impl DualBasis {
-    /// None where the six element lines are linearly dependent.
-    pub fn new(model: &Model) -> Option<Self> {
-        let w = Matrix6::from_fn(|i, j| model.elements[j].wrench[i]);
+    /// The basis of the car's element lines `elements`, its load cases of `params` and its
+    /// tire's vertical rate (N/m); None where the six lines are linearly dependent. Built once,
+    /// in [`Model::new`], which refuses such a car: [`Model::basis`].
+    pub fn new(elements: &[Element; 6], params: &Params, vertical_rate: f64) -> Option<Self> {
+        let w = Matrix6::from_fn(|i, j| elements[j].wrench[i]);
         let t = w.transpose().try_inverse()?;
         let sc = Vector6::new(0.0, 0.0, 1.0, 0.0, 0.0, 0.0);
         let to6 = |v: Vector6<f64>| [v[0], v[1], v[2], v[3], v[4], v[5]];
-        let loads = load_cases(model).map(|l| to6(t.transpose() * Vector6::from(l)));
+        let loads = load_cases_of(params).map(|l| to6(t.transpose() * Vector6::from(l)));
         let row = |r: usize| [0, 1, 2, 3, 4, 5].map(|c| t[(r, c)]);
         Some(Self {
             loads,
             support: to6(t.transpose() * sc),
             rows: [row(0), row(3), row(5)],
-            coil_rate: model.params.module.coil_rate,
-            vertical_rate: model.tire.vertical_rate,
+            coil_rate: params.module.coil_rate,
+            vertical_rate,
         })
     }
 
@@ -340,7 +347,7 @@ mod tests {
     #[test]
     fn dual_basis_solve_equals_the_cholesky_solve() {
         let m = Model::paper();
-        let basis = DualBasis::new(&m).unwrap();
+        let basis = m.basis.clone();
         for u in [
             [0.0; 5],
             [1.0; 5],

@@ -8,6 +8,7 @@ pub mod bushing;
 pub mod criteria;
 pub mod design;
 pub mod dynamics;
+pub mod evaluation;
 pub mod event;
 pub mod kc;
 pub mod lanes;
@@ -21,6 +22,7 @@ pub mod simd;
 pub mod tire;
 
 pub use design::{Design, DesignError};
+pub use evaluation::Evaluation;
 pub use outcome::{Divergence, DivergenceReason, EventOutputs, Outcome};
 pub use params::Params;
 
@@ -105,6 +107,9 @@ pub struct Model {
     pub preload: [f64; 6],
     /// Wheel spin rate omega_s = v / r_w, rad/s.
     pub spin_rate: f64,
+    /// The K&C rig in the dual basis of the element lines, for the f32 solve (the kernel's
+    /// and its CPU mirror's), built once here.
+    pub basis: kc::DualBasis,
 }
 
 fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
@@ -160,6 +165,9 @@ impl Model {
         let tire = tire::calibrate(&params.tire, load)?;
         let preload = preloads(&params, &elements, &mass, &tire)?;
         let spin_rate = params.event.speed / v.moment_arm;
+        // The lines are independent: the statics above solved by the same matrix.
+        let basis = kc::DualBasis::new(&elements, &params, tire.vertical_rate)
+            .ok_or(ModelError::SingularStatics)?;
         let model = Self {
             params,
             elements,
@@ -167,6 +175,7 @@ impl Model {
             tire,
             preload,
             spin_rate,
+            basis,
         };
         model.check_step()?;
         Ok(model)

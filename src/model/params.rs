@@ -86,7 +86,7 @@ pub struct Vehicle {
     /// Wheel carrier m_b, kg, at Bcg. Default 18.
     pub carrier_mass: f64,
     /// Rod masses m_1..m_5, kg, split half to each end. Default [3, 3, 1.8, 1, 1].
-    pub rod_masses: [f64; 5],
+    pub rod_masses: [f64; RODS],
     /// Wheel I_xx = I_zz, kg m^2. Default 0.7.
     pub wheel_inertia_xx_zz: f64,
     /// Wheel spin inertia I_yy, kg m^2 (gyroscopic moment only). Default 1.4.
@@ -301,7 +301,7 @@ pub struct DesignSpace {
     /// Lower and upper stiffness bound, N/m. Default 0.14 .. 14 kN/mm.
     pub bounds: [f64; 2],
     /// The design evaluated when none is given, N/m. Default C0 = [5, 8, 1.5, 3, 1.5] kN/mm.
-    pub baseline: [f64; 5],
+    pub baseline: [f64; RODS],
 }
 
 /// Table A1 (mm): A1..A6.

@@ -576,4 +576,24 @@ mod tests {
             assert_eq!(get(input), None, "{input} is not an output");
         }
     }
+
+    /// Each criterion's column holds the criterion (in the column's unit): read back by the
+    /// registry's `from_column`, it is the criterion's value.
+    #[test]
+    fn every_criterion_round_trips_through_its_column() {
+        use crate::model::criteria;
+        let m = Model::paper();
+        let e = Evaluation::reference(&m, &Design::baseline(&m.params.design));
+        let r = criteria::of(&e, &m).unwrap();
+        let columns = ResultRow::new(0, &e, &m.params.design, &source()).columns();
+        for c in CriterionId::ALL {
+            let x = columns
+                .iter()
+                .find(|(name, _)| name == c.entry().column)
+                .and_then(|(_, v)| v.as_f64())
+                .unwrap_or_else(|| panic!("no column {}", c.entry().column));
+            let back = c.from_column(x, &m);
+            assert!((back - r[c.index()]).abs() <= 1e-15 * back.abs(), "{c}");
+        }
+    }
 }

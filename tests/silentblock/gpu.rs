@@ -138,7 +138,7 @@ fn check_kc_against_the_f32_mirror(
     cpu: &[Evaluation],
     bit_for_bit: bool,
 ) {
-    let basis = DualBasis::new(m).unwrap();
+    let basis = m.basis.clone();
     let responses = |e: &Evaluation| [e.kc.r1, e.kc.r2, e.kc.r3, e.kc.r5].map(|c| c.response);
     for (i, ((d, g), c)) in designs.iter().zip(gpu).zip(cpu).enumerate() {
         let k = d.k().map(|k| k as f32 as f64);

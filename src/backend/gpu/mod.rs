@@ -13,7 +13,7 @@ pub mod schedule;
 use super::{Backend, BackendError, Evaluation, Precision, Progress};
 use crate::model::params::{MAX_RAYS, MAX_STEPS};
 use crate::model::road::{ROAD_ARCS, ROAD_SEGMENTS, Road};
-use crate::model::{Design, Model, kc};
+use crate::model::{Design, Model};
 use buffers::{Fixed, MAX_BATCH_EVENTS, PerCandidate, read_back};
 use layout::{GpuChunk, GpuDesign, GpuEvent, GpuKc, GpuParams, GpuState};
 use schedule::{Scheduler, Tally, dispatch};
@@ -135,8 +135,7 @@ impl GpuBackend {
                 return Err(GpuError::TooLarge { rays, steps }.into());
             }
         }
-        let basis = kc::DualBasis::new(models[0]).ok_or(BackendError::DependentLines)?;
-        let params = GpuParams::new(models[0], &basis);
+        let params = GpuParams::new(models[0], &models[0].basis);
         let mut events = Vec::with_capacity(models.len());
         for model in models {
             events.push(GpuEvent::new(model).ok_or_else(|| {
@@ -284,15 +283,14 @@ impl GpuBackend {
 /// number but the event's), in order, at most [`MAX_BATCH_EVENTS`] a group: each group is
 /// one batch. The events of one study are one group.
 pub fn car_groups(models: &[&Model]) -> Vec<Vec<usize>> {
-    let mut keys: Vec<Option<Vec<u8>>> = Vec::new();
+    let mut keys: Vec<Vec<u8>> = Vec::new();
     let mut groups: Vec<Vec<usize>> = Vec::new();
     for (e, model) in models.iter().enumerate() {
-        let key = kc::DualBasis::new(model)
-            .map(|basis| bytemuck::bytes_of(&GpuParams::new(model, &basis)).to_vec());
+        let key = bytemuck::bytes_of(&GpuParams::new(model, &model.basis)).to_vec();
         let found = keys
             .iter()
             .zip(&groups)
-            .position(|(k, g)| key.is_some() && *k == key && g.len() < MAX_BATCH_EVENTS);
+            .position(|(k, g)| *k == key && g.len() < MAX_BATCH_EVENTS);
         match found {
             Some(i) => groups[i].push(e),
             None => {

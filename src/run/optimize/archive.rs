@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 
 use super::Problem;
 use crate::model::objectives::{Criteria, CriterionId};
-use crate::model::params::KN_PER_MM;
+use crate::model::params::{KN_PER_MM, RODS};
 use crate::model::{Design, Model};
 use crate::run::store::{MissingColumn, Table, names};
 use crate::search::hypervolume::hypervolume;
@@ -19,7 +19,7 @@ pub struct Candidate {
     /// Its position in its generation's batch (the row's `index`).
     pub index: u64,
     #[serde(rename = "k_kN_per_mm")]
-    pub k_kn_per_mm: [f64; 5],
+    pub k_kn_per_mm: [f64; RODS],
     /// Every criterion of the registry.
     pub criteria: Criteria,
     pub gamma: f64,
@@ -113,7 +113,7 @@ impl Archive {
             .iter()
             .map(|c| col(c.entry().column))
             .collect::<Result<_, _>>()?;
-        let k: Vec<&[Option<f64>]> = (1..=5)
+        let k: Vec<&[Option<f64>]> = (1..=RODS)
             .map(|i| col(&names::design_k(i)))
             .collect::<Result<_, _>>()?;
         let mut front: Vec<Option<Candidate>> = vec![None; self.front_rows.len()];

@@ -4,6 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::{Method, OptimizeError, OptimizeSpec, Problem};
+use crate::model::params::RODS;
 use crate::search::cmaes::{Cmaes, CmaesConfig};
 use crate::search::goal::Goal;
 use crate::search::nsga2::{Nsga2, Nsga2Config};
@@ -28,7 +29,7 @@ impl Engine {
         Ok(match method {
             Method::Cmaes => Engine::Cmaes(Instances(
                 (0..instances)
-                    .map(|i| Cmaes::new(CmaesConfig::default(), 5, seed(i)))
+                    .map(|i| Cmaes::new(CmaesConfig::default(), RODS, seed(i)))
                     .collect::<Result<_, _>>()
                     .map_err(SearchError::from)?,
             )),
@@ -39,7 +40,7 @@ impl Engine {
                 };
                 Engine::Nsga2(Instances(
                     (0..instances)
-                        .map(|i| Nsga2::new(config.clone(), 5, seed(i)))
+                        .map(|i| Nsga2::new(config.clone(), RODS, seed(i)))
                         .collect::<Result<_, _>>()
                         .map_err(SearchError::from)?,
                 ))
@@ -71,7 +72,7 @@ impl Engine {
     /// first batch is each start's point and its neighbours in the five rods.
     pub fn first_batch(&self, instances: usize) -> usize {
         match self {
-            Engine::Goal(_) => instances * (1 + crate::model::params::RODS),
+            Engine::Goal(_) => instances * (1 + RODS),
             other => other.clone().optimizer().ask().len(),
         }
     }

@@ -12,6 +12,7 @@ use super::{Method, OptimizeError, OptimizeFile, OptimizeSpec};
 use crate::backend::{Backend, BackendError, Evaluation, NoProgress};
 use crate::model::criteria::Source;
 use crate::model::objectives::{Aggregate, Criteria, CriterionId, Objectives};
+use crate::model::params::RODS;
 use crate::model::{Design, Model};
 use crate::search::Score;
 use crate::search::goal::Targets;
@@ -230,7 +231,7 @@ impl Problem {
 
     /// The design at unit-cube point `u` (log scale over the design box).
     pub fn design(&self, u: &[f64]) -> Design {
-        let u: [f64; 5] = std::array::from_fn(|i| u[i]);
+        let u: [f64; RODS] = std::array::from_fn(|i| u[i]);
         Design::from_unit(&u, &self.model().params.design)
     }
 
