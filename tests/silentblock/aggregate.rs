@@ -1,6 +1,8 @@
-//! An event criterion's aggregate over `[[events]]` is a number for any finite positive
-//! shares: huge (1e308, whose sum overflows) and tiny ones (5e-324, whose products
-//! underflow) give the mean of the per-event ratios, and gamma counts it.
+//! An event criterion's aggregate over `[[events]]` is the mean of the per-event ratios at
+//! the scenario's largest and smallest shares (1e6, 1e-6), and gamma counts it; shares past
+//! them (1e308, whose sum overflowed the plain mean, and 5e-324, whose products underflowed
+//! it) are refused by the scenario, and the mean itself is right for any finite positive
+//! shares (model::objectives' and run::optimize::problem's tests).
 
 use std::process::Command;
 
@@ -44,7 +46,7 @@ fn optimize(file: &std::path::Path, method: &str, out: &std::path::Path) -> Valu
 fn huge_and_tiny_shares_give_the_mean_of_the_ratios_and_gamma_counts_it() {
     let dir = std::env::temp_dir().join(format!("silentblock-aggregate-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    for share in ["1e308", "5e-324", "1"] {
+    for share in ["1e6", "1e-6", "1"] {
         let file = dir.join(format!("shares-{share}.toml"));
         std::fs::write(&file, scenario(share)).unwrap();
         for method in ["cmaes", "goal"] {
