@@ -2,7 +2,10 @@
 
 use super::{CliError, Inputs, bars};
 use crate::backend::{Backend, BackendChoice, GpuBackend};
-use crate::run::bench::{SLICE, cpu_thread_scaling, cpu_vector_scaling, gpu_vs_cpu};
+use crate::run::bench::{
+    GpuVsCpu, SLICE, ThreadScaling, VectorScaling, cpu_thread_scaling, cpu_vector_scaling,
+    gpu_vs_cpu,
+};
 use crate::search::sample::uniform_log;
 
 pub(super) fn run(
@@ -37,41 +40,7 @@ pub(super) fn run(
         if inputs.json {
             json(&s);
         } else {
-            println!(
-                "cpu, {n} designs, {rounds} rounds, lanes in {}; rates and ratios: the median \
-                 over slices of {SLICE} designs, which every path runs in turn",
-                s.isa
-            );
-            println!(
-                "reference f64, 1 thread     {:>10.1} candidates/s",
-                s.reference_candidates_per_s_1_thread
-            );
-            println!(
-                "vector f64x{}, 1 thread      {:>10.1} candidates/s   x{:.2} the reference",
-                s.lanes_f64, s.vector_f64_candidates_per_s_1_thread, s.vector_f64_ratio
-            );
-            println!(
-                "vector f32x{}, 1 thread      {:>10.1} candidates/s   x{:.2} the reference",
-                s.lanes_f32, s.vector_f32_candidates_per_s_1_thread, s.vector_f32_ratio
-            );
-            println!(
-                "vector f64x{}, {} threads     {:>10.1} candidates/s   x{:.3} one thread",
-                s.lanes_f64,
-                s.scaling.threads,
-                s.scaling.candidates_per_s_all_threads,
-                s.scaling.ratio
-            );
-            println!(
-                "vector f64 equals the reference for {} of {n} designs (largest relative \
-                 difference {:.1e}); f32 lanes {} verify's tolerances",
-                s.vector_f64_bitwise_equal,
-                s.vector_f64_max_rel_diff,
-                if s.vector_f32_agrees {
-                    "within"
-                } else {
-                    "OUTSIDE"
-                }
-            );
+            print_vector(&s, n, rounds);
         }
         return Ok(());
     }
@@ -84,19 +53,7 @@ pub(super) fn run(
         if inputs.json {
             json(&s);
         } else {
-            println!(
-                "cpu f64 reference, {n} designs, {rounds} rounds; rates and ratio: the median \
-                 over slices of {SLICE} designs, which both run in turn"
-            );
-            println!(
-                "1 thread     {:>12.1} candidates/s",
-                s.candidates_per_s_1_thread
-            );
-            println!(
-                "{} threads    {:>12.1} candidates/s",
-                s.threads, s.candidates_per_s_all_threads
-            );
-            println!("ratio        {:>12.3}", s.ratio);
+            print_threads(&s, n, rounds);
         }
         return Ok(());
     };
@@ -110,28 +67,86 @@ pub(super) fn run(
     if inputs.json {
         json(&g);
     } else {
-        println!("{n} designs, full bump event and K&C each");
-        println!(
-            "gpu  {:>12.1} candidates/s   {}",
-            g.gpu_candidates_per_s, g.device
-        );
-        println!(
-            "cpu  {:>12.1} candidates/s   f64 reference, {} threads",
-            g.cpu_candidates_per_s, g.cpu_threads
-        );
-        println!("ratio gpu/cpu {:.3}", g.ratio);
-        println!(
-            "agreement: r4 max rel err {:.2e}, K&C max abs err {:.2e} deg ({})",
-            g.r4_max_rel_err,
-            g.kc_max_abs_err_deg,
-            if g.agree {
-                "within tolerance"
-            } else {
-                "OUTSIDE tolerance"
-            }
-        );
+        print_gpu(&g, n);
     }
     Ok(())
+}
+
+/// The vector backend's rates against the reference's, for people.
+fn print_vector(s: &VectorScaling, n: usize, rounds: usize) {
+    println!(
+        "cpu, {n} designs, {rounds} rounds, lanes in {}; rates and ratios: the median \
+         over slices of {SLICE} designs, which every path runs in turn",
+        s.isa
+    );
+    println!(
+        "reference f64, 1 thread     {:>10.1} candidates/s",
+        s.reference_candidates_per_s_1_thread
+    );
+    println!(
+        "vector f64x{}, 1 thread      {:>10.1} candidates/s   x{:.2} the reference",
+        s.lanes_f64, s.vector_f64_candidates_per_s_1_thread, s.vector_f64_ratio
+    );
+    println!(
+        "vector f32x{}, 1 thread      {:>10.1} candidates/s   x{:.2} the reference",
+        s.lanes_f32, s.vector_f32_candidates_per_s_1_thread, s.vector_f32_ratio
+    );
+    println!(
+        "vector f64x{}, {} threads     {:>10.1} candidates/s   x{:.3} one thread",
+        s.lanes_f64, s.scaling.threads, s.scaling.candidates_per_s_all_threads, s.scaling.ratio
+    );
+    println!(
+        "vector f64 equals the reference for {} of {n} designs (largest relative \
+         difference {:.1e}); f32 lanes {} verify's tolerances",
+        s.vector_f64_bitwise_equal,
+        s.vector_f64_max_rel_diff,
+        if s.vector_f32_agrees {
+            "within"
+        } else {
+            "OUTSIDE"
+        }
+    );
+}
+
+/// The reference's rate on one thread and on all, for people.
+fn print_threads(s: &ThreadScaling, n: usize, rounds: usize) {
+    println!(
+        "cpu f64 reference, {n} designs, {rounds} rounds; rates and ratio: the median \
+         over slices of {SLICE} designs, which both run in turn"
+    );
+    println!(
+        "1 thread     {:>12.1} candidates/s",
+        s.candidates_per_s_1_thread
+    );
+    println!(
+        "{} threads    {:>12.1} candidates/s",
+        s.threads, s.candidates_per_s_all_threads
+    );
+    println!("ratio        {:>12.3}", s.ratio);
+}
+
+/// The GPU's rate against the CPU reference's, and their agreement, for people.
+fn print_gpu(g: &GpuVsCpu, n: usize) {
+    println!("{n} designs, full bump event and K&C each");
+    println!(
+        "gpu  {:>12.1} candidates/s   {}",
+        g.gpu_candidates_per_s, g.device
+    );
+    println!(
+        "cpu  {:>12.1} candidates/s   f64 reference, {} threads",
+        g.cpu_candidates_per_s, g.cpu_threads
+    );
+    println!("ratio gpu/cpu {:.3}", g.ratio);
+    println!(
+        "agreement: r4 max rel err {:.2e}, K&C max abs err {:.2e} deg ({})",
+        g.r4_max_rel_err,
+        g.kc_max_abs_err_deg,
+        if g.agree {
+            "within tolerance"
+        } else {
+            "OUTSIDE tolerance"
+        }
+    );
 }
 
 mod erased {

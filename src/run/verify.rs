@@ -162,6 +162,78 @@ fn status(r: &ResultRow) -> String {
     }
 }
 
+/// A row's outputs by name.
+type Outputs = Vec<(&'static str, Option<f64>)>;
+
+/// Output `k` (named `name`) of `rows` compared, test against reference in `outputs_of`: its
+/// errors (absolute where it is an `angle`, relative for `r4`, else relative to the larger of
+/// the reference and a thousandth of the reference's largest) and the first row where either
+/// run's value is not finite.
+fn compare_output(
+    name: &str,
+    k: usize,
+    rows: &[usize],
+    outputs_of: &[(Outputs, Outputs)],
+    angle: bool,
+    r4: bool,
+) -> (ErrorStats, Option<Failure>) {
+    let mut values = Vec::with_capacity(rows.len());
+    let mut bad: Option<Failure> = None;
+    for &i in rows {
+        let (a, b) = (outputs_of[i].0[k].1, outputs_of[i].1[k].1);
+        let finite = |v: Option<f64>| v.is_some_and(f64::is_finite);
+        let run = match (finite(a), finite(b)) {
+            (true, true) => None,
+            (false, _) => Some("test"),
+            (true, false) => Some("reference"),
+        };
+        if let Some(run) = run {
+            match &mut bad {
+                Some(Failure::NonFinite { count, .. }) => *count += 1,
+                _ => {
+                    bad = Some(Failure::NonFinite {
+                        index: i,
+                        run,
+                        output: name.to_string(),
+                        count: 1,
+                    })
+                }
+            }
+        }
+        if let (Some(a), Some(b)) = (a, b) {
+            values.push((i, a, b));
+        }
+    }
+    let scale = values.iter().fold(0.0f64, |m, (_, _, b)| m.max(b.abs())) * 1e-3;
+    let mut errs: Vec<(usize, f64)> = values
+        .iter()
+        .map(|&(i, a, b)| {
+            let e = if angle {
+                (a - b).abs()
+            } else if r4 {
+                if a == b { 0.0 } else { (a - b).abs() / b.abs() }
+            } else {
+                (a - b).abs() / b.abs().max(scale).max(f64::MIN_POSITIVE)
+            };
+            // A NaN error (inf against inf) counts as infinite.
+            (i, if e.is_nan() { f64::INFINITY } else { e })
+        })
+        .collect();
+    let worst = errs
+        .iter()
+        .max_by(|x, y| x.1.total_cmp(&y.1))
+        .map(|&(i, _)| i);
+    let max = errs.iter().map(|e| e.1).fold(0.0, f64::max);
+    let mut just: Vec<f64> = errs.drain(..).map(|e| e.1).collect();
+    let stats = ErrorStats {
+        name: name.to_string(),
+        max,
+        p99: percentile(&mut just, 0.99),
+        worst,
+    };
+    (stats, bad)
+}
+
 /// Compares `test` against `reference`, candidate by candidate (same designs, same order).
 pub fn agreement(test: &[ResultRow], reference: &[ResultRow]) -> Agreement {
     assert_eq!(test.len(), reference.len(), "batches of different sizes");
@@ -196,7 +268,6 @@ pub fn agreement(test: &[ResultRow], reference: &[ResultRow]) -> Agreement {
         });
     }
 
-    type Outputs = Vec<(&'static str, Option<f64>)>;
     let outputs_of: Vec<(Outputs, Outputs)> = pairs
         .iter()
         .map(|(_, a, b)| (a.outputs(), b.outputs()))
@@ -217,61 +288,16 @@ pub fn agreement(test: &[ResultRow], reference: &[ResultRow]) -> Agreement {
         } else {
             compared.clone()
         };
-        let mut values = Vec::with_capacity(rows.len());
-        let mut bad: Option<Failure> = None;
-        for &i in &rows {
-            let (a, b) = (outputs_of[i].0[k].1, outputs_of[i].1[k].1);
-            let finite = |v: Option<f64>| v.is_some_and(f64::is_finite);
-            let run = match (finite(a), finite(b)) {
-                (true, true) => None,
-                (false, _) => Some("test"),
-                (true, false) => Some("reference"),
-            };
-            if let Some(run) = run {
-                match &mut bad {
-                    Some(Failure::NonFinite { count, .. }) => *count += 1,
-                    _ => {
-                        bad = Some(Failure::NonFinite {
-                            index: i,
-                            run,
-                            output: name.to_string(),
-                            count: 1,
-                        })
-                    }
-                }
-            }
-            if let (Some(a), Some(b)) = (a, b) {
-                values.push((i, a, b));
-            }
-        }
+        let (stat, bad) = compare_output(
+            name,
+            k,
+            &rows,
+            &outputs_of,
+            is_angle(name),
+            name == r4_column,
+        );
         failures.extend(bad);
-        let scale = values.iter().fold(0.0f64, |m, (_, _, b)| m.max(b.abs())) * 1e-3;
-        let mut errs: Vec<(usize, f64)> = values
-            .iter()
-            .map(|&(i, a, b)| {
-                let e = if is_angle(name) {
-                    (a - b).abs()
-                } else if name == r4_column {
-                    if a == b { 0.0 } else { (a - b).abs() / b.abs() }
-                } else {
-                    (a - b).abs() / b.abs().max(scale).max(f64::MIN_POSITIVE)
-                };
-                // A NaN error (inf against inf) counts as infinite.
-                (i, if e.is_nan() { f64::INFINITY } else { e })
-            })
-            .collect();
-        let worst = errs
-            .iter()
-            .max_by(|x, y| x.1.total_cmp(&y.1))
-            .map(|&(i, _)| i);
-        let max = errs.iter().map(|e| e.1).fold(0.0, f64::max);
-        let mut just: Vec<f64> = errs.drain(..).map(|e| e.1).collect();
-        stats.push(ErrorStats {
-            name: name.to_string(),
-            max,
-            p99: percentile(&mut just, 0.99),
-            worst,
-        });
+        stats.push(stat);
     }
     let find = |name: &str| stats.iter().find(|s| s.name == name);
     let r4 = find(r4_column);

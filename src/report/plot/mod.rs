@@ -14,6 +14,7 @@ pub mod sensitivity;
 pub mod sweep;
 #[cfg(test)]
 mod testing;
+mod text;
 
 use std::fs;
 use std::panic::{AssertUnwindSafe, catch_unwind};

@@ -14,6 +14,7 @@ use super::frame::{
     Axes, LegendItem, LegendLayout, LegendMark, LegendRows, NOTE_COLOR, TICK_FONT, frame,
     mesh_chart,
 };
+use super::text::{ellipsis, fill};
 use super::{BLUE, DrawErr, FONT, Figure, PlotError, RED, write_checked};
 
 /// One criterion's indices over the varied rods.
@@ -250,18 +251,9 @@ fn wrap_note<DB: DrawingBackend>(
 ) -> Result<Vec<String>, DrawErr> {
     let room = area.dim_in_pixel().0.saturating_sub(24);
     let style = TextStyle::from((FONT, NOTE_FONT).into_font());
-    let mut lines: Vec<String> = Vec::new();
-    for word in text.split_whitespace() {
-        if let Some(last) = lines.last_mut() {
-            let joined = format!("{last} {word}");
-            if area.estimate_text_size(&joined, &style)?.0 <= room {
-                *last = joined;
-                continue;
-            }
-        }
-        lines.push(word.to_string());
-    }
-    Ok(lines)
+    fill(text, room, &|t: &str| {
+        Ok(area.estimate_text_size(t, &style)?.0)
+    })
 }
 
 /// `text` cut short with an ellipsis where it is wider than `room` pixels in `font` points.
@@ -272,16 +264,9 @@ fn fitted<DB: DrawingBackend>(
     room: u32,
 ) -> Result<String, DrawErr> {
     let style = TextStyle::from((FONT, font).into_font());
-    let fits =
-        |t: &str| -> Result<bool, DrawErr> { Ok(area.estimate_text_size(t, &style)?.0 <= room) };
-    if fits(text)? {
-        return Ok(text.to_string());
-    }
-    let mut cut = text.to_string();
-    while !cut.is_empty() && !fits(&format!("{cut}…"))? {
-        cut.pop();
-    }
-    Ok(format!("{}…", cut.trim_end()))
+    ellipsis(text, room, &|t: &str| {
+        Ok(area.estimate_text_size(t, &style)?.0)
+    })
 }
 
 /// The figure: a panel a criterion in a grid, each rod's S_i and S_Ti as bars with their

@@ -5,9 +5,9 @@
 
 use std::path::{Path, PathBuf};
 
-use serde::{Deserialize, Serialize};
-
-use super::report::{Named, RunReport};
+use super::report::{
+    DesignStatics, DesignUnder, ModelComparison, Named, ProgressionReport, RunReport,
+};
 use super::{
     GenerationRecord, Method, OptimizeError, OptimizeFile, Problem, RunOptions, RunResult,
 };
@@ -19,46 +19,6 @@ use crate::model::{Design, criteria};
 pub const DESIGNS: [&str; 2] = ["C1 with progression", "C1 of the linear model"];
 /// The models, in order: the study's and its linear twin.
 pub const MODELS: [&str; 2] = ["progressive bushings", "linear bushings"];
-
-/// The comparison of the two C1s: `_result.json`'s `progression`.
-#[derive(Clone, Debug, Serialize, Deserialize)]
-#[allow(non_snake_case)]
-pub struct ProgressionReport {
-    pub progression_mm: Option<[f64; 5]>,
-    pub linear_run: String,
-    /// The two C1s in the order of [`DESIGNS`], with their bushings at rest.
-    pub designs: Vec<DesignStatics>,
-    /// The two models in the order of [`MODELS`].
-    pub models: Vec<ModelComparison>,
-    pub c0_kN_per_mm: [f64; 5],
-}
-
-/// A C1 and its bushings at rest under the progressive model.
-#[derive(Clone, Debug, Serialize, Deserialize)]
-#[allow(non_snake_case)]
-pub struct DesignStatics {
-    pub name: String,
-    pub k_kN_per_mm: [f64; 5],
-    pub bushing_static_deflection_mm: [f64; 5],
-    pub bushing_tangent_kN_per_mm: [f64; 5],
-}
-
-/// Both C1s under one model, relative to its C0.
-#[derive(Clone, Debug, Serialize, Deserialize)]
-pub struct ModelComparison {
-    pub model: String,
-    pub c0_criteria: Named,
-    pub designs: Vec<DesignUnder>,
-}
-
-/// One C1 under one model.
-#[derive(Clone, Debug, Serialize, Deserialize)]
-pub struct DesignUnder {
-    pub name: String,
-    pub gamma: Option<f64>,
-    pub criteria: Named,
-    pub relative_to_c0: Named,
-}
 
 /// What [`compare`] found: the report and, for the figure, each model's two C1s as their
 /// chosen criteria relative to that model's C0 ([`Problem::front_point`]).

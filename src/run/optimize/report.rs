@@ -1,5 +1,6 @@
 //! A finished run's report, `_result.json`: what `optimize --json` prints and what the
-//! explorer reads, written and read through one type, [`RunReport`].
+//! explorer reads, written and read through one type, [`RunReport`] (with a progressive
+//! study's [`ProgressionReport`]).
 
 use std::path::Path;
 
@@ -7,7 +8,6 @@ use serde::de::{self, Deserializer, MapAccess, Visitor};
 use serde::ser::{SerializeMap, Serializer};
 use serde::{Deserialize, Serialize};
 
-use super::progression::ProgressionReport;
 use super::{OptimizeError, Problem, RunResult};
 use crate::files::atomic_write;
 use crate::model::Design;
@@ -124,6 +124,47 @@ pub struct EventReport {
     pub event: String,
     pub share: f64,
     pub relative_to_c0: Option<Named>,
+}
+
+/// A progressive study's two C1s (its own and its linear twin's) under both models:
+/// `_result.json`'s `progression` ([`super::progression::compare`]).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[allow(non_snake_case)]
+pub struct ProgressionReport {
+    pub progression_mm: Option<[f64; 5]>,
+    pub linear_run: String,
+    /// The two C1s in the order of `progression::DESIGNS`, with their bushings at rest.
+    pub designs: Vec<DesignStatics>,
+    /// The two models in the order of `progression::MODELS`.
+    pub models: Vec<ModelComparison>,
+    pub c0_kN_per_mm: [f64; 5],
+}
+
+/// A C1 and its bushings at rest under the progressive model.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[allow(non_snake_case)]
+pub struct DesignStatics {
+    pub name: String,
+    pub k_kN_per_mm: [f64; 5],
+    pub bushing_static_deflection_mm: [f64; 5],
+    pub bushing_tangent_kN_per_mm: [f64; 5],
+}
+
+/// Both C1s under one model, relative to its C0.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct ModelComparison {
+    pub model: String,
+    pub c0_criteria: Named,
+    pub designs: Vec<DesignUnder>,
+}
+
+/// One C1 under one model.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct DesignUnder {
+    pub name: String,
+    pub gamma: Option<f64>,
+    pub criteria: Named,
+    pub relative_to_c0: Named,
 }
 
 impl RunReport {

@@ -8,6 +8,7 @@
 
 pub mod baseline;
 pub mod dir;
+pub mod events;
 pub mod sensitivity;
 pub mod spec;
 pub mod summary;
@@ -395,13 +396,48 @@ pub fn run(
     };
     let _lock = DirLock::acquire(dir, access)?;
     let manifest = Manifest::of(file, backend.precision());
-    dir::claim(dir, &manifest)?;
+    let parts = claim(dir, &manifest, options, access)?;
+    let done = evaluate_parts(file, backend, dir, &manifest, &parts.todo, progress)?;
+    let seconds = t0.elapsed().as_secs_f64();
+    let candidates = done.designs * file.models.len();
+    Ok(RunReport {
+        parts_written: done.written,
+        parts_skipped: parts.present,
+        parts_repaired: parts.repaired,
+        candidates,
+        seconds,
+        candidates_per_second: candidates as f64 / seconds.max(1e-12),
+        evaluate_seconds: done.evaluate_seconds,
+        backend: done.backend,
+        backend_batches: done.backend_batches,
+        largest_batch_pairs: done.largest_batch_pairs,
+    })
+}
 
-    let spec = &file.spec;
-    let owned: Vec<usize> = (0..spec.batches())
+/// A run's share of the sweep's parts, once the directory is claimed.
+struct Claimed {
+    /// This run's batches whose parts are still to be written, in order.
+    todo: Vec<usize>,
+    /// This run's parts present already (resumed).
+    present: usize,
+    /// Part files removed by `--repair`.
+    repaired: Vec<String>,
+}
+
+/// Claims `dir` for the sweep of `manifest` and checks every part file there: without
+/// `--resume` none of this run's may exist, with `--repair` the damaged ones of this run's
+/// share (`access`) are removed, and any other damage refuses the directory.
+fn claim(
+    dir: &Path,
+    manifest: &Manifest,
+    options: &RunOptions,
+    access: Access,
+) -> Result<Claimed, SweepError> {
+    dir::claim(dir, manifest)?;
+    let owned: Vec<usize> = (0..manifest.sweep.batches())
         .filter(|&b| options.shard.owns(b))
         .collect();
-    let mut checked = dir::check(dir, &manifest)?;
+    let mut checked = dir::check(dir, manifest)?;
     // Without --resume, a run (or shard) starts only where none of its own batches has a
     // part file yet; the other shards' parts are theirs.
     let own_files = owned
@@ -412,7 +448,7 @@ pub fn run(
         .count();
     if !options.resume && own_files > 0 {
         return Err(SweepError::Exists {
-            dir: dir.clone(),
+            dir: dir.to_path_buf(),
             present: own_files,
             owned: owned.len(),
         });
@@ -434,61 +470,67 @@ pub fn run(
     }
     if !checked.problems.is_empty() {
         return Err(SweepError::Parts {
-            dir: dir.clone(),
+            dir: dir.to_path_buf(),
             problems: checked.problems,
             repairable: !options.repair,
         });
     }
-    let present: Vec<usize> = owned
-        .iter()
-        .copied()
-        .filter(|b| checked.present.contains(b))
-        .collect();
     if options.resume && access == Access::Alone {
         remove_stale_temporaries(dir);
     }
-    let todo: Vec<usize> = owned
-        .iter()
-        .copied()
-        .filter(|b| !checked.present.contains(b))
-        .collect();
+    let (present, todo): (Vec<usize>, Vec<usize>) =
+        owned.iter().partition(|b| checked.present.contains(b));
+    Ok(Claimed {
+        todo,
+        present: present.len(),
+        repaired,
+    })
+}
+
+/// What the loop over a run's parts did.
+struct Evaluated {
+    written: usize,
+    /// Designs evaluated (on every event).
+    designs: usize,
+    evaluate_seconds: f64,
+    backend: String,
+    backend_batches: usize,
+    largest_batch_pairs: usize,
+}
+
+/// Evaluates batches `todo` of `file` on `backend`, consecutive parts gathered into the
+/// backend's preferred batch, and writes each part into `dir` as it comes (on a writer
+/// thread, so that the backend goes on meanwhile).
+fn evaluate_parts(
+    file: &SweepFile,
+    backend: &mut dyn Backend,
+    dir: &Path,
+    manifest: &Manifest,
+    todo: &[usize],
+    progress: &dyn Progress,
+) -> Result<Evaluated, SweepError> {
+    let spec = &file.spec;
     // A Latin hypercube is one whole (its strata are permutations over every point); the
     // other samplers give each batch's designs alone.
     let all = (spec.sampler == sample::Sampler::Lhs).then(|| designs(spec));
     let total: usize = todo.iter().map(|&b| spec.batch_range(b).len()).sum();
     progress.update(0, total as u64);
-
     let source = Source::of(backend);
-    let metadata = vec![
-        (
-            dir::MANIFEST_KEY.to_string(),
-            serde_json::to_string(&manifest).expect("a manifest serializes"),
-        ),
-        ("silentblock.backend".to_string(), source.backend.clone()),
-    ];
-    let layout = layout().with_bushings(file.models[0].progressive());
-    let mut evaluate_seconds = 0.0;
-    let mut done = 0usize;
     let gathered = backend.preferred_pairs().unwrap_or(0);
-    let (mut backend_batches, mut largest_batch_pairs) = (0, 0);
+    let mut out = Evaluated {
+        written: 0,
+        designs: 0,
+        evaluate_seconds: 0.0,
+        backend: source.backend.clone(),
+        backend_batches: 0,
+        largest_batch_pairs: 0,
+    };
     let (send, receive) = mpsc::sync_channel::<(usize, Vec<Vec<Evaluation>>)>(1);
-    let written = std::thread::scope(|scope| -> Result<usize, SweepError> {
-        let writer = scope.spawn(|| -> Result<usize, SweepError> {
-            let mut n = 0;
-            for (b, per_event) in receive {
-                let rows = batch_rows(file, b, &per_event, &source);
-                let table = layout.table(&rows).map_err(|message| StoreError::Format {
-                    path: dir.join(part_name(b)),
-                    message,
-                })?;
-                layout.write_part(&dir.join(part_name(b)), &table, &metadata)?;
-                n += 1;
-            }
-            Ok(n)
-        });
+    out.written = std::thread::scope(|scope| -> Result<usize, SweepError> {
+        let writer = scope.spawn(|| write_parts(file, dir, manifest, &source, receive));
         let mut failure = None;
         let models: Vec<&Model> = file.models.iter().collect();
-        for group in gather(&todo, |b| spec.batch_range(b).len(), models.len(), gathered) {
+        for group in gather(todo, |b| spec.batch_range(b).len(), models.len(), gathered) {
             // The designs of the group's parts, part after part: one backend batch of
             // designs x events pairs.
             let mut batch: Vec<Design> = Vec::new();
@@ -503,15 +545,15 @@ pub fn run(
             }
             let inner = Within {
                 outer: progress,
-                done,
+                done: out.designs,
                 size: batch.len(),
                 total,
             };
-            backend_batches += 1;
-            largest_batch_pairs = largest_batch_pairs.max(batch.len() * models.len());
+            out.backend_batches += 1;
+            out.largest_batch_pairs = out.largest_batch_pairs.max(batch.len() * models.len());
             let t = Instant::now();
             let result = backend.evaluate_events(&models, &batch, &inner);
-            evaluate_seconds += t.elapsed().as_secs_f64();
+            out.evaluate_seconds += t.elapsed().as_secs_f64();
             let by_event = match result {
                 Ok(by_event) => by_event,
                 Err(err) => {
@@ -519,25 +561,12 @@ pub fn run(
                     break;
                 }
             };
-            let mut start = 0;
-            let mut stopped = false;
-            for (&b, &n) in group.iter().zip(&sizes) {
-                let per_event: Vec<Vec<Evaluation>> = by_event
-                    .iter()
-                    .map(|evals| evals[start..start + n].to_vec())
-                    .collect();
-                start += n;
-                if send.send((b, per_event)).is_err() {
-                    // The writer stopped: its error is returned below.
-                    stopped = true;
-                    break;
-                }
-            }
-            if stopped {
+            if !send_parts(&send, &group, &sizes, &by_event) {
+                // The writer stopped: its error is returned below.
                 break;
             }
-            done += batch.len();
-            progress.update(done as u64, total as u64);
+            out.designs += batch.len();
+            progress.update(out.designs as u64, total as u64);
         }
         drop(send);
         let written = writer.join().expect("the part writer does not panic");
@@ -546,20 +575,60 @@ pub fn run(
             None => written,
         }
     })?;
-    let seconds = t0.elapsed().as_secs_f64();
-    let candidates = done * file.models.len();
-    Ok(RunReport {
-        parts_written: written,
-        parts_skipped: present.len(),
-        parts_repaired: repaired,
-        candidates,
-        seconds,
-        candidates_per_second: candidates as f64 / seconds.max(1e-12),
-        evaluate_seconds,
-        backend: source.backend,
-        backend_batches,
-        largest_batch_pairs,
-    })
+    Ok(out)
+}
+
+/// Hands each part of a backend batch (`group`'s parts of `sizes` designs, in order;
+/// `by_event` the batch's evaluations, one list per event) to the writer; false where the
+/// writer has stopped.
+fn send_parts(
+    send: &mpsc::SyncSender<(usize, Vec<Vec<Evaluation>>)>,
+    group: &[usize],
+    sizes: &[usize],
+    by_event: &[Vec<Evaluation>],
+) -> bool {
+    let mut start = 0;
+    for (&b, &n) in group.iter().zip(sizes) {
+        let per_event: Vec<Vec<Evaluation>> = by_event
+            .iter()
+            .map(|evals| evals[start..start + n].to_vec())
+            .collect();
+        start += n;
+        if send.send((b, per_event)).is_err() {
+            return false;
+        }
+    }
+    true
+}
+
+/// Writes every part received, `_manifest.json`'s copy in each part's metadata; returns
+/// how many.
+fn write_parts(
+    file: &SweepFile,
+    dir: &Path,
+    manifest: &Manifest,
+    source: &Source,
+    receive: mpsc::Receiver<(usize, Vec<Vec<Evaluation>>)>,
+) -> Result<usize, SweepError> {
+    let metadata = vec![
+        (
+            dir::MANIFEST_KEY.to_string(),
+            serde_json::to_string(manifest).expect("a manifest serializes"),
+        ),
+        ("silentblock.backend".to_string(), source.backend.clone()),
+    ];
+    let layout = layout().with_bushings(file.models[0].progressive());
+    let mut n = 0;
+    for (b, per_event) in receive {
+        let rows = batch_rows(file, b, &per_event, source);
+        let table = layout.table(&rows).map_err(|message| StoreError::Format {
+            path: dir.join(part_name(b)),
+            message,
+        })?;
+        layout.write_part(&dir.join(part_name(b)), &table, &metadata)?;
+        n += 1;
+    }
+    Ok(n)
 }
 
 /// The rows of batch `b`: sample by sample, each on every event.

@@ -26,11 +26,14 @@
 use serde::{Deserialize, Serialize};
 use toml::de::{DeTable, DeValue};
 
-use crate::model::params::{KN_PER_MM, MM, RODS};
+use crate::model::params::{KN_PER_MM, RODS};
 use crate::model::{Design, Model};
-use crate::scenario::table::{self, Field, MAX_WHOLE, Reader, Value, field, num, whole};
-use crate::scenario::{self, Scenario, ScenarioError, Unit, Violation};
+use crate::scenario::table::{self, Field, MAX_WHOLE, Reader, Value, field, whole};
+use crate::scenario::{self, Scenario, ScenarioError, Unit};
 use crate::search::sample::Sampler;
+
+use super::events;
+pub use super::events::{EventSpec, event_keys, event_scenario};
 
 /// The name of the sweep's table in a sweep file.
 pub const TABLE: &str = "sweep";
@@ -43,12 +46,7 @@ pub fn keys() -> Vec<(&'static str, &'static str)> {
     table::keys(FIELDS)
 }
 
-/// The keys of one `[[sweep.events]]` table; each defaults to the file's `[event]` value.
-pub fn event_keys() -> Vec<(&'static str, &'static str)> {
-    table::keys(EVENT_FIELDS)
-}
-
-use Unit::{KmH, KnPerMm, Mm, One};
+use Unit::{KnPerMm, One};
 
 /// The fields of `[sweep]`, in file order.
 #[rustfmt::skip]
@@ -63,14 +61,6 @@ const FIELDS: &[Field<Draft>] = &[
     whole("seed", 0..=MAX_WHOLE, "seed of the sampler (whole number in 0..=2^63 - 1); default 1", |d, n| d.seed = n),
     whole("batch", 1..=MAX_WHOLE, "designs per part file (a unit of resumption); default 1024", |d, n| d.batch = n.min(MAX_COUNT as u64) as usize),
     field("events", One, "[[sweep.events]] tables: the bump events every design runs on", read_events),
-];
-
-/// The fields of one `[[sweep.events]]` table, in file order.
-#[rustfmt::skip]
-const EVENT_FIELDS: &[Field<EventSpec>] = &[
-    num("speed_km_h", KmH, "forward speed, km/h", |e| &mut e.speed_km_h),
-    num("bump_height_mm", Mm, "bump height, mm", |e| &mut e.bump_height_mm),
-    num("bump_base_mm", Mm, "bump base length, mm", |e| &mut e.bump_base_mm),
 ];
 
 /// The rods' names in `vary`.
@@ -184,21 +174,7 @@ fn read_per_axis(v: &Value<'_>, d: &mut Draft) -> Result<(), ScenarioError> {
 }
 
 fn read_events(v: &Value<'_>, d: &mut Draft) -> Result<(), ScenarioError> {
-    let DeValue::Array(items) = v.get() else {
-        return Err(v.type_error("an array of tables ([[sweep.events]])"));
-    };
-    for (i, item) in items.iter().enumerate() {
-        let name = format!("[[{TABLE}.events]] #{}", i + 1);
-        let DeValue::Table(t) = item.get_ref() else {
-            return Err(v.reader.type_error(item.span().start, name, "a table"));
-        };
-        let mut e = d.own_event.clone();
-        v.reader.fields(&name, EVENT_FIELDS, t, &mut e)?;
-        d.events.push(e);
-    }
-    if d.events.is_empty() {
-        return Err(v.invalid("[]".into(), "holds at least one event (or leave it out)"));
-    }
+    d.events = events::read(v, &d.own_event)?;
     Ok(())
 }
 
@@ -219,30 +195,6 @@ impl Scale {
             "log" => Some(Scale::Log),
             "linear" => Some(Scale::Linear),
             _ => None,
-        }
-    }
-}
-
-/// One bump event of a sweep, in the file's units: its speed and bump, and its name where
-/// it is one of the scenario's `[[events]]` (whose other keys the scenario holds).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct EventSpec {
-    pub speed_km_h: f64,
-    pub bump_height_mm: f64,
-    pub bump_base_mm: f64,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub name: Option<String>,
-}
-
-impl EventSpec {
-    /// The speed and bump of `e` in the file's units.
-    pub fn of(e: &crate::model::params::BumpEvent) -> Self {
-        Self {
-            // The number the file gave (60, not 60.00000000000001).
-            speed_km_h: KmH.user_value(e.speed),
-            bump_height_mm: Mm.user_value(e.bump_height),
-            bump_base_mm: Mm.user_value(e.bump_base),
-            name: None,
         }
     }
 }
@@ -303,7 +255,9 @@ pub fn parse(text: &str, origin: &str) -> Result<SweepFile, ScenarioError> {
     };
     let mut spec = reader.spec(table, &scenario)?;
     let models = if scenario.lists_events() {
-        reader.listed_events(&scenario, table, &mut spec)?
+        let (events, models) = reader.listed_events(&scenario, table)?;
+        spec.events = events;
+        models
     } else {
         spec.events
             .iter()
@@ -368,28 +322,52 @@ impl Reader<'_> {
             batch,
             mut events,
         } = d;
-        let f = |k: &str| format!("[{TABLE}] {k}");
 
-        let bounds_kn_per_mm = match bounds {
-            None => vec![box_kn; vary.len()],
+        let bounds_kn_per_mm = self.bounds(bounds, box_kn, vary.len())?;
+        let points_per_axis = self.points_per_axis(sampler, per_axis, vary.len())?;
+        let count = self.count(table, sampler, count, &points_per_axis, vary.len())?;
+        if events.is_empty() {
+            events.push(own_event);
+        }
+        Ok(SweepSpec {
+            vary,
+            bounds_kn_per_mm,
+            fixed_kn_per_mm: fixed,
+            scale,
+            sampler,
+            count,
+            points_per_axis,
+            seed,
+            batch,
+            events,
+        })
+    }
+
+    /// `bounds_kn_per_mm` as given (where its value starts, the pairs, one per rod or not)
+    /// checked against the design box `box_kn`, one pair per varied rod (`rods`).
+    fn bounds(
+        &self,
+        bounds: Option<(usize, Vec<[f64; 2]>, bool)>,
+        box_kn: [f64; 2],
+        rods: usize,
+    ) -> Result<Vec<[f64; 2]>, ScenarioError> {
+        let f = |k: &str| format!("[{TABLE}] {k}");
+        Ok(match bounds {
+            None => vec![box_kn; rods],
             Some((pos, pairs, nested)) => {
                 let field = f("bounds_kn_per_mm");
-                if nested && pairs.len() != vary.len() {
+                if nested && pairs.len() != rods {
                     return Err(self.invalid(
                         pos,
                         &field,
                         format!("{} pairs", pairs.len()),
                         format!(
                             "one [lo, hi] pair per varied rod ({}) or a single pair",
-                            vary.len()
+                            rods
                         ),
                     ));
                 }
-                let pairs = if nested {
-                    pairs
-                } else {
-                    vec![pairs[0]; vary.len()]
-                };
+                let pairs = if nested { pairs } else { vec![pairs[0]; rods] };
                 for p in &pairs {
                     if !(p[0] < p[1] && p[0] >= box_kn[0] && p[1] <= box_kn[1]) {
                         return Err(self.invalid(
@@ -405,9 +383,18 @@ impl Reader<'_> {
                 }
                 pairs
             }
-        };
+        })
+    }
 
-        let points_per_axis = match (sampler, per_axis) {
+    /// `points_per_axis` as given, one count per varied rod (`rods`); only the grid takes it.
+    fn points_per_axis(
+        &self,
+        sampler: Sampler,
+        per_axis: Option<(usize, Vec<usize>, bool)>,
+        rods: usize,
+    ) -> Result<Vec<usize>, ScenarioError> {
+        let f = |k: &str| format!("[{TABLE}] {k}");
+        Ok(match (sampler, per_axis) {
             (Sampler::Grid, None) => {
                 return Err(self.invalid(
                     0,
@@ -417,22 +404,15 @@ impl Reader<'_> {
                 ));
             }
             (Sampler::Grid, Some((pos, list, each))) => {
-                if each && list.len() != vary.len() {
+                if each && list.len() != rods {
                     return Err(self.invalid(
                         pos,
                         &f("points_per_axis"),
                         format!("{} entries", list.len()),
-                        format!(
-                            "one count per varied rod ({}) or a single count",
-                            vary.len()
-                        ),
+                        format!("one count per varied rod ({}) or a single count", rods),
                     ));
                 }
-                if each {
-                    list
-                } else {
-                    vec![list[0]; vary.len()]
-                }
+                if each { list } else { vec![list[0]; rods] }
             }
             (_, Some((pos, list, _))) => {
                 return Err(self.invalid(
@@ -446,8 +426,21 @@ impl Reader<'_> {
                 ));
             }
             (_, None) => Vec::new(),
-        };
-        let count = match (sampler, count) {
+        })
+    }
+
+    /// The number of designs: `count` as given, a grid's product of `points_per_axis`, a
+    /// Saltelli design's N (d + 2) over `rods` varied rods.
+    fn count(
+        &self,
+        table: &DeTable<'_>,
+        sampler: Sampler,
+        count: Option<(usize, u64)>,
+        points_per_axis: &[usize],
+        rods: usize,
+    ) -> Result<usize, ScenarioError> {
+        let f = |k: &str| format!("[{TABLE}] {k}");
+        Ok(match (sampler, count) {
             (Sampler::Grid, given) => {
                 let n = points_per_axis
                     .iter()
@@ -482,7 +475,7 @@ impl Reader<'_> {
                 ));
             }
             (Sampler::Saltelli, Some((pos, c))) => {
-                let designs = (c as u128) * (vary.len() as u128 + 2);
+                let designs = (c as u128) * (rods as u128 + 2);
                 if !c.is_power_of_two() || c < 2 {
                     return Err(self.invalid(
                         pos,
@@ -499,7 +492,7 @@ impl Reader<'_> {
                         c.to_string(),
                         format!(
                             "gives N (d + 2) = {designs} designs over {} rods: at most {MAX_COUNT}",
-                            vary.len()
+                            rods
                         ),
                     ));
                 }
@@ -516,123 +509,7 @@ impl Reader<'_> {
                 }
                 c as usize
             }
-        };
-        if events.is_empty() {
-            events.push(own_event);
-        }
-        Ok(SweepSpec {
-            vary,
-            bounds_kn_per_mm,
-            fixed_kn_per_mm: fixed,
-            scale,
-            sampler,
-            count,
-            points_per_axis,
-            seed,
-            batch,
-            events,
         })
-    }
-
-    /// The models of the scenario's `[[events]]`, which then are the sweep's events (each
-    /// already holds the scenario's rules); `[[sweep.events]]` beside them is refused.
-    fn listed_events(
-        &self,
-        scenario: &Scenario,
-        table: &DeTable<'_>,
-        spec: &mut SweepSpec,
-    ) -> Result<Vec<Model>, ScenarioError> {
-        if let Some(v) = table.get("events") {
-            return Err(ScenarioError::Type {
-                origin: self.origin.into(),
-                location: self.at(v.span().start),
-                field: format!("[[{TABLE}.events]]"),
-                message: "the scenario lists its [[events]]: give the sweep's events there, \
-                          not in [[sweep.events]]"
-                    .into(),
-            });
-        }
-        let listed = scenario.event_models().map_err(|err| {
-            let (n, name) = err.event.clone().unwrap_or_default();
-            ScenarioError::Invalid {
-                origin: self.origin.into(),
-                violations: vec![Violation {
-                    field: format!("[[events]] #{n} {name:?}"),
-                    value: name,
-                    rule: err.source.to_string(),
-                    location: None,
-                }],
-            }
-        })?;
-        spec.events = listed
-            .iter()
-            .map(|(e, _)| EventSpec {
-                name: Some(e.name.clone()),
-                ..EventSpec::of(&e.event)
-            })
-            .collect();
-        Ok(listed.into_iter().map(|(_, m)| m).collect())
-    }
-
-    /// The scenario's model on event `i`: its values pass the scenario's own rules.
-    fn event_model(
-        &self,
-        scenario: &Scenario,
-        e: &EventSpec,
-        i: usize,
-        table: &DeTable<'_>,
-    ) -> Result<Model, ScenarioError> {
-        let s = event_scenario(scenario, e);
-        let pos = event_pos(table, i);
-        let located = |violations: Vec<Violation>| ScenarioError::Invalid {
-            origin: self.origin.into(),
-            violations: violations
-                .into_iter()
-                .map(|v| Violation {
-                    field: format!("[[{TABLE}.events]] #{}: {}", i + 1, v.field),
-                    location: pos.and_then(|p| self.at(p)),
-                    ..v
-                })
-                .collect(),
-        };
-        match scenario::validate(&s, self.origin) {
-            Err(ScenarioError::Invalid { violations, .. }) => return Err(located(violations)),
-            Err(other) => return Err(other),
-            Ok(()) => {}
-        }
-        Model::new(s.params).map_err(|err| {
-            located(vec![Violation {
-                field: "[event]".into(),
-                value: format!("{e:?}"),
-                rule: err.to_string(),
-                location: None,
-            }])
-        })
-    }
-}
-
-/// `scenario` with the speed and bump of `e` (converted as the scenario's own fields are).
-pub fn event_scenario(scenario: &Scenario, e: &EventSpec) -> Scenario {
-    let mut s = scenario.clone();
-    let own = EventSpec::of(&s.params.event);
-    let ev = &mut s.params.event;
-    // A value equal to the file's own keeps its SI value, bit for bit.
-    if e.speed_km_h != own.speed_km_h {
-        ev.speed = e.speed_km_h / 3.6;
-    }
-    if e.bump_height_mm != own.bump_height_mm {
-        ev.bump_height = e.bump_height_mm * MM;
-    }
-    if e.bump_base_mm != own.bump_base_mm {
-        ev.bump_base = e.bump_base_mm * MM;
-    }
-    s
-}
-
-fn event_pos(table: &DeTable<'_>, i: usize) -> Option<usize> {
-    match table.get("events")?.get_ref() {
-        DeValue::Array(items) => items.get(i).map(|v| v.span().start),
-        _ => None,
     }
 }
 
@@ -647,7 +524,6 @@ mod tests {
     #[test]
     fn the_field_tables_are_well_formed() {
         table::check_fields(FIELDS);
-        table::check_fields(EVENT_FIELDS);
         assert_eq!(keys().len(), FIELDS.len());
         assert_eq!(event_keys()[0].0, "speed_km_h");
     }

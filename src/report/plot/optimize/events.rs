@@ -10,12 +10,14 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use super::super::axis::{Scale, Ticked, fmt_value, range};
+use super::super::axis::{Scale, Ticked, fmt_value};
 use super::super::frame::{Axes, LegendItem, frame, mesh_chart};
+use super::super::text::{ellipsis, wrap};
 use super::super::{DrawErr, FONT, Figure, PlotError, write_checked};
 use super::bars::{Categories, guide, label_at};
 use super::criteria::change_label;
-use super::{C1_COLOR, MARGIN, Mark, PAD, REFERENCE_COLOR, method_color, spans_decades};
+use super::speed::{self, SpeedSeries, speeds};
+use super::{C1_COLOR, LISTED, MARGIN, Mark, REFERENCE_COLOR, spans_decades};
 
 /// One event of a robust run as the per-event figures show it.
 #[derive(Clone, Debug, PartialEq)]
@@ -23,13 +25,6 @@ pub struct EventBars<'a> {
     pub name: &'a str,
     /// C1's criteria relative to C0's on this event, in the order of `EventFigures::criteria`.
     pub relative: Vec<f64>,
-}
-
-/// Events that differ in speed only: a label and (speed km/h, C1's r4 / C0's r4) points.
-#[derive(Clone, Debug, PartialEq)]
-pub struct SpeedSeries<'a> {
-    pub label: &'a str,
-    pub points: Vec<(f64, f64)>,
 }
 
 /// What the per-event figures of a robust run show.
@@ -101,19 +96,6 @@ fn check(fig: &EventFigures) -> Result<(), String> {
     Ok(())
 }
 
-/// How many distinct finite speeds `series` has.
-fn speeds(series: &SpeedSeries) -> usize {
-    let mut s: Vec<f64> = series
-        .points
-        .iter()
-        .map(|p| p.0)
-        .filter(|v| v.is_finite())
-        .collect();
-    s.sort_by(f64::total_cmp);
-    s.dedup();
-    s.len()
-}
-
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Kind {
     Events,
@@ -147,7 +129,7 @@ impl Figure for Plot<'_> {
         let title = format!("{} — {}", self.fig.title, self.kind.caption());
         match self.kind {
             Kind::Events => events(root, self.fig, &title),
-            Kind::Speed => speed(root, self.fig, &title),
+            Kind::Speed => speed::draw(root, self.fig.speed, &title),
         }
     }
 }
@@ -171,33 +153,6 @@ struct Names {
 
 fn line_height(font: u32) -> u32 {
     font + 3
-}
-
-/// `text` broken at spaces into lines no wider than `room` (pixels, as `width` measures
-/// them), or `None` where a word alone is wider.
-fn wrap(
-    text: &str,
-    room: u32,
-    width: &dyn Fn(&str) -> Result<u32, DrawErr>,
-) -> Result<Option<Vec<String>>, DrawErr> {
-    let mut lines: Vec<String> = Vec::new();
-    for word in text.split_whitespace() {
-        if let Some(last) = lines.last_mut() {
-            let joined = format!("{last} {word}");
-            if width(&joined)? <= room {
-                *last = joined;
-                continue;
-            }
-        }
-        if width(word)? > room {
-            return Ok(None);
-        }
-        lines.push(word.to_string());
-    }
-    if lines.is_empty() {
-        lines.push(String::new());
-    }
-    Ok(Some(lines))
 }
 
 /// `text` as one line no wider than `room`, or as its last word under the rest; `None` where
@@ -259,13 +214,7 @@ fn fit_names<DB: DrawingBackend>(
     let mut lines = Vec::with_capacity(names.len());
     let mut longest = 0;
     for name in names {
-        let mut text = name.to_string();
-        if measure(&text)? > MAX_TURNED {
-            while !text.is_empty() && measure(&format!("{text}…"))? > MAX_TURNED {
-                text.pop();
-            }
-            text = format!("{}…", text.trim_end());
-        }
+        let text = ellipsis(name, MAX_TURNED, &measure)?;
         longest = longest.max(measure(&text)?);
         lines.push(vec![text]);
     }
@@ -326,26 +275,9 @@ fn fitting_font<DB: DrawingBackend>(
     Ok(9)
 }
 
-/// The notes' list of what is not drawn: at most this many events by name.
-const LISTED: usize = 6;
-
-/// The event criteria as bars per event, one panel a criterion stacked, the events' names
-/// under the lowest; C0's 1 and the run's aggregate as dashed lines across.
-fn events<DB: DrawingBackend>(
-    root: &DrawingArea<DB, Shift>,
-    fig: &EventFigures,
-    title: &str,
-) -> Result<(), DrawErr> {
+/// The events figure's notes: how to read it, what is not drawn, where a log axis clamps.
+fn notes(fig: &EventFigures) -> Vec<String> {
     let (agg_name, agg) = fig.aggregate;
-    let legend = [
-        LegendItem::new(Mark::Bar(C1_COLOR), "C1 relative to C0 on the event"),
-        LegendItem::new(Mark::Dashed(BLACK), "C0 = 1 (baseline)"),
-        LegendItem::new(
-            Mark::Dashed(AGGREGATE_COLOR),
-            format!("C1's {agg_name} over the events, relative to C0"),
-        ),
-    ];
-    let n_c = fig.criteria.len();
     let n_e = fig.events.len();
     let mut notes = vec![format!(
         "Each bar is labelled with its change from C0 (bars below the black dashed line are better than C0); the orange line is the run's {agg_name} over the {n_e} events."
@@ -400,6 +332,35 @@ fn events<DB: DrawingBackend>(
             .enumerate()
             .filter_map(|(c, name)| bar_scale(&values_of(c), 0.0).0.clamp_note(name)),
     );
+    notes
+}
+
+/// The event criteria as bars per event, one panel a criterion stacked, the events' names
+/// under the lowest; C0's 1 and the run's aggregate as dashed lines across.
+fn events<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    fig: &EventFigures,
+    title: &str,
+) -> Result<(), DrawErr> {
+    let (agg_name, agg) = fig.aggregate;
+    let legend = [
+        LegendItem::new(Mark::Bar(C1_COLOR), "C1 relative to C0 on the event"),
+        LegendItem::new(Mark::Dashed(BLACK), "C0 = 1 (baseline)"),
+        LegendItem::new(
+            Mark::Dashed(AGGREGATE_COLOR),
+            format!("C1's {agg_name} over the events, relative to C0"),
+        ),
+    ];
+    let n_c = fig.criteria.len();
+    let n_e = fig.events.len();
+    let notes = notes(fig);
+    let values_of = |c: usize| -> Vec<f64> {
+        fig.events
+            .iter()
+            .map(|e| e.relative[c])
+            .chain([agg[c]])
+            .collect()
+    };
     let body = frame(root, title, &legend, &notes)?;
     let area = body.margin(4, 4, 10, 16);
     let (w, h) = area.dim_in_pixel();
@@ -557,126 +518,6 @@ fn draw_names<DB: DrawingBackend>(
                 ))?;
             }
         }
-    }
-    Ok(())
-}
-
-/// C1's r4 relative to C0 against speed, a line with markers per group of events.
-fn speed<DB: DrawingBackend>(
-    root: &DrawingArea<DB, Shift>,
-    fig: &EventFigures,
-    title: &str,
-) -> Result<(), DrawErr> {
-    let series: Vec<Vec<(f64, f64)>> = fig
-        .speed
-        .iter()
-        .map(|s| {
-            let mut points: Vec<(f64, f64)> = s
-                .points
-                .iter()
-                .copied()
-                .filter(|p| p.0.is_finite())
-                .collect();
-            points.sort_by(|a, b| a.0.total_cmp(&b.0));
-            points
-        })
-        .collect();
-    let mut legend: Vec<LegendItem<Mark>> = fig
-        .speed
-        .iter()
-        .enumerate()
-        .map(|(i, s)| LegendItem::new(Mark::Line(method_color(i)), s.label))
-        .collect();
-    legend.push(LegendItem::new(Mark::Dashed(BLACK), "C0 = 1 (baseline)"));
-    let values = || {
-        series
-            .iter()
-            .flatten()
-            .map(|p| p.1)
-            .chain([1.0])
-            .filter(|v| v.is_finite())
-    };
-    let log = spans_decades(values());
-    let y = if log {
-        Scale::fit(values(), true, PAD)
-    } else {
-        let r = range(values(), false, 0.08);
-        Scale::linear(r.start, r.end)
-    };
-    let x = {
-        let r = range(series.iter().flatten().map(|p| p.0), false, 0.06);
-        Scale::linear(r.start, r.end).with_ticks(8)
-    };
-    let mut notes = vec![format!(
-        "Each line is one kind of road taken at several speeds: C1's r4 relative to C0's on each event (below the dashed line is better than C0); {} axis.",
-        if log { "log" } else { "linear" }
-    )];
-    let absent: Vec<String> = fig
-        .speed
-        .iter()
-        .flat_map(|s| {
-            s.points
-                .iter()
-                .filter(|p| !(p.0.is_finite() && p.1.is_finite()))
-                .map(move |p| format!("{} at {} km/h", s.label, fmt_value(p.0)))
-        })
-        .collect();
-    if !absent.is_empty() {
-        let mut list = absent[..absent.len().min(LISTED)].join(", ");
-        if absent.len() > LISTED {
-            list.push_str(&format!(" and {} more", absent.len() - LISTED));
-        }
-        notes.push(format!(
-            "Not drawn (not finite, e.g. a diverged event): {list}."
-        ));
-    }
-    notes.extend(y.clamp_note("r4"));
-    let body = frame(root, title, &legend, &notes)?;
-    let area = body.margin(4, 4, 10, 16);
-    let x_label = |a: &f64| x.label(*a);
-    let mut chart = mesh_chart(
-        &area,
-        x.coord(),
-        &x_label,
-        &y,
-        &Axes {
-            caption: None,
-            x_desc: Some("speed (km/h)"),
-            y_desc: Some(if log {
-                "r4(C1) / r4(C0) (log scale)"
-            } else {
-                "r4(C1) / r4(C0)"
-            }),
-            x_area: 60,
-            y_area: 80,
-            tick_font: 16,
-            x_mesh: true,
-            margin: MARGIN,
-        },
-    )?;
-    if let Some(one) = y.axis(1.0) {
-        chart.draw_series(DashedLineSeries::new(
-            [(x.lo, one), (x.hi, one)],
-            9,
-            6,
-            BLACK.stroke_width(2),
-        ))?;
-    }
-    for (i, points) in series.iter().enumerate() {
-        let color = method_color(i);
-        let drawn: Vec<(f64, Option<f64>)> = points.iter().map(|&(s, v)| (s, y.axis(v))).collect();
-        // A point that is not drawn breaks the line.
-        for run in drawn.split(|p| p.1.is_none()).filter(|r| r.len() >= 2) {
-            chart.draw_series(LineSeries::new(
-                run.iter().filter_map(|&(s, a)| Some((s, a?))),
-                color.stroke_width(3),
-            ))?;
-        }
-        chart.draw_series(
-            drawn
-                .iter()
-                .filter_map(|&(s, a)| Some(Circle::new((s, a?), 5, color.filled()))),
-        )?;
     }
     Ok(())
 }

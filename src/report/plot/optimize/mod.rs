@@ -8,6 +8,7 @@ mod criteria;
 mod events;
 mod front;
 mod progression;
+mod speed;
 mod stiffness;
 
 use std::path::{Path, PathBuf};
@@ -16,13 +17,17 @@ use plotters::coord::Shift;
 use plotters::element::ComposedElement;
 use plotters::prelude::*;
 
-pub use events::{EventBars, EventFigures, SpeedSeries, write_event_figures};
+pub use events::{EventBars, EventFigures, write_event_figures};
 pub use progression::{
     ModelPanel, PROGRESSION_FIGURE, ProgressionFigure, write_progression_figure,
 };
+pub use speed::SpeedSeries;
 
 use super::frame::{LegendLayout, LegendMark, LegendRows, message};
 use super::{BLUE, DrawErr, Figure, PlotError, RED, write_checked};
+
+/// The notes' list of what is not drawn: at most this many events by name.
+const LISTED: usize = 6;
 
 /// One method's progress, one entry per generation (batch of evaluations), in order; the four
 /// series have the same length.
