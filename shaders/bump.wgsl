@@ -227,10 +227,15 @@ fn is_finite(x: f32) -> bool {
 
 // ---------------------------------------------------------------- rotation (dynamics/rotation.rs)
 
-// sin(x)/x (dynamics/rotation.rs sinc); its series below 0.5 (exact in f32 there), because GPU sin has
-// only an absolute error bound, which sin(x)/x would turn into a large relative one for small x.
+// Where the rotation kinematics take their series (the Rust twins: Real for f32).
+const SINC_SERIES_BELOW: f32 = 0.5;
+const RATE_SERIES_BELOW: f32 = 1.0;
+
+// sin(x)/x (dynamics/rotation.rs sinc); its series below SINC_SERIES_BELOW (exact in f32 there),
+// because GPU sin has only an absolute error bound, which sin(x)/x would turn into a large
+// relative one for small x.
 fn sinc(x: f32) -> f32 {
-    if (x < 0.5) {
+    if (x < SINC_SERIES_BELOW) {
         let x2 = x * x;
         return 1.0 - x2 / 6.0 * (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0 * (1.0 - x2 / 72.0)));
     }
@@ -254,11 +259,11 @@ fn rotation_minus_identity(th: vec3<f32>) -> M3 {
 }
 
 // d theta/dt for a world-frame omega; the factor (1 - (t/2) cot(t/2)) / t^2 as its series
-// below |theta| = 1 (exact in f32 there).
+// below |theta|^2 = RATE_SERIES_BELOW (exact in f32 there).
 fn rotation_rate(th: vec3<f32>, omega: vec3<f32>) -> vec3<f32> {
     let t2 = dot(th, th);
     var f: f32;
-    if (t2 < 1.0) {
+    if (t2 < RATE_SERIES_BELOW) {
         f = 1.0 / 12.0 + t2 * (1.0 / 720.0 + t2 * (1.0 / 30240.0 + t2 * (1.0 / 1209600.0 + t2 / 47900160.0)));
     } else {
         let h = sqrt(t2) * 0.5;

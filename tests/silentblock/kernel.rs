@@ -10,6 +10,7 @@ use silentblock::model::dynamics::{
 };
 use silentblock::model::outcome::{DivergenceReason, WELFORD_BLOCK};
 use silentblock::model::params::{MODULE, RODS};
+use silentblock::model::real::Real;
 use silentblock::model::road::{NO_HIT, ROAD_ARCS, ROAD_SEGMENTS};
 
 /// A scalar as the kernel holds it.
@@ -51,6 +52,9 @@ fn twins() -> Vec<(&'static str, Value)> {
         ("S_D", u(S_D)),
         // The kernel counts samples in f32 (Welford's n).
         ("WELFORD_BLOCK", f(WELFORD_BLOCK.into())),
+        // The rotation kinematics' series thresholds, the kernel's f32 ones.
+        ("SINC_SERIES_BELOW", f(<f32 as Real>::SINC_SERIES_BELOW)),
+        ("RATE_SERIES_BELOW", f(<f32 as Real>::RATE_SERIES_BELOW)),
     ]
 }
 
