@@ -7,6 +7,16 @@ use super::{Arc, Road, Segment};
 #[cfg(test)]
 use crate::model::params::RoadKind;
 
+/// A slope as a message gives it: four decimals, or past 1e6 its shortest exponent form
+/// (a 1e308 mm bump's slope is no 309-digit number).
+fn slope_text(slope: f64) -> String {
+    if slope.abs() < 1e6 {
+        format!("{slope:.4}")
+    } else {
+        format!("{slope:e}")
+    }
+}
+
 /// Why a profile cannot be crossed by the model's tire. Indices count from 1, as a reader
 /// counts the vertices and segments of a file.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -20,7 +30,8 @@ pub enum RoadError {
     #[error("vertex {index} is not a finite point")]
     NotFinite { index: usize },
     #[error(
-        "segment {index} has slope {slope:.4} (|slope| must be below cot(ray half angle) = {limit:.4}, so that every ray meets the road from above)"
+        "segment {index} has slope {} (|slope| must be below cot(ray half angle) = {limit:.4}, so that every ray meets the road from above)",
+        slope_text(*.slope)
     )]
     TooSteep {
         index: usize,

@@ -118,6 +118,10 @@ fn a_road_past_the_slope_rule_is_refused_naming_its_segment() {
             "0.5774",
         ],
     );
+    // A huge height's slope in its shortest form, not 309 digits.
+    let m = err("[event]\nbump_height_mm = 1e308\n");
+    assert!(m.len() < 600, "{} characters: {m}", m.len());
+    assert!(m.contains("slope 9.999999999999999e305 "), "{m}");
     let m = err("[event]\nroad = \"pothole\"\ndepth_mm = 50\nramp_mm = 20\nfloor_mm = 300\n");
     assert_has(
         &m,
