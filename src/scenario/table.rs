@@ -21,6 +21,18 @@
 use toml::Spanned;
 use toml::de::{DeTable, DeValue};
 
+/// Names quoted as a rule lists them: `"a", "b" or "c"` (`"a"` alone, `"a" or "b"`): a rule
+/// that says what a choice must be derives it from the choices' own list (`Method::ALL`,
+/// `Sampler::ALL`), so a new choice is named in every message at once.
+pub fn quoted_or(names: &[&str]) -> String {
+    let quoted: Vec<String> = names.iter().map(|n| format!("{n:?}")).collect();
+    match quoted.split_last() {
+        None => String::new(),
+        Some((last, [])) => last.clone(),
+        Some((last, rest)) => format!("{} or {last}", rest.join(", ")),
+    }
+}
+
 use super::error::{ScenarioError, Violation};
 use super::parse::{describe, line_column, number};
 use super::rules::Real;

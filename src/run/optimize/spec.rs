@@ -76,14 +76,14 @@ fn read_methods(v: &Value<'_>, d: &mut Draft, key: &'static str) -> Result<(), S
     let mut methods = Vec::new();
     for (p, w) in words {
         let rule = match Method::from_name(w) {
-            None => "must be \"cmaes\", \"nsga2\" or \"goal\"",
-            Some(m) if methods.contains(&m) => "each method at most once",
+            None => format!("must be {}", Method::names()),
+            Some(m) if methods.contains(&m) => "each method at most once".into(),
             Some(m) => {
                 methods.push(m);
                 continue;
             }
         };
-        return Err(v.reader.invalid(p, &v.field, format!("{w:?}"), rule.into()));
+        return Err(v.reader.invalid(p, &v.field, format!("{w:?}"), rule));
     }
     if methods.is_empty() {
         return Err(v.invalid("[]".into(), "names at least one method"));
@@ -164,6 +164,11 @@ impl Method {
 
     pub fn from_name(s: &str) -> Option<Self> {
         Self::ALL.into_iter().find(|m| m.name() == s)
+    }
+
+    /// Every method's name, quoted, as a rule lists them: `"cmaes", "nsga2" or "goal"`.
+    pub fn names() -> String {
+        table::quoted_or(&Self::ALL.map(Method::name))
     }
 }
 
@@ -269,6 +274,31 @@ mod tests {
     fn the_field_table_is_well_formed() {
         table::check_fields(FIELDS);
         assert_eq!(keys()[0], ("method", FIELDS[0].doc));
+    }
+
+    #[test]
+    fn every_method_is_named_in_the_docs_and_the_rule() {
+        assert_eq!(Method::names(), "\"cmaes\", \"nsga2\" or \"goal\"");
+        let header = include_str!("spec.rs")
+            .lines()
+            .find(|l| l.starts_with("//! method ="))
+            .unwrap();
+        let m = parse("[optimize]\nmethod = \"pso\"\n", "o.toml")
+            .unwrap_err()
+            .to_string();
+        for method in Method::ALL {
+            let quoted = format!("{:?}", method.name());
+            for (what, text) in [
+                ("doc", FIELDS[0].doc),
+                ("header", header),
+                ("message", m.as_str()),
+            ] {
+                assert!(
+                    text.contains(&quoted),
+                    "{what} does not name {quoted}: {text}"
+                );
+            }
+        }
     }
 
     #[test]

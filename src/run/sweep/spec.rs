@@ -55,7 +55,7 @@ const FIELDS: &[Field<Draft>] = &[
     field("bounds_kn_per_mm", KnPerMm, "[lo, hi] for every varied rod, or one [lo, hi] per varied rod; default [design] bounds", read_bounds),
     field("fixed_kn_per_mm", KnPerMm, "k1..k5 of the rods not varied; default [design] baseline", read_fixed),
     field("scale", One, "\"log\" (default) or \"linear\" between the bounds", |v, d| { d.scale = v.choice(Scale::from_name, "must be \"log\" or \"linear\"")?; Ok(()) }),
-    field("sampler", One, "\"sobol\" (default), \"lhs\", \"grid\", \"random\" or \"saltelli\"", |v, d| { d.sampler = v.choice(Sampler::from_name, "must be \"sobol\", \"lhs\", \"grid\", \"random\" or \"saltelli\"")?; Ok(()) }),
+    field("sampler", One, "\"sobol\" (default), \"lhs\", \"grid\", \"random\" or \"saltelli\"", |v, d| { d.sampler = v.choice(Sampler::from_name, &format!("must be {}", table::quoted_or(&Sampler::ALL.map(Sampler::name))))?; Ok(()) }),
     field("count", One, "number of designs; for a grid the product of points_per_axis; for saltelli the base count N, a power of two (N (d + 2) designs)", |v, d| { d.count = Some((v.pos(), v.whole(1)?)); Ok(()) }),
     field("points_per_axis", One, "grid only: one count for all axes or one per varied rod", read_per_axis),
     whole("seed", 0..=MAX_WHOLE, "seed of the sampler (whole number in 0..=2^63 - 1); default 1", |d, n| d.seed = n),
@@ -530,6 +530,25 @@ mod tests {
 
     fn err(text: &str) -> String {
         parse(text, "s.toml").unwrap_err().to_string()
+    }
+
+    #[test]
+    fn every_sampler_is_named_in_the_docs_and_the_rule() {
+        let doc = keys().into_iter().find(|(k, _)| *k == "sampler").unwrap().1;
+        let header = include_str!("spec.rs")
+            .lines()
+            .find(|l| l.starts_with("//! sampler ="))
+            .unwrap();
+        let m = err("[sweep]\nvary = [\"k1\"]\nsampler = \"halton\"\ncount = 8\n");
+        for s in Sampler::ALL {
+            let quoted = format!("{:?}", s.name());
+            for (what, text) in [("doc", doc), ("header", header), ("message", m.as_str())] {
+                assert!(
+                    text.contains(&quoted),
+                    "{what} does not name {quoted}: {text}"
+                );
+            }
+        }
     }
 
     #[test]
