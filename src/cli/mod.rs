@@ -138,8 +138,11 @@ pub enum Command {
     /// GPU (f32) against the CPU reference (f64) on random designs across the whole box
     /// (on every event of the file's [[events]]).
     Verify {
+        /// Random designs compared (log-uniform over the design box; the box's 32 corners are
+        /// added with progressive bushings).
         #[arg(long, default_value_t = 1000)]
         n: usize,
+        /// Seed of the random designs.
         #[arg(long, default_value_t = 1)]
         seed: u64,
         /// `gpu`: the kernel against the CPU reference and the CPU f32 mirror; `cpu` or
@@ -153,8 +156,10 @@ pub enum Command {
     /// With a --scenario that lists [[events]]: the designs x events pairs on the chosen
     /// backend as one batch, against one batch per event and the first event alone.
     Bench {
+        /// Designs per measured batch (random over the design box).
         #[arg(long, default_value_t = 1024)]
         n: usize,
+        /// Seed of the random designs.
         #[arg(long, default_value_t = 1)]
         seed: u64,
         /// `cpu`/`cpu-f32`: vector lanes against the reference; `cpu-reference`: its thread
