@@ -126,6 +126,16 @@ fn status(dom: &str) -> Value {
     serde_json::from_str(&text).unwrap_or_else(|e| panic!("sb-status is not JSON ({e}): {text}"))
 }
 
+/// The page at `url` loaded in headless Chromium (profile in `d`): its DOM and its status,
+/// which must report no errors and a finished load.
+fn loaded(exe: &Path, d: &Path, url: &str) -> (String, Value) {
+    let dom = chromium(exe, &d.join("profile"), &["--dump-dom".into()], url);
+    let s = status(&dom);
+    assert_eq!(s["errors"], serde_json::json!([]), "{s}");
+    assert_eq!(s["ready"], true, "{s}");
+    (dom, s)
+}
+
 /// `silentblock explore DIR`: the page it prints.
 fn explore(out: &Path) -> PathBuf {
     let o = bin().arg("explore").arg(out).output().unwrap();
@@ -241,10 +251,7 @@ fn explorer_page_brushes_the_rows_it_should_in_headless_chromium() {
     assert!(!expected.is_empty() && expected.len() < n);
 
     let url = format!("file://{}?brush=r4:{lo}:{hi}", page.display());
-    let dom = chromium(&exe, &d.join("profile"), &["--dump-dom".into()], &url);
-    let s = status(&dom);
-    assert_eq!(s["errors"], serde_json::json!([]), "{s}");
-    assert_eq!(s["ready"], true, "{s}");
+    let (_, s) = loaded(&exe, &d, &url);
     assert_eq!(s["rows"], n, "{s}");
     assert_eq!(s["drawn"], n, "every row is drawn below 20,000: {s}");
     assert_eq!(s["brushed"], expected.len(), "{s}");
@@ -376,15 +383,7 @@ fn an_optimize_run_is_explored_with_its_c0_and_c1() {
     let Some(exe) = browser("an_optimize_run_is_explored_with_its_c0_and_c1") else {
         return;
     };
-    let dom = chromium(
-        &exe,
-        &d.join("profile"),
-        &["--dump-dom".into()],
-        &format!("file://{}", page.display()),
-    );
-    let s = status(&dom);
-    assert_eq!(s["errors"], serde_json::json!([]), "{s}");
-    assert_eq!(s["ready"], true, "{s}");
+    let (_, s) = loaded(&exe, &d, &format!("file://{}", page.display()));
     assert_eq!(s["drawn"], table.rows(), "{s}");
     assert_eq!(s["brushed"], table.rows(), "no brush: every row: {s}");
 }
@@ -426,15 +425,7 @@ fn an_empty_sweep_is_a_page_that_says_no_rows() {
     let Some(exe) = browser("an_empty_sweep_is_a_page_that_says_no_rows") else {
         return;
     };
-    let dom = chromium(
-        &exe,
-        &d.join("profile"),
-        &["--dump-dom".into()],
-        &format!("file://{}", page.display()),
-    );
-    let s = status(&dom);
-    assert_eq!(s["errors"], serde_json::json!([]), "{s}");
-    assert_eq!(s["ready"], true, "{s}");
+    let (dom, s) = loaded(&exe, &d, &format!("file://{}", page.display()));
     assert_eq!(s["rows"], 0, "{s}");
     assert!(dom.contains("no rows"), "{}", &dom[..dom.len().min(3000)]);
 }

@@ -6,14 +6,13 @@
 //! wrong exit code.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
 use silentblock::run::store::checksum;
 use silentblock::run::sweep;
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_silentblock"))
-}
+// The results directories' own helpers: the binary, its messages, an optimize run.
+use super::results_dir::{bin, ok, optimize, stderr};
 
 fn dir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!(
@@ -32,14 +31,6 @@ fn run(args: &[&str], dirs: &[&Path]) -> Output {
         c.arg(d);
     }
     c.output().expect("the binary runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn ok(o: &Output) {
-    assert!(o.status.success(), "failed ({:?}): {}", o.status, stderr(o));
 }
 
 /// Asserts exit `code` with every one of `words` in the message.
@@ -73,16 +64,6 @@ fn sweep_on(backend: &str, file: &Path, out: &Path, args: &[&str]) -> Output {
         .arg("--out")
         .arg(out)
         .args(["--backend", backend, "--json"])
-        .args(args);
-    c.output().unwrap()
-}
-
-fn optimize(out: &Path, args: &[&str]) -> Output {
-    let mut c = bin();
-    c.arg("optimize")
-        .arg("--out")
-        .arg(out)
-        .args(["--backend", "cpu", "--json", "--method", "cmaes"])
         .args(args);
     c.output().unwrap()
 }

@@ -7,7 +7,7 @@ use std::process::{Command, Output, Stdio};
 
 use silentblock::run::sweep::{self, Manifest};
 
-fn bin() -> Command {
+pub(super) fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_silentblock"))
 }
 
@@ -55,11 +55,11 @@ fn summarize(out: &Path) -> Output {
         .unwrap()
 }
 
-fn stderr(o: &Output) -> String {
+pub(super) fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
-fn ok(o: &Output) {
+pub(super) fn ok(o: &Output) {
     assert!(o.status.success(), "failed ({:?}): {}", o.status, stderr(o));
 }
 
@@ -283,7 +283,8 @@ fn optimize_cmd(out: &Path, args: &[&str]) -> Command {
     c
 }
 
-fn optimize(out: &Path, args: &[&str]) -> Output {
+/// `optimize` on the CPU by CMA-ES into `out`, with `--json` and `args`.
+pub(super) fn optimize(out: &Path, args: &[&str]) -> Output {
     optimize_cmd(out, args).output().unwrap()
 }
 

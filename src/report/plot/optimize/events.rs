@@ -276,6 +276,16 @@ fn fitting_font<DB: DrawingBackend>(
 }
 
 /// The events figure's notes: how to read it, what is not drawn, where a log axis clamps.
+/// What criterion `c`'s panel draws: C1 relative to C0 on each event, then the aggregate.
+fn panel_values(fig: &EventFigures, c: usize) -> Vec<f64> {
+    let (_, agg) = fig.aggregate;
+    fig.events
+        .iter()
+        .map(|e| e.relative[c])
+        .chain([agg[c]])
+        .collect()
+}
+
 fn notes(fig: &EventFigures) -> Vec<String> {
     let (agg_name, agg) = fig.aggregate;
     let n_e = fig.events.len();
@@ -319,18 +329,11 @@ fn notes(fig: &EventFigures) -> Vec<String> {
         ));
     }
     // Which values a log axis raises to its floor does not hang on the room above the bars.
-    let values_of = |c: usize| -> Vec<f64> {
-        fig.events
-            .iter()
-            .map(|e| e.relative[c])
-            .chain([agg[c]])
-            .collect()
-    };
     notes.extend(
         fig.criteria
             .iter()
             .enumerate()
-            .filter_map(|(c, name)| bar_scale(&values_of(c), 0.0).0.clamp_note(name)),
+            .filter_map(|(c, name)| bar_scale(&panel_values(fig, c), 0.0).0.clamp_note(name)),
     );
     notes
 }
@@ -354,13 +357,6 @@ fn events<DB: DrawingBackend>(
     let n_c = fig.criteria.len();
     let n_e = fig.events.len();
     let notes = notes(fig);
-    let values_of = |c: usize| -> Vec<f64> {
-        fig.events
-            .iter()
-            .map(|e| e.relative[c])
-            .chain([agg[c]])
-            .collect()
-    };
     let body = frame(root, title, &legend, &notes)?;
     let area = body.margin(4, 4, 10, 16);
     let (w, h) = area.dim_in_pixel();
@@ -401,7 +397,7 @@ fn events<DB: DrawingBackend>(
     );
     let headroom = (f64::from(label_font + 8) / plot_h).clamp(0.08, 0.45);
     let scales: Vec<(Scale, f64)> = (0..n_c)
-        .map(|c| bar_scale(&values_of(c), headroom))
+        .map(|c| bar_scale(&panel_values(fig, c), headroom))
         .collect();
     let mut panels = Vec::with_capacity(n_c);
     let mut rest = area;
