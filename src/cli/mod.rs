@@ -78,24 +78,14 @@ impl From<BackendArg> for BackendChoice {
     }
 }
 
-/// `--method`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum MethodArg {
-    /// Goal attainment (gamma) by CMA-ES with IPOP restarts.
-    Cmaes,
-    /// NSGA-II over the objectives, with the file's constraints.
-    Nsga2,
-    /// The paper's: SLSQP goal attainment with finite-difference gradients, several starts.
-    Goal,
-}
+/// `--method`: the registry's names (`run::optimize::methods`), each with its doc.
+impl ValueEnum for crate::run::optimize::Method {
+    fn value_variants<'a>() -> &'a [Self] {
+        &Self::ALL
+    }
 
-impl From<MethodArg> for crate::run::optimize::Method {
-    fn from(m: MethodArg) -> Self {
-        match m {
-            MethodArg::Cmaes => Self::Cmaes,
-            MethodArg::Nsga2 => Self::Nsga2,
-            MethodArg::Goal => Self::Goal,
-        }
+    fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
+        Some(clap::builder::PossibleValue::new(self.name()).help(self.doc()))
     }
 }
 
@@ -202,7 +192,7 @@ pub enum Command {
         file: Option<PathBuf>,
         /// Overrides the file's method(s).
         #[arg(long, value_enum)]
-        method: Option<MethodArg>,
+        method: Option<crate::run::optimize::Method>,
         /// Results directory (default: results/optimize-<file stem>).
         #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
@@ -429,7 +419,7 @@ fn run(cli: &Cli) -> Result<(), CliError> {
             }
             return optimize::run(&optimize::OptimizeArgs {
                 file: file.as_deref(),
-                method: method.map(Into::into),
+                method: *method,
                 out: out.as_deref(),
                 backend: (*backend).into(),
                 budget: *budget,

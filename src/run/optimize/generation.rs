@@ -9,8 +9,7 @@ use super::checkpoint::{self, Checkpoint, GenerationRecord};
 use super::problem::Evaluated;
 use super::{
     Archive, Candidate, Engine, MAX_BUDGET, MAX_INSTANCES, Method, OptimizeError, OptimizeFile,
-    OptimizeSpec, Problem, RunOptions, RunResult, default_budget, default_instances, fingerprint,
-    layout,
+    OptimizeSpec, Problem, RunOptions, RunResult, default_budget, fingerprint, layout,
 };
 use crate::backend::Backend;
 use crate::files::Durability;
@@ -41,7 +40,7 @@ pub fn run(
     let spec = &file.spec;
     let instances = options
         .instances
-        .unwrap_or_else(|| default_instances(method, spec, backend.precision()));
+        .unwrap_or_else(|| method.default_instances(spec, backend.precision()));
     let budget = options
         .budget
         .unwrap_or_else(|| default_budget(spec, instances));
@@ -118,7 +117,7 @@ pub fn run(
 }
 
 /// Refuses what no run can do: instances or a budget out of range, a budget below one
-/// generation, NSGA-II with fewer than two objectives. Checked before anything is written.
+/// generation, what the method refuses (NSGA-II with fewer than two objectives). Checked before anything is written.
 fn check_settings(
     file: &OptimizeFile,
     options: &RunOptions,
@@ -167,15 +166,7 @@ fn check_settings(
             ),
         ));
     }
-    if method == Method::Nsga2 && file.spec.objectives.len() < 2 {
-        return Err(setting(
-            file.origin.clone(),
-            "[optimize] objectives".into(),
-            format!("{:?}", file.spec.objectives.iter().map(|o| o.name()).collect::<Vec<_>>()),
-            "NSGA-II needs at least two objectives (by default the [objectives] criteria); set [optimize] objectives, e.g. [\"r4\", \"compliance\"]".into(),
-        ));
-    }
-    Ok(())
+    method.check(file)
 }
 
 /// The state held in `dir`, to continue (with `resume`, for the same `settings`);
@@ -302,7 +293,7 @@ impl Loop<'_> {
         let to = Instant::now();
         let scores: Vec<Option<Score>> = evaluated
             .iter()
-            .map(|e| problem.score(self.method, self.spec, e))
+            .map(|e| self.method.score(problem, self.spec, e))
             .collect();
         if !cut {
             state.engine.optimizer().tell(&asked, &scores)?;

@@ -9,8 +9,8 @@
 //! written atomically, so `--resume` continues a killed run to exactly the result of an
 //! uninterrupted one.
 //!
-//! The rooms: [`problem`] (the model, C0 and how an evaluation becomes a score), [`engine`]
-//! (the methods behind one ask/tell trait), [`archive`] (the best and the non-dominated
+//! The rooms: [`problem`] (the model, C0 and how an evaluation becomes a score), [`methods`]
+//! (the optimizers' registry, a file a method, behind one ask/tell trait), [`archive`] (the best and the non-dominated
 //! designs), [`checkpoint`] (the state on disk), [`generation`] (the loop), [`study`] (one
 //! method's run of a study carried to its report), [`report`] (`_result.json`) and
 //! [`progression`] (a progressive study against its linear twin); [`rows`] reads a run's
@@ -18,8 +18,8 @@
 
 pub mod archive;
 pub mod checkpoint;
-pub mod engine;
 pub mod generation;
+pub mod methods;
 pub mod problem;
 pub mod progression;
 pub mod report;
@@ -37,11 +37,11 @@ use crate::search::SearchError;
 pub use crate::search::instance_seed;
 pub use archive::{Archive, Candidate};
 pub use checkpoint::{CHECKPOINT, Checkpoint, GenerationRecord};
-pub use engine::Engine;
 pub use generation::{ABORT_AT_GENERATION, run};
+pub use methods::{Engine, Method};
 pub use problem::Problem;
 pub use report::{RESULT, RunReport};
-pub use spec::{Method, Objective, OptimizeFile, OptimizeSpec};
+pub use spec::{Objective, OptimizeFile, OptimizeSpec};
 
 /// The columns an optimization puts before the result row's.
 pub const KEY_COLUMNS: [(&str, ColType); 5] = [
@@ -179,41 +179,6 @@ pub struct RunOptions {
     pub budget: Option<u64>,
     /// Overrides `[optimize] instances`.
     pub instances: Option<usize>,
-}
-
-/// The instances side by side of `method` (CMA-ES runs, NSGA-II islands, SLSQP starts): the
-/// file's `starts` (goal) or `instances`, else a few on the CPU and on a GPU enough to fill a
-/// batch of a few thousand candidates.
-pub fn default_instances(method: Method, spec: &OptimizeSpec, precision: Precision) -> usize {
-    let gpu = precision == Precision::F32;
-    match (method, spec.starts, spec.instances) {
-        (Method::Goal, Some(starts), _) => starts,
-        (_, _, n) if n > 0 => n,
-        // A small generation is evaluated in tens of milliseconds on the CPU, against which
-        // the optimizer's own work would not be small: a few runs side by side give each
-        // batch some 32 to 100 events. On a GPU, enough for a batch of thousands.
-        (Method::Cmaes, _, _) => {
-            if gpu {
-                256
-            } else {
-                4
-            }
-        }
-        (Method::Nsga2, _, _) => {
-            if gpu {
-                32
-            } else {
-                1
-            }
-        }
-        (Method::Goal, None, _) => {
-            if gpu {
-                64
-            } else {
-                8
-            }
-        }
-    }
 }
 
 /// Evaluations per instance when a file sets no budget: the default run's budget grows with

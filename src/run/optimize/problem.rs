@@ -8,13 +8,12 @@
 //! ratio to [`Problem::c0`] (gamma, the front, goal attainment's constraints) is a_i. With
 //! one event they are the event's criteria, unchanged.
 
-use super::{Method, OptimizeError, OptimizeFile, OptimizeSpec};
+use super::{OptimizeError, OptimizeFile};
 use crate::backend::{Backend, BackendError, Evaluation, NoProgress};
 use crate::model::criteria::Source;
 use crate::model::objectives::{Aggregate, Criteria, CriterionId, Objectives};
 use crate::model::params::RODS;
 use crate::model::{Design, Model};
-use crate::search::Score;
 use crate::search::goal::Targets;
 
 /// One event of the problem: its name, its share p_e, its model and C0's criteria on it.
@@ -311,43 +310,6 @@ impl Problem {
             }
         }
         Some(out)
-    }
-
-    /// What `method` is told of design evaluation `e`; None for a diverged event. CMA-ES
-    /// minimizes gamma; NSGA-II the file's objectives relative to C0, with the K&C ranges'
-    /// violation; goal attainment's constraints are the chosen criteria relative to C0.
-    pub fn score(&self, method: Method, spec: &OptimizeSpec, e: &Evaluated) -> Option<Score> {
-        let r = e.criteria?;
-        Some(match method {
-            Method::Cmaes => Score::feasible(vec![self.gamma(&r)]),
-            Method::Nsga2 => self.nsga2_score(spec, &e.per_event[0], &r),
-            Method::Goal => Score::feasible(self.goal_point(e)?),
-        })
-    }
-
-    /// NSGA-II's score of one evaluation of criteria `r`: the objectives relative to C0 and
-    /// the K&C ranges' total violation in degrees (when constrained).
-    fn nsga2_score(&self, spec: &OptimizeSpec, e: &Evaluation, r: &Criteria) -> Score {
-        let objectives = spec
-            .objectives
-            .iter()
-            .map(|c| r[c.index()] / self.c0()[c.index()])
-            .collect();
-        let violation = if spec.kc_in_range {
-            [&e.kc.r1, &e.kc.r2, &e.kc.r3, &e.kc.r5]
-                .iter()
-                .map(|c| {
-                    let [lo, hi] = c.range;
-                    (lo - c.response).max(c.response - hi).max(0.0).to_degrees()
-                })
-                .sum()
-        } else {
-            0.0
-        };
-        Score {
-            objectives,
-            violation,
-        }
     }
 }
 

@@ -19,7 +19,7 @@
 use serde::{Deserialize, Serialize};
 use toml::de::DeTable;
 
-use super::{MAX_BUDGET, MAX_INSTANCES};
+use super::{MAX_BUDGET, MAX_INSTANCES, Method};
 use crate::model::objectives::CriterionId;
 use crate::scenario::table::{self, Field, MAX_WHOLE, Reader, Value, field, whole};
 use crate::scenario::{self, Scenario, ScenarioError, Unit};
@@ -137,39 +137,6 @@ fn read_fd_step(v: &Value<'_>, d: &mut Draft) -> Result<(), ScenarioError> {
     }
     d.spec.fd_step = h;
     Ok(())
-}
-
-/// A search method.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Method {
-    /// CMA-ES with IPOP restarts on gamma.
-    Cmaes,
-    /// NSGA-II over the objectives, with constraints.
-    Nsga2,
-    /// The paper's: SLSQP on min gamma s.t. r_i / r_i(C0) - w_i gamma <= g_i.
-    Goal,
-}
-
-impl Method {
-    pub const ALL: [Method; 3] = [Method::Cmaes, Method::Nsga2, Method::Goal];
-
-    pub fn name(self) -> &'static str {
-        match self {
-            Method::Cmaes => "cmaes",
-            Method::Nsga2 => "nsga2",
-            Method::Goal => "goal",
-        }
-    }
-
-    pub fn from_name(s: &str) -> Option<Self> {
-        Self::ALL.into_iter().find(|m| m.name() == s)
-    }
-
-    /// Every method's name, quoted, as a rule lists them: `"cmaes", "nsga2" or "goal"`.
-    pub fn names() -> String {
-        table::quoted_or(&Self::ALL.map(Method::name))
-    }
 }
 
 /// An NSGA-II objective: any criterion of the registry (`model::criteria`), by its name.
