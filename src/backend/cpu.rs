@@ -23,24 +23,14 @@ impl CpuBackend {
     }
 }
 
-/// Bump events of a batch in float type T; the model is cast once, each design is a task.
+/// Bump events of a batch in float type T: the batch of its one event, each design a task.
 pub fn simulate_batch<T: Real>(
     model: &Model,
     designs: &[Design],
     progress: &dyn Progress,
 ) -> Vec<Outcome> {
-    let m = ModelT::<T>::new(model);
-    let total = designs.len() as u64;
-    let done = AtomicU64::new(0);
-    designs
-        .par_iter()
-        .map(|d| {
-            let out = simulate(&m, &Candidate::new(model, d));
-            let n = done.fetch_add(1, Ordering::Relaxed) + 1;
-            progress.update(n, total);
-            out
-        })
-        .collect()
+    let mut out = simulate_events::<T>(&[model], designs, progress);
+    out.pop().expect("one event")
 }
 
 /// Bump events of every design of `designs` on every event of `models` in float type T,
@@ -83,20 +73,6 @@ impl Backend for CpuBackend {
 
     fn precision(&self) -> Precision {
         self.precision
-    }
-
-    fn evaluate(
-        &mut self,
-        model: &Model,
-        designs: &[Design],
-        progress: &dyn Progress,
-    ) -> Result<Vec<Evaluation>, BackendError> {
-        let kc = super::kc_batch_in(model, designs, self.precision);
-        let dynamic = match self.precision {
-            Precision::F64 => simulate_batch::<f64>(model, designs, progress),
-            Precision::F32 => simulate_batch::<f32>(model, designs, progress),
-        };
-        Ok(Evaluation::zip(designs, kc, dynamic))
     }
 
     fn evaluate_events(

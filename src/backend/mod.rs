@@ -67,14 +67,6 @@ pub trait Backend {
         None
     }
 
-    /// Evaluates every design of `designs` for `model`.
-    fn evaluate(
-        &mut self,
-        model: &Model,
-        designs: &[Design],
-        progress: &dyn Progress,
-    ) -> Result<Vec<Evaluation>, BackendError>;
-
     /// Evaluates every design of `designs` on every event of `models` (the models of one
     /// study's events), `[e][d]`: the (design, event) pairs as one batch, so that the lanes
     /// and the device see designs x events candidates. Each evaluation is the one
@@ -84,11 +76,17 @@ pub trait Backend {
         models: &[&Model],
         designs: &[Design],
         progress: &dyn Progress,
-    ) -> Result<Vec<Vec<Evaluation>>, BackendError> {
-        models
-            .iter()
-            .map(|m| self.evaluate(m, designs, progress))
-            .collect()
+    ) -> Result<Vec<Vec<Evaluation>>, BackendError>;
+
+    /// Evaluates every design of `designs` for `model`: the batch of its one event.
+    fn evaluate(
+        &mut self,
+        model: &Model,
+        designs: &[Design],
+        progress: &dyn Progress,
+    ) -> Result<Vec<Evaluation>, BackendError> {
+        let mut out = self.evaluate_events(&[model], designs, progress)?;
+        Ok(out.pop().expect("one event"))
     }
 
     /// The (design, event) pairs a batch should hold to keep this backend busy, where it

@@ -223,19 +223,6 @@ impl VectorBackend {
             Precision::F32 => simulate_events_lanes::<f32>(self.isa, models, designs, progress),
         }
     }
-
-    /// Bump events of a batch in this backend's precision and instruction set.
-    pub fn simulate(
-        &self,
-        model: &Model,
-        designs: &[Design],
-        progress: &dyn Progress,
-    ) -> Vec<Outcome> {
-        match self.precision {
-            Precision::F64 => simulate_batch_lanes::<f64>(self.isa, model, designs, progress),
-            Precision::F32 => simulate_batch_lanes::<f32>(self.isa, model, designs, progress),
-        }
-    }
 }
 
 impl Backend for VectorBackend {
@@ -251,17 +238,6 @@ impl Backend for VectorBackend {
 
     fn precision(&self) -> Precision {
         self.precision
-    }
-
-    fn evaluate(
-        &mut self,
-        model: &Model,
-        designs: &[Design],
-        progress: &dyn Progress,
-    ) -> Result<Vec<Evaluation>, BackendError> {
-        let kc = super::kc_batch_in(model, designs, self.precision);
-        let dynamic = self.simulate(model, designs, progress);
-        Ok(Evaluation::zip(designs, kc, dynamic))
     }
 
     fn evaluate_events(

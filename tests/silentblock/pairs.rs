@@ -114,14 +114,6 @@ impl Backend for Gathering {
     fn precision(&self) -> Precision {
         self.0.precision()
     }
-    fn evaluate(
-        &mut self,
-        model: &Model,
-        designs: &[Design],
-        progress: &dyn silentblock::backend::Progress,
-    ) -> Result<Vec<Evaluation>, silentblock::backend::BackendError> {
-        self.0.evaluate(model, designs, progress)
-    }
     fn evaluate_events(
         &mut self,
         models: &[&Model],

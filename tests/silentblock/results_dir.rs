@@ -444,17 +444,18 @@ impl silentblock::backend::Backend for DivergesAfterTheBaseline {
         self.inner.precision()
     }
 
-    fn evaluate(
+    fn evaluate_events(
         &mut self,
-        model: &silentblock::model::Model,
+        models: &[&silentblock::model::Model],
         designs: &[silentblock::model::Design],
         progress: &dyn silentblock::backend::Progress,
-    ) -> Result<Vec<silentblock::backend::Evaluation>, silentblock::backend::BackendError> {
+    ) -> Result<Vec<Vec<silentblock::backend::Evaluation>>, silentblock::backend::BackendError>
+    {
         use silentblock::model::{Divergence, DivergenceReason, Outcome};
-        let mut out = self.inner.evaluate(model, designs, progress)?;
+        let mut out = self.inner.evaluate_events(models, designs, progress)?;
         self.batches += 1;
         if self.batches > 1 {
-            for e in &mut out {
+            for e in out.iter_mut().flatten() {
                 e.dynamic = Outcome::Diverged(Divergence {
                     step: 7,
                     reason: Some(DivergenceReason::BodyTravel),

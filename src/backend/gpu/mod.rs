@@ -328,16 +328,6 @@ impl Backend for GpuBackend {
         Precision::F32
     }
 
-    fn evaluate(
-        &mut self,
-        model: &Model,
-        designs: &[Design],
-        progress: &dyn Progress,
-    ) -> Result<Vec<Evaluation>, BackendError> {
-        let mut out = self.run_events(&[model], designs, progress)?;
-        Ok(out.pop().expect("one event"))
-    }
-
     fn evaluate_events(
         &mut self,
         models: &[&Model],
