@@ -8,6 +8,7 @@ mod explore;
 mod kc;
 mod modes;
 mod optimize;
+mod overwrite;
 mod simulate;
 mod sweep;
 mod verify;
@@ -178,6 +179,10 @@ pub enum Command {
         /// sweep, misplaced) and evaluate it anew, instead of refusing the directory.
         #[arg(long, requires = "resume")]
         repair: bool,
+        /// Remove this program's files from DIR (the parts, manifest, checksums, summary,
+        /// figures, explorer; never another file) and sweep anew.
+        #[arg(long, conflicts_with_all = ["resume", "shard"])]
+        overwrite: bool,
         /// Evaluate only shard I of N (batch b belongs to shard b mod N), e.g. 0/4.
         #[arg(long, value_name = "I/N")]
         shard: Option<String>,
@@ -204,6 +209,10 @@ pub enum Command {
         /// Continue the run in DIR from its last checkpoint.
         #[arg(long)]
         resume: bool,
+        /// Remove this program's files from DIR (the parts, checkpoint, checksums, reports,
+        /// figures, explorer, nested runs; never another file) and run anew.
+        #[arg(long, conflicts_with = "resume")]
+        overwrite: bool,
     },
     /// The summary, figures and explorer page of a results directory (every shard's parts).
     Summarize {
@@ -376,6 +385,7 @@ fn run(cli: &Cli) -> Result<(), CliError> {
             backend,
             resume,
             repair,
+            overwrite,
             shard,
             csv,
         } => {
@@ -390,6 +400,7 @@ fn run(cli: &Cli) -> Result<(), CliError> {
                 backend: (*backend).into(),
                 resume: *resume,
                 repair: *repair,
+                overwrite: *overwrite,
                 shard: shard.as_deref(),
                 csv: *csv,
                 json: cli.json,
@@ -411,6 +422,7 @@ fn run(cli: &Cli) -> Result<(), CliError> {
             backend,
             budget,
             resume,
+            overwrite,
         } => {
             if cli.scenario.is_some() {
                 return Err(CliError::Input(
@@ -424,6 +436,7 @@ fn run(cli: &Cli) -> Result<(), CliError> {
                 backend: (*backend).into(),
                 budget: *budget,
                 resume: *resume,
+                overwrite: *overwrite,
                 json: cli.json,
             });
         }

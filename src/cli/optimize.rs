@@ -31,6 +31,7 @@ pub(super) struct OptimizeArgs<'a> {
     pub backend: BackendChoice,
     pub budget: Option<u64>,
     pub resume: bool,
+    pub overwrite: bool,
     pub json: bool,
 }
 
@@ -52,6 +53,12 @@ pub(super) fn run(a: &OptimizeArgs) -> Result<(), CliError> {
     let problem = Problem::of_file(&file, backend.as_mut())?;
     let base = a.out.map_or_else(|| default_out(a.file), Path::to_path_buf);
     let compare = methods.len() > 1;
+    // Held through every method's run, so that no other run enters the emptied directory.
+    let _lock = if a.overwrite {
+        Some(super::overwrite::emptied(&base)?)
+    } else {
+        None
+    };
     let mut solved = Vec::new();
     for &method in &methods {
         let options = RunOptions {
@@ -76,7 +83,15 @@ pub(super) fn run(a: &OptimizeArgs) -> Result<(), CliError> {
             twin: &mut generation_line(format!("{} (linear)", method.name()), events),
         };
         let s = study::solve(&file, &problem, method, backend.as_mut(), &options, lines)?;
-        report::optimize::write(&file, &problem, &s)?;
+        if s.result.answered {
+            eprintln!(
+                "{}: this study finished there already ({} evaluations); its result follows (--overwrite runs it anew)",
+                s.out.display(),
+                s.result.evaluations
+            );
+        } else {
+            report::optimize::write(&file, &problem, &s)?;
+        }
         solved.push(s);
     }
     if compare {
@@ -124,7 +139,7 @@ fn compared(
     let _lock = crate::run::lock::DirLock::acquire(base, crate::run::lock::Access::Alone)?;
     let table = comparison(solved);
     let text = serde_json::to_string_pretty(&table).expect("a table serializes");
-    atomic_write(&base.join("_comparison.json"), text.as_bytes())
+    atomic_write(&base.join(report::COMPARISON), text.as_bytes())
         .map_err(|e| CliError::Failed(format!("{}: {e}", base.display())))?;
     let all: Vec<RunResult> = solved.iter().map(|s| s.result.clone()).collect();
     let best = solved

@@ -19,6 +19,7 @@ pub(super) struct SweepArgs<'a> {
     pub backend: BackendChoice,
     pub resume: bool,
     pub repair: bool,
+    pub overwrite: bool,
     pub shard: Option<&'a str>,
     pub csv: bool,
     pub json: bool,
@@ -65,23 +66,34 @@ pub(super) fn run(a: &SweepArgs) -> Result<(), CliError> {
     // Held through the summary too, so no other run writes between the two.
     sweep::dir::create(&out).map_err(sweep_error)?;
     let _lock = lock_for(&out, shard)?;
+    if a.overwrite {
+        super::overwrite::clear(&out)?;
+    }
     let report = sweep::run(&file, backend.as_mut(), &options, &bar).map_err(sweep_error)?;
     drop(bar);
     for p in &report.parts_repaired {
         eprintln!("repaired (removed, then evaluated anew where this run's): {p}");
     }
-    eprintln!(
-        "{} parts written, {} present already; {} candidates in {:.1} s: {:.1} candidates/s \
+    if report.parts_written == 0 && report.parts_skipped > 0 && !a.resume {
+        eprintln!(
+            "{}: this sweep finished there already ({} parts); its summary follows (--overwrite sweeps it anew)",
+            out.display(),
+            report.parts_skipped
+        );
+    } else {
+        eprintln!(
+            "{} parts written, {} present already; {} candidates in {:.1} s: {:.1} candidates/s \
          ({:.1} % of the time in the backend; {} backend batches of up to {} pairs)",
-        report.parts_written,
-        report.parts_skipped,
-        report.candidates,
-        report.seconds,
-        report.candidates_per_second,
-        100.0 * report.evaluate_seconds / report.seconds.max(1e-12),
-        report.backend_batches,
-        report.largest_batch_pairs
-    );
+            report.parts_written,
+            report.parts_skipped,
+            report.candidates,
+            report.seconds,
+            report.candidates_per_second,
+            100.0 * report.evaluate_seconds / report.seconds.max(1e-12),
+            report.backend_batches,
+            report.largest_batch_pairs
+        );
+    }
     if shard != Shard::ALL {
         // A shard's summary would be of a part of the sweep: `summarize` reads every shard.
         if a.json {

@@ -9,6 +9,15 @@ pub mod trace;
 
 use std::path::PathBuf;
 
+/// The folder of a run's figures in its results directory.
+pub const PLOTS: &str = "_plots";
+/// A sweep's summary, as `sweep --json` prints it.
+pub const SUMMARY: &str = "_summary.json";
+/// A sweep's rows as CSV (`--csv`).
+pub const RESULTS_CSV: &str = "_results.csv";
+/// Several methods' runs of one study side by side.
+pub const COMPARISON: &str = "_comparison.json";
+
 use crate::run::optimize::OptimizeError;
 use crate::run::sweep::SweepError;
 

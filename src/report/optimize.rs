@@ -93,7 +93,7 @@ pub fn figures(
         c1_point: &c1_point,
         convergence: &convergence,
     };
-    write_optimize_figures(&dir.join("_plots"), &fig)?;
+    write_optimize_figures(&dir.join(super::PLOTS), &fig)?;
     Ok(())
 }
 
@@ -177,7 +177,7 @@ fn event_figures(
         aggregate: (problem.objectives.aggregate.name(), &aggregate),
         speed: &speed,
     };
-    write_event_figures(&dir.join("_plots"), &fig)?;
+    write_event_figures(&dir.join(super::PLOTS), &fig)?;
     Ok(())
 }
 
@@ -238,6 +238,6 @@ fn progression_figure(
         designs: &progression::DESIGNS,
         panels: &panels,
     };
-    write_progression_figure(&dir.join("_plots"), &fig)?;
+    write_progression_figure(&dir.join(super::PLOTS), &fig)?;
     Ok(())
 }

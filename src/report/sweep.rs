@@ -17,10 +17,10 @@ use crate::run::sweep::summary::Summarized;
 pub fn write(dir: &Path, s: &Summarized, csv: bool) -> Result<Vec<PathBuf>, ReportError> {
     let mut files = Vec::new();
     let text = serde_json::to_string_pretty(&s.summary).expect("a summary serializes");
-    files.push(written(dir.join("_summary.json"), text.as_bytes())?);
+    files.push(written(dir.join(super::SUMMARY), text.as_bytes())?);
     if csv {
         files.push(written(
-            dir.join("_results.csv"),
+            dir.join(super::RESULTS_CSV),
             s.table.to_csv().as_bytes(),
         )?);
     }
@@ -52,7 +52,7 @@ pub fn explorer(dir: &Path, s: &Summarized) -> Result<Vec<PathBuf>, ReportError>
 
 /// The sweep's figures, in `dir/_plots`.
 fn figures(dir: &Path, s: &Summarized) -> Result<Vec<PathBuf>, ReportError> {
-    let plots = dir.join("_plots");
+    let plots = dir.join(super::PLOTS);
     std::fs::create_dir_all(&plots).map_err(|source| ReportError::Io {
         path: plots.clone(),
         source,

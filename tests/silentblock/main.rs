@@ -1,5 +1,6 @@
 //! silentblock's integration tests: one binary, one module per area.
 
+mod again;
 mod aggregate;
 mod batch;
 mod cli;

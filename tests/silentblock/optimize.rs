@@ -100,15 +100,18 @@ fn the_result_object_and_the_box() {
             "{name}"
         );
     }
-    // A second run into the same directory is refused without --resume.
-    let o = optimize_cmd(
-        &d.join("out"),
-        &["--method", "nsga2", "--budget", "200"],
-        None,
-    )
-    .output()
-    .unwrap();
-    assert_eq!(o.status.code(), Some(2));
+    // The same study asked again answers with the same object; another one is refused.
+    let again = |budget: &str| {
+        optimize_cmd(
+            &d.join("out"),
+            &["--method", "nsga2", "--budget", budget],
+            None,
+        )
+        .output()
+        .unwrap()
+    };
+    assert_eq!(ok(&again("200")), v);
+    assert_eq!(again("220").status.code(), Some(2));
 }
 
 /// Runs `method` whole, then killed and resumed, and compares. The kill is the test hook

@@ -12,7 +12,7 @@ pub(super) fn bin() -> Command {
 }
 
 /// A fresh directory for one test.
-fn dir(name: &str) -> PathBuf {
+pub(super) fn dir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("silentblock-dir-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
@@ -20,7 +20,7 @@ fn dir(name: &str) -> PathBuf {
 }
 
 /// A sweep file of `count` designs in batches of `batch`, seeded `seed`.
-fn sweep_file(dir: &Path, name: &str, count: usize, batch: usize, seed: u64) -> PathBuf {
+pub(super) fn sweep_file(dir: &Path, name: &str, count: usize, batch: usize, seed: u64) -> PathBuf {
     let path = dir.join(name);
     let text = format!(
         "[sweep]\nvary = [\"k1\", \"k2\"]\nsampler = \"sobol\"\ncount = {count}\nseed = {seed}\nbatch = {batch}\n"
@@ -40,7 +40,7 @@ fn sweep_cmd(file: &Path, out: &Path, args: &[&str]) -> Command {
     c
 }
 
-fn sweep(file: &Path, out: &Path, args: &[&str]) -> Output {
+pub(super) fn sweep(file: &Path, out: &Path, args: &[&str]) -> Output {
     sweep_cmd(file, out, args)
         .output()
         .expect("the binary runs")
@@ -64,7 +64,7 @@ pub(super) fn ok(o: &Output) {
 }
 
 /// Asserts exit 2 with every one of `words` in the message; returns it.
-fn refused(o: &Output, words: &[&str]) -> String {
+pub(super) fn refused(o: &Output, words: &[&str]) -> String {
     let err = stderr(o);
     assert_eq!(o.status.code(), Some(2), "{err}");
     for w in words {

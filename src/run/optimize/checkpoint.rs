@@ -118,6 +118,32 @@ pub struct Settings {
 }
 
 impl Settings {
+    /// How checkpoint `c`'s run differs from a run of these settings, in words; None where
+    /// it is the same run.
+    pub fn difference(&self, c: &Checkpoint) -> Option<String> {
+        if self.method != c.method {
+            Some(format!(
+                "method {} there, {} now",
+                c.method.name(),
+                self.method.name()
+            ))
+        } else if self.budget != c.budget {
+            Some(format!("budget {} there, {} now", c.budget, self.budget))
+        } else if self.instances != c.instances {
+            Some(format!(
+                "instances {} there, {} now",
+                c.instances, self.instances
+            ))
+        } else if c.fingerprint != self.fingerprint {
+            Some(format!(
+                "another problem or precision: fingerprint {} there, {} now",
+                c.fingerprint, self.fingerprint
+            ))
+        } else {
+            None
+        }
+    }
+
     /// Whether checkpoint `c` (of `dir`) is of a run with these settings: a budget, method or
     /// instances of its own is named with both values, any other change by fingerprint.
     pub fn same_run(&self, dir: &Path, c: &Checkpoint) -> Result<(), OptimizeError> {

@@ -61,7 +61,9 @@ pub fn run(
         instances,
         budget,
     };
-    let mut state = match open(dir, options.resume, &settings, problem)? {
+    // The same study asked again of a finished run answers from it (nothing is computed).
+    let answered = !options.resume && finished_already(dir, &settings)?;
+    let mut state = match open(dir, options.resume || answered, &settings, problem)? {
         Some(held) => held,
         None => Checkpoint {
             fingerprint: print,
@@ -75,7 +77,7 @@ pub fn run(
             history: Vec::new(),
         },
     };
-    if state.generation > 0 && problem.events.len() > 1 {
+    if state.generation > 0 && problem.events.len() > 1 && !answered {
         refresh_front(&mut state.archive, problem, backend)?;
     }
     state.engine.bind(problem);
@@ -98,7 +100,7 @@ pub fn run(
             .ok()
             .and_then(|v| v.parse().ok()),
     };
-    while state.evaluations < budget && !state.engine.finished() {
+    while !answered && state.evaluations < budget && !state.engine.finished() {
         if !looping.generation(&mut state, backend)? {
             break;
         }
@@ -112,6 +114,7 @@ pub fn run(
         archive: state.archive,
         history: state.history,
         resumed_at,
+        answered,
         lock: Some(lock),
     })
 }
@@ -167,6 +170,30 @@ fn check_settings(
         ));
     }
     method.check(file)
+}
+
+/// Whether `dir` holds the finished run of these `settings` (its checkpoint at the end and
+/// its `_result.json` written); false where it holds none. A run of other settings is
+/// refused, and so is an unfinished one (`--resume` continues it).
+fn finished_already(dir: &Path, settings: &checkpoint::Settings) -> Result<bool, OptimizeError> {
+    if !checkpoint::exists(dir) {
+        return Ok(false);
+    }
+    let c = checkpoint::load(dir)?;
+    if let Some(why) = settings.difference(&c) {
+        return Err(OptimizeError::Another {
+            dir: dir.to_path_buf(),
+            why,
+        });
+    }
+    let done = c.evaluations >= c.budget || c.engine.finished();
+    if done && dir.join(super::RESULT).is_file() {
+        Ok(true)
+    } else {
+        Err(OptimizeError::Exists {
+            dir: dir.to_path_buf(),
+        })
+    }
 }
 
 /// The state held in `dir`, to continue (with `resume`, for the same `settings`);

@@ -103,8 +103,16 @@ pub enum OptimizeError {
         held: String,
         now: String,
     },
-    #[error("{}: already holds a run; --resume continues it", dir.display())]
+    #[error(
+        "{}: already holds a run of this study, unfinished; --resume continues it (or --overwrite starts it anew)",
+        dir.display()
+    )]
     Exists { dir: PathBuf },
+    #[error(
+        "{}: holds the run of another study ({why}); use another --out, or --overwrite to remove this program's files there and run anew",
+        dir.display()
+    )]
+    Another { dir: PathBuf, why: String },
     #[error(
         "the baseline C0 has no criteria on this backend (its event diverged): nothing to normalize by"
     )]
@@ -220,6 +228,10 @@ pub struct RunResult {
     pub archive: Archive,
     pub history: Vec<GenerationRecord>,
     pub resumed_at: Option<u64>,
+    /// The run was finished already, asked again: no generation ran, and its report is the
+    /// `_result.json` there.
+    #[serde(skip)]
+    pub answered: bool,
     /// The lock on the results directory, held as long as the result is, so that the caller
     /// writes the result's files before another run may enter.
     #[serde(skip)]

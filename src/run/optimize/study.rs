@@ -53,6 +53,9 @@ pub fn solve(
         });
     }
     let per_event = per_event(problem, &result, backend)?;
+    if result.answered {
+        return answered(out, result, per_event);
+    }
     let mut report = RunReport::of(problem, &result, per_event.as_deref());
     let progression = if file.scenario.params.bushings.progression.is_some() {
         (lines.twin_dir)(&progression::twin_dir(&out));
@@ -71,6 +74,25 @@ pub fn solve(
         report,
         per_event,
         progression,
+    })
+}
+
+/// A finished run asked again: its report as `_result.json` holds it.
+fn answered(
+    out: PathBuf,
+    result: RunResult,
+    per_event: Option<Vec<Criteria>>,
+) -> Result<Solved, OptimizeError> {
+    let report = RunReport::read(&out)?.ok_or_else(|| OptimizeError::ResultFile {
+        path: out.join(super::RESULT),
+        message: "missing".into(),
+    })?;
+    Ok(Solved {
+        out,
+        result,
+        report,
+        per_event,
+        progression: None,
     })
 }
 

@@ -265,7 +265,7 @@ pub enum SweepError {
     #[error("{}: not a sweep manifest: {message}", path.display())]
     Manifest { path: PathBuf, message: String },
     #[error(
-        "{}: holds another sweep, so its rows cannot be added to:\n  {}\n(use another --out, or delete the directory)",
+        "{}: holds another sweep, so its rows cannot be added to:\n  {}\n(use another --out, or --overwrite to remove this program's files there and sweep anew)",
         dir.display(),
         differences.join("\n  ")
     )]
@@ -274,7 +274,7 @@ pub enum SweepError {
         differences: Vec<String>,
     },
     #[error(
-        "{}: already holds {present} of this run's {owned} parts; --resume continues it",
+        "{}: already holds {present} of this run's {owned} parts; --resume continues it (or --overwrite starts it anew)",
         dir.display()
     )]
     Exists {
@@ -446,7 +446,9 @@ fn claim(
             checked.present.contains(b) || checked.problems.iter().any(|p| p.batch == Some(**b))
         })
         .count();
-    if !options.resume && own_files > 0 {
+    // The same sweep asked again of its finished share answers from its parts.
+    let finished = checked.problems.is_empty() && owned.iter().all(|b| checked.present.contains(b));
+    if !options.resume && own_files > 0 && !finished {
         return Err(SweepError::Exists {
             dir: dir.to_path_buf(),
             present: own_files,
