@@ -3,6 +3,7 @@
 //! object on stdout. Exit codes: 0 done, 1 failed (verification, device), 2 bad input.
 
 mod bench;
+mod compare;
 mod evaluate;
 mod explore;
 mod kc;
@@ -96,6 +97,8 @@ pub enum Command {
     Kc {
         #[command(flatten)]
         design: DesignArg,
+        #[command(flatten)]
+        chart: kc::ChartArg,
     },
     /// One bump event (every event of the file's [[events]]): r4 and the other dynamic
     /// outputs; optional trace and plot.
@@ -107,9 +110,12 @@ pub enum Command {
         /// Write the time history (t, a_x, a_z, module extension, tire forces) as CSV.
         #[arg(long, value_name = "FILE.csv")]
         trace: Option<PathBuf>,
-        /// Plot a_x(t) and the module stroke s(t) (PNG or SVG by extension).
-        #[arg(long, value_name = "FILE.png|FILE.svg")]
+        /// Plot a_x(t) and the module stroke s(t) (PNG or SVG by extension; a directory or
+        /// a path without extension: both); with --compare, both designs, the road and the gaps.
+        #[arg(long, value_name = "FILE.png|FILE.svg|DIR")]
         plot: Option<PathBuf>,
+        #[command(flatten)]
+        compare: compare::CompareArg,
         /// Only the event of this name of the file's [[events]] (needed for --trace and
         /// --plot when it lists several).
         #[arg(long, value_name = "NAME")]
@@ -444,19 +450,23 @@ fn run(cli: &Cli) -> Result<(), CliError> {
     }
     let inputs = Inputs::new(cli)?;
     match &cli.command {
-        Command::Kc { design } => kc::run(&inputs, &inputs.design(design)?),
+        Command::Kc { design, chart } => kc::run(&inputs, &inputs.design(design)?, chart),
         Command::Simulate {
             design,
             backend,
             trace,
             plot,
+            compare,
             event,
         } => simulate::run(
             &inputs,
             &inputs.design(design)?,
             (*backend).into(),
-            trace.as_deref(),
-            plot.as_deref(),
+            &simulate::Drawn {
+                trace: trace.as_deref(),
+                plot: plot.as_deref(),
+                compare,
+            },
             event.as_deref(),
         ),
         Command::Modes { design } => modes::run(&inputs, &inputs.design(design)?),

@@ -3,24 +3,39 @@
 
 use std::path::Path;
 
+use super::compare::{CompareArg, Named, plot_files, primary};
 use super::{CliError, Inputs, open_backend};
-use crate::backend::{BackendChoice, Evaluation, NoProgress};
+use crate::backend::{BackendChoice, NoProgress};
 use crate::model::event::simulate_traced;
-use crate::model::{Design, EventOutputs, Model};
+use crate::model::{Design, EventOutputs, Model, Outcome};
 use crate::report::{plot, trace};
 use crate::run::row::{ResultRow, Source};
+
+/// What `simulate` draws besides its table: the trace, the plot, a second design on it.
+pub(super) struct Drawn<'a> {
+    pub trace: Option<&'a Path>,
+    pub plot: Option<&'a Path>,
+    pub compare: &'a CompareArg,
+}
 
 pub(super) fn run(
     inputs: &Inputs,
     design: &Design,
     choice: BackendChoice,
-    trace_path: Option<&Path>,
-    plot_path: Option<&Path>,
+    drawn: &Drawn,
     event: Option<&str>,
 ) -> Result<(), CliError> {
-    // Reject a bad plot extension before any work.
-    if let Some(p) = plot_path {
-        plot::check_extension(p).map_err(|e| CliError::Input(format!("--plot: {e}")))?;
+    let (trace_path, plot_path) = (drawn.trace, drawn.plot);
+    // Reject a bad plot path or a bad second design before any work.
+    let plots = match plot_path {
+        Some(p) => plot_files(p, "simulate")?,
+        None => Vec::new(),
+    };
+    let other = drawn.compare.resolve(inputs)?;
+    if other.is_some() && plot_path.is_none() {
+        return Err(CliError::Input(
+            "--compare draws a second design on the plot: give --plot too".into(),
+        ));
     }
     let chosen = events(inputs, event)?;
     if (trace_path.is_some() || plot_path.is_some()) && chosen.len() > 1 {
@@ -40,8 +55,15 @@ pub(super) fn run(
             .evaluate(model, std::slice::from_ref(design), &NoProgress)
             .map_err(|e| CliError::Failed(e.to_string()))?
             .remove(0);
-        if trace_path.is_some() || plot_path.is_some() {
-            draw(model, design, &eval, trace_path, plot_path)?;
+        if let Some(p) = trace_path {
+            write_trace(model, design, p)?;
+        }
+        let label = event_label(name, model);
+        for p in &plots {
+            match &other {
+                None => plot_one(model, design, &eval.dynamic, &label, p)?,
+                Some(o) => plot_two(model, &[primary(inputs, design), o.clone()], &label, p)?,
+            }
         }
         if inputs.json {
             let source = Source::of(&*backend);
@@ -128,30 +150,73 @@ fn names(inputs: &Inputs) -> String {
     names.join(", ")
 }
 
-/// The trace and plot of one event, from the f64 CPU reference whatever the backend.
-fn draw(
+/// The trace of one event, from the f64 CPU reference whatever the backend.
+fn write_trace(model: &Model, design: &Design, p: &Path) -> Result<(), CliError> {
+    let (_, tr) = simulate_traced(model, design, 1);
+    trace::write_trace_csv(p, &tr)
+        .map_err(|e| CliError::Failed(format!("--trace {}: {e}", p.display())))?;
+    eprintln!("trace (CPU f64 reference): {}", p.display());
+    Ok(())
+}
+
+/// An event as a figure's title names it: its name in the file's `[[events]]` (where it
+/// lists several), its road and its speed.
+fn event_label(name: Option<&str>, model: &Model) -> String {
+    let ev = &model.params.event;
+    let road = format!("{} road at {:.0} km/h", ev.road.name(), ev.speed * 3.6);
+    match name {
+        Some(name) => format!("event {name:?} ({road})"),
+        None => road,
+    }
+}
+
+/// r4 of an outcome as a figure prints it.
+fn r4_text(out: &Outcome) -> String {
+    out.outputs()
+        .map_or("diverged".into(), |o| format!("{:.4} (m/s²)²", o.r4))
+}
+
+/// The plot of one design on one event, from the f64 CPU reference; `out` is the backend's
+/// outcome, whose r4 the title gives.
+fn plot_one(
     model: &Model,
     design: &Design,
-    eval: &Evaluation,
-    trace_path: Option<&Path>,
-    plot_path: Option<&Path>,
+    out: &Outcome,
+    event: &str,
+    p: &Path,
 ) -> Result<(), CliError> {
     let (_, tr) = simulate_traced(model, design, 1);
-    if let Some(p) = trace_path {
-        trace::write_trace_csv(p, &tr)
-            .map_err(|e| CliError::Failed(format!("--trace {}: {e}", p.display())))?;
-        eprintln!("trace (CPU f64 reference): {}", p.display());
-    }
-    if let Some(p) = plot_path {
-        let k = design.kn_per_mm().map(|v| format!("{v:.2}")).join(", ");
-        let r4 = eval
-            .dynamic
-            .outputs()
-            .map_or("diverged".into(), |o| format!("{:.4} (m/s²)²", o.r4));
-        let title = format!("bump event, k = [{k}] kN/mm, r4 = {r4}");
-        plot::plot_event(p, &tr, &title).map_err(|e| CliError::Failed(format!("--plot: {e}")))?;
-        eprintln!("plot: {}", p.display());
-    }
+    let k = design.kn_per_mm().map(|v| format!("{v:.2}")).join(", ");
+    let title = format!("{event}, k = [{k}] kN/mm, r4 = {}", r4_text(out));
+    plot::plot_event(p, &tr, &title).map_err(|e| CliError::Failed(format!("--plot: {e}")))?;
+    eprintln!("plot: {}", p.display());
+    Ok(())
+}
+
+/// The designs' traces on one event overlaid, with the road and the module's gaps.
+fn plot_two(model: &Model, designs: &[Named], event: &str, p: &Path) -> Result<(), CliError> {
+    let traced: Vec<_> = designs
+        .iter()
+        .map(|d| simulate_traced(model, &d.design, 1))
+        .collect();
+    let runs: Vec<plot::Run> = designs
+        .iter()
+        .zip(&traced)
+        .map(|(d, (out, tr))| plot::Run {
+            label: format!("{}, r4 = {}", d.label, r4_text(out)),
+            trace: tr,
+        })
+        .collect();
+    let md = &model.params.module;
+    let gaps = plot::Gaps {
+        bumper: md.bumper_gap,
+        rebound: md.rebound_gap,
+    };
+    let names: Vec<&str> = designs.iter().map(|d| d.label.as_str()).collect();
+    let title = format!("{event}: {}", names.join(" against "));
+    plot::plot_overlay(p, &runs, gaps, &title)
+        .map_err(|e| CliError::Failed(format!("--plot: {e}")))?;
+    eprintln!("plot: {}", p.display());
     Ok(())
 }
 

@@ -1,10 +1,11 @@
 //! One bump event from the design state to its outputs (MODEL.md 4.7): the statistics that
 //! observe every sample, and the optional time history.
 
-use super::dynamics::{Aux, Candidate, ModelT, N_STATE, Observer, State, integrate};
+use super::dynamics::{Aux, Candidate, ModelT, N_STATE, Observer, Q, State, THETA, integrate};
 use super::outcome::{EventOutputs, Outcome, Welford};
 use super::params::{MODULE, RODS};
 use super::real::Real;
+use super::road::Road;
 use super::simd::{Mask, Simd};
 use super::{Design, Model};
 
@@ -172,7 +173,8 @@ pub fn simulate_observed<T: Real, O: Observer<T>>(
     }
 }
 
-/// A sampled time history of one event (MODEL.md 4.7: a_x, module stroke, tire forces).
+/// A sampled time history of one event (MODEL.md 4.7: a_x, module stroke, tire forces; and
+/// the road under the hub, the carrier's rotation, the rods' tensions and extensions), SI units.
 #[derive(Clone, Debug, Default)]
 pub struct Trace {
     /// Keep every `every`-th step.
@@ -183,6 +185,17 @@ pub struct Trace {
     pub module_ext: Vec<f64>,
     pub tire_fx: Vec<f64>,
     pub tire_fz: Vec<f64>,
+    /// The road's height under the hub, m (filled in by [`simulate_traced`], which knows the
+    /// road; empty otherwise).
+    pub road: Vec<f64>,
+    /// The hub's (carrier B0's) longitudinal displacement q_x, m.
+    pub hub_x: Vec<f64>,
+    /// The carrier's rotation vector theta (eps_x camber, eps_y, eps_z steer), rad.
+    pub theta: Vec<[f64; 3]>,
+    /// Tension T_i of each rod, N.
+    pub rod_tension: Vec<[f64; RODS]>,
+    /// Extension e_i of each rod beyond its static length (its bushings' deflection), m.
+    pub rod_ext: Vec<[f64; RODS]>,
 }
 
 impl Trace {
@@ -195,9 +208,15 @@ impl Trace {
 }
 
 impl<T: Real> Observer<T> for Trace {
-    fn sample(&mut self, step: u32, t: T, _y: &State<T>, aux: &Aux<T>) {
+    fn sample(&mut self, step: u32, t: T, y: &State<T>, aux: &Aux<T>) {
         if step.is_multiple_of(self.every) {
             self.t.push(t.f64());
+            self.hub_x.push(y[Q].f64());
+            self.theta
+                .push([y[THETA].f64(), y[THETA + 1].f64(), y[THETA + 2].f64()]);
+            self.rod_tension
+                .push(std::array::from_fn(|i| aux.tension[i].f64()));
+            self.rod_ext.push(std::array::from_fn(|i| aux.ext[i].f64()));
             self.a_x.push(aux.a_x.f64());
             self.a_z.push(aux.a_z.f64());
             self.module_ext.push(aux.ext[MODULE].f64());
@@ -213,5 +232,13 @@ pub fn simulate_traced(model: &Model, design: &Design, every: u32) -> (Outcome, 
     let c = Candidate::new(model, design);
     let mut trace = Trace::every(every);
     let out = simulate_observed(&m, &c, &mut trace);
+    let ev = &model.params.event;
+    let road = Road::of_event(ev).expect("a model's road passed Road::of_event (Model::new)");
+    trace.road = (0..trace.t.len())
+        .map(|i| {
+            let step = (i as u64 * u64::from(trace.every)) as f64;
+            road.height_at(trace.hub_x[i] - ev.road_position(step))
+        })
+        .collect();
     (out, trace)
 }

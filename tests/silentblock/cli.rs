@@ -70,7 +70,9 @@ fn simulate_json_trace_and_plot() {
     assert_eq!(v["criteria"]["r2"]["in_range"], true);
     assert_eq!(v["design_u"].as_array().unwrap().len(), 5);
     let text = std::fs::read_to_string(&csv).unwrap();
-    assert!(text.starts_with("t_s,a_x_m_s2,a_z_m_s2,module_extension_m,tire_fx_N,tire_fz_N"));
+    assert!(
+        text.starts_with("t_s,a_x_m_s2,a_z_m_s2,module_extension_mm,tire_fx_N,tire_fz_N,road_mm")
+    );
     assert_eq!(text.lines().count(), 10_002);
     assert!(std::fs::read_to_string(&svg).unwrap().contains("<svg"));
 }

@@ -8,6 +8,7 @@ mod common;
 mod deflection;
 mod evaluate;
 mod explore;
+mod figures;
 mod fuzz;
 mod gpu;
 mod integrity;

@@ -37,10 +37,7 @@ impl Figure for EventFigure<'_> {
         let body = root.titled(self.title, (FONT, 30))?;
         let panels = body.split_evenly((2, 1));
         let t_range = range(self.t.iter().copied(), false, 0.0);
-        let a_x = [Line {
-            points: finite_runs(self.t, self.a_x),
-            color: BLUE,
-        }];
+        let a_x = [Line::of(self.t, self.a_x, BLUE)];
         panel(
             &panels[0],
             &Axes {
@@ -49,13 +46,11 @@ impl Figure for EventFigure<'_> {
                 y_label: "a_x (m/s²)",
                 x_range: t_range.clone(),
                 zero_line: true,
+                y_labels: None,
             },
             &a_x,
         )?;
-        let ext = [Line {
-            points: finite_runs(self.t, self.ext_mm),
-            color: RED,
-        }];
+        let ext = [Line::of(self.t, self.ext_mm, RED)];
         panel(
             &panels[1],
             &Axes {
@@ -64,32 +59,57 @@ impl Figure for EventFigure<'_> {
                 y_label: "s (mm)",
                 x_range: t_range,
                 zero_line: true,
+                y_labels: None,
             },
             &ext,
-        )
+        )?;
+        Ok(())
     }
 }
 
 /// One polyline, as runs of finite points (a non-finite sample breaks the line).
-struct Line {
-    points: Vec<Vec<(f64, f64)>>,
-    color: RGBColor,
+pub(super) struct Line {
+    pub(super) points: Vec<Vec<(f64, f64)>>,
+    pub(super) color: RGBColor,
+    /// Stroke width, pixels.
+    pub(super) width: u32,
 }
 
-struct Axes<'a> {
-    caption: &'a str,
-    x_label: &'a str,
-    y_label: &'a str,
-    x_range: Range<f64>,
-    zero_line: bool,
+impl Line {
+    /// A polyline of `(x, y)` in `color`, two pixels wide.
+    pub(super) fn of(x: &[f64], y: &[f64], color: RGBColor) -> Self {
+        Line {
+            points: finite_runs(x, y),
+            color,
+            width: 2,
+        }
+    }
 }
 
-/// One chart on `area`: caption, labelled axes, light grid, optional zero line.
-fn panel<DB: DrawingBackend>(
-    area: &DrawingArea<DB, Shift>,
+pub(super) struct Axes<'a> {
+    pub(super) caption: &'a str,
+    pub(super) x_label: &'a str,
+    pub(super) y_label: &'a str,
+    pub(super) x_range: Range<f64>,
+    pub(super) zero_line: bool,
+    /// How many y labels at most, where not plotters' default.
+    pub(super) y_labels: Option<usize>,
+}
+
+/// A panel's chart, for series drawn after its lines.
+pub(super) type PanelChart<'a, DB> = ChartContext<
+    'a,
+    DB,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+/// One chart on `area`: caption, labelled axes, light grid, optional zero line, the lines;
+/// returns the chart.
+pub(super) fn panel<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
     axes: &Axes,
     lines: &[Line],
-) -> Result<(), DrawErr> {
+) -> Result<PanelChart<'a, DB>, DrawErr> {
     let y_range = range(
         lines
             .iter()
@@ -113,6 +133,9 @@ fn panel<DB: DrawingBackend>(
     if !axes.x_label.is_empty() {
         mesh.x_desc(axes.x_label);
     }
+    if let Some(n) = axes.y_labels {
+        mesh.y_labels(n);
+    }
     mesh.draw()?;
     if axes.zero_line {
         let (x0, x1) = (axes.x_range.start, axes.x_range.end);
@@ -125,15 +148,15 @@ fn panel<DB: DrawingBackend>(
         for run in &line.points {
             chart.draw_series(LineSeries::new(
                 run.iter().copied(),
-                line.color.stroke_width(2),
+                line.color.stroke_width(line.width),
             ))?;
         }
     }
-    Ok(())
+    Ok(chart)
 }
 
 /// `(x, y)` pairs split into runs of finite points.
-fn finite_runs(x: &[f64], y: &[f64]) -> Vec<Vec<(f64, f64)>> {
+pub(super) fn finite_runs(x: &[f64], y: &[f64]) -> Vec<Vec<(f64, f64)>> {
     let mut runs = Vec::new();
     let mut run = Vec::new();
     for (&a, &b) in x.iter().zip(y) {

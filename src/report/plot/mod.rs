@@ -9,7 +9,9 @@
 mod axis;
 mod event;
 mod frame;
+mod kc;
 pub mod optimize;
+mod overlay;
 pub mod sensitivity;
 pub mod sweep;
 #[cfg(test)]
@@ -27,6 +29,8 @@ use plotters::prelude::*;
 use crate::files::{atomic_write, temp_sibling};
 
 pub use event::plot_event;
+pub use kc::{KcCriterion, KcDesign, plot_kc};
+pub use overlay::{Gaps, Run, plot_overlay};
 
 /// Pixel size of every figure.
 pub const FIGURE_SIZE: (u32, u32) = (1200, 800);
