@@ -6,17 +6,16 @@
 
 use std::path::{Path, PathBuf};
 
-use serde_json::{Value, json};
+use serde_json::json;
 
 use super::{CliError, open_backend};
 use crate::backend::BackendChoice;
-use crate::files::atomic_write;
 use crate::model::Design;
 use crate::model::objectives::Criteria;
 use crate::report;
 use crate::run::optimize::study::{self, Lines, Solved};
 use crate::run::optimize::{
-    GenerationRecord, Method, OptimizeFile, Problem, RunOptions, RunResult, spec,
+    Comparison, GenerationRecord, Method, OptimizeFile, Problem, RunOptions, RunResult, spec,
 };
 use crate::scenario::Scenario;
 
@@ -137,20 +136,18 @@ fn compared(
     json: bool,
 ) -> Result<(), CliError> {
     let _lock = crate::run::lock::DirLock::acquire(base, crate::run::lock::Access::Alone)?;
-    let table = comparison(solved);
-    let text = serde_json::to_string_pretty(&table).expect("a table serializes");
-    atomic_write(&base.join(report::COMPARISON), text.as_bytes())
-        .map_err(|e| CliError::Failed(format!("{}: {e}", base.display())))?;
+    let table = Comparison::of(solved.iter().map(|s| &s.result));
+    table.write(base)?;
     let all: Vec<RunResult> = solved.iter().map(|s| s.result.clone()).collect();
     let best = solved
         .iter()
-        .min_by(|a, b| gamma_of(&a.result).total_cmp(&gamma_of(&b.result)))
+        .min_by(|a, b| a.result.best_gamma().total_cmp(&b.result.best_gamma()))
         .expect("at least one method");
     report::optimize::figures(base, file, problem, &all)?;
     if json {
         println!("{}", json!({ "comparison": table, "best": best.report }));
     } else {
-        print!("{}", comparison_text(&table));
+        print!("{}", table.text());
         print!("{}", fig8_text(problem, &best.result, file));
         print!(
             "{}",
@@ -175,10 +172,6 @@ fn generation_line(name: String, events: usize) -> impl FnMut(&GenerationRecord)
             r.generation, r.evaluations, r.best_gamma, r.hypervolume, r.seconds
         );
     }
-}
-
-fn gamma_of(r: &RunResult) -> f64 {
-    r.archive.best.as_ref().map_or(f64::INFINITY, |b| b.gamma)
 }
 
 /// C1 against C0 in the shape of the paper's Figs. 7 and 8.
@@ -282,68 +275,5 @@ fn per_event_text(problem: &Problem, r: &RunResult, per_event: Option<&[Criteria
         let _ = write!(out, " {:>12.3}", rel[c.index()]);
     }
     let _ = writeln!(out);
-    out
-}
-
-/// The methods side by side: evaluations and wall time to come within 1 % of the best gamma
-/// any method found.
-fn comparison(solved: &[Solved]) -> Value {
-    let best = solved
-        .iter()
-        .map(|s| gamma_of(&s.result))
-        .fold(f64::INFINITY, f64::min);
-    // Within 1 % of the best: gamma <= best + 0.01 |best|.
-    let target = best + 0.01 * best.abs();
-    let rows: Vec<Value> = solved
-        .iter()
-        .map(|Solved { result: r, .. }| {
-            let reached = r.history.iter().find(|h| h.best_gamma <= target);
-            let share = |part: fn(&GenerationRecord) -> f64| {
-                let e: f64 = r.history.iter().map(|h| h.evaluate_seconds).sum();
-                let o: f64 = r.history.iter().map(part).sum();
-                if e > 0.0 { o / e } else { f64::NAN }
-            };
-            json!({
-                "method": r.method.name(),
-                "evaluations": r.evaluations,
-                "best_gamma": gamma_of(r),
-                "seconds": r.history.last().map(|h| h.seconds),
-                "evaluations_to_1_percent": reached.map(|h| h.evaluations),
-                "seconds_to_1_percent": reached.map(|h| h.seconds),
-                "optimizer_share_of_evaluation_time": share(|h| h.optimizer_seconds),
-                "report_share_of_evaluation_time": share(|h| h.report_seconds),
-                "mean_batch": r.evaluations as f64 / r.generations.max(1) as f64,
-            })
-        })
-        .collect();
-    json!({ "best_gamma": best, "target_gamma": target, "methods": rows })
-}
-
-fn comparison_text(t: &Value) -> String {
-    use std::fmt::Write;
-    let mut out = String::new();
-    let _ = writeln!(
-        out,
-        "method  evaluations  best gamma   to within 1 % of {:+.4}: evaluations, seconds",
-        t["best_gamma"].as_f64().unwrap_or(f64::NAN)
-    );
-    for m in t["methods"].as_array().into_iter().flatten() {
-        let opt = |v: &Value| {
-            v.as_f64()
-                .map_or("never".to_string(), |x| format!("{x:.1}"))
-        };
-        let _ = writeln!(
-            out,
-            "{:<7} {:>11}  {:>+10.5}   {:>10} {:>10}",
-            m["method"].as_str().unwrap_or(""),
-            m["evaluations"],
-            m["best_gamma"].as_f64().unwrap_or(f64::NAN),
-            m["evaluations_to_1_percent"]
-                .as_u64()
-                .map_or("never".to_string(), |x| x.to_string()),
-            opt(&m["seconds_to_1_percent"]),
-        );
-    }
-    out.push('\n');
     out
 }

@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 
 use crate::report::{self, explore};
 use crate::run::lock::{self, Access, DirLock, LockError};
-use crate::run::optimize::{CHECKPOINT, Method, RESULT, progression};
+use crate::run::optimize::{CHECKPOINT, COMPARISON, Method, RESULT, progression};
 use crate::run::store::checksum;
 use crate::run::sweep::MANIFEST;
 
@@ -20,7 +20,7 @@ const FILES: [&str; 6] = [
     RESULT,
     report::SUMMARY,
     report::RESULTS_CSV,
-    report::COMPARISON,
+    COMPARISON,
 ];
 
 /// The folders of a results directory that are this program's, whole.

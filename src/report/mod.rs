@@ -15,8 +15,6 @@ pub const PLOTS: &str = "_plots";
 pub const SUMMARY: &str = "_summary.json";
 /// A sweep's rows as CSV (`--csv`).
 pub const RESULTS_CSV: &str = "_results.csv";
-/// Several methods' runs of one study side by side.
-pub const COMPARISON: &str = "_comparison.json";
 
 use crate::run::optimize::OptimizeError;
 use crate::run::sweep::SweepError;

@@ -12,12 +12,14 @@
 //! The rooms: [`problem`] (the model, C0 and how an evaluation becomes a score), [`methods`]
 //! (the optimizers' registry, a file a method, behind one ask/tell trait), [`archive`] (the best and the non-dominated
 //! designs), [`checkpoint`] (the state on disk), [`generation`] (the loop), [`study`] (one
-//! method's run of a study carried to its report), [`report`] (`_result.json`) and
+//! method's run of a study carried to its report), [`report`] (`_result.json`), [`comparison`] (`_comparison.json`: several methods side by
+//! side) and
 //! [`progression`] (a progressive study against its linear twin); [`rows`] reads a run's
 //! directory back for the explorer.
 
 pub mod archive;
 pub mod checkpoint;
+pub mod comparison;
 pub mod generation;
 pub mod methods;
 pub mod problem;
@@ -37,6 +39,7 @@ use crate::search::SearchError;
 pub use crate::search::instance_seed;
 pub use archive::{Archive, Candidate};
 pub use checkpoint::{CHECKPOINT, Checkpoint, GenerationRecord};
+pub use comparison::{COMPARISON, Comparison};
 pub use generation::{ABORT_AT_GENERATION, run};
 pub use methods::{Engine, Method};
 pub use problem::Problem;
@@ -236,4 +239,14 @@ pub struct RunResult {
     /// writes the result's files before another run may enter.
     #[serde(skip)]
     pub lock: Option<crate::run::lock::DirLock>,
+}
+
+impl RunResult {
+    /// The best gamma the run found; infinite without a C1.
+    pub fn best_gamma(&self) -> f64 {
+        self.archive
+            .best
+            .as_ref()
+            .map_or(f64::INFINITY, |b| b.gamma)
+    }
 }
