@@ -59,9 +59,10 @@ pub enum ScenarioError {
     },
     /// A section that the format does not have.
     #[error(
-        "{}: unknown section [{name}], expected one of {}",
+        "{}: unknown section [{name}]{}, expected one of {}",
         at(origin, *location),
-        section_list()
+        nearest_section(name).map_or(String::new(), |n| format!(" (did you mean {n}?)")),
+        known_sections().join(", ")
     )]
     UnknownSection {
         origin: String,
@@ -104,6 +105,46 @@ pub(crate) fn section_list() -> String {
         .join(", ")
 }
 
+/// Every top-level table a study file may hold, as written: the scenario's sections, its
+/// `[[events]]`, and the commands' own tables (`[sweep]`, `[optimize]`); every command reads
+/// the ones it needs and skips the others.
+pub(crate) fn known_sections() -> Vec<String> {
+    sections()
+        .iter()
+        .map(|s| format!("[{}]", s.name))
+        .chain([format!("[[{}]]", super::events::EVENTS)])
+        .chain(super::EXTENSION_TABLES.iter().map(|t| format!("[{t}]")))
+        .collect()
+}
+
+/// The known table nearest to `name` by edit distance (as written), where it is near enough
+/// to be a typo: at most a third of the name's letters (and at least one) changed.
+fn nearest_section(name: &str) -> Option<String> {
+    let bare = |t: &str| t.trim_matches(|c| c == '[' || c == ']').to_string();
+    known_sections()
+        .into_iter()
+        .map(|t| (edit_distance(name, &bare(&t)), t))
+        .filter(|(d, _)| *d <= (name.chars().count() / 3).max(1))
+        .min_by_key(|(d, _)| *d)
+        .map(|(_, t)| t)
+}
+
+/// Levenshtein distance between `a` and `b`, by characters.
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut diagonal = row[0];
+        row[0] = i + 1;
+        for (j, cb) in b.iter().enumerate() {
+            let replaced = diagonal + usize::from(ca != *cb);
+            diagonal = row[j + 1];
+            row[j + 1] = replaced.min(row[j] + 1).min(diagonal + 1);
+        }
+    }
+    row[b.len()]
+}
+
 fn at(origin: &str, location: Option<(usize, usize)>) -> String {
     match location {
         Some((line, column)) => format!("{origin}:{line}:{column}"),
@@ -117,4 +158,31 @@ fn invalid_lines(origin: &str, violations: &[Violation]) -> String {
         .map(|v| format!("{}: {v}", at(origin, v.location)))
         .collect::<Vec<_>>()
         .join("\n")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_typo_of_a_section_is_told_the_nearest() {
+        assert_eq!(edit_distance("optimise", "optimize"), 1);
+        assert_eq!(edit_distance("", "sweep"), 5);
+        assert_eq!(edit_distance("kitten", "sitting"), 3);
+        assert_eq!(nearest_section("optimise").as_deref(), Some("[optimize]"));
+        assert_eq!(nearest_section("swep").as_deref(), Some("[sweep]"));
+        assert_eq!(nearest_section("evnts").as_deref(), Some("[[events]]"));
+        assert_eq!(nearest_section("evnt").as_deref(), Some("[event]"));
+        assert_eq!(nearest_section("limits"), None);
+        let known = known_sections();
+        for t in [
+            "[vehicle]",
+            "[objectives]",
+            "[[events]]",
+            "[sweep]",
+            "[optimize]",
+        ] {
+            assert!(known.iter().any(|k| k == t), "{t} not in {known:?}");
+        }
+    }
 }

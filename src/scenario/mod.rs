@@ -139,18 +139,9 @@ pub fn parse(text: &str, origin: &str) -> Result<Scenario, ScenarioError> {
 }
 
 /// Tables of a scenario file that other readers own (`run::sweep::spec`,
-/// `run::optimize::spec`): a scenario read skips them, and their commands check them.
+/// `run::optimize::spec`): a scenario read skips them, and the command that needs one reads
+/// it, so one study file serves every command.
 pub const EXTENSION_TABLES: [&str; 2] = ["sweep", "optimize"];
-
-/// Parses the scenario part of a file that also holds other top-level tables (a sweep file's
-/// `[sweep]`): the tables named in `extensions` are skipped, for the caller to read.
-pub fn parse_extended(
-    text: &str,
-    origin: &str,
-    extensions: &[&str],
-) -> Result<Scenario, ScenarioError> {
-    parse::read(text, origin, extensions)
-}
 
 /// Line and column (1-based) of byte `pos` of `text`, as scenario errors give them.
 pub fn line_column(text: &str, pos: usize) -> (usize, usize) {

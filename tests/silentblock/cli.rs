@@ -484,3 +484,99 @@ fn optimize_over_a_list_of_events_writes_per_event_results() {
         assert!(out.join("_plots").join(f).is_file(), "{f}");
     }
 }
+
+/// One study file serves every command: the paper's file plus a [sweep] sweeps, a sweep file
+/// plus an [optimize] optimizes, and kc reads either; a typo of a section is refused at its
+/// line, listing every known table and the nearest.
+#[test]
+fn one_study_file_for_every_command() {
+    let paper =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/sweeps/paper.toml")).unwrap();
+    let sweep_table =
+        "\n[sweep]\nvary = [\"k1\"]\nsampler = \"sobol\"\ncount = 8\nseed = 1\nbatch = 8\n";
+    let study = tmp("study.toml");
+    std::fs::write(&study, format!("{paper}{sweep_table}")).unwrap();
+    let study = study.to_str().unwrap();
+    let v = json(&[
+        "sweep",
+        study,
+        "--out",
+        tmp("study-sweep").to_str().unwrap(),
+        "--backend",
+        "cpu",
+        "--json",
+    ]);
+    assert_eq!(v["summary"]["designs"], 8);
+    let v = json(&[
+        "optimize",
+        study,
+        "--out",
+        tmp("study-optimize").to_str().unwrap(),
+        "--backend",
+        "cpu",
+        "--budget",
+        "64",
+        "--json",
+    ]);
+    assert_eq!(v["method"], "cmaes");
+    assert_eq!(v["evaluations"], 64);
+    assert!(json(&["kc", "--scenario", study, "--json"])["criteria"]["r1"].is_object());
+    // A sweep file with an [optimize] optimizes by it.
+    let other = tmp("sweep-optimize.toml");
+    std::fs::write(
+        &other,
+        format!("{sweep_table}\n[optimize]\nmethod = \"nsga2\"\n"),
+    )
+    .unwrap();
+    let other = other.to_str().unwrap();
+    let v = json(&[
+        "sweep",
+        other,
+        "--out",
+        tmp("other-sweep").to_str().unwrap(),
+        "--backend",
+        "cpu",
+        "--json",
+    ]);
+    assert_eq!(v["summary"]["designs"], 8);
+    let v = json(&[
+        "optimize",
+        other,
+        "--out",
+        tmp("other-optimize").to_str().unwrap(),
+        "--backend",
+        "cpu",
+        "--budget",
+        "200",
+        "--json",
+    ]);
+    assert_eq!(v["method"], "nsga2");
+    // [optimise]: located at its line, every known table listed, the nearest suggested.
+    let typo = tmp("typo.toml");
+    std::fs::write(
+        &typo,
+        format!("{sweep_table}\n[optimise]\nmethod = \"nsga2\"\n"),
+    )
+    .unwrap();
+    let typo = typo.to_str().unwrap();
+    let line = format!("typo.toml:{}:", sweep_table.lines().count() + 2);
+    for args in [
+        &["sweep", typo, "--out", tmp("typo-out").to_str().unwrap()][..],
+        &["optimize", typo, "--out", tmp("typo-out").to_str().unwrap()],
+        &["kc", "--scenario", typo],
+    ] {
+        refused(
+            args,
+            &[
+                &line,
+                "unknown section [optimise] (did you mean [optimize]?)",
+                "[vehicle]",
+                "[objectives]",
+                "[[events]]",
+                "[sweep]",
+                "[optimize]",
+            ],
+        );
+    }
+    assert!(!tmp("typo-out").exists());
+}

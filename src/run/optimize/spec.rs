@@ -202,8 +202,7 @@ pub fn load(path: &std::path::Path) -> Result<OptimizeFile, ScenarioError> {
 
 /// Parses a file's text; `origin` heads every message.
 pub fn parse(text: &str, origin: &str) -> Result<OptimizeFile, ScenarioError> {
-    let scenario =
-        scenario::parse_extended(text, origin, &[TABLE, crate::run::sweep::spec::TABLE])?;
+    let scenario = scenario::parse(text, origin)?;
     let tree = scenario::tree(text, origin)?;
     let mut spec = defaults(&scenario);
     if let Some((table_pos, t)) = table::find(tree.get_ref(), TABLE, text, origin)? {

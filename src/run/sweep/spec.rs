@@ -238,7 +238,8 @@ pub fn load(path: &std::path::Path) -> Result<SweepFile, ScenarioError> {
 
 /// Parses a sweep file's text; `origin` heads every message.
 pub fn parse(text: &str, origin: &str) -> Result<SweepFile, ScenarioError> {
-    let scenario = scenario::parse_extended(text, origin, &[TABLE])?;
+    // Every command's tables are allowed: an [optimize] is the optimizer's, skipped here.
+    let scenario = scenario::parse(text, origin)?;
     let tree = scenario::tree(text, origin)?;
     let Some((table_pos, table)) = table::find(tree.get_ref(), TABLE, text, origin)? else {
         return Err(ScenarioError::Type {
