@@ -5,6 +5,7 @@ pub mod cpu;
 pub mod gpu;
 pub mod vector;
 
+use crate::model::brake;
 use crate::model::kc::{self, KcResult};
 use crate::model::{Design, Model, Outcome};
 
@@ -142,20 +143,31 @@ pub fn select(choice: BackendChoice) -> Result<Box<dyn Backend>, GpuError> {
 }
 
 /// The evaluations `[e][d]` of `designs` on every event of `models` from their events'
-/// outcomes `dynamic` (`[e][d]`), each joined with its K&C results in `precision`.
+/// outcomes `dynamic` (`[e][d]`), each joined with its K&C results in `precision`, and with
+/// brake_band where the study asks for it ([`brake_once`]).
 fn with_kc(
     models: &[&Model],
     designs: &[Design],
     dynamic: Vec<Vec<Outcome>>,
     precision: Precision,
 ) -> Vec<Vec<Evaluation>> {
-    models
+    let mut out: Vec<Vec<Evaluation>> = models
         .iter()
         .zip(dynamic)
         .map(|(model, dynamic)| {
             Evaluation::zip(designs, kc_batch_in(model, designs, precision), dynamic)
         })
-        .collect()
+        .collect();
+    Evaluation::with_brake(&mut out, brake_once(models, designs));
+    out
+}
+
+/// brake_band of `designs` where the study of `models` (its events) asks for it (MODEL.md
+/// 5.1): on the host in f64 on every backend, once per design, not per (design, event), with
+/// the first event's model (H1 at rest; the event's speed enters through the wheel's
+/// gyroscopic coupling); None where the study does not ask for it.
+pub fn brake_once(models: &[&Model], designs: &[Design]) -> Option<Vec<brake::BrakeBand>> {
+    models.first().and_then(|m| brake::batch(m, designs))
 }
 
 /// K&C criteria of a batch on the CPU in f64 (rayon); cheap next to the bump event.

@@ -49,6 +49,9 @@ pub struct Entry {
     /// Its value from the number in its column (in the column's unit) for the model; None
     /// only where it needs the model (a [`Source::Derived`] criterion) and none is given.
     from_column: fn(f64, Option<&Model>) -> Option<f64>,
+    /// Whether `model`'s evaluations compute it: always, but for a criterion computed only
+    /// where a study asks for it (brake_band, MODEL.md 5.1).
+    computed: fn(&Model) -> bool,
 }
 
 /// One criterion: an index into [`REGISTRY`].
@@ -65,6 +68,15 @@ fn event(e: &Evaluation, f: fn(&crate::model::EventOutputs) -> f64) -> f64 {
 
 fn same(x: f64, _: Option<&Model>) -> Option<f64> {
     Some(x)
+}
+
+fn always(_: &Model) -> bool {
+    true
+}
+
+/// A number of the evaluation's brake_band, NaN where it was not computed.
+fn brake(e: &Evaluation, f: fn(&crate::model::brake::BrakeBand) -> f64) -> f64 {
+    e.kc.brake.as_ref().map_or(f64::NAN, f)
 }
 
 macro_rules! registry {
@@ -99,44 +111,44 @@ registry! {
         id: "r1", paper: Some(0.2), what: "braking compliance steer (eps_z, M1)", unit: "deg^2",
         column: "criteria_r1_residual", source: Source::Kc, default: true,
         doc: "residual of eps_z in M1 against its K&C range",
-        value: |e, _| e.kc.r1.residual, from_column: same,
+        value: |e, _| e.kc.r1.residual, from_column: same, computed: always,
     },
     R2 = {
         id: "r2", paper: Some(0.3), what: "driving compliance steer (eps_z, M2)", unit: "deg^2",
         column: "criteria_r2_residual", source: Source::Kc, default: true,
         doc: "residual of eps_z in M2 against its K&C range",
-        value: |e, _| e.kc.r2.residual, from_column: same,
+        value: |e, _| e.kc.r2.residual, from_column: same, computed: always,
     },
     R3 = {
         id: "r3", paper: Some(0.7), what: "lateral compliance steer (eps_z, M3)", unit: "deg^2",
         column: "criteria_r3_residual", source: Source::Kc, default: true,
         doc: "residual of eps_z in M3 against its K&C range",
-        value: |e, _| e.kc.r3.residual, from_column: same,
+        value: |e, _| e.kc.r3.residual, from_column: same, computed: always,
     },
     R4 = {
         id: "r4", paper: Some(0.8), what: "variance of the body's longitudinal acceleration over the bump",
         unit: "(m/s^2)^2", column: "r4", source: Source::Event, default: true,
         doc: "population variance of a_x over every step of the event",
-        value: |e, _| event(e, |o| o.r4), from_column: same,
+        value: |e, _| event(e, |o| o.r4), from_column: same, computed: always,
     },
     R5 = {
         id: "r5", paper: Some(1.1), what: "lateral compliance camber (eps_x, M3)", unit: "deg^2",
         column: "criteria_r5_residual", source: Source::Kc, default: true,
         doc: "residual of eps_x in M3 against its K&C range",
-        value: |e, _| e.kc.r5.residual, from_column: same,
+        value: |e, _| e.kc.r5.residual, from_column: same, computed: always,
     },
     COMFORT = {
         id: "comfort", paper: None, what: "variance of the body's vertical acceleration over the bump",
         unit: "(m/s^2)^2", column: "var_a_z_m2_per_s4", source: Source::Event, default: false,
         doc: "population variance of a_z over every step of the event (ride comfort)",
-        value: |e, _| event(e, |o| o.var_a_z), from_column: same,
+        value: |e, _| event(e, |o| o.var_a_z), from_column: same, computed: always,
     },
     ROAD_HOLDING = {
         id: "road_holding", paper: None, what: "tire vertical force spread over the static wheel load",
         unit: "-", column: "tire_fz_std_N", source: Source::Derived, default: false,
         doc: "standard deviation of the tire's vertical force over the event, divided by W",
         value: |e, m| event(e, |o| o.tire_fz_std) / m.tire.load,
-        from_column: |x, m| m.map(|m| x / m.tire.load),
+        from_column: |x, m| m.map(|m| x / m.tire.load), computed: always,
     },
     COMPLIANCE = {
         id: "compliance", paper: None, what: "longitudinal compliance", unit: "m/N",
@@ -145,7 +157,7 @@ registry! {
         value: |e, _| e.kc.longitudinal_compliance,
         // The column is in mm/kN (1 mm/kN = 1e-6 m/N), written as m/N * 1e6; read back as
         // column / 1e6, which is the value to within one rounding, not always to the bit.
-        from_column: |x, _| Some(x / 1e6),
+        from_column: |x, _| Some(x / 1e6), computed: always,
     },
     DEFLECTION = {
         id: "deflection", paper: None, what: "largest bushing deflection over the bump",
@@ -153,6 +165,16 @@ registry! {
         doc: "max over rods i of max_t |e_i(t)|, e_i the rod's extension beyond its static \
               length (bushing durability; a softer bushing deflects more)",
         value: |e, _| event(e, |o| o.peak_deflection() * 1e3), from_column: same,
+        computed: always,
+    },
+    BRAKE_BAND = {
+        id: "brake_band", paper: None,
+        what: "carrier's fore-aft vibration under a braking force modulated over ABS's band",
+        unit: "(m/s)/kN", column: "brake_band_m_s_per_kN", source: Source::Kc, default: false,
+        doc: "RMS over 5-20 Hz of the carrier's fore-aft velocity relative to the body per kN of \
+              harmonic braking force, H1 linearized at rest (MODEL.md 5.1)",
+        value: |e, _| brake(e, |b| b.band), from_column: same,
+        computed: Model::computes_brake_band,
     },
 }
 
@@ -218,6 +240,12 @@ impl CriterionId {
         (self.entry().from_column)(x, None)
     }
 
+    /// Whether `model`'s evaluations compute it (every criterion but one computed only where
+    /// the study asks for it: brake_band).
+    pub fn computed(self, model: &Model) -> bool {
+        (self.entry().computed)(model)
+    }
+
     /// Whether its value needs the model besides its column (a [`Source::Derived`] criterion,
     /// e.g. road_holding: the static wheel load W).
     pub fn needs_model(self) -> bool {
@@ -226,11 +254,19 @@ impl CriterionId {
 }
 
 /// Every criterion of evaluation `e` of `model`; None for a candidate whose event diverged or
-/// whose K&C solve failed (any criterion not finite), so a failed candidate never enters an
-/// optimizer or a statistic as a number.
+/// whose K&C solve failed (any criterion `model` computes not finite), so a failed candidate
+/// never enters an optimizer or a statistic as a number. A criterion `model` does not compute
+/// is NaN.
 pub fn of(e: &Evaluation, model: &Model) -> Option<Criteria> {
     let r: Criteria = std::array::from_fn(|i| CriterionId::ALL[i].value(e, model));
-    r.iter().all(|x| x.is_finite()).then_some(r)
+    finite(&r, model).then_some(r)
+}
+
+/// Whether every criterion of `r` that `model` computes is finite.
+pub fn finite(r: &Criteria, model: &Model) -> bool {
+    CriterionId::ALL
+        .into_iter()
+        .all(|c| !c.computed(model) || r[c.index()].is_finite())
 }
 
 impl fmt::Display for CriterionId {
@@ -308,9 +344,12 @@ mod tests {
         assert!(CriterionId::ROAD_HOLDING.needs_model());
     }
 
-    /// The baseline's evaluation by the f64 reference, with its model.
+    /// The baseline's evaluation by the f64 reference, with its model (of a study that asks
+    /// for brake_band, so that every criterion is computed).
     fn baseline() -> (Evaluation, Model) {
-        let model = Model::new(crate::model::Params::default()).unwrap();
+        let mut params = crate::model::Params::default();
+        params.kc.brake_band = true;
+        let model = Model::new(params).unwrap();
         let c0 = crate::model::Design::baseline(&model.params.design);
         (Evaluation::reference(&model, &c0), model)
     }
@@ -335,7 +374,29 @@ mod tests {
         // deflection: the largest rod's peak |e_i|, in mm.
         let peak = o.rod_peak_deflection.iter().copied().fold(0.0, f64::max);
         assert_eq!(r[CriterionId::DEFLECTION.index()], peak * 1e3);
+        // brake_band: the RMS over ABS's band, computed because the study asks for it.
+        assert_eq!(r[CriterionId::BRAKE_BAND.index()], e.kc.brake.unwrap().band);
         assert!(r.iter().all(|x| x.is_finite() && *x > 0.0), "{r:?}");
+    }
+
+    #[test]
+    fn a_criterion_not_asked_for_is_nan_and_fails_nothing() {
+        let m = Model::paper();
+        let e = Evaluation::reference(&m, &crate::model::Design::baseline(&m.params.design));
+        assert!(!CriterionId::BRAKE_BAND.computed(&m));
+        assert!(
+            CriterionId::ALL
+                .into_iter()
+                .filter(|c| c.computed(&m))
+                .count()
+                == COUNT - 1
+        );
+        let r = of(&e, &m).expect("the other criteria are finite");
+        assert!(r[CriterionId::BRAKE_BAND.index()].is_nan());
+        // Where it is asked for, a NaN of it fails the candidate.
+        let (mut e, m) = baseline();
+        e.kc.brake = Some(crate::model::brake::BrakeBand::NAN);
+        assert_eq!(of(&e, &m), None);
     }
 
     #[test]
@@ -348,6 +409,7 @@ mod tests {
             CriterionId::ROAD_HOLDING,
             CriterionId::COMPLIANCE,
             CriterionId::DEFLECTION,
+            CriterionId::BRAKE_BAND,
         ] {
             let mut o = Objectives {
                 criteria: vec![CriterionId::R4, c],

@@ -1,6 +1,7 @@
 //! One design's full evaluation: its K&C results and its bump event's outcome, model types
 //! only, so that the criteria registry reads it without anything above the model.
 
+use super::brake::BrakeBand;
 use super::criteria::Criteria;
 use super::kc::KcResult;
 use super::{Design, Model, Outcome};
@@ -28,6 +29,17 @@ impl Evaluation {
             .collect()
     }
 
+    /// The evaluations `evals` (`[e][d]`, one list per event of one car) with brake_band
+    /// `brake` (one per design, computed once for the car) where it was computed.
+    pub fn with_brake(evals: &mut [Vec<Self>], brake: Option<Vec<BrakeBand>>) {
+        let Some(brake) = brake else { return };
+        for per_event in evals {
+            for (e, b) in per_event.iter_mut().zip(&brake) {
+                e.kc.brake = Some(*b);
+            }
+        }
+    }
+
     /// Every criterion of the registry ([`super::criteria`]) for this evaluation of `model`;
     /// None for a candidate whose event diverged or whose K&C solve failed, so a failed
     /// candidate never enters an optimizer or a statistic as a number.
@@ -35,12 +47,15 @@ impl Evaluation {
         super::criteria::of(self, model)
     }
 
-    /// The evaluation of `design` by the f64 reference on the CPU: K&C and the bump event,
-    /// one thread.
+    /// The evaluation of `design` by the f64 reference on the CPU: K&C (with brake_band where
+    /// the study asks for it) and the bump event, one thread.
     pub fn reference(model: &Model, design: &Design) -> Self {
         Evaluation {
             design: *design,
-            kc: super::kc::evaluate(model, design),
+            kc: super::kc::KcResult {
+                brake: super::brake::asked(model, design),
+                ..super::kc::evaluate(model, design)
+            },
             dynamic: super::event::simulate(
                 &super::dynamics::ModelT::<f64>::new(model),
                 &super::dynamics::Candidate::new(model, design),

@@ -3,6 +3,7 @@
 
 use nalgebra::{Matrix6, Vector6};
 
+use super::brake::BrakeBand;
 use super::bushing::Statics;
 use super::params::{Criterion, MODULE, RODS};
 use super::real::Real;
@@ -48,6 +49,9 @@ pub struct KcResult {
     /// The bushings at rest (static deflections, tangents), for progressive bushings only
     /// (MODEL.md 1.3); None for linear ones, whose rows stay as they were.
     pub bushings: Option<Statics>,
+    /// brake_band (MODEL.md 5.1), where the study asks for it; None otherwise, so the rows of
+    /// a study without it stay as they were.
+    pub brake: Option<BrakeBand>,
 }
 
 /// The three load cases (paper Table 1) as wrenches about B0, for a load of `f` N.
@@ -200,6 +204,7 @@ pub fn from_displacements(model: &Model, d: &[[f64; 6]; 3]) -> KcResult {
         r5: CriterionResult::new(d[2][3], &spec.r5),
         longitudinal_compliance: d[1][0] / spec.load,
         bushings: None,
+        brake: None,
     }
 }
 

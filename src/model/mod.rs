@@ -4,6 +4,7 @@
 //! the calibrated tire, the static preloads), computed once per scenario. Candidates differ
 //! only by their [`Design`].
 
+pub mod brake;
 pub mod bushing;
 pub mod criteria;
 pub mod design;
@@ -222,6 +223,11 @@ impl Model {
     /// Spring preload F_sp0 of the module's spring path, N (compression positive).
     pub fn spring_preload(&self) -> f64 {
         -self.preload[MODULE]
+    }
+
+    /// Whether its study asks for brake_band (MODEL.md 5.1), computed with the K&C.
+    pub fn computes_brake_band(&self) -> bool {
+        self.params.kc.brake_band
     }
 
     /// Rod damping coefficients c_i = beta_b k_i, N s/m.

@@ -144,15 +144,23 @@ pub struct NotFinite {
     pub value: f64,
 }
 
-/// The modes of `design` linearized at the design state (t = 0, flat road, at rest). An
-/// eigen solver given a NaN does not return, so a Jacobian that is not finite is an error.
-pub fn analyse(model: &Model, design: &Design) -> Result<Modes, NotFinite> {
+/// The Jacobian of `design` at the design state (t = 0, flat road, at rest; step 1e-6 in
+/// every state, MODEL.md 6), what the modes and brake_band (MODEL.md 5.1) linearize; an error
+/// where an entry is not finite.
+pub fn rest_jacobian(model: &Model, design: &Design) -> Result<DMatrix<f64>, NotFinite> {
     let jac = jacobian(model, design, &[0.0; N_STATE], 1e-6);
     if let Some((i, &value)) = jac.iter().enumerate().find(|(_, v)| !v.is_finite()) {
         // Column-major storage.
         let (row, col) = (i % N_STATE, i / N_STATE);
         return Err(NotFinite { row, col, value });
     }
+    Ok(jac)
+}
+
+/// The modes of `design` linearized at the design state (t = 0, flat road, at rest). An
+/// eigen solver given a NaN does not return, so a Jacobian that is not finite is an error.
+pub fn analyse(model: &Model, design: &Design) -> Result<Modes, NotFinite> {
+    let jac = rest_jacobian(model, design)?;
     let eig = jac.complex_eigenvalues();
     let scale = eig.iter().map(|l| l.norm()).fold(0.0, f64::max);
     let mut oscillatory = Vec::new();

@@ -293,6 +293,10 @@ pub struct KcSpec {
     pub r3: Criterion,
     /// r5: eps_x under cornering (M3).
     pub r5: Criterion,
+    /// Whether brake_band (MODEL.md 5.1) is computed with the K&C: set where a study names
+    /// the criterion (in `[objectives] criteria` or NSGA-II's objectives), not a field of the
+    /// file. Default false: a study without it computes what it always did.
+    pub brake_band: bool,
 }
 
 /// The design box and the baseline (MODEL.md section 2).
@@ -432,6 +436,7 @@ impl Default for KcSpec {
             r2: Criterion::mid(0.0, 0.15),
             r3: Criterion::mid(-0.05, 0.0),
             r5: Criterion::mid(-0.3, 0.0),
+            brake_band: false,
         }
     }
 }

@@ -11,6 +11,8 @@
 //!   "longitudinal_compliance_mm_per_kN",
 //!   "bushing_static_deflection_mm": [..5], "bushing_tangent_kN_per_mm": [..5],
 //!       (progressive bushings only, MODEL.md 1.3: each rod's deflection and tangent at rest)
+//!   "brake_band_m_s_per_kN", "brake_peak_m_s_per_kN", "brake_peak_hz",
+//!       (only where the study asks for brake_band, MODEL.md 5.1)
 //!   "status": "ok" | "diverged", "diverged_at_step", "diverged_reason",
 //!   "r4", "var_a_z_m2_per_s4", "peak_abs_a_x_m_per_s2", "tire_fz_min_N", "tire_fz_max_N",
 //!   "tire_fz_std_N", "module_extension_min_mm", "module_extension_max_mm",
@@ -205,6 +207,35 @@ pub const BUSHING_COLUMNS: [&str; 2] = [
     "bushing_tangent_kN_per_mm_",
 ];
 
+/// brake_band (MODEL.md 5.1): the carrier's fore-aft velocity relative to the body per kN of
+/// harmonic braking force, its RMS over 5-20 Hz and its peak on that grid. Like the K&C, it
+/// depends on the car, not on the event.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct BrakeRow {
+    #[serde(rename = "brake_band_m_s_per_kN")]
+    pub brake_band_m_s_per_kn: f64,
+    #[serde(rename = "brake_peak_m_s_per_kN")]
+    pub brake_peak_m_s_per_kn: f64,
+    pub brake_peak_hz: f64,
+}
+
+impl From<&crate::model::brake::BrakeBand> for BrakeRow {
+    fn from(b: &crate::model::brake::BrakeBand) -> Self {
+        Self {
+            brake_band_m_s_per_kn: b.band,
+            brake_peak_m_s_per_kn: b.peak,
+            brake_peak_hz: b.peak_hz,
+        }
+    }
+}
+
+/// The columns of [`BrakeRow`]: only a study that asks for brake_band has them.
+pub const BRAKE_COLUMNS: [&str; 3] = [
+    "brake_band_m_s_per_kN",
+    "brake_peak_m_s_per_kN",
+    "brake_peak_hz",
+];
+
 /// One evaluated candidate.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ResultRow {
@@ -223,6 +254,10 @@ pub struct ResultRow {
     /// rows and columns of a linear study are those they always were.
     #[serde(flatten, default, skip_serializing_if = "Option::is_none")]
     pub bushings: Option<BushingRow>,
+    /// brake_band; present only where the study asks for it (MODEL.md 5.1), so the rows and
+    /// columns of a study without it are those they always were.
+    #[serde(flatten, default, skip_serializing_if = "Option::is_none")]
+    pub brake: Option<BrakeRow>,
     /// The bump event; absent where it was not run.
     #[serde(flatten)]
     pub dynamic: Option<DynamicRow>,
@@ -269,6 +304,7 @@ impl ResultRow {
             },
             longitudinal_compliance_mm_per_kn: kc.longitudinal_compliance * 1e6,
             bushings: kc.bushings.as_ref().map(BushingRow::from),
+            brake: kc.brake.as_ref().map(BrakeRow::from),
             dynamic: None,
             backend: source.backend.clone(),
             precision: source.precision,
@@ -310,13 +346,15 @@ impl ResultRow {
     /// name, in column order; None where the row has no such number (a diverged event, or
     /// NaN, which JSON writes as null). What verification compares, so an output is compared
     /// as soon as it is a field.
-    /// The bushings' columns are left out of a row without them (linear bushings).
+    /// The bushings' columns are left out of a row without them (linear bushings), and
+    /// brake_band's of a row without it.
     pub fn outputs(&self) -> Vec<(&'static str, Option<f64>)> {
         let columns: std::collections::HashMap<String, Value> =
             self.columns().into_iter().collect();
         numeric_outputs()
             .iter()
             .filter(|name| self.bushings.is_some() || !is_bushing_column(name))
+            .filter(|name| self.brake.is_some() || !is_brake_column(name))
             .map(|name| (name.as_str(), columns.get(name).and_then(Value::as_f64)))
             .collect()
     }
@@ -325,6 +363,11 @@ impl ResultRow {
 /// Whether `name` is a column of [`BushingRow`].
 pub fn is_bushing_column(name: &str) -> bool {
     BUSHING_COLUMNS.iter().any(|p| name.starts_with(p))
+}
+
+/// Whether `name` is a column of [`BrakeRow`].
+pub fn is_brake_column(name: &str) -> bool {
+    BRAKE_COLUMNS.contains(&name)
 }
 
 /// The names of the numeric output columns, read off a row whose every field is filled.
@@ -371,6 +414,11 @@ pub(crate) fn full_row_template() -> ResultRow {
         bushings: Some(BushingRow {
             bushing_static_deflection_mm: [0.5; 5],
             bushing_tangent_kn_per_mm: [0.5; 5],
+        }),
+        brake: Some(BrakeRow {
+            brake_band_m_s_per_kn: 0.5,
+            brake_peak_m_s_per_kn: 0.5,
+            brake_peak_hz: 0.5,
         }),
         dynamic: Some(DynamicRow {
             status: Status::Ok,
@@ -582,7 +630,10 @@ mod tests {
     #[test]
     fn every_criterion_round_trips_through_its_column() {
         use crate::model::criteria;
-        let m = Model::paper();
+        // A study that asks for brake_band, so that every criterion has its column.
+        let mut p = crate::model::Params::default();
+        p.kc.brake_band = true;
+        let m = Model::new(p).unwrap();
         let e = Evaluation::reference(&m, &Design::baseline(&m.params.design));
         let r = criteria::of(&e, &m).unwrap();
         let columns = ResultRow::new(0, &e, &m.params.design, &source()).columns();

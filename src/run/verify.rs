@@ -435,6 +435,7 @@ mod tests {
                 r5: c,
                 longitudinal_compliance: 0.9e-6,
                 bushings: None,
+                brake: None,
             },
             dynamic: if ok {
                 Outcome::Ok(out)

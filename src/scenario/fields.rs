@@ -55,6 +55,7 @@ impl Draft {
         e.steps = rules::steps_of(self.duration, e.step).unwrap_or(e.steps);
         e.road = self.road.kind();
         self.objectives.aggregate = Aggregate::of_index(self.aggregate);
+        self.params.kc.brake_band = self.objectives.criteria.contains(&CriterionId::BRAKE_BAND);
         Scenario {
             params: self.params,
             objectives: self.objectives,

@@ -212,10 +212,33 @@ impl GpuBackend {
         Ok((states, kc))
     }
 
+    /// Every design of `designs` on every model of `models`, `[e][d]` ([`Self::run_groups`]),
+    /// with brake_band where the study asks for it: on the host in f64, once per design
+    /// ([`super::brake_once`]), on its own thread while the device runs the events.
+    fn run_events(
+        &mut self,
+        models: &[&Model],
+        designs: &[Design],
+        progress: &dyn Progress,
+    ) -> Result<Vec<Vec<Evaluation>>, BackendError> {
+        let (brake, out) = std::thread::scope(|scope| {
+            let host = models
+                .first()
+                .is_some_and(|m| m.computes_brake_band())
+                .then(|| scope.spawn(|| super::brake_once(models, designs)));
+            let out = self.run_groups(models, designs, progress);
+            let brake = host.and_then(|h| h.join().expect("the brake_band thread does not panic"));
+            (brake, out)
+        });
+        let mut out = out?;
+        Evaluation::with_brake(&mut out, brake);
+        Ok(out)
+    }
+
     /// Every design of `designs` on every model of `models`, `[e][d]`: the pairs of the
     /// events of one car ([`car_groups`]) flattened event by event into one batch, cut into
     /// sub-batches only where the device's limits (or `max_batch`) require.
-    fn run_events(
+    fn run_groups(
         &mut self,
         models: &[&Model],
         designs: &[Design],

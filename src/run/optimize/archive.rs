@@ -109,9 +109,15 @@ impl Archive {
         let instance = table.require_u64s(names::INSTANCE).map_err(missing)?;
         let event = table.u64s(names::EVENT);
         let gamma = col(names::GAMMA)?;
+        // A criterion the run does not compute (brake_band where it does not ask for it) has
+        // no column: NaN, as in its evaluations.
+        let none = vec![None; table.rows()];
         let r: Vec<&[Option<f64>]> = CriterionId::ALL
             .iter()
-            .map(|c| col(c.entry().column))
+            .map(|c| match c.computed(model) {
+                true => col(c.entry().column),
+                false => Ok(none.as_slice()),
+            })
             .collect::<Result<_, _>>()?;
         let k: Vec<&[Option<f64>]> = (1..=RODS)
             .map(|i| col(&names::design_k(i)))
@@ -169,8 +175,11 @@ mod tests {
     use crate::run::store::Values;
     use crate::search::stream::Stream;
 
+    /// The model of a study that asks for brake_band, so that every criterion has a column.
     fn model() -> Model {
-        Model::new(crate::model::Params::default()).unwrap()
+        let mut p = crate::model::Params::default();
+        p.kc.brake_band = true;
+        Model::new(p).unwrap()
     }
 
     /// The front over r1..r3: the criteria the tests choose.
@@ -260,6 +269,29 @@ mod tests {
                 assert_eq!(archive.best.as_ref().map(|b| b.gamma), Some(best));
             }
         }
+    }
+
+    #[test]
+    fn a_criterion_the_run_does_not_compute_is_restored_as_nan_without_its_column() {
+        let mut rng = Stream::new(7);
+        let mut archive = Archive::default();
+        let all = candidates(&mut rng, 1, 30);
+        archive.add_by(all.clone(), point);
+        let mut t = table(&all);
+        let brake = CriterionId::BRAKE_BAND;
+        t.columns.retain(|(name, _)| name != brake.entry().column);
+        let mut back: Archive =
+            serde_json::from_str(&serde_json::to_string(&archive).unwrap()).unwrap();
+        let linear = Model::new(crate::model::Params::default()).unwrap();
+        back.restore_front(&t, &linear).unwrap();
+        assert!(!back.front.is_empty());
+        for (a, b) in back.front.iter().zip(&archive.front) {
+            assert!(a.criteria[brake.index()].is_nan());
+            assert_eq!(a.criteria[..5], b.criteria[..5]);
+        }
+        // Where the run computes it, its column is required.
+        let err = back.restore_front(&t, &model()).unwrap_err();
+        assert!(err.contains(brake.entry().column), "{err}");
     }
 
     #[test]

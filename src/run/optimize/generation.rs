@@ -89,7 +89,9 @@ pub fn run(
         method,
         budget,
         source: Source::of(backend),
-        layout: layout().with_bushings(problem.events[0].model.progressive()),
+        layout: layout()
+            .with_bushings(problem.events[0].model.progressive())
+            .with_brake(problem.events[0].model.computes_brake_band()),
         t0,
         seconds_before: state.history.last().map_or(0.0, |h| h.seconds),
         hypervolume: Throttle {

@@ -117,7 +117,7 @@ impl Problem {
         };
         if let Some(c) = CriterionId::ALL
             .into_iter()
-            .find(|c| !r[c.index()].is_finite())
+            .find(|c| c.computed(self.model()) && !r[c.index()].is_finite())
         {
             let i = c.index();
             return Err(OptimizeError::BaselineNotFinite {
@@ -189,9 +189,11 @@ impl Problem {
         self.admissible(self.effective(&r))
     }
 
-    /// Effective criteria `r` where every one and their gamma are finite, else None.
+    /// Effective criteria `r` where every one the model computes and their gamma are finite,
+    /// else None.
     fn admissible(&self, r: Criteria) -> Option<Criteria> {
-        (r.iter().all(|x| x.is_finite()) && self.gamma(&r).is_finite()).then_some(r)
+        let finite = crate::model::criteria::finite(&r, self.model());
+        (finite && self.gamma(&r).is_finite()).then_some(r)
     }
 
     /// The effective criteria of per-event criteria `r` (one per event, in order): with one

@@ -213,6 +213,9 @@ pub fn parse(text: &str, origin: &str) -> Result<OptimizeFile, ScenarioError> {
         };
         reader.optimize(t, &mut spec)?;
     }
+    let mut scenario = scenario;
+    // brake_band is computed where the study names it, among NSGA-II's objectives too.
+    scenario.params.kc.brake_band |= spec.objectives.contains(&Objective::BRAKE_BAND);
     Ok(OptimizeFile {
         origin: origin.into(),
         scenario,

@@ -260,10 +260,15 @@ impl Layout {
         let schema = builder.schema().clone();
         let names: Vec<&str> = schema.fields().iter().map(|f| f.name().as_str()).collect();
         let expected: Vec<&str> = self.names().collect();
-        let other = self.with_bushings(!self.has_bushings());
-        if names != expected && names.iter().copied().eq(other.names()) {
-            // The parts of a study with the other kind of bushings (MODEL.md 1.3).
-            return other.read_part(path);
+        if names != expected {
+            // The parts of a study with the other kind of bushings (MODEL.md 1.3), or with
+            // brake_band where this layout has none or the other way round (MODEL.md 5.1).
+            if let Some(other) = self
+                .variants()
+                .find(|l| names.iter().copied().eq(l.names()))
+            {
+                return other.read_part(path);
+            }
         }
         if names != expected {
             return Err(format(format!(
@@ -295,8 +300,8 @@ impl Layout {
     }
 
     /// Every `part-*.parquet` of `dir`, in name order, as one table.
-    /// The parts may have the bushings' columns or not ([`Layout::with_bushings`]), all
-    /// alike.
+    /// The parts may have the bushings' or brake_band's columns or not
+    /// ([`Layout::with_bushings`], [`Layout::with_brake`]), all alike.
     pub fn read_dir(&self, dir: &Path) -> Result<Table, StoreError> {
         let mut table: Option<Table> = None;
         for path in parts(dir)? {

@@ -61,11 +61,13 @@ pub struct Layout {
     keys: usize,
     schema: SchemaRef,
     bushings: bool,
+    brake: bool,
 }
 
 impl Layout {
     /// `keys` (name and type) first, then every column of [`ResultRow`] but the bushings'
-    /// (the rows of linear bushings: [`Layout::with_bushings`]).
+    /// (the rows of linear bushings: [`Layout::with_bushings`]) and brake_band's (the rows of
+    /// a study that does not ask for it: [`Layout::with_brake`]).
     pub fn new(keys: &[(&str, ColType)]) -> Self {
         let keys: Vec<Column> = keys
             .iter()
@@ -75,16 +77,17 @@ impl Layout {
                 null_span: 1,
             })
             .collect();
-        Self::of(keys, false)
+        Self::of(keys, false, false)
     }
 
-    fn of(keys: Vec<Column>, bushings: bool) -> Self {
+    fn of(keys: Vec<Column>, bushings: bool, brake: bool) -> Self {
         let n = keys.len();
         let mut columns = keys;
         columns.extend(
             row_columns()
                 .iter()
                 .filter(|c| bushings || !row::is_bushing_column(&c.name))
+                .filter(|c| brake || !row::is_brake_column(&c.name))
                 .cloned(),
         );
         let schema = Arc::new(Schema::new(
@@ -98,13 +101,27 @@ impl Layout {
             keys: n,
             schema,
             bushings,
+            brake,
         }
     }
 
     /// The same layout with the bushings' columns (progressive bushings, MODEL.md 1.3:
     /// `ResultRow::bushings`) or without them.
     pub fn with_bushings(&self, bushings: bool) -> Self {
-        Self::of(self.keys().to_vec(), bushings)
+        Self::of(self.keys().to_vec(), bushings, self.brake)
+    }
+
+    /// The same layout with brake_band's columns (a study that asks for it, MODEL.md 5.1:
+    /// `ResultRow::brake`) or without them.
+    pub fn with_brake(&self, brake: bool) -> Self {
+        Self::of(self.keys().to_vec(), self.bushings, brake)
+    }
+
+    /// Every layout of these key columns: with and without each optional group of columns.
+    pub fn variants(&self) -> impl Iterator<Item = Layout> + '_ {
+        [(false, false), (true, false), (false, true), (true, true)]
+            .into_iter()
+            .map(|(bushings, brake)| Self::of(self.keys().to_vec(), bushings, brake))
     }
 
     /// Whether its rows have the bushings' columns.

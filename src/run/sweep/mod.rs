@@ -619,7 +619,9 @@ fn write_parts(
         ),
         ("silentblock.backend".to_string(), source.backend.clone()),
     ];
-    let layout = layout().with_bushings(file.models[0].progressive());
+    let layout = layout()
+        .with_bushings(file.models[0].progressive())
+        .with_brake(file.models[0].computes_brake_band());
     let mut n = 0;
     for (b, per_event) in receive {
         let rows = batch_rows(file, b, &per_event, source);

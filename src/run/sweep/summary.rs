@@ -608,9 +608,11 @@ mod tests {
     use crate::run::row::Source as RowSource;
     use crate::run::sweep::SweepFile;
 
-    /// A sweep of 12 designs on two events, and its rows as a results table.
+    /// A sweep of 12 designs on two events, and its rows as a results table; its study asks
+    /// for brake_band, so that the rows hold every criterion's column.
     fn small_sweep() -> (SweepFile, Table) {
-        let text = "[sweep]\nvary = [\"k1\", \"k3\"]\ncount = 12\nbatch = 12\nseed = 3\n\
+        let text = "[objectives]\ncriteria = [\"r4\", \"brake_band\"]\n\
+                    [sweep]\nvary = [\"k1\", \"k3\"]\ncount = 12\nbatch = 12\nseed = 3\n\
                     [[sweep.events]]\n[[sweep.events]]\nspeed_km_h = 40.0\n";
         let file = super::super::spec::parse(text, "test.toml").unwrap();
         let designs = super::super::designs(&file.spec);
@@ -621,7 +623,10 @@ mod tests {
             .map(|m| cpu.evaluate(m, &designs, &NoProgress).unwrap())
             .collect();
         let rows = super::super::batch_rows(&file, 0, &per_event, &RowSource::of(&cpu));
-        let table = super::super::layout().table(&rows).unwrap();
+        let table = super::super::layout()
+            .with_brake(true)
+            .table(&rows)
+            .unwrap();
         (file, table)
     }
 
