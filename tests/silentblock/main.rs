@@ -6,6 +6,7 @@ mod batch;
 mod cli;
 mod common;
 mod deflection;
+mod docs;
 mod evaluate;
 mod explore;
 mod figures;
