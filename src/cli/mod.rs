@@ -10,6 +10,7 @@ mod kc;
 mod modes;
 mod optimize;
 mod overwrite;
+mod progress;
 mod simulate;
 mod sweep;
 mod verify;
@@ -219,6 +220,10 @@ pub enum Command {
         /// figures, explorer, nested runs; never another file) and run anew.
         #[arg(long, conflicts_with = "resume")]
         overwrite: bool,
+        /// A line per generation on stderr (generation, evaluations, batch, best gamma,
+        /// hypervolume, seconds) instead of the one updating line.
+        #[arg(long)]
+        verbose: bool,
     },
     /// The summary, figures and explorer page of a results directory (every shard's parts).
     Summarize {
@@ -429,6 +434,7 @@ fn run(cli: &Cli) -> Result<(), CliError> {
             budget,
             resume,
             overwrite,
+            verbose,
         } => {
             if cli.scenario.is_some() {
                 return Err(CliError::Input(
@@ -443,6 +449,7 @@ fn run(cli: &Cli) -> Result<(), CliError> {
                 budget: *budget,
                 resume: *resume,
                 overwrite: *overwrite,
+                verbose: *verbose,
                 json: cli.json,
             });
         }

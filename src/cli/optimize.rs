@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 
 use serde_json::json;
 
+use super::progress::GenerationBar;
 use super::{CliError, open_backend};
 use crate::backend::BackendChoice;
 use crate::model::Design;
@@ -15,7 +16,8 @@ use crate::model::objectives::Criteria;
 use crate::report;
 use crate::run::optimize::study::{self, Lines, Solved};
 use crate::run::optimize::{
-    Comparison, GenerationRecord, Method, OptimizeFile, Problem, RunOptions, RunResult, spec,
+    Comparison, GenerationRecord, Method, OptimizeFile, Problem, RunOptions, RunResult,
+    default_budget, spec,
 };
 use crate::scenario::Scenario;
 
@@ -31,6 +33,8 @@ pub(super) struct OptimizeArgs<'a> {
     pub budget: Option<u64>,
     pub resume: bool,
     pub overwrite: bool,
+    /// A line per generation instead of the updating bar.
+    pub verbose: bool,
     pub json: bool,
 }
 
@@ -71,17 +75,36 @@ pub(super) fn run(a: &OptimizeArgs) -> Result<(), CliError> {
             instances: None,
         };
         let events = problem.events.len();
-        let lines = Lines {
-            main: &mut generation_line(method.name().to_string(), events),
-            twin_dir: &mut |dir| {
-                eprintln!(
-                    "the same problem with linear bushings (the model without progression), into {}",
-                    dir.display()
+        let instances = method.default_instances(&file.spec, backend.precision());
+        let bar = GenerationBar::new(
+            method.name(),
+            a.budget
+                .unwrap_or_else(|| default_budget(&file.spec, instances)),
+            method == Method::Nsga2,
+            !a.verbose && !a.json,
+        );
+        let s = {
+            let lines = Lines {
+                main: &mut generation_line(method.name().to_string(), events, a.verbose, &bar),
+                twin_dir: &mut |dir| {
+                    bar.restart(
+                    format!("{} (linear)", method.name()),
+                    &format!(
+                        "the same problem with linear bushings (the model without progression), into {}",
+                        dir.display()
+                    ),
                 )
-            },
-            twin: &mut generation_line(format!("{} (linear)", method.name()), events),
+                },
+                twin: &mut generation_line(
+                    format!("{} (linear)", method.name()),
+                    events,
+                    a.verbose,
+                    &bar,
+                ),
+            };
+            study::solve(&file, &problem, method, backend.as_mut(), &options, lines)?
         };
-        let s = study::solve(&file, &problem, method, backend.as_mut(), &options, lines)?;
+        drop(bar);
         if s.result.answered {
             eprintln!(
                 "{}: this study finished there already ({} evaluations); its result follows (--overwrite runs it anew)",
@@ -158,9 +181,18 @@ fn compared(
     Ok(())
 }
 
-/// The line printed after each generation of method `name`'s run over `events` events.
-fn generation_line(name: String, events: usize) -> impl FnMut(&GenerationRecord) {
+/// After each generation of method `name`'s run over `events` events: with `verbose` a line
+/// printed, else `bar` updated.
+fn generation_line(
+    name: String,
+    events: usize,
+    verbose: bool,
+    bar: &GenerationBar,
+) -> impl FnMut(&GenerationRecord) {
     move |r: &GenerationRecord| {
+        if !verbose {
+            return bar.update(r);
+        }
         // With several events a batch is its designs times the events, as the backend sees it.
         let batch = if events > 1 {
             format!("batch {:>5} x {events} events", r.batch)

@@ -1,7 +1,6 @@
 //! `silentblock sweep FILE` and `silentblock summarize DIR`: a sampled design space evaluated
 //! into a Parquet dataset, then its summary, figures and explorer page.
 
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 use super::{CliError, open_backend};
@@ -62,7 +61,7 @@ pub(super) fn run(a: &SweepArgs) -> Result<(), CliError> {
             format!(", shard {}/{}", shard.index, shard.count)
         }
     );
-    let bar = DesignBar::new(a.json);
+    let bar = DesignBar::new(a.json, s.batch);
     // Held through the summary too, so no other run writes between the two.
     sweep::dir::create(&out).map_err(sweep_error)?;
     let _lock = lock_for(&out, shard)?;
@@ -186,37 +185,48 @@ fn lock_for(dir: &Path, shard: Shard) -> Result<DirLock, CliError> {
     DirLock::acquire(dir, access).map_err(|e| sweep_error(e.into()))
 }
 
-/// The sweep's progress on stderr: designs done of the run's, rate and ETA; hidden when
-/// stderr is not a terminal or the output is JSON.
-struct DesignBar(indicatif::ProgressBar);
+/// The sweep's progress on stderr: designs and parts done of the run's, designs per second
+/// and ETA; hidden when stderr is not a terminal or the output is JSON.
+struct DesignBar {
+    pb: indicatif::ProgressBar,
+    /// Designs per part.
+    batch: u64,
+}
 
 impl DesignBar {
-    fn new(json: bool) -> Self {
-        let pb = if std::io::stderr().is_terminal() && !json {
-            indicatif::ProgressBar::new(1)
-        } else {
-            indicatif::ProgressBar::hidden()
-        };
-        pb.set_style(
-            indicatif::ProgressStyle::with_template(
-                "sweep [{bar:40}] {pos}/{len} designs {per_sec} eta {eta}",
-            )
-            .expect("valid template")
-            .progress_chars("=> "),
+    fn new(json: bool, batch: usize) -> Self {
+        let pb = super::progress::bar(
+            "sweep [{bar:40}] {pos}/{len} designs, {msg}, eta {eta}",
+            !json,
         );
-        Self(pb)
+        pb.enable_steady_tick(std::time::Duration::from_millis(250));
+        Self {
+            pb,
+            batch: batch.max(1) as u64,
+        }
     }
 }
 
 impl Progress for DesignBar {
     fn update(&self, done: u64, total: u64) {
-        self.0.set_length(total.max(1));
-        self.0.set_position(done);
+        self.pb.set_length(total.max(1));
+        self.pb.set_position(done);
+        // Parts of the run's share: whole ones done, the last one short where it is.
+        let parts = total.div_ceil(self.batch);
+        let whole = if done >= total {
+            parts
+        } else {
+            done / self.batch
+        };
+        self.pb.set_message(format!(
+            "part {whole}/{parts}, {:.0} designs/s",
+            self.pb.per_sec()
+        ));
     }
 }
 
 impl Drop for DesignBar {
     fn drop(&mut self) {
-        self.0.finish_and_clear();
+        self.pb.finish_and_clear();
     }
 }

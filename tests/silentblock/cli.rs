@@ -580,3 +580,55 @@ fn one_study_file_for_every_command() {
     }
     assert!(!tmp("typo-out").exists());
 }
+
+/// A successful run prints no line labelled `error:`, the display probe of the default
+/// backend's Vulkan loader included where XDG_RUNTIME_DIR is unset.
+#[test]
+fn a_successful_run_prints_no_error_line() {
+    for args in [&["simulate"][..], &["evaluate", "--help"], &["kc"]] {
+        let out = Command::new(env!("CARGO_BIN_EXE_silentblock"))
+            .args(args)
+            .env_remove("XDG_RUNTIME_DIR")
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success(), "{args:?}: {err}");
+        assert!(
+            !err.lines().any(|l| l.starts_with("error:")),
+            "{args:?}: {err}"
+        );
+    }
+}
+
+/// optimize prints a line per generation only with --verbose (else one updating line, hidden
+/// where stderr is not a terminal).
+#[test]
+fn generation_lines_only_with_verbose() {
+    for verbose in [false, true] {
+        let out = tmp(&format!("verbose-{verbose}"));
+        let _ = std::fs::remove_dir_all(&out);
+        let mut args = vec![
+            "optimize",
+            "--out",
+            out.to_str().unwrap(),
+            "--backend",
+            "cpu",
+        ];
+        args.extend(["--method", "cmaes", "--budget", "96", "--json"]);
+        if verbose {
+            args.push("--verbose");
+        }
+        let o = run(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        let lines = err.lines().filter(|l| l.starts_with("cmaes gen ")).count() as u64;
+        let want = if verbose {
+            v["generations"].as_u64().unwrap()
+        } else {
+            0
+        };
+        assert!(want > 1 || !verbose);
+        assert_eq!(lines, want, "{err}");
+    }
+}
