@@ -16,7 +16,7 @@ use crate::run::optimize::report::{Named, RunReport};
 use crate::run::optimize::rows::RunRows;
 use crate::run::store::{Table, names as cols};
 use crate::run::sweep::baseline::Baseline;
-use crate::run::sweep::summary::Summarized;
+use crate::run::sweep::summary::{Summarized, Summary};
 
 /// The k1..k5 columns of `table`, kN/mm.
 fn k_columns(table: &Table) -> Result<Vec<Column>, String> {
@@ -133,91 +133,15 @@ fn names(criteria: &[CriterionId]) -> String {
 /// event) where known (they read the criteria that need them) and C0 on its events.
 pub fn of_sweep(source: &str, s: &Summarized) -> Result<Explorer, String> {
     let (manifest, table, summary) = (&s.manifest, &s.table, &s.summary);
-    let models = s.models.as_deref();
-    let rows = table.rows();
     let events = summary.events;
     let index = table
         .require_u64s(cols::INDEX)
         .map_err(|e| e.to_string())?
         .to_vec();
-    let mut columns = k_columns(table)?;
-    let mut notes = Vec::new();
-    for &c in &summary.criteria {
-        if let Some(col) = criterion_column(table, c, models)? {
-            columns.push(col);
-        }
-    }
-    if events > 1 {
-        columns.extend(extra_u64(
-            table,
-            cols::EVENT,
-            "the event's position in the sweep",
-        ));
-    }
-    columns.extend(bushing_columns(table));
-    let left_out: Vec<CriterionId> = CriterionId::ALL
-        .into_iter()
-        .filter(|c| !summary.criteria.contains(c) && table.f64s(c.entry().column).is_some())
-        .collect();
-    if !left_out.is_empty() {
-        notes.push(format!(
-            "{} left out: it needs the sweep's scenario, and {} is not found from here or is no \
-             longer this sweep's",
-            names(&left_out),
-            manifest.sweep_file
-        ));
-    }
-    let members: HashSet<u64> = summary.non_dominated.iter().map(|d| d.index).collect();
-    let non_dominated = index
-        .iter()
-        .map(|i| u8::from(i.is_some_and(|i| members.contains(&i))))
-        .collect();
-    let defaults = CriterionId::defaults();
-    let non_dominated_note = format!(
-        "{} of {} designs non-dominated over {}{} (the summary's set); every row of such a \
-         design is flagged",
-        members.len(),
-        summary.designs,
-        names(&defaults),
-        if events > 1 {
-            ", an event's criterion taken as its worst over the events"
-        } else {
-            ""
-        }
-    );
-    let mut references = Vec::new();
-    match (models, &s.baseline) {
-        (Some(models), Some(b)) => {
-            references.extend(sweep_c0(b, models.len(), &summary.event_names));
-            notes.extend(b.notes.iter().cloned());
-        }
-        _ => notes.push(format!(
-            "C0 not shown: its scenario, {}, is not found from here (run `silentblock explore` \
-             from the directory the sweep ran in)",
-            manifest.sweep_file
-        )),
-    }
-    let sensitivity = (!summary.sensitivity.is_empty()).then(|| Sensitivity {
-        base: summary.sensitivity.base,
-        evaluations: summary.sensitivity.evaluations,
-        note: "Saltelli design; first order by Saltelli 2010, total by Jansen; whiskers: 95 % \
-               bootstrap intervals; _log: on the criterion's logarithm"
-            .into(),
-        entries: summary
-            .sensitivity
-            .entries
-            .iter()
-            .map(|(name, e)| SensitivityEntry {
-                name: name.clone(),
-                vary: e.vary.clone(),
-                first: e.indices.first.clone(),
-                first_ci: e.indices.first_ci.clone(),
-                total: e.indices.total.clone(),
-                total_ci: e.indices.total_ci.clone(),
-                n: e.indices.n,
-            })
-            .collect(),
-    });
+    let (columns, mut notes) = sweep_columns(s)?;
+    let (non_dominated, non_dominated_note) = sweep_non_dominated(summary, &index);
+    let (references, c0_notes) = sweep_references(s);
+    notes.extend(c0_notes);
     Ok(Explorer {
         kind: "sweep",
         title: format!(
@@ -237,7 +161,7 @@ pub fn of_sweep(source: &str, s: &Summarized) -> Result<Explorer, String> {
             summary.parts_present,
             summary.parts
         ),
-        rows,
+        rows: table.rows(),
         index,
         columns,
         labels: labels(table),
@@ -253,11 +177,114 @@ pub fn of_sweep(source: &str, s: &Summarized) -> Result<Explorer, String> {
                     .to_string()
             }),
         },
-        sensitivity,
+        sensitivity: sweep_sensitivity(summary),
         notes,
         version: env!("CARGO_PKG_VERSION").into(),
         plotly: PLOTLY_VERSION,
         max_drawn: MAX_DRAWN,
+    })
+}
+
+/// A sweep's columns: the stiffnesses, the summary's criteria (those that need the models
+/// only where they are known), the event's position over several events and the bushings';
+/// with a note naming the criteria left out for want of the models.
+fn sweep_columns(s: &Summarized) -> Result<(Vec<Column>, Vec<String>), String> {
+    let (table, summary) = (&s.table, &s.summary);
+    let models = s.models.as_deref();
+    let mut columns = k_columns(table)?;
+    let mut notes = Vec::new();
+    for &c in &summary.criteria {
+        if let Some(col) = criterion_column(table, c, models)? {
+            columns.push(col);
+        }
+    }
+    if summary.events > 1 {
+        columns.extend(extra_u64(
+            table,
+            cols::EVENT,
+            "the event's position in the sweep",
+        ));
+    }
+    columns.extend(bushing_columns(table));
+    let left_out: Vec<CriterionId> = CriterionId::ALL
+        .into_iter()
+        .filter(|c| !summary.criteria.contains(c) && table.f64s(c.entry().column).is_some())
+        .collect();
+    if !left_out.is_empty() {
+        notes.push(format!(
+            "{} left out: it needs the sweep's scenario, and {} is not found from here or is no \
+             longer this sweep's",
+            names(&left_out),
+            s.manifest.sweep_file
+        ));
+    }
+    Ok((columns, notes))
+}
+
+/// Each row's flag (1: its design is in the summary's non-dominated set), and what the flag
+/// means.
+fn sweep_non_dominated(summary: &Summary, index: &[Option<u64>]) -> (Vec<u8>, String) {
+    let members: HashSet<u64> = summary.non_dominated.iter().map(|d| d.index).collect();
+    let flags = index
+        .iter()
+        .map(|i| u8::from(i.is_some_and(|i| members.contains(&i))))
+        .collect();
+    let note = format!(
+        "{} of {} designs non-dominated over {}{} (the summary's set); every row of such a \
+         design is flagged",
+        members.len(),
+        summary.designs,
+        names(&CriterionId::defaults()),
+        if summary.events > 1 {
+            ", an event's criterion taken as its worst over the events"
+        } else {
+            ""
+        }
+    );
+    (flags, note)
+}
+
+/// C0 on the sweep's events with the baseline's notes, or the note that says why it is not
+/// shown.
+fn sweep_references(s: &Summarized) -> (Vec<Reference>, Vec<String>) {
+    match (s.models.as_deref(), &s.baseline) {
+        (Some(models), Some(b)) => (
+            sweep_c0(b, models.len(), &s.summary.event_names),
+            b.notes.clone(),
+        ),
+        _ => (
+            Vec::new(),
+            vec![format!(
+                "C0 not shown: its scenario, {}, is not found from here (run `silentblock \
+                 explore` from the directory the sweep ran in)",
+                s.manifest.sweep_file
+            )],
+        ),
+    }
+}
+
+/// A Saltelli sweep's indices as the page draws them; None for another sampler.
+fn sweep_sensitivity(summary: &Summary) -> Option<Sensitivity> {
+    (!summary.sensitivity.is_empty()).then(|| Sensitivity {
+        base: summary.sensitivity.base,
+        evaluations: summary.sensitivity.evaluations,
+        note: "Saltelli design; first order by Saltelli 2010, total by Jansen; whiskers: 95 % \
+               bootstrap intervals; _log: on the criterion's logarithm"
+            .into(),
+        entries: summary
+            .sensitivity
+            .entries
+            .iter()
+            .map(|(name, e)| SensitivityEntry {
+                name: name.clone(),
+                vary: e.vary.clone(),
+                first: e.indices.first.clone(),
+                first_ci: e.indices.first_ci.clone(),
+                total: e.indices.total.clone(),
+                total_ci: e.indices.total_ci.clone(),
+                n: e.indices.n,
+            })
+            .collect(),
     })
 }
 

@@ -345,7 +345,7 @@ fn events<DB: DrawingBackend>(
     fig: &EventFigures,
     title: &str,
 ) -> Result<(), DrawErr> {
-    let (agg_name, agg) = fig.aggregate;
+    let (agg_name, _) = fig.aggregate;
     let legend = [
         LegendItem::new(Mark::Bar(C1_COLOR), "C1 relative to C0 on the event"),
         LegendItem::new(Mark::Dashed(BLACK), "C0 = 1 (baseline)"),
@@ -354,11 +354,53 @@ fn events<DB: DrawingBackend>(
             format!("C1's {agg_name} over the events, relative to C0"),
         ),
     ];
-    let n_c = fig.criteria.len();
-    let n_e = fig.events.len();
     let notes = notes(fig);
     let body = frame(root, title, &legend, &notes)?;
     let area = body.margin(4, 4, 10, 16);
+    let lay = layout(&area, fig)?;
+    let n_c = fig.criteria.len();
+    let mut panels = Vec::with_capacity(n_c);
+    let mut rest = area;
+    for _ in 1..n_c {
+        let (panel, below) = rest.split_vertically(lay.panel_h);
+        panels.push(panel);
+        rest = below;
+    }
+    panels.push(rest);
+    for (c, area) in panels.iter().enumerate() {
+        panel(area, fig, &lay, c)?;
+    }
+    Ok(())
+}
+
+/// What the events figure's panels share: fonts, the room beside and under the plots, the
+/// events' names, each panel's height, the aggregate's labels and each panel's axis.
+struct Layout {
+    tick_font: u32,
+    y_area: u32,
+    /// The room right of the plots, for the aggregate's labels.
+    right: u32,
+    names: Names,
+    /// The room under the lowest panel (its names and description) and under the others.
+    names_area: u32,
+    upper_x_area: u32,
+    panel_h: u32,
+    label_font: u32,
+    agg_labels: Vec<String>,
+    agg_style: TextStyle<'static>,
+    scales: Vec<(Scale, f64)>,
+}
+
+/// The figure's measures in `area`: the right margin fits the aggregate's labels, the names
+/// fit their slots, the bars' labels their width, and each panel's axis leaves room above
+/// its highest bar for its label.
+fn layout<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    fig: &EventFigures,
+) -> Result<Layout, DrawErr> {
+    let (agg_name, agg) = fig.aggregate;
+    let n_c = fig.criteria.len();
+    let n_e = fig.events.len();
     let (w, h) = area.dim_in_pixel();
     // Three or four panels are low: smaller ticks.
     let tick_font = if n_c >= 3 { 13 } else { 15 };
@@ -378,7 +420,7 @@ fn events<DB: DrawingBackend>(
     let plot_w = f64::from(w.saturating_sub(y_area + MARGIN[0] + right).max(1));
     let slot = plot_w / n_e as f64;
     let names: Vec<&str> = fig.events.iter().map(|e| e.name).collect();
-    let names = fit_names(&area, &names, slot)?;
+    let names = fit_names(area, &names, slot)?;
     let desc_font = tick_font + 2;
     let names_area = names.height + desc_font + 10;
     let caption_h = tick_font + 4 + 10;
@@ -389,85 +431,103 @@ fn events<DB: DrawingBackend>(
         .iter()
         .flat_map(|e| e.relative.iter().map(|&v| change_label(v)))
         .collect();
-    let label_font = fitting_font(&area, &bar_labels, slot * 0.96)?;
+    let label_font = fitting_font(area, &bar_labels, slot * 0.96)?;
     let plot_h = f64::from(
         panel_h
             .saturating_sub(caption_h + upper_x_area + 2 * MARGIN[0])
             .max(20),
     );
     let headroom = (f64::from(label_font + 8) / plot_h).clamp(0.08, 0.45);
-    let scales: Vec<(Scale, f64)> = (0..n_c)
+    let scales = (0..n_c)
         .map(|c| bar_scale(&panel_values(fig, c), headroom))
         .collect();
-    let mut panels = Vec::with_capacity(n_c);
-    let mut rest = area;
-    for _ in 1..n_c {
-        let (panel, below) = rest.split_vertically(panel_h);
-        panels.push(panel);
-        rest = below;
-    }
-    panels.push(rest);
-    for (c, (panel, (criterion, (y, bottom)))) in panels
-        .iter()
-        .zip(fig.criteria.iter().zip(&scales))
-        .enumerate()
-    {
-        let last = c + 1 == n_c;
-        let caption = format!(
-            "{criterion}(C1) / {criterion}(C0){}",
-            if y.log { " (log scale)" } else { "" }
-        );
-        let blank = |_: &f64| String::new();
-        let mut chart = mesh_chart(
-            panel,
-            Categories::new(n_e),
-            &blank,
-            y,
-            &Axes {
-                caption: Some(&caption),
-                x_desc: last.then_some("event"),
-                y_desc: Some("C1 / C0"),
-                x_area: if last { names_area } else { upper_x_area },
-                y_area,
-                tick_font,
-                x_mesh: false,
-                margin: [MARGIN[0], right],
+    Ok(Layout {
+        tick_font,
+        y_area,
+        right,
+        names,
+        names_area,
+        upper_x_area,
+        panel_h,
+        label_font,
+        agg_labels,
+        agg_style,
+        scales,
+    })
+}
+
+/// Criterion `c`'s panel in `area`: a bar an event, C0's 1 and the aggregate dashed across
+/// (the aggregate labelled at the right), each bar's change from C0 over it, and under the
+/// last panel the events' names.
+fn panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    fig: &EventFigures,
+    lay: &Layout,
+    c: usize,
+) -> Result<(), DrawErr> {
+    let (_, agg) = fig.aggregate;
+    let n_e = fig.events.len();
+    let last = c + 1 == fig.criteria.len();
+    let criterion = fig.criteria[c];
+    let (y, bottom) = &lay.scales[c];
+    let caption = format!(
+        "{criterion}(C1) / {criterion}(C0){}",
+        if y.log { " (log scale)" } else { "" }
+    );
+    let blank = |_: &f64| String::new();
+    let mut chart = mesh_chart(
+        area,
+        Categories::new(n_e),
+        &blank,
+        y,
+        &Axes {
+            caption: Some(&caption),
+            x_desc: last.then_some("event"),
+            y_desc: Some("C1 / C0"),
+            x_area: if last {
+                lay.names_area
+            } else {
+                lay.upper_x_area
             },
-        )?;
-        for (i, e) in fig.events.iter().enumerate() {
-            let v = e.relative[c];
-            let x = i as f64;
-            if let Some(top) = y.axis(v) {
-                chart.draw_series(once(Rectangle::new(
-                    [(x - 0.3, *bottom), (x + 0.3, top)],
-                    C1_COLOR.filled(),
-                )))?;
-            }
+            y_area: lay.y_area,
+            tick_font: lay.tick_font,
+            x_mesh: false,
+            margin: [MARGIN[0], lay.right],
+        },
+    )?;
+    for (i, e) in fig.events.iter().enumerate() {
+        let x = i as f64;
+        if let Some(top) = y.axis(e.relative[c]) {
+            chart.draw_series(once(Rectangle::new(
+                [(x - 0.3, *bottom), (x + 0.3, top)],
+                C1_COLOR.filled(),
+            )))?;
         }
-        if let Some(one) = y.axis(1.0) {
-            guide(&mut chart, n_e, one, BLACK.stroke_width(2))?;
-        }
-        if let Some(level) = y.axis(agg[c]) {
-            guide(&mut chart, n_e, level, AGGREGATE_COLOR.stroke_width(2))?;
-            let style = agg_style
-                .clone()
-                .color(&AGGREGATE_TEXT)
-                .pos(Pos::new(HPos::Left, VPos::Center));
-            chart.draw_series(once(
-                EmptyElement::at((n_e as f64 - 0.5, level))
-                    + Text::new(agg_labels[c].clone(), (6, 0), style),
-            ))?;
-        }
-        // Last, so that the dashed lines pass behind the labels.
-        for (i, e) in fig.events.iter().enumerate() {
-            let v = e.relative[c];
-            // A bar below the axis (a negative value), or none, is labelled at the axis.
-            let at = y.axis(v).unwrap_or(*bottom).max(*bottom);
-            grounded_label(&mut chart, (i as f64, at), change_label(v), label_font)?;
-        }
-        if last {
-            draw_names(&mut chart, &names, y.lo)?;
-        }
+    }
+    if let Some(one) = y.axis(1.0) {
+        guide(&mut chart, n_e, one, BLACK.stroke_width(2))?;
+    }
+    if let Some(level) = y.axis(agg[c]) {
+        guide(&mut chart, n_e, level, AGGREGATE_COLOR.stroke_width(2))?;
+        let style = lay
+            .agg_style
+            .clone()
+            .color(&AGGREGATE_TEXT)
+            .pos(Pos::new(HPos::Left, VPos::Center));
+        chart.draw_series(once(
+            EmptyElement::at((n_e as f64 - 0.5, level))
+                + Text::new(lay.agg_labels[c].clone(), (6, 0), style),
+        ))?;
+    }
+    // Last, so that the dashed lines pass behind the labels.
+    for (i, e) in fig.events.iter().enumerate() {
+        let v = e.relative[c];
+        // A bar below the axis (a negative value), or none, is labelled at the axis.
+        let at = y.axis(v).unwrap_or(*bottom).max(*bottom);
+        grounded_label(&mut chart, (i as f64, at), change_label(v), lay.label_font)?;
+    }
+    if last {
+        draw_names(&mut chart, &lay.names, y.lo)?;
     }
     Ok(())
 }
