@@ -6,6 +6,7 @@ mod bench;
 mod compare;
 mod evaluate;
 mod explore;
+mod frf;
 mod kc;
 mod modes;
 mod optimize;
@@ -126,6 +127,14 @@ pub enum Command {
     Modes {
         #[command(flatten)]
         design: DesignArg,
+    },
+    /// Brake vibration (MODEL.md 5.1): |V(f)| over 1..40 Hz, brake_band and the modes of C0,
+    /// the design and --compare's (an optimize run's directory: its C1); --plot draws it.
+    Frf {
+        #[command(flatten)]
+        design: DesignArg,
+        #[command(flatten)]
+        frf: frf::FrfArg,
     },
     /// Designs as JSON lines on stdin, result rows as JSON lines on stdout, for an optimizer.
     #[command(long_about = evaluate::HELP)]
@@ -477,6 +486,7 @@ fn run(cli: &Cli) -> Result<(), CliError> {
             event.as_deref(),
         ),
         Command::Modes { design } => modes::run(&inputs, &inputs.design(design)?),
+        Command::Frf { design, frf } => frf::run(&inputs, &inputs.design(design)?, frf),
         Command::Evaluate { backend } => evaluate::run(&inputs, (*backend).into()),
         Command::Verify { n, seed, backend } => verify::run(&inputs, *n, *seed, (*backend).into()),
         Command::Bench {

@@ -9,6 +9,7 @@
 mod axis;
 mod event;
 mod frame;
+mod frf;
 mod kc;
 pub mod optimize;
 mod overlay;
@@ -29,6 +30,7 @@ use plotters::prelude::*;
 use crate::files::{atomic_write, temp_sibling};
 
 pub use event::plot_event;
+pub use frf::{FrfCurve, plot_frf};
 pub use kc::{KcCriterion, KcDesign, plot_kc};
 pub use overlay::{Gaps, Run, plot_overlay};
 

@@ -45,7 +45,7 @@ struct Overlay<'a> {
 
 /// A legend's line of a run's colour.
 #[derive(Clone, Copy)]
-struct Swatch(RGBColor);
+pub(super) struct Swatch(pub(super) RGBColor);
 
 impl LegendMark for Swatch {
     const LAYOUT: LegendLayout = LegendLayout {
@@ -68,7 +68,7 @@ impl LegendMark for Swatch {
     }
 }
 
-fn color(i: usize) -> RGBColor {
+pub(super) fn color(i: usize) -> RGBColor {
     RUN_COLORS[i % RUN_COLORS.len()]
 }
 
