@@ -3,6 +3,7 @@
 mod again;
 mod aggregate;
 mod batch;
+mod brake;
 mod cli;
 mod common;
 mod deflection;

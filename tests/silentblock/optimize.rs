@@ -119,15 +119,19 @@ fn the_result_object_and_the_box() {
 /// after generation `abort_at`'s part is written and before its checkpoint, the case where
 /// the resumed run must rewrite a part past the checkpoint.
 fn kill_and_resume(method: &str, budget: &str, abort_at: u64) {
-    let d = dir(&format!("resume-{method}"));
-    let args = ["--method", method, "--budget", budget];
-    let whole = ok(&optimize_cmd(&d.join("whole"), &args, None)
-        .output()
-        .unwrap());
+    kill_and_resume_with(method, &["--method", method, "--budget", budget], abort_at);
+}
+
+/// [`kill_and_resume`] of the run `args` (a study file, a method, a budget), named `name`;
+/// returns the uninterrupted run's directory.
+pub(super) fn kill_and_resume_with(name: &str, args: &[&str], abort_at: u64) -> PathBuf {
+    let method = name;
+    let d = dir(&format!("resume-{name}"));
+    let whole = ok(&optimize_cmd(&d.join("whole"), args, None).output().unwrap());
     let total = whole["generations"].as_u64().unwrap();
     assert!(abort_at > 1 && abort_at < total, "{abort_at} of {total}");
     let cut = d.join("cut");
-    let killed = optimize_cmd(&cut, &args, None)
+    let killed = optimize_cmd(&cut, args, None)
         .env(optimize::ABORT_AT_GENERATION, abort_at.to_string())
         .output()
         .unwrap();
@@ -143,17 +147,16 @@ fn kill_and_resume(method: &str, budget: &str, abort_at: u64) {
         cut.join(format!("part-{abort_at:06}.parquet")).is_file(),
         "{method}: the part past the checkpoint"
     );
-    let resumed = ok(
-        &optimize_cmd(&cut, &[&args[..], &["--resume"]].concat(), None)
-            .output()
-            .unwrap(),
-    );
+    let resumed = ok(&optimize_cmd(&cut, &[args, &["--resume"]].concat(), None)
+        .output()
+        .unwrap());
     assert_eq!(resumed["resumed_at_generation"].as_u64(), Some(at));
     assert_eq!(result(&resumed), result(&whole), "{method}");
     assert!(
         rows(&cut).identical(&rows(&d.join("whole"))),
         "{method}: rows differ"
     );
+    d.join("whole")
 }
 
 #[test]
