@@ -135,6 +135,7 @@ fn sweep_figures(c: &mut Criterion) {
         let out = dir.0.join(name);
         let title = format!("synthetic {name}: {} designs", points.len());
         let fig = SweepFigures {
+            c0: None,
             title: &title,
             criteria: &CriterionId::defaults(),
             points,

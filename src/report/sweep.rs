@@ -6,11 +6,14 @@ use std::path::{Path, PathBuf};
 use super::ReportError;
 use super::explore::{self, build};
 use super::plot::sensitivity::{CriterionIndices, SensitivityFigure, write_sensitivity_figure};
-use super::plot::sweep::{PlotPoint, SweepFigures, write_sweep_figures};
+use super::plot::sweep::{PlotPoint, SweepFigures, write_event_figures, write_sweep_figures};
 use crate::files::atomic_write;
-use crate::model::criteria::CriterionId;
+use crate::model::criteria::{COUNT, CriterionId};
+use crate::model::{Design, kc};
+use crate::run::store::names;
 use crate::run::sweep::sensitivity::Entry;
-use crate::run::sweep::summary::Summarized;
+use crate::run::sweep::summary::{self, Summarized};
+use crate::search::pareto;
 
 /// Writes the summary, the rows as CSV (`csv`), the figures and the explorer of the sweep in
 /// `dir` read as `s`; returns the files written.
@@ -84,6 +87,7 @@ fn figures(dir: &Path, s: &Summarized) -> Result<Vec<PathBuf>, ReportError> {
         }
     );
     let fig = SweepFigures {
+        c0: c0_point(s, None),
         title: &title,
         criteria: &CriterionId::defaults(),
         points: &points,
@@ -92,7 +96,102 @@ fn figures(dir: &Path, s: &Summarized) -> Result<Vec<PathBuf>, ReportError> {
     };
     let mut files = write_sweep_figures(&plots, &fig)?;
     files.extend(sensitivity_figure(&plots, s)?);
+    if summary.events > 1 {
+        for e in 0..summary.events {
+            files.extend(event_figures(&plots, s, e)?);
+        }
+    }
     Ok(files)
+}
+
+/// The name of event `e` in a directory's name: its index, and its name in the file's
+/// `[[events]]` with every character but a letter or digit as `-`.
+fn event_dir(s: &Summarized, e: usize) -> String {
+    match s.summary.event_names.get(e) {
+        Some(name) => {
+            let slug: String = name
+                .chars()
+                .map(|c| if c.is_ascii_alphanumeric() { c } else { '-' })
+                .collect();
+            format!("{e}-{slug}")
+        }
+        None => e.to_string(),
+    }
+}
+
+/// `_plots/events/E-NAME/`: the figures of r4 on event `e` of several (its own r4, not the
+/// worst over the events), C0 on that event marked.
+fn event_figures(plots: &Path, s: &Summarized, e: usize) -> Result<Vec<PathBuf>, ReportError> {
+    let Some(event) = s.table.u64s(names::EVENT) else {
+        return Ok(Vec::new());
+    };
+    let rows: Vec<usize> = (0..event.len())
+        .filter(|&r| event[r] == Some(e as u64))
+        .collect();
+    let table = s.table.reordered(&rows);
+    let models = s.models.as_deref();
+    let criteria = summary::covered(&table, models);
+    let Ok((designs, _)) = summary::designs(&table, 1, &criteria, models) else {
+        return Ok(Vec::new());
+    };
+    let defaults: Vec<Vec<f64>> = designs.iter().map(|d| d.defaults()).collect();
+    let mut flags = vec![false; designs.len()];
+    for m in pareto::non_dominated(&defaults) {
+        flags[m] = true;
+    }
+    let points: Vec<PlotPoint> = designs
+        .iter()
+        .zip(&flags)
+        .map(|(d, &nd)| PlotPoint {
+            criteria: d.criteria,
+            compliance_mm_per_kn: d.compliance_mm_per_kn,
+            design_kn_per_mm: d.design_kn_per_mm,
+            non_dominated: nd,
+        })
+        .collect();
+    let name = s
+        .summary
+        .event_names
+        .get(e)
+        .map_or(String::new(), |n| format!(" ({n:?})"));
+    let title = format!(
+        "{}: event {e} of {}{name}, {} designs",
+        s.manifest.sweep_file,
+        s.summary.events,
+        points.len()
+    );
+    let fig = SweepFigures {
+        title: &title,
+        criteria: &CriterionId::defaults(),
+        points: &points,
+        varied: &s.manifest.sweep.vary,
+        grid: None,
+        c0: c0_point(s, Some(e)),
+    };
+    let dir = plots.join("events").join(event_dir(s, e));
+    Ok(write_event_figures(&dir, &fig)?)
+}
+
+/// C0 as the sweep figures mark it, where the sweep's models are known: on event `event`, or
+/// each criterion's worst over the events (a K&C criterion's value), its compliance in mm/kN.
+fn c0_point(s: &Summarized, event: Option<usize>) -> Option<PlotPoint> {
+    let baseline = s.baseline.as_ref()?;
+    let model = s.models.as_ref()?.first()?;
+    let mut criteria = [f64::NAN; COUNT];
+    let on = |e: usize| event.is_none_or(|x| x == e);
+    for e in baseline.events.iter().filter(|b| on(b.event)) {
+        for &(c, v) in &e.criteria {
+            let slot = &mut criteria[c.index()];
+            *slot = if slot.is_nan() { v } else { slot.max(v) };
+        }
+    }
+    let design = Design::baseline(&model.params.design);
+    Some(PlotPoint {
+        criteria,
+        compliance_mm_per_kn: kc::evaluate(model, &design).longitudinal_compliance * 1e6,
+        design_kn_per_mm: baseline.k_kn_per_mm,
+        non_dominated: false,
+    })
 }
 
 /// `_plots/sensitivity.{png,svg}` of a Saltelli sweep: the indices on the logarithm of each

@@ -246,3 +246,58 @@ fn the_plot_title_names_the_road() {
     assert!(text.contains("pothole road at 60 km/h, k = [5.00"), "title");
     assert!(!text.contains("bump event"));
 }
+
+#[test]
+fn a_sweep_marks_c0_and_draws_each_event_of_several() {
+    let d = dir("events");
+    let file = d.join("two.toml");
+    std::fs::write(
+        &file,
+        "[sweep]\nvary = [\"k1\", \"k2\", \"k3\", \"k4\", \"k5\"]\nbounds_kn_per_mm = [0.14, 14.0]\n\
+         scale = \"log\"\nsampler = \"sobol\"\ncount = 64\nseed = 1\nbatch = 32\n\n\
+         [[events]]\nname = \"paper\"\n\n[[events]]\nname = \"pothole at 60\"\nroad = \"pothole\"\n\
+         depth_mm = 30\nramp_mm = 60\nfloor_mm = 280\n",
+    )
+    .unwrap();
+    let out = d.join("out");
+    ok(&["sweep", s(&file), "--out", s(&out), "--backend", "cpu"]);
+    let plots = out.join("_plots");
+    for f in [
+        "scatter_matrix",
+        "histograms",
+        "r4_vs_compliance",
+        "criteria_vs_design",
+    ] {
+        assert!(
+            svg(&plots.join(format!("{f}.svg"))).contains("C0, the baseline"),
+            "{f}"
+        );
+    }
+    for (dir, title) in [
+        ("0-paper", "event 0 of 2 (&quot;paper&quot;), 64 designs"),
+        (
+            "1-pothole-at-60",
+            "event 1 of 2 (&quot;pothole at 60&quot;), 64 designs",
+        ),
+    ] {
+        let at = plots.join("events").join(dir);
+        for f in ["r4_vs_compliance", "histograms"] {
+            assert_eq!(png_size(&at.join(format!("{f}.png"))), (1200, 800));
+            let text = svg(&at.join(format!("{f}.svg")));
+            assert!(text.contains(title), "{dir}/{f}: {title}");
+            assert!(text.contains("C0, the baseline"), "{dir}/{f}");
+        }
+    }
+    // A sweep of one event draws no per-event figures.
+    let one = d.join("one.toml");
+    std::fs::write(
+        &one,
+        "[sweep]\nvary = [\"k1\", \"k2\"]\nbounds_kn_per_mm = [0.14, 14.0]\nsampler = \"sobol\"\n\
+         count = 16\nseed = 1\nbatch = 16\n",
+    )
+    .unwrap();
+    let out1 = d.join("out1");
+    ok(&["sweep", s(&one), "--out", s(&out1), "--backend", "cpu"]);
+    assert!(!out1.join("_plots/events").exists());
+    assert!(svg(&out1.join("_plots/r4_vs_compliance.svg")).contains("C0, the baseline"));
+}

@@ -6,7 +6,7 @@ use plotters::prelude::*;
 use super::super::axis::{Scale, thousands};
 use super::super::frame::{LegendItem, TICK_FONT, frame};
 use super::super::{BLUE, DrawErr, RED};
-use super::{Mark, PanelAxes, Quantity, Sweep, panel_chart, panel_grid};
+use super::{C0_COLOR, Mark, PanelAxes, Quantity, Sweep, panel_chart, panel_grid};
 
 /// Bins of one histogram.
 const BINS: usize = 40;
@@ -18,7 +18,7 @@ pub(super) fn histograms<DB: DrawingBackend>(
     title: &str,
 ) -> Result<(), DrawErr> {
     let total = s.fig.points.len();
-    let legend = [
+    let mut legend = vec![
         LegendItem::new(
             Mark::Square(BLUE),
             format!("all designs ({})", thousands(total)),
@@ -32,6 +32,7 @@ pub(super) fn histograms<DB: DrawingBackend>(
             ),
         ),
     ];
+    legend.extend(s.c0_legend());
     let mut quantities = s.drawn();
     quantities.push(Quantity::Compliance);
     let mut notes = s.clamp_notes(&quantities);
@@ -91,6 +92,15 @@ fn histogram<DB: DrawingBackend>(
                     Rectangle::new([(x0, 0.0), (x0 + width, n as f64)], fill)
                 }),
         )?;
+    }
+    // C0's value, as a line across the bins, where it is within them.
+    if let Some(a) = s.fig.c0.as_ref().and_then(|c0| scale.axis(q.of(c0)))
+        && (lo..=hi).contains(&a)
+    {
+        chart.draw_series(LineSeries::new(
+            [(a, 0.0), (a, top * 1.08)],
+            C0_COLOR.stroke_width(3),
+        ))?;
     }
     Ok(())
 }

@@ -47,6 +47,8 @@ pub struct SweepFigures<'a> {
     /// For a 2-variable grid sweep: the points per axis of `varied[0]` and `varied[1]`; the
     /// heat map is drawn only then.
     pub grid: Option<[usize; 2]>,
+    /// The baseline C0, marked on every figure where given (its `non_dominated` unused).
+    pub c0: Option<PlotPoint>,
 }
 
 /// Most designs drawn in one scatter panel: an evenly strided subsample of the dominated ones,
@@ -123,6 +125,24 @@ pub fn write_sweep_figures(dir: &Path, fig: &SweepFigures) -> Result<Vec<PathBuf
             };
             (kind.name(), plot)
         });
+    write_figures(dir, plots)
+}
+
+/// The figures of one event of several ([`write_event_figures`]): those of r4 on it.
+pub const EVENT_FIGURE_NAMES: [&str; 2] = ["r4_vs_compliance", "histograms"];
+
+/// Writes the figures of one event of a sweep over several into `dir`: r4 against the
+/// compliance and the histograms, over that event's rows, as `NAME.png` and `NAME.svg`
+/// (`NAME` from [`EVENT_FIGURE_NAMES`]); returns the paths written.
+pub fn write_event_figures(dir: &Path, fig: &SweepFigures) -> Result<Vec<PathBuf>, PlotError> {
+    let sweep = Sweep::new(fig, None);
+    let plots = [Kind::R4VsCompliance, Kind::Histograms].map(|kind| {
+        let plot = Plot {
+            sweep: &sweep,
+            kind,
+        };
+        (kind.name(), plot)
+    });
     write_figures(dir, plots)
 }
 
@@ -297,7 +317,7 @@ impl<'a> Sweep<'a> {
         } else {
             format!("dominated designs ({})", thousands(dominated))
         };
-        vec![
+        let mut items = vec![
             LegendItem::new(Mark::Dot(BLUE), designs),
             LegendItem::new(
                 Mark::Dot(RED),
@@ -307,7 +327,16 @@ impl<'a> Sweep<'a> {
                     thousands(self.non_dominated)
                 ),
             ),
-        ]
+        ];
+        items.extend(self.c0_legend());
+        items
+    }
+
+    /// The legend's item of C0, where it is marked.
+    fn c0_legend(&self) -> Option<LegendItem<Mark>> {
+        self.fig
+            .c0
+            .map(|_| LegendItem::new(Mark::C0, "C0, the baseline"))
     }
 
     fn clamp_notes(&self, quantities: &[Quantity]) -> Vec<String> {
@@ -437,6 +466,28 @@ enum Mark {
     Square(RGBColor),
     /// The heat map's mark of a panel's lowest value (see [`ring`]).
     Ring,
+    /// C0's mark (see [`c0_square`]).
+    C0,
+}
+
+/// C0's colour on the sweep figures.
+const C0_COLOR: RGBColor = RGBColor(255, 127, 14);
+
+/// C0's mark: an orange square edged in black, centred on `at` (pixels).
+fn c0_square<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    at: (i32, i32),
+) -> Result<(), DrawErr> {
+    let (x, y) = at;
+    area.draw(&Rectangle::new(
+        [(x - 6, y - 6), (x + 6, y + 6)],
+        C0_COLOR.filled(),
+    ))?;
+    area.draw(&Rectangle::new(
+        [(x - 6, y - 6), (x + 6, y + 6)],
+        BLACK.stroke_width(2),
+    ))?;
+    Ok(())
 }
 
 impl LegendMark for Mark {
@@ -463,6 +514,7 @@ impl LegendMark for Mark {
                     area.draw(&circle)?;
                 }
             }
+            Mark::C0 => c0_square(area, (x + 6, y))?,
         }
         Ok(())
     }
@@ -490,6 +542,33 @@ fn dots<DB: DrawingBackend>(
             Some(Circle::new(at, r, style))
         }))?;
     }
+    c0_mark(chart, s, [x, y])
+}
+
+/// C0 on a panel of `y` against `x`, on top of the designs, where it is given and inside the
+/// panel's axes.
+fn c0_mark<DB: DrawingBackend>(
+    chart: &mut Chart<DB>,
+    s: &Sweep,
+    [x, y]: [Quantity; 2],
+) -> Result<(), DrawErr> {
+    let Some(c0) = &s.fig.c0 else {
+        return Ok(());
+    };
+    let (Some(ax), Some(ay)) = (s.scale(x).axis(x.of(c0)), s.scale(y).axis(y.of(c0))) else {
+        return Ok(());
+    };
+    let (ax0, ax1) = (s.scale(x).lo, s.scale(x).hi);
+    let (ay0, ay1) = (s.scale(y).lo, s.scale(y).hi);
+    if !(ax0..=ax1).contains(&ax) || !(ay0..=ay1).contains(&ay) {
+        return Ok(());
+    }
+    let square = [(-6, -6), (6, 6)];
+    chart.draw_series(std::iter::once(
+        EmptyElement::at((ax, ay))
+            + Rectangle::new(square, C0_COLOR.filled())
+            + Rectangle::new(square, BLACK.stroke_width(2)),
+    ))?;
     Ok(())
 }
 

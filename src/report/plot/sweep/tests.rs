@@ -120,6 +120,7 @@ fn random_sweep_writes_every_figure_but_the_heat_map() {
     let dir = TempDir::new("sweep-plots", "random");
     let points = random_sweep(2000);
     let fig = SweepFigures {
+        c0: None,
         criteria: &defaults(),
         title: "sweeps/synthetic.toml: 2,000 designs (2,000 ok), r4 worst of 3 events",
         points: &points,
@@ -149,6 +150,7 @@ fn grid_sweep_writes_the_heat_map() {
     let dir = TempDir::new("sweep-plots", "grid");
     let points = grid_sweep(40);
     let fig = SweepFigures {
+        c0: None,
         criteria: &defaults(),
         title: "synthetic grid: k2 × k4",
         points: &points,
@@ -176,6 +178,7 @@ fn the_figures_draw_any_criteria_of_the_registry() {
         CriterionId::COMPLIANCE,
     ];
     let fig = SweepFigures {
+        c0: None,
         criteria: &criteria,
         title: "synthetic grid, the added criteria",
         points: &points,
@@ -205,6 +208,7 @@ fn the_figures_draw_any_criteria_of_the_registry() {
     assert!(svg("scatter_matrix.svg").contains("non-dominated over r4..compliance"));
     // One criterion: no pairs for the scatter matrix, the other figures as usual.
     let fig = SweepFigures {
+        c0: None,
         criteria: &[CriterionId::COMFORT],
         grid: None,
         ..fig
@@ -237,6 +241,7 @@ fn bad_requests_are_refused_before_writing() {
     ];
     for (varied, grid, expected) in cases {
         let fig = SweepFigures {
+            c0: None,
             criteria: &defaults(),
             title: "bad",
             points: &points,
@@ -252,6 +257,7 @@ fn bad_requests_are_refused_before_writing() {
         (&twice[..], "criterion r1 is listed twice"),
     ] {
         let fig = SweepFigures {
+            c0: None,
             criteria,
             title: "bad",
             points: &points,
@@ -269,6 +275,7 @@ fn no_designs_say_so() {
     let dir = TempDir::new("sweep-plots", "empty");
     for grid in [None, Some([8, 8])] {
         let fig = SweepFigures {
+            c0: None,
             criteria: &defaults(),
             title: "empty sweep",
             points: &[],
@@ -295,6 +302,7 @@ fn odd_input_is_drawn_without_panicking() {
     ] {
         for n in [1, 2, points.len()] {
             let fig = SweepFigures {
+                c0: None,
                 criteria: &defaults(),
                 title: "odd",
                 points: &points[..n],
