@@ -28,7 +28,10 @@ pub struct ChartArg {
 
 /// The K&C row of `design`, from the f64 solver.
 fn row_of(inputs: &Inputs, design: &Design) -> ResultRow {
-    let r = kc::evaluate(&inputs.model, design);
+    let r = kc::KcResult {
+        brake: crate::model::brake::asked(&inputs.model, design),
+        ..kc::evaluate(&inputs.model, design)
+    };
     let solver = if inputs.model.progressive() {
         "cpu (f64 Newton at the load)"
     } else {
