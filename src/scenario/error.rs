@@ -4,6 +4,8 @@
 use std::fmt;
 
 use super::fields::sections;
+use super::value::EVENTS;
+pub(crate) use super::value::clip;
 
 /// One value (or set of values, for a rule that relates several fields) that breaks a rule.
 #[derive(Clone, Debug, PartialEq)]
@@ -23,20 +25,6 @@ pub struct Violation {
 impl fmt::Display for Violation {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, "{} = {}: {}", self.field, clip(&self.value), self.rule)
-    }
-}
-
-/// Most characters of a value that a message echoes.
-pub(crate) const ECHO: usize = 80;
-
-/// `text`, or its first [`ECHO`] characters and how many more there are.
-pub(crate) fn clip(text: &str) -> std::borrow::Cow<'_, str> {
-    match text.char_indices().nth(ECHO) {
-        None => text.into(),
-        Some((end, _)) => {
-            let more = text[end..].chars().count();
-            format!("{} ... ({more} more characters)", &text[..end]).into()
-        }
     }
 }
 
@@ -112,7 +100,7 @@ pub(crate) fn known_sections() -> Vec<String> {
     sections()
         .iter()
         .map(|s| format!("[{}]", s.name))
-        .chain([format!("[[{}]]", super::events::EVENTS)])
+        .chain([format!("[[{}]]", EVENTS)])
         .chain(super::EXTENSION_TABLES.iter().map(|t| format!("[{t}]")))
         .collect()
 }

@@ -21,15 +21,13 @@ use toml::de::{DeTable, DeValue};
 use super::buildable;
 use super::error::{ScenarioError, Violation};
 use super::fields::{self, Draft, Field, Kind};
-use super::parse::{Reader, as_written, describe, line_column, number, written_in};
+use super::parse::{Reader, as_written, written_in};
 use super::road::RoadDraft;
 use super::rules::{self, Finding};
 use super::units::user;
+use super::value::{EVENTS, describe, line_column, number};
 use super::{Scenario, Unit};
 use crate::model::params::BumpEvent;
-
-/// The key of the list.
-pub(crate) const EVENTS: &str = "events";
 
 /// The keys of an `[[events]]` table besides `[event]`'s.
 const OWN_KEYS: [&str; 2] = ["name", "share"];

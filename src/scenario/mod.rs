@@ -25,11 +25,13 @@ mod buildable;
 mod error;
 mod events;
 mod fields;
+mod file;
 mod parse;
 mod road;
 mod rules;
 pub(crate) mod table;
 mod units;
+mod value;
 mod write;
 
 #[cfg(test)]
@@ -135,7 +137,7 @@ pub fn read_file(path: &Path) -> Result<(String, String), ScenarioError> {
 
 /// Parses a scenario from `text`; `origin` (the file name) heads every message.
 pub fn parse(text: &str, origin: &str) -> Result<Scenario, ScenarioError> {
-    parse::read(text, origin, &EXTENSION_TABLES)
+    file::read(text, origin, &EXTENSION_TABLES)
 }
 
 /// Tables of a scenario file that other readers own (`run::sweep::spec`,
@@ -145,7 +147,7 @@ pub const EXTENSION_TABLES: [&str; 2] = ["sweep", "optimize"];
 
 /// Line and column (1-based) of byte `pos` of `text`, as scenario errors give them.
 pub fn line_column(text: &str, pos: usize) -> (usize, usize) {
-    parse::line_column(text, pos)
+    value::line_column(text, pos)
 }
 
 /// Checks every value of `s` against its rule and every relation between values; the error

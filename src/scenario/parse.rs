@@ -5,51 +5,12 @@
 use toml::Spanned;
 use toml::de::{DeTable, DeValue};
 
-use super::Scenario;
-use super::buildable;
-use super::error::{ScenarioError, Violation, clip, section_list};
-use super::events;
+use super::error::{ScenarioError, Violation, section_list};
 use super::fields::{self, Draft, Field, Key, Kind, Section};
 use super::rules::{self, Finding};
 use super::table;
+use super::value::{EVENTS, describe, line_column, number};
 use crate::model::params::RODS;
-
-/// Parses `text` (the file `origin`) into a scenario; the top-level tables named in
-/// `extensions` are left to the caller (a sweep file's `[sweep]`).
-pub(super) fn read(
-    text: &str,
-    origin: &str,
-    extensions: &[&str],
-) -> Result<Scenario, ScenarioError> {
-    let tree = tree(text, origin)?;
-    let root = tree.get_ref();
-    let mut reader = Reader::new(text, origin, Draft::default(), extensions);
-    reader.root(root)?;
-    let Reader {
-        mut draft,
-        mut findings,
-        unstored,
-        ..
-    } = reader;
-    rules::follow(&mut draft, |k| key_span(root, k).is_some());
-    findings.extend(rules::check(&draft, &unstored));
-    if findings.is_empty() {
-        findings.extend(buildable::model_finding(&draft));
-    }
-    if findings.is_empty() {
-        let events = events::read(text, origin, root, &draft)?;
-        let mut s = draft.into_scenario();
-        s.events = events;
-        return Ok(s);
-    }
-    Err(ScenarioError::Invalid {
-        origin: origin.into(),
-        violations: findings
-            .into_iter()
-            .map(|f| located(f, text, root))
-            .collect(),
-    })
-}
 
 /// The other name of `field` in `section`: the field an alias names, or the alias of a field.
 fn twin(section: &Section, field: &Field) -> Option<&'static str> {
@@ -74,7 +35,7 @@ pub(crate) fn tree<'i>(text: &'i str, origin: &str) -> Result<Spanned<DeTable<'i
 /// A finding as a violation of the file: located at the first of its keys that the file sets
 /// (else at the table of the first), each named as the file writes it, its other values
 /// marked as defaults.
-fn located(f: Finding, text: &str, root: &DeTable<'_>) -> Violation {
+pub(super) fn located(f: Finding, text: &str, root: &DeTable<'_>) -> Violation {
     let table = |section: &str| root.get(section).and_then(|v| v.get_ref().as_table());
     let header = |section: &str| root.get_key_value(section).map(|(k, _)| k.span().start);
     let spots: Vec<_> = f
@@ -200,10 +161,12 @@ impl<'a> Reader<'a> {
         }
     }
 
-    fn root(&mut self, root: &DeTable<'_>) -> Result<(), ScenarioError> {
+    /// Reads every section of the file's root into the draft; the extension tables and
+    /// `[[events]]` are left to their readers.
+    pub fn root(&mut self, root: &DeTable<'_>) -> Result<(), ScenarioError> {
         for (key, value) in table::entries(root) {
             let name = key.get_ref().as_ref();
-            if self.extensions.contains(&name) || name == events::EVENTS {
+            if self.extensions.contains(&name) || name == EVENTS {
                 continue;
             }
             match (fields::section(name), value.get_ref()) {
@@ -524,47 +487,6 @@ fn expected(section: &Section, prefix: &str) -> String {
     }
 }
 
-/// A TOML number (a float or an integer) as f64.
-pub(crate) fn number(v: &DeValue<'_>) -> Result<f64, String> {
-    match v {
-        DeValue::Float(f) => {
-            let text = f.as_str();
-            match text.parse::<f64>() {
-                // A literal too large for f64 reads as inf; only `inf` may.
-                Ok(x) if x.is_infinite() && !text.contains("inf") => Err(format!(
-                    "`{}` is beyond the range of a 64-bit float",
-                    clip(text)
-                )),
-                Ok(x) => Ok(x),
-                Err(_) => Err(format!("`{}` is not a number", clip(text))),
-            }
-        }
-        DeValue::Integer(i) => i64::from_str_radix(i.as_str(), i.radix())
-            .map(|n| n as f64)
-            .map_err(|_| {
-                let text = i.to_string();
-                format!("`{}` is beyond the range of a 64-bit integer", clip(&text))
-            }),
-        other => Err(format!(
-            "invalid type: {}, expected a number",
-            describe(other)
-        )),
-    }
-}
-
-/// A value's type as serde words it: `string "316"`, `floating point `121.0``.
-pub(crate) fn describe(v: &DeValue<'_>) -> String {
-    match v {
-        DeValue::String(s) => format!("string {}", clip(&format!("{:?}", s.as_ref()))),
-        DeValue::Integer(i) => format!("integer `{i}`"),
-        DeValue::Float(f) => format!("floating point `{f}`"),
-        DeValue::Boolean(b) => format!("boolean `{b}`"),
-        DeValue::Datetime(d) => format!("datetime `{d}`"),
-        DeValue::Array(_) => "array".into(),
-        DeValue::Table(_) => "table".into(),
-    }
-}
-
 /// Start of `key` (a section and a dotted key, e.g. `carrier_inertia_kg_m2.xx`) in the text,
 /// if the text has it.
 pub(super) fn key_span(root: &DeTable<'_>, key: Key) -> Option<usize> {
@@ -584,13 +506,4 @@ pub(super) fn key_in(table: &DeTable<'_>, dotted: &str) -> Option<usize> {
         table = value.get_ref().as_table()?;
     }
     None
-}
-
-/// 1-based line and column (in characters) of byte offset `pos` of `text`.
-pub(super) fn line_column(text: &str, pos: usize) -> (usize, usize) {
-    let pos = pos.min(text.len());
-    let before = &text[..text.floor_char_boundary(pos)];
-    let line = before.matches('\n').count() + 1;
-    let line_start = before.rfind('\n').map_or(0, |i| i + 1);
-    (line, before[line_start..].chars().count() + 1)
 }

@@ -34,9 +34,9 @@ pub fn quoted_or(names: &[&str]) -> String {
 }
 
 use super::error::{ScenarioError, Violation};
-use super::parse::{describe, line_column, number};
 use super::rules::Real;
 use super::units::Unit;
+use super::value::{describe, line_column, number};
 
 /// One key of an extension table.
 pub(crate) struct Field<D> {

@@ -6,10 +6,8 @@
 //! made is the caller's: the run layer maps points to designs and evaluations to scores.
 
 use serde::{Deserialize, Serialize};
-use thiserror::Error;
 
-use super::cmaes::CmaesError;
-use super::nsga2::Nsga2Error;
+pub use super::error::SearchError;
 
 /// The evaluation of one point, as an optimizer sees it.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -28,31 +26,6 @@ impl Score {
             violation: 0.0,
         }
     }
-}
-
-/// What an optimizer refuses when told.
-#[derive(Debug, Clone, PartialEq, Error)]
-pub enum SearchError {
-    #[error(transparent)]
-    Cmaes(#[from] CmaesError),
-    #[error(transparent)]
-    Nsga2(#[from] Nsga2Error),
-    /// A score with another number of objectives than the optimizer takes.
-    #[error("{method}: score {index} has {got} objectives, expected {expected}")]
-    Objectives {
-        method: &'static str,
-        /// Index in the told batch.
-        index: usize,
-        expected: usize,
-        got: usize,
-    },
-    /// Scores told for other points than the ones asked.
-    #[error("{method}: {got} outcomes for {asked} points asked")]
-    WrongCount {
-        method: &'static str,
-        asked: usize,
-        got: usize,
-    },
 }
 
 /// An ask/tell optimizer over the unit cube.

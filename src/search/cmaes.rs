@@ -20,9 +20,10 @@
 
 use nalgebra::{DMatrix, DVector, SymmetricEigen};
 use serde::{Deserialize, Serialize};
-use thiserror::Error;
 
-use super::ask_tell::{AskTell, Score, SearchError};
+use super::ask_tell::{AskTell, Score};
+pub use super::error::CmaesError;
+use super::error::SearchError;
 use super::stream::Stream;
 
 /// Settings of CMA-ES. Lengths are in unit-cube coordinates.
@@ -59,33 +60,6 @@ impl Default for CmaesConfig {
             max_condition: 1e14,
         }
     }
-}
-
-/// What CMA-ES refuses.
-#[derive(Debug, Clone, PartialEq, Error)]
-pub enum CmaesError {
-    /// The search space has no coordinates.
-    #[error("the search space has no dimensions")]
-    NoDimensions,
-    /// A setting out of its range.
-    #[error("invalid setting {name}: {why}")]
-    InvalidSetting {
-        /// Which setting.
-        name: &'static str,
-        /// What is wrong with it.
-        why: String,
-    },
-    /// `tell` without a pending `ask`.
-    #[error("tell without a pending ask")]
-    NotAsked,
-    /// `tell` with a number of values other than the number of points asked.
-    #[error("{got} values told for {expected} points asked")]
-    WrongCount {
-        /// Points asked.
-        expected: usize,
-        /// Values told.
-        got: usize,
-    },
 }
 
 /// Why a run ended and a restart began (Hansen's termination criteria).

@@ -2,6 +2,7 @@
 
 pub mod ask_tell;
 pub mod cmaes;
+pub mod error;
 pub mod goal;
 pub mod hypervolume;
 pub mod nsga2;

@@ -13,10 +13,11 @@
 //! variants reached hypervolume 0.640 at 10,000 evaluations, repair 0.658).
 
 use serde::{Deserialize, Serialize};
-use thiserror::Error;
 
+use super::ask_tell::AskTell;
 pub use super::ask_tell::Score;
-use super::ask_tell::{AskTell, SearchError};
+pub use super::error::Nsga2Error;
+use super::error::SearchError;
 use super::pareto::{crowding_distance, dominates, fronts, non_dominated};
 use super::stream::Stream;
 
@@ -55,46 +56,6 @@ pub struct Member {
     pub point: Vec<f64>,
     /// Its score; `None` when the evaluation failed, which ranks below every infeasible score.
     pub score: Option<Score>,
-}
-
-/// What NSGA-II refuses.
-#[derive(Debug, Clone, PartialEq, Error)]
-pub enum Nsga2Error {
-    /// The design has no coordinates.
-    #[error("the search space has no dimensions")]
-    NoDimensions,
-    /// The population is smaller than 2 (a tournament needs two).
-    #[error("population {0} is below 2")]
-    PopulationTooSmall(usize),
-    /// A probability outside [0,1], or a distribution index that is not finite and >= 0.
-    #[error("invalid setting {name} = {value}")]
-    InvalidSetting {
-        /// Which setting.
-        name: &'static str,
-        /// Its value.
-        value: f64,
-    },
-    /// `tell` without a pending `ask`.
-    #[error("tell without a pending ask")]
-    NotAsked,
-    /// `tell` with a number of scores other than the number of points asked.
-    #[error("{got} scores told for {expected} points asked")]
-    WrongCount {
-        /// Points asked.
-        expected: usize,
-        /// Scores told.
-        got: usize,
-    },
-    /// A score's number of objectives differs from earlier scores' (or is zero).
-    #[error("score {index} has {got} objectives, expected {expected}")]
-    ObjectiveCount {
-        /// Index in the told batch.
-        index: usize,
-        /// Objectives of the first score ever told (or 1 when none was, for an empty score).
-        expected: usize,
-        /// Its number of objectives.
-        got: usize,
-    },
 }
 
 /// Ask/tell NSGA-II on [0,1]^d. See the module documentation.

@@ -5,7 +5,7 @@
 
 use serde::ser::{self, Serialize};
 
-use super::table::Cell;
+use super::cell::Cell;
 
 /// Why a row could not be walked.
 #[derive(Debug)]

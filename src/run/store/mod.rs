@@ -12,8 +12,10 @@
 //!
 //! Rooms: [`schema`] (the columns, declared by the row type), [`table`] (columns in memory),
 //! `fill` (rows into a table), `leaves` (the serde walk of a row both use), [`parquet`]
-//! (part files and their footers), [`checksum`], [`names`] (the column names) and `csv`.
+//! (part files and their footers), [`checksum`], [`names`] (the column names), `csv` and
+//! `cell` (a cell and a column's type, which the others share).
 
+mod cell;
 pub mod checksum;
 mod csv;
 mod fill;

@@ -5,41 +5,12 @@
 
 use std::sync::{Arc, OnceLock};
 
-use arrow_schema::{DataType, Field, Schema, SchemaRef};
+use arrow_schema::{Field, Schema, SchemaRef};
 
+use super::cell::Cell;
+pub use super::cell::ColType;
 use super::leaves::{self, Error, Leaves};
-use super::table::Cell;
 use crate::run::row::{self, ResultRow, full_row_template};
-
-/// The type of a column.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum ColType {
-    F64,
-    U64,
-    Bool,
-    Str,
-}
-
-impl ColType {
-    /// The Arrow type of its Parquet column.
-    pub fn arrow(self) -> DataType {
-        match self {
-            ColType::F64 => DataType::Float64,
-            ColType::U64 => DataType::UInt64,
-            ColType::Bool => DataType::Boolean,
-            ColType::Str => DataType::Utf8,
-        }
-    }
-
-    fn of(cell: &Cell) -> Self {
-        match cell {
-            Cell::F64(_) => ColType::F64,
-            Cell::U64(_) => ColType::U64,
-            Cell::Bool(_) => ColType::Bool,
-            Cell::Str(_) => ColType::Str,
-        }
-    }
-}
 
 /// One column of a part.
 #[derive(Clone, Debug, PartialEq, Eq)]

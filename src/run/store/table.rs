@@ -1,15 +1,7 @@
 //! The store's table in memory: named, typed columns of equal length, nulls as `None`.
 
-use super::schema::ColType;
-
-/// One value of a column; None is null.
-#[derive(Clone, Debug, PartialEq)]
-pub enum Cell {
-    F64(Option<f64>),
-    U64(Option<u64>),
-    Bool(Option<bool>),
-    Str(Option<String>),
-}
+pub use super::cell::Cell;
+use super::cell::ColType;
 
 /// A column's values.
 #[derive(Clone, Debug)]
