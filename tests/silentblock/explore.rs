@@ -232,6 +232,21 @@ fn explorer_page_brushes_the_rows_it_should_in_headless_chromium() {
         e["references"][0]["k"],
         serde_json::json!([5.0, 8.0, 1.5, 3.0, 1.5])
     );
+    // The compliance in mm/kN, as the CLI, the store and the figures give it (C0: 0.936).
+    let compliance = e["columns"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["key"] == "compliance")
+        .expect("the compliance column");
+    assert_eq!(compliance["unit"], "mm/kN");
+    let stored = table.f64s("longitudinal_compliance_mm_per_kN").unwrap();
+    for (v, x) in compliance["values"].as_array().unwrap().iter().zip(stored) {
+        let (v, x) = (v.as_f64().unwrap(), x.unwrap());
+        assert!((v / x - 1.0).abs() < 1e-12, "{v} against the store's {x}");
+    }
+    let c0 = e["references"][0]["values"]["compliance"].as_f64().unwrap();
+    assert!((c0 - 0.936).abs() < 5e-4, "C0's compliance {c0}");
 
     let Some(exe) = browser("explorer_page_brushes_the_rows_it_should_in_headless_chromium") else {
         return;

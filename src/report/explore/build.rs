@@ -36,6 +36,17 @@ fn k_columns(table: &Table) -> Result<Vec<Column>, String> {
         .collect()
 }
 
+/// How the explorer shows criterion `c`: its unit, and the factor from the registry's unit to
+/// it (the longitudinal compliance in mm/kN, as the CLI, the store and the figures give it,
+/// not the registry's m/N).
+fn shown(c: CriterionId) -> (&'static str, f64) {
+    if c == CriterionId::COMPLIANCE {
+        ("mm/kN", 1e6)
+    } else {
+        (c.entry().unit, 1.0)
+    }
+}
+
 /// Criterion `c` of every row of `table`, each read with the model of its row's event where
 /// `models` are given (None: a criterion that needs the model is not read).
 fn criterion_column(
@@ -53,20 +64,21 @@ fn criterion_column(
     if c.needs_model() && models.is_none() {
         return Ok(None);
     }
+    let (unit, factor) = shown(c);
     let values = x
         .iter()
         .enumerate()
         .map(|(row, v)| {
             let v = (*v)?;
             match model_of(row) {
-                Some(m) => Some(c.from_column(v, m)),
-                None => c.from_column_alone(v),
+                Some(m) => Some(c.from_column(v, m) * factor),
+                None => c.from_column_alone(v).map(|v| v * factor),
             }
         })
         .collect();
     Ok(Some(Column {
         key: c.name().into(),
-        unit: c.entry().unit.into(),
+        unit: unit.into(),
         what: c.describe().into(),
         role: Role::Criterion,
         values,
@@ -296,7 +308,7 @@ fn sweep_c0(b: &Baseline, events: usize, event_names: &[String]) -> Vec<Referenc
         .map(|ev| {
             let mut values = k_values(&b.k_kn_per_mm);
             for (c, v) in &ev.criteria {
-                values.insert(c.name().into(), (*v).into());
+                values.insert(c.name().into(), (*v * shown(*c).1).into());
             }
             let e = ev.event;
             let name = match (events, event_names.get(e)) {
@@ -327,7 +339,7 @@ fn result_reference(k: [f64; 5], criteria: Option<&Named>, name: &str, note: &st
     let mut values = k_values(&k);
     for (c, v) in criteria.map(|n| n.0.as_slice()).unwrap_or_default() {
         if v.is_finite() {
-            values.insert(c.name().into(), (*v).into());
+            values.insert(c.name().into(), (*v * shown(*c).1).into());
         }
     }
     Reference {
