@@ -21,17 +21,26 @@ pub struct Mode {
     pub energy: [f64; 8],
 }
 
-/// The motions kinetic energy is split into, and the label a mode gets when one dominates.
+/// The motions kinetic energy is split into, and the label of the mode each one names (see
+/// `label_by_energy`). The carrier's fore-aft mode is MODEL.md 6's "carrier longitudinal
+/// wind-up" (15.8 Hz at C0: fore-aft translation with rotation about y, what braking winds
+/// up); its rotation about y alone, far stiffer, is its pitch.
 pub const ENERGY_PARTS: [(&str, &str); 8] = [
     ("body_x", "body longitudinal"),
     ("body_z", "body bounce"),
-    ("carrier_x", "carrier longitudinal"),
+    ("carrier_x", "carrier longitudinal (wind-up)"),
     ("carrier_y", "carrier lateral"),
     ("carrier_z", "wheel hop"),
     ("carrier_rot_x", "carrier rotation x (camber)"),
-    ("carrier_rot_y", "carrier rotation y (wind-up)"),
+    ("carrier_rot_y", "carrier rotation y (pitch)"),
     ("carrier_rot_z", "carrier rotation z (steer)"),
 ];
+
+/// The label of the zero pair: the body and carrier rolling fore-aft together, free.
+pub const DRIFT: &str = "free longitudinal drift";
+
+/// A mode whose motions are all named by other modes (more modes than motions).
+pub const COUPLED: &str = "coupled";
 
 /// The result of the modal analysis.
 #[derive(Clone, Debug)]
@@ -164,28 +173,28 @@ pub fn analyse(model: &Model, design: &Design) -> Result<Modes, NotFinite> {
     let eig = jac.complex_eigenvalues();
     let scale = eig.iter().map(|l| l.norm()).fold(0.0, f64::max);
     let mut oscillatory = Vec::new();
-    let mut real = Vec::new();
+    let mut real: Vec<Mode> = Vec::new();
     for &lambda in eig.iter() {
-        let is_real = lambda.im.abs() <= 1e-9 * scale;
+        // The zero pair (real, or complex by round-off) is one mode, the drift, given once.
+        let drift = lambda.norm() < 1e-6 * scale;
+        if drift && real.iter().any(|m| m.label == DRIFT) {
+            continue;
+        }
+        let is_real = drift || lambda.im.abs() <= 1e-9 * scale;
         if !is_real && lambda.im < 0.0 {
             continue;
         }
         let v = eigenvector(&jac, lambda);
         let energy = energy_shares(model, &v);
-        let label = if is_real {
-            if lambda.norm() < 1e-6 * scale {
-                "free longitudinal drift"
-            } else if is_damper_mode(&v) {
-                "damper stroke (first order)"
-            } else {
-                "overdamped"
-            }
+        let label = if drift {
+            DRIFT
+        } else if !is_real {
+            // Named below, once every oscillatory mode is known.
+            COUPLED
+        } else if is_damper_mode(&v) {
+            "damper stroke (first order)"
         } else {
-            let (k, _) = energy
-                .iter()
-                .enumerate()
-                .fold((0, -1.0), |b, (i, &e)| if e > b.1 { (i, e) } else { b });
-            ENERGY_PARTS[k].1
+            "overdamped"
         };
         let mode = Mode {
             label,
@@ -209,8 +218,30 @@ pub fn analyse(model: &Model, design: &Design) -> Result<Modes, NotFinite> {
         }
     }
     oscillatory.sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
+    label_by_energy(&mut oscillatory);
     real.sort_by(|a, b| a.eigenvalue.norm().total_cmp(&b.eigenvalue.norm()));
     Ok(Modes { oscillatory, real })
+}
+
+/// Labels each oscillatory mode by where its kinetic energy lies (MODEL.md 6), each motion
+/// naming one mode only: the largest share of any motion in any mode goes first, then the
+/// largest among the modes and motions left, and so on; a mode left over when every motion
+/// is named is [`COUPLED`].
+fn label_by_energy(modes: &mut [Mode]) {
+    let mut shares: Vec<(f64, usize, usize)> = modes
+        .iter()
+        .enumerate()
+        .flat_map(|(i, m)| m.energy.iter().enumerate().map(move |(k, &e)| (e, i, k)))
+        .collect();
+    shares.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
+    let mut named = vec![false; modes.len()];
+    let mut used = [false; ENERGY_PARTS.len()];
+    for (_, i, k) in shares {
+        if !named[i] && !used[k] {
+            modes[i].label = ENERGY_PARTS[k].1;
+            (named[i], used[k]) = (true, true);
+        }
+    }
 }
 
 impl Modes {
@@ -225,5 +256,52 @@ impl Modes {
             .iter()
             .chain(&self.real)
             .max_by(|a, b| a.eigenvalue.norm().total_cmp(&b.eigenvalue.norm()))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every mode is labelled once and the zero pair is one drift, at C0, at soft and stiff
+    /// designs, and at designs across the box (one where the zero pair came out complex and
+    /// was labelled "body longitudinal 0.000 Hz", another whose two modes were both "steer").
+    #[test]
+    fn each_mode_is_labelled_once_and_the_drift_once() {
+        let m = Model::paper();
+        let designs = [
+            [5.0, 8.0, 1.5, 3.0, 1.5],
+            [8.03, 0.14, 1.5, 14.0, 1.5],
+            [0.14; 5],
+            [14.0; 5],
+            [14.0, 0.14, 14.0, 0.14, 14.0],
+            [0.5, 2.0, 9.0, 0.3, 6.0],
+        ];
+        for k in designs {
+            let d = Design::from_kn_per_mm(&k, &m.params.design).unwrap();
+            let md = analyse(&m, &d).unwrap();
+            let mut labels: Vec<&str> = md.oscillatory.iter().map(|x| x.label).collect();
+            labels.sort_unstable();
+            labels.dedup();
+            assert_eq!(
+                labels.len(),
+                md.oscillatory.len(),
+                "{k:?}: {:?}",
+                md.oscillatory
+            );
+            assert!(md.oscillatory.iter().all(|x| x.frequency_hz > 0.1), "{k:?}");
+            assert_eq!(
+                md.real.iter().filter(|x| x.label == DRIFT).count(),
+                1,
+                "{k:?}"
+            );
+            assert_eq!(md.oscillatory.len() * 2 + md.real.len(), 17 - 1, "{k:?}");
+        }
+        // At C0 the names of MODEL.md 6.
+        let md = analyse(&m, &Design::baseline(&m.params.design)).unwrap();
+        let hz = |label: &str| md.find(label).unwrap().frequency_hz;
+        assert!((hz("carrier longitudinal (wind-up)") - 15.8).abs() < 0.05);
+        assert!((hz("carrier rotation z (steer)") - 25.8).abs() < 0.05);
+        assert!((hz("carrier rotation x (camber)") - 48.8).abs() < 0.05);
     }
 }

@@ -120,7 +120,7 @@ fn modes_match_the_independent_implementation() {
     };
     check("body bounce", 1.26, Some((0.22, 0.01)));
     check("wheel hop", 14.04, Some((0.34, 0.01)));
-    check("carrier longitudinal", 15.8, Some((0.027, 0.002)));
+    check("carrier longitudinal (wind-up)", 15.8, Some((0.027, 0.002)));
     // The two carrier rotations of MODEL.md.
     let rot: Vec<f64> = md
         .oscillatory

@@ -58,7 +58,7 @@ fn c0_matches_the_1_3_reference_values() {
     for (label, want) in [
         ("body bounce", 1.26),
         ("wheel hop", 14.06),
-        ("carrier longitudinal", 16.67),
+        ("carrier longitudinal (wind-up)", 16.67),
     ] {
         let got = f(label);
         assert!((got - want).abs() < 0.01, "{label}: {got} Hz vs {want}");
