@@ -260,21 +260,19 @@ mod tests {
     }
 
     /// The curve's peak at C0 is the carrier's fore-aft wind-up mode that `modes` reports
-    /// (its kinetic energy mostly the carrier's fore-aft translation and rotation about y),
-    /// within 0.1 Hz.
+    /// (the mode its classifier names for the carrier's fore-aft motion), within 0.1 Hz.
     #[test]
     fn the_peak_at_c0_is_the_wind_up_mode() {
         use crate::model::modes::{ENERGY_PARTS, analyse};
         let m = Model::paper();
         let c0 = Design::baseline(&m.params.design);
-        let at = |key: &str| ENERGY_PARTS.iter().position(|(k, _)| *k == key).unwrap();
-        let (x, ry) = (at("carrier_x"), at("carrier_rot_y"));
-        let modes = analyse(&m, &c0).unwrap();
-        let wind_up = modes
-            .oscillatory
+        let fore_aft = ENERGY_PARTS
             .iter()
-            .max_by(|a, b| (a.energy[x] + a.energy[ry]).total_cmp(&(b.energy[x] + b.energy[ry])))
-            .unwrap();
+            .find(|(k, _)| *k == "carrier_x")
+            .unwrap()
+            .1;
+        let modes = analyse(&m, &c0).unwrap();
+        let wind_up = modes.find(fore_aft).expect("modes names the wind-up mode");
         // On a fine grid, not the band's 0.1 Hz one.
         let l = Linearized::at_rest(&m, &c0).unwrap();
         let fine: Vec<f64> = (0..=3000).map(|i| 5.0 + i as f64 * 0.005).collect();
