@@ -4,8 +4,8 @@
 //! from, so that the file's message is located where the rest are.
 
 use super::fields::{Draft, Key};
+use super::relations::Finding;
 use super::road;
-use super::rules::Finding;
 use crate::model::{Model, ModelError};
 
 /// The keys of the tire's calibration and of the static wheel load it is calibrated under.

@@ -19,11 +19,12 @@
 use toml::de::{DeTable, DeValue};
 
 use super::buildable;
+use super::draft::RoadDraft;
 use super::error::{ScenarioError, Violation};
 use super::fields::{self, Draft, Field, Kind};
 use super::parse::{Reader, as_written, written_in};
-use super::road::RoadDraft;
-use super::rules::{self, Finding};
+use super::relations::{self, Finding};
+use super::rules;
 use super::units::user;
 use super::value::{EVENTS, describe, line_column, number};
 use super::{Scenario, Unit};
@@ -147,7 +148,7 @@ pub(super) fn read(
             unstored,
             ..
         } = reader;
-        findings.extend(rules::check(&draft, &unstored));
+        findings.extend(relations::check(&draft, &unstored));
         if findings.is_empty() {
             findings.extend(buildable::model_finding(&draft));
         }
@@ -225,7 +226,7 @@ pub(super) fn violations(s: &Scenario) -> Vec<Violation> {
     for (i, e) in s.events.iter().enumerate() {
         let d = Draft::of(&s.with_event(&e.event));
         let label = format!("[[events]] #{} {:?}:", i + 1, e.name);
-        for f in rules::check(&d, &[]) {
+        for f in relations::check(&d, &[]) {
             let mut v = super::parse::unlocated(f);
             v.field = format!("{label} {}", v.field);
             out.push(v);

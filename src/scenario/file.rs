@@ -8,7 +8,7 @@ use super::error::ScenarioError;
 use super::events;
 use super::fields::Draft;
 use super::parse::{Reader, key_span, located, tree};
-use super::rules;
+use super::relations;
 
 /// Parses `text` (the file `origin`) into a scenario; the top-level tables named in
 /// `extensions` are left to the caller (a sweep file's `[sweep]`).
@@ -27,8 +27,8 @@ pub(super) fn read(
         unstored,
         ..
     } = reader;
-    rules::follow(&mut draft, |k| key_span(root, k).is_some());
-    findings.extend(rules::check(&draft, &unstored));
+    relations::follow(&mut draft, |k| key_span(root, k).is_some());
+    findings.extend(relations::check(&draft, &unstored));
     if findings.is_empty() {
         findings.extend(buildable::model_finding(&draft));
     }

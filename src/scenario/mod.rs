@@ -22,11 +22,13 @@
 //! per line.
 
 mod buildable;
+mod draft;
 mod error;
 mod events;
 mod fields;
 mod file;
 mod parse;
+mod relations;
 mod road;
 mod rules;
 pub(crate) mod table;
@@ -154,7 +156,7 @@ pub fn line_column(text: &str, pos: usize) -> (usize, usize) {
 /// lists all violations, each naming the field as written in TOML, its value in user units and
 /// the rule.
 pub fn validate(s: &Scenario, origin: &str) -> Result<(), ScenarioError> {
-    let findings = rules::check(&fields::Draft::of(s), &[]);
+    let findings = relations::check(&fields::Draft::of(s), &[]);
     let mut violations: Vec<Violation> = findings.into_iter().map(parse::unlocated).collect();
     violations.extend(events::violations(s));
     if violations.is_empty() {

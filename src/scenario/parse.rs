@@ -7,7 +7,8 @@ use toml::de::{DeTable, DeValue};
 
 use super::error::{ScenarioError, Violation, section_list};
 use super::fields::{self, Draft, Field, Key, Kind, Section};
-use super::rules::{self, Finding};
+use super::relations::Finding;
+use super::rules;
 use super::table;
 use super::value::{EVENTS, describe, line_column, number};
 use crate::model::params::RODS;

@@ -16,44 +16,11 @@
 //! `height_mm` and `base_mm` are the triangle's `bump_height_mm` and `bump_base_mm` under the
 //! names the other kinds share; the trapezoid's height is the same field.
 
-use std::sync::LazyLock;
-
-use super::fields::{Draft, Field, Key, Kind};
-use super::rules::{BUMP_BASE, BUMP_HEIGHT, Finding, ROAD_POINT, Real};
+use super::draft::{Draft, Field, Key, Kind, event_field, field_key, keys, shared_place};
+use super::rules::{BUMP_BASE, BUMP_HEIGHT, ROAD_POINT, Real};
 use super::units::{Unit, user};
-use crate::model::params::RoadKind;
-use crate::model::road::kinds::{Class, KINDS, Param, Place, TRIANGLE};
+use crate::model::road::kinds::{Class, KINDS, TRIANGLE};
 use crate::model::road::{ROAD_SEGMENTS, Road};
-
-/// One own key of the road (a parameter of one or more kinds), each once.
-pub(crate) struct RoadKey {
-    pub key: &'static str,
-    pub class: Class,
-    /// The kinds that take it, indices into `KINDS`.
-    pub kinds: Vec<usize>,
-}
-
-/// Every own key of every kind, each once, in the table's order: [`RoadDraft::values`] holds
-/// one value per key.
-pub(crate) fn keys() -> &'static [RoadKey] {
-    static KEYS: LazyLock<Vec<RoadKey>> = LazyLock::new(|| {
-        let mut out: Vec<RoadKey> = Vec::new();
-        for (i, kind) in KINDS.iter().enumerate() {
-            for p in kind.params.iter().filter(|p| p.place == Place::Own) {
-                match out.iter_mut().find(|k| k.key == p.key) {
-                    Some(k) => k.kinds.push(i),
-                    None => out.push(RoadKey {
-                        key: p.key,
-                        class: p.class,
-                        kinds: vec![i],
-                    }),
-                }
-            }
-        }
-        out
-    });
-    &KEYS
-}
 
 /// The kinds' names in files, indexed by [`RoadDraft::kind`], for a choice field.
 pub(crate) fn names() -> Vec<&'static str> {
@@ -73,101 +40,6 @@ fn and_list(items: &[&str]) -> String {
 fn keys_of(kind: usize) -> String {
     let keys: Vec<&str> = KINDS[kind].params.iter().map(|p| p.key).collect();
     and_list(&keys)
-}
-
-/// The event's field that a shared parameter is.
-fn event_field(place: Place) -> Option<&'static str> {
-    match place {
-        Place::Own => None,
-        Place::Height => Some("bump_height_mm"),
-        Place::Base => Some("bump_base_mm"),
-    }
-}
-
-/// The field a parameter's value is in (the event's, for a shared one).
-fn field_key(p: &Param) -> &'static str {
-    event_field(p.place).unwrap_or(p.key)
-}
-
-/// The place of the event's field that `key` (a field or an alias of one) names, if the
-/// kinds share it.
-fn shared_place(key: &str) -> Option<Place> {
-    KINDS
-        .iter()
-        .flat_map(|k| k.params)
-        .find(|p| p.place != Place::Own && (p.key == key || field_key(p) == key))
-        .map(|p| p.place)
-}
-
-/// The road's kind and the parameters the file gives, SI; None (no points) where it gives
-/// none. The values the kinds share with the event (the triangle's and the trapezoid's
-/// height, the triangle's base) live in the event (`bump_height`, `bump_base`).
-#[derive(Clone, Debug, PartialEq)]
-pub(crate) struct RoadDraft {
-    /// Index into `KINDS`.
-    pub kind: usize,
-    /// One per [`keys`].
-    pub values: Vec<Option<f64>>,
-    pub points: Vec<[f64; 2]>,
-    /// The event's shared keys that the file gives for this road, as it writes them
-    /// (`height_mm`, `bump_base_mm`): refused where the kind does not take them.
-    pub given: Vec<&'static str>,
-}
-
-impl Default for RoadDraft {
-    fn default() -> Self {
-        Self {
-            kind: TRIANGLE,
-            values: vec![None; keys().len()],
-            points: Vec::new(),
-            given: Vec::new(),
-        }
-    }
-}
-
-impl RoadDraft {
-    /// The fields of `road`.
-    pub fn of(road: &RoadKind) -> Self {
-        let mut out = Self {
-            kind: road.index,
-            points: road.points.clone(),
-            ..Self::default()
-        };
-        for (p, &x) in road.kind().own().zip(&road.values) {
-            out.values[slot(p.key)] = Some(x);
-        }
-        out
-    }
-
-    /// The road; a parameter the file left out is NaN, which only a draft that breaks its
-    /// fields' rules holds.
-    pub fn kind(&self) -> RoadKind {
-        let kind = &KINDS[self.kind];
-        RoadKind {
-            index: self.kind,
-            values: kind
-                .own()
-                .map(|p| self.values[slot(p.key)].unwrap_or(f64::NAN))
-                .collect(),
-            points: self.points.clone(),
-        }
-    }
-
-    /// Notes that the file gives the event's field `key` (or an alias of it), where the
-    /// kinds share it.
-    pub fn note_given(&mut self, key: &'static str) {
-        if shared_place(key).is_some() {
-            self.given.push(key);
-        }
-    }
-}
-
-/// The index of own key `key` in [`keys`].
-fn slot(key: &str) -> usize {
-    keys()
-        .iter()
-        .position(|k| k.key == key)
-        .expect("a kind's own key is one of keys()")
 }
 
 /// The fields of the road in `[event]`: the aliases of the shared fields, then one per own
@@ -316,13 +188,13 @@ pub(crate) fn unshared(d: &Draft, key: &str) -> bool {
 }
 
 /// The event's shared keys that the file gives but the chosen kind does not take
-/// (`height_mm` on a pothole), each as the file writes it.
-pub(crate) fn shared_misplaced(d: &Draft) -> Vec<Finding> {
+/// (`height_mm` on a pothole), each as the file writes it, with what must hold.
+pub(crate) fn shared_misplaced(d: &Draft) -> Vec<(Key, String)> {
     d.road
         .given
         .iter()
         .filter(|key| unshared(d, key))
-        .map(|&key| Finding::of(d, &[("event", key)], misplaced(d.road.kind, true)))
+        .map(|&key| (("event", key), misplaced(d.road.kind, true)))
         .collect()
 }
 

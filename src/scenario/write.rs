@@ -2,7 +2,7 @@
 
 use super::Scenario;
 use super::fields::{Draft, Field, Section, inline_table, sections};
-use super::rules::{RELATIONS, Relation};
+use super::relations::{RELATIONS, Relation};
 
 /// Column at which a field's doc starts, as in `sweeps/paper.toml`.
 const DOC_COLUMN: usize = 34;

@@ -3,7 +3,7 @@
 //! field reaching its own target.
 
 use super::*;
-use crate::scenario::rules::{RELATIONS, Relation};
+use crate::scenario::relations::{RELATIONS, Relation};
 
 #[test]
 fn no_key_twice() {
