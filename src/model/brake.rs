@@ -156,7 +156,7 @@ pub fn of_curve(grid_hz: &[f64], v: &[f64]) -> BrakeBand {
 /// f), a_B = f / m_C + c x alpha.
 fn braking_input(model: &Model) -> DVector<f64> {
     let load = model.params.kc.load;
-    let w = super::kc::load_cases(model)[0].map(|x| x / load);
+    let w = super::loads::load_cases(&model.params)[0].map(|x| x / load);
     let (f, m) = ([w[0], w[1], w[2]], [w[3], w[4], w[5]]);
     let c = model.mass.centre;
     let cf = cross(c, f);

@@ -5,6 +5,7 @@ use nalgebra::{Matrix6, Vector6};
 
 use super::brake::BrakeBand;
 use super::bushing::Statics;
+use super::loads;
 use super::params::{Criterion, MODULE, RODS};
 use super::real::Real;
 use super::{Design, Element, Model, Params};
@@ -56,20 +57,7 @@ pub struct KcResult {
 
 /// The three load cases (paper Table 1) as wrenches about B0, for a load of `f` N.
 pub fn load_cases(model: &Model) -> [[f64; 6]; 3] {
-    load_cases_of(&model.params)
-}
-
-/// The three load cases of `params`' rig ([`load_cases`]).
-fn load_cases_of(params: &Params) -> [[f64; 6]; 3] {
-    let f = params.kc.load;
-    let rw = params.vehicle.moment_arm;
-    let t = params.vehicle.pneumatic_trail;
-    let (fx_brake, fx_drive, fy) = (-f, f, -f);
-    [
-        [fx_brake, 0.0, 0.0, 0.0, -fx_brake * rw, 0.0],
-        [fx_drive, 0.0, 0.0, 0.0, 0.0, 0.0],
-        [0.0, fy, 0.0, fy * rw, 0.0, -fy * t],
-    ]
+    loads::load_cases(&model.params)
 }
 
 /// The stiffness at B0: sum k_j s_j s_j^T + k_c s_6 s_6^T + k_tz s_c s_c^T, N/m and N m/rad.
@@ -238,7 +226,7 @@ impl DualBasis {
         let t = w.transpose().try_inverse()?;
         let sc = Vector6::new(0.0, 0.0, 1.0, 0.0, 0.0, 0.0);
         let to6 = |v: Vector6<f64>| [v[0], v[1], v[2], v[3], v[4], v[5]];
-        let loads = load_cases_of(params).map(|l| to6(t.transpose() * Vector6::from(l)));
+        let loads = loads::load_cases(params).map(|l| to6(t.transpose() * Vector6::from(l)));
         let row = |r: usize| [0, 1, 2, 3, 4, 5].map(|c| t[(r, c)]);
         Some(Self {
             loads,

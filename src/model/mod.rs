@@ -13,6 +13,7 @@ pub mod evaluation;
 pub mod event;
 pub mod kc;
 pub mod lanes;
+pub mod loads;
 pub mod modes;
 pub mod objectives;
 pub mod outcome;
