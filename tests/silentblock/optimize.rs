@@ -234,17 +234,22 @@ fn one_listed_event_is_the_unlisted_problem() {
         &mut b,
     );
     assert_eq!(listed.events.len(), 1);
-    assert_eq!(plain.c0(), listed.c0());
+    // Bit for bit: a criterion the study does not ask for (brake_band) is NaN in both.
+    let bits = |xs: &[f64]| xs.iter().map(|x| x.to_bits()).collect::<Vec<u64>>();
+    assert_eq!(bits(plain.c0()), bits(listed.c0()));
     let designs = some_designs(&plain);
     let a = plain.evaluate(&mut b, &designs).unwrap();
     let c = listed.evaluate(&mut b, &designs).unwrap();
     for (a, c) in a.iter().zip(&c) {
         let (ra, rc) = (a.criteria.unwrap(), c.criteria.unwrap());
-        assert_eq!(ra, rc);
+        assert_eq!(bits(&ra), bits(&rc));
         assert_eq!(plain.gamma(&ra), listed.gamma(&rc));
         assert_eq!(plain.front_point(&ra), listed.front_point(&rc));
         // And the criteria are the event's own.
-        assert_eq!(ra, a.per_event[0].criteria(plain.model()).unwrap());
+        assert_eq!(
+            bits(&ra),
+            bits(&a.per_event[0].criteria(plain.model()).unwrap())
+        );
     }
 }
 

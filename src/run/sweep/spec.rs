@@ -534,6 +534,16 @@ mod tests {
     }
 
     #[test]
+    fn an_event_s_speed_is_kept_as_the_file_gives_it() {
+        let text =
+            "[event]\nspeed_km_h = 60\n[[events]]\nspeed_km_h = 30\n[[events]]\nspeed_km_h = 90\n";
+        let s = crate::scenario::parse(text, "x.toml").unwrap();
+        assert_eq!(EventSpec::of(&s.params.event).speed_km_h, 60.0);
+        assert_eq!(EventSpec::of(&s.events[0].event).speed_km_h, 30.0);
+        assert_eq!(EventSpec::of(&s.events[1].event).speed_km_h, 90.0);
+    }
+
+    #[test]
     fn every_sampler_is_named_in_the_docs_and_the_rule() {
         let doc = keys().into_iter().find(|(k, _)| *k == "sampler").unwrap().1;
         let header = include_str!("spec.rs")

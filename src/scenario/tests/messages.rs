@@ -71,13 +71,3 @@ fn shares_lie_within_a_million_either_way() {
     let s = ok("[[events]]\nname = \"a\"\nshare = 1e6\n[[events]]\nname = \"b\"\nshare = 1e-6\n");
     assert_eq!((s.events[0].share, s.events[1].share), (1e6, 1e-6));
 }
-
-#[test]
-fn an_event_s_speed_is_kept_as_the_file_gives_it() {
-    use crate::run::sweep::spec::EventSpec;
-    let s =
-        ok("[event]\nspeed_km_h = 60\n[[events]]\nspeed_km_h = 30\n[[events]]\nspeed_km_h = 90\n");
-    assert_eq!(EventSpec::of(&s.params.event).speed_km_h, 60.0);
-    assert_eq!(EventSpec::of(&s.events[0].event).speed_km_h, 30.0);
-    assert_eq!(EventSpec::of(&s.events[1].event).speed_km_h, 90.0);
-}
