@@ -127,6 +127,9 @@ pub(super) fn run(a: &OptimizeArgs) -> Result<(), CliError> {
             );
         } else {
             print!("{}", fig8_text(&problem, &s.result, &file));
+            if let Some(f) = &s.report.front {
+                print!("{}", f.text());
+            }
             print!(
                 "{}",
                 per_event_text(&problem, &s.result, s.per_event.as_deref())
@@ -166,12 +169,17 @@ fn compared(
         .iter()
         .min_by(|a, b| a.result.best_gamma().total_cmp(&b.result.best_gamma()))
         .expect("at least one method");
-    report::optimize::figures(base, file, problem, &all)?;
+    report::optimize::figures(base, file, problem, &all, None)?;
     if json {
         println!("{}", json!({ "comparison": table, "best": best.report }));
     } else {
         print!("{}", table.text());
         print!("{}", fig8_text(problem, &best.result, file));
+        for s in solved {
+            if let Some(f) = &s.report.front {
+                print!("\n{}:{}", s.result.method.name(), f.text());
+            }
+        }
         print!(
             "{}",
             per_event_text(problem, &best.result, best.per_event.as_deref())
@@ -227,7 +235,8 @@ fn fig8_text(problem: &Problem, r: &RunResult, file: &OptimizeFile) -> String {
     for (i, (a, c)) in c0.iter().zip(&b.k_kn_per_mm).enumerate() {
         let _ = writeln!(out, "  k{}             {:>8.3}  {:>8.3}", i + 1, a, c);
     }
-    let paper = file.scenario == Scenario::default();
+    // The paper's column where gamma, the paper's goal attainment, was the objective.
+    let paper = file.scenario == Scenario::default() && r.method != Method::Nsga2;
     let _ = writeln!(
         out,
         "\ncriterion            C0           C1        C1/C0   change{}",

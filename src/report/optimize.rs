@@ -8,12 +8,14 @@ use std::path::{Path, PathBuf};
 use super::ReportError;
 use super::explore::{self, build};
 use super::plot::optimize::{
-    Convergence, EventBars, EventFigures, ModelPanel, OptimizeFigures, ProgressionFigure,
-    SpeedSeries, write_event_figures, write_optimize_figures, write_progression_figure,
+    Convergence, EventBars, EventFigures, FrontOver, ModelPanel, OptimizeFigures,
+    ProgressionFigure, SpeedSeries, write_event_figures, write_optimize_figures,
+    write_progression_figure,
 };
 use crate::model::Design;
 use crate::model::criteria::Source;
 use crate::model::objectives::{Criteria, CriterionId};
+use crate::run::optimize::front::{KNEE_RULE, OwnFront};
 use crate::run::optimize::progression::{self, Compared};
 use crate::run::optimize::study::Solved;
 use crate::run::optimize::{OptimizeFile, Problem, RunResult, rows};
@@ -23,7 +25,13 @@ use crate::scenario::Scenario;
 /// directory.
 pub fn write(file: &OptimizeFile, problem: &Problem, solved: &Solved) -> Result<(), ReportError> {
     let dir = &solved.out;
-    figures(dir, file, problem, std::slice::from_ref(&solved.result))?;
+    figures(
+        dir,
+        file,
+        problem,
+        std::slice::from_ref(&solved.result),
+        solved.report.front.as_ref(),
+    )?;
     if let Some(p) = &solved.per_event {
         event_figures(dir, file, problem, &solved.result, p)?;
     }
@@ -49,12 +57,15 @@ pub fn explorer(dir: &Path) -> Result<Vec<PathBuf>, ReportError> {
 
 /// The run's figures in `dir/_plots`: C0 against C1 (Fig. 7), the criteria relative to C0
 /// (Fig. 8), the non-dominated front, convergence; of the best of `results` (several:
-/// a comparison of methods, each one's convergence drawn).
+/// a comparison of methods, each one's convergence drawn). With `own`, an NSGA-II run's
+/// front over its own objectives, the front figure draws that, its knee marked, and the
+/// paper's values (of its goal attainment) are left out.
 pub fn figures(
     dir: &Path,
     file: &OptimizeFile,
     problem: &Problem,
     results: &[RunResult],
+    own: Option<&OwnFront>,
 ) -> Result<(), ReportError> {
     let Some((run, b)) = results
         .iter()
@@ -78,6 +89,12 @@ pub fn figures(
         .map(|c| problem.front_point(&c.criteria))
         .collect();
     let convergence: Vec<Convergence> = results.iter().map(convergence).collect();
+    let own_names: Vec<&str> = own.map_or_else(Vec::new, |o| {
+        o.objectives.iter().map(String::as_str).collect()
+    });
+    let own_points: Vec<Vec<f64>> = own.map_or_else(Vec::new, |o| {
+        o.points.iter().map(|p| p.relative_to_c0.clone()).collect()
+    });
     let space = &problem.model().params.design;
     let title = format!("{}: C1 by {}", file.origin, run.method.name());
     let fig = OptimizeFigures {
@@ -87,11 +104,18 @@ pub fn figures(
         bounds_kn_per_mm: space.bounds.map(|x| x / crate::model::params::KN_PER_MM),
         criteria: &names,
         c1_relative: &c1_point,
-        reference: (file.scenario == Scenario::default())
+        reference: (file.scenario == Scenario::default() && own.is_none())
             .then_some(("paper (its own model)", paper.as_slice())),
         front: &front,
         c1_point: &c1_point,
         convergence: &convergence,
+        front_over: own.map(|o| FrontOver {
+            criteria: &own_names,
+            points: &own_points,
+            knee: o.knee,
+            kc_in_range: o.kc_in_range,
+            knee_rule: KNEE_RULE,
+        }),
     };
     write_optimize_figures(&dir.join(super::PLOTS), &fig)?;
     Ok(())

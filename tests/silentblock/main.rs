@@ -17,6 +17,7 @@ mod integrity;
 mod kernel;
 mod lanes;
 mod optimize;
+mod own_front;
 mod pairs;
 mod physics;
 mod pipes;

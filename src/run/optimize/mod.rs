@@ -12,7 +12,7 @@
 //! The rooms: [`problem`] (the model, C0 and how an evaluation becomes a score), [`methods`]
 //! (the optimizers' registry, a file a method, behind one ask/tell trait), [`archive`] (the best and the non-dominated
 //! designs), [`checkpoint`] (the state on disk), [`generation`] (the loop), [`study`] (one
-//! method's run of a study carried to its report), [`report`] (`_result.json`), [`comparison`] (`_comparison.json`: several methods side by
+//! method's run of a study carried to its report), [`report`] (`_result.json`), [`front`] (an NSGA-II run's front over its own objectives), [`comparison`] (`_comparison.json`: several methods side by
 //! side) and
 //! [`progression`] (a progressive study against its linear twin); [`rows`] reads a run's
 //! directory back for the explorer.
@@ -20,6 +20,7 @@
 pub mod archive;
 pub mod checkpoint;
 pub mod comparison;
+pub mod front;
 pub mod generation;
 pub mod methods;
 pub mod problem;

@@ -102,6 +102,9 @@ pub struct RunReport {
     pub per_event: Option<Vec<EventReport>>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub progression: Option<ProgressionReport>,
+    /// An NSGA-II run's front over its own objectives, with its knee.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub front: Option<super::front::OwnFront>,
 }
 
 /// The fields of a report whose run found a C1.
@@ -200,6 +203,7 @@ impl RunReport {
             rows: None,
             per_event: None,
             progression: None,
+            front: None,
         };
         if problem.events.len() > 1 {
             out.aggregate = Some(problem.objectives.aggregate.name().into());
@@ -318,6 +322,7 @@ mod tests {
                 relative_to_c0: found.then(|| named.clone()),
             }]),
             progression: None,
+            front: None,
         }
     }
 

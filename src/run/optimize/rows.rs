@@ -93,6 +93,36 @@ fn objectives(
 /// design's event criteria its worst over its rows; designs with a row not ok or a value
 /// missing take no part.
 pub fn flags(table: &Table, objectives: &[CriterionId]) -> Result<Vec<u8>, String> {
+    let designs = design_points(table, objectives, &|_| true)?;
+    let points: Vec<Vec<f64>> = designs.iter().map(|d| d.point.clone()).collect();
+    let mut flags = vec![0u8; table.rows()];
+    for m in pareto::non_dominated(&points) {
+        for &r in &designs[m].rows {
+            flags[r] = 1;
+        }
+    }
+    Ok(flags)
+}
+
+/// A design of the rows and its point over some objectives.
+#[derive(Clone, Debug)]
+pub struct DesignPoint {
+    pub generation: u64,
+    pub index: u64,
+    /// Its rows (one per event).
+    pub rows: Vec<usize>,
+    /// Its objectives in registry units: a K&C criterion its first row's, an event criterion
+    /// its worst over its rows.
+    pub point: Vec<f64>,
+}
+
+/// Each design (generation, index) of the rows whose rows are all ok, hold every objective
+/// finite and pass `keep`, with its point over `objectives` (none without objectives).
+pub fn design_points(
+    table: &Table,
+    objectives: &[CriterionId],
+    keep: &dyn Fn(usize) -> bool,
+) -> Result<Vec<DesignPoint>, String> {
     let missing = |name: &str| MissingColumn(name.into()).to_string();
     let index = table
         .require_u64s(names::INDEX)
@@ -105,19 +135,18 @@ pub fn flags(table: &Table, objectives: &[CriterionId]) -> Result<Vec<u8>, Strin
         .map(|c| criterion_values(table, *c).ok_or_else(|| missing(c.entry().column)))
         .collect::<Result<Vec<_>, _>>()?;
     let status = table.strs(names::STATUS);
-    let rows = table.rows();
     let mut designs: BTreeMap<(u64, u64), Vec<usize>> = BTreeMap::new();
-    for row in 0..rows {
+    for row in 0..table.rows() {
         if let (Some(g), Some(i)) = (generation[row], index[row]) {
             designs.entry((g, i)).or_default().push(row);
         }
     }
-    let mut points = Vec::new();
-    let mut of_point = Vec::new();
-    for rows_of in designs.values() {
+    let mut out = Vec::new();
+    for ((g, i), rows_of) in designs {
         let healthy = rows_of.iter().all(|&r| {
             status.is_some_and(|s| Status::is_ok_cell(s[r].as_deref()))
                 && values.iter().all(|v| v[r].is_some_and(f64::is_finite))
+                && keep(r)
         });
         if !healthy || values.is_empty() {
             continue;
@@ -136,16 +165,14 @@ pub fn flags(table: &Table, objectives: &[CriterionId]) -> Result<Vec<u8>, Strin
                 }
             })
             .collect();
-        points.push(point);
-        of_point.push(rows_of);
+        out.push(DesignPoint {
+            generation: g,
+            index: i,
+            rows: rows_of,
+            point,
+        });
     }
-    let mut flags = vec![0u8; rows];
-    for m in pareto::non_dominated(&points) {
-        for &r in of_point[m] {
-            flags[r] = 1;
-        }
-    }
-    Ok(flags)
+    Ok(out)
 }
 
 /// Criterion `c` of every row, read without a model (None: the rows have no such column).

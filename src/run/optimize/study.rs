@@ -4,6 +4,7 @@
 
 use std::path::PathBuf;
 
+use super::front::OwnFront;
 use super::progression::{self, Compared};
 use super::{
     GenerationRecord, Method, OptimizeError, OptimizeFile, Problem, RunOptions, RunReport,
@@ -57,6 +58,16 @@ pub fn solve(
         return answered(out, result, per_event);
     }
     let mut report = RunReport::of(problem, &result, per_event.as_deref());
+    if method == Method::Nsga2 {
+        // NSGA-II optimised its own objectives, not goal attainment's criteria.
+        report.objectives = file
+            .spec
+            .objectives
+            .iter()
+            .map(|c| c.name().into())
+            .collect();
+        report.front = Some(OwnFront::of_dir(&out, problem, &file.spec)?);
+    }
     let progression = if file.scenario.params.bushings.progression.is_some() {
         (lines.twin_dir)(&progression::twin_dir(&out));
         let c = progression::compare(

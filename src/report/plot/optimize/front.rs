@@ -7,8 +7,8 @@ use super::super::DrawErr;
 use super::super::axis::{Scale, thousands};
 use super::super::frame::{Axes, LegendItem, TICK_FONT, frame, mesh_chart};
 use super::{
-    FRONT_COLOR, FRONT_PAD, GUIDE_COLOR, MARGIN, MAX_SHOWN, Mark, OptimizeFigures, c0_marker,
-    c1_marker, spans_decades,
+    FRONT_COLOR, FRONT_PAD, FrontOver, GUIDE_COLOR, MARGIN, MAX_SHOWN, Mark, OptimizeFigures,
+    c0_marker, c1_marker, spans_decades,
 };
 
 /// An evenly strided subsample of `0..n`, at most `budget` of them (all if they fit).
@@ -20,40 +20,94 @@ pub(super) fn strided(n: usize, budget: usize) -> Vec<usize> {
     }
 }
 
+/// What the front figure draws: criteria, the designs (relative to C0), a marked design and
+/// what it is, notes of its own.
+struct Panels<'a> {
+    criteria: &'a [&'a str],
+    points: &'a [Vec<f64>],
+    marked: Option<(&'a [f64], String)>,
+    notes: Vec<String>,
+}
+
 /// The non-dominated set as a lower triangle of pairwise panels, C0 and C1 marked.
 pub(super) fn front<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     fig: &OptimizeFigures,
     title: &str,
 ) -> Result<(), DrawErr> {
-    let n = fig.criteria.len();
-    let shown = strided(fig.front.len(), MAX_SHOWN);
-    let designs = if shown.len() < fig.front.len() {
+    let panels = Panels {
+        criteria: fig.criteria,
+        points: fig.front,
+        marked: Some((fig.c1_point, "C1 (optimum)".to_string())),
+        notes: Vec::new(),
+    };
+    draw(root, &panels, title)
+}
+
+/// A front over objectives of its own (an NSGA-II run's), C0 and its knee marked.
+pub(super) fn front_over<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    o: &FrontOver,
+    title: &str,
+) -> Result<(), DrawErr> {
+    let feasible = if o.kc_in_range {
+        "Only designs with every K&C response within its recommended range take part."
+    } else {
+        "Every design that finished its event takes part."
+    };
+    let mut rule = o.knee_rule.to_string();
+    if let Some(first) = rule.get(..1) {
+        rule = format!("{}{}.", first.to_uppercase(), &rule[1..]);
+    }
+    let panels = Panels {
+        criteria: o.criteria,
+        points: o.points,
+        marked: o
+            .knee
+            .map(|k| (o.points[k].as_slice(), "knee point".to_string())),
+        notes: vec![feasible.to_string(), rule],
+    };
+    draw(root, &panels, title)
+}
+
+/// The panels of `p`, C0 at 1 on every axis.
+fn draw<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    p: &Panels,
+    title: &str,
+) -> Result<(), DrawErr> {
+    let n = p.criteria.len();
+    let shown = strided(p.points.len(), MAX_SHOWN);
+    let designs = if shown.len() < p.points.len() {
         format!(
             "non-dominated designs ({} of {} shown, evenly strided)",
             thousands(shown.len()),
-            thousands(fig.front.len())
+            thousands(p.points.len())
         )
     } else {
-        format!("non-dominated designs ({})", thousands(fig.front.len()))
+        format!("non-dominated designs ({})", thousands(p.points.len()))
     };
-    let legend = [
+    let mut legend = vec![
         LegendItem::new(Mark::Dot(FRONT_COLOR), designs),
         LegendItem::new(Mark::C0, "C0 (baseline, 1 on every axis)"),
-        LegendItem::new(Mark::C1, "C1 (optimum)"),
     ];
+    if let Some((_, name)) = &p.marked {
+        legend.push(LegendItem::new(Mark::C1, name.clone()));
+    }
+    let marked = p.marked.as_ref().map(|(m, _)| *m);
     let scales: Vec<Scale> = (0..n)
         .map(|i| {
             let values = || {
-                fig.front
+                p.points
                     .iter()
                     .map(move |row| row[i])
-                    .chain([1.0, fig.c1_point[i]])
+                    .chain([1.0])
+                    .chain(marked.map(|m| m[i]))
             };
             Scale::fit(values(), spans_decades(values()), FRONT_PAD)
         })
         .collect();
-    let names: Vec<String> = fig
+    let names: Vec<String> = p
         .criteria
         .iter()
         .map(|c| format!("{c} / {c}(C0)"))
@@ -62,13 +116,14 @@ pub(super) fn front<DB: DrawingBackend>(
         "Normalized criteria, lower is better: designs left of and below the dashed lines beat C0 in both."
             .to_string(),
     ];
-    if fig.front.is_empty() {
+    notes.extend(p.notes.iter().cloned());
+    if p.points.is_empty() {
         notes.push("The non-dominated set is empty.".to_string());
     }
     notes.extend(
         scales
             .iter()
-            .zip(fig.criteria)
+            .zip(p.criteria)
             .filter_map(|(scale, c)| scale.clamp_note(c)),
     );
     let body = frame(root, title, &legend, &notes)?;
@@ -112,12 +167,14 @@ pub(super) fn front<DB: DrawingBackend>(
                 chart.draw_series(DashedLineSeries::new(line, 6, 5, dashed))?;
             }
             chart.draw_series(shown.iter().filter_map(|&d| {
-                let row = &fig.front[d];
+                let row = &p.points[d];
                 let at = (sx.axis(row[xi])?, sy.axis(row[yi])?);
                 Some(Circle::new(at, radius, FRONT_COLOR.mix(0.45).filled()))
             }))?;
             chart.draw_series(std::iter::once(c0_marker((x1, y1))))?;
-            if let (Some(x), Some(y)) = (sx.axis(fig.c1_point[xi]), sy.axis(fig.c1_point[yi])) {
+            if let Some(m) = marked
+                && let (Some(x), Some(y)) = (sx.axis(m[xi]), sy.axis(m[yi]))
+            {
                 chart.draw_series(std::iter::once(c1_marker((x, y))))?;
             }
         }

@@ -73,6 +73,24 @@ pub struct OptimizeFigures<'a> {
     pub c1_point: &'a [f64],
     /// One per method: one for a normal run, several for a comparison on one budget.
     pub convergence: &'a [Convergence],
+    /// Where set, the front figure draws this front (an NSGA-II run's over its own
+    /// objectives) in place of `front` and C1.
+    pub front_over: Option<FrontOver<'a>>,
+}
+
+/// A front over objectives of its own, its knee marked.
+#[derive(Clone, Copy, Debug)]
+pub struct FrontOver<'a> {
+    /// The objectives' names, 2 to [`MAX_CRITERIA`].
+    pub criteria: &'a [&'a str],
+    /// The non-dominated designs, objectives relative to C0's.
+    pub points: &'a [Vec<f64>],
+    /// The knee's row in `points`.
+    pub knee: Option<usize>,
+    /// Only designs with every K&C response in range took part.
+    pub kc_in_range: bool,
+    /// How the knee is chosen, for the notes.
+    pub knee_rule: &'a str,
 }
 
 /// The figures, in the order they are written; each is `NAME.png` and `NAME.svg`.
@@ -129,6 +147,22 @@ fn check(fig: &OptimizeFigures) -> Result<(), String> {
     }
     if let Some((i, row)) = fig.front.iter().enumerate().find(|(_, r)| r.len() != n) {
         same(&format!("row {i} of the front"), row.len())?;
+    }
+    if let Some(o) = &fig.front_over {
+        let m = o.criteria.len();
+        if !(2..=MAX_CRITERIA).contains(&m) {
+            return Err(format!(
+                "a front over {m} objectives: 2 to {MAX_CRITERIA} can be drawn"
+            ));
+        }
+        if let Some(i) = o.points.iter().position(|r| r.len() != m) {
+            return Err(format!(
+                "row {i} of the front over its objectives has not {m} values"
+            ));
+        }
+        if o.knee.is_some_and(|k| k >= o.points.len()) {
+            return Err("the knee is no row of the front".into());
+        }
     }
     let [lo, hi] = fig.bounds_kn_per_mm;
     if !(lo.is_finite() && hi.is_finite() && 0.0 < lo && lo < hi) {
@@ -195,10 +229,20 @@ impl Figure for Plot<'_> {
         match self.kind {
             Kind::Stiffness => stiffness::stiffness(root, self.fig, &title),
             Kind::Criteria => criteria::criteria(root, self.fig, &title),
-            Kind::Front if self.fig.criteria.len() < 2 => {
-                message(root, &title, "one criterion only: no pairs to draw")
-            }
-            Kind::Front => front::front(root, self.fig, &title),
+            Kind::Front => match &self.fig.front_over {
+                Some(o) => front::front_over(
+                    root,
+                    o,
+                    &format!(
+                        "{} — non-dominated set over the run's objectives (relative to C0)",
+                        self.fig.title
+                    ),
+                ),
+                None if self.fig.criteria.len() < 2 => {
+                    message(root, &title, "one criterion only: no pairs to draw")
+                }
+                None => front::front(root, self.fig, &title),
+            },
             Kind::Convergence if self.fig.convergence.is_empty() => {
                 message(root, &title, "no convergence recorded")
             }
@@ -405,6 +449,7 @@ mod tests {
             front,
             c1_point,
             convergence,
+            front_over: None,
         }
     }
 

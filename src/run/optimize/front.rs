@@ -1,0 +1,226 @@
+//! The non-dominated set of an NSGA-II run over its own objectives (`[optimize] objectives`),
+//! read from its parts, with only the K&C-feasible designs where the study constrains the
+//! K&C ranges, and its knee: `_result.json`'s `front`. (The archive's front is over the
+//! criteria of `[objectives]`, goal attainment's space, not over NSGA-II's.)
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use super::rows::{self, DesignPoint};
+use super::{OptimizeError, OptimizeSpec, Problem};
+use crate::model::criteria::CriterionId;
+use crate::run::row::CriteriaRow;
+use crate::run::store::Table;
+use crate::search::pareto;
+
+/// How the knee is chosen, in words (the figure's notes and docs/results-directories.md say
+/// the same).
+pub const KNEE_RULE: &str = "the knee: of two objectives, the front's design farthest from the line through its two extremes, in objectives relative to C0";
+
+/// The run's front over its own objectives.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct OwnFront {
+    /// The objectives, by name, in the file's order.
+    pub objectives: Vec<String>,
+    /// Only designs with every K&C response within its range take part.
+    pub kc_in_range: bool,
+    /// The designs that took part (finished, finite and, where constrained, feasible).
+    pub designs: usize,
+    /// C0's objectives, registry units.
+    pub c0: Vec<f64>,
+    /// The non-dominated designs, by the first objective ascending.
+    pub points: Vec<FrontPoint>,
+    /// The knee's position in `points` (two objectives and at least one point).
+    pub knee: Option<usize>,
+}
+
+/// A design of the front.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct FrontPoint {
+    pub generation: u64,
+    pub index: u64,
+    /// Its objectives in registry units, in the order of [`OwnFront::objectives`].
+    pub values: Vec<f64>,
+    /// Them relative to C0's.
+    pub relative_to_c0: Vec<f64>,
+}
+
+impl OwnFront {
+    /// The front of the run of `spec` on `problem` in `dir`, from its parts.
+    pub fn of_dir(
+        dir: &Path,
+        problem: &Problem,
+        spec: &OptimizeSpec,
+    ) -> Result<Self, OptimizeError> {
+        let table = super::layout().read_dir(dir)?;
+        let objectives: Vec<CriterionId> = spec.objectives.clone();
+        let in_dir = |m: String| OptimizeError::Rows(format!("{}: {m}", dir.display()));
+        let feasible = feasible_rows(&table, spec.kc_in_range).map_err(in_dir)?;
+        let designs = rows::design_points(&table, &objectives, &|r| feasible[r]).map_err(in_dir)?;
+        let c0: Vec<f64> = objectives.iter().map(|c| problem.c0()[c.index()]).collect();
+        Ok(Self::of_designs(
+            &objectives,
+            spec.kc_in_range,
+            &designs,
+            c0,
+        ))
+    }
+
+    /// The front of `designs` over `objectives`, relative to `c0`'s values.
+    pub fn of_designs(
+        objectives: &[CriterionId],
+        kc_in_range: bool,
+        designs: &[DesignPoint],
+        c0: Vec<f64>,
+    ) -> Self {
+        let points: Vec<Vec<f64>> = designs.iter().map(|d| d.point.clone()).collect();
+        let mut front: Vec<FrontPoint> = pareto::non_dominated(&points)
+            .into_iter()
+            .map(|m| {
+                let d = &designs[m];
+                FrontPoint {
+                    generation: d.generation,
+                    index: d.index,
+                    values: d.point.clone(),
+                    relative_to_c0: d.point.iter().zip(&c0).map(|(v, c)| v / c).collect(),
+                }
+            })
+            .collect();
+        front.sort_by(|a, b| a.values[0].total_cmp(&b.values[0]));
+        let knee = knee(&front);
+        Self {
+            objectives: objectives.iter().map(|c| c.name().to_string()).collect(),
+            kc_in_range,
+            designs: designs.len(),
+            c0,
+            points: front,
+            knee,
+        }
+    }
+
+    /// A few lines for stdout: the front's size, its extremes and its knee.
+    pub fn text(&self) -> String {
+        use std::fmt::Write;
+        let mut out = String::new();
+        let names = self.objectives.join(", ");
+        let _ = writeln!(
+            out,
+            "\nfront over [{names}]: {} non-dominated of {} designs{}",
+            self.points.len(),
+            self.designs,
+            if self.kc_in_range {
+                " with every K&C response in range"
+            } else {
+                ""
+            }
+        );
+        let row = |out: &mut String, label: &str, p: &FrontPoint| {
+            let values: Vec<String> = self
+                .objectives
+                .iter()
+                .zip(p.values.iter().zip(&p.relative_to_c0))
+                .map(|(n, (v, r))| format!("{n} {v:.4e} ({r:.3} of C0)"))
+                .collect();
+            let _ = writeln!(out, "  {label:<14}{}", values.join(", "));
+        };
+        if let (Some(first), Some(last)) = (self.points.first(), self.points.last()) {
+            row(&mut out, &format!("lowest {}", self.objectives[0]), first);
+            if let Some(k) = self.knee {
+                row(&mut out, "knee", &self.points[k]);
+            }
+            row(&mut out, &format!("highest {}", self.objectives[0]), last);
+        }
+        out
+    }
+}
+
+/// Each row's feasibility: every K&C response within its range where `constrained`.
+fn feasible_rows(table: &Table, constrained: bool) -> Result<Vec<bool>, String> {
+    let mut ok = vec![true; table.rows()];
+    if !constrained {
+        return Ok(ok);
+    }
+    for c in CriteriaRow::criteria() {
+        let column = table
+            .require_bools(&CriteriaRow::column(c, "in_range"))
+            .map_err(|e| e.to_string())?;
+        for (o, v) in ok.iter_mut().zip(column) {
+            *o &= *v == Some(true);
+        }
+    }
+    Ok(ok)
+}
+
+/// [`KNEE_RULE`] over `front` (sorted by its first objective); None unless two objectives.
+pub fn knee(front: &[FrontPoint]) -> Option<usize> {
+    let (first, last) = (front.first()?, front.last()?);
+    if first.relative_to_c0.len() != 2 {
+        return None;
+    }
+    let (a, b) = (&first.relative_to_c0, &last.relative_to_c0);
+    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+    let distance = |p: &FrontPoint| {
+        let q = &p.relative_to_c0;
+        (dy * (q[0] - a[0]) - dx * (q[1] - a[1])).abs()
+    };
+    (0..front.len()).max_by(|&i, &j| distance(&front[i]).total_cmp(&distance(&front[j])))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn point(values: [f64; 2]) -> FrontPoint {
+        FrontPoint {
+            generation: 0,
+            index: 0,
+            values: values.to_vec(),
+            relative_to_c0: values.to_vec(),
+        }
+    }
+
+    #[test]
+    fn the_knee_is_the_point_farthest_below_the_line_through_the_extremes() {
+        let front: Vec<FrontPoint> = [[0.1, 1.0], [0.2, 0.5], [0.3, 0.2], [1.0, 0.1]]
+            .into_iter()
+            .map(point)
+            .collect();
+        assert_eq!(knee(&front), Some(2));
+        assert_eq!(knee(&front[..1]), Some(0));
+        assert_eq!(knee(&[]), None);
+        let three = FrontPoint {
+            relative_to_c0: vec![1.0, 2.0, 3.0],
+            ..point([1.0, 2.0])
+        };
+        assert_eq!(knee(&[three]), None);
+    }
+
+    #[test]
+    fn the_front_keeps_the_non_dominated_designs_sorted_relative_to_c0() {
+        let d = |index: u64, point: [f64; 2]| DesignPoint {
+            generation: 1,
+            index,
+            rows: vec![index as usize],
+            point: point.to_vec(),
+        };
+        let designs = [
+            d(0, [4.0, 1.0]),
+            d(1, [1.0, 4.0]),
+            d(2, [4.0, 4.0]),
+            d(3, [2.0, 2.0]),
+        ];
+        let f = OwnFront::of_designs(
+            &[CriterionId::R4, CriterionId::COMPLIANCE],
+            true,
+            &designs,
+            vec![2.0, 2.0],
+        );
+        let order: Vec<u64> = f.points.iter().map(|p| p.index).collect();
+        assert_eq!(order, [1, 3, 0]);
+        assert_eq!(f.points[1].relative_to_c0, [1.0, 1.0]);
+        assert_eq!(f.designs, 4);
+        assert_eq!(f.knee, Some(1));
+        assert_eq!(f.objectives, ["r4", "compliance"]);
+    }
+}
