@@ -102,6 +102,9 @@ fn kc_plot_charts_c0_and_the_design_against_the_ranges() {
     let out = ok(&["kc", "--plot", s(&d.join("one.svg"))]);
     assert!(String::from_utf8_lossy(&out.stdout).contains("longitudinal compliance"));
     assert!(d.join("one.svg").is_file() && !d.join("one.png").exists());
+    // A file in a folder that does not exist yet: the folder is made, as for a directory.
+    ok(&["kc", "--plot", s(&d.join("new/deeper/one.png"))]);
+    assert!(png_size(&d.join("new/deeper/one.png")).0 > 0);
 }
 
 #[test]

@@ -133,8 +133,9 @@ fn write_checked<F: Figure>(
     write_figures(dir, figures)
 }
 
-/// The one place that picks the backend: checks the extension before drawing anything, then
-/// renders `figure` and puts the file in place atomically.
+/// The one place that picks the backend: checks the extension before drawing anything, makes
+/// the file's folder if it is missing, then renders `figure` and puts the file in place
+/// atomically.
 fn render(path: &Path, figure: &impl Figure) -> Result<(), PlotError> {
     let format = Format::of(path)?;
     let draw_err = |DrawErr(message)| PlotError::Draw {
@@ -145,6 +146,9 @@ fn render(path: &Path, figure: &impl Figure) -> Result<(), PlotError> {
         path: path.to_path_buf(),
         source,
     };
+    if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
+        fs::create_dir_all(parent).map_err(io_err)?;
+    }
     match format {
         Format::Svg => {
             let mut svg = String::new();
