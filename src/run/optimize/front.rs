@@ -120,7 +120,10 @@ impl OwnFront {
                 .objectives
                 .iter()
                 .zip(p.values.iter().zip(&p.relative_to_c0))
-                .map(|(n, (v, r))| format!("{n} {v:.4e} ({r:.3} of C0)"))
+                .map(|(n, (v, r))| {
+                    let unit = CriterionId::from_name(n).map_or("", |c| c.entry().unit);
+                    format!("{n} {v:.4e} {unit} ({r:.3} of C0)")
+                })
                 .collect();
             let _ = writeln!(out, "  {label:<14}{}", values.join(", "));
         };
