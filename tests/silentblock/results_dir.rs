@@ -305,12 +305,16 @@ fn optimize_refuses_parts_without_a_checkpoint() {
 fn two_optimize_runs_started_together_leave_one_run() {
     let d = dir("opt-together");
     let out = d.join("out");
+    // Two studies (their budgets differ): the same study asked again of a finished run
+    // answers again with exit 0, so a loser that came after the winner had finished would
+    // not be refused.
     let (_, err) = race([
         optimize_cmd(&out, &["--budget", "480"]),
-        optimize_cmd(&out, &["--budget", "480"]),
+        optimize_cmd(&out, &["--budget", "488"]),
     ]);
+    // Refused by the lock (naming its holder) or, if the winner had finished, as another study.
     assert!(
-        err.contains("in use by pid") || err.contains("already holds a run"),
+        err.contains("in use by pid") || err.contains("holds the run of another study"),
         "{err}"
     );
 }
