@@ -98,6 +98,16 @@ pub(super) struct LegendLayout {
     pub(super) rows: LegendRows,
 }
 
+impl LegendLayout {
+    /// The figures' usual legend: 30 px marks, 32 px between items, rows of 24 px wrapped to
+    /// the width.
+    pub(super) const WRAPPED: LegendLayout = LegendLayout {
+        mark: 30,
+        gap: 32,
+        rows: LegendRows::Wrapped(24),
+    };
+}
+
 pub(super) enum LegendRows {
     /// Every item in one row, in a strip of this height.
     One(u32),

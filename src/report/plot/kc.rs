@@ -8,7 +8,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use super::frame::{LegendItem, LegendLayout, LegendMark, LegendRows, frame};
+use super::frame::{LegendItem, LegendLayout, LegendMark, frame};
 use super::{BLUE, DrawErr, FONT, Figure, PlotError, RED, render};
 
 /// One K&C criterion: its name, what it is, its recommended range and target, deg.
@@ -66,11 +66,7 @@ enum Mark {
 }
 
 impl LegendMark for Mark {
-    const LAYOUT: LegendLayout = LegendLayout {
-        mark: 30,
-        gap: 32,
-        rows: LegendRows::Wrapped(24),
-    };
+    const LAYOUT: LegendLayout = LegendLayout::WRAPPED;
 
     fn draw<DB: DrawingBackend>(
         &self,

@@ -8,7 +8,7 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::axis::range;
 use super::event::{Axes, Line, panel};
-use super::frame::{LegendItem, LegendLayout, LegendMark, LegendRows, NOTE_COLOR, frame};
+use super::frame::{LegendItem, LegendLayout, LegendMark, NOTE_COLOR, frame};
 use super::{BLUE, DrawErr, FONT, Figure, PlotError, RED, render};
 use crate::model::event::Trace;
 use std::path::Path;
@@ -48,11 +48,7 @@ struct Overlay<'a> {
 pub(super) struct Swatch(pub(super) RGBColor);
 
 impl LegendMark for Swatch {
-    const LAYOUT: LegendLayout = LegendLayout {
-        mark: 30,
-        gap: 32,
-        rows: LegendRows::Wrapped(24),
-    };
+    const LAYOUT: LegendLayout = LegendLayout::WRAPPED;
 
     fn draw<DB: DrawingBackend>(
         &self,

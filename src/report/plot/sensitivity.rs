@@ -11,8 +11,7 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::axis::{Categories, Scale, Ticked};
 use super::frame::{
-    Axes, LegendItem, LegendLayout, LegendMark, LegendRows, NOTE_COLOR, TICK_FONT, frame,
-    mesh_chart,
+    Axes, LegendItem, LegendLayout, LegendMark, NOTE_COLOR, TICK_FONT, frame, mesh_chart,
 };
 use super::text::{ellipsis, fill};
 use super::{BLUE, DrawErr, FONT, Figure, PlotError, RED, write_checked};
@@ -135,11 +134,7 @@ enum Mark {
 }
 
 impl LegendMark for Mark {
-    const LAYOUT: LegendLayout = LegendLayout {
-        mark: 30,
-        gap: 32,
-        rows: LegendRows::Wrapped(24),
-    };
+    const LAYOUT: LegendLayout = LegendLayout::WRAPPED;
 
     fn draw<DB: DrawingBackend>(
         &self,

@@ -23,7 +23,7 @@ pub use progression::{
 };
 pub use speed::SpeedSeries;
 
-use super::frame::{LegendLayout, LegendMark, LegendRows, message};
+use super::frame::{LegendLayout, LegendMark, message};
 use super::{BLUE, DrawErr, Figure, PlotError, RED, write_checked};
 
 /// The notes' list of what is not drawn: at most this many events by name.
@@ -293,11 +293,7 @@ enum Mark {
 }
 
 impl LegendMark for Mark {
-    const LAYOUT: LegendLayout = LegendLayout {
-        mark: 30,
-        gap: 32,
-        rows: LegendRows::Wrapped(24),
-    };
+    const LAYOUT: LegendLayout = LegendLayout::WRAPPED;
 
     fn draw<DB: DrawingBackend>(
         &self,
