@@ -3,9 +3,8 @@
 //! without it has none; a study with it among NSGA-II's objectives resumes after a kill to
 //! the uninterrupted result; `frf` draws C0 and an optimize run's C1.
 
-use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Output};
 
 use serde_json::Value;
 
@@ -40,22 +39,15 @@ fn ok(o: &Output) -> Value {
 
 /// The rows `evaluate` answers for C0 and every rod at 1 kN/mm on `backend`.
 fn evaluate(scenario: &Path, backend: &str) -> Vec<Value> {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_silentblock"))
-        .arg("--scenario")
-        .arg(scenario)
-        .args(["evaluate", "--backend", backend])
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(b"[[5,8,1.5,3,1.5],[1,1,1,1,1]]\n")
-        .unwrap();
-    let out = child.wait_with_output().unwrap();
+    let out = crate::evaluate::evaluate(
+        &[
+            "--scenario",
+            scenario.to_str().unwrap(),
+            "--backend",
+            backend,
+        ],
+        "[[5,8,1.5,3,1.5],[1,1,1,1,1]]\n",
+    );
     let line = String::from_utf8(out.stdout).unwrap();
     serde_json::from_str::<Value>(line.lines().next().unwrap())
         .unwrap()

@@ -313,21 +313,10 @@ fn simulate_and_evaluate_run_every_event_of_the_file() {
         &["no such event"],
     );
     // evaluate: design by design, events in file order.
-    let mut child = Command::new(env!("CARGO_BIN_EXE_silentblock"))
-        .args(["evaluate", "--scenario", p, "--backend", "cpu"])
-        .stdin(std::process::Stdio::piped())
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .unwrap();
-    use std::io::Write;
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(b"[[5,8,1.5,3,1.5],[1,1,1,1,1]]\n")
-        .unwrap();
-    let out = child.wait_with_output().unwrap();
+    let out = crate::evaluate::evaluate(
+        &["--scenario", p, "--backend", "cpu"],
+        "[[5,8,1.5,3,1.5],[1,1,1,1,1]]\n",
+    );
     let answer: Value = serde_json::from_slice(&out.stdout).unwrap();
     let got: Vec<(u64, u64)> = answer
         .as_array()

@@ -13,7 +13,7 @@ fn bin() -> Command {
 }
 
 /// Runs `evaluate` with `args`, writes `input` to its stdin and closes it; the whole output.
-fn evaluate(args: &[&str], input: &str) -> Output {
+pub(crate) fn evaluate(args: &[&str], input: &str) -> Output {
     let mut child = bin()
         .arg("evaluate")
         .args(args)
