@@ -5,9 +5,12 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 use rayon::prelude::*;
 
+use super::cars::{Cars, any_own, no_car};
 use super::{Backend, BackendError, Evaluation, Precision, Progress};
+use crate::model::brake::{self, BrakeBand};
 use crate::model::dynamics::{Candidate, ModelT};
 use crate::model::event::simulate;
+use crate::model::kc::KcResult;
 use crate::model::real::Real;
 use crate::model::{Design, Model, Outcome};
 
@@ -60,6 +63,62 @@ pub fn simulate_events<T: Real>(
         .collect()
 }
 
+/// Every design of `designs` on every event of `models`, `[e][d]`, in float type T (of
+/// `precision`), each on its own car
+/// (MODEL.md 2.1): each distinct car derived once per event, each (design, event) pair a
+/// task; a design whose car has no solution is flagged in its own evaluation. brake_band,
+/// where asked, comes from the design's car on the first event, as [`super::brake_once`].
+pub fn evaluate_own_cars<T: Real>(
+    models: &[&Model],
+    designs: &[Design],
+    precision: Precision,
+    progress: &dyn Progress,
+) -> Vec<Vec<Evaluation>> {
+    let cars: Vec<Cars> = models.iter().map(|m| Cars::of(m, designs)).collect();
+    let ms: Vec<Vec<Option<ModelT<T>>>> = cars
+        .iter()
+        .map(|cs| {
+            cs.cars
+                .iter()
+                .map(|c| c.as_ref().ok().map(|m| ModelT::new(m)))
+                .collect()
+        })
+        .collect();
+    let brake: Vec<Option<BrakeBand>> = designs
+        .par_iter()
+        .enumerate()
+        .map(|(d, design)| cars[0].car(d).ok().and_then(|m| brake::asked(m, design)))
+        .collect();
+    let total = (designs.len() * models.len()) as u64;
+    let done = AtomicU64::new(0);
+    let flat: Vec<Evaluation> = (0..models.len() * designs.len())
+        .into_par_iter()
+        .map(|p| {
+            let (e, d) = (p / designs.len(), p % designs.len());
+            let design = &designs[d];
+            let out = match (cars[e].car(d), &ms[e][cars[e].of[d]]) {
+                (Ok(car), Some(mt)) => Evaluation {
+                    design: design.clone(),
+                    kc: KcResult {
+                        brake: brake[d],
+                        ..super::kc_in(car, design, precision)
+                    },
+                    dynamic: simulate(mt, &Candidate::new(car, design)),
+                },
+                (Err(err), _) => no_car(models[e], design, err),
+                (Ok(_), None) => unreachable!("a derived car has its constants"),
+            };
+            let n = done.fetch_add(1, Ordering::Relaxed) + 1;
+            progress.update(n, total);
+            out
+        })
+        .collect();
+    let mut it = flat.into_iter();
+    (0..models.len())
+        .map(|_| it.by_ref().take(designs.len()).collect())
+        .collect()
+}
+
 impl Backend for CpuBackend {
     fn describe(&self) -> String {
         // No thread count: the text goes into every result row, and rows must not depend on
@@ -81,6 +140,12 @@ impl Backend for CpuBackend {
         designs: &[Design],
         progress: &dyn Progress,
     ) -> Result<Vec<Vec<Evaluation>>, BackendError> {
+        if models.first().is_some_and(|m| any_own(m, designs)) {
+            return Ok(match self.precision {
+                p @ Precision::F64 => evaluate_own_cars::<f64>(models, designs, p, progress),
+                p @ Precision::F32 => evaluate_own_cars::<f32>(models, designs, p, progress),
+            });
+        }
         let dynamic = match self.precision {
             Precision::F64 => simulate_events::<f64>(models, designs, progress),
             Precision::F32 => simulate_events::<f32>(models, designs, progress),

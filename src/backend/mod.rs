@@ -1,6 +1,7 @@
 //! Batch evaluation of many designs for one scenario: the CPU reference (rayon) and the GPU
 //! kernel (wgpu) behind one [`Backend`] trait, and the choice between them.
 
+pub mod cars;
 pub mod cpu;
 pub mod gpu;
 pub mod vector;
@@ -181,14 +182,17 @@ pub fn kc_batch(model: &Model, designs: &[Design]) -> Vec<KcResult> {
 /// bushings every precision takes the f64 Newton at the load, as the GPU backend does on the
 /// host: f32 cannot reach its residual bound of 1e-10 |w|.
 pub fn kc_batch_in(model: &Model, designs: &[Design], precision: Precision) -> Vec<KcResult> {
-    if model.progressive() {
+    if model.progressive() || precision == Precision::F64 {
         return kc_batch(model, designs);
     }
+    designs.iter().map(|d| kc_in(model, d, precision)).collect()
+}
+
+/// The K&C criteria of one design in `precision`, as [`kc_batch_in`] gives them.
+pub fn kc_in(model: &Model, d: &Design, precision: Precision) -> KcResult {
     match precision {
-        Precision::F64 => kc_batch(model, designs),
-        Precision::F32 => designs
-            .iter()
-            .map(|d| kc::from_dual(model, &model.basis.solve::<f32>(&d.k().map(|k| k as f32))))
-            .collect(),
+        _ if model.progressive() => kc::evaluate(model, d),
+        Precision::F64 => kc::evaluate(model, d),
+        Precision::F32 => kc::from_dual(model, &model.basis.solve::<f32>(&d.k().map(|k| k as f32))),
     }
 }

@@ -246,6 +246,14 @@ impl Backend for VectorBackend {
         designs: &[Design],
         progress: &dyn Progress,
     ) -> Result<Vec<Vec<Evaluation>>, BackendError> {
+        if models
+            .first()
+            .is_some_and(|m| super::cars::any_own(m, designs))
+        {
+            return super::cars::by_car(models, designs, progress, |m, d, p| {
+                self.evaluate_events(m, d, p)
+            });
+        }
         let dynamic = self.simulate_events(models, designs, progress);
         Ok(super::with_kc(models, designs, dynamic, self.precision))
     }

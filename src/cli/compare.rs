@@ -85,7 +85,7 @@ pub(super) fn label(design: &Design, baseline: Design) -> String {
 pub(super) fn primary(inputs: &Inputs, design: &Design) -> Named {
     Named {
         label: label(design, space_baseline(&inputs.model)),
-        design: *design,
+        design: design.clone(),
     }
 }
 

@@ -7,7 +7,7 @@ use super::kc::KcResult;
 use super::{Design, Model, Outcome};
 
 /// One design's full evaluation: the K&C criteria and the bump event.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Evaluation {
     pub design: Design,
     pub kc: KcResult,
@@ -22,7 +22,7 @@ impl Evaluation {
             .zip(kc)
             .zip(dynamic)
             .map(|((d, kc), o)| Evaluation {
-                design: *d,
+                design: d.clone(),
                 kc,
                 dynamic: o,
             })
@@ -51,7 +51,7 @@ impl Evaluation {
     /// the study asks for it) and the bump event, one thread.
     pub fn reference(model: &Model, design: &Design) -> Self {
         Evaluation {
-            design: *design,
+            design: design.clone(),
             kc: super::kc::KcResult {
                 brake: super::brake::asked(model, design),
                 ..super::kc::evaluate(model, design)

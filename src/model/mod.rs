@@ -11,6 +11,7 @@ pub mod design;
 pub mod dynamics;
 pub mod evaluation;
 pub mod event;
+pub mod factor;
 pub mod kc;
 pub mod lanes;
 pub mod loads;
@@ -25,7 +26,7 @@ pub mod tire;
 
 pub use design::{Design, DesignError};
 pub use evaluation::Evaluation;
-pub use outcome::{Divergence, DivergenceReason, EventOutputs, Outcome};
+pub use outcome::{CarFault, Divergence, DivergenceReason, EventOutputs, Outcome};
 pub use params::Params;
 
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
@@ -80,6 +81,8 @@ pub enum ModelError {
     #[error("[event] road: {0}")]
     Road(#[from] road::RoadError),
     #[error(transparent)]
+    Factor(#[from] factor::FactorError),
+    #[error(transparent)]
     NotFinite(#[from] modes::NotFinite),
     #[error(
         "[event] step_s = {step:e}: RK4 is unstable for the stiffest design in the box (every k = {k_max} kN/mm): its fastest mode, {what}, has |lambda| = {lambda:.3e} 1/s, so step_s must be at most {limit:.3e} s (|lambda| step_s <= {RK4_STABLE_STEP})"
@@ -91,6 +94,22 @@ pub enum ModelError {
         lambda: f64,
         limit: f64,
     },
+}
+
+impl ModelError {
+    /// The fault of a candidate's car that this error is (MODEL.md 2.1).
+    pub fn car_fault(&self) -> CarFault {
+        match self {
+            Self::ZeroLength(j) => CarFault::ZeroLength {
+                element: j.saturating_sub(1),
+            },
+            Self::SingularStatics => CarFault::SingularStatics,
+            Self::BadInertia => CarFault::Inertia,
+            Self::Calibration(_) => CarFault::Tire,
+            Self::Road(_) => CarFault::Road,
+            _ => CarFault::Other,
+        }
+    }
 }
 
 /// Largest |lambda| dt classic RK4 is given: its stability region holds the left half disc
@@ -133,7 +152,34 @@ fn to_rows(m: &Matrix3<f64>) -> [[f64; 3]; 3] {
 }
 
 impl Model {
+    /// The model of a scenario, with RK4's stability at its step checked over the design box.
     pub fn new(params: Params) -> Result<Self, ModelError> {
+        let model = Self::derive(params)?;
+        model.check_step()?;
+        Ok(model)
+    }
+
+    /// The car of `design` on this model's event (MODEL.md 2.1): this model where every
+    /// factor is at the scenario's value (bit for bit), else the scenario with the design's
+    /// factors put in and everything derived from the car derived again (mass properties,
+    /// preloads, the tire's calibration, l0 and n, the K&C rig). An error is a car with no
+    /// solution, which flags its candidate only.
+    pub fn car(&self, design: &Design) -> Result<std::borrow::Cow<'_, Model>, ModelError> {
+        let space = &self.params.design;
+        let mut values = design.factor_values(space).zip(&space.factors);
+        if values.all(|(x, f)| f.at_baseline(x)) {
+            return Ok(std::borrow::Cow::Borrowed(self));
+        }
+        let values: Vec<f64> = design.factor_values(space).collect();
+        let mut params = factor::car_params(&self.params, &space.factors, &values)?;
+        // The car is fixed: its own design is k alone, so asking it for a car again gives it.
+        params.design.factors.clear();
+        Ok(std::borrow::Cow::Owned(Self::derive(params)?))
+    }
+
+    /// Everything derived from `params`, without the step's check (a candidate's car whose
+    /// step is unstable diverges in its own row).
+    fn derive(params: Params) -> Result<Self, ModelError> {
         let v = &params.vehicle;
         let mut elements = [Element {
             carrier: [0.0; 3],
@@ -170,7 +216,7 @@ impl Model {
         // The lines are independent: the statics above solved by the same matrix.
         let basis = kc::DualBasis::new(&elements, &params, tire.vertical_rate)
             .ok_or(ModelError::SingularStatics)?;
-        let model = Self {
+        Ok(Self {
             params,
             elements,
             mass,
@@ -178,9 +224,7 @@ impl Model {
             preload,
             spin_rate,
             basis,
-        };
-        model.check_step()?;
-        Ok(model)
+        })
     }
 
     /// RK4 at the scenario's step must be stable for every design in the box, or every

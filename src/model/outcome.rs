@@ -86,6 +86,67 @@ pub enum DivergenceReason {
     BodyTravel,
     /// The carrier's vertical travel is past its limit.
     CarrierTravel,
+    /// The candidate's car has no solution (MODEL.md 2.1): no event ran.
+    Car(CarFault),
+}
+
+/// Why a candidate's car has no solution (a design factor's value made it so).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CarFault {
+    /// Element `element` (0-based: rods 0..5, the module 5) has zero length.
+    ZeroLength { element: usize },
+    /// The element lines give no static equilibrium.
+    SingularStatics,
+    /// The carrier's inertia about its centre of mass is not positive definite.
+    Inertia,
+    /// The tire cannot be calibrated to its vertical rate at the static load.
+    Tire,
+    /// The road cannot be run with this tire.
+    Road,
+    /// The car's linearized model is not finite, or a factor's value could not be put in.
+    Other,
+}
+
+const CAR_FAULTS: [CarFault; 6] = [
+    CarFault::SingularStatics,
+    CarFault::Inertia,
+    CarFault::Tire,
+    CarFault::Road,
+    CarFault::Other,
+    CarFault::ZeroLength { element: 0 },
+];
+
+impl CarFault {
+    fn code(self) -> u32 {
+        match self {
+            Self::ZeroLength { element } => 5 + element as u32,
+            other => CAR_FAULTS.iter().position(|f| *f == other).unwrap_or(4) as u32,
+        }
+    }
+
+    fn from_code(c: u32) -> Option<Self> {
+        match c {
+            0..5 => Some(CAR_FAULTS[c as usize]),
+            5..11 => Some(Self::ZeroLength {
+                element: (c - 5) as usize,
+            }),
+            _ => None,
+        }
+    }
+
+    pub fn describe(self) -> String {
+        match self {
+            Self::ZeroLength { element } if element < RODS => {
+                format!("rod {} has zero length", element + 1)
+            }
+            Self::ZeroLength { .. } => "the module has zero length".into(),
+            Self::SingularStatics => "no static equilibrium (singular element lines)".into(),
+            Self::Inertia => "carrier inertia not positive definite".into(),
+            Self::Tire => "tire cannot be calibrated at the static load".into(),
+            Self::Road => "road cannot be run with this tire".into(),
+            Self::Other => "car not finite".into(),
+        }
+    }
 }
 
 /// Names of the 17 states, in the layout of `dynamics`.
@@ -99,6 +160,7 @@ const CODE_EXTENSION: u32 = 20;
 const CODE_ROTATION: u32 = 30;
 const CODE_BODY_TRAVEL: u32 = 31;
 const CODE_CARRIER_TRAVEL: u32 = 32;
+const CODE_CAR: u32 = 40;
 
 impl DivergenceReason {
     /// The reason as the code the kernel writes (never 0, which means "not diverged").
@@ -110,6 +172,7 @@ impl DivergenceReason {
             Self::Rotation => CODE_ROTATION,
             Self::BodyTravel => CODE_BODY_TRAVEL,
             Self::CarrierTravel => CODE_CARRIER_TRAVEL,
+            Self::Car(f) => CODE_CAR + f.code(),
         }
     }
 
@@ -126,6 +189,7 @@ impl DivergenceReason {
             CODE_ROTATION => Self::Rotation,
             CODE_BODY_TRAVEL => Self::BodyTravel,
             CODE_CARRIER_TRAVEL => Self::CarrierTravel,
+            c if c >= CODE_CAR => Self::Car(CarFault::from_code(c - CODE_CAR)?),
             _ => return None,
         })
     }
@@ -142,6 +206,7 @@ impl DivergenceReason {
             Self::Rotation => "carrier rotation past its limit".into(),
             Self::BodyTravel => "body vertical travel past its limit".into(),
             Self::CarrierTravel => "carrier vertical travel past its limit".into(),
+            Self::Car(f) => format!("car has no solution: {}", f.describe()),
         }
     }
 }
@@ -198,9 +263,29 @@ impl Outcome {
         matches!(self, Self::Ok(_))
     }
 
-    /// `ok` or `diverged`.
+    /// `ok`, `diverged`, or `no_car` where the candidate's car has no solution.
     pub fn status_word(&self) -> &'static str {
-        if self.is_ok() { "ok" } else { "diverged" }
+        match self {
+            Self::Ok(_) => "ok",
+            _ if self.car_fault().is_some() => "no_car",
+            _ => "diverged",
+        }
+    }
+
+    /// Why the candidate's car has no solution, where that ended it (MODEL.md 2.1).
+    pub fn car_fault(&self) -> Option<CarFault> {
+        match self.divergence()?.reason? {
+            DivergenceReason::Car(f) => Some(f),
+            _ => None,
+        }
+    }
+
+    /// The outcome of a candidate whose car has no solution: no event ran.
+    pub fn no_car(fault: CarFault) -> Self {
+        Self::Diverged(Divergence {
+            step: 0,
+            reason: Some(DivergenceReason::Car(fault)),
+        })
     }
 }
 
@@ -348,7 +433,9 @@ mod tests {
                 DivergenceReason::Rotation,
                 DivergenceReason::BodyTravel,
                 DivergenceReason::CarrierTravel,
-            ]);
+            ])
+            .chain(CAR_FAULTS[..5].iter().map(|&f| DivergenceReason::Car(f)))
+            .chain((0..6).map(|element| DivergenceReason::Car(CarFault::ZeroLength { element })));
         let mut codes = std::collections::HashSet::new();
         for r in reasons {
             let code = r.code();
@@ -358,6 +445,7 @@ mod tests {
         }
         assert_eq!(DivergenceReason::from_code(0), None);
         assert_eq!(DivergenceReason::from_code(99), None);
+        assert_eq!(DivergenceReason::from_code(39), None);
         assert_eq!(
             DivergenceReason::Extension { element: 2 }.describe(),
             "rod 3 extension past its limit"

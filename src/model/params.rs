@@ -306,6 +306,9 @@ pub struct DesignSpace {
     pub bounds: [f64; 2],
     /// The design evaluated when none is given, N/m. Default C0 = [5, 8, 1.5, 3, 1.5] kN/mm.
     pub baseline: [f64; RODS],
+    /// The design factors beside k (MODEL.md 2.1, a study's `[[factors]]`), in file order;
+    /// none by default: the design is k1..k5.
+    pub factors: Vec<super::factor::Factor>,
 }
 
 /// Table A1 (mm): A1..A6.
@@ -448,6 +451,11 @@ impl DesignSpace {
         let [lo, hi] = self.bounds;
         k >= lo * (1.0 - 1e-12) && k <= hi * (1.0 + 1e-12)
     }
+
+    /// The dimension of the design vector: five stiffnesses and the factors.
+    pub fn dimension(&self) -> usize {
+        RODS + self.factors.len()
+    }
 }
 
 impl Default for DesignSpace {
@@ -455,6 +463,7 @@ impl Default for DesignSpace {
         Self {
             bounds: [0.14 * KN_PER_MM, 14.0 * KN_PER_MM],
             baseline: [5.0, 8.0, 1.5, 3.0, 1.5].map(|k| k * KN_PER_MM),
+            factors: Vec::new(),
         }
     }
 }

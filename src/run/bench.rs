@@ -414,7 +414,9 @@ pub fn events_throughput(
             }
             t[1].push(t0.elapsed().as_secs_f64());
             // As many designs as the slice has pairs, on the first event.
-            let alone: Vec<Design> = (0..pairs).map(|i| designs[i % designs.len()]).collect();
+            let alone: Vec<Design> = (0..pairs)
+                .map(|i| designs[i % designs.len()].clone())
+                .collect();
             let t0 = Instant::now();
             backend.evaluate(models[0], &alone, &NoProgress)?;
             t[2].push(t0.elapsed().as_secs_f64());

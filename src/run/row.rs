@@ -99,15 +99,18 @@ impl CriteriaRow {
 pub enum Status {
     Ok,
     Diverged,
+    /// The candidate's car has no solution (a design factor's value, MODEL.md 2.1).
+    #[serde(rename = "no_car")]
+    NoCar,
 }
 
 impl Status {
     /// The status of an event's outcome.
     pub fn of(o: &Outcome) -> Self {
-        if o.is_ok() {
-            Status::Ok
-        } else {
-            Status::Diverged
+        match o {
+            _ if o.is_ok() => Status::Ok,
+            _ if o.car_fault().is_some() => Status::NoCar,
+            _ => Status::Diverged,
         }
     }
 
@@ -116,6 +119,7 @@ impl Status {
         match self {
             Status::Ok => "ok",
             Status::Diverged => "diverged",
+            Status::NoCar => "no_car",
         }
     }
 
@@ -295,7 +299,10 @@ impl ResultRow {
         Self {
             index,
             design_kn_per_mm: design.kn_per_mm(),
-            design_u: design.to_unit(space),
+            design_u: {
+                let u = design.to_unit(space);
+                std::array::from_fn(|i| u[i])
+            },
             criteria: CriteriaRow {
                 r1: (&kc.r1).into(),
                 r2: (&kc.r2).into(),

@@ -56,6 +56,7 @@ fn keys_of(err: &ModelError, d: &Draft) -> Vec<Key> {
             vec![POINTS[j], POINTS[6 + j]]
         }
         ModelError::Road(_) => road::relation_keys(d),
+        ModelError::Factor(_) => Vec::new(),
         ModelError::UnstableStep { .. } => {
             vec![("event", "step_s"), ("design", "bounds_kn_per_mm")]
         }

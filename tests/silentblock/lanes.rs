@@ -30,8 +30,8 @@ fn isas() -> Vec<Isa> {
 fn mixed(m: &Model) -> Vec<Design> {
     let mut designs = uniform_log(&m.params.design, 300, 91);
     let (bad, _) = batch_with_bad_candidates(m);
-    designs.insert(6, bad[2]);
-    designs.insert(9, bad[5]);
+    designs.insert(6, bad[2].clone());
+    designs.insert(9, bad[5].clone());
     designs
 }
 

@@ -278,7 +278,9 @@ fn mean_and_worst_over_two_events_by_hand() {
         .events
         .iter()
         .map(|ev| {
-            let at_c0 = b.evaluate(&ev.model, &[c0], &NoProgress).unwrap()[0]
+            let at_c0 = b
+                .evaluate(&ev.model, std::slice::from_ref(&c0), &NoProgress)
+                .unwrap()[0]
                 .criteria(&ev.model)
                 .unwrap();
             let rs: Vec<_> = b

@@ -143,7 +143,7 @@ fn newton_at_the_load_meets_its_residual_across_the_box() {
     // And the box's 32 corners.
     designs.extend((0..32u32).map(|bits| {
         Design::from_unit(
-            &std::array::from_fn(|i| f64::from((bits >> i) & 1)),
+            &std::array::from_fn::<f64, 5, _>(|i| f64::from((bits >> i) & 1)),
             &m.params.design,
         )
     }));

@@ -291,7 +291,7 @@ impl GpuBackend {
                         None => k.result(model),
                     };
                     out[g[e as usize]].push(Evaluation {
-                        design: *d,
+                        design: d.clone(),
                         kc,
                         dynamic: s.outcome(model),
                     });
@@ -357,6 +357,14 @@ impl Backend for GpuBackend {
         designs: &[Design],
         progress: &dyn Progress,
     ) -> Result<Vec<Vec<Evaluation>>, BackendError> {
+        if models
+            .first()
+            .is_some_and(|m| crate::backend::cars::any_own(m, designs))
+        {
+            return crate::backend::cars::by_car(models, designs, progress, |m, d, p| {
+                self.evaluate_events(m, d, p)
+            });
+        }
         self.run_events(models, designs, progress)
     }
 

@@ -167,7 +167,8 @@ impl Problem {
         let by_event = backend.evaluate_events(&models, designs, &NoProgress)?;
         Ok((0..designs.len())
             .map(|n| {
-                let per_event: Vec<Evaluation> = by_event.iter().map(|evals| evals[n]).collect();
+                let per_event: Vec<Evaluation> =
+                    by_event.iter().map(|evals| evals[n].clone()).collect();
                 let criteria = self.criteria(&per_event);
                 Evaluated {
                     per_event,

@@ -51,7 +51,7 @@ fn on_events_by(
         None => format!("event {e}"),
     };
     for (e, model) in models.iter().enumerate() {
-        let eval = match cpu.evaluate(model, &[design], &NoProgress) {
+        let eval = match cpu.evaluate(model, std::slice::from_ref(&design), &NoProgress) {
             Ok(mut evals) if !evals.is_empty() => evals.swap_remove(0),
             Ok(_) => {
                 out.notes.push(format!(
