@@ -54,7 +54,6 @@ pub struct ModelT<T> {
     pub progressive: bool,
     /// 1 / delta_p^2 of each rod, 1/m^2 (zeros when linear).
     pub inv_progression2: [T; RODS],
-    pub beta_b: T,
     pub coil_rate: T,
     pub spring_preload: T,
     pub bumper_gap: T,
@@ -111,7 +110,6 @@ impl<T: Real> ModelT<T> {
             preload: [0, 1, 2, 3, 4].map(|i| T::c(m.preload[i])),
             progressive: m.progressive(),
             inv_progression2: m.inv_progression2().map(T::c),
-            beta_b: T::c(p.bushings.loss_factor),
             coil_rate: T::c(md.coil_rate),
             spring_preload: T::c(m.spring_preload()),
             bumper_gap: T::c(md.bumper_gap),

@@ -23,7 +23,8 @@ pub struct Place {
 }
 
 /// How a factor's bounds map onto u in [0, 1].
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Scale {
     /// u = (x - lo) / (hi - lo).
     Linear,
@@ -38,6 +39,15 @@ impl Scale {
         match self {
             Scale::Linear => "linear",
             Scale::Log => "log",
+        }
+    }
+
+    /// The value at u (clamped to [0, 1]) between `lo` and `hi` on this scale.
+    pub fn at(self, lo: f64, hi: f64, u: f64) -> f64 {
+        let u = u.clamp(0.0, 1.0);
+        match self {
+            Scale::Linear => lo + u * (hi - lo),
+            Scale::Log => lo * (hi / lo).powf(u),
         }
     }
 }
@@ -108,11 +118,7 @@ pub enum FactorError {
 impl Factor {
     /// The value at the normalized variable u (clamped to [0, 1]).
     pub fn from_unit(&self, u: f64) -> f64 {
-        let u = u.clamp(0.0, 1.0);
-        match self.scale {
-            Scale::Linear => self.lo + u * (self.hi - self.lo),
-            Scale::Log => self.lo * (self.hi / self.lo).powf(u),
-        }
+        self.scale.at(self.lo, self.hi, u)
     }
 
     /// The normalized variable of `x`.

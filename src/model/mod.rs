@@ -275,9 +275,10 @@ impl Model {
         self.params.kc.brake_band
     }
 
-    /// Rod damping coefficients c_i = beta_b k_i, N s/m.
+    /// Rod damping coefficients c_i = beta_b,i k_i, N s/m.
     pub fn rod_damping(&self, d: &Design) -> [f64; RODS] {
-        d.k().map(|k| self.params.bushings.loss_factor * k)
+        let beta = &self.params.bushings.loss_factor;
+        std::array::from_fn(|i| beta[i] * d.k()[i])
     }
 }
 

@@ -162,8 +162,9 @@ pub struct Tire {
 /// (MODEL.md 4.2, 1.3).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Bushings {
-    /// c_i = beta_b k_i, s. Default 5e-4 (assumed).
-    pub loss_factor: f64,
+    /// Each rod's loss factor beta_b,i: c_i = beta_b,i k_i, s. Default 5e-4 for every rod
+    /// (assumed; MODEL.md 4.2, 1.4: one value or one per rod).
+    pub loss_factor: [f64; RODS],
     /// Progression delta_p of each rod's bushings, m: F(delta) = k (delta + delta^3 /
     /// (3 delta_p^2)), the tangent doubling at delta_p. None (the default): linear.
     pub progression: Option<[f64; RODS]>,
@@ -397,7 +398,7 @@ impl Default for Tire {
 impl Default for Bushings {
     fn default() -> Self {
         Self {
-            loss_factor: 5e-4,
+            loss_factor: [5e-4; RODS],
             progression: None,
         }
     }

@@ -240,6 +240,60 @@ pub const BRAKE_COLUMNS: [&str; 3] = [
     "brake_peak_hz",
 ];
 
+/// A design's factor values by name, in the study's order; a JSON object in rows.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct FactorValues(pub Vec<(String, f64)>);
+
+impl FactorValues {
+    /// The factor values of `design`; None where the study has no factors.
+    pub fn of(design: &Design, space: &DesignSpace) -> Option<Self> {
+        (!space.factors.is_empty()).then(|| {
+            Self(
+                space
+                    .factors
+                    .iter()
+                    .map(|f| f.name.clone())
+                    .zip(design.factor_values(space))
+                    .collect(),
+            )
+        })
+    }
+}
+
+impl Serialize for FactorValues {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let mut m = s.serialize_map(Some(self.0.len()))?;
+        for (k, v) in &self.0 {
+            m.serialize_entry(k, v)?;
+        }
+        m.end()
+    }
+}
+
+impl<'de> Deserialize<'de> for FactorValues {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Visit;
+        impl<'de> serde::de::Visitor<'de> for Visit {
+            type Value = FactorValues;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a map of factor names to numbers")
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(
+                self,
+                mut a: A,
+            ) -> Result<Self::Value, A::Error> {
+                let mut out = Vec::new();
+                while let Some((k, v)) = a.next_entry::<String, f64>()? {
+                    out.push((k, v));
+                }
+                Ok(FactorValues(out))
+            }
+        }
+        d.deserialize_map(Visit)
+    }
+}
+
 /// One evaluated candidate.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ResultRow {
@@ -250,6 +304,10 @@ pub struct ResultRow {
     pub design_kn_per_mm: [f64; 5],
     /// The normalized logarithmic design variable u in [0,1]^5 (MODEL.md section 2).
     pub design_u: [f64; 5],
+    /// The design factors' values in their own terms (MODEL.md 2.1), by name in file order;
+    /// absent for a study without factors. In a part they are the columns `factor_<name>`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub factors: Option<FactorValues>,
     pub criteria: CriteriaRow,
     /// q_x / f_x in the driving case, mm/kN.
     #[serde(rename = "longitudinal_compliance_mm_per_kN")]
@@ -303,6 +361,7 @@ impl ResultRow {
                 let u = design.to_unit(space);
                 std::array::from_fn(|i| u[i])
             },
+            factors: FactorValues::of(design, space),
             criteria: CriteriaRow {
                 r1: (&kc.r1).into(),
                 r2: (&kc.r2).into(),
@@ -411,6 +470,8 @@ pub(crate) fn full_row_template() -> ResultRow {
         index: 1,
         design_kn_per_mm: [0.5; 5],
         design_u: [0.5; 5],
+        // In a part the factors are columns of their own, not the row's.
+        factors: None,
         criteria: CriteriaRow {
             r1: c.clone(),
             r2: c.clone(),

@@ -79,7 +79,22 @@ pub(crate) struct Field {
     /// One line: what the value is (see [`Field::doc`]).
     pub doc: &'static str,
     pub kind: Kind,
+    /// Where a design factor (MODEL.md 2.1) of this field goes in the car; None: not a
+    /// factor (the event, K&C, design and objectives, and whole numbers).
+    pub factor: Option<Access>,
 }
+
+impl Field {
+    /// The same field, a design factor whose values go to `access`.
+    pub const fn factor(self, access: Access) -> Self {
+        Self {
+            factor: Some(access),
+            ..self
+        }
+    }
+}
+
+pub(crate) use crate::model::factor::Access;
 
 pub(crate) type Get<T> = fn(&Draft) -> &T;
 pub(crate) type Set<T> = fn(&mut Draft) -> &mut T;
@@ -128,11 +143,11 @@ pub(crate) enum Kind {
         set: Set<Vec<[f64; 2]>>,
     },
     /// A number per rod, given as one for every rod or as an array of one per rod, each
-    /// within `rule`; not given: None (and left out).
+    /// within `rule`; where the field may be absent, not given: None (and left out).
     PerRod {
         rule: Real,
-        get: Get<Option<[f64; RODS]>>,
-        set: Set<Option<[f64; RODS]>>,
+        get: fn(&Draft) -> Option<[f64; RODS]>,
+        set: fn(&mut Draft, [f64; RODS]),
     },
     /// Another name of the field `of` of the same section, read into its place; never
     /// written, and refused beside it.

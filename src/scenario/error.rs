@@ -101,6 +101,7 @@ pub(crate) fn known_sections() -> Vec<String> {
         .iter()
         .map(|s| format!("[{}]", s.name))
         .chain([format!("[[{}]]", EVENTS)])
+        .chain([format!("[[{}]]", super::factors::FACTORS)])
         .chain(super::EXTENSION_TABLES.iter().map(|t| format!("[{t}]")))
         .collect()
 }

@@ -20,7 +20,7 @@ use super::rules::{self, Real, Whole};
 use super::units::{Unit, user, user_array};
 use crate::model::criteria::{COUNT, REGISTRY};
 use crate::model::objectives::{Aggregate, CriterionId};
-use crate::model::params::RODS;
+use crate::model::params::{Params, RODS};
 
 impl Field {
     /// One line: what the value is. A criterion's goal and weight say it from the registry.
@@ -87,8 +87,8 @@ impl Field {
                 None => "none".into(),
             },
             Kind::PerRod { get, .. } => match get(d) {
-                Some(xs) if same(xs) => user(self.unit, xs[0]),
-                Some(xs) => user_array(self.unit, xs),
+                Some(xs) if same(&xs) => user(self.unit, xs[0]),
+                Some(xs) => user_array(self.unit, &xs),
                 None => "none".into(),
             },
             Kind::Points { get, .. } => road::points_text(get(d)),
@@ -151,8 +151,8 @@ impl Field {
             Kind::Points { rule, .. } => road::check_points(d, *rule, self.unit),
             // As written: one number, or every component of the array.
             Kind::PerRod { rule, get, .. } => match get(d) {
-                Some(xs) if same(xs) => rule.check(self.unit, xs[0]),
-                Some(xs) => rule.check_all(self.unit, xs),
+                Some(xs) if same(&xs) => rule.check(self.unit, xs[0]),
+                Some(xs) => rule.check_all(self.unit, &xs),
                 None => Ok(()),
             },
         }
@@ -240,6 +240,30 @@ macro_rules! at {
     };
 }
 
+/// Where a design factor of a field goes in the car: `to!(vehicle.sprung_mass)`.
+macro_rules! to {
+    ($($path:tt)+) => {
+        |p: &mut Params| Some(Slots::slots(&mut p.$($path)+))
+    };
+}
+
+/// A field's numbers as a slice: one, or the array's.
+trait Slots {
+    fn slots(&mut self) -> &mut [f64];
+}
+
+impl Slots for f64 {
+    fn slots(&mut self) -> &mut [f64] {
+        std::slice::from_mut(self)
+    }
+}
+
+impl<const N: usize> Slots for [f64; N] {
+    fn slots(&mut self) -> &mut [f64] {
+        self
+    }
+}
+
 const fn num(
     key: &'static str,
     unit: Unit,
@@ -248,6 +272,7 @@ const fn num(
     at: (Get<f64>, Set<f64>),
 ) -> Field {
     Field {
+        factor: None,
         key,
         unit,
         doc,
@@ -267,6 +292,7 @@ const fn nums(
     at: (Get<[f64]>, Set<[f64]>),
 ) -> Field {
     Field {
+        factor: None,
         key,
         unit,
         doc,
@@ -285,6 +311,7 @@ const fn whole(
     at: (Get<usize>, Set<usize>),
 ) -> Field {
     Field {
+        factor: None,
         key,
         unit: One,
         doc,
@@ -334,76 +361,76 @@ fn section_list(event: &'static [Field]) -> Vec<Section> { vec![
 
 #[rustfmt::skip]
 const VEHICLE: &[Field] = &[
-    nums("a1_mm", Mm, POINT, "A1, rod 1, body side", at!(params.vehicle.body_points[0])),
-    nums("a2_mm", Mm, POINT, "A2, rod 2, body side", at!(params.vehicle.body_points[1])),
-    nums("a3_mm", Mm, POINT, "A3, rod 3, body side", at!(params.vehicle.body_points[2])),
-    nums("a4_mm", Mm, POINT, "A4, rod 4, body side", at!(params.vehicle.body_points[3])),
-    nums("a5_mm", Mm, POINT, "A5, rod 5, body side", at!(params.vehicle.body_points[4])),
-    nums("a6_mm", Mm, POINT, "A6, spring-damper module, body side (top mount)", at!(params.vehicle.body_points[5])),
-    nums("b1_mm", Mm, POINT, "B1, rod 1, carrier side", at!(params.vehicle.carrier_points[0])),
-    nums("b2_mm", Mm, POINT, "B2, rod 2, carrier side", at!(params.vehicle.carrier_points[1])),
-    nums("b3_mm", Mm, POINT, "B3, rod 3, carrier side", at!(params.vehicle.carrier_points[2])),
-    nums("b4_mm", Mm, POINT, "B4, rod 4, carrier side", at!(params.vehicle.carrier_points[3])),
-    nums("b5_mm", Mm, POINT, "B5, rod 5, carrier side", at!(params.vehicle.carrier_points[4])),
-    nums("c1_mm", Mm, POINT, "C1, spring-damper module, carrier side", at!(params.vehicle.carrier_points[5])),
-    nums("bcg_mm", Mm, POINT, "Bcg, wheel-carrier centre of gravity", at!(params.vehicle.carrier_cg)),
-    num("sprung_mass_kg", Kg, BODY_MASS, "m_a, quarter body", at!(params.vehicle.sprung_mass)),
-    num("wheel_mass_kg", Kg, PART_MASS, "m_w, tire and rim, at B0", at!(params.vehicle.wheel_mass)),
-    num("carrier_mass_kg", Kg, PART_MASS, "m_b, wheel carrier, at Bcg", at!(params.vehicle.carrier_mass)),
-    nums("rod_masses_kg", Kg, ROD_MASS, "m_1 .. m_5, each split half to each end", at!(params.vehicle.rod_masses)),
-    num("wheel_inertia_xx_zz_kg_m2", KgM2, WHEEL_INERTIA, "wheel I_xx = I_zz", at!(params.vehicle.wheel_inertia_xx_zz)),
-    num("wheel_inertia_yy_kg_m2", KgM2, WHEEL_INERTIA, "wheel spin inertia (gyroscopic moment only, MODEL.md 4.6)", at!(params.vehicle.wheel_inertia_yy)),
-    num("carrier_inertia_kg_m2.xx", KgM2, CARRIER_INERTIA_AXIS, "carrier I_xx about Bcg", at!(params.vehicle.carrier_inertia[0])),
-    num("carrier_inertia_kg_m2.yy", KgM2, CARRIER_INERTIA_AXIS, "I_yy", at!(params.vehicle.carrier_inertia[1])),
-    num("carrier_inertia_kg_m2.zz", KgM2, CARRIER_INERTIA_AXIS, "I_zz", at!(params.vehicle.carrier_inertia[2])),
-    num("carrier_inertia_kg_m2.xy", KgM2, CARRIER_INERTIA, "I_xy", at!(params.vehicle.carrier_inertia[3])),
-    num("carrier_inertia_kg_m2.xz", KgM2, CARRIER_INERTIA, "I_xz", at!(params.vehicle.carrier_inertia[4])),
-    num("carrier_inertia_kg_m2.yz", KgM2, CARRIER_INERTIA, "I_yz; the tensor is [[xx,-xy,-xz],[-xy,yy,-yz],[-xz,-yz,zz]]", at!(params.vehicle.carrier_inertia[5])),
-    num("moment_arm_mm", Mm, MOMENT_ARM, "r_w, moment arm of the contact forces", at!(params.vehicle.moment_arm)),
-    num("pneumatic_trail_mm", Mm, TRAIL, "t, pneumatic trail", at!(params.vehicle.pneumatic_trail)),
-    num("gravity_m_s2", MPerS2, GRAVITY, "g", at!(params.vehicle.gravity)),
+    nums("a1_mm", Mm, POINT, "A1, rod 1, body side", at!(params.vehicle.body_points[0])).factor(to!(vehicle.body_points[0])),
+    nums("a2_mm", Mm, POINT, "A2, rod 2, body side", at!(params.vehicle.body_points[1])).factor(to!(vehicle.body_points[1])),
+    nums("a3_mm", Mm, POINT, "A3, rod 3, body side", at!(params.vehicle.body_points[2])).factor(to!(vehicle.body_points[2])),
+    nums("a4_mm", Mm, POINT, "A4, rod 4, body side", at!(params.vehicle.body_points[3])).factor(to!(vehicle.body_points[3])),
+    nums("a5_mm", Mm, POINT, "A5, rod 5, body side", at!(params.vehicle.body_points[4])).factor(to!(vehicle.body_points[4])),
+    nums("a6_mm", Mm, POINT, "A6, spring-damper module, body side (top mount)", at!(params.vehicle.body_points[5])).factor(to!(vehicle.body_points[5])),
+    nums("b1_mm", Mm, POINT, "B1, rod 1, carrier side", at!(params.vehicle.carrier_points[0])).factor(to!(vehicle.carrier_points[0])),
+    nums("b2_mm", Mm, POINT, "B2, rod 2, carrier side", at!(params.vehicle.carrier_points[1])).factor(to!(vehicle.carrier_points[1])),
+    nums("b3_mm", Mm, POINT, "B3, rod 3, carrier side", at!(params.vehicle.carrier_points[2])).factor(to!(vehicle.carrier_points[2])),
+    nums("b4_mm", Mm, POINT, "B4, rod 4, carrier side", at!(params.vehicle.carrier_points[3])).factor(to!(vehicle.carrier_points[3])),
+    nums("b5_mm", Mm, POINT, "B5, rod 5, carrier side", at!(params.vehicle.carrier_points[4])).factor(to!(vehicle.carrier_points[4])),
+    nums("c1_mm", Mm, POINT, "C1, spring-damper module, carrier side", at!(params.vehicle.carrier_points[5])).factor(to!(vehicle.carrier_points[5])),
+    nums("bcg_mm", Mm, POINT, "Bcg, wheel-carrier centre of gravity", at!(params.vehicle.carrier_cg)).factor(to!(vehicle.carrier_cg)),
+    num("sprung_mass_kg", Kg, BODY_MASS, "m_a, quarter body", at!(params.vehicle.sprung_mass)).factor(to!(vehicle.sprung_mass)),
+    num("wheel_mass_kg", Kg, PART_MASS, "m_w, tire and rim, at B0", at!(params.vehicle.wheel_mass)).factor(to!(vehicle.wheel_mass)),
+    num("carrier_mass_kg", Kg, PART_MASS, "m_b, wheel carrier, at Bcg", at!(params.vehicle.carrier_mass)).factor(to!(vehicle.carrier_mass)),
+    nums("rod_masses_kg", Kg, ROD_MASS, "m_1 .. m_5, each split half to each end", at!(params.vehicle.rod_masses)).factor(to!(vehicle.rod_masses)),
+    num("wheel_inertia_xx_zz_kg_m2", KgM2, WHEEL_INERTIA, "wheel I_xx = I_zz", at!(params.vehicle.wheel_inertia_xx_zz)).factor(to!(vehicle.wheel_inertia_xx_zz)),
+    num("wheel_inertia_yy_kg_m2", KgM2, WHEEL_INERTIA, "wheel spin inertia (gyroscopic moment only, MODEL.md 4.6)", at!(params.vehicle.wheel_inertia_yy)).factor(to!(vehicle.wheel_inertia_yy)),
+    num("carrier_inertia_kg_m2.xx", KgM2, CARRIER_INERTIA_AXIS, "carrier I_xx about Bcg", at!(params.vehicle.carrier_inertia[0])).factor(to!(vehicle.carrier_inertia[0])),
+    num("carrier_inertia_kg_m2.yy", KgM2, CARRIER_INERTIA_AXIS, "I_yy", at!(params.vehicle.carrier_inertia[1])).factor(to!(vehicle.carrier_inertia[1])),
+    num("carrier_inertia_kg_m2.zz", KgM2, CARRIER_INERTIA_AXIS, "I_zz", at!(params.vehicle.carrier_inertia[2])).factor(to!(vehicle.carrier_inertia[2])),
+    num("carrier_inertia_kg_m2.xy", KgM2, CARRIER_INERTIA, "I_xy", at!(params.vehicle.carrier_inertia[3])).factor(to!(vehicle.carrier_inertia[3])),
+    num("carrier_inertia_kg_m2.xz", KgM2, CARRIER_INERTIA, "I_xz", at!(params.vehicle.carrier_inertia[4])).factor(to!(vehicle.carrier_inertia[4])),
+    num("carrier_inertia_kg_m2.yz", KgM2, CARRIER_INERTIA, "I_yz; the tensor is [[xx,-xy,-xz],[-xy,yy,-yz],[-xz,-yz,zz]]", at!(params.vehicle.carrier_inertia[5])).factor(to!(vehicle.carrier_inertia[5])),
+    num("moment_arm_mm", Mm, MOMENT_ARM, "r_w, moment arm of the contact forces", at!(params.vehicle.moment_arm)).factor(to!(vehicle.moment_arm)),
+    num("pneumatic_trail_mm", Mm, TRAIL, "t, pneumatic trail", at!(params.vehicle.pneumatic_trail)).factor(to!(vehicle.pneumatic_trail)),
+    num("gravity_m_s2", MPerS2, GRAVITY, "g", at!(params.vehicle.gravity)).factor(to!(vehicle.gravity)),
 ];
 
 #[rustfmt::skip]
 const MODULE: &[Field] = &[
-    num("coil_rate_n_per_mm", NPerMm, RATE, "k_c, coil spring (1.3 Hz ride with the tire below)", at!(params.module.coil_rate)),
-    num("bumper_gap_mm", Mm, GAP, "g_b, jounce bumper gap in compression", at!(params.module.bumper_gap)),
-    num("bumper_k1_n_per_mm", NPerMm, RATE, "k_b1, jounce bumper linear rate", at!(params.module.bumper_k1)),
-    num("bumper_k2_n_per_mm2", NPerMm2, QUADRATIC_RATE, "k_b2, jounce bumper quadratic rate", at!(params.module.bumper_k2)),
-    num("rebound_gap_mm", Mm, GAP, "g_r, rebound spring gap in extension", at!(params.module.rebound_gap)),
-    num("rebound_rate_n_per_mm", NPerMm, RATE, "k_rb, rebound spring rate", at!(params.module.rebound_rate)),
-    num("top_mount_rate_n_per_mm", NPerMm, RATE, "k_tm, top-mount bushing in series with the damper", at!(params.module.top_mount_rate)),
-    num("damper_extension.knee_m_s", MPerS, KNEE, "knee speed of the damper in extension", at!(params.module.damper_extension.knee)),
-    num("damper_extension.low_n_s_per_m", NSPerM, DAMPING, "slope below the knee", at!(params.module.damper_extension.low)),
-    num("damper_extension.high_n_s_per_m", NSPerM, DAMPING, "slope beyond the knee", at!(params.module.damper_extension.high)),
-    num("damper_compression.knee_m_s", MPerS, KNEE, "knee speed of the damper in compression", at!(params.module.damper_compression.knee)),
-    num("damper_compression.low_n_s_per_m", NSPerM, DAMPING, "slope below the knee", at!(params.module.damper_compression.low)),
-    num("damper_compression.high_n_s_per_m", NSPerM, DAMPING, "slope beyond the knee", at!(params.module.damper_compression.high)),
+    num("coil_rate_n_per_mm", NPerMm, RATE, "k_c, coil spring (1.3 Hz ride with the tire below)", at!(params.module.coil_rate)).factor(to!(module.coil_rate)),
+    num("bumper_gap_mm", Mm, GAP, "g_b, jounce bumper gap in compression", at!(params.module.bumper_gap)).factor(to!(module.bumper_gap)),
+    num("bumper_k1_n_per_mm", NPerMm, RATE, "k_b1, jounce bumper linear rate", at!(params.module.bumper_k1)).factor(to!(module.bumper_k1)),
+    num("bumper_k2_n_per_mm2", NPerMm2, QUADRATIC_RATE, "k_b2, jounce bumper quadratic rate", at!(params.module.bumper_k2)).factor(to!(module.bumper_k2)),
+    num("rebound_gap_mm", Mm, GAP, "g_r, rebound spring gap in extension", at!(params.module.rebound_gap)).factor(to!(module.rebound_gap)),
+    num("rebound_rate_n_per_mm", NPerMm, RATE, "k_rb, rebound spring rate", at!(params.module.rebound_rate)).factor(to!(module.rebound_rate)),
+    num("top_mount_rate_n_per_mm", NPerMm, RATE, "k_tm, top-mount bushing in series with the damper", at!(params.module.top_mount_rate)).factor(to!(module.top_mount_rate)),
+    num("damper_extension.knee_m_s", MPerS, KNEE, "knee speed of the damper in extension", at!(params.module.damper_extension.knee)).factor(to!(module.damper_extension.knee)),
+    num("damper_extension.low_n_s_per_m", NSPerM, DAMPING, "slope below the knee", at!(params.module.damper_extension.low)).factor(to!(module.damper_extension.low)),
+    num("damper_extension.high_n_s_per_m", NSPerM, DAMPING, "slope beyond the knee", at!(params.module.damper_extension.high)).factor(to!(module.damper_extension.high)),
+    num("damper_compression.knee_m_s", MPerS, KNEE, "knee speed of the damper in compression", at!(params.module.damper_compression.knee)).factor(to!(module.damper_compression.knee)),
+    num("damper_compression.low_n_s_per_m", NSPerM, DAMPING, "slope below the knee", at!(params.module.damper_compression.low)).factor(to!(module.damper_compression.low)),
+    num("damper_compression.high_n_s_per_m", NSPerM, DAMPING, "slope beyond the knee", at!(params.module.damper_compression.high)).factor(to!(module.damper_compression.high)),
 ];
 
 #[rustfmt::skip]
 const TIRE: &[Field] = &[
-    num("unloaded_radius_mm", Mm, RADIUS, "R0 (205/55 R16)", at!(params.tire.unloaded_radius)),
-    num("ray_half_angle_deg", Deg, HALF_ANGLE, "rays span -half .. +half about straight down", at!(params.tire.ray_half_angle)),
+    num("unloaded_radius_mm", Mm, RADIUS, "R0 (205/55 R16)", at!(params.tire.unloaded_radius)).factor(to!(tire.unloaded_radius)),
+    num("ray_half_angle_deg", Deg, HALF_ANGLE, "rays span -half .. +half about straight down", at!(params.tire.ray_half_angle)).factor(to!(tire.ray_half_angle)),
     whole("ray_count", RAYS, "number of rays (121: 1 deg spacing)", at!(params.tire.ray_count)),
-    num("interradial_ratio", One, INTERRADIAL, "k_ir / k_r", at!(params.tire.interradial_ratio)),
-    num("damping_s", S, LOSS, "beta_t, stiffness-proportional ray damping", at!(params.tire.damping)),
-    num("vertical_rate_n_per_mm", NPerMm, TIRE_RATE, "k_tz, flat-road tangent vertical stiffness at the static load", at!(params.tire.vertical_rate)),
+    num("interradial_ratio", One, INTERRADIAL, "k_ir / k_r", at!(params.tire.interradial_ratio)).factor(to!(tire.interradial_ratio)),
+    num("damping_s", S, LOSS, "beta_t, stiffness-proportional ray damping", at!(params.tire.damping)).factor(to!(tire.damping)),
+    num("vertical_rate_n_per_mm", NPerMm, TIRE_RATE, "k_tz, flat-road tangent vertical stiffness at the static load", at!(params.tire.vertical_rate)).factor(to!(tire.vertical_rate)),
     num("calibration_step_mm", Mm, CALIBRATION_STEP, "half-width of the central difference that defines k_tz", at!(params.tire.calibration_step)),
     num("contact_ramp_mm", Mm, CONTACT_RAMP, "delta_s, damping ramp over the first deflection of a ray (MODEL.md 4.4, 1.1)", at!(params.tire.contact_ramp)),
 ];
 
 #[rustfmt::skip]
 const BUSHINGS: &[Field] = &[
-    num("loss_factor_s", S, LOSS, "beta_b, rod damping c_i = beta_b k_i", at!(params.bushings.loss_factor)),
-    Field { key: "progression_mm", unit: Mm, doc: "delta_p, progression of the bushings: the tangent k_i (1 + delta^2/delta_p^2) doubles at delta_p (MODEL.md 4.2, 1.3); one value for every rod or one per rod; absent: linear", kind: Kind::PerRod { rule: PROGRESSION, get: |d| &d.params.bushings.progression, set: |d| &mut d.params.bushings.progression } },
+    Field { factor: None, key: "loss_factor_s", unit: S, doc: "beta_b, rod damping c_i = beta_b k_i; one value for every rod or one per rod (MODEL.md 4.2, 1.4)", kind: Kind::PerRod { rule: LOSS, get: |d| Some(d.params.bushings.loss_factor), set: |d, xs| d.params.bushings.loss_factor = xs } }.factor(to!(bushings.loss_factor)),
+    Field { factor: None, key: "progression_mm", unit: Mm, doc: "delta_p, progression of the bushings: the tangent k_i (1 + delta^2/delta_p^2) doubles at delta_p (MODEL.md 4.2, 1.3); one value for every rod or one per rod; absent: linear", kind: Kind::PerRod { rule: PROGRESSION, get: |d| d.params.bushings.progression, set: |d, xs| d.params.bushings.progression = Some(xs) } }.factor(|p| p.bushings.progression.as_mut().map(|a| &mut a[..])),
 ];
 
 /// `[event]`'s fields before the road's (which `road::fields` derives from the kinds' table).
 #[rustfmt::skip]
 const EVENT_HEAD: &[Field] = &[
     num("speed_km_h", KmH, SPEED, "v, forward speed", at!(params.event.speed)),
-    Field { key: "road", unit: One, doc: "", kind: Kind::Choice { choices: road::names, get: |d| &d.road.kind, set: |d| &mut d.road.kind } },
+    Field { factor: None, key: "road", unit: One, doc: "", kind: Kind::Choice { choices: road::names, get: |d| &d.road.kind, set: |d| &mut d.road.kind } },
     num("bump_height_mm", Mm, BUMP_HEIGHT, "height of the isosceles triangular bump", at!(params.event.bump_height)),
     num("bump_base_mm", Mm, BUMP_BASE, "length of the bump's base", at!(params.event.bump_base)),
 ];
@@ -456,7 +483,7 @@ const fn objective_fields() -> [Field; 2 + 2 * COUNT] {
 
 #[rustfmt::skip]
 const AGGREGATE: Field =
-    Field { key: "aggregate", unit: One, doc: "an event criterion over the [[events]]: \"mean\" (by share) or \"worst\" of its ratios to C0 (MODEL.md 5.2)", kind: Kind::Choice {
+    Field { factor: None, key: "aggregate", unit: One, doc: "an event criterion over the [[events]]: \"mean\" (by share) or \"worst\" of its ratios to C0 (MODEL.md 5.2)", kind: Kind::Choice {
         choices: || Aggregate::NAMES.to_vec(),
         get: |d| &d.aggregate,
         set: |d| &mut d.aggregate,
@@ -464,6 +491,7 @@ const AGGREGATE: Field =
 
 const fn per_criterion(key: &'static str, rule: Real, part: Part, criterion: CriterionId) -> Field {
     Field {
+        factor: None,
         key,
         unit: One,
         doc: "",
@@ -477,7 +505,7 @@ const fn per_criterion(key: &'static str, rule: Real, part: Part, criterion: Cri
 
 #[rustfmt::skip]
 const CRITERIA: Field =
-    Field { key: "criteria", unit: One, doc: "the criteria minimized, each once", kind: Kind::Names {
+    Field { factor: None, key: "criteria", unit: One, doc: "the criteria minimized, each once", kind: Kind::Names {
         choices: criterion_names,
         get: |d| d.objectives.criteria.iter().map(|c| c.index()).collect(),
         set: |d, names| d.objectives.criteria = names.into_iter().map(|i| CriterionId::ALL[i]).collect(),

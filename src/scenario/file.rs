@@ -6,6 +6,7 @@ use super::Scenario;
 use super::buildable;
 use super::error::ScenarioError;
 use super::events;
+use super::factors;
 use super::fields::Draft;
 use super::parse::{Reader, key_span, located, tree};
 use super::relations;
@@ -34,8 +35,10 @@ pub(super) fn read(
     }
     if findings.is_empty() {
         let events = events::read(text, origin, root, &draft)?;
+        let factors = factors::read(text, origin, root, &draft)?;
         let mut s = draft.into_scenario();
         s.events = events;
+        s.params.design.factors = factors;
         return Ok(s);
     }
     Err(ScenarioError::Invalid {

@@ -25,6 +25,7 @@ mod buildable;
 mod draft;
 mod error;
 mod events;
+mod factors;
 mod fields;
 mod file;
 mod parse;
@@ -43,6 +44,7 @@ use std::path::Path;
 
 pub use error::{ScenarioError, Violation};
 pub use events::StudyEvent;
+pub use factors::MAX_FACTORS;
 /// The TOML tree of a file, for the readers of extension tables (`[sweep]`).
 pub(crate) use parse::tree;
 /// The user units, which the fields of extension tables carry too.
@@ -172,5 +174,5 @@ pub fn validate(s: &Scenario, origin: &str) -> Result<(), ScenarioError> {
 /// its doc, such that `parse(&to_toml(s), ..) == s` for every `s` that a scenario file can
 /// express.
 pub fn to_toml(s: &Scenario) -> String {
-    write::to_toml(s) + &events::to_toml(s)
+    write::to_toml(s) + &events::to_toml(s) + &factors::to_toml(&s.params.design.factors)
 }

@@ -167,7 +167,8 @@ impl<'a> Reader<'a> {
     pub fn root(&mut self, root: &DeTable<'_>) -> Result<(), ScenarioError> {
         for (key, value) in table::entries(root) {
             let name = key.get_ref().as_ref();
-            if self.extensions.contains(&name) || name == EVENTS {
+            if self.extensions.contains(&name) || name == EVENTS || name == super::factors::FACTORS
+            {
                 continue;
             }
             match (fields::section(name), value.get_ref()) {
@@ -379,7 +380,7 @@ impl<'a> Reader<'a> {
                     })?;
                     xs[i] = unit.to_si(x);
                 }
-                *set(&mut self.draft) = Some(xs);
+                set(&mut self.draft, xs);
             }
             (Kind::PerRod { set, .. }, v) => {
                 let x = number(v).map_err(|m| {
@@ -392,7 +393,7 @@ impl<'a> Reader<'a> {
                     };
                     self.type_error(pos, name, m)
                 })?;
-                *set(&mut self.draft) = Some([unit.to_si(x); RODS]);
+                set(&mut self.draft, [unit.to_si(x); RODS]);
             }
             (Kind::Whole { rule, set, .. }, DeValue::Integer(i)) => {
                 let n = i64::from_str_radix(i.as_str(), i.radix())

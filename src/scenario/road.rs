@@ -54,6 +54,7 @@ pub(crate) fn fields() -> Vec<Field> {
                 if !out.iter().any(|f| f.key == key) {
                     let doc = leak(format!("{} of a {}", p.doc, KINDS[i].name));
                     out.push(Field {
+                        factor: None,
                         key,
                         unit: unit_of(p.class),
                         doc,
@@ -80,6 +81,7 @@ pub(crate) fn fields() -> Vec<Field> {
             _ => Kind::RoadParam { slot },
         };
         out.push(Field {
+            factor: None,
             key: k.key,
             unit: unit_of(k.class),
             doc,

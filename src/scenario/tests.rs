@@ -31,6 +31,7 @@ pub(super) fn assert_has(message: &str, parts: &[&str]) {
     }
 }
 
+mod factors;
 mod located;
 mod messages;
 mod progression;

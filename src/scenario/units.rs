@@ -51,7 +51,6 @@ impl Unit {
     ];
 
     /// How a key in this unit ends (`coil_rate_n_per_mm`), or `None` for [`Unit::One`].
-    #[cfg(test)]
     pub fn suffix(self) -> Option<&'static str> {
         Some(match self {
             Unit::One => return None,

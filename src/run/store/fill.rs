@@ -18,7 +18,26 @@ impl Layout {
             for (v, c) in values.iter_mut().zip(cells.iter().cloned()) {
                 v.push(c)?;
             }
-            fill_row(self.row(), &mut values[keys..], row)?;
+            let (row_end, factors) = (self.columns.len() - self.factors().len(), self.factors());
+            match &row.factors {
+                Some(f) if !factors.is_empty() => {
+                    let bare = ResultRow {
+                        factors: None,
+                        ..row.clone()
+                    };
+                    fill_row(self.row(), &mut values[keys..row_end], &bare)?;
+                    if f.0.len() != factors.len()
+                        || f.0.iter().zip(factors).any(|((n, _), m)| n != m)
+                    {
+                        return Err("the row's factors are not the layout's".into());
+                    }
+                    for (v, (_, x)) in values[row_end..].iter_mut().zip(&f.0) {
+                        v.push(Cell::F64(x.is_finite().then_some(*x)))?;
+                    }
+                }
+                None if factors.is_empty() => fill_row(self.row(), &mut values[keys..], row)?,
+                _ => return Err("the row's factors are not the layout's".into()),
+            }
         }
         Ok(Table {
             columns: self.names().map(str::to_string).zip(values).collect(),

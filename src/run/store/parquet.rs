@@ -20,7 +20,7 @@ use parquet::file::reader::{FileReader, SerializedFileReader};
 use parquet::file::statistics::Statistics;
 
 use super::checksum::{self, Damage, Hashing};
-use super::schema::{ColType, Layout};
+use super::schema::{ColType, FACTOR_PREFIX, Layout};
 use super::table::{MissingColumn, Table, Values};
 use super::{StoreError, parts};
 use crate::files::{Durability, temp_sibling};
@@ -268,6 +268,20 @@ impl Layout {
                 .find(|l| names.iter().copied().eq(l.names()))
             {
                 return other.read_part(path);
+            }
+            // The parts of a study with design factors (MODEL.md 2.1): their columns end
+            // the row's.
+            let factors: Vec<String> = names
+                .iter()
+                .rev()
+                .map_while(|n| n.strip_prefix(FACTOR_PREFIX))
+                .map(str::to_string)
+                .collect::<Vec<_>>()
+                .into_iter()
+                .rev()
+                .collect();
+            if !factors.is_empty() && self.factors() != factors.as_slice() {
+                return self.with_factors(&factors).read_part(path);
             }
         }
         if names != expected {

@@ -33,7 +33,13 @@ pub struct Layout {
     schema: SchemaRef,
     bushings: bool,
     brake: bool,
+    /// The design factors' names (MODEL.md 2.1), whose columns `factor_<name>` end the
+    /// layout; none for a study without factors, whose parts are as they always were.
+    factors: Vec<String>,
 }
+
+/// The prefix of a design factor's column: `factor_a4_y`.
+pub const FACTOR_PREFIX: &str = "factor_";
 
 impl Layout {
     /// `keys` (name and type) first, then every column of [`ResultRow`] but the bushings'
@@ -48,10 +54,10 @@ impl Layout {
                 null_span: 1,
             })
             .collect();
-        Self::of(keys, false, false)
+        Self::of(keys, false, false, Vec::new())
     }
 
-    fn of(keys: Vec<Column>, bushings: bool, brake: bool) -> Self {
+    fn of(keys: Vec<Column>, bushings: bool, brake: bool, factors: Vec<String>) -> Self {
         let n = keys.len();
         let mut columns = keys;
         columns.extend(
@@ -61,6 +67,11 @@ impl Layout {
                 .filter(|c| brake || !row::is_brake_column(&c.name))
                 .cloned(),
         );
+        columns.extend(factors.iter().map(|f| Column {
+            name: format!("{FACTOR_PREFIX}{f}"),
+            ty: ColType::F64,
+            null_span: 1,
+        }));
         let schema = Arc::new(Schema::new(
             columns
                 .iter()
@@ -73,26 +84,59 @@ impl Layout {
             schema,
             bushings,
             brake,
+            factors,
         }
     }
 
     /// The same layout with the bushings' columns (progressive bushings, MODEL.md 1.3:
     /// `ResultRow::bushings`) or without them.
     pub fn with_bushings(&self, bushings: bool) -> Self {
-        Self::of(self.keys().to_vec(), bushings, self.brake)
+        Self::of(
+            self.keys().to_vec(),
+            bushings,
+            self.brake,
+            self.factors.clone(),
+        )
     }
 
     /// The same layout with brake_band's columns (a study that asks for it, MODEL.md 5.1:
     /// `ResultRow::brake`) or without them.
     pub fn with_brake(&self, brake: bool) -> Self {
-        Self::of(self.keys().to_vec(), self.bushings, brake)
+        Self::of(
+            self.keys().to_vec(),
+            self.bushings,
+            brake,
+            self.factors.clone(),
+        )
+    }
+
+    /// The same layout with a column `factor_<name>` for each design factor of `names`.
+    pub fn with_factors(&self, names: &[String]) -> Self {
+        Self::of(
+            self.keys().to_vec(),
+            self.bushings,
+            self.brake,
+            names.to_vec(),
+        )
+    }
+
+    /// The design factors' names whose columns end the layout.
+    pub fn factors(&self) -> &[String] {
+        &self.factors
+    }
+
+    /// The design factors' columns.
+    pub fn factor_columns(&self) -> &[Column] {
+        &self.columns[self.columns.len() - self.factors.len()..]
     }
 
     /// Every layout of these key columns: with and without each optional group of columns.
     pub fn variants(&self) -> impl Iterator<Item = Layout> + '_ {
         [(false, false), (true, false), (false, true), (true, true)]
             .into_iter()
-            .map(|(bushings, brake)| Self::of(self.keys().to_vec(), bushings, brake))
+            .map(|(bushings, brake)| {
+                Self::of(self.keys().to_vec(), bushings, brake, self.factors.clone())
+            })
     }
 
     /// Whether its rows have the bushings' columns.
@@ -112,7 +156,7 @@ impl Layout {
 
     /// The columns of the result row.
     pub fn row(&self) -> &[Column] {
-        &self.columns[self.keys..]
+        &self.columns[self.keys..self.columns.len() - self.factors.len()]
     }
 
     /// Every column's name, in order.

@@ -23,7 +23,7 @@ use super::lock::{Access, DirLock, LockError};
 use super::row::{ResultRow, Source};
 use super::store::{Cell, ColType, Layout, StoreError, names};
 use crate::backend::{Backend, BackendError, Evaluation, Precision, Progress};
-use crate::model::params::{DesignSpace, RODS};
+use crate::model::params::DesignSpace;
 use crate::model::road::kinds::Place;
 use crate::model::{Design, Model};
 use crate::search::sample;
@@ -59,7 +59,7 @@ pub fn block_of(spec: &SweepSpec, j: usize) -> Option<String> {
     Some(match sample::saltelli_block(spec.dims(), j).1 {
         0 => "A".to_string(),
         1 => "B".to_string(),
-        k => format!("AB_k{}", spec.vary[k - 2] + 1),
+        k => format!("AB_{}", spec.dim_names()[k - 2]),
     })
 }
 
@@ -366,12 +366,11 @@ impl sample::FromUnitCube for DesignSpace {
     type Point = Design;
 
     fn dims(&self) -> usize {
-        RODS
+        self.dimension()
     }
 
     fn point(&self, u: &[f64]) -> Design {
-        let u: [f64; RODS] = std::array::from_fn(|i| u[i]);
-        Design::from_unit(&u, self)
+        Design::from_unit(u, self)
     }
 }
 
@@ -621,7 +620,15 @@ fn write_parts(
     ];
     let layout = layout()
         .with_bushings(file.models[0].progressive())
-        .with_brake(file.models[0].computes_brake_band());
+        .with_brake(file.models[0].computes_brake_band())
+        .with_factors(
+            &file
+                .spec
+                .factors
+                .iter()
+                .map(|f| f.name.clone())
+                .collect::<Vec<_>>(),
+        );
     let mut n = 0;
     for (b, per_event) in receive {
         let rows = batch_rows(file, b, &per_event, source);

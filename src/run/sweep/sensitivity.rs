@@ -73,7 +73,7 @@ pub fn of_sweep(
     let event = table.require_u64s(names::EVENT)?;
     let d = spec.dims();
     let events = spec.events.len();
-    let vary: Vec<String> = spec.vary.iter().map(|i| format!("k{}", i + 1)).collect();
+    let vary: Vec<String> = spec.dim_names();
     let mut out = Sensitivity {
         base: spec.count / (d + 2),
         evaluations: spec.count * events,

@@ -217,6 +217,37 @@ pub struct SweepSpec {
     pub batch: usize,
     /// At least one.
     pub events: Vec<EventSpec>,
+    /// The scenario's design factors (MODEL.md 2.1), sampled after the varied rods; absent
+    /// from the manifests of sweeps without factors.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub factors: Vec<FactorDim>,
+}
+
+/// A design factor as a sweep samples it: the scenario's `[[factors]]` entry.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FactorDim {
+    pub name: String,
+    pub field: String,
+    pub unit: String,
+    pub lo: f64,
+    pub hi: f64,
+    pub scale: crate::model::factor::Scale,
+    /// The scenario's value (C0's), in the factor's terms.
+    pub baseline: f64,
+}
+
+impl From<&crate::model::factor::Factor> for FactorDim {
+    fn from(f: &crate::model::factor::Factor) -> Self {
+        Self {
+            name: f.name.clone(),
+            field: f.field.clone(),
+            unit: f.unit.to_string(),
+            lo: f.lo,
+            hi: f.hi,
+            scale: f.scale,
+            baseline: f.baseline,
+        }
+    }
 }
 
 /// A sweep file: its scenario, its sweep, and one model per event.
@@ -277,11 +308,33 @@ pub fn parse(text: &str, origin: &str) -> Result<SweepFile, ScenarioError> {
 impl SweepSpec {
     /// The number of unit-cube dimensions sampled.
     pub fn dims(&self) -> usize {
-        self.vary.len()
+        self.vary.len() + self.factors.len()
     }
 
-    /// The design at unit-cube point `u` (one coordinate per varied rod, in [0,1]).
+    /// The names of the sampled dimensions: the varied rods' (`k2`), then the factors'.
+    pub fn dim_names(&self) -> Vec<String> {
+        self.vary
+            .iter()
+            .map(|i| format!("k{}", i + 1))
+            .chain(self.factors.iter().map(|f| f.name.clone()))
+            .collect()
+    }
+
+    /// The design at unit-cube point `u` (one coordinate per varied rod, then one per
+    /// factor, in [0,1]).
     pub fn design(&self, u: &[f64]) -> Design {
+        let rods = self.vary.len();
+        let factors = self
+            .factors
+            .iter()
+            .zip(&u[rods.min(u.len())..])
+            .map(|(f, &x)| f.scale.at(f.lo, f.hi, x))
+            .collect();
+        self.rods_design(u).with_factors(factors)
+    }
+
+    /// The stiffnesses at `u`'s first coordinates, one per varied rod.
+    fn rods_design(&self, u: &[f64]) -> Design {
         let mut k = self.fixed_kn_per_mm.map(|x| x * KN_PER_MM);
         for ((&rod, &[lo, hi]), &x) in self.vary.iter().zip(&self.bounds_kn_per_mm).zip(u) {
             let x = x.clamp(0.0, 1.0);
@@ -325,12 +378,21 @@ impl Reader<'_> {
         } = d;
 
         let bounds_kn_per_mm = self.bounds(bounds, box_kn, vary.len())?;
-        let points_per_axis = self.points_per_axis(sampler, per_axis, vary.len())?;
-        let count = self.count(table, sampler, count, &points_per_axis, vary.len())?;
+        // The sampled dimensions: the varied rods, then the scenario's design factors.
+        let dims = vary.len() + scenario.params.design.factors.len();
+        let points_per_axis = self.points_per_axis(sampler, per_axis, dims)?;
+        let count = self.count(table, sampler, count, &points_per_axis, dims)?;
         if events.is_empty() {
             events.push(own_event);
         }
         Ok(SweepSpec {
+            factors: scenario
+                .params
+                .design
+                .factors
+                .iter()
+                .map(FactorDim::from)
+                .collect(),
             vary,
             bounds_kn_per_mm,
             fixed_kn_per_mm: fixed,
@@ -410,7 +472,7 @@ impl Reader<'_> {
                         pos,
                         &f("points_per_axis"),
                         format!("{} entries", list.len()),
-                        format!("one count per varied rod ({}) or a single count", rods),
+                        format!("one count per sampled dimension (the varied rods, then the factors: {}) or a single count", rods),
                     ));
                 }
                 if each { list } else { vec![list[0]; rods] }

@@ -144,7 +144,7 @@ fn every_field_reaches_its_target() {
             Kind::Choice { set, .. } => *set(&mut d) += 1,
             Kind::RoadParam { slot } => d.road.values[*slot] = Some(1.0),
             Kind::Points { set, .. } => set(&mut d).push([0.0, 0.0]),
-            Kind::PerRod { set, .. } => *set(&mut d) = Some([1.0; RODS]),
+            Kind::PerRod { set, .. } => set(&mut d, [1.0; RODS]),
             // Its field's place: tested there.
             Kind::Alias { .. } => continue,
         }
