@@ -7,7 +7,8 @@ use std::collections::HashMap;
 
 use rayon::prelude::*;
 
-use super::{BackendError, Evaluation, Progress};
+use super::{BackendError, Evaluation, Precision, Progress};
+use crate::model::brake::{self, BrakeBand};
 use crate::model::kc::{self, KcResult};
 use crate::model::{Design, Model, ModelError, Outcome};
 
@@ -165,4 +166,49 @@ pub fn by_car(
                 .collect()
         })
         .collect())
+}
+
+/// The evaluations `[e][d]` of designs on their own cars `cars` (one `Cars` per event of
+/// `models`) from their events' outcomes `dynamic` (`[e][d]`, None where the car has no
+/// solution): each joined with its car's K&C in `precision` and, where the study asks for it,
+/// brake_band from its car on the first event (as `super::brake_once`); a design whose car
+/// has no solution flagged by [`no_car`]. The CPU reference's (`cpu::evaluate_own_cars`).
+pub fn own_evaluations(
+    models: &[&Model],
+    designs: &[Design],
+    cars: &[Cars],
+    dynamic: Vec<Vec<Option<Outcome>>>,
+    precision: Precision,
+) -> Vec<Vec<Evaluation>> {
+    let brake: Vec<Option<BrakeBand>> = designs
+        .par_iter()
+        .enumerate()
+        .map(|(d, design)| cars[0].car(d).ok().and_then(|m| brake::asked(m, design)))
+        .collect();
+    models
+        .iter()
+        .zip(cars)
+        .zip(dynamic)
+        .map(|((model, cs), dynamic)| {
+            dynamic
+                .into_par_iter()
+                .enumerate()
+                .map(|(d, out)| {
+                    let design = &designs[d];
+                    match (cs.car(d), out) {
+                        (Ok(car), Some(dynamic)) => Evaluation {
+                            design: design.clone(),
+                            kc: KcResult {
+                                brake: brake[d],
+                                ..super::kc_in(car, design, precision)
+                            },
+                            dynamic,
+                        },
+                        (Err(err), _) => no_car(model, design, err),
+                        (Ok(_), None) => unreachable!("a design with a car has its event"),
+                    }
+                })
+                .collect()
+        })
+        .collect()
 }

@@ -2,15 +2,18 @@
 //! or f32 x 8, several lanes' worth of candidates per rayon task. The event loop is compiled
 //! twice, for AVX2 (`model::simd::avx2`) and for the baseline instruction set, and the CPU
 //! picks one at run time. The f64 lanes give the CPU reference's results bit for bit; the f32
-//! lanes the f32 mirror's.
+//! lanes the f32 mirror's. Candidates with cars of their own (MODEL.md 2.1) run on the same
+//! lanes, each lane on its candidate's car.
 
 use std::sync::atomic::{AtomicU64, Ordering};
 
 use rayon::prelude::*;
 
+use super::cars::{Cars, any_own, own_evaluations};
 use super::{Backend, BackendError, Evaluation, Precision, Progress};
 use crate::model::dynamics::{Candidate, ModelT};
-use crate::model::lanes::simulate_lanes;
+use crate::model::lanes::{Job, simulate_lanes};
+use crate::model::real::Real;
 use crate::model::simd::Simd;
 #[cfg(target_arch = "x86_64")]
 use crate::model::simd::avx2::{Avx2, Avx2Lanes};
@@ -91,8 +94,8 @@ impl Lanes for f32 {
     type Portable = crate::model::simd::F32x8;
 }
 
-/// Runs `cands` on the lanes of `T`'s pack for the instruction set `isa` and returns the
-/// samples the pack took (`model::lanes::simulate_lanes`).
+/// Runs `cands`, all on the car and event of `m`, on the lanes of `T`'s pack for the
+/// instruction set `isa` and returns the samples the pack took (`model::lanes::simulate_lanes`).
 ///
 /// # Panics
 /// For `Isa::Avx2` on a CPU without AVX2 and FMA (take the instruction set from
@@ -103,13 +106,27 @@ pub fn run<T: Lanes>(
     cands: &[Candidate<T>],
     finished: &mut dyn FnMut(usize, Outcome),
 ) -> u64 {
+    let jobs: Vec<Job<T>> = cands.iter().map(|&cand| Job { car: m, cand }).collect();
+    run_jobs::<T>(isa, &jobs, finished)
+}
+
+/// Runs `jobs` (candidates each on its own car, all of one event) on the lanes of `T`'s pack
+/// for the instruction set `isa`, as [`run`].
+///
+/// # Panics
+/// As [`run`].
+pub fn run_jobs<T: Lanes>(
+    isa: Isa,
+    jobs: &[Job<'_, T>],
+    finished: &mut dyn FnMut(usize, Outcome),
+) -> u64 {
     match isa {
         #[cfg(target_arch = "x86_64")]
         Isa::Avx2 => {
             let avx2 = Avx2::detect().expect("Isa::Avx2 on a CPU without AVX2 and FMA");
-            T::simulate_avx2(avx2, m, cands, finished)
+            T::simulate_avx2(avx2, jobs, finished)
         }
-        _ => simulate_lanes::<T::Portable>(m, cands, finished),
+        _ => simulate_lanes::<T::Portable>(jobs, finished),
     }
 }
 
@@ -126,8 +143,39 @@ pub fn simulate_batch_lanes<T: Lanes>(
     out.pop().expect("one event")
 }
 
-/// One rayon task of a batch of pairs: an event, its chunk of outcomes and their designs.
-type Task<'a> = (usize, &'a mut [Option<Outcome>], &'a [Design]);
+/// The cars of one event's candidates: each distinct car with its constants in `T` (None
+/// where it has no solution), and each design's.
+struct EventCars<'a, T: Real> {
+    cars: Vec<Option<(&'a Model, ModelT<T>)>>,
+    /// Each design's car, an index into `cars`.
+    of: Vec<usize>,
+}
+
+impl<'a, T: Real> EventCars<'a, T> {
+    /// `n` designs on the car of `model`.
+    fn one(model: &'a Model, n: usize) -> Self {
+        Self {
+            cars: vec![Some((model, ModelT::new(model)))],
+            of: vec![0; n],
+        }
+    }
+
+    /// The designs' own cars (`cars::Cars`), each one's constants formed once.
+    fn own(cars: &'a Cars<'_>) -> Self {
+        Self {
+            cars: cars
+                .cars
+                .par_iter()
+                .map(|c| c.as_deref().ok().map(|m| (m, ModelT::new(m))))
+                .collect(),
+            of: cars.of.clone(),
+        }
+    }
+}
+
+/// One rayon task of a batch of pairs: an event, where its chunk starts among the designs,
+/// its chunk of outcomes and their designs.
+type Task<'a> = (usize, usize, &'a mut [Option<Outcome>], &'a [Design]);
 
 /// The bump events of every design of `designs` on every event of `models`, `[e][d]`, as one
 /// batch: each event's designs are cut into chunks of whole packs as in its own batch, and
@@ -139,8 +187,29 @@ pub fn simulate_events_lanes<T: Lanes>(
     designs: &[Design],
     progress: &dyn Progress,
 ) -> Vec<Vec<Outcome>> {
-    let ms: Vec<ModelT<T>> = models.iter().map(|m| ModelT::<T>::new(m)).collect();
-    let total = (designs.len() * models.len()) as u64;
+    let events: Vec<EventCars<T>> = models
+        .iter()
+        .map(|m| EventCars::one(m, designs.len()))
+        .collect();
+    on_lanes(isa, &events, designs, progress)
+        .into_iter()
+        .map(|o| {
+            o.into_iter()
+                .map(|o| o.expect("every candidate of a chunk finishes"))
+                .collect()
+        })
+        .collect()
+}
+
+/// The bump events of every design on every event of `events`, `[e][d]`, each on its car
+/// there (None where that has no solution), chunked as [`simulate_events_lanes`] says.
+fn on_lanes<T: Lanes>(
+    isa: Isa,
+    events: &[EventCars<T>],
+    designs: &[Design],
+    progress: &dyn Progress,
+) -> Vec<Vec<Option<Outcome>>> {
+    let total = (designs.len() * events.len()) as u64;
     let done = AtomicU64::new(0);
     let lanes = run_lanes::<T>(isa);
     // Each event is cut as its own batch would be: the events' costs a step differ (a
@@ -148,34 +217,60 @@ pub fn simulate_events_lanes<T: Lanes>(
     // one costly event's chunk as the tail.
     let tasks = rayon::current_num_threads() * 4;
     let chunk = designs.len().div_ceil(tasks).div_ceil(lanes).max(1) * lanes;
-    let mut out: Vec<Vec<Option<Outcome>>> = vec![vec![None; designs.len()]; models.len()];
+    let mut out: Vec<Vec<Option<Outcome>>> = vec![vec![None; designs.len()]; events.len()];
     let work: Vec<Task<'_>> = out
         .iter_mut()
         .enumerate()
         .flat_map(|(e, out)| {
             out.chunks_mut(chunk)
                 .zip(designs.chunks(chunk))
-                .map(move |(o, d)| (e, o, d))
+                .enumerate()
+                .map(move |(k, (o, d))| (e, k * chunk, o, d))
         })
         .collect();
-    work.into_par_iter().for_each(|(e, out, designs)| {
-        let cands: Vec<Candidate<T>> = designs
-            .iter()
-            .map(|d| Candidate::new(models[e], d))
+    work.into_par_iter().for_each(|(e, start, out, designs)| {
+        let ev = &events[e];
+        let mut at = Vec::with_capacity(designs.len());
+        let jobs: Vec<Job<T>> = (0..designs.len())
+            .filter_map(|i| {
+                let (car, m) = ev.cars[ev.of[start + i]].as_ref()?;
+                at.push(i);
+                Some(Job {
+                    car: m,
+                    cand: Candidate::new(car, &designs[i]),
+                })
+            })
             .collect();
-        run::<T>(isa, &ms[e], &cands, &mut |i, o| {
-            out[i] = Some(o);
+        // A candidate whose car has no solution runs no event: done at once.
+        let skipped = (designs.len() - jobs.len()) as u64;
+        if skipped > 0 {
+            let n = done.fetch_add(skipped, Ordering::Relaxed) + skipped;
+            progress.update(n, total);
+        }
+        run_jobs::<T>(isa, &jobs, &mut |j, o| {
+            out[at[j]] = Some(o);
             let n = done.fetch_add(1, Ordering::Relaxed) + 1;
             progress.update(n, total);
         });
     });
-    out.into_iter()
-        .map(|o| {
-            o.into_iter()
-                .map(|o| o.expect("every candidate of a chunk finishes"))
-                .collect()
-        })
-        .collect()
+    out
+}
+
+/// Every design of `designs` on every event of `models`, `[e][d]`, each on its own car
+/// (MODEL.md 2.1) on the lanes of `T`, a lane's car its candidate's: each distinct car
+/// derived once per event; a design whose car has no solution is flagged in its own
+/// evaluation (`cars::own_evaluations`).
+fn evaluate_own_cars<T: Lanes>(
+    isa: Isa,
+    models: &[&Model],
+    designs: &[Design],
+    precision: Precision,
+    progress: &dyn Progress,
+) -> Vec<Vec<Evaluation>> {
+    let cars: Vec<Cars> = models.iter().map(|m| Cars::of(m, designs)).collect();
+    let events: Vec<EventCars<T>> = cars.iter().map(EventCars::own).collect();
+    let dynamic = on_lanes(isa, &events, designs, progress);
+    own_evaluations(models, designs, &cars, dynamic, precision)
 }
 
 /// The vector CPU backend in one precision.
@@ -246,12 +341,11 @@ impl Backend for VectorBackend {
         designs: &[Design],
         progress: &dyn Progress,
     ) -> Result<Vec<Vec<Evaluation>>, BackendError> {
-        if models
-            .first()
-            .is_some_and(|m| super::cars::any_own(m, designs))
-        {
-            return super::cars::by_car(models, designs, progress, |m, d, p| {
-                self.evaluate_events(m, d, p)
+        if models.first().is_some_and(|m| any_own(m, designs)) {
+            let (isa, p) = (self.isa, self.precision);
+            return Ok(match p {
+                Precision::F64 => evaluate_own_cars::<f64>(isa, models, designs, p, progress),
+                Precision::F32 => evaluate_own_cars::<f32>(isa, models, designs, p, progress),
             });
         }
         let dynamic = self.simulate_events(models, designs, progress);

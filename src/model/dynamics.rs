@@ -39,50 +39,160 @@ pub struct BranchT<T> {
     pub high: T,
 }
 
-/// The candidate-independent constants of the bump event in the float type of a run.
+/// The candidate-independent constants of the bump event in the float type of a run: its
+/// car's, built once per car (MODEL.md 2.1: a candidate with factors has a car of its own),
+/// and its event's. On a pack of lanes (`ModelT<V>`) every constant derived from the car is
+/// each lane's car's, loaded by [`ModelT::set_lane`] when a lane is given a candidate; the
+/// event's (the step, the clock, the limits, the road's profile) are the pack's: a pack runs
+/// one event.
 #[derive(Clone, Debug)]
-pub struct ModelT<T> {
+pub struct ModelT<V: Simd> {
     /// Carrier points P_j in the carrier frame, m.
-    pub carrier: [V3<T>; 6],
+    pub carrier: [V3<V>; 6],
     /// Design element vectors d0 = A_j - P_j and lengths l0, m.
-    pub d0: [V3<T>; 6],
-    pub l0: [T; 6],
+    pub d0: [V3<V>; 6],
+    pub l0: [V; 6],
     /// Rod preloads T_i0, N (the module's lives in `spring_preload`).
-    pub preload: [T; RODS],
+    pub preload: [V; RODS],
     /// Whether the rods' bushings are progressive (MODEL.md 4.2, 1.3); when not, the rods'
-    /// forces are computed exactly as by the linear model.
+    /// forces are computed exactly as by the linear model. A study's cars are all or none
+    /// (a factor of the progression needs it on in the file).
     pub progressive: bool,
     /// 1 / delta_p^2 of each rod, 1/m^2 (zeros when linear).
-    pub inv_progression2: [T; RODS],
-    pub coil_rate: T,
-    pub spring_preload: T,
-    pub bumper_gap: T,
-    pub bumper_k1: T,
-    pub bumper_k2: T,
-    pub rebound_gap: T,
-    pub rebound_rate: T,
-    pub top_mount_rate: T,
-    pub extension: BranchT<T>,
-    pub compression: BranchT<T>,
-    pub body_mass: T,
-    pub carrier_mass: T,
+    pub inv_progression2: [V; RODS],
+    pub coil_rate: V,
+    pub spring_preload: V,
+    pub bumper_gap: V,
+    pub bumper_k1: V,
+    pub bumper_k2: V,
+    pub rebound_gap: V,
+    pub rebound_rate: V,
+    pub top_mount_rate: V,
+    pub extension: BranchT<V>,
+    pub compression: BranchT<V>,
+    pub body_mass: V,
+    pub carrier_mass: V,
     /// Carrier centre of mass c and inertia about B0, carrier frame.
-    pub centre: V3<T>,
-    pub inertia_b0: M3<T>,
+    pub centre: V3<V>,
+    pub inertia_b0: M3<V>,
     /// Inverse inertia about the centre of mass, carrier frame.
-    pub inertia_cm_inv: M3<T>,
+    pub inertia_cm_inv: M3<V>,
     /// Wheel spin angular momentum I_yy v / r_w, N m s.
-    pub spin_momentum: T,
-    pub gravity: T,
-    pub tire: TireT<T>,
-    pub road: RoadT<T>,
-    pub dt: T,
+    pub spin_momentum: V,
+    pub gravity: V,
+    pub tire: TireT<V>,
+    pub road: RoadT<V>,
+    pub dt: V::Scalar,
     /// The event in f64, for the clock and the road's position (`time`, `road_position`).
     pub event: BumpEvent,
     pub steps: u32,
-    pub limit_extension: T,
-    pub limit_rotation: T,
-    pub limit_vertical: T,
+    pub limit_extension: V::Scalar,
+    pub limit_rotation: V::Scalar,
+    pub limit_vertical: V::Scalar,
+}
+
+impl<V: Simd> BranchT<V> {
+    fn splat(b: &BranchT<V::Scalar>) -> Self {
+        Self {
+            knee: V::splat(b.knee),
+            low: V::splat(b.low),
+            high: V::splat(b.high),
+        }
+    }
+
+    fn set_lane(&mut self, i: usize, b: &BranchT<V::Scalar>) {
+        self.knee.set_lane(i, b.knee);
+        self.low.set_lane(i, b.low);
+        self.high.set_lane(i, b.high);
+    }
+}
+
+impl<V: Simd> ModelT<V> {
+    /// The model `m` (its car and its event) in every lane.
+    pub fn splat(m: &ModelT<V::Scalar>) -> Self {
+        let s = V::splat;
+        Self {
+            carrier: m.carrier.map(V3::splat),
+            d0: m.d0.map(V3::splat),
+            l0: m.l0.map(s),
+            preload: m.preload.map(s),
+            progressive: m.progressive,
+            inv_progression2: m.inv_progression2.map(s),
+            coil_rate: s(m.coil_rate),
+            spring_preload: s(m.spring_preload),
+            bumper_gap: s(m.bumper_gap),
+            bumper_k1: s(m.bumper_k1),
+            bumper_k2: s(m.bumper_k2),
+            rebound_gap: s(m.rebound_gap),
+            rebound_rate: s(m.rebound_rate),
+            top_mount_rate: s(m.top_mount_rate),
+            extension: BranchT::splat(&m.extension),
+            compression: BranchT::splat(&m.compression),
+            body_mass: s(m.body_mass),
+            carrier_mass: s(m.carrier_mass),
+            centre: V3::splat(m.centre),
+            inertia_b0: M3::splat(&m.inertia_b0),
+            inertia_cm_inv: M3::splat(&m.inertia_cm_inv),
+            spin_momentum: s(m.spin_momentum),
+            gravity: s(m.gravity),
+            tire: TireT::splat(&m.tire),
+            road: RoadT::splat(&m.road),
+            dt: m.dt,
+            event: m.event.clone(),
+            steps: m.steps,
+            limit_extension: m.limit_extension,
+            limit_rotation: m.limit_rotation,
+            limit_vertical: m.limit_vertical,
+        }
+    }
+
+    /// Puts the car of `m` into lane `i`; its event must be the pack's, whose constants stay.
+    pub fn set_lane(&mut self, i: usize, m: &ModelT<V::Scalar>) {
+        for j in 0..6 {
+            self.carrier[j].set_lane(i, m.carrier[j]);
+            self.d0[j].set_lane(i, m.d0[j]);
+            self.l0[j].set_lane(i, m.l0[j]);
+        }
+        for r in 0..RODS {
+            self.preload[r].set_lane(i, m.preload[r]);
+            self.inv_progression2[r].set_lane(i, m.inv_progression2[r]);
+        }
+        // Linear lanes beside progressive ones would compute k e (1 + 0): the same bits.
+        self.progressive |= m.progressive;
+        for (v, x) in [
+            (&mut self.coil_rate, m.coil_rate),
+            (&mut self.spring_preload, m.spring_preload),
+            (&mut self.bumper_gap, m.bumper_gap),
+            (&mut self.bumper_k1, m.bumper_k1),
+            (&mut self.bumper_k2, m.bumper_k2),
+            (&mut self.rebound_gap, m.rebound_gap),
+            (&mut self.rebound_rate, m.rebound_rate),
+            (&mut self.top_mount_rate, m.top_mount_rate),
+            (&mut self.body_mass, m.body_mass),
+            (&mut self.carrier_mass, m.carrier_mass),
+            (&mut self.spin_momentum, m.spin_momentum),
+            (&mut self.gravity, m.gravity),
+        ] {
+            v.set_lane(i, x);
+        }
+        self.extension.set_lane(i, &m.extension);
+        self.compression.set_lane(i, &m.compression);
+        self.centre.set_lane(i, m.centre);
+        self.inertia_b0.set_lane(i, &m.inertia_b0);
+        self.inertia_cm_inv.set_lane(i, &m.inertia_cm_inv);
+        self.tire.set_lane(i, &m.tire);
+        self.road.set_lane(i, &m.road);
+    }
+
+    /// The bump's start in the model frame at (fractional) step `step`
+    /// (`BumpEvent::road_position`), formed in f64 and rounded once. In f32, lead - v t would
+    /// carry about 5e-8 m of rounding that a GPU's fused multiply-adds round differently
+    /// again; the kernel reads these same values from a table the host writes for each chunk
+    /// (`backend::gpu::layout::GpuStep`).
+    #[inline(always)]
+    pub fn road_position(&self, step: f64) -> V::Scalar {
+        <V::Scalar as Real>::c(self.event.road_position(step))
+    }
 }
 
 impl<T: Real> ModelT<T> {
@@ -153,16 +263,6 @@ impl<T: Real> ModelT<T> {
         self.preload = [T::zero(); RODS];
         self.spring_preload = T::zero();
         self
-    }
-
-    /// The bump's start in the model frame at (fractional) step `step`
-    /// (`BumpEvent::road_position`), formed in f64 and rounded once. In f32, lead - v t would
-    /// carry about 5e-8 m of rounding that a GPU's fused multiply-adds round differently
-    /// again; the kernel reads these same values from a table the host writes for each chunk
-    /// (`backend::gpu::layout::GpuStep`).
-    #[inline(always)]
-    pub fn road_position(&self, step: f64) -> T {
-        T::c(self.event.road_position(step))
     }
 }
 
@@ -284,8 +384,7 @@ fn set3<T: Simd>(y: &mut State<T>, i: usize, v: V3<T>) {
 
 /// Inverse of the damper characteristic: stroke rate for a damper force (extension positive).
 #[inline(always)]
-pub fn damper_rate<V: Simd>(m: &ModelT<V::Scalar>, force: V) -> V {
-    let s = V::splat;
+pub fn damper_rate<V: Simd>(m: &ModelT<V>, force: V) -> V {
     let (ext, comp) = (&m.extension, &m.compression);
     let (knee_ext, knee_comp) = (ext.low * ext.knee, comp.low * comp.knee);
     branch!(
@@ -293,33 +392,32 @@ pub fn damper_rate<V: Simd>(m: &ModelT<V::Scalar>, force: V) -> V {
         force.simd_ge(V::lit(0.0)),
         branch!(
             V,
-            force.simd_le(s(knee_ext)),
-            force / s(ext.low),
-            s(ext.knee) + (force - s(knee_ext)) / s(ext.high)
+            force.simd_le(knee_ext),
+            force / ext.low,
+            ext.knee + (force - knee_ext) / ext.high
         ),
         branch!(
             V,
-            force.simd_ge(s(-knee_comp)),
-            force / s(comp.low),
-            s(-comp.knee) + (force + s(knee_comp)) / s(comp.high)
+            force.simd_ge(-knee_comp),
+            force / comp.low,
+            -comp.knee + (force + knee_comp) / comp.high
         )
     )
 }
 
 /// Spring path force of the module for a compression x, N (compression positive).
 #[inline(always)]
-pub fn spring_force<V: Simd>(m: &ModelT<V::Scalar>, x: V) -> V {
-    let s = V::splat;
+pub fn spring_force<V: Simd>(m: &ModelT<V>, x: V) -> V {
     let zero = V::lit(0.0);
-    let f = s(m.spring_preload) + s(m.coil_rate) * x;
-    let xb = x - s(m.bumper_gap);
+    let f = m.spring_preload + m.coil_rate * x;
+    let xb = x - m.bumper_gap;
     let f = V::select(
         xb.simd_gt(zero),
-        f + (s(m.bumper_k1) * xb + s(m.bumper_k2) * xb * xb),
+        f + (m.bumper_k1 * xb + m.bumper_k2 * xb * xb),
         f,
     );
-    let xr = -x - s(m.rebound_gap);
-    V::select(xr.simd_gt(zero), f - s(m.rebound_rate) * xr, f)
+    let xr = -x - m.rebound_gap;
+    V::select(xr.simd_gt(zero), f - m.rebound_rate * xr, f)
 }
 
 /// Extension of a line element without cancellation: e = (2 d0.D + D.D) / (l + l0).
@@ -331,21 +429,16 @@ pub fn extension<V: Simd>(d0: V3<V>, disp: V3<V>, l: V, l0: V) -> V {
 /// The tire's hub force (x, z) with the bump's start at `road_x` (model frame), for the hub's
 /// displacement and velocity.
 #[inline(always)]
-pub fn tire_force<V: Simd>(
-    m: &ModelT<V::Scalar>,
-    road_x: V,
-    hub: [V; 2],
-    hub_vel: [V; 2],
-) -> [V; 2] {
+pub fn tire_force<V: Simd>(m: &ModelT<V>, road_x: V, hub: [V; 2], hub_vel: [V; 2]) -> [V; 2] {
     let tp = &m.tire;
     let road = &m.road;
     let px = hub[0] - road_x;
     // Past a step's exit every ray meets only the level after it: the flat road's force,
     // the hub lowered by that level (a road ending at the flat's level never gets here, and
     // hub - 0 is the hub bit for bit).
-    let past = px.simd_gt(V::splat(road.exit[0]));
-    let near = px.simd_gt(V::splat(road.near[0])) & px.simd_lt(V::splat(road.near[1])) & !past;
-    let hub_z = V::select(past, hub[1] - V::splat(road.exit[1]), hub[1]);
+    let past = px.simd_gt(road.exit[0]);
+    let near = px.simd_gt(road.near[0]) & px.simd_lt(road.near[1]) & !past;
+    let hub_z = V::select(past, hub[1] - road.exit[1], hub[1]);
     let flat = tp.flat_road_force(hub_z, hub_vel[1]);
     let zero = V::lit(0.0);
     // Near the bump in a few per cent of the steps. On packs its code is marked cold, which
@@ -390,7 +483,7 @@ pub fn rod_increment<V: Simd>(k: V, delta0: V, inv_progression2: V, e: V) -> V {
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 pub fn element<V: Simd>(
-    m: &ModelT<V::Scalar>,
+    m: &ModelT<V>,
     cand: &Candidate<V>,
     j: usize,
     rm: &M3<V>,
@@ -401,33 +494,25 @@ pub fn element<V: Simd>(
     omega: V3<V>,
     s_d: V,
 ) -> ElementForce<V> {
-    let p = V3::splat(m.carrier[j]);
-    let d0 = V3::splat(m.d0[j]);
+    let p = m.carrier[j];
+    let d0 = m.d0[j];
     let rp = rm.mul_vec(p);
     let arm = p + rp;
     let disp = body - q - rp;
     let d = d0 + disp;
     let l = d.norm();
-    let e = extension(d0, disp, l, V::splat(m.l0[j]));
+    let e = extension(d0, disp, l, m.l0[j]);
     let n = d / l;
     let e_rate = n.dot(v_body - v_b - omega.cross(arm));
     let (tension, s_d_rate) = if j < RODS {
         let spring = if m.progressive {
-            rod_increment(
-                cand.k[j],
-                cand.delta0[j],
-                V::splat(m.inv_progression2[j]),
-                e,
-            )
+            rod_increment(cand.k[j], cand.delta0[j], m.inv_progression2[j], e)
         } else {
             cand.k[j] * e
         };
-        (
-            V::splat(m.preload[j]) + spring + cand.c[j] * e_rate,
-            V::lit(0.0),
-        )
+        (m.preload[j] + spring + cand.c[j] * e_rate, V::lit(0.0))
     } else {
-        let top_mount = V::splat(m.top_mount_rate) * (e - s_d);
+        let top_mount = m.top_mount_rate * (e - s_d);
         (top_mount - spring_force(m, -e), damper_rate(m, top_mount))
     };
     let f = n * tension;
@@ -444,14 +529,13 @@ pub fn element<V: Simd>(
 /// element, tire and body values.
 #[inline(always)]
 pub fn rhs<V: Simd>(
-    m: &ModelT<V::Scalar>,
+    m: &ModelT<V>,
     cand: &Candidate<V>,
     road_x: V,
     y: &State<V>,
     dy: &mut State<V>,
     aux: &mut Aux<V>,
 ) {
-    let s = V::splat;
     let zero = V::lit(0.0);
     let q = get3(y, Q);
     let th = get3(y, THETA);
@@ -490,33 +574,33 @@ pub fn rhs<V: Simd>(
     add_element!(4);
     add_element!(5);
     // The body takes -sum f; its y-forces are reactions of the rest of the car.
-    aux.a_x = -force.x / s(m.body_mass);
-    aux.a_z = -force.z / s(m.body_mass) - s(m.gravity);
+    aux.a_x = -force.x / m.body_mass;
+    aux.a_z = -force.z / m.body_mass - m.gravity;
 
     let tire = tire_force(m, road_x, [q.x, q.z], [v_b.x, v_b.z]);
     aux.tire = tire;
 
     // Carrier: gravity at the centre of mass, tire at B0, gyroscopic moment of the wheel spin.
-    let centre = V3::splat(m.centre);
+    let centre = m.centre;
     let centre_w = centre + rm.mul_vec(centre);
-    let weight = V3::new(zero, zero, s(-m.carrier_mass * m.gravity));
+    let weight = V3::new(zero, zero, -m.carrier_mass * m.gravity);
     force += V3::new(tire[0], zero, tire[1]) + weight;
     moment += centre_w.cross(weight);
     let spin_axis = V3::new(rm.r[0].y, V::lit(1.0) + rm.r[1].y, rm.r[2].y);
-    moment += -omega.cross(spin_axis * s(m.spin_momentum));
+    moment += -omega.cross(spin_axis * m.spin_momentum);
 
     // Newton-Euler about the moving B0, reduced to the 3x3 inertia about the centre of mass:
     // alpha = I_cm^-1 (M' - c x F'), a_B = F'/m + c x alpha.
-    let f_eff = force - omega.cross(omega.cross(centre_w)) * s(m.carrier_mass);
+    let f_eff = force - omega.cross(omega.cross(centre_w)) * m.carrier_mass;
     let omega_b = omega + rm.tmul_vec(omega); // R^T omega
-    let i_omega_b = M3::splat(&m.inertia_b0).mul_vec(omega_b);
+    let i_omega_b = m.inertia_b0.mul_vec(omega_b);
     let i_omega = i_omega_b + rm.mul_vec(i_omega_b); // R I0 R^T omega
     let m_eff = moment - omega.cross(i_omega);
     let rhs_b = m_eff - centre_w.cross(f_eff);
     let rhs_body = rhs_b + rm.tmul_vec(rhs_b);
-    let alpha_body = M3::splat(&m.inertia_cm_inv).mul_vec(rhs_body);
+    let alpha_body = m.inertia_cm_inv.mul_vec(rhs_body);
     let alpha = alpha_body + rm.mul_vec(alpha_body);
-    let a_b = f_eff / s(m.carrier_mass) + centre_w.cross(alpha);
+    let a_b = f_eff / m.carrier_mass + centre_w.cross(alpha);
 
     dy[X_A] = y[VX_A];
     dy[Z_A] = y[VZ_A];
@@ -538,7 +622,7 @@ pub const DIVERGENCE_TESTS: usize = N_STATE + 1 + 6 + 3;
 /// carrier's vertical travel past their limits. |x| < limit fails for NaN.
 #[inline(always)]
 pub fn divergence_tests<V: Simd>(
-    m: &ModelT<V::Scalar>,
+    m: &ModelT<V>,
     y: &State<V>,
     aux: &Aux<V>,
 ) -> [V::Mask; DIVERGENCE_TESTS] {

@@ -97,6 +97,13 @@ impl<T: Simd> V3<T> {
     pub fn splat(v: V3<T::Scalar>) -> Self {
         Self::new(T::splat(v.x), T::splat(v.y), T::splat(v.z))
     }
+    /// Puts `v` into lane `i`.
+    #[inline(always)]
+    pub fn set_lane(&mut self, i: usize, v: V3<T::Scalar>) {
+        self.x.set_lane(i, v.x);
+        self.y.set_lane(i, v.y);
+        self.z.set_lane(i, v.z);
+    }
     #[inline(always)]
     pub fn dot(self, o: Self) -> T {
         self.x * o.x + self.y * o.y + self.z * o.z
@@ -185,6 +192,13 @@ impl<T: Simd> M3<T> {
     pub fn splat(m: &M3<T::Scalar>) -> Self {
         Self {
             r: [V3::splat(m.r[0]), V3::splat(m.r[1]), V3::splat(m.r[2])],
+        }
+    }
+    /// Puts `m` into lane `i`.
+    #[inline(always)]
+    pub fn set_lane(&mut self, i: usize, m: &M3<T::Scalar>) {
+        for (r, &v) in self.r.iter_mut().zip(&m.r) {
+            r.set_lane(i, v);
         }
     }
     #[inline(always)]

@@ -241,36 +241,68 @@ impl Reach {
 }
 
 /// The road of an event in the float type of a run, for a tire of a given ray fan. Built
-/// once per model.
+/// once per model; on a pack of lanes (`RoadT<V>`) the road is the event's, one for all
+/// lanes, and what the tire's fan decides of it (`flat_first`, `near`, `exit`) each lane's
+/// car's.
 #[derive(Clone, Debug)]
-pub struct RoadT<T> {
+pub struct RoadT<V: Simd> {
     /// Forward speed v, m/s (the road moves at -v).
-    pub speed: T,
-    pub segments: Vec<SegmentT<T>>,
+    pub speed: V::Scalar,
+    pub segments: Vec<SegmentT<V::Scalar>>,
     /// Empty for sharp corners (r_f = 0).
-    pub arcs: Vec<ArcT<T>>,
+    pub arcs: Vec<ArcT<V::Scalar>>,
     /// Where the road leaves the flat: x <= footprint[0] and x >= footprint[1] are flat.
     /// Each end is formed in T from the vertex and its arc's tangent length, each rounded
     /// once.
-    pub footprint: [T; 2],
+    pub footprint: [V::Scalar; 2],
     /// The fillet radius r_f's square and signed inverse for the arcs' normals, m^2, 1/m.
-    pub fillet2: T,
-    pub inv_fillet: T,
+    pub fillet2: V::Scalar,
+    pub inv_fillet: V::Scalar,
     /// Whether a ray whose flat-road hit lies off the footprint meets nothing before it: true
     /// when every segment is flatter than the outermost rays are steep,
     /// |slope| tan(half angle) < 1 (the paper's bump: 0.87), so those rays skip the road.
-    pub flat_first: bool,
+    pub flat_first: V::Mask,
     /// The hub's x relative to the profile's start between which rays can reach the road:
     /// the footprint widened by the tire's reach R0 sin(half angle), m.
-    pub near: [T; 2],
+    pub near: [V; 2],
     /// A road that ends off the flat: the hub's x past which every ray reaches only its level
     /// after the last vertex (where that level begins, plus the reach), and the level, m;
     /// [`NO_EXIT`] and 0 for a road that ends at the flat road's level.
-    pub exit: [T; 2],
+    pub exit: [V; 2],
 }
 
 /// `RoadT::exit`'s x for a road without an exit level: past every hub position.
 pub const NO_EXIT: f64 = 1e30;
+
+impl<V: Simd> RoadT<V> {
+    /// The road `r` in every lane.
+    pub fn splat(r: &RoadT<V::Scalar>) -> Self {
+        Self {
+            speed: r.speed,
+            segments: r.segments.clone(),
+            arcs: r.arcs.clone(),
+            footprint: r.footprint,
+            fillet2: r.fillet2,
+            inv_fillet: r.inv_fillet,
+            flat_first: V::Mask::splat(r.flat_first),
+            near: r.near.map(V::splat),
+            exit: r.exit.map(V::splat),
+        }
+    }
+
+    /// Puts the tire's part of road `r` (the same event's) into lane `i`.
+    pub fn set_lane(&mut self, i: usize, r: &RoadT<V::Scalar>) {
+        self.flat_first.set_lane(i, r.flat_first);
+        for (v, &x) in self
+            .near
+            .iter_mut()
+            .chain(&mut self.exit)
+            .zip(r.near.iter().chain(&r.exit))
+        {
+            v.set_lane(i, x);
+        }
+    }
+}
 
 impl<T: Real> RoadT<T> {
     /// The road of an event for a tire whose rays span +-`half_angle` and reach `reach` m
@@ -326,11 +358,13 @@ impl<T: Real> RoadT<T> {
                 .map_or([c(NO_EXIT), c(0.0)], |[x, z]| [c(x + reach), c(z)]),
         }
     }
+}
 
+impl<V: Simd> RoadT<V> {
     /// Whether the flat-road level point x_flat lies off the footprint (the ray meets the
     /// flat road there, unless the road stands in its way).
     #[inline(always)]
-    pub fn off_footprint<V: Simd<Scalar = T>>(&self, x_flat: V) -> V::Mask {
+    pub fn off_footprint(&self, x_flat: V) -> V::Mask {
         x_flat.simd_le(V::splat(self.footprint[0])) | x_flat.simd_ge(V::splat(self.footprint[1]))
     }
 
@@ -344,7 +378,7 @@ impl<T: Real> RoadT<T> {
     /// Found as a lift, the deflection carries no R0 - rho cancellation (which in f32 biased
     /// every hit by the rounding of R0 and h0, 1e-6 of the deflection).
     #[inline(always)]
-    pub fn hit<V: Simd<Scalar = T>>(
+    pub fn hit(
         &self,
         s: V,
         c: V,
@@ -402,17 +436,13 @@ impl<T: Real> RoadT<T> {
     /// flat road at `px`: those whose flat-road level point px + oz tan(theta) lies on the
     /// footprint. Every other ray meets the flat road first (`flat_first`); where that does
     /// not hold, or a lane in `near` has its hub at or below the road's level (or not a
-    /// number, only in a diverging state), None: every ray. On lanes, over the lanes in
-    /// `near`; lo > hi where no ray reaches the road.
+    /// number, only in a diverging state), None: every ray. On lanes, each lane's range, a
+    /// lane not in `near` given an empty one (+inf, -inf); lo > hi where no ray reaches the
+    /// road.
     #[inline(always)]
-    pub fn band_tangents<V: Simd<Scalar = T>>(
-        &self,
-        oz: V,
-        px: V,
-        near: V::Mask,
-    ) -> Option<(T, T)> {
+    pub fn band_tangents(&self, oz: V, px: V, near: V::Mask) -> Option<(V, V)> {
         let above = oz.simd_gt(V::lit(0.0));
-        if !self.flat_first || (near & !above).any() {
+        if !self.flat_first.all() || (near & !above).any() {
             return None;
         }
         let lowest = V::select(
@@ -425,7 +455,7 @@ impl<T: Real> RoadT<T> {
             (V::splat(self.footprint[1]) - px) / oz,
             V::lit(f64::NEG_INFINITY),
         );
-        Some((lowest.reduce_min(), highest.reduce_max()))
+        Some((lowest, highest))
     }
 }
 

@@ -15,6 +15,7 @@ mod fuzz;
 mod gpu;
 mod integrity;
 mod kernel;
+mod lane_cars;
 mod lanes;
 mod optimize;
 mod own_front;

@@ -37,7 +37,7 @@ pub struct Rk4<V: Simd> {
 impl<V: Simd> Rk4<V> {
     /// An integration of model `m` from state `y0`.
     #[inline(always)]
-    pub fn new(m: &ModelT<V::Scalar>, y0: State<V>) -> Self {
+    pub fn new(m: &ModelT<V>, y0: State<V>) -> Self {
         let zero = [V::lit(0.0); N_STATE];
         let dt = m.dt;
         Self {
@@ -66,22 +66,23 @@ pub struct StepPlan<V: Simd> {
 /// What an integration does at each sample, between the step's first right-hand side (k1,
 /// the sample's) and the other three.
 pub trait Sampler<V: Simd> {
-    /// The candidates the right-hand sides are evaluated for.
+    /// The model (the candidates' cars and the event) and the candidates the right-hand
+    /// sides are evaluated for.
+    fn model(&self) -> &ModelT<V>;
     fn candidate(&self) -> &Candidate<V>;
 
     /// Takes the sample: the state `rk.y`, its right-hand side `rk.ks[0]` and `aux`. Returns
-    /// how the step goes on, or None to stop before it. It may change `rk` and the candidate
-    /// (the lanes refill a lane there).
+    /// how the step goes on, or None to stop before it. It may change `rk`, the model and
+    /// the candidate (the lanes refill a lane there).
     fn sample(&mut self, rk: &mut Rk4<V>, aux: &Aux<V>) -> Option<StepPlan<V>>;
 }
 
-/// One sample and, unless `at` stops there, one classic RK4 step from it with the fold of
-/// its increment; false where `at` stopped. The bump's start is at `road_x` at the sample.
+/// One sample and, unless `at` stops there, one classic RK4 step of `at`'s model from it with
+/// the fold of its increment; false where `at` stopped. The bump's start is at `road_x` at the sample.
 /// The four right-hand sides are evaluated in one loop, so the code holds one copy of `rhs`
 /// (on packs the larger part of the event's code); `aux` holds the last one's values.
 #[inline(always)]
 pub fn rk4_step<V: Simd, S: Sampler<V>>(
-    m: &ModelT<V::Scalar>,
     road_x: V,
     rk: &mut Rk4<V>,
     aux: &mut Aux<V>,
@@ -112,7 +113,7 @@ pub fn rk4_step<V: Simd, S: Sampler<V>>(
             }
         };
         rhs(
-            m,
+            at.model(),
             at.candidate(),
             road_x,
             &rk.stage_state,
@@ -161,6 +162,10 @@ pub fn integrate<T: Real, O: Observer<T>>(
     }
     impl<T: Real, O: Observer<T>> Sampler<T> for Samples<'_, T, O> {
         #[inline(always)]
+        fn model(&self) -> &ModelT<T> {
+            self.m
+        }
+        #[inline(always)]
         fn candidate(&self) -> &Candidate<T> {
             self.cand
         }
@@ -195,7 +200,7 @@ pub fn integrate<T: Real, O: Observer<T>>(
     };
     for n in 0..=m.steps {
         at.step = n;
-        if !rk4_step(m, m.road_position(n as f64), &mut rk, &mut aux, &mut at) {
+        if !rk4_step(m.road_position(n as f64), &mut rk, &mut aux, &mut at) {
             break;
         }
     }

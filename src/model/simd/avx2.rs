@@ -17,8 +17,7 @@ use std::arch::x86_64::*;
 use std::ops::{Add, AddAssign, BitAnd, BitOr, BitXor, Div, Mul, Neg, Not, Sub, SubAssign};
 
 use super::{Mask, Simd};
-use crate::model::dynamics::{Candidate, ModelT};
-use crate::model::lanes::simulate_lanes;
+use crate::model::lanes::{Job, simulate_lanes};
 use crate::model::outcome::Outcome;
 use crate::model::real::Real;
 
@@ -43,8 +42,7 @@ pub trait Avx2Lanes: Real {
     /// [`simulate_lanes`] on its pack, compiled for AVX2 and FMA.
     fn simulate_avx2(
         avx2: Avx2,
-        m: &ModelT<Self>,
-        cands: &[Candidate<Self>],
+        jobs: &[Job<'_, Self>],
         finished: &mut dyn FnMut(usize, Outcome),
     ) -> u64;
 }
@@ -53,11 +51,10 @@ impl Avx2Lanes for f64 {
     const AVX2_LANES: usize = <F64x4Avx as Simd>::LANES;
     fn simulate_avx2(
         avx2: Avx2,
-        m: &ModelT<f64>,
-        cands: &[Candidate<f64>],
+        jobs: &[Job<'_, f64>],
         finished: &mut dyn FnMut(usize, Outcome),
     ) -> u64 {
-        simulate::<F64x4Avx>(avx2, m, cands, finished)
+        simulate::<F64x4Avx>(avx2, jobs, finished)
     }
 }
 
@@ -65,35 +62,32 @@ impl Avx2Lanes for f32 {
     const AVX2_LANES: usize = <F32x8Avx as Simd>::LANES;
     fn simulate_avx2(
         avx2: Avx2,
-        m: &ModelT<f32>,
-        cands: &[Candidate<f32>],
+        jobs: &[Job<'_, f32>],
         finished: &mut dyn FnMut(usize, Outcome),
     ) -> u64 {
-        simulate::<F32x8Avx>(avx2, m, cands, finished)
+        simulate::<F32x8Avx>(avx2, jobs, finished)
     }
 }
 
 /// [`simulate_lanes`] on pack `V`, given the proof that the CPU has AVX2 and FMA.
 fn simulate<V: Simd>(
     _: Avx2,
-    m: &ModelT<V::Scalar>,
-    cands: &[Candidate<V::Scalar>],
+    jobs: &[Job<'_, V::Scalar>],
     finished: &mut dyn FnMut(usize, Outcome),
 ) -> u64 {
     // SAFETY: the target features of `simulate_in_avx2` are AVX2 and FMA, which this CPU has:
     // an `Avx2` exists only where `Avx2::detect` found both.
-    unsafe { simulate_in_avx2::<V>(m, cands, finished) }
+    unsafe { simulate_in_avx2::<V>(jobs, finished) }
 }
 
 /// The event loop compiled for AVX2 and FMA, with everything it calls inlined into it. Rust
 /// never fuses a multiply and an add by itself, so the results stay the scalar's.
 #[target_feature(enable = "avx2,fma")]
 fn simulate_in_avx2<V: Simd>(
-    m: &ModelT<V::Scalar>,
-    cands: &[Candidate<V::Scalar>],
+    jobs: &[Job<'_, V::Scalar>],
     finished: &mut dyn FnMut(usize, Outcome),
 ) -> u64 {
-    simulate_lanes::<V>(m, cands, finished)
+    simulate_lanes::<V>(jobs, finished)
 }
 
 macro_rules! avx_pack {

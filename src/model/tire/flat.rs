@@ -4,10 +4,9 @@
 use super::TireT;
 use super::ray_angles;
 use crate::model::params::Tire;
-use crate::model::real::Real;
 use crate::model::simd::{Mask, Simd};
 
-impl<T: Real> TireT<T> {
+impl<V: Simd> TireT<V> {
     /// The hub's vertical force on flat road, N, for the hub `hub_z` above its design height
     /// moving at `hub_vz`: the symmetric walk of [`TireT::hub_force`] over the flat road, with
     /// the inner rays summed in closed form. From the edge of contact inward, each ray is
@@ -20,24 +19,22 @@ impl<T: Real> TireT<T> {
     /// deflection and adds an exact zero) and goes on until every lane has reached its closed
     /// form; a lane that has is left as it is.
     #[inline(always)]
-    pub fn flat_road_force<V: Simd<Scalar = T>>(&self, hub_z: V, hub_vz: V) -> V {
-        let s = V::splat;
+    pub fn flat_road_force(&self, hub_z: V, hub_vz: V) -> V {
         let zero = V::lit(0.0);
         let c = self.centre();
         let contact = |u: usize| self.ring_contact(u, hub_z, hub_vz);
-        let damped_vz = s(self.beta_t) * hub_vz.max_num(zero);
+        let damped_vz = self.beta_t * hub_vz.max_num(zero);
         let mut fz = zero;
         let mut done = V::Mask::splat(false);
-        let mut u = self.flat_contact_edge(hub_z.reduce_min()).min(c);
+        let mut u = self.flat_contact_edge(hub_z).min(c);
         let (mut outer, mut cur) = (contact(u + 1), contact(u));
         loop {
             if u < c {
-                let closed = (outer.0 * s(self.inv_ramp)).simd_ge(V::lit(1.0))
-                    & cur.0.simd_ge(damped_vz * s(self.inv_cos[c + u]));
+                let closed = (outer.0 * self.inv_ramp).simd_ge(V::lit(1.0))
+                    & cur.0.simd_ge(damped_vz * self.inv_cos[c + u]);
                 let now = closed & !done;
                 if now.any() {
-                    let linear =
-                        s(self.cum_p[u]) - (hub_z + s(self.beta_t) * hub_vz) * s(self.cum_q[u]);
+                    let linear = self.cum_p[u] - (hub_z + self.beta_t * hub_vz) * self.cum_q[u];
                     fz = V::select(now, fz + linear, fz);
                     done = done | now;
                     if done.all() {
@@ -47,12 +44,12 @@ impl<T: Real> TireT<T> {
             }
             if u == 0 {
                 let f = self.ray_force(outer, cur, outer);
-                fz = V::select(done, fz, fz + f * s(self.cos[c]));
+                fz = V::select(done, fz, fz + f * self.cos[c]);
                 break;
             }
             let inner = contact(u - 1);
             let f = self.ray_force(inner, cur, outer);
-            fz = V::select(done, fz, fz + (f + f) * s(self.cos[c + u]));
+            fz = V::select(done, fz, fz + (f + f) * self.cos[c + u]);
             (outer, cur) = (cur, inner);
             u -= 1;
         }
@@ -63,15 +60,18 @@ impl<T: Real> TireT<T> {
     /// hub `hub_z` above its design height (the centre's count, the last ring + 1, where every
     /// ray touches): the contact test of [`TireT::flat_contact`] itself, R0 cos_j - h0 - z > 0,
     /// by bisection over its decreasing per-ray constant, so it needs no acos. The walk of
-    /// [`TireT::flat_road_force`] starts there; a start further out would only add zeros.
+    /// [`TireT::flat_road_force`] starts there; a start further out would only add zeros. On
+    /// lanes, the widest lane's: the first ring where no lane's ray touches (a ring's test
+    /// falls with u in every lane, so their union does too), each lane with its own tire.
     #[inline(always)]
-    pub fn flat_contact_edge(&self, hub_z: T) -> usize {
+    pub fn flat_contact_edge(&self, hub_z: V) -> usize {
         let c = self.centre();
+        let zero = V::lit(0.0);
         // flat[c + u] falls as u grows: find the first u with flat[c + u] - z <= 0.
         let (mut lo, mut hi) = (0, c + 1);
         while lo < hi {
             let mid = (lo + hi) / 2;
-            if self.flat[c + mid] - hub_z > T::zero() {
+            if (self.flat[c + mid] - hub_z).simd_gt(zero).any() {
                 lo = mid + 1;
             } else {
                 hi = mid;
@@ -82,7 +82,7 @@ impl<T: Real> TireT<T> {
 
     /// The flat-road contact of ray centre + u, none past the last ray.
     #[inline(always)]
-    fn ring_contact<V: Simd<Scalar = T>>(&self, u: usize, hub_z: V, hub_vz: V) -> (V, V) {
+    fn ring_contact(&self, u: usize, hub_z: V, hub_vz: V) -> (V, V) {
         if u <= self.centre() {
             self.flat_contact(self.centre() + u, hub_z, hub_vz)
         } else {

@@ -14,38 +14,40 @@ use super::params::Tire;
 use super::real::Real;
 use super::simd::Simd;
 
-/// Tire constants in the float type of a run. Built once per model.
+/// Tire constants in the float type of a run, built once per car; on a pack of lanes
+/// (`TireT<V>`), each lane's car's tire (the ray count is one for all: it is no factor).
 #[derive(Clone, Debug)]
-pub struct TireT<T> {
+pub struct TireT<V> {
     /// sin(theta_j), cos(theta_j) per ray.
-    pub sin: Vec<T>,
-    pub cos: Vec<T>,
+    pub sin: Vec<V>,
+    pub cos: Vec<V>,
     /// R0 cos(theta_j) - h0: the flat-road deflection times cos(theta_j) with the hub at its
     /// design height. Held per ray so the flat-road deflection has no cancellation in f32.
-    pub flat: Vec<T>,
+    pub flat: Vec<V>,
     /// 1 / cos(theta_j).
-    pub inv_cos: Vec<T>,
+    pub inv_cos: Vec<V>,
     /// tan(theta_j) and h0 tan(theta_j), m: where ray j meets the flat road's level,
     /// relative to the hub, without h0's rounding in f32.
-    pub tan: Vec<T>,
-    pub h0_tan: Vec<T>,
-    pub r0: T,
-    pub h0: T,
+    pub tan: Vec<V>,
+    pub h0_tan: Vec<V>,
+    pub r0: V,
+    pub h0: V,
     /// Ray stiffness k_r, interradial stiffness k_ir, N/m; ray damping beta_t, s.
-    pub k_r: T,
-    pub k_ir: T,
-    pub beta_t: T,
+    pub k_r: V,
+    pub k_ir: V,
+    pub beta_t: V,
     /// 1 / delta_s, 1/m: the contact ramp c_j = min(1, delta_j / delta_s) (MODEL.md 4.4).
-    pub inv_ramp: T,
+    pub inv_ramp: V,
     /// The flat-road closed form (`flat_road_force`): for ring u = |j - c| = 0..centre-1, the
     /// sums over the rays |j - c| <= u of P_j and Q_j, N and N/m, where a ray past the contact
     /// ramp, with its neighbours, and not clamped carries F_j cos_j = P_j - (z + beta_t v_z) Q_j
     /// for a hub at height z moving at v_z. Computed once, in f64.
-    pub cum_p: Vec<T>,
-    pub cum_q: Vec<T>,
+    pub cum_p: Vec<V>,
+    pub cum_q: Vec<V>,
     /// Ray spacing, rad.
-    pub spacing: T,
-    /// Horizontal reach of the outermost rays, R0 sin(half angle), m.
+    pub spacing: V,
+    /// Horizontal reach of the outermost rays, R0 sin(half angle), m (on lanes the first
+    /// lane's car's: it serves to build the road, `RoadT`, which holds each lane's own).
     pub reach: f64,
 }
 
@@ -86,11 +88,6 @@ impl<T: Real> TireT<T> {
         }
     }
 
-    /// Index of the centre ray (straight down; the ray count is odd).
-    pub fn centre(&self) -> usize {
-        (self.sin.len() - 1) / 2
-    }
-
     /// The tire without its rays (no force at all): for the energy check, which removes the
     /// road.
     pub fn without_rays(mut self) -> Self {
@@ -106,63 +103,18 @@ impl<T: Real> TireT<T> {
     /// Half-width m of the rays that can touch a road whose top is `top` above the flat level,
     /// with the hub `hub_z` above its design height: rays centre-m..=centre+m are those with
     /// R0 cos(theta) >= h0 + hub_z - top, widened by one ray each side. Rays outside have
-    /// exactly zero deflection. On lanes, the widest lane's (the lowest hub's).
+    /// exactly zero deflection.
     #[inline(always)]
-    pub fn contact_half_width<V: Simd<Scalar = T>>(&self, hub_z: V, top: T) -> usize {
+    pub fn contact_half_width(&self, hub_z: T, top: T) -> usize {
         let centre = self.centre();
-        let kappa = ((V::splat(self.h0) + hub_z - V::splat(top)) / V::splat(self.r0))
-            .simd_max(V::lit(-1.0))
-            .simd_min(V::lit(1.0))
-            .reduce_min();
+        let kappa = ((self.h0 + hub_z - top) / self.r0)
+            .max(-T::one())
+            .min(T::one());
         let m = (kappa.acos() / self.spacing).ceil() + T::one();
         if m < T::c(centre as f64) {
             m.to_usize().unwrap_or(centre)
         } else {
             centre
-        }
-    }
-
-    /// The contact ramp c = min(1, delta / delta_s).
-    #[inline(always)]
-    pub fn ramp<V: Simd<Scalar = T>>(&self, delta: V) -> V {
-        (delta * V::splat(self.inv_ramp)).min_num(V::lit(1.0))
-    }
-
-    /// Deflection and damped rate of ray j on the flat road, without cancellation in f32:
-    /// delta = (R0 cos - h0 - hub_z) / cos, rate -v_z / cos.
-    #[inline(always)]
-    pub fn flat_contact<V: Simd<Scalar = T>>(&self, j: usize, hub_z: V, hub_vz: V) -> (V, V) {
-        let zero = V::lit(0.0);
-        let inv_c = V::splat(self.inv_cos[j]);
-        let delta = (V::splat(self.flat[j]) - hub_z) * inv_c;
-        let touches = delta.simd_gt(zero);
-        (
-            V::select(touches, delta, zero),
-            V::select(touches, -self.ramp(delta) * hub_vz * inv_c, zero),
-        )
-    }
-
-    /// One ray's force from its (delta, w) and its neighbours' (one-sided; a ray out of
-    /// contact carries none): the damping part, its neighbours' share included, is scaled by
-    /// the ray's own ramp c_j, so the force is continuous when any of them touches down.
-    #[inline(always)]
-    pub fn ray_force<V: Simd<Scalar = T>>(&self, prev: (V, V), cur: (V, V), next: (V, V)) -> V {
-        let zero = V::lit(0.0);
-        let (k_r, k_ir) = (V::splat(self.k_r), V::splat(self.k_ir));
-        let two = V::lit(2.0);
-        let spring = k_r * cur.0 + k_ir * (two * cur.0 - prev.0 - next.0);
-        let damper = k_r * cur.1 + k_ir * (two * cur.1 - prev.1 - next.1);
-        let f = (spring + self.ramp(cur.0) * V::splat(self.beta_t) * damper).max_num(zero);
-        V::select(cur.0.simd_gt(zero), f, zero)
-    }
-
-    /// Ray j's flat-road contact; none past the last ray.
-    #[inline(always)]
-    fn flat_or_none<V: Simd<Scalar = T>>(&self, j: usize, hub_z: V, hub_vz: V) -> (V, V) {
-        if j < self.sin.len() {
-            self.flat_contact(j, hub_z, hub_vz)
-        } else {
-            (V::lit(0.0), V::lit(0.0))
         }
     }
 
@@ -218,6 +170,113 @@ impl<T: Real> TireT<T> {
             (r_cur, l_cur) = (r_next, l_next);
         }
         [fx, fz]
+    }
+}
+
+impl<V: Simd> TireT<V> {
+    /// The tire `t` in every lane.
+    pub fn splat(t: &TireT<V::Scalar>) -> Self {
+        let each = |x: &[V::Scalar]| x.iter().map(|&x| V::splat(x)).collect();
+        Self {
+            sin: each(&t.sin),
+            cos: each(&t.cos),
+            flat: each(&t.flat),
+            inv_cos: each(&t.inv_cos),
+            tan: each(&t.tan),
+            h0_tan: each(&t.h0_tan),
+            r0: V::splat(t.r0),
+            h0: V::splat(t.h0),
+            k_r: V::splat(t.k_r),
+            k_ir: V::splat(t.k_ir),
+            beta_t: V::splat(t.beta_t),
+            inv_ramp: V::splat(t.inv_ramp),
+            cum_p: each(&t.cum_p),
+            cum_q: each(&t.cum_q),
+            spacing: V::splat(t.spacing),
+            reach: t.reach,
+        }
+    }
+
+    /// Puts tire `t` into lane `i`.
+    ///
+    /// # Panics
+    /// Where `t` has another ray count than the pack's.
+    pub fn set_lane(&mut self, i: usize, t: &TireT<V::Scalar>) {
+        assert_eq!(self.sin.len(), t.sin.len(), "one ray count on a pack");
+        for (lanes, lane) in [
+            (&mut self.sin, &t.sin),
+            (&mut self.cos, &t.cos),
+            (&mut self.flat, &t.flat),
+            (&mut self.inv_cos, &t.inv_cos),
+            (&mut self.tan, &t.tan),
+            (&mut self.h0_tan, &t.h0_tan),
+            (&mut self.cum_p, &t.cum_p),
+            (&mut self.cum_q, &t.cum_q),
+        ] {
+            for (v, &x) in lanes.iter_mut().zip(lane) {
+                v.set_lane(i, x);
+            }
+        }
+        for (v, x) in [
+            (&mut self.r0, t.r0),
+            (&mut self.h0, t.h0),
+            (&mut self.k_r, t.k_r),
+            (&mut self.k_ir, t.k_ir),
+            (&mut self.beta_t, t.beta_t),
+            (&mut self.inv_ramp, t.inv_ramp),
+            (&mut self.spacing, t.spacing),
+        ] {
+            v.set_lane(i, x);
+        }
+    }
+
+    /// Index of the centre ray (straight down; the ray count is odd).
+    pub fn centre(&self) -> usize {
+        (self.sin.len() - 1) / 2
+    }
+
+    /// The contact ramp c = min(1, delta / delta_s).
+    #[inline(always)]
+    pub fn ramp(&self, delta: V) -> V {
+        (delta * self.inv_ramp).min_num(V::lit(1.0))
+    }
+
+    /// Deflection and damped rate of ray j on the flat road, without cancellation in f32:
+    /// delta = (R0 cos - h0 - hub_z) / cos, rate -v_z / cos.
+    #[inline(always)]
+    pub fn flat_contact(&self, j: usize, hub_z: V, hub_vz: V) -> (V, V) {
+        let zero = V::lit(0.0);
+        let inv_c = self.inv_cos[j];
+        let delta = (self.flat[j] - hub_z) * inv_c;
+        let touches = delta.simd_gt(zero);
+        (
+            V::select(touches, delta, zero),
+            V::select(touches, -self.ramp(delta) * hub_vz * inv_c, zero),
+        )
+    }
+
+    /// One ray's force from its (delta, w) and its neighbours' (one-sided; a ray out of
+    /// contact carries none): the damping part, its neighbours' share included, is scaled by
+    /// the ray's own ramp c_j, so the force is continuous when any of them touches down.
+    #[inline(always)]
+    pub fn ray_force(&self, prev: (V, V), cur: (V, V), next: (V, V)) -> V {
+        let zero = V::lit(0.0);
+        let (k_r, k_ir) = (self.k_r, self.k_ir);
+        let two = V::lit(2.0);
+        let spring = k_r * cur.0 + k_ir * (two * cur.0 - prev.0 - next.0);
+        let damper = k_r * cur.1 + k_ir * (two * cur.1 - prev.1 - next.1);
+        let f = (spring + self.ramp(cur.0) * self.beta_t * damper).max_num(zero);
+        V::select(cur.0.simd_gt(zero), f, zero)
+    }
+
+    /// Ray j's flat-road contact; none past the last ray.
+    #[inline(always)]
+    fn flat_or_none(&self, j: usize, hub_z: V, hub_vz: V) -> (V, V) {
+        if j < self.sin.len() {
+            self.flat_contact(j, hub_z, hub_vz)
+        } else {
+            (V::lit(0.0), V::lit(0.0))
+        }
     }
 }
 

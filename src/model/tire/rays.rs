@@ -7,14 +7,14 @@ use crate::model::real::Real;
 use crate::model::road::RoadT;
 use crate::model::simd::{Mask, Simd};
 
-impl<T: Real> TireT<T> {
+impl<V: Simd> TireT<V> {
     /// Deflection delta_j and damped rate w_j = c_j d delta_j/dt of ray j on the road
     /// (MODEL.md 4.4). `hub` and `hub_vel` are the hub's (x, z) displacement from design and
     /// velocity; `px` the hub's x relative to the road profile's start.
     #[inline(always)]
-    pub fn ray_contact<V: Simd<Scalar = T>>(
+    pub fn ray_contact(
         &self,
-        road: &RoadT<T>,
+        road: &RoadT<V>,
         j: usize,
         hub: [V; 2],
         hub_vel: [V; 2],
@@ -22,19 +22,19 @@ impl<T: Real> TireT<T> {
     ) -> (V, V) {
         let sp = V::splat;
         let zero = V::lit(0.0);
-        let (s, c) = (sp(self.sin[j]), sp(self.cos[j]));
+        let (s, c) = (self.sin[j], self.cos[j]);
         // Where the ray meets the flat road's level, and how far it is from there to the hub.
-        let x_flat = px + (hub[1] * sp(self.tan[j]) + sp(self.h0_tan[j]));
-        let rho_flat = (hub[1] + sp(self.h0)) * sp(self.inv_cos[j]);
+        let x_flat = px + (hub[1] * self.tan[j] + self.h0_tan[j]);
+        let rho_flat = (hub[1] + self.h0) * self.inv_cos[j];
         let flat_valid = road.off_footprint(x_flat);
         let flat = self.flat_contact(j, hub[1], hub_vel[1]);
-        let flat_first = flat_valid & V::Mask::splat(road.flat_first);
+        let flat_first = flat_valid & road.flat_first;
         if flat_first.all() {
             return flat;
         }
         // The deflection is the flat road's plus the road's lift over it.
-        let (lift, normal, on_flat) = road.hit(s, c, sp(self.tan[j]), x_flat, rho_flat, flat_valid);
-        let delta = (sp(self.flat[j]) - hub[1]) * sp(self.inv_cos[j]) + lift;
+        let (lift, normal, on_flat) = road.hit(s, c, self.tan[j], x_flat, rho_flat, flat_valid);
+        let delta = (self.flat[j] - hub[1]) * self.inv_cos[j] + lift;
         let n_dot_u = normal[0] * s - normal[1] * c;
         let rate = (normal[0] * (hub_vel[0] + sp(road.speed)) + normal[1] * hub_vel[1]) / n_dot_u;
         let touches = delta.simd_gt(zero);
@@ -52,27 +52,40 @@ impl<T: Real> TireT<T> {
     /// The rays that can meet the road, as an index range widened by one ray each side: those
     /// whose tangent lies in [`RoadT::band_tangents`] (oz the hub's height above the flat
     /// road); every ray where the road gives none. On lanes, the union of the bands of the
-    /// lanes in `near`: the ray index rises with the tangent, so the lowest and highest over
-    /// the lanes give it exactly.
+    /// lanes in `near`: the ray index rises with the tangent, so where every lane's tire has
+    /// the same ray spacing the lowest and highest tangent over the lanes give it exactly;
+    /// with lanes of other spacings each lane's band is formed and the union taken.
     #[inline(always)]
-    pub fn road_band<V: Simd<Scalar = T>>(
-        &self,
-        road: &RoadT<T>,
-        hub_z: V,
-        px: V,
-        near: V::Mask,
-    ) -> (usize, usize) {
+    pub fn road_band(&self, road: &RoadT<V>, hub_z: V, px: V, near: V::Mask) -> (usize, usize) {
         let last = self.sin.len() - 1;
-        let oz = hub_z + V::splat(self.h0);
+        let oz = hub_z + self.h0;
         let Some((lowest, highest)) = road.band_tangents(oz, px, near) else {
             return (0, last);
         };
-        // Ray j points at angle (j - centre) spacing; lo > hi where no ray reaches the road.
-        let centre = T::c(self.centre() as f64);
-        let ray = |t: T| centre + t.atan() / self.spacing;
-        let lo = (ray(lowest).floor() - T::one()).max(T::zero());
-        let hi = (ray(highest).ceil() + T::one()).min(T::c(last as f64));
-        (lo.to_usize().unwrap_or(0), hi.to_usize().unwrap_or(last))
+        let spacing = self.spacing.lane(0);
+        let one_spacing = !(self.spacing.simd_lt(V::splat(spacing))
+            | self.spacing.simd_gt(V::splat(spacing)))
+        .any();
+        if one_spacing {
+            return band_of(
+                self.centre(),
+                spacing,
+                lowest.reduce_min(),
+                highest.reduce_max(),
+            );
+        }
+        std::hint::cold_path();
+        (0..V::LANES)
+            .filter(|&l| near.lane(l))
+            .map(|l| {
+                band_of(
+                    self.centre(),
+                    self.spacing.lane(l),
+                    lowest.lane(l),
+                    highest.lane(l),
+                )
+            })
+            .fold((usize::MAX, 0), |(lo, hi), (a, b)| (lo.min(a), hi.max(b)))
     }
 
     /// What the road changes in the hub's force (x, z) against the flat road's
@@ -82,9 +95,9 @@ impl<T: Real> TireT<T> {
     /// union of the bands of the lanes in `near` (where a lane's rays outside its own band
     /// meet the flat road first, so they add exact zeros).
     #[inline(always)]
-    pub fn road_correction<V: Simd<Scalar = T>>(
+    pub fn road_correction(
         &self,
-        road: &RoadT<T>,
+        road: &RoadT<V>,
         hub: [V; 2],
         hub_vel: [V; 2],
         px: V,
@@ -115,8 +128,8 @@ impl<T: Real> TireT<T> {
             let flat_next = flat(j + 1);
             let d = self.ray_force(road_prev, road_cur, road_next)
                 - self.ray_force(flat_prev, flat_cur, flat_next);
-            fx -= d * V::splat(self.sin[j]);
-            fz += d * V::splat(self.cos[j]);
+            fx -= d * self.sin[j];
+            fz += d * self.cos[j];
             (road_prev, flat_prev) = (road_cur, flat_cur);
             (road_cur, flat_cur) = (road_next, flat_next);
         }
@@ -125,9 +138,9 @@ impl<T: Real> TireT<T> {
 
     /// Ray j's contact on the road inside `band`, its flat-road one outside.
     #[inline(always)]
-    fn on_road<V: Simd<Scalar = T>>(
+    fn on_road(
         &self,
-        road: &RoadT<T>,
+        road: &RoadT<V>,
         band: (usize, usize),
         j: usize,
         hub: [V; 2],
@@ -140,6 +153,19 @@ impl<T: Real> TireT<T> {
             self.flat_or_none(j, hub[1], hub_vel[1])
         }
     }
+}
+
+/// The rays between tangents `lowest` and `highest` of a fan of `2 centre + 1` rays spaced
+/// `spacing` apart, widened by one each side ([`TireT::road_band`]); lo > hi where no ray
+/// lies between.
+#[inline(always)]
+fn band_of<T: Real>(centre: usize, spacing: T, lowest: T, highest: T) -> (usize, usize) {
+    let last = 2 * centre;
+    // Ray j points at angle (j - centre) spacing.
+    let ray = |t: T| T::c(centre as f64) + t.atan() / spacing;
+    let lo = (ray(lowest).floor() - T::one()).max(T::zero());
+    let hi = (ray(highest).ceil() + T::one()).min(T::c(last as f64));
+    (lo.to_usize().unwrap_or(0), hi.to_usize().unwrap_or(last))
 }
 
 #[cfg(test)]
