@@ -66,6 +66,11 @@ pub struct Goal {
     done: Vec<usize>,
     /// Every point evaluated, with its score's objectives, in evaluation order.
     scored: Vec<(Vec<f64>, Outcome)>,
+    /// The caller's start points ([`Goal::from_starts`]): start k begins at `starts[k]`, and
+    /// no more starts than these run. Empty: start 0 at the bound first start, the others
+    /// uniform, as many as the budget allows.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    starts: Vec<Vec<f64>>,
     #[serde(skip)]
     live: Vec<Live>,
     #[serde(skip)]
@@ -81,6 +86,7 @@ impl Clone for Goal {
             started: self.started,
             done: self.done.clone(),
             scored: self.scored.clone(),
+            starts: self.starts.clone(),
             live: Vec::new(),
             targets: self.targets.clone(),
         }
@@ -135,18 +141,45 @@ impl Goal {
             started: 0,
             done: Vec::new(),
             scored: Vec::new(),
+            starts: Vec::new(),
             live: Vec::new(),
             targets: None,
         }
     }
 
-    /// Whether every start returned and no new one may begin (never: starts go on until the
-    /// budget ends the run).
+    /// An engine running the starts `starts` (points of the cube with their objectives,
+    /// known already: none is evaluated again), `parallel` side by side in order, and no
+    /// others; the goals are bound as for [`Goal::new`] (their first start unused).
+    pub fn from_starts(
+        seed: u64,
+        parallel: usize,
+        fd_step: f64,
+        starts: Vec<(Vec<f64>, Vec<f64>)>,
+    ) -> Self {
+        let mut g = Self::new(seed, parallel, fd_step);
+        for (u, f) in starts {
+            g.scored.push((u.clone(), Some(f)));
+            g.starts.push(u);
+        }
+        g
+    }
+
+    /// Whether every start returned and no new one may begin: never for [`Goal::new`]'s
+    /// starts, which go on until the budget ends the run; for [`Goal::from_starts`]', once
+    /// each of them returned.
     pub fn finished(&self) -> bool {
-        false
+        !self.starts.is_empty() && self.done.len() >= self.starts.len()
+    }
+
+    /// Whether another start may begin.
+    fn may_start(&self) -> bool {
+        self.starts.is_empty() || self.started < self.starts.len()
     }
 
     fn start_point(&self, id: usize, s: &Targets) -> Vec<f64> {
+        if let Some(u) = self.starts.get(id) {
+            return u.clone();
+        }
         if id == 0 {
             return s.first_start.iter().map(|u| u.clamp(0.0, 1.0)).collect();
         }
@@ -188,7 +221,7 @@ impl Goal {
                 }
             }
         }
-        while self.live.len() < self.parallel {
+        while self.live.len() < self.parallel && self.may_start() {
             let id = self.started;
             self.started += 1;
             self.launch(id, &settings);
@@ -266,6 +299,16 @@ impl Goal {
     pub fn bind(&mut self, targets: Targets) {
         if self.targets.is_none() {
             self.targets = Some(targets);
+        }
+    }
+
+    /// Ends start `id` where it is (between a tell and the next ask): it counts as returned,
+    /// and another start may take its place.
+    pub fn stop(&mut self, id: usize) {
+        if let Some(n) = self.live.iter().position(|l| l.id == id) {
+            // Its thread, whose channel closes, answers itself failures and returns.
+            self.live.remove(n);
+            self.done.push(id);
         }
     }
 

@@ -1,6 +1,7 @@
 //! Search over the unit cube of the design box: samplers, Pareto tools and ask/tell optimizers.
 
 pub mod ask_tell;
+pub mod basins;
 pub mod cmaes;
 pub mod error;
 pub mod goal;

@@ -147,6 +147,7 @@ methods! {
     Cmaes = "cmaes" in cmaes,
     Nsga2 = "nsga2" in nsga2,
     Goal = "goal" in goal,
+    Basins = "basins" in basins,
 }
 
 impl Method {

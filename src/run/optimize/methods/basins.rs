@@ -1,0 +1,52 @@
+//! `basins`: the whole box screened in one batch, its distinct basins found there, and the
+//! best of them polished by SLSQP goal attainment side by side (`search::basins`).
+
+use super::{Optimizer, by_backend};
+use crate::run::optimize::problem::Evaluated;
+use crate::run::optimize::{OptimizeError, OptimizeSpec, Problem};
+use crate::search::Score;
+use crate::search::basins::{Basins, BasinsConfig};
+
+/// The screen, its basins and their polish.
+pub type State = Basins;
+
+/// Screened points per polish side by side: 1024 on the CPU (4 polishes), 65,536 on a GPU
+/// (256).
+pub const SCREEN_PER_INSTANCE: usize = 256;
+
+impl Optimizer for State {
+    const DOC: &'static str = "Screens the box in one batch, polishes its best basins by SLSQP goal attainment, reports them";
+
+    /// `instances` polishes side by side, of twice as many basins at most, after a screen
+    /// of [`SCREEN_PER_INSTANCE`] points each, the best quarter of it clustered.
+    fn new(spec: &OptimizeSpec, instances: usize) -> Result<Self, OptimizeError> {
+        let screen = SCREEN_PER_INSTANCE * instances;
+        Ok(Basins::new(BasinsConfig {
+            screen,
+            keep: screen / 4,
+            polish: 2 * instances,
+            parallel: instances,
+            fd_step: spec.fd_step,
+            seed: spec.seed,
+        }))
+    }
+
+    fn default_instances(spec: &OptimizeSpec, gpu: bool) -> usize {
+        by_backend(spec, gpu, 4, 256)
+    }
+
+    /// The chosen criteria relative to C0 ([`Problem::goal_point`]), as for `goal`.
+    fn score(problem: &Problem, _spec: &OptimizeSpec, e: &Evaluated) -> Option<Score> {
+        Some(Score::feasible(problem.goal_point(e)?))
+    }
+
+    /// The goals, the weights and the dimension, which the checkpoint does not hold.
+    fn bind(&mut self, problem: &Problem) {
+        Basins::bind(self, problem.goal_targets());
+    }
+
+    /// The screen.
+    fn first_batch(&self, instances: usize) -> usize {
+        SCREEN_PER_INSTANCE * instances
+    }
+}
