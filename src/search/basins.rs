@@ -262,8 +262,8 @@ fn distance(a: &[f64], b: &[f64]) -> f64 {
 
 /// The basins of a screen `points` (u, objectives, gamma), best first: the topographical
 /// minima (Törn and Viitanen, 1994) among its best `keep` points, each a point that is
-/// better than every one of its [`neighbours`] nearest screened points; each kept point
-/// counts in the nearest minimum's basin.
+/// better than every one of its [`neighbours`] nearest screened points and not within two
+/// [`SAME_BASIN`] of a better one; each kept point counts in the nearest minimum's basin.
 pub fn cluster(mut points: Vec<(Vec<f64>, Vec<f64>, f64)>, keep: usize) -> Vec<Basin> {
     // Stable: equal gammas keep the screen's order, and an earlier point is the better.
     points.sort_by(|a, b| a.2.total_cmp(&b.2));
@@ -280,7 +280,15 @@ pub fn cluster(mut points: Vec<(Vec<f64>, Vec<f64>, f64)>, keep: usize) -> Vec<B
         }
         near[..k].iter().all(|&(_, j)| j > i)
     };
-    let roots: Vec<usize> = (0..kept).filter(|&i| minimum(i)).collect();
+    // A minimum within two SAME_BASIN of a better one is that one's basin (a ridge of
+    // the sample, not a basin of the function).
+    let mut roots: Vec<usize> = Vec::new();
+    for i in (0..kept).filter(|&i| minimum(i)) {
+        let near = |&r: &usize| distance(&points[r].0, &points[i].0) < 2.0 * SAME_BASIN;
+        if !roots.iter().any(near) {
+            roots.push(i);
+        }
+    }
     let mut basins: Vec<Basin> = roots
         .iter()
         .map(|&i| Basin {

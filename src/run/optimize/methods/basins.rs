@@ -10,9 +10,9 @@ use crate::search::basins::{Basins, BasinsConfig};
 /// The screen, its basins and their polish.
 pub type State = Basins;
 
-/// Screened points per polish side by side: 1024 on the CPU (4 polishes), 65,536 on a GPU
+/// Screened points per polish side by side: 512 on the CPU (4 polishes), 32,768 on a GPU
 /// (256).
-pub const SCREEN_PER_INSTANCE: usize = 256;
+pub const SCREEN_PER_INSTANCE: usize = 128;
 
 impl Optimizer for State {
     const DOC: &'static str = "Screens the box in one batch, polishes its best basins by SLSQP goal attainment, reports them";
