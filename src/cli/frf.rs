@@ -41,6 +41,8 @@ struct Response {
 }
 
 fn respond(model: &Model, named: Named) -> Result<Response, CliError> {
+    let car = super::car(model, &named.design)?;
+    let model: &Model = &car;
     let failed = |e: modes::NotFinite| CliError::Failed(format!("{}: {e}", named.label));
     let linear = Linearized::at_rest(model, &named.design).map_err(failed)?;
     let modes = modes::analyse(model, &named.design).map_err(failed)?;

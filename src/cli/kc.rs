@@ -27,10 +27,11 @@ pub struct ChartArg {
 }
 
 /// The K&C row of `design`, from the f64 solver.
-fn row_of(inputs: &Inputs, design: &Design) -> ResultRow {
+fn row_of(inputs: &Inputs, design: &Design) -> Result<ResultRow, CliError> {
+    let car = super::car(&inputs.model, design)?;
     let r = kc::KcResult {
-        brake: crate::model::brake::asked(&inputs.model, design),
-        ..kc::evaluate(&inputs.model, design)
+        brake: crate::model::brake::asked(&car, design),
+        ..kc::evaluate(&car, design)
     };
     let solver = if inputs.model.progressive() {
         "cpu (f64 Newton at the load)"
@@ -41,7 +42,13 @@ fn row_of(inputs: &Inputs, design: &Design) -> ResultRow {
         backend: solver.into(),
         precision: Precision::F64,
     };
-    ResultRow::kc_only(0, design, &r, &inputs.model.params.design, &source)
+    Ok(ResultRow::kc_only(
+        0,
+        design,
+        &r,
+        &inputs.model.params.design,
+        &source,
+    ))
 }
 
 pub(super) fn run(inputs: &Inputs, design: &Design, chart: &ChartArg) -> Result<(), CliError> {
@@ -56,7 +63,7 @@ pub(super) fn run(inputs: &Inputs, design: &Design, chart: &ChartArg) -> Result<
             "--compare draws a second design on the chart: give --plot too".into(),
         ));
     }
-    let row = row_of(inputs, design);
+    let row = row_of(inputs, design)?;
     if !plots.is_empty() {
         let baseline = Design::baseline(&inputs.model.params.design);
         let mut designs = vec![primary(inputs, &baseline)];
@@ -78,6 +85,7 @@ pub(super) fn run(inputs: &Inputs, design: &Design, chart: &ChartArg) -> Result<
         k.map(|v| format!("{v:.3}")).join(", "),
         inputs.model.params.kc.load / 1e3
     );
+    super::print_factors(inputs, design);
     println!(
         "{:<3} {:<40} {:>10} {:>20} {:>8} {:>12}",
         "", "criterion", "resp (deg)", "range (deg)", "in range", "residual"
@@ -134,7 +142,10 @@ fn target_deg(spec: &KcSpec, id: CriterionId) -> f64 {
 
 /// The K&C chart of `designs` at `path`.
 fn draw(inputs: &Inputs, designs: &[Named], path: &std::path::Path) -> Result<(), CliError> {
-    let rows: Vec<ResultRow> = designs.iter().map(|d| row_of(inputs, &d.design)).collect();
+    let rows: Vec<ResultRow> = designs
+        .iter()
+        .map(|d| row_of(inputs, &d.design))
+        .collect::<Result<_, _>>()?;
     let spec = &inputs.model.params.kc;
     let criteria: Vec<KcCriterion> = CriteriaRow::criteria()
         .map(|id| {

@@ -23,6 +23,7 @@ use std::process::ExitCode;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
 use crate::backend::{self, Backend, BackendChoice, Progress};
+use crate::model::params::RODS;
 use crate::model::{Design, Model};
 use crate::scenario;
 
@@ -48,6 +49,52 @@ pub struct DesignArg {
     /// Rod stiffnesses k1..k5, kN/mm, comma separated (default: the scenario's baseline C0).
     #[arg(long, value_name = "K1,K2,K3,K4,K5", value_parser = parse_k)]
     pub k: Option<KList>,
+    /// A design factor's value in its own terms (a joint's offset in mm), by the name the
+    /// scenario's [[factors]] give it; repeatable; the others at the scenario's values.
+    #[arg(long = "factor", value_name = "NAME=VALUE", value_parser = parse_factor)]
+    pub factors: Vec<(String, f64)>,
+}
+
+/// `--factor NAME=VALUE`.
+fn parse_factor(s: &str) -> Result<(String, f64), String> {
+    let (name, value) = s
+        .split_once('=')
+        .ok_or_else(|| format!("`{s}` is not NAME=VALUE"))?;
+    let x = value
+        .trim()
+        .parse::<f64>()
+        .map_err(|_| format!("`{}` is not a number", value.trim()))?;
+    Ok((name.trim().to_string(), x))
+}
+
+/// The design's factors, one line, where the scenario has any: `design factors: a4_y = 2 mm`.
+pub(crate) fn print_factors(inputs: &Inputs, design: &Design) {
+    let space = &inputs.model.params.design;
+    if space.factors.is_empty() {
+        return;
+    }
+    let items: Vec<String> = space
+        .factors
+        .iter()
+        .zip(design.factor_values(space))
+        .map(|(f, x)| {
+            format!("{} = {x} {}", f.name, f.unit)
+                .trim_end()
+                .to_string()
+        })
+        .collect();
+    println!("design factors: {}", items.join(", "));
+}
+
+/// The car of `design` on `model` (MODEL.md 2.1): `model` itself where every factor is at
+/// the scenario's value.
+pub(crate) fn car<'m>(
+    model: &'m Model,
+    design: &Design,
+) -> Result<std::borrow::Cow<'m, Model>, CliError> {
+    model
+        .car(design)
+        .map_err(|e| CliError::Input(format!("the design's car has no solution: {e}")))
 }
 
 /// The raw numbers of `--k`, checked against the design box once the scenario is known.
@@ -381,13 +428,51 @@ impl Inputs {
         })
     }
 
-    /// The design of `--k`, or the baseline.
+    /// The design of `--k` and `--factor`, the baseline's where they are not given.
     pub fn design(&self, arg: &DesignArg) -> Result<Design, CliError> {
-        match &arg.k {
-            None => Ok(Design::baseline(&self.model.params.design)),
-            Some(k) => Design::from_kn_per_mm(&k.0, &self.model.params.design)
-                .map_err(|e| CliError::Input(format!("--k: {e}"))),
+        let space = &self.model.params.design;
+        let baseline = Design::baseline(space);
+        let mut values: Vec<f64> = match &arg.k {
+            None => baseline.kn_per_mm().to_vec(),
+            Some(k) if k.0.len() != RODS => {
+                return Err(CliError::Input(format!(
+                    "--k: expected 5 stiffnesses (k1..k5), got {}",
+                    k.0.len()
+                )));
+            }
+            Some(k) => k.0.clone(),
+        };
+        values.extend(baseline.factors());
+        for (name, x) in &arg.factors {
+            let Some(i) = space.factors.iter().position(|f| &f.name == name) else {
+                let known: Vec<&str> = space.factors.iter().map(|f| f.name.as_str()).collect();
+                return Err(CliError::Input(format!(
+                    "--factor {name}={x}: the scenario has no factor {name:?} (its [[factors]]: {})",
+                    if known.is_empty() {
+                        "none".to_string()
+                    } else {
+                        known.join(", ")
+                    }
+                )));
+            };
+            values[RODS + i] = *x;
         }
+        if arg.k.is_none() && arg.factors.is_empty() {
+            return Ok(baseline);
+        }
+        let d = Design::from_kn_per_mm(&values, space).map_err(|e| {
+            let flag = if matches!(e, crate::model::DesignError::Factor(_)) {
+                "--factor"
+            } else {
+                "--k"
+            };
+            CliError::Input(format!("{flag}: {e}"))
+        })?;
+        // The baseline's stiffnesses bit for bit where --k is not given.
+        Ok(match &arg.k {
+            None => Design::unchecked(*baseline.k()).with_factors(d.factors().to_vec()),
+            Some(_) => d,
+        })
     }
 
     /// Prints a JSON value as the one object on stdout.

@@ -7,7 +7,8 @@ use crate::model::Design;
 use crate::model::modes::{self, ENERGY_PARTS};
 
 pub(super) fn run(inputs: &Inputs, design: &Design) -> Result<(), CliError> {
-    let m = modes::analyse(&inputs.model, design).map_err(|e| CliError::Failed(e.to_string()))?;
+    let car = super::car(&inputs.model, design)?;
+    let m = modes::analyse(&car, design).map_err(|e| CliError::Failed(e.to_string()))?;
     if inputs.json {
         let osc: Vec<_> = m
             .oscillatory

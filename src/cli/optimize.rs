@@ -235,6 +235,25 @@ fn fig8_text(problem: &Problem, r: &RunResult, file: &OptimizeFile) -> String {
     for (i, (a, c)) in c0.iter().zip(&b.k_kn_per_mm).enumerate() {
         let _ = writeln!(out, "  k{}             {:>8.3}  {:>8.3}", i + 1, a, c);
     }
+    let space = &problem.model().params.design;
+    if let Some(values) = &b.factors {
+        let width = space
+            .factors
+            .iter()
+            .map(|f| f.name.len() + f.unit.len() + 3)
+            .max()
+            .unwrap_or(0);
+        let _ = writeln!(
+            out,
+            "
+{:<width$}  C0        C1",
+            "design factor"
+        );
+        for (f, (_, x)) in space.factors.iter().zip(&values.0) {
+            let label = format!("{} ({})", f.name, f.unit);
+            let _ = writeln!(out, "  {label:<width$}{:>8.4}  {:>8.4}", f.baseline, x);
+        }
+    }
     // The paper's column where gamma, the paper's goal attainment, was the objective.
     let paper = file.scenario == Scenario::default() && r.method != Method::Nsga2;
     let _ = writeln!(

@@ -48,6 +48,7 @@ pub(super) fn run(
     if !inputs.json {
         let k = design.kn_per_mm().map(|v| format!("{v:.3}")).join(", ");
         println!("design k = [{k}] kN/mm");
+        super::print_factors(inputs, design);
     }
     let mut rows = Vec::new();
     for (index, name, model) in chosen {
@@ -56,12 +57,18 @@ pub(super) fn run(
             .map_err(|e| CliError::Failed(e.to_string()))?
             .remove(0);
         if let Some(p) = trace_path {
-            write_trace(model, design, p)?;
+            write_trace(&*super::car(model, design)?, design, p)?;
         }
         let label = event_label(name, model);
         for p in &plots {
             match &other {
-                None => plot_one(model, design, &eval.dynamic, &label, p)?,
+                None => plot_one(
+                    &*super::car(model, design)?,
+                    design,
+                    &eval.dynamic,
+                    &label,
+                    p,
+                )?,
                 Some(o) => plot_two(model, &[primary(inputs, design), o.clone()], &label, p)?,
             }
         }

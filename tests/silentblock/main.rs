@@ -10,6 +10,7 @@ mod deflection;
 mod docs;
 mod evaluate;
 mod explore;
+mod factors;
 mod figures;
 mod fuzz;
 mod gpu;

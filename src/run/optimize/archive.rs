@@ -9,6 +9,8 @@ use super::Problem;
 use crate::model::objectives::{Criteria, CriterionId};
 use crate::model::params::{KN_PER_MM, RODS};
 use crate::model::{Design, Model};
+use crate::run::row::FactorValues;
+use crate::run::store::schema::FACTOR_PREFIX;
 use crate::run::store::{MissingColumn, Table, names};
 use crate::search::hypervolume::hypervolume;
 use crate::search::pareto::dominates;
@@ -20,6 +22,9 @@ pub struct Candidate {
     pub index: u64,
     #[serde(rename = "k_kN_per_mm")]
     pub k_kn_per_mm: [f64; RODS],
+    /// The design factors' values by name (MODEL.md 2.1); absent for a study without them.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub factors: Option<FactorValues>,
     /// Every criterion of the registry.
     pub criteria: Criteria,
     pub gamma: f64,
@@ -32,7 +37,11 @@ impl Candidate {
     /// `Design::from_kn_per_mm` forms, without its box check: a kept candidate was in the
     /// box when it was evaluated).
     pub fn design(&self) -> Design {
-        Design::unchecked(self.k_kn_per_mm.map(|k| k * KN_PER_MM))
+        let values = self
+            .factors
+            .iter()
+            .flat_map(|f| f.0.iter().map(|(_, x)| *x));
+        Design::unchecked(self.k_kn_per_mm.map(|k| k * KN_PER_MM)).with_factors(values.collect())
     }
 }
 
@@ -122,6 +131,17 @@ impl Archive {
         let k: Vec<&[Option<f64>]> = (1..=RODS)
             .map(|i| col(&names::design_k(i)))
             .collect::<Result<_, _>>()?;
+        let factor_names: Vec<String> = model
+            .params
+            .design
+            .factors
+            .iter()
+            .map(|f| f.name.clone())
+            .collect();
+        let factors: Vec<&[Option<f64>]> = factor_names
+            .iter()
+            .map(|n| col(&format!("{FACTOR_PREFIX}{n}")))
+            .collect::<Result<_, _>>()?;
         let mut front: Vec<Option<Candidate>> = vec![None; self.front_rows.len()];
         for row in 0..table.rows() {
             let (Some(g), Some(i)) = (generation[row], index[row]) else {
@@ -135,6 +155,15 @@ impl Archive {
                 front[n] = Some(Candidate {
                     index: i,
                     k_kn_per_mm: std::array::from_fn(|j| value(k[j])),
+                    factors: (!factors.is_empty()).then(|| {
+                        FactorValues(
+                            factor_names
+                                .iter()
+                                .cloned()
+                                .zip(factors.iter().map(|c| value(c)))
+                                .collect(),
+                        )
+                    }),
                     criteria: std::array::from_fn(|j| {
                         CriterionId::ALL[j].from_column(value(r[j]), model)
                     }),
@@ -194,6 +223,7 @@ mod tests {
             .map(|i| Candidate {
                 index: i as u64,
                 k_kn_per_mm: std::array::from_fn(|_| rng.uniform()),
+                factors: None,
                 // r1..r5 from a few levels; the others (whose columns are scaled) 0, so that
                 // the parts hold them exactly.
                 criteria: std::array::from_fn(|j| {

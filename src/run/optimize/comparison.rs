@@ -168,6 +168,7 @@ mod tests {
         archive.best = gammas.last().map(|&gamma| Candidate {
             index: 0,
             k_kn_per_mm: [1.0; crate::model::params::RODS],
+            factors: None,
             criteria: [1.0; crate::model::criteria::COUNT],
             gamma,
             generation: gammas.len() as u64,

@@ -16,7 +16,7 @@ use crate::files::Durability;
 use crate::model::Design;
 use crate::run::lock::{Access, DirLock};
 use crate::run::parts;
-use crate::run::row::{ResultRow, Source};
+use crate::run::row::{FactorValues, ResultRow, Source};
 use crate::run::store::{Cell, Layout, StoreError};
 use crate::search::Score;
 
@@ -44,7 +44,8 @@ pub fn run(
     let budget = options
         .budget
         .unwrap_or_else(|| default_budget(spec, instances));
-    let engine = Engine::new(method, spec, instances)?;
+    let dims = file.scenario.params.design.dimension();
+    let engine = Engine::new(method, spec, instances, dims)?;
     check_settings(file, options, method, &engine, instances, budget)?;
     if dir.exists() && !dir.is_dir() {
         return Err(OptimizeError::NotADirectory { path: dir.clone() });
@@ -91,7 +92,8 @@ pub fn run(
         source: Source::of(backend),
         layout: layout()
             .with_bushings(problem.events[0].model.progressive())
-            .with_brake(problem.events[0].model.computes_brake_band()),
+            .with_brake(problem.events[0].model.computes_brake_band())
+            .with_factors(&problem.factor_names()),
         t0,
         seconds_before: state.history.last().map_or(0.0, |h| h.seconds),
         hypervolume: Throttle {
@@ -159,7 +161,7 @@ fn check_settings(
             format!("must be in 1..={MAX_BUDGET}"),
         ));
     }
-    let first = engine.first_batch(instances) as u64;
+    let first = engine.first_batch(instances, file.scenario.params.design.dimension()) as u64;
     if budget < first {
         return Err(setting(
             origin,
@@ -332,9 +334,10 @@ impl Loop<'_> {
             .iter()
             .map(|e| e.criteria.map(|r| problem.gamma(&r)))
             .collect();
-        state
-            .archive
-            .add(problem, candidates(generation, &asked, &evaluated, &gammas));
+        state.archive.add(
+            problem,
+            candidates(problem, generation, &asked, &evaluated, &gammas),
+        );
         state.evaluations += designs.len() as u64;
         state.generation = generation;
         let tell_seconds = to.elapsed().as_secs_f64();
@@ -431,6 +434,7 @@ impl Loop<'_> {
 /// The candidates of a generation that have criteria, as the archive keeps them (their
 /// effective criteria, [`Problem::criteria`]).
 fn candidates(
+    problem: &Problem,
     generation: u64,
     asked: &[(usize, Vec<f64>)],
     evaluated: &[Evaluated],
@@ -445,6 +449,7 @@ fn candidates(
             Some(Candidate {
                 index: n as u64,
                 k_kn_per_mm: e.per_event[0].design.kn_per_mm(),
+                factors: FactorValues::of(&e.per_event[0].design, &problem.model().params.design),
                 criteria: r,
                 gamma: g,
                 generation,

@@ -18,8 +18,9 @@ pub trait Optimizer: AskTell + Clone + Sized {
     /// What the method does, one line (the CLI's help for its name).
     const DOC: &'static str;
 
-    /// `instances` instances, seeded from the spec's seed.
-    fn new(spec: &OptimizeSpec, instances: usize) -> Result<Self, OptimizeError>;
+    /// `instances` instances over the unit cube of `dims` dimensions (five k and the
+    /// study's design factors), seeded from the spec's seed.
+    fn new(spec: &OptimizeSpec, instances: usize, dims: usize) -> Result<Self, OptimizeError>;
 
     /// The instances side by side when neither the command line nor the file says, on a GPU
     /// (`gpu`) or the CPU.
@@ -37,9 +38,9 @@ pub trait Optimizer: AskTell + Clone + Sized {
     /// first ask, and after a restore.
     fn bind(&mut self, _problem: &Problem) {}
 
-    /// The size of the first generation of a fresh state of `instances` instances: what a
-    /// budget must cover at least (by default asked on a copy).
-    fn first_batch(&self, _instances: usize) -> usize {
+    /// The size of the first generation of a fresh state of `instances` instances over `dims`
+    /// dimensions: what a budget must cover at least (by default asked on a copy).
+    fn first_batch(&self, _instances: usize, _dims: usize) -> usize {
         self.clone().ask().len()
     }
 }
@@ -112,10 +113,11 @@ macro_rules! methods {
         }
 
         impl Engine {
-            /// `instances` instances of `method`, seeded from the spec's seed.
-            pub fn new(method: Method, spec: &OptimizeSpec, instances: usize) -> Result<Self, OptimizeError> {
+            /// `instances` instances of `method` over `dims` dimensions, seeded from the
+            /// spec's seed.
+            pub fn new(method: Method, spec: &OptimizeSpec, instances: usize, dims: usize) -> Result<Self, OptimizeError> {
                 Ok(match method {
-                    $(Method::$variant => Engine::$variant(<$module::State as Optimizer>::new(spec, instances)?)),*
+                    $(Method::$variant => Engine::$variant(<$module::State as Optimizer>::new(spec, instances, dims)?)),*
                 })
             }
 
@@ -130,9 +132,10 @@ macro_rules! methods {
                 match self { $(Engine::$variant(o) => o),* }
             }
 
-            /// The size of the first generation of a fresh engine of `instances` instances.
-            pub fn first_batch(&self, instances: usize) -> usize {
-                match self { $(Engine::$variant(o) => Optimizer::first_batch(o, instances)),* }
+            /// The size of the first generation of a fresh engine of `instances` instances
+            /// over `dims` dimensions.
+            pub fn first_batch(&self, instances: usize, dims: usize) -> usize {
+                match self { $(Engine::$variant(o) => Optimizer::first_batch(o, instances, dims)),* }
             }
 
             /// Whether the method has nothing more to ask.
@@ -197,10 +200,10 @@ mod tests {
             let instances = m.default_instances(&file.spec, Precision::F64);
             assert!(instances > 0, "{}", m.name());
             m.check(&file).unwrap();
-            let mut engine = Engine::new(m, &file.spec, instances).unwrap();
+            let mut engine = Engine::new(m, &file.spec, instances, RODS).unwrap();
             engine.bind(&problem);
             let asked = engine.optimizer().ask();
-            let first = engine.first_batch(instances);
+            let first = engine.first_batch(instances, RODS);
             assert!(
                 !asked.is_empty() && asked.len() <= first,
                 "{}: {first}",

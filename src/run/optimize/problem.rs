@@ -12,7 +12,6 @@ use super::{OptimizeError, OptimizeFile};
 use crate::backend::{Backend, BackendError, Evaluation, NoProgress};
 use crate::model::criteria::Source;
 use crate::model::objectives::{Aggregate, Criteria, CriterionId, Objectives};
-use crate::model::params::RODS;
 use crate::model::{Design, Model};
 use crate::search::goal::Targets;
 
@@ -231,10 +230,16 @@ impl Problem {
             .collect()
     }
 
-    /// The design at unit-cube point `u` (log scale over the design box).
+    /// The design factors' names (MODEL.md 2.1), in file order.
+    pub fn factor_names(&self) -> Vec<String> {
+        let space = &self.model().params.design;
+        space.factors.iter().map(|f| f.name.clone()).collect()
+    }
+
+    /// The design at unit-cube point `u` (log scale over the design box, then the design
+    /// factors on their own scales).
     pub fn design(&self, u: &[f64]) -> Design {
-        let u: [f64; RODS] = std::array::from_fn(|i| u[i]);
-        Design::from_unit(&u, &self.model().params.design)
+        Design::from_unit(u, &self.model().params.design)
     }
 
     /// r_i / r_i(C0) for every criterion.

@@ -37,6 +37,15 @@ pub fn linear_twin(file: &OptimizeFile) -> OptimizeFile {
     twin
 }
 
+/// Whether a design factor of `file` is a bushing's progression (MODEL.md 2.1).
+pub fn varies_progression(file: &OptimizeFile) -> bool {
+    let space = &file.scenario.params.design;
+    space
+        .factors
+        .iter()
+        .any(|f| f.field.starts_with("bushings.progression_mm"))
+}
+
 /// The directory of the linear twin's run beside the study's in `out`.
 pub fn twin_dir(out: &Path) -> PathBuf {
     out.join("linear")

@@ -89,6 +89,9 @@ pub struct RunReport {
     pub evaluations: u64,
     pub gamma: Option<f64>,
     pub c1_kN_per_mm: Option<[f64; 5]>,
+    /// C1's design factors by name (MODEL.md 2.1); absent for a study without them.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub c1_factors: Option<crate::run::row::FactorValues>,
     pub criteria: Option<Named>,
     pub relative_to_c0: Option<Named>,
     /// Where the run found a C1.
@@ -187,6 +190,7 @@ impl RunReport {
             evaluations: r.evaluations,
             gamma: best.map(|b| b.gamma),
             c1_kN_per_mm: best.map(|b| b.k_kn_per_mm),
+            c1_factors: best.and_then(|b| b.factors.clone()),
             criteria: best.map(|b| Named::of(&b.criteria, &reported)),
             relative_to_c0: best.map(|b| Named::of(&problem.relative(&b.criteria), &reported)),
             found: best.map(|_| Found {
@@ -302,6 +306,7 @@ mod tests {
             evaluations: 96,
             gamma: found.then_some(0.25),
             c1_kN_per_mm: found.then_some([1.0, 2.0, 3.0, 4.0, 5.0]),
+            c1_factors: None,
             criteria: found.then(|| named.clone()),
             relative_to_c0: found.then(|| named.clone()),
             found: found.then(|| Found {

@@ -68,7 +68,11 @@ pub fn solve(
             .collect();
         report.front = Some(OwnFront::of_dir(&out, problem, &file.spec)?);
     }
-    let progression = if file.scenario.params.bushings.progression.is_some() {
+    // A study whose design factors vary the progression has no linear twin to compare with:
+    // its design space is the progressive bushings'.
+    let progression = if file.scenario.params.bushings.progression.is_some()
+        && !progression::varies_progression(file)
+    {
         (lines.twin_dir)(&progression::twin_dir(&out));
         let c = progression::compare(
             &out, file, problem, method, &result, backend, options, lines.twin,

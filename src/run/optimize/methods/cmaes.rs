@@ -2,7 +2,6 @@
 //! by side sharing each batch.
 
 use super::{Optimizer, by_backend};
-use crate::model::params::RODS;
 use crate::run::optimize::problem::Evaluated;
 use crate::run::optimize::{OptimizeError, OptimizeSpec, Problem};
 use crate::search::cmaes::{Cmaes, CmaesConfig};
@@ -14,9 +13,9 @@ pub type State = Instances<Cmaes>;
 impl Optimizer for State {
     const DOC: &'static str = "Goal attainment (gamma) by CMA-ES with IPOP restarts";
 
-    fn new(spec: &OptimizeSpec, instances: usize) -> Result<Self, OptimizeError> {
+    fn new(spec: &OptimizeSpec, instances: usize, dims: usize) -> Result<Self, OptimizeError> {
         let runs = (0..instances)
-            .map(|i| Cmaes::new(CmaesConfig::default(), RODS, instance_seed(spec.seed, i)))
+            .map(|i| Cmaes::new(CmaesConfig::default(), dims, instance_seed(spec.seed, i)))
             .collect::<Result<_, _>>()
             .map_err(SearchError::from)?;
         Ok(Instances(runs))

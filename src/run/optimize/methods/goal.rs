@@ -2,7 +2,6 @@
 //! forward-difference gradients, several starts side by side (the first at C0).
 
 use super::Optimizer;
-use crate::model::params::RODS;
 use crate::run::optimize::problem::Evaluated;
 use crate::run::optimize::{OptimizeError, OptimizeSpec, Problem};
 use crate::search::Score;
@@ -14,7 +13,7 @@ impl Optimizer for State {
     const DOC: &'static str =
         "The paper's: SLSQP goal attainment with finite-difference gradients, several starts";
 
-    fn new(spec: &OptimizeSpec, instances: usize) -> Result<Self, OptimizeError> {
+    fn new(spec: &OptimizeSpec, instances: usize, _dims: usize) -> Result<Self, OptimizeError> {
         Ok(State::new(spec.seed, instances, spec.fd_step))
     }
 
@@ -34,8 +33,8 @@ impl Optimizer for State {
         State::bind(self, problem.goal_targets());
     }
 
-    /// Each start's point and its neighbours in the five rods.
-    fn first_batch(&self, instances: usize) -> usize {
-        instances * (1 + RODS)
+    /// Each start's point and its neighbours in every dimension.
+    fn first_batch(&self, instances: usize, dims: usize) -> usize {
+        instances * (1 + dims)
     }
 }

@@ -3,7 +3,6 @@
 
 use super::{Optimizer, by_backend};
 use crate::model::Evaluation;
-use crate::model::params::RODS;
 use crate::run::optimize::problem::Evaluated;
 use crate::run::optimize::{OptimizeError, OptimizeFile, OptimizeSpec, Problem};
 use crate::search::nsga2::{Nsga2, Nsga2Config};
@@ -15,13 +14,13 @@ pub type State = Instances<Nsga2>;
 impl Optimizer for State {
     const DOC: &'static str = "NSGA-II over the objectives, with the file's constraints";
 
-    fn new(spec: &OptimizeSpec, instances: usize) -> Result<Self, OptimizeError> {
+    fn new(spec: &OptimizeSpec, instances: usize, dims: usize) -> Result<Self, OptimizeError> {
         let config = Nsga2Config {
             population: spec.population,
             ..Nsga2Config::default()
         };
         let islands = (0..instances)
-            .map(|i| Nsga2::new(config.clone(), RODS, instance_seed(spec.seed, i)))
+            .map(|i| Nsga2::new(config.clone(), dims, instance_seed(spec.seed, i)))
             .collect::<Result<_, _>>()
             .map_err(SearchError::from)?;
         Ok(Instances(islands))
