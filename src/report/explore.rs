@@ -46,6 +46,8 @@ pub enum Role {
     K,
     /// A criterion of the registry: an axis of the parallel coordinates.
     Criterion,
+    /// A design factor beside k (MODEL.md 2.1): an axis of the parallel coordinates.
+    Factor,
     /// Another number (an optimization's generation and gamma, the event): in the menus only.
     Extra,
 }

@@ -14,8 +14,10 @@ use crate::model::Model;
 use crate::model::criteria::CriterionId;
 use crate::run::optimize::report::{Named, RunReport};
 use crate::run::optimize::rows::RunRows;
+use crate::run::store::schema::FACTOR_PREFIX;
 use crate::run::store::{Table, names as cols};
 use crate::run::sweep::baseline::Baseline;
+use crate::run::sweep::spec::FactorDim;
 use crate::run::sweep::summary::{Summarized, Summary};
 
 /// The k1..k5 columns of `table`, kN/mm.
@@ -31,6 +33,29 @@ fn k_columns(table: &Table) -> Result<Vec<Column>, String> {
                 what: format!("axial stiffness of rod {i}'s bushings"),
                 role: Role::K,
                 values: values.to_vec(),
+            })
+        })
+        .collect()
+}
+
+/// The design factors' columns of `table` (`factor_<name>`, MODEL.md 2.1), each an axis,
+/// with its unit and field from `dims` where the sweep's manifest gives them.
+fn factor_columns(table: &Table, dims: &[FactorDim]) -> Vec<Column> {
+    table
+        .columns
+        .iter()
+        .filter_map(|(name, _)| {
+            let key = name.strip_prefix(FACTOR_PREFIX)?;
+            let dim = dims.iter().find(|d| d.name == key);
+            Some(Column {
+                key: key.to_string(),
+                unit: dim.map_or(String::new(), |d| d.unit.clone()),
+                what: match dim {
+                    Some(d) => format!("design factor {} ({})", d.field, d.unit),
+                    None => "design factor".into(),
+                },
+                role: Role::Factor,
+                values: table.f64s(name)?.to_vec(),
             })
         })
         .collect()
@@ -204,6 +229,7 @@ fn sweep_columns(s: &Summarized) -> Result<(Vec<Column>, Vec<String>), String> {
     let (table, summary) = (&s.table, &s.summary);
     let models = s.models.as_deref();
     let mut columns = k_columns(table)?;
+    columns.extend(factor_columns(table, &s.manifest.sweep.factors));
     let mut notes = Vec::new();
     for &c in &summary.criteria {
         if let Some(col) = criterion_column(table, c, models)? {
@@ -455,6 +481,7 @@ pub fn of_optimize(source: &str, r: &RunRows) -> Result<Explorer, String> {
 fn optimize_columns(r: &RunRows) -> Result<Vec<Column>, String> {
     let table = &r.table;
     let mut columns = k_columns(table)?;
+    columns.extend(factor_columns(table, &[]));
     for &c in &r.covered {
         columns.extend(criterion_column(table, c, None)?);
     }
