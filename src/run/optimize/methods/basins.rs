@@ -19,7 +19,7 @@ impl Optimizer for State {
 
     /// `instances` polishes side by side, of twice as many basins at most, after a screen
     /// of [`SCREEN_PER_INSTANCE`] points each, the best quarter of it clustered.
-    fn new(spec: &OptimizeSpec, instances: usize) -> Result<Self, OptimizeError> {
+    fn new(spec: &OptimizeSpec, instances: usize, _dims: usize) -> Result<Self, OptimizeError> {
         let screen = SCREEN_PER_INSTANCE * instances;
         Ok(Basins::new(BasinsConfig {
             screen,
@@ -46,7 +46,7 @@ impl Optimizer for State {
     }
 
     /// The screen.
-    fn first_batch(&self, instances: usize) -> usize {
+    fn first_batch(&self, instances: usize, _dims: usize) -> usize {
         SCREEN_PER_INSTANCE * instances
     }
 }
