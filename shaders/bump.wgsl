@@ -194,6 +194,41 @@ struct KcOut {
 @group(0) @binding(6) var<storage, read> events: array<Event>;
 var<private> EV: u32;
 
+// The scalars of the candidate's event that every right-hand side reads, copied from
+// `events` once per invocation (`load_event`). A storage read at a per-lane index inside the
+// step loop costs a SIMD CPU driver (llvmpipe) a loop over the lanes at every read; a private
+// copy is a register.
+struct EventScalars {
+    footprint: vec2<f32>,
+    near: vec2<f32>,
+    speed: f32,
+    fillet2: f32,
+    inv_fillet: f32,
+    flat_first: u32,
+    segment_count: u32,
+    arc_count: u32,
+    exit_x: f32,
+    exit_level: f32,
+    spin_momentum: f32,
+}
+var<private> EVR: EventScalars;
+
+fn load_event(e: u32) {
+    EVR = EventScalars(
+        events[e].road.footprint,
+        events[e].road.near,
+        events[e].road.speed,
+        events[e].road.fillet2,
+        events[e].road.inv_fillet,
+        events[e].road.flat_first,
+        events[e].road.segment_count,
+        events[e].road.arc_count,
+        events[e].road.exit_x,
+        events[e].road.exit_level,
+        events[e].spin_momentum,
+    );
+}
+
 // ---------------------------------------------------------------- small linear algebra
 
 // A 3x3 matrix by rows (real.rs M3).
@@ -346,7 +381,7 @@ fn arc_lift(arc: vec4<f32>, convex: bool, s: f32, c: f32, x_flat: f32, rho_flat:
     let cz = arc.y;
     let along = s * dx + c * cz;
     let across = s * cz - c * dx;
-    let disc = events[EV].road.fillet2 - across * across;
+    let disc = EVR.fillet2 - across * across;
     if (disc >= 0.0) {
         let root = sqrt(disc);
         // The crest's or the foot's root as a product with +-1, not a branch on the table's
@@ -400,7 +435,7 @@ fn road_hit(s: f32, c: f32, x_flat: f32, rho_flat: f32, flat_valid: bool) -> Hit
         hit.lift = 0.0;
         hit.on_flat = true;
     }
-    for (var i = 0u; i < events[EV].road.segment_count; i++) {
+    for (var i = 0u; i < EVR.segment_count; i++) {
         let seg = events[EV].road.segments[i];
         let l = line_lift(seg, s, c, x_flat, rho_flat);
         if (l > hit.lift) {
@@ -409,7 +444,7 @@ fn road_hit(s: f32, c: f32, x_flat: f32, rho_flat: f32, flat_valid: bool) -> Hit
             hit.on_flat = false;
         }
     }
-    for (var i = 0u; i < events[EV].road.arc_count; i++) {
+    for (var i = 0u; i < EVR.arc_count; i++) {
         let arc = events[EV].road.arcs[i];
         let convex = arc.convex != 0u;
         let l = arc_lift(arc.arc, convex, s, c, x_flat, rho_flat);
@@ -417,7 +452,7 @@ fn road_hit(s: f32, c: f32, x_flat: f32, rho_flat: f32, flat_valid: bool) -> Hit
             let hx = x_flat - l * s - arc.arc.x;
             let hz = l * c - arc.arc.y;
             // +-1/r_f as a product for the same reason as arc_lift's root.
-            let sign = select(-1.0, 1.0, convex) * events[EV].road.inv_fillet;
+            let sign = select(-1.0, 1.0, convex) * EVR.inv_fillet;
             hit.lift = l;
             hit.normal = vec2<f32>(sign * hx, sign * hz);
             hit.on_flat = false;
@@ -438,8 +473,8 @@ fn ray_road(j: u32, hub: vec2<f32>, hub_vel: vec2<f32>, px: f32) -> vec2<f32> {
     let c = ray.y;
     let x_flat = px + (hub.y * flat.x + flat.y);
     let rho_flat = (hub.y + P.h0) * ray.w;
-    let flat_valid = x_flat <= events[EV].road.footprint.x || x_flat >= events[EV].road.footprint.y;
-    if (flat_valid && events[EV].road.flat_first != 0u) {
+    let flat_valid = x_flat <= EVR.footprint.x || x_flat >= EVR.footprint.y;
+    if (flat_valid && EVR.flat_first != 0u) {
         return ray_flat(j, hub, hub_vel);
     }
     let hit = road_hit(s, c, x_flat, rho_flat, flat_valid);
@@ -450,7 +485,7 @@ fn ray_road(j: u32, hub: vec2<f32>, hub_vel: vec2<f32>, px: f32) -> vec2<f32> {
     let delta = (ray.z - hub.y) * ray.w + hit.lift;
     if (delta > 0.0) {
         let n_dot_u = normal.x * s - normal.y * c;
-        let rate = (normal.x * (hub_vel.x + events[EV].road.speed) + normal.y * hub_vel.y) / n_dot_u;
+        let rate = (normal.x * (hub_vel.x + EVR.speed) + normal.y * hub_vel.y) / n_dot_u;
         return vec2<f32>(delta, ramp(delta) * rate);
     }
     return vec2<f32>(0.0, 0.0);
@@ -508,12 +543,12 @@ fn walk_flat(m: u32, hub: vec2<f32>, hub_vel: vec2<f32>) -> vec2<f32> {
 fn road_band(hub_z: f32, px: f32) -> vec2<u32> {
     let last = P.ray_count - 1u;
     let oz = hub_z + P.h0;
-    if (events[EV].road.flat_first == 0u || !(oz > 0.0)) {
+    if (EVR.flat_first == 0u || !(oz > 0.0)) {
         return vec2<u32>(0u, last);
     }
     let centre = f32(centre_ray());
-    let lo = max(floor(centre + atan((events[EV].road.footprint.x - px) / oz) / P.spacing) - 1.0, 0.0);
-    let hi = min(ceil(centre + atan((events[EV].road.footprint.y - px) / oz) / P.spacing) + 1.0, f32(last));
+    let lo = max(floor(centre + atan((EVR.footprint.x - px) / oz) / P.spacing) - 1.0, 0.0);
+    let hi = min(ceil(centre + atan((EVR.footprint.y - px) / oz) / P.spacing) + 1.0, f32(last));
     return vec2<u32>(u32(lo), u32(hi));
 }
 
@@ -563,9 +598,9 @@ fn tire_force(road_x: f32, hub: vec2<f32>, hub_vel: vec2<f32>) -> vec2<f32> {
     let px = hub.x - road_x;
     // Past a step's exit: the flat road's force with the hub lowered by the exit's level
     // (dynamics.rs tire_force).
-    let past = px > events[EV].road.exit_x;
-    let near = px > events[EV].road.near.x && px < events[EV].road.near.y && !past;
-    let flat_hub = select(hub, vec2<f32>(hub.x, hub.y - events[EV].road.exit_level), past);
+    let past = px > EVR.exit_x;
+    let near = px > EVR.near.x && px < EVR.near.y && !past;
+    let flat_hub = select(hub, vec2<f32>(hub.x, hub.y - EVR.exit_level), past);
     var f = walk_flat(contact_half_width(flat_hub.y, 0.0), flat_hub, hub_vel);
     for (var k = once(near); k < 1u; k++) {
         f += walk_road(hub, hub_vel, px);
@@ -735,7 +770,7 @@ fn rhs(cand: ptr<function, Design>, road_x: f32, y: St, aux: ptr<function, Aux>)
     force += vec3<f32>(tire.x, 0.0, tire.y) + weight;
     moment += cross(centre_w, weight);
     let spin_axis = vec3<f32>(rm.r0.y, 1.0 + rm.r1.y, rm.r2.y);
-    moment += -cross(omega, spin_axis * events[EV].spin_momentum);
+    moment += -cross(omega, spin_axis * EVR.spin_momentum);
 
     let f_eff = force - cross(omega, cross(omega, centre_w)) * P.carrier_mass;
     let omega_b = omega + tmul_vec(rm, omega);
@@ -888,6 +923,7 @@ fn bump_main(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (st.status != 0u || chunk.first_step > steps) {
         return;
     }
+    load_event(EV);
     let dt = events[EV].dt;
     // This event's rows of the step table.
     let row = EV * chunk.stride;
