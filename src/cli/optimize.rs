@@ -130,6 +130,9 @@ pub(super) fn run(a: &OptimizeArgs) -> Result<(), CliError> {
             if let Some(f) = &s.report.front {
                 print!("{}", f.text());
             }
+            if let Some(b) = &s.report.basins {
+                print!("{}", crate::run::optimize::report::BasinReport::text(b));
+            }
             print!(
                 "{}",
                 per_event_text(&problem, &s.result, s.per_event.as_deref())

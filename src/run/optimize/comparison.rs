@@ -182,6 +182,7 @@ mod tests {
             archive,
             history,
             resumed_at: None,
+            basins: Vec::new(),
             answered: false,
             lock: None,
         }

@@ -118,6 +118,7 @@ pub fn run(
         archive: state.archive,
         history: state.history,
         resumed_at,
+        basins: state.engine.basins(),
         answered,
         lock: Some(lock),
     })

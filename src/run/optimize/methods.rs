@@ -10,6 +10,7 @@ use super::problem::Evaluated;
 use super::{OptimizeError, OptimizeFile, OptimizeSpec, Problem};
 use crate::backend::Precision;
 use crate::scenario::table;
+use crate::search::basins::Basin;
 use crate::search::{AskTell, Score};
 
 /// What a method's file implements for its engine's state (the instances side by side, with
@@ -42,6 +43,12 @@ pub trait Optimizer: AskTell + Clone + Sized {
     /// dimensions: what a budget must cover at least (by default asked on a copy).
     fn first_batch(&self, _instances: usize, _dims: usize) -> usize {
         self.clone().ask().len()
+    }
+
+    /// The distinct local optima the method found, best first, where it finds them (none by
+    /// default).
+    fn basins(&self) -> Vec<Basin> {
+        Vec::new()
     }
 }
 
@@ -136,6 +143,11 @@ macro_rules! methods {
             /// over `dims` dimensions.
             pub fn first_batch(&self, instances: usize, dims: usize) -> usize {
                 match self { $(Engine::$variant(o) => Optimizer::first_batch(o, instances, dims)),* }
+            }
+
+            /// The distinct local optima the method found, best first (none for most).
+            pub fn basins(&self) -> Vec<Basin> {
+                match self { $(Engine::$variant(o) => Optimizer::basins(o)),* }
             }
 
             /// Whether the method has nothing more to ask.

@@ -232,6 +232,9 @@ pub struct RunResult {
     pub archive: Archive,
     pub history: Vec<GenerationRecord>,
     pub resumed_at: Option<u64>,
+    /// The distinct local optima the method found, best first, in the unit cube (`basins`;
+    /// none for the other methods).
+    pub basins: Vec<crate::search::basins::Basin>,
     /// The run was finished already, asked again: no generation ran, and its report is the
     /// `_result.json` there.
     #[serde(skip)]

@@ -274,7 +274,7 @@ impl Problem {
     /// event criterion whose aggregate is the worst case over several events. max_e q_e -
     /// w gamma <= g is the E smooth constraints q_e - w gamma <= g, which SLSQP's
     /// linearization can follow where the max's kinks would stall it.
-    fn per_event_constraints(&self, c: CriterionId) -> bool {
+    pub fn per_event_constraints(&self, c: CriterionId) -> bool {
         self.events.len() > 1
             && self.objectives.aggregate == Aggregate::Worst
             && c.entry().source != Source::Kc

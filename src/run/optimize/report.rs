@@ -108,6 +108,74 @@ pub struct RunReport {
     /// An NSGA-II run's front over its own objectives, with its knee.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub front: Option<super::front::OwnFront>,
+    /// A `basins` run's distinct local optima, best first (the first is C1).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub basins: Option<Vec<BasinReport>>,
+}
+
+/// One local optimum of a `basins` run: its gamma, its design, its chosen criteria relative
+/// to C0 (an event criterion's worst or mean ratio over the events, as in gamma) and the
+/// evaluations spent in it (its screened points and its polish).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[allow(non_snake_case)]
+pub struct BasinReport {
+    pub gamma: f64,
+    pub k_kN_per_mm: [f64; 5],
+    pub relative_to_c0: Named,
+    pub evaluations: usize,
+}
+
+impl BasinReport {
+    /// The report of basin `b` of `problem` (its objectives are goal attainment's
+    /// constraint values, [`Problem::goal_point`]).
+    pub fn of(problem: &Problem, b: &crate::search::basins::Basin) -> Self {
+        let mut at = 0;
+        let mut named = Vec::new();
+        for &c in &problem.objectives.criteria {
+            let n = match problem.per_event_constraints(c) {
+                true => problem.events.len(),
+                false => 1,
+            };
+            let values = b.objectives.get(at..at + n).unwrap_or(&[]);
+            named.push((c, values.iter().copied().fold(f64::NAN, f64::max)));
+            at += n;
+        }
+        BasinReport {
+            gamma: b.gamma,
+            k_kN_per_mm: problem.design(&b.best).kn_per_mm(),
+            relative_to_c0: Named(named),
+            evaluations: b.evaluations(),
+        }
+    }
+
+    /// The text table's lines: how many basins, and each runner-up's gamma, design and
+    /// evaluations.
+    pub fn text(basins: &[BasinReport]) -> String {
+        use std::fmt::Write;
+        let mut out = format!("\nbest of {} basins found\n", basins.len());
+        let _ = writeln!(
+            out,
+            "  basin  gamma      off C1   evaluations  k1..k5 (kN/mm)"
+        );
+        let best = basins.first().map_or(f64::NAN, |b| b.gamma);
+        for (n, b) in basins.iter().enumerate() {
+            let k: Vec<String> = b.k_kN_per_mm.iter().map(|k| format!("{k:.3}")).collect();
+            let _ = writeln!(
+                out,
+                "  {:<5}  {:+.5}  {:>+6.2} %  {:>11}  {}",
+                if n == 0 {
+                    "C1".to_string()
+                } else {
+                    format!("B{}", n + 1)
+                },
+                b.gamma,
+                100.0 * (b.gamma - best) / best.abs(),
+                b.evaluations,
+                k.join(" ")
+            );
+        }
+        out
+    }
 }
 
 /// The fields of a report whose run found a C1.
@@ -208,6 +276,12 @@ impl RunReport {
             per_event: None,
             progression: None,
             front: None,
+            basins: (r.method == super::Method::Basins).then(|| {
+                r.basins
+                    .iter()
+                    .map(|b| BasinReport::of(problem, b))
+                    .collect()
+            }),
         };
         if problem.events.len() > 1 {
             out.aggregate = Some(problem.objectives.aggregate.name().into());
@@ -328,6 +402,7 @@ mod tests {
             }]),
             progression: None,
             front: None,
+            basins: None,
         }
     }
 
@@ -353,6 +428,32 @@ mod tests {
             assert_eq!(keys[seen - 1], "per_event");
         }
         assert!(RunReport::read(&scratch("none")).unwrap().is_none());
+    }
+
+    #[test]
+    fn the_basins_text_counts_them_and_gives_each_runner_up_off_c1() {
+        let basin = |gamma: f64, evaluations: usize| BasinReport {
+            gamma,
+            k_kN_per_mm: [14.0, 1.3, 8.74, 14.0, 14.0],
+            relative_to_c0: Named(vec![(CriterionId::R4, gamma)]),
+            evaluations,
+        };
+        let text = BasinReport::text(&[basin(0.8, 300), basin(0.88, 120)]);
+        assert!(text.contains("best of 2 basins found"), "{text}");
+        let lines: Vec<&str> = text.lines().filter(|l| l.contains("14.000")).collect();
+        assert_eq!(lines.len(), 2, "{text}");
+        assert!(lines[0].trim_start().starts_with("C1") && lines[0].contains("+0.00 %"));
+        assert!(lines[1].trim_start().starts_with("B2") && lines[1].contains("+10.00 %"));
+        assert!(lines[1].contains(" 120 ") && lines[1].contains("1.300 8.740"));
+        // The report's JSON carries them as written.
+        let mut r = report(true);
+        r.basins = Some(vec![basin(0.8, 300)]);
+        let dir = scratch("basins");
+        r.write(&dir).unwrap();
+        let back = RunReport::read(&dir).unwrap().unwrap();
+        let b = &back.basins.unwrap()[0];
+        assert_eq!((b.gamma, b.evaluations), (0.8, 300));
+        assert_eq!(b.relative_to_c0.get(CriterionId::R4), Some(0.8));
     }
 
     #[test]

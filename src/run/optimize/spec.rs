@@ -3,7 +3,7 @@
 //!
 //! ```toml
 //! [optimize]
-//! method = "cmaes"            # "cmaes" (goal attainment by CMA-ES-IPOP), "nsga2", "goal" (SLSQP)
+//! method = "cmaes"            # "cmaes" (CMA-ES-IPOP), "nsga2", "goal" (SLSQP), "basins" (screen + SLSQP)
 //! methods = ["goal", "cmaes", "nsga2"]   # instead of method: compare them on one budget
 //! budget = 6000               # evaluations; left out: 1500 per instance
 //! seed = 1
@@ -38,7 +38,7 @@ use Unit::One;
 /// `scenario::table`): a new key is one line here.
 #[rustfmt::skip]
 const FIELDS: &[Field<Draft>] = &[
-    field("method", One, "\"cmaes\" (default), \"nsga2\" or \"goal\"", |v, d| read_methods(v, d, "method")),
+    field("method", One, "\"cmaes\" (default), \"nsga2\", \"goal\" or \"basins\"", |v, d| read_methods(v, d, "method")),
     field("methods", One, "several methods compared on one budget, e.g. [\"goal\", \"cmaes\", \"nsga2\"]", |v, d| read_methods(v, d, "methods")),
     whole("budget", 1..=MAX_BUDGET, "evaluations per method, a cap (whole number in 1..=2^40); default 1500 per instance", |d, n| d.spec.budget = Some(n)),
     whole("seed", 0..=MAX_WHOLE, "seed of every random draw (whole number in 0..=2^63 - 1); default 1", |d, n| d.spec.seed = n),
@@ -247,7 +247,10 @@ mod tests {
 
     #[test]
     fn every_method_is_named_in_the_docs_and_the_rule() {
-        assert_eq!(Method::names(), "\"cmaes\", \"nsga2\" or \"goal\"");
+        assert_eq!(
+            Method::names(),
+            "\"cmaes\", \"nsga2\", \"goal\" or \"basins\""
+        );
         let header = include_str!("spec.rs")
             .lines()
             .find(|l| l.starts_with("//! method ="))

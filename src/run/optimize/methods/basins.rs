@@ -49,4 +49,9 @@ impl Optimizer for State {
     fn first_batch(&self, instances: usize, _dims: usize) -> usize {
         SCREEN_PER_INSTANCE * instances
     }
+
+    /// The distinct polished basins, best first.
+    fn basins(&self) -> Vec<crate::search::basins::Basin> {
+        self.found()
+    }
 }
