@@ -5,7 +5,9 @@ use std::path::{Path, PathBuf};
 
 use super::ReportError;
 use super::explore::{self, build};
-use super::plot::sensitivity::{CriterionIndices, SensitivityFigure, write_sensitivity_figure};
+use super::plot::sensitivity::{
+    CriterionIndices, MAX_DIMENSIONS, SensitivityFigure, write_sensitivity_figure,
+};
 use super::plot::sweep::{PlotPoint, SweepFigures, write_event_figures, write_sweep_figures};
 use crate::files::atomic_write;
 use crate::model::criteria::{COUNT, CriterionId};
@@ -215,25 +217,64 @@ fn sensitivity_figure(plots: &Path, s: &Summarized) -> Result<Vec<PathBuf>, Repo
     let Some(first) = shown.first() else {
         return Ok(Vec::new());
     };
-    let vary: Vec<&str> = first.1.vary.iter().map(String::as_str).collect();
+    // With more dimensions than a panel holds (design factors, MODEL.md 2.1), the ones of the
+    // largest total index over the criteria shown, largest first.
+    let all = first.1.vary.len();
+    let mut order: Vec<usize> = (0..all).collect();
+    let top = |i: usize| {
+        shown
+            .iter()
+            .map(|(_, e)| e.indices.total.get(i).copied().unwrap_or(f64::NAN))
+            .filter(|x| x.is_finite())
+            .fold(0.0, f64::max)
+    };
+    if all > MAX_DIMENSIONS {
+        order.sort_by(|&a, &b| top(b).total_cmp(&top(a)));
+        order.truncate(MAX_DIMENSIONS);
+    }
+    let pick = |xs: &[f64]| order.iter().map(|&i| xs[i]).collect::<Vec<f64>>();
+    let pick_ci = |xs: &[[f64; 2]]| order.iter().map(|&i| xs[i]).collect::<Vec<[f64; 2]>>();
+    let vary: Vec<&str> = order.iter().map(|&i| first.1.vary[i].as_str()).collect();
+    let picked: Vec<_> = shown
+        .iter()
+        .map(|(_, e)| {
+            let x = &e.indices;
+            (
+                pick(&x.first),
+                pick_ci(&x.first_ci),
+                pick(&x.total),
+                pick_ci(&x.total_ci),
+            )
+        })
+        .collect();
     let criteria: Vec<CriterionIndices> = shown
         .iter()
-        .map(|(name, e)| CriterionIndices {
-            name,
-            first: &e.indices.first,
-            first_ci: &e.indices.first_ci,
-            total: &e.indices.total,
-            total_ci: &e.indices.total_ci,
-        })
+        .zip(&picked)
+        .map(
+            |((name, _), (first, first_ci, total, total_ci))| CriterionIndices {
+                name,
+                first,
+                first_ci,
+                total,
+                total_ci,
+            },
+        )
         .collect();
     let title = format!("{}: Sobol indices", s.manifest.sweep_file);
     let note = format!(
         "Saltelli design, N = {} base points ({} evaluations); on each criterion's logarithm \
          (_log; the raw values' indices are in _summary.json); first order by Saltelli 2010, \
-         total by Jansen; intervals: 95 % bootstrap percentiles over {} resamples.",
+         total by Jansen; intervals: 95 % bootstrap percentiles over {} resamples.{}",
         sens.base,
         sens.evaluations,
-        crate::search::sensitivity::RESAMPLES
+        crate::search::sensitivity::RESAMPLES,
+        if all > MAX_DIMENSIONS {
+            format!(
+                " Of the {all} dimensions, the {MAX_DIMENSIONS} of the largest total index over these criteria, largest first; every index is in _summary.json."
+            )
+        } else {
+            String::new()
+        }
     );
     let fig = SensitivityFigure {
         title: &title,

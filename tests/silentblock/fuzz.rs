@@ -1,7 +1,8 @@
 //! Scenario files fuzzed through the binary: seeded mutations of `sweeps/paper.toml` (lines
 //! deleted, duplicated, truncated; numbers and strings replaced by 0, -0, negatives, huge,
 //! tiny, nan, inf, a string, an array, an inline table; in a quarter of the cases a
-//! `[bushings] progression_mm` line, good or bad, added too), each run with `kc`, `modes`,
+//! `[bushings] progression_mm` line, good or bad, added too; in another quarter a `[[factors]]`
+//! table, good or bad, its values replaced like the file's), each run with `kc`, `modes`,
 //! `simulate` and `bench` on the CPU. Every run must end within a time limit with exit code 0
 //! (and one JSON object), 1 or 2 (naming the file), never by a signal, never with a panic; a
 //! refusal (exit 2) of a case with a progression line, and of an event list, names a line of
@@ -237,6 +238,83 @@ fn mutate(lines: &mut Vec<String>, rng: &mut Rng) -> Mutation {
     }
 }
 
+/// The `[[factors]]` tables a case may add (MODEL.md 2.1): good ones and bad ones (a field
+/// that is no factor, bounds the wrong way round, a baseline outside, a log of a negative
+/// bound, a progression on linear bushings, an unknown key, a joint's coordinate missing).
+const FACTOR_TABLES: [&[&str]; 10] = [
+    &["field = \"vehicle.a4_mm.y\"", "lo = -5.0", "hi = 5.0"],
+    &[
+        "name = \"m\"",
+        "field = \"vehicle.sprung_mass_kg\"",
+        "lo = 400.0",
+        "hi = 500.0",
+    ],
+    &[
+        "field = \"tire.vertical_rate_n_per_mm\"",
+        "lo = 200.0",
+        "hi = 400.0",
+        "scale = \"log\"",
+    ],
+    &[
+        "field = \"bushings.loss_factor_s[3]\"",
+        "lo = 1e-4",
+        "hi = 2e-3",
+        "scale = \"log\"",
+    ],
+    &["field = \"event.speed_km_h\"", "lo = 10.0", "hi = 50.0"],
+    &[
+        "field = \"module.coil_rate_n_per_mm\"",
+        "lo = 40.0",
+        "hi = 20.0",
+    ],
+    &[
+        "field = \"vehicle.sprung_mass_kg\"",
+        "lo = 460.0",
+        "hi = 500.0",
+    ],
+    &[
+        "field = \"vehicle.b4_mm.x\"",
+        "lo = -1.0",
+        "hi = 1.0",
+        "scale = \"log\"",
+    ],
+    &[
+        "field = \"bushings.progression_mm[2]\"",
+        "lo = 0.5",
+        "hi = 20.0",
+    ],
+    &[
+        "field = \"vehicle.a4_mm\"",
+        "lo = -1.0",
+        "hi = 1.0",
+        "step = 2",
+    ],
+];
+
+/// Appends one of [`FACTOR_TABLES`], in half the cases with one value replaced by one of
+/// [`REPLACEMENTS`].
+fn add_factors(lines: &mut Vec<String>, rng: &mut Rng) -> Mutation {
+    let at = lines.len() + 1;
+    let mut table: Vec<String> = FACTOR_TABLES[rng.below(FACTOR_TABLES.len())]
+        .iter()
+        .map(|l| l.to_string())
+        .collect();
+    if rng.below(2) == 0 {
+        let i = rng.below(table.len());
+        let key = table[i].split('=').next().unwrap_or("").trim().to_string();
+        let value = REPLACEMENTS[rng.below(REPLACEMENTS.len())].replace("NEGATIVE", "-3.0");
+        table[i] = format!("{key} = {value}");
+    }
+    let text = format!("[[factors]]\n{}", table.join("\n"));
+    lines.extend(text.lines().map(String::from));
+    Mutation {
+        what: "append",
+        line: at,
+        old: String::new(),
+        new: Some(text),
+    }
+}
+
 /// Adds a `progression_mm` line with one of [`PROGRESSIONS`] below the `[bushings]` header (at
 /// the end under a new one where an edit removed it).
 fn add_progression(lines: &mut Vec<String>, rng: &mut Rng) -> Mutation {
@@ -297,6 +375,9 @@ fn fuzzed_scenarios_end_cleanly() {
     // Its own sequence (seeded with "bushings"), so that the other edits of each case stay
     // those of the seed.
     let mut progression_rng = Rng(seed ^ 0x6275_7368_696e_6773);
+    // And the factors' ("factors").
+    let mut factor_rng = Rng(seed ^ 0x0066_6163_746f_7273);
+    let mut factor_codes = [0usize; 3];
     let mut failures = Vec::new();
     let mut codes = [0usize; 3];
     // The exit codes of the cases with a progression_mm line.
@@ -315,12 +396,16 @@ fn fuzzed_scenarios_end_cleanly() {
         if progressive {
             mutations.push(add_progression(&mut lines, &mut progression_rng));
         }
+        let factored = factor_rng.below(4) == 0;
+        if factored {
+            mutations.push(add_factors(&mut lines, &mut factor_rng));
+        }
         let file: PathBuf = dir.join(format!("case-{case}.toml"));
         std::fs::write(&file, lines.join("\n") + "\n").unwrap();
         let mut failed = false;
         for args in COMMANDS {
             let r = run(&file, args, limit, &dir).and_then(|code| {
-                if code == 2 && progressive && !located(&dir, &file) {
+                if code == 2 && (progressive || factored) && !located(&dir, &file) {
                     let stderr = std::fs::read_to_string(dir.join("stderr")).unwrap_or_default();
                     return Err(format!("exit 2 without a line of the file:\n{stderr}"));
                 }
@@ -331,6 +416,9 @@ fn fuzzed_scenarios_end_cleanly() {
                     codes[code as usize] += 1;
                     if progressive {
                         progression_codes[code as usize] += 1;
+                    }
+                    if factored {
+                        factor_codes[code as usize] += 1;
                     }
                 }
                 Err(why) => {
@@ -351,7 +439,7 @@ fn fuzzed_scenarios_end_cleanly() {
     }
     eprintln!(
         "fuzz: {cases} cases (seed {seed}) in {:.1} s; exit codes 0/1/2: {codes:?} \
-         ({progression_codes:?} with a progression_mm line); {} failures",
+         ({progression_codes:?} with a progression_mm line, {factor_codes:?} with [[factors]]); {} failures",
         started.elapsed().as_secs_f64(),
         failures.len()
     );
@@ -362,6 +450,10 @@ fn fuzzed_scenarios_end_cleanly() {
     assert!(
         cases < 100 || (progression_codes[0] > 0 && progression_codes[2] > 0),
         "{progression_codes:?}"
+    );
+    assert!(
+        cases < 100 || (factor_codes[0] > 0 && factor_codes[2] > 0),
+        "{factor_codes:?}"
     );
     assert!(
         failures.is_empty(),

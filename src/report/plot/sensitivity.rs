@@ -52,8 +52,9 @@ const FIGURE_NAME: &str = "sensitivity";
 /// Most criteria drawn: one panel each.
 const MAX_CRITERIA: usize = 12;
 
-/// Most rods varied: k1..k5.
-const MAX_RODS: usize = 5;
+/// Most dimensions drawn in a panel: the varied rods k1..k5, or the design factors of the
+/// largest indices where a study has more (MODEL.md 2.1).
+pub const MAX_DIMENSIONS: usize = 8;
 
 /// The first-order index's colour, and the total index's.
 const FIRST_COLOR: RGBColor = BLUE;
@@ -72,7 +73,7 @@ const LISTED: usize = 6;
 
 /// Writes sensitivity.{png,svg} into `dir` (created if missing) and returns the paths; input
 /// whose lengths do not fit together (an index list of another length than `vary`, 0 or more
-/// than 12 criteria, 0 or more than 5 rods) is refused with PlotError before anything is written.
+/// than 12 criteria, 0 or more than 8 dimensions) is refused with PlotError before anything is written.
 /// A value that is not finite (NaN: a criterion with no variance) is drawn as absent, and a
 /// note says so.
 pub fn write_sensitivity_figure(
@@ -85,9 +86,9 @@ pub fn write_sensitivity_figure(
 /// Why `fig` cannot be drawn, if it cannot.
 fn check(fig: &SensitivityFigure) -> Result<(), String> {
     let n = fig.vary.len();
-    if !(1..=MAX_RODS).contains(&n) {
+    if !(1..=MAX_DIMENSIONS).contains(&n) {
         return Err(format!(
-            "{n} varied rods given: 1 to {MAX_RODS} can be drawn"
+            "{n} dimensions given: 1 to {MAX_DIMENSIONS} can be drawn"
         ));
     }
     let c = fig.criteria.len();

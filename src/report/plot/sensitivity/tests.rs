@@ -225,14 +225,14 @@ fn mismatched_input_is_refused_before_writing() {
         ),
         (
             SensitivityFigure { vary: &[], ..base },
-            "0 varied rods given: 1 to 5",
+            "0 dimensions given: 1 to 8",
         ),
         (
             SensitivityFigure {
-                vary: &["k1", "k2", "k3", "k4", "k5", "k6"],
+                vary: &["k1", "k2", "k3", "k4", "k5", "a1_x", "a1_y", "a1_z", "a2_x"],
                 ..base
             },
-            "6 varied rods given: 1 to 5",
+            "9 dimensions given: 1 to 8",
         ),
     ];
     for (fig, expected) in cases {
