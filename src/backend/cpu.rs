@@ -5,12 +5,10 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 use rayon::prelude::*;
 
-use super::cars::{Cars, any_own, no_car};
+use super::cars::{Cars, any_own, own_evaluations};
 use super::{Backend, BackendError, Evaluation, Precision, Progress};
-use crate::model::brake::{self, BrakeBand};
 use crate::model::dynamics::{Candidate, ModelT};
 use crate::model::event::simulate;
-use crate::model::kc::KcResult;
 use crate::model::real::Real;
 use crate::model::{Design, Model, Outcome};
 
@@ -84,29 +82,15 @@ pub fn evaluate_own_cars<T: Real>(
                 .collect()
         })
         .collect();
-    let brake: Vec<Option<BrakeBand>> = designs
-        .par_iter()
-        .enumerate()
-        .map(|(d, design)| cars[0].car(d).ok().and_then(|m| brake::asked(m, design)))
-        .collect();
     let total = (designs.len() * models.len()) as u64;
     let done = AtomicU64::new(0);
-    let flat: Vec<Evaluation> = (0..models.len() * designs.len())
+    let flat: Vec<Option<Outcome>> = (0..models.len() * designs.len())
         .into_par_iter()
         .map(|p| {
             let (e, d) = (p / designs.len(), p % designs.len());
-            let design = &designs[d];
             let out = match (cars[e].car(d), &ms[e][cars[e].of[d]]) {
-                (Ok(car), Some(mt)) => Evaluation {
-                    design: design.clone(),
-                    kc: KcResult {
-                        brake: brake[d],
-                        ..super::kc_in(car, design, precision)
-                    },
-                    dynamic: simulate(mt, &Candidate::new(car, design)),
-                },
-                (Err(err), _) => no_car(models[e], design, err),
-                (Ok(_), None) => unreachable!("a derived car has its constants"),
+                (Ok(car), Some(mt)) => Some(simulate(mt, &Candidate::new(car, &designs[d]))),
+                _ => None,
             };
             let n = done.fetch_add(1, Ordering::Relaxed) + 1;
             progress.update(n, total);
@@ -114,9 +98,10 @@ pub fn evaluate_own_cars<T: Real>(
         })
         .collect();
     let mut it = flat.into_iter();
-    (0..models.len())
+    let dynamic = (0..models.len())
         .map(|_| it.by_ref().take(designs.len()).collect())
-        .collect()
+        .collect();
+    own_evaluations(models, designs, &cars, dynamic, precision)
 }
 
 impl Backend for CpuBackend {
