@@ -422,7 +422,7 @@ const TIRE: &[Field] = &[
 
 #[rustfmt::skip]
 const BUSHINGS: &[Field] = &[
-    Field { factor: None, key: "loss_factor_s", unit: S, doc: "beta_b, rod damping c_i = beta_b k_i; one value for every rod or one per rod (MODEL.md 4.2, 1.4)", kind: Kind::PerRod { rule: LOSS, get: |d| Some(d.params.bushings.loss_factor), set: |d, xs| d.params.bushings.loss_factor = xs } }.factor(to!(bushings.loss_factor)),
+    Field { factor: None, key: "loss_factor_s", unit: S, doc: "beta_b, rod damping c_i = beta_b k_i", kind: Kind::PerRod { rule: LOSS, get: |d| Some(d.params.bushings.loss_factor), set: |d, xs| d.params.bushings.loss_factor = xs } }.factor(to!(bushings.loss_factor)),
     Field { factor: None, key: "progression_mm", unit: Mm, doc: "delta_p, progression of the bushings: the tangent k_i (1 + delta^2/delta_p^2) doubles at delta_p (MODEL.md 4.2, 1.3); one value for every rod or one per rod; absent: linear", kind: Kind::PerRod { rule: PROGRESSION, get: |d| d.params.bushings.progression, set: |d, xs| d.params.bushings.progression = Some(xs) } }.factor(|p| p.bushings.progression.as_mut().map(|a| &mut a[..])),
 ];
 
