@@ -251,3 +251,26 @@ fn the_command_line_takes_factors_by_name() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn a_killed_factor_optimize_resumes_to_the_uninterrupted_result() {
+    let dir =
+        std::env::temp_dir().join(format!("silentblock-factor-resume-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let study = dir.join("study.toml");
+    let text = "[optimize]\nmethod = \"cmaes\"\nseed = 3\n\n".to_string()
+        + &factor("vehicle.a4_mm.y", -4.0, 4.0, "linear")
+        + &factor("bushings.loss_factor_s[2]", 1e-4, 2e-3, "log");
+    std::fs::write(&study, text).unwrap();
+    let study = study.display().to_string();
+    let whole =
+        crate::optimize::kill_and_resume_with("factors-cmaes", &[&study, "--budget", "160"], 3);
+    let result: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(whole.join("_result.json")).unwrap())
+            .unwrap();
+    let c1 = result["c1_factors"].as_object().expect("C1's factors");
+    assert_eq!(c1.keys().collect::<Vec<_>>(), ["a4_y", "loss_factor_2"]);
+    let a4_y = c1["a4_y"].as_f64().unwrap();
+    assert!((-4.0..=4.0).contains(&a4_y), "{a4_y}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
