@@ -1,8 +1,7 @@
 //! A candidate: the five rods' axial stiffnesses, validated against the design box, and the
 //! values of the study's design factors (MODEL.md 2.1).
 
-use super::factor::FactorError;
-use super::params::{DesignSpace, KN_PER_MM, RODS};
+use super::params::{DesignSpace, FactorError, KN_PER_MM, RODS};
 
 /// Five rod stiffnesses k_1..k_5, N/m, each inside the design box, and the study's factors'
 /// values in their own terms (file order; empty: every factor at the scenario's value).

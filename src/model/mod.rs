@@ -11,7 +11,6 @@ pub mod design;
 pub mod dynamics;
 pub mod evaluation;
 pub mod event;
-pub mod factor;
 pub mod kc;
 pub mod lanes;
 pub mod loads;
@@ -81,7 +80,7 @@ pub enum ModelError {
     #[error("[event] road: {0}")]
     Road(#[from] road::RoadError),
     #[error(transparent)]
-    Factor(#[from] factor::FactorError),
+    Factor(#[from] params::FactorError),
     #[error(transparent)]
     NotFinite(#[from] modes::NotFinite),
     #[error(
@@ -171,7 +170,7 @@ impl Model {
             return Ok(std::borrow::Cow::Borrowed(self));
         }
         let values: Vec<f64> = design.factor_values(space).collect();
-        let mut params = factor::car_params(&self.params, &space.factors, &values)?;
+        let mut params = params::car_params(&self.params, &space.factors, &values)?;
         // The car is fixed: its own design is k alone, so asking it for a car again gives it.
         params.design.factors.clear();
         Ok(std::borrow::Cow::Owned(Self::derive(params)?))

@@ -94,7 +94,7 @@ impl Field {
     }
 }
 
-pub(crate) use crate::model::factor::Access;
+pub(crate) use crate::model::params::Access;
 
 pub(crate) type Get<T> = fn(&Draft) -> &T;
 pub(crate) type Set<T> = fn(&mut Draft) -> &mut T;

@@ -4,8 +4,8 @@
 use std::fmt;
 
 use super::fields::sections;
-use super::value::EVENTS;
 pub(crate) use super::value::clip;
+use super::value::{EVENTS, FACTORS};
 
 /// One value (or set of values, for a rule that relates several fields) that breaks a rule.
 #[derive(Clone, Debug, PartialEq)]
@@ -101,7 +101,7 @@ pub(crate) fn known_sections() -> Vec<String> {
         .iter()
         .map(|s| format!("[{}]", s.name))
         .chain([format!("[[{}]]", EVENTS)])
-        .chain([format!("[[{}]]", super::factors::FACTORS)])
+        .chain([format!("[[{}]]", FACTORS)])
         .chain(super::EXTENSION_TABLES.iter().map(|t| format!("[{t}]")))
         .collect()
 }

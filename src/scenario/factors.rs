@@ -21,12 +21,9 @@ use super::draft::{Draft, Field, Kind, Section};
 use super::error::{ScenarioError, Violation};
 use super::fields;
 use super::units::{Unit, num};
-use super::value::{describe, line_column, number};
-use crate::model::factor::{Factor, Place, Scale};
+use super::value::{FACTORS, describe, line_column, number};
+use crate::model::params::{Factor, Place, Scale};
 use crate::model::params::{MM, RODS};
-
-/// The top-level key of the list.
-pub(crate) const FACTORS: &str = "factors";
 
 /// The most factors a study may have (the design vector stays small enough for every
 /// optimizer and for the kernel's record).

@@ -10,7 +10,7 @@ use super::fields::{self, Draft, Field, Key, Kind, Section};
 use super::relations::Finding;
 use super::rules;
 use super::table;
-use super::value::{EVENTS, describe, line_column, number};
+use super::value::{EVENTS, FACTORS, describe, line_column, number};
 use crate::model::params::RODS;
 
 /// The other name of `field` in `section`: the field an alias names, or the alias of a field.
@@ -167,8 +167,7 @@ impl<'a> Reader<'a> {
     pub fn root(&mut self, root: &DeTable<'_>) -> Result<(), ScenarioError> {
         for (key, value) in table::entries(root) {
             let name = key.get_ref().as_ref();
-            if self.extensions.contains(&name) || name == EVENTS || name == super::factors::FACTORS
-            {
+            if self.extensions.contains(&name) || name == EVENTS || name == FACTORS {
                 continue;
             }
             match (fields::section(name), value.get_ref()) {

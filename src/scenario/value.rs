@@ -7,6 +7,8 @@ use toml::de::DeValue;
 
 /// The top-level array of tables a study's events are read from (`[[events]]`).
 pub(crate) const EVENTS: &str = "events";
+/// The top-level key of a study's design factors (`[[factors]]`, MODEL.md 2.1).
+pub(crate) const FACTORS: &str = "factors";
 
 /// Most characters of a value that a message echoes.
 pub(crate) const ECHO: usize = 80;

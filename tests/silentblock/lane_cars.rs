@@ -6,7 +6,7 @@
 
 use silentblock::backend::vector::{Isa, VectorBackend};
 use silentblock::backend::{Backend, CpuBackend, NoProgress, Precision};
-use silentblock::model::factor::{Access, Factor, Place, Scale};
+use silentblock::model::params::{Access, Factor, Place, Scale};
 use silentblock::model::params::{Params, RoadKind};
 use silentblock::model::{Design, Evaluation, Model};
 

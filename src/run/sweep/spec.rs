@@ -231,13 +231,13 @@ pub struct FactorDim {
     pub unit: String,
     pub lo: f64,
     pub hi: f64,
-    pub scale: crate::model::factor::Scale,
+    pub scale: crate::model::params::Scale,
     /// The scenario's value (C0's), in the factor's terms.
     pub baseline: f64,
 }
 
-impl From<&crate::model::factor::Factor> for FactorDim {
-    fn from(f: &crate::model::factor::Factor) -> Self {
+impl From<&crate::model::params::Factor> for FactorDim {
+    fn from(f: &crate::model::params::Factor) -> Self {
         Self {
             name: f.name.clone(),
             field: f.field.clone(),

@@ -2,10 +2,10 @@
 
 use super::super::*;
 use super::{err, ok};
-use crate::model::factor::Scale;
+use crate::model::params::Scale;
 use crate::model::params::{MM, Params};
 
-fn one(text: &str) -> crate::model::factor::Factor {
+fn one(text: &str) -> crate::model::params::Factor {
     let s = ok(text);
     assert_eq!(s.params.design.factors.len(), 1, "{text}");
     s.params.design.factors[0].clone()
