@@ -7,7 +7,7 @@ use std::collections::HashMap;
 
 use rayon::prelude::*;
 
-use super::{BackendError, Evaluation, Precision, Progress};
+use super::{BackendError, Evaluation, Precision, Progress, Within};
 use crate::model::brake::{self, BrakeBand};
 use crate::model::kc::{self, KcResult};
 use crate::model::{Design, Model, ModelError, Outcome};
@@ -78,26 +78,6 @@ fn failed_kc(model: &Model) -> KcResult {
     kc::from_displacements(model, &[[f64::NAN; 6]; 3])
 }
 
-/// Offsets a group's progress into the whole batch's.
-struct Offset<'p> {
-    inner: &'p dyn Progress,
-    done: u64,
-    total: u64,
-    scale: f64,
-}
-
-impl Progress for Offset<'_> {
-    fn update(&self, done: u64, total: u64) {
-        let part = if total == 0 {
-            0.0
-        } else {
-            done as f64 / total as f64
-        };
-        let at = self.done + (part * self.scale).round() as u64;
-        self.inner.update(at.min(self.total), self.total);
-    }
-}
-
 /// Evaluates `designs` on every event of `models`, `[e][d]`, car by car: the designs that
 /// share a car as one batch of `run` on that car's models (one per event), and a design
 /// whose car has no solution on any event flagged without running. Each evaluation is the
@@ -122,22 +102,22 @@ pub fn by_car(
         groups[c].push(i);
     }
     let mut out: Vec<Vec<Option<Evaluation>>> = vec![vec![None; designs.len()]; models.len()];
-    let total = (designs.len() * models.len()) as u64;
-    let mut done = 0u64;
+    let total = designs.len() * models.len();
+    let mut done = 0;
     for group in groups {
         let per_event: Result<Vec<&Model>, &ModelError> = cars
             .iter()
             .map(|cs| cs.cars[cs.of[group[0]]].as_deref())
             .collect();
         let ds: Vec<Design> = group.iter().map(|&i| designs[i].clone()).collect();
-        let pairs = (ds.len() * models.len()) as u64;
+        let pairs = ds.len() * models.len();
         match per_event {
             Ok(ms) => {
-                let sub = Offset {
-                    inner: progress,
+                let sub = Within {
+                    outer: progress,
                     done,
+                    size: pairs,
                     total,
-                    scale: pairs as f64,
                 };
                 for (e, evals) in run(&ms, &ds, &sub)?.into_iter().enumerate() {
                     for (&i, ev) in group.iter().zip(evals) {
@@ -156,7 +136,7 @@ pub fn by_car(
             }
         }
         done += pairs;
-        progress.update(done, total);
+        progress.update(done as u64, total as u64);
     }
     Ok(out
         .into_iter()

@@ -47,6 +47,23 @@ impl Progress for NoProgress {
     fn update(&self, _: u64, _: u64) {}
 }
 
+/// The progress of one part of a larger run as the whole's: the part's fraction done, of its
+/// `size` units, after the `done` of the run's `total` that came before it.
+pub struct Within<'a> {
+    pub outer: &'a dyn Progress,
+    pub done: usize,
+    pub size: usize,
+    pub total: usize,
+}
+
+impl Progress for Within<'_> {
+    fn update(&self, done: u64, total: u64) {
+        let fraction = done as f64 / total.max(1) as f64;
+        let at = self.done + (fraction * self.size as f64) as usize;
+        self.outer.update(at as u64, self.total as u64);
+    }
+}
+
 /// Why a whole batch failed: only what the caller can't prevent (device lost, out of memory).
 /// A diverged candidate is never an error; it is a status in its outcome.
 #[derive(Debug, thiserror::Error)]

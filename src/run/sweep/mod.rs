@@ -22,7 +22,7 @@ use serde::{Deserialize, Serialize};
 use super::lock::{Access, DirLock, LockError};
 use super::row::{ResultRow, Source};
 use super::store::{Cell, ColType, Layout, StoreError, names};
-use crate::backend::{Backend, BackendError, Evaluation, Precision, Progress};
+use crate::backend::{Backend, BackendError, Evaluation, Precision, Progress, Within};
 use crate::model::params::DesignSpace;
 use crate::model::road::kinds::Place;
 use crate::model::{Design, Model};
@@ -687,22 +687,6 @@ fn remove_stale_temporaries(dir: &Path) {
                 let _ = std::fs::remove_file(e.path());
             }
         }
-    }
-}
-
-/// Progress inside one backend batch as designs of the whole run.
-struct Within<'a> {
-    outer: &'a dyn Progress,
-    done: usize,
-    size: usize,
-    total: usize,
-}
-
-impl Progress for Within<'_> {
-    fn update(&self, done: u64, total: u64) {
-        let fraction = done as f64 / total.max(1) as f64;
-        let at = self.done + (fraction * self.size as f64) as usize;
-        self.outer.update(at as u64, self.total as u64);
     }
 }
 
