@@ -22,7 +22,7 @@ use super::buildable;
 use super::draft::RoadDraft;
 use super::error::{ScenarioError, Violation};
 use super::fields::{self, Draft, Field, Kind};
-use super::parse::{Reader, as_written, written_in};
+use super::parse::{Reader, as_written, tables_of, written_in};
 use super::relations::{self, Finding};
 use super::rules;
 use super::units::user;
@@ -51,7 +51,7 @@ pub(super) fn read(
     root: &DeTable<'_>,
     main: &Draft,
 ) -> Result<Vec<StudyEvent>, ScenarioError> {
-    let Some(value) = root.get(EVENTS) else {
+    let Some((array_pos, items)) = tables_of(root, EVENTS, text, origin)? else {
         return Ok(Vec::new());
     };
     let type_error = |pos: usize, field: String, message: String| ScenarioError::Type {
@@ -60,19 +60,9 @@ pub(super) fn read(
         field,
         message,
     };
-    let DeValue::Array(items) = value.get_ref() else {
-        return Err(type_error(
-            value.span().start,
-            "[[events]]".into(),
-            format!(
-                "invalid type: {}, expected an array of tables ([[events]])",
-                describe(value.get_ref())
-            ),
-        ));
-    };
     if items.is_empty() {
         return Err(type_error(
-            value.span().start,
+            array_pos,
             "[[events]]".into(),
             "holds at least one event (or leave it out)".into(),
         ));
@@ -80,18 +70,8 @@ pub(super) fn read(
     let section = fields::section("event").expect("the format has [event]");
     let mut out: Vec<StudyEvent> = Vec::new();
     let mut violations = Vec::new();
-    for (i, item) in items.iter().enumerate() {
+    for (i, &(item_pos, t)) in items.iter().enumerate() {
         let label = format!("[[events]] #{}", i + 1);
-        let DeValue::Table(t) = item.get_ref() else {
-            return Err(type_error(
-                item.span().start,
-                label,
-                format!(
-                    "invalid type: {}, expected a table",
-                    describe(item.get_ref())
-                ),
-            ));
-        };
         let name = match t.get("name") {
             None => format!("event {}", i + 1),
             Some(v) => match v.get_ref() {
@@ -129,7 +109,7 @@ pub(super) fn read(
                 rule: "must differ from every other event's".into(),
                 location: Some(line_column(
                     text,
-                    t.get("name").map_or(item.span().start, |v| v.span().start),
+                    t.get("name").map_or(item_pos, |v| v.span().start),
                 )),
             });
         }
@@ -152,7 +132,7 @@ pub(super) fn read(
         if findings.is_empty() {
             findings.extend(buildable::model_finding(&draft));
         }
-        let table_pos = item.span().start;
+        let table_pos = item_pos;
         violations.extend(
             findings
                 .into_iter()

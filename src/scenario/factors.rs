@@ -20,6 +20,7 @@ use toml::de::{DeTable, DeValue};
 use super::draft::{Draft, Field, Kind, Section};
 use super::error::{ScenarioError, Violation};
 use super::fields;
+use super::parse::tables_of;
 use super::units::{Unit, num};
 use super::value::{FACTORS, describe, line_column, number};
 use crate::model::params::{Factor, Place, Scale};
@@ -200,7 +201,7 @@ pub(super) fn read(
     root: &DeTable<'_>,
     main: &Draft,
 ) -> Result<Vec<Factor>, ScenarioError> {
-    let Some(value) = root.get(FACTORS) else {
+    let Some((array_pos, items)) = tables_of(root, FACTORS, text, origin)? else {
         return Ok(Vec::new());
     };
     let type_error = |pos: usize, field: String, message: String| ScenarioError::Type {
@@ -209,29 +210,9 @@ pub(super) fn read(
         field,
         message,
     };
-    let DeValue::Array(items) = value.get_ref() else {
-        return Err(type_error(
-            value.span().start,
-            "[[factors]]".into(),
-            format!(
-                "invalid type: {}, expected an array of tables ([[factors]])",
-                describe(value.get_ref())
-            ),
-        ));
-    };
     let mut entries = Vec::new();
-    for (i, item) in items.iter().enumerate() {
+    for (i, &(item_pos, t)) in items.iter().enumerate() {
         let label = format!("[[factors]] #{}", i + 1);
-        let DeValue::Table(t) = item.get_ref() else {
-            return Err(type_error(
-                item.span().start,
-                label,
-                format!(
-                    "invalid type: {}, expected a table",
-                    describe(item.get_ref())
-                ),
-            ));
-        };
         for (k, _) in t.iter() {
             if !KEYS.contains(&k.get_ref().as_ref()) {
                 return Err(ScenarioError::UnknownField {
@@ -260,7 +241,7 @@ pub(super) fn read(
         let bound = |key: &str| -> Result<(f64, usize), ScenarioError> {
             let Some(v) = t.get(key) else {
                 return Err(type_error(
-                    item.span().start,
+                    item_pos,
                     format!("{label} {key}"),
                     "missing: every factor gives lo and hi".into(),
                 ));
@@ -271,7 +252,7 @@ pub(super) fn read(
         };
         let Some(field) = word("field")? else {
             return Err(type_error(
-                item.span().start,
+                item_pos,
                 format!("{label} field"),
                 "missing: every factor names its field, e.g. field = \"vehicle.a4_mm.y\"".into(),
             ));
@@ -291,7 +272,7 @@ pub(super) fn read(
             },
         };
         entries.push(Entry {
-            table: item.span().start,
+            table: item_pos,
             name: word("name")?,
             field,
             lo: bound("lo")?,
@@ -307,7 +288,7 @@ pub(super) fn read(
             field: "[[factors]]".into(),
             value: format!("{} factors", entries.len()),
             rule: format!("at most {MAX_FACTORS}"),
-            location: at(value.span().start),
+            location: at(array_pos),
         });
     }
     for (i, e) in entries.iter().enumerate() {

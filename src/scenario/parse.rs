@@ -508,3 +508,51 @@ pub(super) fn key_in(table: &DeTable<'_>, dotted: &str) -> Option<usize> {
     }
     None
 }
+
+/// Where an array of tables starts, and each of its tables with where it starts.
+type Tables<'t, 'i> = (usize, Vec<(usize, &'t DeTable<'i>)>);
+
+/// The tables of the array of tables `[[key]]` of `root` with where each starts, and where the
+/// array starts; None where the file has none. Another value, or an item that is not a table,
+/// is a type error naming it (`[[events]] #2`).
+pub(super) fn tables_of<'t, 'i>(
+    root: &'t DeTable<'i>,
+    key: &str,
+    text: &str,
+    origin: &str,
+) -> Result<Option<Tables<'t, 'i>>, ScenarioError> {
+    let Some(value) = root.get(key) else {
+        return Ok(None);
+    };
+    let type_error = |pos: usize, field: String, message: String| ScenarioError::Type {
+        origin: origin.into(),
+        location: Some(line_column(text, pos)),
+        field,
+        message,
+    };
+    let DeValue::Array(items) = value.get_ref() else {
+        return Err(type_error(
+            value.span().start,
+            format!("[[{key}]]"),
+            format!(
+                "invalid type: {}, expected an array of tables ([[{key}]])",
+                describe(value.get_ref())
+            ),
+        ));
+    };
+    let mut tables = Vec::with_capacity(items.len());
+    for (i, item) in items.iter().enumerate() {
+        let DeValue::Table(t) = item.get_ref() else {
+            return Err(type_error(
+                item.span().start,
+                format!("[[{key}]] #{}", i + 1),
+                format!(
+                    "invalid type: {}, expected a table",
+                    describe(item.get_ref())
+                ),
+            ));
+        };
+        tables.push((item.span().start, t));
+    }
+    Ok(Some((value.span().start, tables)))
+}
