@@ -50,29 +50,25 @@ struct Road {
     segments: array<Segment, ROAD_SEGMENTS>,
     arcs: array<Arc, ROAD_ARCS>,
     footprint: vec2<f32>,
-    near: vec2<f32>,
     speed: f32,
     fillet2: f32,
     inv_fillet: f32,
-    flat_first: u32,
     segment_count: u32,
     arc_count: u32,
-    // A step's exit (road.rs RoadT::exit): past exit_x the road is exit_level everywhere a
-    // ray reaches (1e30 and 0 for a road that ends at the flat road's level).
-    exit_x: f32,
+    // The level of a step's exit (road.rs RoadT::exit; its x, which the tire's reach moves, is
+    // the pair's: `Reach`).
     exit_level: f32,
 }
 
-struct Params {
+// The car's numbers that the event reads (layout.rs GpuCarBody): one distinct car of the batch,
+// copied from `cars` into C once per invocation (`load_car`).
+struct CarBody {
     elements: array<Element, 6>,
     inertia_b0: array<vec4<f32>, 3>,
     inertia_cm_inv: array<vec4<f32>, 3>,
     centre: vec4<f32>,
     // 1 / delta_p^2 of rods 1..4, rod 5 in [1].x (zeros when the bushings are linear).
     inv_progression2: array<vec4<f32>, 2>,
-    kc_loads: array<vec4<f32>, 6>,
-    kc_support: array<vec4<f32>, 2>,
-    kc_rows: array<vec4<f32>, 6>,
     coil_rate: f32,
     spring_preload: f32,
     bumper_gap: f32,
@@ -100,24 +96,47 @@ struct Params {
     limit_extension: f32,
     limit_rotation: f32,
     limit_vertical: f32,
-    vertical_rate: f32,
     ray_count: u32,
     // 1: the rods' bushings are progressive (MODEL.md 1.3); 0: the linear model's forces.
     progressive: u32,
+    // The car's first ray in `rays`.
+    rays_at: u32,
+    _pad0: u32,
+    _pad1: u32,
+}
+
+// The car's K&C rig in the dual basis (layout.rs GpuCarKc), read by kc_main.
+struct CarKc {
+    kc_loads: array<vec4<f32>, 6>,
+    kc_support: array<vec4<f32>, 2>,
+    kc_rows: array<vec4<f32>, 6>,
+    vertical_rate: f32,
+    _pad0: u32,
     _pad1: u32,
     _pad2: u32,
-    rays: array<vec4<f32>, 256>,
-    rays_flat: array<vec4<f32>, 256>,
+}
+
+// One distinct car of the batch (layout.rs GpuCar); a candidate reads its own (`Design::car`).
+struct Car {
+    body: CarBody,
+    kc: CarKc,
+}
+
+// One ray of a car's tire (layout.rs GpuRay): ray = (sin, cos, R0 cos - h0, 1 / cos); flat =
+// (tan, h0 tan, and for ray c + u the flat-road sums cum_p[u], cum_q[u], 0 elsewhere).
+struct Ray {
+    ray: vec4<f32>,
+    flat: vec4<f32>,
 }
 
 // What differs between the events of one batch (layout.rs GpuEvent): the road, the time
-// step, the steps, and the wheel's spin momentum (its speed).
+// step and the steps.
 struct Event {
     road: Road,
     dt: f32,
-    spin_momentum: f32,
     steps: u32,
-    _pad: u32,
+    _pad0: u32,
+    _pad1: u32,
 }
 
 // stride: the step table's entries per event in this submission (end_step - first_step).
@@ -136,13 +155,25 @@ struct Step {
     _pad: f32,
 }
 
+// What of a pair's event depends on its car (layout.rs GpuReach): the hub's x between which
+// rays can reach the road, the step's exit x, whether a flat-road hit off the footprint is
+// always the first (the tire's reach and half-angle), and the wheel's spin momentum.
+struct Reach {
+    near: array<f32, 2>,
+    exit_x: f32,
+    flat_first: u32,
+    spin_momentum: f32,
+}
+
 // One (design, event) pair: the design's rods, its bushings' static deflections (read by a
-// progressive model only) and the index of its event in `events`.
+// progressive model only), the index of its event in `events` and of its car in `cars`.
 struct Design {
     k: array<f32, 5>,
     c: array<f32, 5>,
     delta0: array<f32, 5>,
     event: u32,
+    car: u32,
+    reach: Reach,
 }
 
 struct Welford {
@@ -182,7 +213,8 @@ struct KcOut {
     _pad: array<u32, 3>,
 }
 
-@group(0) @binding(0) var<uniform> P: Params;
+// The batch's distinct cars; a candidate's is copied into C (`load_car`).
+@group(0) @binding(0) var<storage, read> cars: array<Car>;
 @group(0) @binding(1) var<uniform> chunk: Chunk;
 @group(0) @binding(2) var<storage, read> designs: array<Design>;
 @group(0) @binding(3) var<storage, read_write> states: array<CandidateState>;
@@ -192,6 +224,15 @@ struct KcOut {
 @group(0) @binding(5) var<storage, read> step_table: array<Step>;
 // The batch's events; a candidate reads its own (`Design::event`), kept in EV.
 @group(0) @binding(6) var<storage, read> events: array<Event>;
+// The rays of the batch's cars, each car's from its `rays_at`: in `rays_uniform` where they
+// fit (RAYS_UNIFORM), else in `rays`. A SIMD CPU driver (llvmpipe) reads a uniform buffer at
+// a per-lane index as one gather, a storage buffer as a loop over the lanes.
+@group(0) @binding(7) var<storage, read> rays: array<Ray>;
+@group(0) @binding(8) var<uniform> rays_uniform: array<Ray, RAY_UNIFORM_SLOTS>;
+// Rays `rays_uniform` holds (layout.rs RAY_UNIFORM_SLOTS: 64 KiB, every device's least).
+const RAY_UNIFORM_SLOTS: u32 = 2048u;
+// Whether this pipeline reads the rays from `rays_uniform`; fixed when it is made.
+override RAYS_UNIFORM: bool = true;
 var<private> EV: u32;
 
 // The scalars of the candidate's event that every right-hand side reads, copied from
@@ -213,20 +254,46 @@ struct EventScalars {
 }
 var<private> EVR: EventScalars;
 
-fn load_event(e: u32) {
+// The event's scalars of the pair `cand`: its event's, and those its car moves.
+fn load_event(cand: ptr<function, Design>) {
+    let e = (*cand).event;
     EVR = EventScalars(
         events[e].road.footprint,
-        events[e].road.near,
+        vec2<f32>((*cand).reach.near[0], (*cand).reach.near[1]),
         events[e].road.speed,
         events[e].road.fillet2,
         events[e].road.inv_fillet,
-        events[e].road.flat_first,
+        (*cand).reach.flat_first,
         events[e].road.segment_count,
         events[e].road.arc_count,
-        events[e].road.exit_x,
+        (*cand).reach.exit_x,
         events[e].road.exit_level,
-        events[e].spin_momentum,
+        (*cand).reach.spin_momentum,
     );
+}
+
+// The candidate's car, read from `cars` once per invocation for the same reason as
+// `load_event`: the car is read at every right-hand side and every ray.
+var<private> C: CarBody;
+
+fn load_car(car: u32) {
+    C = cars[car].body;
+}
+
+// Ray j of the candidate's car: sin, cos, R0 cos - h0, 1 / cos.
+fn ray_of(j: u32) -> vec4<f32> {
+    if (RAYS_UNIFORM) {
+        return rays_uniform[C.rays_at + j].ray;
+    }
+    return rays[C.rays_at + j].ray;
+}
+
+// Ray j's tan, h0 tan and flat-road sums (`Ray::flat`).
+fn flat_of(j: u32) -> vec4<f32> {
+    if (RAYS_UNIFORM) {
+        return rays_uniform[C.rays_at + j].flat;
+    }
+    return rays[C.rays_at + j].flat;
 }
 
 // ---------------------------------------------------------------- small linear algebra
@@ -247,7 +314,7 @@ fn tmul_vec(m: M3, v: vec3<f32>) -> vec3<f32> {
     return m.r0 * v.x + m.r1 * v.y + m.r2 * v.z;
 }
 
-fn uniform_m3(rows: array<vec4<f32>, 3>) -> M3 {
+fn rows_m3(rows: array<vec4<f32>, 3>) -> M3 {
     return M3(rows[0].xyz, rows[1].xyz, rows[2].xyz);
 }
 
@@ -311,28 +378,28 @@ fn rotation_rate(th: vec3<f32>, omega: vec3<f32>) -> vec3<f32> {
 
 fn damper_rate(force: f32) -> f32 {
     if (force >= 0.0) {
-        let f_knee = P.ext_low * P.ext_knee;
+        let f_knee = C.ext_low * C.ext_knee;
         if (force <= f_knee) {
-            return force / P.ext_low;
+            return force / C.ext_low;
         }
-        return P.ext_knee + (force - f_knee) / P.ext_high;
+        return C.ext_knee + (force - f_knee) / C.ext_high;
     }
-    let f_knee = P.comp_low * P.comp_knee;
+    let f_knee = C.comp_low * C.comp_knee;
     if (force >= -f_knee) {
-        return force / P.comp_low;
+        return force / C.comp_low;
     }
-    return -P.comp_knee + (force + f_knee) / P.comp_high;
+    return -C.comp_knee + (force + f_knee) / C.comp_high;
 }
 
 fn spring_force(x: f32) -> f32 {
-    var f = P.spring_preload + P.coil_rate * x;
-    let xb = x - P.bumper_gap;
+    var f = C.spring_preload + C.coil_rate * x;
+    let xb = x - C.bumper_gap;
     if (xb > 0.0) {
-        f += P.bumper_k1 * xb + P.bumper_k2 * xb * xb;
+        f += C.bumper_k1 * xb + C.bumper_k2 * xb * xb;
     }
-    let xr = -x - P.rebound_gap;
+    let xr = -x - C.rebound_gap;
     if (xr > 0.0) {
-        f -= P.rebound_rate * xr;
+        f -= C.rebound_rate * xr;
     }
     return f;
 }
@@ -344,13 +411,13 @@ fn extension(d0: vec3<f32>, disp: vec3<f32>, l: f32, l0: f32) -> f32 {
 // ---------------------------------------------------------------- tire (tire/)
 
 fn centre_ray() -> u32 {
-    return (P.ray_count - 1u) / 2u;
+    return (C.ray_count - 1u) / 2u;
 }
 
 fn contact_half_width(hub_z: f32, top: f32) -> u32 {
     let centre = centre_ray();
-    let kappa = clamp((P.h0 + hub_z - top) / P.r0, -1.0, 1.0);
-    let m = ceil(acos(kappa) / P.spacing) + 1.0;
+    let kappa = clamp((C.h0 + hub_z - top) / C.r0, -1.0, 1.0);
+    let m = ceil(acos(kappa) / C.spacing) + 1.0;
     if (m < f32(centre)) {
         return u32(m);
     }
@@ -406,12 +473,12 @@ fn once(c: bool) -> u32 {
 
 // The contact ramp c = min(1, delta / delta_s) (tire/mod.rs ramp).
 fn ramp(delta: f32) -> f32 {
-    return min(delta * P.inv_ramp, 1.0);
+    return min(delta * C.inv_ramp, 1.0);
 }
 
 // (delta_j, w_j) of ray j on flat road (tire/mod.rs flat_contact).
 fn ray_flat(j: u32, hub: vec2<f32>, hub_vel: vec2<f32>) -> vec2<f32> {
-    let ray = P.rays[j];
+    let ray = ray_of(j);
     let delta = (ray.z - hub.y) * ray.w;
     if (delta > 0.0) {
         return vec2<f32>(delta, -ramp(delta) * hub_vel.y * ray.w);
@@ -467,12 +534,12 @@ fn road_hit(s: f32, c: f32, x_flat: f32, rho_flat: f32, flat_valid: bool) -> Hit
 // road's deflection plus the road's lift over it. `px` is the hub's x relative to the road
 // profile's start.
 fn ray_road(j: u32, hub: vec2<f32>, hub_vel: vec2<f32>, px: f32) -> vec2<f32> {
-    let ray = P.rays[j];
-    let flat = P.rays_flat[j];
+    let ray = ray_of(j);
+    let flat = flat_of(j);
     let s = ray.x;
     let c = ray.y;
     let x_flat = px + (hub.y * flat.x + flat.y);
-    let rho_flat = (hub.y + P.h0) * ray.w;
+    let rho_flat = (hub.y + C.h0) * ray.w;
     let flat_valid = x_flat <= EVR.footprint.x || x_flat >= EVR.footprint.y;
     if (flat_valid && EVR.flat_first != 0u) {
         return ray_flat(j, hub, hub_vel);
@@ -493,16 +560,16 @@ fn ray_road(j: u32, hub: vec2<f32>, hub_vel: vec2<f32>, px: f32) -> vec2<f32> {
 
 fn ray_force(prev: vec2<f32>, cur: vec2<f32>, next: vec2<f32>) -> f32 {
     if (cur.x > 0.0) {
-        let spring = P.k_r * cur.x + P.k_ir * (2.0 * cur.x - prev.x - next.x);
-        let damper = P.k_r * cur.y + P.k_ir * (2.0 * cur.y - prev.y - next.y);
-        return max(spring + ramp(cur.x) * P.beta_t * damper, 0.0);
+        let spring = C.k_r * cur.x + C.k_ir * (2.0 * cur.x - prev.x - next.x);
+        let damper = C.k_r * cur.y + C.k_ir * (2.0 * cur.y - prev.y - next.y);
+        return max(spring + ramp(cur.x) * C.beta_t * damper, 0.0);
     }
     return 0.0;
 }
 
 // (delta_j, w_j) of ray j on flat road, zero past the last ray.
 fn ray_flat_or_none(j: u32, hub: vec2<f32>, hub_vel: vec2<f32>) -> vec2<f32> {
-    if (j >= P.ray_count) {
+    if (j >= C.ray_count) {
         return vec2<f32>(0.0, 0.0);
     }
     return ray_flat(j, hub, hub_vel);
@@ -513,24 +580,24 @@ fn ray_flat_or_none(j: u32, hub: vec2<f32>, hub_vel: vec2<f32>) -> vec2<f32> {
 // clamped; the rays within are summed in closed form (rays_flat.zw).
 fn walk_flat(m: u32, hub: vec2<f32>, hub_vel: vec2<f32>) -> vec2<f32> {
     let c = centre_ray();
-    let damped_vz = P.beta_t * max(hub_vel.y, 0.0);
+    let damped_vz = C.beta_t * max(hub_vel.y, 0.0);
     var fz = 0.0;
     var u = m;
     var outer = ray_flat_or_none(c + u + 1u, hub, hub_vel);
     var cur = ray_flat_or_none(c + u, hub, hub_vel);
     loop {
-        if (u < c && outer.x * P.inv_ramp >= 1.0 && cur.x >= damped_vz * P.rays[c + u].w) {
-            let sums = P.rays_flat[c + u];
-            fz += sums.z - (hub.y + P.beta_t * hub_vel.y) * sums.w;
+        if (u < c && outer.x * C.inv_ramp >= 1.0 && cur.x >= damped_vz * ray_of(c + u).w) {
+            let sums = flat_of(c + u);
+            fz += sums.z - (hub.y + C.beta_t * hub_vel.y) * sums.w;
             break;
         }
         if (u == 0u) {
-            fz += ray_force(outer, cur, outer) * P.rays[c].y;
+            fz += ray_force(outer, cur, outer) * ray_of(c).y;
             break;
         }
         let inner = ray_flat_or_none(c + u - 1u, hub, hub_vel);
         let f = ray_force(inner, cur, outer);
-        fz += (f + f) * P.rays[c + u].y;
+        fz += (f + f) * ray_of(c + u).y;
         outer = cur;
         cur = inner;
         u -= 1u;
@@ -541,14 +608,14 @@ fn walk_flat(m: u32, hub: vec2<f32>, hub_vel: vec2<f32>) -> vec2<f32> {
 // The rays that can meet the road, widened by one each side (tire/rays.rs road_band, road.rs
 // band_tangents): (lo, hi), lo > hi for none.
 fn road_band(hub_z: f32, px: f32) -> vec2<u32> {
-    let last = P.ray_count - 1u;
-    let oz = hub_z + P.h0;
+    let last = C.ray_count - 1u;
+    let oz = hub_z + C.h0;
     if (EVR.flat_first == 0u || !(oz > 0.0)) {
         return vec2<u32>(0u, last);
     }
     let centre = f32(centre_ray());
-    let lo = max(floor(centre + atan((EVR.footprint.x - px) / oz) / P.spacing) - 1.0, 0.0);
-    let hi = min(ceil(centre + atan((EVR.footprint.y - px) / oz) / P.spacing) + 1.0, f32(last));
+    let lo = max(floor(centre + atan((EVR.footprint.x - px) / oz) / C.spacing) - 1.0, 0.0);
+    let hi = min(ceil(centre + atan((EVR.footprint.y - px) / oz) / C.spacing) + 1.0, f32(last));
     return vec2<u32>(u32(lo), u32(hi));
 }
 
@@ -566,7 +633,7 @@ fn ray_on_road(j: u32, band: vec2<u32>, hub: vec2<f32>, hub_vel: vec2<f32>, px: 
 fn walk_road(hub: vec2<f32>, hub_vel: vec2<f32>, px: f32) -> vec2<f32> {
     let band = road_band(hub.y, px);
     let first = select(band.x - 1u, 0u, band.x == 0u);
-    let last = min(band.y + 1u, P.ray_count - 1u);
+    let last = min(band.y + 1u, C.ray_count - 1u);
     var road_prev = vec2<f32>(0.0, 0.0);
     var flat_prev = vec2<f32>(0.0, 0.0);
     if (first > 0u) {
@@ -581,7 +648,7 @@ fn walk_road(hub: vec2<f32>, hub_vel: vec2<f32>, px: f32) -> vec2<f32> {
         let road_next = ray_on_road(j + 1u, band, hub, hub_vel, px);
         let flat_next = ray_flat_or_none(j + 1u, hub, hub_vel);
         let d = ray_force(road_prev, road_cur, road_next) - ray_force(flat_prev, flat_cur, flat_next);
-        let ray = P.rays[j];
+        let ray = ray_of(j);
         fx -= d * ray.x;
         fz += d * ray.y;
         road_prev = road_cur;
@@ -703,7 +770,7 @@ fn element(
     omega: vec3<f32>,
     s_d: f32,
 ) -> ElementForce {
-    let el = P.elements[j];
+    let el = C.elements[j];
     let p = el.carrier.xyz;
     let rp = mul_vec(rm, p);
     let arm = p + rp;
@@ -717,15 +784,15 @@ fn element(
     var s_d_rate = 0.0;
     if (j < RODS) {
         var spring: f32;
-        if (P.progressive != 0u) {
-            let ip2 = P.inv_progression2[j / 4u][j % 4u];
+        if (C.progressive != 0u) {
+            let ip2 = C.inv_progression2[j / 4u][j % 4u];
             spring = rod_increment((*cand).k[j], (*cand).delta0[j], ip2, e);
         } else {
             spring = (*cand).k[j] * e;
         }
         tension = el.d0.w + spring + (*cand).c[j] * e_rate;
     } else {
-        let top_mount = P.top_mount_rate * (e - s_d);
+        let top_mount = C.top_mount_rate * (e - s_d);
         tension = top_mount - spring_force(-e);
         s_d_rate = damper_rate(top_mount);
     }
@@ -758,30 +825,30 @@ fn rhs(cand: ptr<function, Design>, road_x: f32, y: St, aux: ptr<function, Aux>)
         }
     }
 
-    (*aux).a_x = -force.x / P.body_mass;
-    (*aux).a_z = -force.z / P.body_mass - P.gravity;
+    (*aux).a_x = -force.x / C.body_mass;
+    (*aux).a_z = -force.z / C.body_mass - C.gravity;
 
     let tire = tire_force(road_x, vec2<f32>(q.x, q.z), vec2<f32>(v_b.x, v_b.z));
     (*aux).tire = tire;
 
-    let centre = P.centre.xyz;
+    let centre = C.centre.xyz;
     let centre_w = centre + mul_vec(rm, centre);
-    let weight = vec3<f32>(0.0, 0.0, -P.carrier_mass * P.gravity);
+    let weight = vec3<f32>(0.0, 0.0, -C.carrier_mass * C.gravity);
     force += vec3<f32>(tire.x, 0.0, tire.y) + weight;
     moment += cross(centre_w, weight);
     let spin_axis = vec3<f32>(rm.r0.y, 1.0 + rm.r1.y, rm.r2.y);
     moment += -cross(omega, spin_axis * EVR.spin_momentum);
 
-    let f_eff = force - cross(omega, cross(omega, centre_w)) * P.carrier_mass;
+    let f_eff = force - cross(omega, cross(omega, centre_w)) * C.carrier_mass;
     let omega_b = omega + tmul_vec(rm, omega);
-    let i_omega_b = mul_vec(uniform_m3(P.inertia_b0), omega_b);
+    let i_omega_b = mul_vec(rows_m3(C.inertia_b0), omega_b);
     let i_omega = i_omega_b + mul_vec(rm, i_omega_b);
     let m_eff = moment - cross(omega, i_omega);
     let rhs_b = m_eff - cross(centre_w, f_eff);
     let rhs_body = rhs_b + tmul_vec(rm, rhs_b);
-    let alpha_body = mul_vec(uniform_m3(P.inertia_cm_inv), rhs_body);
+    let alpha_body = mul_vec(rows_m3(C.inertia_cm_inv), rhs_body);
     let alpha = alpha_body + mul_vec(rm, alpha_body);
-    let a_b = f_eff / P.carrier_mass + cross(centre_w, alpha);
+    let a_b = f_eff / C.carrier_mass + cross(centre_w, alpha);
 
     return St(
         vec4<f32>(y.body.z, y.body.w, (*aux).a_x, (*aux).a_z),
@@ -841,17 +908,17 @@ fn divergence(y: St, aux: ptr<function, Aux>) -> u32 {
         return 18u;
     }
     for (var j = 0u; j < 6u; j++) {
-        if (!(abs((*aux).ext[j]) < P.limit_extension)) {
+        if (!(abs((*aux).ext[j]) < C.limit_extension)) {
             return 20u + j;
         }
     }
-    if (!(norm(y.th) < P.limit_rotation)) {
+    if (!(norm(y.th) < C.limit_rotation)) {
         return 30u;
     }
-    if (!(abs(y.body.y) < P.limit_vertical)) {
+    if (!(abs(y.body.y) < C.limit_vertical)) {
         return 31u;
     }
-    if (!(abs(y.q.z) < P.limit_vertical)) {
+    if (!(abs(y.q.z) < C.limit_vertical)) {
         return 32u;
     }
     return 0u;
@@ -894,10 +961,10 @@ fn sample(st: ptr<function, CandidateState>, aux: ptr<function, Aux>) {
     let e = (*aux).ext[MODULE];
     (*st).ext_min = min((*st).ext_min, e);
     (*st).ext_max = max((*st).ext_max, e);
-    if (-e > P.bumper_gap) {
+    if (-e > C.bumper_gap) {
         (*st).bumper = 1u;
     }
-    if (e > P.rebound_gap) {
+    if (e > C.rebound_gap) {
         (*st).rebound = 1u;
     }
     for (var i = 0u; i < RODS; i++) {
@@ -923,7 +990,8 @@ fn bump_main(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (st.status != 0u || chunk.first_step > steps) {
         return;
     }
-    load_event(EV);
+    load_event(&cand);
+    load_car(cand.car);
     let dt = events[EV].dt;
     // This event's rows of the step table.
     let row = EV * chunk.stride;
@@ -978,19 +1046,20 @@ fn kc_main(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     let cand = designs[i];
-    var diag = array<f32, 6>(cand.k[0], cand.k[1], cand.k[2], cand.k[3], cand.k[4], P.coil_rate);
-    var b = six(P.kc_support[0], P.kc_support[1]);
+    let kc = cars[cand.car].kc;
+    var diag = array<f32, 6>(cand.k[0], cand.k[1], cand.k[2], cand.k[3], cand.k[4], cars[cand.car].body.coil_rate);
+    var b = six(kc.kc_support[0], kc.kc_support[1]);
     var b_over_d: array<f32, 6>;
     var bdb = 0.0;
     for (var r = 0u; r < 6u; r++) {
         b_over_d[r] = b[r] / diag[r];
         bdb += b[r] * b_over_d[r];
     }
-    let kt = P.vertical_rate;
+    let kt = kc.vertical_rate;
     let beta = kt / (1.0 + kt * bdb);
     var resp: array<f32, 9>;
     for (var case_ = 0u; case_ < 3u; case_++) {
-        var load = six(P.kc_loads[2u * case_], P.kc_loads[2u * case_ + 1u]);
+        var load = six(kc.kc_loads[2u * case_], kc.kc_loads[2u * case_ + 1u]);
         var x: array<f32, 6>;
         var by = 0.0;
         for (var r = 0u; r < 6u; r++) {
@@ -1001,7 +1070,7 @@ fn kc_main(@builtin(global_invocation_id) gid: vec3<u32>) {
             x[r] -= beta * by * b_over_d[r];
         }
         for (var row = 0u; row < 3u; row++) {
-            var t = six(P.kc_rows[2u * row], P.kc_rows[2u * row + 1u]);
+            var t = six(kc.kc_rows[2u * row], kc.kc_rows[2u * row + 1u]);
             var v = 0.0;
             for (var r = 0u; r < 6u; r++) {
                 v += t[r] * x[r];

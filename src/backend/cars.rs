@@ -1,13 +1,12 @@
 //! Candidates with cars of their own (MODEL.md 2.1): a batch's distinct cars, derived once
-//! each on the host in f64, and the evaluation of a batch car by car for backends that run
-//! one car per batch.
+//! each on the host in f64, and the evaluations of designs on them.
 
 use std::borrow::Cow;
 use std::collections::HashMap;
 
 use rayon::prelude::*;
 
-use super::{BackendError, Evaluation, Precision, Progress, Within};
+use super::{Evaluation, Precision};
 use crate::model::brake::{self, BrakeBand};
 use crate::model::kc::{self, KcResult};
 use crate::model::{Design, Model, ModelError, Outcome};
@@ -76,76 +75,6 @@ pub fn no_car(model: &Model, design: &Design, err: &ModelError) -> Evaluation {
 /// The K&C results of a car with no solution: every response NaN.
 fn failed_kc(model: &Model) -> KcResult {
     kc::from_displacements(model, &[[f64::NAN; 6]; 3])
-}
-
-/// Evaluates `designs` on every event of `models`, `[e][d]`, car by car: the designs that
-/// share a car as one batch of `run` on that car's models (one per event), and a design
-/// whose car has no solution on any event flagged without running. Each evaluation is the
-/// one its car alone gives, so grouping changes no number.
-pub fn by_car(
-    models: &[&Model],
-    designs: &[Design],
-    progress: &dyn Progress,
-    mut run: impl FnMut(
-        &[&Model],
-        &[Design],
-        &dyn Progress,
-    ) -> Result<Vec<Vec<Evaluation>>, BackendError>,
-) -> Result<Vec<Vec<Evaluation>>, BackendError> {
-    let cars: Vec<Cars> = models.iter().map(|m| Cars::of(m, designs)).collect();
-    let Some(first) = cars.first() else {
-        return Ok(Vec::new());
-    };
-    // Designs share a car on every event when they share it on the first (same factors).
-    let mut groups: Vec<Vec<usize>> = vec![Vec::new(); first.cars.len()];
-    for (i, &c) in first.of.iter().enumerate() {
-        groups[c].push(i);
-    }
-    let mut out: Vec<Vec<Option<Evaluation>>> = vec![vec![None; designs.len()]; models.len()];
-    let total = designs.len() * models.len();
-    let mut done = 0;
-    for group in groups {
-        let per_event: Result<Vec<&Model>, &ModelError> = cars
-            .iter()
-            .map(|cs| cs.cars[cs.of[group[0]]].as_deref())
-            .collect();
-        let ds: Vec<Design> = group.iter().map(|&i| designs[i].clone()).collect();
-        let pairs = ds.len() * models.len();
-        match per_event {
-            Ok(ms) => {
-                let sub = Within {
-                    outer: progress,
-                    done,
-                    size: pairs,
-                    total,
-                };
-                for (e, evals) in run(&ms, &ds, &sub)?.into_iter().enumerate() {
-                    for (&i, ev) in group.iter().zip(evals) {
-                        out[e][i] = Some(ev);
-                    }
-                }
-            }
-            Err(any) => {
-                for (e, cs) in cars.iter().enumerate() {
-                    // Its own event's fault, else the fault of the event that has one.
-                    let err = cs.cars[cs.of[group[0]]].as_ref().err().unwrap_or(any);
-                    for &i in &group {
-                        out[e][i] = Some(no_car(models[e], &designs[i], err));
-                    }
-                }
-            }
-        }
-        done += pairs;
-        progress.update(done as u64, total as u64);
-    }
-    Ok(out
-        .into_iter()
-        .map(|per| {
-            per.into_iter()
-                .map(|e| e.expect("every design evaluated"))
-                .collect()
-        })
-        .collect())
 }
 
 /// The evaluations `[e][d]` of designs on their own cars `cars` (one `Cars` per event of

@@ -137,6 +137,17 @@ fn print_gpu(g: &GpuVsCpu, n: usize) {
         g.cpu_candidates_per_s, g.cpu_threads
     );
     println!("ratio gpu/cpu {:.3}", g.ratio);
+    let b = &g.gpu_batch;
+    println!(
+        "gpu batch {:.3} s, {} pairs, {} car records: cars derived {:.3} s, tables and pairs \
+         uploaded {:.3} s ({:.2} % of the batch)",
+        b.total_s,
+        b.pairs,
+        b.records,
+        b.cars_s,
+        b.upload_s,
+        100.0 * (b.cars_s + b.upload_s) / b.total_s.max(1e-12)
+    );
     println!(
         "agreement: r4 max rel err {:.2e}, K&C max abs err {:.2e} deg ({})",
         g.r4_max_rel_err,

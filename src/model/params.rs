@@ -27,8 +27,8 @@ pub const DEFAULT_PROGRESSION: f64 = 2.0 * MM;
 /// (1.33e-4, at the stiff corner), so no higher floor brings that corner below 1e-4.
 pub const MIN_PROGRESSION: f64 = 0.5 * MM;
 
-/// Most tire rays a scenario may have: the GPU kernel's uniform holds this many (one
-/// definition for the scenario's rule and the kernel's buffer).
+/// Most tire rays a scenario may have (one definition for the scenario's rule and the GPU
+/// backend's check: a car's rays go to the kernel's ray tables, `backend::gpu::car`).
 pub const MAX_RAYS: usize = 255;
 /// Most RK4 steps of one event: its steps + 1 samples are counted exactly in f32 (below 2^24)
 /// by the kernel's statistics. The scenario's rule and the GPU backend both read this.

@@ -312,6 +312,9 @@ pub struct GpuVsCpu {
     pub kc_max_abs_err_deg: f64,
     /// Whether the two agree within MODEL.md's tolerances.
     pub agree: bool,
+    /// Where the GPU batch's time went: its distinct cars' derivation and upload on the
+    /// host against the batch.
+    pub gpu_batch: crate::backend::gpu::BatchTimes,
 }
 
 /// Times `gpu` and the CPU reference on `designs`, after warming the GPU's buffers and chunk
@@ -325,6 +328,7 @@ pub fn gpu_vs_cpu(
     let mut cpu = CpuBackend::new(Precision::F64);
     gpu.evaluate(model, &designs[..designs.len().min(1)], &NoProgress)?;
     let g = timed(gpu, model, designs, &*progress("gpu"))?;
+    let gpu_batch = gpu.last_batch;
     let c = timed(&mut cpu, model, designs, &*progress("cpu"))?;
     let space = &model.params.design;
     let rows = |b: &dyn Backend, evals| {
@@ -343,6 +347,7 @@ pub fn gpu_vs_cpu(
         r4_max_rel_err: agree.r4_max_rel_err,
         kc_max_abs_err_deg: agree.kc_max(),
         agree: agree.passes(),
+        gpu_batch,
     })
 }
 

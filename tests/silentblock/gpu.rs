@@ -10,7 +10,7 @@ use silentblock::run::verify::{Agreement, agreement};
 use silentblock::search::sample::uniform_log;
 
 /// The agreement of two backends' evaluations of the same designs, through their rows.
-fn agree(m: &Model, test: &[Evaluation], reference: &[Evaluation]) -> Agreement {
+pub fn agree(m: &Model, test: &[Evaluation], reference: &[Evaluation]) -> Agreement {
     let rows = |e: &[Evaluation], p: Precision| {
         let source = Source {
             backend: String::new(),

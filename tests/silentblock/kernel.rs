@@ -4,6 +4,7 @@
 
 use naga::{BinaryOperator, Block, Expression, Function, Handle, Literal, Module, Statement};
 use silentblock::backend::gpu::SHADER;
+use silentblock::backend::gpu::buffers::RAY_UNIFORM_SLOTS;
 use silentblock::backend::gpu::layout::WORKGROUP_SIZE;
 use silentblock::model::dynamics::{
     FOLD_STEPS, N_STATE, OMEGA, Q, S_D, THETA, V_B, VX_A, VZ_A, X_A, Z_A,
@@ -41,6 +42,7 @@ fn twins() -> Vec<(&'static str, Value)> {
         ("FOLD_STEPS", u(FOLD_STEPS)),
         ("ROAD_SEGMENTS", u(ROAD_SEGMENTS)),
         ("ROAD_ARCS", u(ROAD_ARCS)),
+        ("RAY_UNIFORM_SLOTS", u(RAY_UNIFORM_SLOTS)),
         ("X_A", u(X_A)),
         ("Z_A", u(Z_A)),
         ("VX_A", u(VX_A)),

@@ -14,6 +14,7 @@ mod factors;
 mod figures;
 mod fuzz;
 mod gpu;
+mod gpu_cars;
 mod integrity;
 mod kernel;
 mod lane_cars;

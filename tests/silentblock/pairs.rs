@@ -3,7 +3,7 @@
 //! whatever the events differ in (road, speed, time step, duration) and however the GPU cuts
 //! the pairs into sub-batches and submissions.
 
-use silentblock::backend::gpu::{GpuOptions, car_groups};
+use silentblock::backend::gpu::GpuOptions;
 use silentblock::backend::vector::VectorBackend;
 use silentblock::backend::{Backend, CpuBackend, Evaluation, NoProgress, Precision};
 use silentblock::model::params::RoadKind;
@@ -95,12 +95,10 @@ fn the_kernel_evaluates_a_batch_of_pairs_as_each_event_alone() {
         ..GpuOptions::default()
     };
     check("gpu in sub-batches of 9", &mut *g, &models);
-    // Another car (a stiffer coil) among the events: it runs as its own batch.
+    // Another car (a stiffer coil) among the events: its record in the same batch.
     let mut p = models[1].params.clone();
     p.module.coil_rate *= 1.5;
     models.push(Model::new(p).unwrap());
-    let refs: Vec<&Model> = models.iter().collect();
-    assert_eq!(car_groups(&refs), vec![vec![0, 1, 2, 3], vec![4]]);
     check("gpu over two cars", &mut *g, &models);
 }
 

@@ -1,13 +1,15 @@
-//! The buffers the kernel reads and writes: those of fixed size made once (parameters, chunk
-//! range, step table), those per candidate grown as batches need, and the read-back path.
+//! The buffers the kernel reads and writes: those of fixed size made once (chunk range, step
+//! table, events), those per candidate and the car table grown as batches need, and the
+//! read-back path.
 
 use std::sync::mpsc;
 
 use wgpu::util::DeviceExt;
 
 use super::GpuError;
+use super::car::{GpuCar, GpuRay};
 use super::context::GpuContext;
-use super::layout::{GpuChunk, GpuDesign, GpuEvent, GpuKc, GpuParams, GpuState, GpuStep};
+use super::layout::{GpuChunk, GpuDesign, GpuEvent, GpuKc, GpuState, GpuStep};
 
 /// Most steps one submission holds.
 pub const MAX_STEPS_PER_SUBMIT: u32 = 10_000;
@@ -15,10 +17,13 @@ pub const MAX_STEPS_PER_SUBMIT: u32 = 10_000;
 pub const STEP_TABLE_ENTRIES: u32 = 65_536;
 /// Most events one batch's table holds; a study of more runs as several batches.
 pub const MAX_BATCH_EVENTS: usize = 64;
+/// Rays the uniform ray table holds (`RAY_UNIFORM_SLOTS` in the WGSL): 64 KiB, the least
+/// uniform binding every device has. A sub-batch whose cars' rays fit reads them there.
+pub const RAY_UNIFORM_SLOTS: usize = 2048;
 
 /// Buffers of fixed size, made with the backend.
 pub(super) struct Fixed {
-    pub params: wgpu::Buffer,
+    pub rays_uniform: wgpu::Buffer,
     pub chunk: wgpu::Buffer,
     pub steps: wgpu::Buffer,
     pub events: wgpu::Buffer,
@@ -26,9 +31,9 @@ pub(super) struct Fixed {
 
 impl Fixed {
     pub fn new(ctx: &GpuContext) -> Self {
-        let params = ctx.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("params"),
-            size: std::mem::size_of::<GpuParams>() as u64,
+        let rays_uniform = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("rays (uniform)"),
+            size: (RAY_UNIFORM_SLOTS * std::mem::size_of::<GpuRay>()) as u64,
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
@@ -52,7 +57,7 @@ impl Fixed {
             mapped_at_creation: false,
         });
         Self {
-            params,
+            rays_uniform,
             chunk,
             steps,
             events,
@@ -60,9 +65,26 @@ impl Fixed {
     }
 }
 
-/// Per-candidate buffers for up to `capacity` candidates, and their bind group.
+/// How many candidates, car records and rays the per-candidate buffers hold.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(super) struct Capacity {
+    pub candidates: usize,
+    pub cars: usize,
+    pub rays: usize,
+}
+
+impl Capacity {
+    /// Whether `self` holds `need`.
+    pub fn holds(&self, need: &Capacity) -> bool {
+        self.candidates >= need.candidates && self.cars >= need.cars && self.rays >= need.rays
+    }
+}
+
+/// Per-candidate buffers and the car table for up to `capacity`, and their bind group.
 pub(super) struct PerCandidate {
-    pub capacity: usize,
+    pub capacity: Capacity,
+    pub cars: wgpu::Buffer,
+    pub rays: wgpu::Buffer,
     pub designs: wgpu::Buffer,
     pub states: wgpu::Buffer,
     pub kc: wgpu::Buffer,
@@ -72,7 +94,7 @@ pub(super) struct PerCandidate {
 }
 
 impl PerCandidate {
-    pub fn new(ctx: &GpuContext, fixed: &Fixed, capacity: usize) -> Self {
+    pub fn new(ctx: &GpuContext, fixed: &Fixed, cap: Capacity) -> Self {
         let dev = &ctx.device;
         let buf = |label: &str, size: usize, usage: wgpu::BufferUsages| {
             dev.create_buffer(&wgpu::BufferDescriptor {
@@ -83,8 +105,19 @@ impl PerCandidate {
             })
         };
         use wgpu::BufferUsages as U;
+        let capacity = cap.candidates;
         let s_state = capacity * std::mem::size_of::<GpuState>();
         let s_kc = capacity * std::mem::size_of::<GpuKc>();
+        let cars = buf(
+            "cars",
+            cap.cars.max(1) * std::mem::size_of::<GpuCar>(),
+            U::STORAGE | U::COPY_DST,
+        );
+        let rays = buf(
+            "rays",
+            cap.rays.max(1) * std::mem::size_of::<GpuRay>(),
+            U::STORAGE | U::COPY_DST,
+        );
         let designs = buf(
             "designs",
             capacity * std::mem::size_of::<GpuDesign>(),
@@ -95,13 +128,15 @@ impl PerCandidate {
         let read_states = buf("read states", s_state, U::MAP_READ | U::COPY_DST);
         let read_kc = buf("read kc", s_kc, U::MAP_READ | U::COPY_DST);
         let entries = [
-            fixed.params.as_entire_binding(),
+            cars.as_entire_binding(),
             fixed.chunk.as_entire_binding(),
             designs.as_entire_binding(),
             states.as_entire_binding(),
             kc.as_entire_binding(),
             fixed.steps.as_entire_binding(),
             fixed.events.as_entire_binding(),
+            rays.as_entire_binding(),
+            fixed.rays_uniform.as_entire_binding(),
         ];
         let entries: Vec<wgpu::BindGroupEntry> = entries
             .into_iter()
@@ -117,7 +152,9 @@ impl PerCandidate {
             entries: &entries,
         });
         Self {
-            capacity,
+            capacity: cap,
+            cars,
+            rays,
             designs,
             states,
             kc,

@@ -1,7 +1,7 @@
 //! The device side built once: adapter choice, device and queue, the two pipelines and their
 //! bind group layout, and the sink for errors the device reports asynchronously.
 
-use std::sync::{Arc, Mutex};
+use std::sync::{Arc, Mutex, OnceLock};
 
 use super::GpuError;
 use super::layout::{GpuState, WORKGROUP_SIZE};
@@ -25,9 +25,35 @@ pub struct GpuContext {
     pub info: wgpu::AdapterInfo,
     pub limits: wgpu::Limits,
     pub(super) layout: wgpu::BindGroupLayout,
-    pub(super) bump: wgpu::ComputePipeline,
+    /// The event with its cars' rays in the uniform ray table (`RAYS_UNIFORM`).
+    bump_uniform: wgpu::ComputePipeline,
+    /// The event with its cars' rays in the storage table, made when a batch first needs it.
+    bump_stored: OnceLock<wgpu::ComputePipeline>,
     pub(super) kc: wgpu::ComputePipeline,
+    module: wgpu::ShaderModule,
+    pipeline_layout: wgpu::PipelineLayout,
     error: Arc<Mutex<Option<String>>>,
+}
+
+/// The pipeline of `entry`, reading its rays from the uniform table where `uniform_rays`.
+fn make_pipeline(
+    device: &wgpu::Device,
+    layout: &wgpu::PipelineLayout,
+    module: &wgpu::ShaderModule,
+    entry: &str,
+    uniform_rays: bool,
+) -> wgpu::ComputePipeline {
+    device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+        label: Some(entry),
+        layout: Some(layout),
+        module,
+        entry_point: Some(entry),
+        compilation_options: wgpu::PipelineCompilationOptions {
+            constants: &[("RAYS_UNIFORM", f64::from(u8::from(uniform_rays)))],
+            ..Default::default()
+        },
+        cache: None,
+    })
 }
 
 fn rank(t: wgpu::DeviceType) -> u32 {
@@ -104,13 +130,15 @@ impl GpuContext {
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("silentblock bindings"),
             entries: &[
-                entry(0, wgpu::BufferBindingType::Uniform),
+                entry(0, storage(true)),
                 entry(1, wgpu::BufferBindingType::Uniform),
                 entry(2, storage(true)),
                 entry(3, storage(false)),
                 entry(4, storage(false)),
                 entry(5, storage(true)),
                 entry(6, storage(true)),
+                entry(7, storage(true)),
+                entry(8, wgpu::BufferBindingType::Uniform),
             ],
         });
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -118,18 +146,8 @@ impl GpuContext {
             bind_group_layouts: &[Some(&layout)],
             immediate_size: 0,
         });
-        let pipeline = |entry: &str| {
-            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some(entry),
-                layout: Some(&pipeline_layout),
-                module: &module,
-                entry_point: Some(entry),
-                compilation_options: Default::default(),
-                cache: None,
-            })
-        };
-        let bump = pipeline("bump_main");
-        let kc = pipeline("kc_main");
+        let bump_uniform = make_pipeline(&device, &pipeline_layout, &module, "bump_main", true);
+        let kc = make_pipeline(&device, &pipeline_layout, &module, "kc_main", true);
         let limits = device.limits();
         Self {
             device,
@@ -137,10 +155,30 @@ impl GpuContext {
             info,
             limits,
             layout,
-            bump,
+            bump_uniform,
+            bump_stored: OnceLock::new(),
             kc,
+            module,
+            pipeline_layout,
             error,
         }
+    }
+
+    /// The event's pipeline for a sub-batch whose rays are in the uniform table
+    /// (`uniform_rays`) or in the storage table.
+    pub(super) fn bump(&self, uniform_rays: bool) -> &wgpu::ComputePipeline {
+        if uniform_rays {
+            return &self.bump_uniform;
+        }
+        self.bump_stored.get_or_init(|| {
+            make_pipeline(
+                &self.device,
+                &self.pipeline_layout,
+                &self.module,
+                "bump_main",
+                false,
+            )
+        })
     }
 
     /// The adapter in words: name, type and API.
@@ -173,12 +211,16 @@ impl GpuContext {
         self.check()
     }
 
-    /// Most candidates one sub-batch can hold on this device.
-    pub fn device_batch_limit(&self) -> usize {
-        let per = std::mem::size_of::<GpuState>() as u64;
+    /// Most items of `size` bytes one storage binding holds on this device.
+    pub fn storage_items(&self, size: usize) -> usize {
         let binding = self.limits.max_storage_buffer_binding_size;
         let buffer = self.limits.max_buffer_size;
-        let by_memory = (binding.min(buffer) / per) as usize;
+        (binding.min(buffer) / size as u64) as usize
+    }
+
+    /// Most candidates one sub-batch can hold on this device.
+    pub fn device_batch_limit(&self) -> usize {
+        let by_memory = self.storage_items(std::mem::size_of::<GpuState>());
         let by_dispatch =
             self.limits.max_compute_workgroups_per_dimension as usize * WORKGROUP_SIZE as usize;
         by_memory.min(by_dispatch).max(1)

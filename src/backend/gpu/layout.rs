@@ -8,96 +8,24 @@ use crate::model::dynamics::{ModelT, N_STATE};
 use crate::model::event::Stats;
 use crate::model::kc;
 use crate::model::outcome::{Divergence, Welford};
-use crate::model::params::{MAX_RAYS, RODS};
+use crate::model::params::RODS;
 use crate::model::road::{ROAD_ARCS, ROAD_SEGMENTS, RoadT};
 use crate::model::{Design, Model, Outcome};
 
-/// Rays the uniform holds: the scenario's limit, rounded up to an even count.
-pub const RAY_SLOTS: usize = MAX_RAYS + 1;
 /// Invocations per workgroup of both entry points (`@workgroup_size` in the WGSL).
 pub const WORKGROUP_SIZE: u32 = 64;
 
-/// One line element: carrier point and design length, design vector and preload.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
-pub struct GpuElement {
-    /// xyz: P_j (m); w: l0 (m).
-    pub carrier: [f32; 4],
-    /// xyz: d0 = A_j - P_j (m); w: preload T_j0 (N; 0 for the module).
-    pub d0: [f32; 4],
-}
-
-/// Everything that is the same for all candidates of a batch, the car (uniform buffer,
-/// binding 0); what differs between its events is in [`GpuEvent`]. Every field is read by
-/// the kernel.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable)]
-pub struct GpuParams {
-    pub elements: [GpuElement; 6],
-    /// Rows of the carrier inertia about B0 and of the inverse inertia about the centre of
-    /// mass, carrier frame (xyz used).
-    pub inertia_b0: [[f32; 4]; 3],
-    pub inertia_cm_inv: [[f32; 4]; 3],
-    /// xyz: carrier centre of mass c; w: 0.
-    pub centre: [f32; 4],
-    /// 1 / delta_p^2 of rods 1..4, then rod 5 in the second's x, 1/m^2 (zeros when linear).
-    pub inv_progression2: [[f32; 4]; 2],
-    /// K&C rig in the dual basis (`model::kc::DualBasis`), six numbers as two vec4 each:
-    /// the three load cases, the tire support b, and the rows of T giving q_x, eps_x, eps_z.
-    pub kc_loads: [[f32; 4]; 6],
-    pub kc_support: [[f32; 4]; 2],
-    pub kc_rows: [[f32; 4]; 6],
-    pub coil_rate: f32,
-    pub spring_preload: f32,
-    pub bumper_gap: f32,
-    pub bumper_k1: f32,
-    pub bumper_k2: f32,
-    pub rebound_gap: f32,
-    pub rebound_rate: f32,
-    pub top_mount_rate: f32,
-    pub ext_knee: f32,
-    pub ext_low: f32,
-    pub ext_high: f32,
-    pub comp_knee: f32,
-    pub comp_low: f32,
-    pub comp_high: f32,
-    pub body_mass: f32,
-    pub carrier_mass: f32,
-    pub gravity: f32,
-    pub r0: f32,
-    pub h0: f32,
-    pub k_r: f32,
-    pub k_ir: f32,
-    pub beta_t: f32,
-    pub inv_ramp: f32,
-    pub spacing: f32,
-    pub limit_extension: f32,
-    pub limit_rotation: f32,
-    pub limit_vertical: f32,
-    /// Tangent vertical tire stiffness k_tz for the K&C rig, N/m.
-    pub vertical_rate: f32,
-    pub ray_count: u32,
-    /// 1 where the rods' bushings are progressive (MODEL.md 1.3), 0 for the linear model.
-    pub progressive: u32,
-    pub _pad1: u32,
-    pub _pad2: u32,
-    /// Per ray: sin, cos, R0 cos - h0, 1 / cos.
-    pub rays: [[f32; 4]; RAY_SLOTS],
-    /// Per ray: tan, h0 tan (where it meets the flat road's level); for ray c + u, the
-    /// flat-road sums `TireT::cum_p[u]`, `cum_q[u]` (0 elsewhere).
-    pub rays_flat: [[f32; 4]; RAY_SLOTS],
-}
-
 /// What differs between the events of one batch (storage, binding 6, one per event): the
-/// road table, the time step, the steps, and the wheel's spin momentum I_yy v / r_w.
+/// road table, the time step and the steps. What of an event its car moves is the pair's
+/// ([`GpuReach`]).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub struct GpuEvent {
     pub road: GpuRoad,
     pub dt: f32,
-    pub spin_momentum: f32,
     pub steps: u32,
-    pub _pad: u32,
+    pub _pad0: u32,
+    pub _pad1: u32,
 }
 
 impl GpuEvent {
@@ -108,10 +36,35 @@ impl GpuEvent {
         Some(Self {
             road: GpuRoad::new(&m.road)?,
             dt: m.dt,
-            spin_momentum: m.spin_momentum,
             steps: m.steps,
-            _pad: 0,
+            _pad0: 0,
+            _pad1: 0,
         })
+    }
+}
+
+/// What of a pair's event depends on its car (`Design::reach`): the hub's x between which
+/// rays can reach the road and a step's exit x (the tire's reach), whether a flat-road hit
+/// off the footprint is always the first (`RoadT::flat_first`, the rays' half-angle), and the
+/// wheel's spin momentum I_yy v / r_w.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct GpuReach {
+    pub near: [f32; 2],
+    pub exit_x: f32,
+    pub flat_first: u32,
+    pub spin_momentum: f32,
+}
+
+impl GpuReach {
+    /// The reach of `m`, an event's model on one car.
+    pub fn new(m: &ModelT<f32>) -> Self {
+        Self {
+            near: m.road.near,
+            exit_x: m.road.exit[0],
+            flat_first: m.road.flat_first as u32,
+            spin_momentum: m.spin_momentum,
+        }
     }
 }
 
@@ -140,7 +93,8 @@ pub struct GpuArc {
 
 /// The road as a table (`model::road::RoadT`): its first `segment_count` segments and
 /// `arc_count` arcs, relative to the profile's start and the flat road's level. The kernel
-/// loops over them; nothing in it knows the road's shape.
+/// loops over them; nothing in it knows the road's shape. What of it the tire moves is the
+/// pair's ([`GpuReach`]).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub struct GpuRoad {
@@ -148,18 +102,12 @@ pub struct GpuRoad {
     pub arcs: [GpuArc; ROAD_ARCS],
     /// Where the road leaves the flat (x lo, hi), m.
     pub footprint: [f32; 2],
-    /// The hub's x between which rays can reach the road (lo, hi), m.
-    pub near: [f32; 2],
     pub speed: f32,
     pub fillet2: f32,
     pub inv_fillet: f32,
-    /// 1 where a flat-road hit off the footprint is always the first (`RoadT::flat_first`).
-    pub flat_first: u32,
     pub segment_count: u32,
     pub arc_count: u32,
-    /// A step's exit (`RoadT::exit`): the hub's x past which the road is its level after the
-    /// last vertex, and that level, m.
-    pub exit_x: f32,
+    /// The level of a step's exit (`RoadT::exit`), the road's past the last vertex, m.
     pub exit_level: f32,
 }
 
@@ -188,14 +136,11 @@ impl GpuRoad {
             segments,
             arcs,
             footprint: road.footprint,
-            near: road.near,
             speed: road.speed,
             fillet2: road.fillet2,
             inv_fillet: road.inv_fillet,
-            flat_first: road.flat_first as u32,
             segment_count: road.segments.len() as u32,
             arc_count: road.arcs.len() as u32,
-            exit_x: road.exit[0],
             exit_level: road.exit[1],
         })
     }
@@ -256,6 +201,9 @@ pub struct GpuDesign {
     pub delta0: [f32; RODS],
     /// The pair's event: its index in the batch's [`GpuEvent`] table.
     pub event: u32,
+    /// The pair's car: its index in the batch's car table (`super::car::GpuCar`).
+    pub car: u32,
+    pub reach: GpuReach,
 }
 
 /// Blocked Welford accumulator (mirrors `model::outcome::Welford`).
@@ -309,133 +257,32 @@ pub struct GpuKc {
 }
 
 const _: () = {
-    assert!(std::mem::size_of::<GpuElement>() == 32);
-    assert!(std::mem::offset_of!(GpuParams, rays) % 16 == 0);
-    assert!(
-        std::mem::size_of::<GpuParams>() == std::mem::offset_of!(GpuParams, rays) + 32 * RAY_SLOTS
-    );
     assert!(std::mem::size_of::<GpuSegment>() == 32);
     assert!(std::mem::size_of::<GpuArc>() == 32);
     assert!(std::mem::offset_of!(GpuRoad, footprint) == 32 * (ROAD_SEGMENTS + ROAD_ARCS));
-    assert!(std::mem::size_of::<GpuRoad>() == 32 * (ROAD_SEGMENTS + ROAD_ARCS) + 48);
+    assert!(std::mem::size_of::<GpuRoad>() == 32 * (ROAD_SEGMENTS + ROAD_ARCS) + 32);
     assert!(std::mem::size_of::<GpuEvent>() == std::mem::size_of::<GpuRoad>() + 16);
     assert!(std::mem::size_of::<GpuChunk>() == 16);
-    assert!(std::mem::size_of::<GpuDesign>() == 64);
+    assert!(std::mem::size_of::<GpuReach>() == 20);
+    assert!(std::mem::size_of::<GpuDesign>() == 88);
     assert!(std::mem::size_of::<GpuStep>() == 16);
     assert!(std::mem::size_of::<GpuWelford>() == 24);
     assert!(std::mem::size_of::<GpuState>() == 284);
     assert!(std::mem::size_of::<GpuKc>() == 32);
 };
 
-fn v4(v: [f64; 3], w: f64) -> [f32; 4] {
-    [v[0] as f32, v[1] as f32, v[2] as f32, w as f32]
-}
-
-fn rows(m: [[f64; 3]; 3]) -> [[f32; 4]; 3] {
-    m.map(|r| v4(r, 0.0))
-}
-
-/// Six numbers as two vec4 (the last two lanes zero).
-fn six(v: &[f64; 6]) -> [[f32; 4]; 2] {
-    [
-        [v[0] as f32, v[1] as f32, v[2] as f32, v[3] as f32],
-        [v[4] as f32, v[5] as f32, 0.0, 0.0],
-    ]
-}
-
-fn six_x3(v: &[[f64; 6]; 3]) -> [[f32; 4]; 6] {
-    let [a, b, c] = [six(&v[0]), six(&v[1]), six(&v[2])];
-    [a[0], a[1], b[0], b[1], c[0], c[1]]
-}
-
-impl GpuParams {
-    /// Converts a model's car; the same constants as `ModelT<f32>`, so the kernel and the
-    /// CPU's f32 path start from identical numbers. Its event is [`GpuEvent::new`]'s.
-    pub fn new(model: &Model, basis: &kc::DualBasis) -> Self {
-        let m = ModelT::<f32>::new(model);
-        let mut elements = [GpuElement::default(); 6];
-        for (j, g) in elements.iter_mut().enumerate() {
-            *g = GpuElement {
-                carrier: [m.carrier[j].x, m.carrier[j].y, m.carrier[j].z, m.l0[j]],
-                d0: [
-                    m.d0[j].x,
-                    m.d0[j].y,
-                    m.d0[j].z,
-                    if j < RODS { m.preload[j] } else { 0.0 },
-                ],
-            };
-        }
-        let t = &m.tire;
-        let mut rays = [[0f32; 4]; RAY_SLOTS];
-        let mut rays_flat = [[0f32; 4]; RAY_SLOTS];
-        let centre = t.centre();
-        for j in 0..t.sin.len() {
-            rays[j] = [t.sin[j], t.cos[j], t.flat[j], t.inv_cos[j]];
-            let sums = j
-                .checked_sub(centre)
-                .filter(|&u| u < t.cum_p.len())
-                .map_or([0.0; 2], |u| [t.cum_p[u], t.cum_q[u]]);
-            rays_flat[j] = [t.tan[j], t.h0_tan[j], sums[0], sums[1]];
-        }
-        Self {
-            elements,
-            inertia_b0: rows(model.mass.inertia_b0),
-            inertia_cm_inv: rows(model.mass.inertia_cm_inv),
-            centre: v4(model.mass.centre, 0.0),
-            inv_progression2: [
-                [0, 1, 2, 3].map(|i| m.inv_progression2[i]),
-                [m.inv_progression2[4], 0.0, 0.0, 0.0],
-            ],
-            kc_loads: six_x3(&basis.loads),
-            kc_support: six(&basis.support),
-            kc_rows: six_x3(&basis.rows),
-            coil_rate: m.coil_rate,
-            spring_preload: m.spring_preload,
-            bumper_gap: m.bumper_gap,
-            bumper_k1: m.bumper_k1,
-            bumper_k2: m.bumper_k2,
-            rebound_gap: m.rebound_gap,
-            rebound_rate: m.rebound_rate,
-            top_mount_rate: m.top_mount_rate,
-            ext_knee: m.extension.knee,
-            ext_low: m.extension.low,
-            ext_high: m.extension.high,
-            comp_knee: m.compression.knee,
-            comp_low: m.compression.low,
-            comp_high: m.compression.high,
-            body_mass: m.body_mass,
-            carrier_mass: m.carrier_mass,
-            gravity: m.gravity,
-            r0: t.r0,
-            h0: t.h0,
-            k_r: t.k_r,
-            k_ir: t.k_ir,
-            beta_t: t.beta_t,
-            inv_ramp: t.inv_ramp,
-            spacing: t.spacing,
-            limit_extension: m.limit_extension,
-            limit_rotation: m.limit_rotation,
-            limit_vertical: m.limit_vertical,
-            vertical_rate: model.tire.vertical_rate as f32,
-            ray_count: t.sin.len() as u32,
-            progressive: u32::from(m.progressive),
-            _pad1: 0,
-            _pad2: 0,
-            rays,
-            rays_flat,
-        }
-    }
-}
-
 impl GpuDesign {
-    /// Design `d` of `model` on the batch's event `event`.
-    pub fn new(model: &Model, d: &Design, event: u32) -> Self {
-        let c = model.rod_damping(d);
+    /// Design `d` on `car` (the design's car on the pair's event), of the batch's event
+    /// `event` and car record `record` whose reach on that event is `reach`.
+    pub fn new(car: &Model, d: &Design, event: u32, record: u32, reach: GpuReach) -> Self {
+        let c = car.rod_damping(d);
         Self {
             k: d.k().map(|k| k as f32),
             c: c.map(|c| c as f32),
-            delta0: model.static_deflection(d).map(|x| x as f32),
+            delta0: car.static_deflection(d).map(|x| x as f32),
             event,
+            car: record,
+            reach,
         }
     }
 }
@@ -511,6 +358,7 @@ impl GpuKc {
 
 #[cfg(test)]
 mod tests {
+    use super::super::car::{GpuCar, GpuCarBody, GpuCarKc, GpuElement, GpuRay};
     use super::*;
     use std::mem::{offset_of, size_of};
 
@@ -550,17 +398,14 @@ mod tests {
         check_layout!(&module, "Element", GpuElement, [carrier, d0]);
         check_layout!(
             &module,
-            "Params",
-            GpuParams,
+            "CarBody",
+            GpuCarBody,
             [
                 elements,
                 inertia_b0,
                 inertia_cm_inv,
                 centre,
                 inv_progression2,
-                kc_loads,
-                kc_support,
-                kc_rows,
                 coil_rate,
                 spring_preload,
                 bumper_gap,
@@ -588,15 +433,29 @@ mod tests {
                 limit_extension,
                 limit_rotation,
                 limit_vertical,
-                vertical_rate,
                 ray_count,
                 progressive,
+                rays_at,
+                _pad0,
                 _pad1,
-                _pad2,
-                rays,
-                rays_flat,
             ]
         );
+        check_layout!(
+            &module,
+            "CarKc",
+            GpuCarKc,
+            [
+                kc_loads,
+                kc_support,
+                kc_rows,
+                vertical_rate,
+                _pad0,
+                _pad1,
+                _pad2
+            ]
+        );
+        check_layout!(&module, "Car", GpuCar, [body, kc]);
+        check_layout!(&module, "Ray", GpuRay, [ray, flat]);
         check_layout!(&module, "Segment", GpuSegment, [line, span_normal]);
         check_layout!(&module, "Arc", GpuArc, [arc, convex, _pad0, _pad1, _pad2]);
         check_layout!(
@@ -607,22 +466,20 @@ mod tests {
                 segments,
                 arcs,
                 footprint,
-                near,
                 speed,
                 fillet2,
                 inv_fillet,
-                flat_first,
                 segment_count,
                 arc_count,
-                exit_x,
                 exit_level,
             ]
         );
+        check_layout!(&module, "Event", GpuEvent, [road, dt, steps, _pad0, _pad1]);
         check_layout!(
             &module,
-            "Event",
-            GpuEvent,
-            [road, dt, spin_momentum, steps, _pad]
+            "Reach",
+            GpuReach,
+            [near, exit_x, flat_first, spin_momentum]
         );
         check_layout!(&module, "Step", GpuStep, [road, road_half, road_next, _pad]);
         check_layout!(
@@ -631,7 +488,12 @@ mod tests {
             GpuChunk,
             [first_step, end_step, count, stride]
         );
-        check_layout!(&module, "Design", GpuDesign, [k, c, delta0, event]);
+        check_layout!(
+            &module,
+            "Design",
+            GpuDesign,
+            [k, c, delta0, event, car, reach]
+        );
         check_layout!(
             &module,
             "Welford",

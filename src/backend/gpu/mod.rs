@@ -1,21 +1,32 @@
 //! The GPU backend: `shaders/bump.wgsl` on wgpu, one candidate per invocation.
 //!
 //! The context (device, pipelines) is built once and reused ([`context`]); buffers grow as
-//! needed ([`buffers`]); a batch is split into sub-batches that fit the device's limits, and
+//! needed ([`buffers`]); a batch of any mix of cars carries each distinct car once in a
+//! storage table ([`car`]), is split into sub-batches that fit the device's limits, and
 //! each sub-batch's event into chunks of steps, one submission each, sized to stay well under
-//! a driver watchdog ([`schedule`]). Every struct that crosses is in [`layout`].
+//! a driver watchdog ([`schedule`]). Every struct that crosses is in [`layout`] and [`car`].
 
+mod batch;
 pub mod buffers;
+pub mod car;
 pub mod context;
 pub mod layout;
 pub mod schedule;
 
+use std::ops::Range;
+use std::time::Instant;
+
+use rayon::prelude::*;
+
+use super::cars::Cars;
 use super::{Backend, BackendError, Evaluation, Precision, Progress};
 use crate::model::params::{MAX_RAYS, MAX_STEPS};
 use crate::model::road::{ROAD_ARCS, ROAD_SEGMENTS, Road};
 use crate::model::{Design, Model};
-use buffers::{Fixed, MAX_BATCH_EVENTS, PerCandidate, read_back};
-use layout::{GpuChunk, GpuDesign, GpuEvent, GpuKc, GpuParams, GpuState};
+use batch::Pair;
+use buffers::{Capacity, Fixed, MAX_BATCH_EVENTS, PerCandidate, RAY_UNIFORM_SLOTS, read_back};
+use car::{CarTable, GpuCar, GpuRay};
+use layout::{GpuChunk, GpuDesign, GpuEvent, GpuKc, GpuState};
 use schedule::{Scheduler, Tally, dispatch};
 
 pub use context::{AdapterPolicy, GpuContext, SHADER};
@@ -89,6 +100,25 @@ pub struct GpuBackend {
     fixed: Fixed,
     per: Option<PerCandidate>,
     scheduler: Scheduler,
+    /// Where the last batch's time went.
+    pub last_batch: BatchTimes,
+}
+
+/// Where one batch's time went on the host and the device, s (`GpuBackend::last_batch`):
+/// what distinct cars cost against the event itself.
+#[derive(Clone, Copy, Debug, Default, serde::Serialize)]
+pub struct BatchTimes {
+    /// Deriving the batch's distinct cars in f64 (`Cars::of`) and their records
+    /// (`CarTable::new`) on the host.
+    pub cars_s: f64,
+    /// Building the sub-batches' car tables and pairs (`GpuDesign`, with their static
+    /// deflections) and writing them to the device's queue.
+    pub upload_s: f64,
+    /// The whole batch, these included.
+    pub total_s: f64,
+    /// Car records in the batch's table, and (design, event) pairs run.
+    pub records: usize,
+    pub pairs: usize,
 }
 
 impl GpuBackend {
@@ -107,6 +137,7 @@ impl GpuBackend {
             fixed,
             per: None,
             scheduler: Scheduler::new(),
+            last_batch: BatchTimes::default(),
         }
     }
 
@@ -116,26 +147,43 @@ impl GpuBackend {
         self.options.max_batch.map_or(dev, |m| m.clamp(1, dev))
     }
 
-    fn ensure_capacity(&mut self, n: usize) {
-        if self.per.as_ref().is_some_and(|b| b.capacity >= n) {
+    /// What one sub-batch may hold: candidates ([`Self::batch_limit`]), and the car records
+    /// and rays one storage binding takes.
+    fn fit(&self) -> Capacity {
+        Capacity {
+            candidates: self.batch_limit(),
+            cars: self.ctx.storage_items(std::mem::size_of::<GpuCar>()),
+            rays: self.ctx.storage_items(std::mem::size_of::<GpuRay>()),
+        }
+    }
+
+    fn ensure_capacity(&mut self, need: Capacity) {
+        let old = self
+            .per
+            .as_ref()
+            .map_or(Capacity::default(), |b| b.capacity);
+        if self.per.is_some() && old.holds(&need) {
             return;
         }
         // Grow geometrically so a sweep of rising batch sizes reallocates rarely.
-        let cap = n
-            .max(self.per.as_ref().map_or(0, |b| b.capacity * 2))
-            .min(self.ctx.device_batch_limit().max(n));
+        let grow = |n: usize, old: usize, most: usize| {
+            if n <= old {
+                old
+            } else {
+                n.max(old * 2).min(most.max(n))
+            }
+        };
+        let fit = self.fit();
+        let cap = Capacity {
+            candidates: grow(need.candidates, old.candidates, fit.candidates),
+            cars: grow(need.cars, old.cars, fit.cars),
+            rays: grow(need.rays, old.rays, fit.rays),
+        };
         self.per = Some(PerCandidate::new(&self.ctx, &self.fixed, cap));
     }
 
-    /// Uploads the car of `models` (one group: [`car_groups`]) and their events' table.
-    fn upload(&mut self, models: &[&Model]) -> Result<(), BackendError> {
-        for model in models {
-            let (rays, steps) = (model.params.tire.ray_count, model.params.event.steps);
-            if rays > MAX_RAYS || steps > MAX_STEPS {
-                return Err(GpuError::TooLarge { rays, steps }.into());
-            }
-        }
-        let params = GpuParams::new(models[0], &models[0].basis);
+    /// Uploads the events' table of `models` (one group, at most [`MAX_BATCH_EVENTS`]).
+    fn upload_events(&mut self, models: &[&Model]) -> Result<(), BackendError> {
         let mut events = Vec::with_capacity(models.len());
         for model in models {
             events.push(GpuEvent::new(model).ok_or_else(|| {
@@ -152,32 +200,51 @@ impl GpuBackend {
             .max()
             .unwrap_or(0);
         let queue = &self.ctx.queue;
-        queue.write_buffer(&self.fixed.params, 0, bytemuck::bytes_of(&params));
         queue.write_buffer(&self.fixed.events, 0, bytemuck::cast_slice(&events));
         Ok(())
     }
 
-    /// Runs one sub-batch of (event, design) pairs that fits the device, their events those
-    /// of the `models` uploaded: the K&C rig, then the events chunk by chunk.
+    /// Runs one sub-batch of `pairs` that fits the device, their events those of the
+    /// `models` uploaded, their cars those of `table`: the car table of the records they use,
+    /// the K&C rig, then the events chunk by chunk.
     fn run_sub_batch(
         &mut self,
         models: &[&Model],
-        pairs: &[(u32, &Design)],
+        pairs: &[Pair],
+        designs: &[Design],
+        table: &CarTable,
         tally: &mut Tally<'_>,
     ) -> Result<(Vec<GpuState>, Vec<GpuKc>), GpuError> {
         let n = pairs.len();
-        self.ensure_capacity(n);
+        let t0 = Instant::now();
+        let (used, local) = batch::local_records(pairs, table.len());
+        let (cars, rays) = table.upload(&used);
+        let uniform_rays = rays.len() <= RAY_UNIFORM_SLOTS;
+        self.ensure_capacity(Capacity {
+            candidates: n,
+            cars: cars.len(),
+            rays: if uniform_rays { 0 } else { rays.len() },
+        });
         let per = self.per.as_ref().expect("allocated");
         let gd: Vec<GpuDesign> = pairs
-            .iter()
-            .map(|&(e, d)| GpuDesign::new(models[e as usize], d, e))
+            .par_iter()
+            .zip(local.par_iter())
+            .map(|(p, &car)| GpuDesign::new(p.car, &designs[p.design], p.event, car, p.reach))
             .collect();
         let init = vec![GpuState::initial(); n];
         let queue = &self.ctx.queue;
+        queue.write_buffer(&per.cars, 0, bytemuck::cast_slice(&cars));
+        let ray_table = if uniform_rays {
+            &self.fixed.rays_uniform
+        } else {
+            &per.rays
+        };
+        queue.write_buffer(ray_table, 0, bytemuck::cast_slice(&rays));
         queue.write_buffer(&per.designs, 0, bytemuck::cast_slice(&gd));
         queue.write_buffer(&per.states, 0, bytemuck::cast_slice(&init));
+        self.last_batch.upload_s += t0.elapsed().as_secs_f64();
         let count = n as u32;
-        // With progressive bushings the K&C rig is solved on the host (`run_events`).
+        // With progressive bushings the K&C rig is solved on the host (`batch::Host`).
         if !models[0].progressive() {
             let kc_chunk = GpuChunk {
                 count,
@@ -188,6 +255,7 @@ impl GpuBackend {
         let samples = sub_batch_samples(models, pairs);
         self.scheduler.run_event(
             &self.ctx,
+            self.ctx.bump(uniform_rays),
             &self.fixed,
             per,
             &self.options,
@@ -198,8 +266,8 @@ impl GpuBackend {
         )?;
         let states = read_back::<GpuState>(&self.ctx, &per.states, &per.read_states, n)?;
         // Every candidate that did not diverge must have taken every sample of its event.
-        for (index, (s, &(e, _))) in states.iter().zip(pairs).enumerate() {
-            let want = models[e as usize].params.event.steps as u64 + 1;
+        for (index, (s, p)) in states.iter().zip(pairs).enumerate() {
+            let want = models[p.event as usize].params.event.steps as u64 + 1;
             if s.status == 0 && s.samples() != want {
                 return Err(GpuError::Incomplete {
                     index,
@@ -212,52 +280,51 @@ impl GpuBackend {
         Ok((states, kc))
     }
 
-    /// Every design of `designs` on every model of `models`, `[e][d]` ([`Self::run_groups`]),
-    /// with brake_band where the study asks for it: on the host in f64, once per design
-    /// ([`super::brake_once`]), on its own thread while the device runs the events.
+    /// Every design of `designs` on every model of `models`, `[e][d]`, each on its own car
+    /// (MODEL.md 2.1): the batch's distinct cars derived once each on the host
+    /// ([`CarTable`]), the pairs of up to [`MAX_BATCH_EVENTS`] events flattened event by event
+    /// into one batch of any mix of cars, cut into sub-batches only where the device's limits
+    /// (or `max_batch`) require; K&C under progression and brake_band on the host in f64, on
+    /// its own thread while the device runs the events ([`batch::Host`]).
     fn run_events(
         &mut self,
         models: &[&Model],
         designs: &[Design],
         progress: &dyn Progress,
     ) -> Result<Vec<Vec<Evaluation>>, BackendError> {
-        let (brake, out) = std::thread::scope(|scope| {
-            let host = models
-                .first()
-                .is_some_and(|m| m.computes_brake_band())
-                .then(|| scope.spawn(|| super::brake_once(models, designs)));
-            let out = self.run_groups(models, designs, progress);
-            let brake = host.and_then(|h| h.join().expect("the brake_band thread does not panic"));
-            (brake, out)
-        });
-        let mut out = out?;
-        Evaluation::with_brake(&mut out, brake);
-        Ok(out)
-    }
-
-    /// Every design of `designs` on every model of `models`, `[e][d]`: the pairs of the
-    /// events of one car ([`car_groups`]) flattened event by event into one batch, cut into
-    /// sub-batches only where the device's limits (or `max_batch`) require.
-    fn run_groups(
-        &mut self,
-        models: &[&Model],
-        designs: &[Design],
-        progress: &dyn Progress,
-    ) -> Result<Vec<Vec<Evaluation>>, BackendError> {
-        let mut out: Vec<Vec<Evaluation>> = vec![Vec::with_capacity(designs.len()); models.len()];
-        if designs.is_empty() {
-            return Ok(out);
+        for model in models {
+            let (rays, steps) = (model.params.tire.ray_count, model.params.event.steps);
+            if rays > MAX_RAYS || steps > MAX_STEPS {
+                return Err(GpuError::TooLarge { rays, steps }.into());
+            }
         }
-        let limit = self.batch_limit();
-        let groups = car_groups(models);
+        if designs.is_empty() {
+            return Ok(vec![Vec::new(); models.len()]);
+        }
+        let t0 = Instant::now();
+        let cars: Vec<Cars> = models.iter().map(|m| Cars::of(m, designs)).collect();
+        let table = CarTable::new(&cars);
+        self.last_batch = BatchTimes {
+            cars_s: t0.elapsed().as_secs_f64(),
+            records: table.len(),
+            ..BatchTimes::default()
+        };
+        let events: Vec<usize> = (0..models.len()).collect();
+        let groups: Vec<Vec<usize>> = events.chunks(MAX_BATCH_EVENTS).map(<[_]>::to_vec).collect();
+        let pairs: Vec<Vec<Pair>> = groups
+            .iter()
+            .map(|g| batch::pairs(g, &cars, &table))
+            .collect();
+        let fit = self.fit();
+        let subs: Vec<Vec<Range<usize>>> =
+            pairs.iter().map(|p| batch::cut(p, &table, fit)).collect();
         // The work as the sub-batches will run it: each one's samples count to the end of
         // its longest event.
         let mut total = 0u64;
-        for g in &groups {
+        for ((g, p), ranges) in groups.iter().zip(&pairs).zip(&subs) {
             let ms: Vec<&Model> = g.iter().map(|&e| models[e]).collect();
-            let pairs = flat_pairs(g.len(), designs);
-            for sub in pairs.chunks(limit) {
-                total += sub.len() as u64 * u64::from(sub_batch_samples(&ms, sub));
+            for r in ranges {
+                total += r.len() as u64 * u64::from(sub_batch_samples(&ms, &p[r.clone()]));
             }
         }
         let mut tally = Tally {
@@ -265,77 +332,42 @@ impl GpuBackend {
             total,
             progress,
         };
-        for g in groups {
-            let ms: Vec<&Model> = g.iter().map(|&e| models[e]).collect();
-            self.upload(&ms)?;
-            // Progressive bushings: the K&C rig's Newton at the load runs on the host in f64,
-            // once per design of the car, on its own thread while the device runs the events
-            // (f32 cannot reach its residual bound, 1e-10 |w|; docs/architecture.md).
-            let pairs = flat_pairs(g.len(), designs);
-            let (host_kc, subs) = std::thread::scope(|scope| {
-                let host = ms[0]
-                    .progressive()
-                    .then(|| scope.spawn(|| super::kc_batch(ms[0], designs)));
-                let subs: Result<Vec<_>, GpuError> = pairs
-                    .chunks(limit)
-                    .map(|sub| self.run_sub_batch(&ms, sub, &mut tally))
-                    .collect();
-                let host = host.map(|h| h.join().expect("the K&C thread does not panic"));
-                (host, subs)
-            });
-            for (c, (sub, (states, kc))) in pairs.chunks(limit).zip(subs?).enumerate() {
-                for (i, ((&(e, d), s), k)) in sub.iter().zip(&states).zip(&kc).enumerate() {
-                    let model = ms[e as usize];
-                    let kc = match &host_kc {
-                        Some(host) => host[(c * limit + i) % designs.len()],
-                        None => k.result(model),
-                    };
-                    out[g[e as usize]].push(Evaluation {
-                        design: d.clone(),
-                        kc,
-                        dynamic: s.outcome(model),
-                    });
+        let (host, ran) = std::thread::scope(|scope| {
+            let host = scope.spawn(|| batch::Host::new(models, designs, &cars));
+            let mut ran = || -> Result<Vec<Vec<batch::Ran>>, BackendError> {
+                let mut out = Vec::with_capacity(groups.len());
+                for ((g, p), ranges) in groups.iter().zip(&pairs).zip(&subs) {
+                    let ms: Vec<&Model> = g.iter().map(|&e| models[e]).collect();
+                    self.upload_events(&ms)?;
+                    let mut per_group = Vec::with_capacity(ranges.len());
+                    for r in ranges {
+                        let sub = &p[r.clone()];
+                        let (states, kc) =
+                            self.run_sub_batch(&ms, sub, designs, &table, &mut tally)?;
+                        per_group.push(batch::Ran {
+                            range: r.clone(),
+                            states,
+                            kc,
+                        });
+                    }
+                    out.push(per_group);
                 }
-            }
-        }
+                Ok(out)
+            };
+            let ran = ran();
+            let host = host.join().expect("the host's thread does not panic");
+            (host, ran)
+        });
+        let out = batch::join(models, designs, &cars, &host, &groups, &pairs, ran?);
+        self.last_batch.pairs = pairs.iter().map(Vec::len).sum();
+        self.last_batch.total_s = t0.elapsed().as_secs_f64();
         Ok(out)
     }
 }
 
-/// The events of `models` in groups that share one car (the same kernel parameters: every
-/// number but the event's), in order, at most [`MAX_BATCH_EVENTS`] a group: each group is
-/// one batch. The events of one study are one group.
-pub fn car_groups(models: &[&Model]) -> Vec<Vec<usize>> {
-    let mut keys: Vec<Vec<u8>> = Vec::new();
-    let mut groups: Vec<Vec<usize>> = Vec::new();
-    for (e, model) in models.iter().enumerate() {
-        let key = bytemuck::bytes_of(&GpuParams::new(model, &model.basis)).to_vec();
-        let found = keys
-            .iter()
-            .zip(&groups)
-            .position(|(k, g)| *k == key && g.len() < MAX_BATCH_EVENTS);
-        match found {
-            Some(i) => groups[i].push(e),
-            None => {
-                keys.push(key);
-                groups.push(vec![e]);
-            }
-        }
-    }
-    groups
-}
-
-/// The (event, design) pairs of `events` events and `designs`, event by event (neighbouring
-/// invocations on one road take the same branches).
-fn flat_pairs(events: usize, designs: &[Design]) -> Vec<(u32, &Design)> {
-    (0..events as u32)
-        .flat_map(|e| designs.iter().map(move |d| (e, d)))
-        .collect()
-}
-
-/// Samples of the longest event among `pairs`.
-fn sub_batch_samples(models: &[&Model], pairs: &[(u32, &Design)]) -> u32 {
-    let (lo, hi) = (pairs[0].0, pairs[pairs.len() - 1].0);
+/// Samples of the longest event among `pairs` (in event order).
+fn sub_batch_samples(models: &[&Model], pairs: &[Pair]) -> u32 {
+    let (lo, hi) = (pairs[0].event, pairs[pairs.len() - 1].event);
     (lo..=hi)
         .map(|e| models[e as usize].params.event.steps + 1)
         .max()
@@ -357,14 +389,6 @@ impl Backend for GpuBackend {
         designs: &[Design],
         progress: &dyn Progress,
     ) -> Result<Vec<Vec<Evaluation>>, BackendError> {
-        if models
-            .first()
-            .is_some_and(|m| crate::backend::cars::any_own(m, designs))
-        {
-            return crate::backend::cars::by_car(models, designs, progress, |m, d, p| {
-                self.evaluate_events(m, d, p)
-            });
-        }
         self.run_events(models, designs, progress)
     }
 

@@ -106,11 +106,13 @@ pub(super) struct Tally<'a> {
 
 impl Scheduler {
     /// Integrates the events of the `count` candidates already in `per` (of the uploaded
-    /// events `models`) over their first `samples` samples, chunk by chunk.
+    /// events `models`) over their first `samples` samples, chunk by chunk, with `bump`
+    /// (the event's pipeline for where the sub-batch's rays are: `GpuContext::bump`).
     #[allow(clippy::too_many_arguments)]
     pub fn run_event(
         &mut self,
         ctx: &GpuContext,
+        bump: &wgpu::ComputePipeline,
         fixed: &Fixed,
         per: &PerCandidate,
         options: &GpuOptions,
@@ -148,7 +150,7 @@ impl Scheduler {
                 ctx,
                 fixed,
                 per,
-                &ctx.bump,
+                bump,
                 GpuChunk {
                     first_step: first,
                     end_step: end,
