@@ -318,7 +318,7 @@ pub struct GpuVsCpu {
 }
 
 /// Times `gpu` and the CPU reference on `designs`, after warming the GPU's buffers and chunk
-/// size on one design.
+/// size on one design and making its pipelines.
 pub fn gpu_vs_cpu(
     model: &Model,
     designs: &[Design],
@@ -327,6 +327,7 @@ pub fn gpu_vs_cpu(
 ) -> Result<GpuVsCpu, BackendError> {
     let mut cpu = CpuBackend::new(Precision::F64);
     gpu.evaluate(model, &designs[..designs.len().min(1)], &NoProgress)?;
+    gpu.ctx.warm();
     let g = timed(gpu, model, designs, &*progress("gpu"))?;
     let gpu_batch = gpu.last_batch;
     let c = timed(&mut cpu, model, designs, &*progress("cpu"))?;

@@ -164,6 +164,11 @@ impl GpuContext {
         }
     }
 
+    /// Makes every pipeline now (a timing run's warm-up), not when a batch first needs it.
+    pub fn warm(&self) {
+        self.bump(false);
+    }
+
     /// The event's pipeline for a sub-batch whose rays are in the uniform table
     /// (`uniform_rays`) or in the storage table.
     pub(super) fn bump(&self, uniform_rays: bool) -> &wgpu::ComputePipeline {
