@@ -12,8 +12,9 @@ use super::progress::GenerationBar;
 use super::{CliError, open_backend};
 use crate::backend::BackendChoice;
 use crate::model::Design;
-use crate::model::objectives::Criteria;
+use crate::model::objectives::{Criteria, CriterionId};
 use crate::report;
+use crate::run::optimize::front::{self, c1_rule, own_objectives};
 use crate::run::optimize::study::{self, Lines, Solved};
 use crate::run::optimize::{
     Comparison, GenerationRecord, Method, OptimizeFile, Problem, RunOptions, RunResult,
@@ -172,7 +173,13 @@ fn compared(
         .iter()
         .min_by(|a, b| a.result.best_gamma().total_cmp(&b.result.best_gamma()))
         .expect("at least one method");
-    report::optimize::figures(base, file, problem, &all, None)?;
+    // An NSGA-II run over objectives of its own: the front figure draws its front.
+    let own = solved.iter().find_map(|s| {
+        let m = s.result.method;
+        let f = s.report.front.as_ref()?;
+        own_objectives(m, &file.spec, problem).then_some((Some(m.name()), f))
+    });
+    report::optimize::figures(base, file, problem, &all, own)?;
     if json {
         println!("{}", json!({ "comparison": table, "best": best.report }));
     } else {
@@ -226,13 +233,34 @@ fn fig8_text(problem: &Problem, r: &RunResult, file: &OptimizeFile) -> String {
         return out;
     };
     let c0 = Design::baseline(&problem.model().params.design).kn_per_mm();
+    // An NSGA-II run over objectives of its own reports no gamma: its C1 is its front's.
+    let own = own_objectives(r.method, &file.spec, problem);
+    let objectives: Vec<CriterionId> = match own {
+        true => file.spec.objectives.clone(),
+        false => problem.objectives.criteria.clone(),
+    };
+    let found = match own {
+        true => format!(
+            "{} of its front over [{}]{}",
+            c1_rule(objectives.len()),
+            objectives
+                .iter()
+                .map(|c| c.name())
+                .collect::<Vec<_>>()
+                .join(", "),
+            match file.spec.kc_in_range {
+                true => " with every K&C response in range",
+                false => "",
+            }
+        ),
+        false => format!("gamma = {:+.4}", b.gamma),
+    };
     let _ = writeln!(
         out,
-        "C1 by {} after {} evaluations ({} generations): gamma = {:+.4}",
+        "C1 by {} after {} evaluations ({} generations): {found}",
         r.method.name(),
         r.evaluations,
         r.generations,
-        b.gamma
     );
     let _ = writeln!(out, "\nstiffness (kN/mm)   C0        C1");
     for (i, (a, c)) in c0.iter().zip(&b.k_kn_per_mm).enumerate() {
@@ -259,24 +287,34 @@ fn fig8_text(problem: &Problem, r: &RunResult, file: &OptimizeFile) -> String {
     }
     // The paper's column where gamma, the paper's goal attainment, was the objective.
     let paper = file.scenario == Scenario::default() && r.method != Method::Nsga2;
+    let rel = problem.relative(&b.criteria);
+    let reported = front::reported(r.method, &file.spec, problem);
+    let width = reported
+        .iter()
+        .map(|c| c.name().len() + c.shown().0.len() + 3)
+        .max()
+        .unwrap_or(2);
     let _ = writeln!(
         out,
-        "\ncriterion            C0           C1        C1/C0   change{}",
-        if paper { "   paper" } else { "" }
+        "\n  {:<width$}   {:>12} {:>12}  {:>7}  {:>8}{}",
+        "criterion",
+        "C0",
+        "C1",
+        "C1/C0",
+        "change",
+        if paper { "    paper" } else { "" }
     );
-    let rel = problem.relative(&b.criteria);
-    let reported = problem.reported();
-    let width = reported.iter().map(|c| c.name().len()).max().unwrap_or(2);
-    for c in reported {
+    for &c in &reported {
         let i = c.index();
-        let chosen = problem.objectives.criteria.contains(&c);
+        let chosen = objectives.contains(&c);
+        let (unit, scale) = c.shown();
         let _ = writeln!(
             out,
             "  {:<width$}{}  {:>12.4e} {:>12.4e}  {:>7.3}  {:>+6.0} %{}",
-            c.name(),
+            format!("{} ({unit})", c.name()),
             if chosen { " " } else { "*" },
-            problem.c0()[i],
-            b.criteria[i],
+            problem.c0()[i] * scale,
+            b.criteria[i] * scale,
             rel[i],
             100.0 * (rel[i] - 1.0),
             match c.entry().paper {
@@ -285,7 +323,7 @@ fn fig8_text(problem: &Problem, r: &RunResult, file: &OptimizeFile) -> String {
             }
         );
     }
-    if problem.reported().len() > problem.objectives.criteria.len() {
+    if reported.len() > objectives.len() {
         let _ = writeln!(out, "  (* not among the criteria minimized)");
     }
     if problem.events.len() > 1 {

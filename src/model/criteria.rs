@@ -234,6 +234,17 @@ impl CriterionId {
             .expect("a criterion's column and the model give its value")
     }
 
+    /// The unit it is shown in, and the factor from the registry's unit to it: the
+    /// longitudinal compliance in mm/kN (as its column, the CLI and the figures give it), the
+    /// others in the registry's unit.
+    pub fn shown(self) -> (&'static str, f64) {
+        if self == Self::COMPLIANCE {
+            ("mm/kN", 1e6)
+        } else {
+            (self.entry().unit, 1.0)
+        }
+    }
+
     /// Its value from `x`, the number in its column, where that needs no model; None for a
     /// criterion that [needs the model](CriterionId::needs_model).
     pub fn from_column_alone(self, x: f64) -> Option<f64> {

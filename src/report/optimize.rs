@@ -30,7 +30,7 @@ pub fn write(file: &OptimizeFile, problem: &Problem, solved: &Solved) -> Result<
         file,
         problem,
         std::slice::from_ref(&solved.result),
-        solved.report.front.as_ref(),
+        solved.report.front.as_ref().map(|f| (None, f)),
     )?;
     if let Some(p) = &solved.per_event {
         event_figures(dir, file, problem, &solved.result, p)?;
@@ -58,14 +58,15 @@ pub fn explorer(dir: &Path) -> Result<Vec<PathBuf>, ReportError> {
 /// The run's figures in `dir/_plots`: C0 against C1 (Fig. 7), the criteria relative to C0
 /// (Fig. 8), the non-dominated front, convergence; of the best of `results` (several:
 /// a comparison of methods, each one's convergence drawn). With `own`, an NSGA-II run's
-/// front over its own objectives, the front figure draws that, its knee marked, and the
-/// paper's values (of its goal attainment) are left out.
+/// front over its own objectives (and, in a comparison, the method's name), the front
+/// figure draws that, its knee marked, and the paper's values (of its goal attainment) are
+/// left out.
 pub fn figures(
     dir: &Path,
     file: &OptimizeFile,
     problem: &Problem,
     results: &[RunResult],
-    own: Option<&OwnFront>,
+    own: Option<(Option<&str>, &OwnFront)>,
 ) -> Result<(), ReportError> {
     let Some((run, b)) = results
         .iter()
@@ -89,10 +90,10 @@ pub fn figures(
         .map(|c| problem.front_point(&c.criteria))
         .collect();
     let convergence: Vec<Convergence> = results.iter().map(convergence).collect();
-    let own_names: Vec<&str> = own.map_or_else(Vec::new, |o| {
+    let own_names: Vec<&str> = own.map_or_else(Vec::new, |(_, o)| {
         o.objectives.iter().map(String::as_str).collect()
     });
-    let own_points: Vec<Vec<f64>> = own.map_or_else(Vec::new, |o| {
+    let own_points: Vec<Vec<f64>> = own.map_or_else(Vec::new, |(_, o)| {
         o.points.iter().map(|p| p.relative_to_c0.clone()).collect()
     });
     let space = &problem.model().params.design;
@@ -109,12 +110,13 @@ pub fn figures(
         front: &front,
         c1_point: &c1_point,
         convergence: &convergence,
-        front_over: own.map(|o| FrontOver {
+        front_over: own.map(|(of, o)| FrontOver {
             criteria: &own_names,
             points: &own_points,
             knee: o.knee,
             kc_in_range: o.kc_in_range,
             knee_rule: KNEE_RULE,
+            of,
         }),
     };
     write_optimize_figures(&dir.join(super::PLOTS), &fig)?;

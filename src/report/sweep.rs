@@ -6,7 +6,8 @@ use std::path::{Path, PathBuf};
 use super::ReportError;
 use super::explore::{self, build};
 use super::plot::sensitivity::{
-    CriterionIndices, MAX_DIMENSIONS, SensitivityFigure, write_sensitivity_figure,
+    CriterionIndices, MAX_DIMENSIONS, MAX_FACTORS, RankedFigure, SensitivityFigure,
+    write_ranked_figure, write_sensitivity_figure,
 };
 use super::plot::sweep::{PlotPoint, SweepFigures, write_event_figures, write_sweep_figures};
 use crate::files::atomic_write;
@@ -98,6 +99,7 @@ fn figures(dir: &Path, s: &Summarized) -> Result<Vec<PathBuf>, ReportError> {
     };
     let mut files = write_sweep_figures(&plots, &fig)?;
     files.extend(sensitivity_figure(&plots, s)?);
+    files.extend(ranked_figure(&plots, s)?);
     if summary.events > 1 {
         for e in 0..summary.events {
             files.extend(event_figures(&plots, s, e)?);
@@ -196,15 +198,12 @@ fn c0_point(s: &Summarized, event: Option<usize>) -> Option<PlotPoint> {
     })
 }
 
-/// `_plots/sensitivity.{png,svg}` of a Saltelli sweep: the indices on the logarithm of each
-/// criterion (with several events, the K&C criteria and each event's r4), at most 12 panels.
-fn sensitivity_figure(plots: &Path, s: &Summarized) -> Result<Vec<PathBuf>, ReportError> {
+/// The indices a Saltelli sweep's figures draw: on the logarithm of each criterion (with
+/// several events, the K&C criteria and each event's r4), at most 12; none without indices.
+fn shown_indices(s: &Summarized) -> Vec<(&str, &Entry)> {
     let summary = &s.summary;
-    let sens = &summary.sensitivity;
-    if sens.is_empty() {
-        return Ok(Vec::new());
-    }
-    let shown: Vec<(&str, &Entry)> = sens
+    summary
+        .sensitivity
         .entries
         .iter()
         .filter(|(name, _)| {
@@ -213,7 +212,74 @@ fn sensitivity_figure(plots: &Path, s: &Summarized) -> Result<Vec<PathBuf>, Repo
         })
         .take(12)
         .map(|(name, e)| (name.as_str(), e))
+        .collect()
+}
+
+/// `_plots/sensitivity_factors.{png,svg}` of a Saltelli sweep with design factors: each
+/// factor's total index on each criterion of the sensitivity figure, the factors ranked by
+/// their largest (at most [`MAX_FACTORS`] of them); nothing without factors.
+fn ranked_figure(plots: &Path, s: &Summarized) -> Result<Vec<PathBuf>, ReportError> {
+    let shown = shown_indices(s);
+    let factors = &s.manifest.sweep.factors;
+    let Some(first) = shown.first().filter(|_| !factors.is_empty()) else {
+        return Ok(Vec::new());
+    };
+    let dims: Vec<usize> = factors
+        .iter()
+        .filter_map(|f| first.1.vary.iter().position(|v| *v == f.name))
         .collect();
+    let total = |e: &Entry, d: usize| e.indices.total.get(d).copied().unwrap_or(f64::NAN);
+    let top = |d: usize| {
+        shown
+            .iter()
+            .map(|(_, e)| total(e, d))
+            .filter(|x| x.is_finite())
+            .fold(f64::NEG_INFINITY, f64::max)
+    };
+    let mut kept = dims.clone();
+    kept.sort_by(|&a, &b| top(b).total_cmp(&top(a)));
+    kept.truncate(MAX_FACTORS);
+    kept.sort_unstable();
+    let names: Vec<&str> = kept.iter().map(|&d| first.1.vary[d].as_str()).collect();
+    let criteria: Vec<(&str, Vec<f64>)> = shown
+        .iter()
+        .map(|(name, e)| (*name, kept.iter().map(|&d| total(e, d)).collect()))
+        .collect();
+    let sens = &s.summary.sensitivity;
+    let note = format!(
+        "Saltelli design, N = {} base points ({} evaluations), over {} dimensions (the rods' \
+         stiffnesses among them, not drawn here: see sensitivity.png); each cell is a design \
+         factor's total index S_Ti (Jansen) on a criterion's logarithm, the factors ranked by \
+         their largest over these criteria{}. Intervals and first-order indices are in \
+         _summary.json.",
+        sens.base,
+        sens.evaluations,
+        first.1.vary.len(),
+        if dims.len() > MAX_FACTORS {
+            format!(
+                "; the {MAX_FACTORS} of the {} factors that rank first",
+                dims.len()
+            )
+        } else {
+            String::new()
+        }
+    );
+    let title = s.manifest.sweep_file.to_string();
+    let fig = RankedFigure {
+        title: &title,
+        factors: &names,
+        criteria: &criteria,
+        note: &note,
+    };
+    Ok(write_ranked_figure(plots, &fig)?)
+}
+
+/// `_plots/sensitivity.{png,svg}` of a Saltelli sweep: the indices on the logarithm of each
+/// criterion (with several events, the K&C criteria and each event's r4), at most 12 panels.
+fn sensitivity_figure(plots: &Path, s: &Summarized) -> Result<Vec<PathBuf>, ReportError> {
+    let summary = &s.summary;
+    let sens = &summary.sensitivity;
+    let shown = shown_indices(s);
     let Some(first) = shown.first() else {
         return Ok(Vec::new());
     };

@@ -10,6 +10,7 @@ mod deflection;
 mod docs;
 mod evaluate;
 mod explore;
+mod factor_sweep;
 mod factors;
 mod figures;
 mod fuzz;

@@ -1,7 +1,8 @@
 //! An NSGA-II run reports what it optimised: `sweeps/constrained.toml` at a small budget
 //! stores its objectives (r4, compliance), the front over them of the K&C-feasible designs
 //! and its knee in `_result.json`, prints them without the paper's gamma column, and draws
-//! them in `_plots/front.png` and `.svg`.
+//! them in `_plots/front.png` and `.svg`. Its C1 is the knee: the headline, the criteria
+//! table (compliance in mm/kN) and `_result.json`'s C1 are the knee's, with no gamma.
 
 use std::process::Command;
 
@@ -29,8 +30,21 @@ fn a_constrained_nsga2_run_reports_its_own_front_and_knee() {
     let text = run(false);
     assert!(text.contains("front over [r4, compliance]: "), "{text}");
     assert!(text.contains("  knee "), "{text}");
-    let header = text.lines().find(|l| l.starts_with("criterion ")).unwrap();
+    let header = text
+        .lines()
+        .find(|l| l.starts_with("  criterion "))
+        .unwrap();
     assert!(!header.contains("paper"), "{header}");
+    let headline = text.lines().find(|l| l.starts_with("C1 by nsga2")).unwrap();
+    assert!(
+        headline.ends_with(
+            ": the knee of its front over [r4, compliance] with every K&C response in range"
+        ),
+        "{headline}"
+    );
+    assert!(!text.contains("gamma"), "{text}");
+    // Asked again, the finished run prints the same.
+    assert_eq!(run(false), text);
 
     // Asked again, the finished run answers from its _result.json.
     let report: Value = serde_json::from_str(&run(true)).unwrap();
@@ -88,6 +102,28 @@ fn a_constrained_nsga2_run_reports_its_own_front_and_knee() {
             .iter()
             .all(|q| distance(q) <= distance(&relative[knee]))
     );
+
+    // C1 is the knee, evaluated again: its stiffnesses, objectives and no gamma.
+    assert_eq!(front["c1"].as_u64(), Some(knee as u64));
+    assert!(report["gamma"].is_null(), "{}", report["gamma"]);
+    assert_eq!(report["c1_kN_per_mm"], points[knee]["k_kN_per_mm"]);
+    let c1 = |name: &str| report["criteria"][name].as_f64().unwrap();
+    assert_eq!(c1("r4"), values[knee][0]);
+    let compliance = c1("compliance");
+    assert!((compliance - values[knee][1]).abs() <= 1e-12 * compliance);
+    // The table gives C1's compliance in mm/kN.
+    let row = text
+        .lines()
+        .find(|l| l.trim_start().starts_with("compliance (mm/kN)"))
+        .unwrap_or_else(|| panic!("no compliance row: {text}"));
+    let shown: Vec<f64> = row
+        .split_whitespace()
+        .skip(2)
+        .take(2)
+        .map(|x| x.parse().unwrap())
+        .collect();
+    assert!((shown[1] / (compliance * 1e6) - 1.0).abs() < 1e-4, "{row}");
+    assert!((shown[0] / (c0[1] * 1e6) - 1.0).abs() < 1e-4, "{row}");
 
     let plots = out.join("_plots");
     assert!(std::fs::metadata(plots.join("front.png")).unwrap().len() > 0);

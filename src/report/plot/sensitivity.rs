@@ -465,5 +465,8 @@ impl Panel {
     }
 }
 
+mod ranked;
+pub use ranked::{MAX_FACTORS, RankedFigure, write_ranked_figure};
+
 #[cfg(test)]
 mod tests;

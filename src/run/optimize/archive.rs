@@ -105,75 +105,7 @@ impl Archive {
     /// Fills the front from `table`, the rows of the parts (the first event's), after a
     /// restore.
     pub fn restore_front(&mut self, table: &Table, model: &Model) -> Result<(), String> {
-        let need: HashMap<(u64, u64), usize> = self
-            .front_rows
-            .iter()
-            .enumerate()
-            .map(|(n, r)| (*r, n))
-            .collect();
-        let missing = |e: MissingColumn| e.to_string();
-        let col = |name: &str| table.require_f64s(name).map_err(missing);
-        let generation = table.require_u64s(names::GENERATION).map_err(missing)?;
-        let index = table.require_u64s(names::INDEX).map_err(missing)?;
-        let instance = table.require_u64s(names::INSTANCE).map_err(missing)?;
-        let event = table.u64s(names::EVENT);
-        let gamma = col(names::GAMMA)?;
-        // A criterion the run does not compute (brake_band where it does not ask for it) has
-        // no column: NaN, as in its evaluations.
-        let none = vec![None; table.rows()];
-        let r: Vec<&[Option<f64>]> = CriterionId::ALL
-            .iter()
-            .map(|c| match c.computed(model) {
-                true => col(c.entry().column),
-                false => Ok(none.as_slice()),
-            })
-            .collect::<Result<_, _>>()?;
-        let k: Vec<&[Option<f64>]> = (1..=RODS)
-            .map(|i| col(&names::design_k(i)))
-            .collect::<Result<_, _>>()?;
-        let factor_names: Vec<String> = model
-            .params
-            .design
-            .factors
-            .iter()
-            .map(|f| f.name.clone())
-            .collect();
-        let factors: Vec<&[Option<f64>]> = factor_names
-            .iter()
-            .map(|n| col(&format!("{FACTOR_PREFIX}{n}")))
-            .collect::<Result<_, _>>()?;
-        let mut front: Vec<Option<Candidate>> = vec![None; self.front_rows.len()];
-        for row in 0..table.rows() {
-            let (Some(g), Some(i)) = (generation[row], index[row]) else {
-                continue;
-            };
-            if event.is_some_and(|e| e[row] != Some(0)) {
-                continue;
-            }
-            if let Some(&n) = need.get(&(g, i)) {
-                let value = |c: &[Option<f64>]| c[row].unwrap_or(f64::NAN);
-                front[n] = Some(Candidate {
-                    index: i,
-                    k_kn_per_mm: std::array::from_fn(|j| value(k[j])),
-                    factors: (!factors.is_empty()).then(|| {
-                        FactorValues(
-                            factor_names
-                                .iter()
-                                .cloned()
-                                .zip(factors.iter().map(|c| value(c)))
-                                .collect(),
-                        )
-                    }),
-                    criteria: std::array::from_fn(|j| {
-                        CriterionId::ALL[j].from_column(value(r[j]), model)
-                    }),
-                    gamma: value(gamma),
-                    generation: g,
-                    instance: instance[row].unwrap_or(0),
-                });
-            }
-        }
-        self.front = front
+        self.front = candidates_at(table, model, &self.front_rows)?
             .into_iter()
             .collect::<Option<Vec<_>>>()
             .ok_or("a front member's row is missing from the parts")?;
@@ -196,6 +128,81 @@ impl Archive {
         self.hypervolume = Some(h);
         h
     }
+}
+
+/// The candidates (generation, index) `wanted` as the rows of `table` (the parts of a run of
+/// `model`'s study) hold them on the first event, in `wanted`'s order; None for one that no
+/// row holds.
+pub fn candidates_at(
+    table: &Table,
+    model: &Model,
+    wanted: &[(u64, u64)],
+) -> Result<Vec<Option<Candidate>>, String> {
+    let need: HashMap<(u64, u64), usize> =
+        wanted.iter().enumerate().map(|(n, r)| (*r, n)).collect();
+    let missing = |e: MissingColumn| e.to_string();
+    let col = |name: &str| table.require_f64s(name).map_err(missing);
+    let generation = table.require_u64s(names::GENERATION).map_err(missing)?;
+    let index = table.require_u64s(names::INDEX).map_err(missing)?;
+    let instance = table.require_u64s(names::INSTANCE).map_err(missing)?;
+    let event = table.u64s(names::EVENT);
+    let gamma = col(names::GAMMA)?;
+    // A criterion the run does not compute (brake_band where it does not ask for it) has
+    // no column: NaN, as in its evaluations.
+    let none = vec![None; table.rows()];
+    let r: Vec<&[Option<f64>]> = CriterionId::ALL
+        .iter()
+        .map(|c| match c.computed(model) {
+            true => col(c.entry().column),
+            false => Ok(none.as_slice()),
+        })
+        .collect::<Result<_, _>>()?;
+    let k: Vec<&[Option<f64>]> = (1..=RODS)
+        .map(|i| col(&names::design_k(i)))
+        .collect::<Result<_, _>>()?;
+    let factor_names: Vec<String> = model
+        .params
+        .design
+        .factors
+        .iter()
+        .map(|f| f.name.clone())
+        .collect();
+    let factors: Vec<&[Option<f64>]> = factor_names
+        .iter()
+        .map(|n| col(&format!("{FACTOR_PREFIX}{n}")))
+        .collect::<Result<_, _>>()?;
+    let mut out: Vec<Option<Candidate>> = vec![None; wanted.len()];
+    for row in 0..table.rows() {
+        let (Some(g), Some(i)) = (generation[row], index[row]) else {
+            continue;
+        };
+        if event.is_some_and(|e| e[row] != Some(0)) {
+            continue;
+        }
+        if let Some(&n) = need.get(&(g, i)) {
+            let value = |c: &[Option<f64>]| c[row].unwrap_or(f64::NAN);
+            out[n] = Some(Candidate {
+                index: i,
+                k_kn_per_mm: std::array::from_fn(|j| value(k[j])),
+                factors: (!factors.is_empty()).then(|| {
+                    FactorValues(
+                        factor_names
+                            .iter()
+                            .cloned()
+                            .zip(factors.iter().map(|c| value(c)))
+                            .collect(),
+                    )
+                }),
+                criteria: std::array::from_fn(|j| {
+                    CriterionId::ALL[j].from_column(value(r[j]), model)
+                }),
+                gamma: value(gamma),
+                generation: g,
+                instance: instance[row].unwrap_or(0),
+            });
+        }
+    }
+    Ok(out)
 }
 
 #[cfg(test)]

@@ -58,7 +58,7 @@ impl Comparison {
         let best = runs
             .clone()
             .into_iter()
-            .map(RunResult::best_gamma)
+            .map(RunResult::best_gamma_found)
             .fold(f64::INFINITY, f64::min);
         let target = best + 0.01 * best.abs();
         Self {
@@ -130,7 +130,7 @@ impl MethodRow {
         Self {
             method: r.method,
             evaluations: r.evaluations,
-            best_gamma: r.best_gamma(),
+            best_gamma: r.best_gamma_found(),
             seconds: r.history.last().map(|h| h.seconds),
             evaluations_to_1_percent: reached.map(|h| h.evaluations),
             seconds_to_1_percent: reached.map(|h| h.seconds),

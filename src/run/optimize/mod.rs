@@ -246,11 +246,20 @@ pub struct RunResult {
 }
 
 impl RunResult {
-    /// The best gamma the run found; infinite without a C1.
+    /// C1's gamma; infinite without a C1. (An NSGA-II run over objectives of its own has its
+    /// front's C1, not the best gamma: [`RunResult::best_gamma_found`].)
     pub fn best_gamma(&self) -> f64 {
         self.archive
             .best
             .as_ref()
             .map_or(f64::INFINITY, |b| b.gamma)
+    }
+
+    /// The best gamma of every design the run evaluated, as its last generation recorded it
+    /// (C1's gamma where no generation is recorded).
+    pub fn best_gamma_found(&self) -> f64 {
+        self.history
+            .last()
+            .map_or_else(|| self.best_gamma(), |h| h.best_gamma)
     }
 }

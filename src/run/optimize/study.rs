@@ -4,8 +4,10 @@
 
 use std::path::PathBuf;
 
-use super::front::OwnFront;
+use super::archive::Candidate;
+use super::front::{OwnFront, own_objectives};
 use super::progression::{self, Compared};
+use super::report::Named;
 use super::{
     GenerationRecord, Method, OptimizeError, OptimizeFile, Problem, RunOptions, RunReport,
     RunResult,
@@ -45,7 +47,7 @@ pub fn solve(
     lines: Lines,
 ) -> Result<Solved, OptimizeError> {
     let out = options.out.clone();
-    let result = super::run(file, problem, method, backend, options, lines.main)?;
+    let mut result = super::run(file, problem, method, backend, options, lines.main)?;
     if result.archive.best.is_none() {
         return Err(OptimizeError::NoC1 {
             dir: out,
@@ -53,20 +55,42 @@ pub fn solve(
             generations: result.generations,
         });
     }
+    // NSGA-II optimised its own objectives, not goal attainment's criteria: its front over
+    // them and, where they are not goal attainment's, its C1 from that front.
+    let front = match method == Method::Nsga2 {
+        true => Some(OwnFront::of_dir(&out, problem, &file.spec)?),
+        false => None,
+    };
+    let own = own_objectives(method, &file.spec, problem);
+    if let Some((c1, held)) = front
+        .as_ref()
+        .filter(|_| own)
+        .and_then(|(f, held)| Some((f.c1?, held)))
+    {
+        result.archive.best = Some(evaluated(problem, backend, &held[c1])?);
+    }
     let per_event = per_event(problem, &result, backend)?;
     if result.answered {
         return answered(out, result, per_event);
     }
     let mut report = RunReport::of(problem, &result, per_event.as_deref());
-    if method == Method::Nsga2 {
-        // NSGA-II optimised its own objectives, not goal attainment's criteria.
+    if let Some((f, _)) = front {
         report.objectives = file
             .spec
             .objectives
             .iter()
             .map(|c| c.name().into())
             .collect();
-        report.front = Some(OwnFront::of_dir(&out, problem, &file.spec)?);
+        report.front = Some(f);
+        if own {
+            // Its C1's criteria are the reported ones and its own objectives; no gamma.
+            let shown = super::front::reported(method, &file.spec, problem);
+            if let Some(b) = &result.archive.best {
+                report.criteria = Some(Named::of(&b.criteria, &shown));
+                report.relative_to_c0 = Some(Named::of(&problem.relative(&b.criteria), &shown));
+            }
+            report.gamma = None;
+        }
     }
     // A study whose design factors vary the progression has no linear twin to compare with:
     // its design space is the progressive bushings'.
@@ -89,6 +113,27 @@ pub fn solve(
         report,
         per_event,
         progression,
+    })
+}
+
+/// Candidate `c` as the rows hold it, with its criteria over every event of `problem`
+/// (evaluated again: the rows hold each event's own) and its gamma.
+fn evaluated(
+    problem: &Problem,
+    backend: &mut dyn Backend,
+    c: &Candidate,
+) -> Result<Candidate, OptimizeError> {
+    let e = problem.evaluate(backend, &[c.design()])?;
+    let criteria = e[0].criteria.ok_or_else(|| {
+        OptimizeError::Rows(format!(
+            "C1, design {} of generation {}, did not finish again",
+            c.index, c.generation
+        ))
+    })?;
+    Ok(Candidate {
+        criteria,
+        gamma: problem.gamma(&criteria),
+        ..c.clone()
     })
 }
 

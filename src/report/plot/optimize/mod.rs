@@ -91,6 +91,8 @@ pub struct FrontOver<'a> {
     pub kc_in_range: bool,
     /// How the knee is chosen, for the notes.
     pub knee_rule: &'a str,
+    /// The method whose front it is, where the figures are another's (a comparison's best).
+    pub of: Option<&'a str>,
 }
 
 /// The figures, in the order they are written; each is `NAME.png` and `NAME.svg`.
@@ -234,8 +236,11 @@ impl Figure for Plot<'_> {
                     root,
                     o,
                     &format!(
-                        "{} — non-dominated set over the run's objectives (relative to C0)",
-                        self.fig.title
+                        "{} — non-dominated set {} (relative to C0)",
+                        self.fig.title,
+                        o.of.map_or("over the run's objectives".to_string(), |m| format!(
+                            "of {m} over its objectives"
+                        ))
                     ),
                 ),
                 None if self.fig.criteria.len() < 2 => {
