@@ -41,6 +41,11 @@ pub struct BasinsConfig {
     pub fd_step: f64,
     /// The screen's scramble and the polish's seed.
     pub seed: u64,
+    /// The share of each coordinate's range, at either end, that the screen puts on the
+    /// bound ([`on_faces`]): its points lie on the cube's faces, edges and corners as well
+    /// as inside (0: all inside).
+    #[serde(default)]
+    pub faces: f64,
 }
 
 /// One basin: its best point so far and what was spent in it.
@@ -104,7 +109,11 @@ impl Basins {
     /// The screen's points: deterministic in the dimension, the screen's size and the seed.
     pub fn screen_points(&self, dims: usize) -> Vec<Vec<f64>> {
         let n = self.config.screen;
-        points_in(Sampler::Sobol, dims, n, self.config.seed, &[], 0..n)
+        let mut points = points_in(Sampler::Sobol, dims, n, self.config.seed, &[], 0..n);
+        for u in &mut points {
+            on_faces(u, self.config.faces);
+        }
+        points
     }
 
     /// The distinct polished basins, best first (polishes that ended within
@@ -242,6 +251,11 @@ impl AskTell for Basins {
             Some(p) => {
                 AskTell::tell(p, asked, scores)?;
                 self.tell_polish(asked, &objectives(scores));
+                // The polishes' next requests heard now: the state told the last answer
+                // is finished, and its checkpoint says so.
+                if let Some(p) = &mut self.polish {
+                    p.settle();
+                }
             }
             None => self.tell_screen(asked, objectives(scores)),
         }
@@ -251,6 +265,18 @@ impl AskTell for Basins {
     /// Once every polished basin's SLSQP returned.
     fn finished(&self) -> bool {
         self.polish.as_ref().is_some_and(Goal::finished)
+    }
+}
+
+/// Maps a point of the cube onto the cube with its faces: each coordinate's outer `share`
+/// of the range at either end goes onto that bound, the rest is stretched over the range.
+/// A screen of n points then puts about n (2 share)^j (1 - 2 share)^(d - j) on the faces of
+/// dimension d - j, where an optimum with bounds active lies.
+pub fn on_faces(u: &mut [f64], share: f64) {
+    if share > 0.0 {
+        for x in u {
+            *x = ((*x - share) / (1.0 - 2.0 * share)).clamp(0.0, 1.0);
+        }
     }
 }
 

@@ -233,21 +233,7 @@ impl Goal {
         let mut out = Vec::new();
         loop {
             self.ensure_running();
-            let mut ended = Vec::new();
-            for (n, live) in self.live.iter_mut().enumerate() {
-                if live.pending.is_some() {
-                    continue;
-                }
-                match live.from.recv() {
-                    Ok(FromStart::Need(points)) => live.pending = Some(points),
-                    Ok(FromStart::Done) | Err(_) => ended.push(n),
-                }
-            }
-            for &n in ended.iter().rev() {
-                let l = self.live.remove(n);
-                self.done.push(l.id);
-            }
-            if ended.is_empty() || self.targets.is_none() {
+            if !self.settle() || self.targets.is_none() {
                 break;
             }
             // New starts replace the ended ones before the batch goes out.
@@ -258,6 +244,27 @@ impl Goal {
             }
         }
         out
+    }
+
+    /// Hears what every running start says next: its next request, or that it returned
+    /// (it counts as done, and [`Goal::finished`] holds once the last did). Launches none;
+    /// true when a start returned.
+    pub fn settle(&mut self) -> bool {
+        let mut ended = Vec::new();
+        for (n, live) in self.live.iter_mut().enumerate() {
+            if live.pending.is_some() {
+                continue;
+            }
+            match live.from.recv() {
+                Ok(FromStart::Need(points)) => live.pending = Some(points),
+                Ok(FromStart::Done) | Err(_) => ended.push(n),
+            }
+        }
+        for &n in ended.iter().rev() {
+            let l = self.live.remove(n);
+            self.done.push(l.id);
+        }
+        !ended.is_empty()
     }
 
     /// Answers every start's request: `outcomes[k]` is the objectives of `asked[k]`.

@@ -175,6 +175,20 @@ fn killed_goal_attainment_run_resumes_by_replay() {
 }
 
 #[test]
+fn one_and_two_threads_give_the_same_basins() {
+    let d = dir("threads-basins");
+    let args = ["--method", "basins", "--budget", "600"];
+    let a = ok(&optimize_cmd(&d.join("one"), &args, Some("1"))
+        .output()
+        .unwrap());
+    let b = ok(&optimize_cmd(&d.join("two"), &args, Some("2"))
+        .output()
+        .unwrap());
+    assert_eq!(result(&a), result(&b));
+    assert!(rows(&d.join("one")).identical(&rows(&d.join("two"))));
+}
+
+#[test]
 fn one_and_two_threads_give_the_same_result() {
     let d = dir("threads");
     let args = ["--method", "cmaes", "--budget", "96"];
@@ -352,7 +366,7 @@ fn a_bad_aggregate_is_refused_naming_file_line_and_field() {
 fn killed_run_over_events_resumes_to_the_uninterrupted_result() {
     let d = dir("resume-events");
     let file = concat!(env!("CARGO_MANIFEST_DIR"), "/sweeps/robust_optimize.toml");
-    let args = [file, "--budget", "48"];
+    let args = [file, "--method", "goal", "--budget", "48"];
     let whole = ok(&optimize_cmd(&d.join("whole"), &args, None)
         .output()
         .unwrap());

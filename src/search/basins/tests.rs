@@ -11,11 +11,11 @@ fn run(config: BasinsConfig, dims: usize, f: impl Fn(&[f64]) -> f64) -> Basins {
         first_start: vec![0.5; dims],
     });
     let mut told = 0;
-    loop {
+    // Finished once the last answer is told, before another ask (a checkpoint of that
+    // state is a finished run's).
+    while !b.finished() {
         let asked = b.ask();
-        if asked.is_empty() {
-            break;
-        }
+        assert!(!asked.is_empty(), "asked nothing before it finished: {b:?}");
         let scores: Vec<Option<Score>> = asked
             .iter()
             .map(|(_, u)| Some(Score::feasible(vec![f(u)])))
@@ -24,11 +24,15 @@ fn run(config: BasinsConfig, dims: usize, f: impl Fn(&[f64]) -> f64) -> Basins {
         told += asked.len();
         assert!(told < 100_000, "no end");
     }
-    assert!(b.finished(), "asked nothing before it finished: {b:?}");
+    assert!(b.ask().is_empty(), "a finished run asks nothing");
     b
 }
 
 fn config(screen: usize, keep: usize, polish: usize, seed: u64) -> BasinsConfig {
+    with_faces(screen, keep, polish, seed, 0.0)
+}
+
+fn with_faces(screen: usize, keep: usize, polish: usize, seed: u64, faces: f64) -> BasinsConfig {
     BasinsConfig {
         screen,
         keep,
@@ -36,6 +40,7 @@ fn config(screen: usize, keep: usize, polish: usize, seed: u64) -> BasinsConfig 
         parallel: 4,
         fd_step: 1e-7,
         seed,
+        faces,
     }
 }
 
@@ -95,8 +100,12 @@ const WELLS: [([f64; 5], f64, f64); 3] = [
 ];
 
 fn wells(u: &[f64]) -> f64 {
-    WELLS
-        .iter()
+    lowest_of(&WELLS, u)
+}
+
+/// The lowest of the paraboloids `ws` at `u`.
+fn lowest_of(ws: &[([f64; 5], f64, f64)], u: &[f64]) -> f64 {
+    ws.iter()
         .map(|(c, a, s)| {
             let r2: f64 = u.iter().zip(c).map(|(x, c)| (x - c).powi(2)).sum();
             a + r2 / (2.0 * s * s)
@@ -124,6 +133,65 @@ fn three_wells_in_5d_the_deepest_is_the_answer_and_the_others_runner_ups_for_eve
         }
         assert!(found.windows(2).all(|w| w[0].gamma <= w[1].gamma));
     }
+}
+
+/// The two shallower [`WELLS`] (0.1 and 0.2) and a deeper one whose centre is outside the
+/// cube, past the face where u1, u4 and u5 are 1, its depth such that its least value on the
+/// cube is 0: the best minimum is on that face, at [`FACE_MINIMUM`], as the robust studies'
+/// best basin is.
+fn face_wells(u: &[f64]) -> f64 {
+    const CENTRE: [f64; 5] = [1.2, 0.5, 0.85, 1.25, 1.2];
+    const WIDTH: f64 = 0.16;
+    let r2 = |p: &[f64]| -> f64 { p.iter().zip(CENTRE).map(|(x, c)| (x - c).powi(2)).sum() };
+    let depth = -r2(&FACE_MINIMUM) / (2.0 * WIDTH * WIDTH);
+    let face = depth + r2(u) / (2.0 * WIDTH * WIDTH);
+    face.min(lowest_of(&WELLS[1..], u))
+}
+
+/// Where [`face_wells`] is least on the cube (0).
+const FACE_MINIMUM: [f64; 5] = [1.0, 0.5, 0.85, 1.0, 1.0];
+
+#[test]
+fn a_minimum_on_a_face_of_the_cube_is_the_answer_for_every_seed_which_an_inner_screen_misses() {
+    // The run layer's CPU screen: 512 points, the best quarter clustered, 8 polished, 4
+    // side by side.
+    let lands = |seed: u64, faces: f64| -> bool {
+        let b = run(with_faces(512, 128, 8, seed, faces), 5, face_wells);
+        // Near the face's minimum, and below the other wells' 0.1 and 0.2.
+        let best = &b.found()[0];
+        distance(&best.best, &FACE_MINIMUM) < 1e-2 && best.gamma.abs() < 1e-3
+    };
+    for seed in 1..=10 {
+        assert!(
+            lands(seed, 0.15),
+            "seed {seed}: {:?}",
+            run(with_faces(512, 128, 8, seed, 0.15), 5, face_wells).found()
+        );
+    }
+    // A screen of the cube's inside alone (every coordinate strictly between the bounds)
+    // finds it for some seeds only.
+    let inner: Vec<u64> = (1..=10).filter(|&s| !lands(s, 0.0)).collect();
+    assert!(
+        !inner.is_empty(),
+        "the inner screen found the face's minimum for every seed"
+    );
+}
+
+#[test]
+fn on_faces_puts_the_outer_shares_on_the_bounds_and_stretches_the_rest() {
+    let mut u = vec![0.0, 0.1, 0.15, 0.5, 0.85, 0.9, 1.0];
+    on_faces(&mut u, 0.15);
+    let want = [0.0, 0.0, 0.0, 0.5, 1.0, 1.0, 1.0];
+    assert!(
+        u.iter().zip(want).all(|(a, b)| (a - b).abs() < 1e-12),
+        "{u:?}"
+    );
+    let mut v = vec![0.3, 0.7];
+    on_faces(&mut v, 0.0);
+    assert_eq!(v, vec![0.3, 0.7]);
+    let mut w = vec![0.325];
+    on_faces(&mut w, 0.15);
+    assert!((w[0] - 0.25).abs() < 1e-12, "{w:?}");
 }
 
 #[test]

@@ -14,6 +14,11 @@ pub type State = Basins;
 /// (256).
 pub const SCREEN_PER_INSTANCE: usize = 128;
 
+/// The share of each k's range, at either end, that the screen puts on the bound
+/// (`search::basins::on_faces`): the robust studies' best basin lies where three k are at
+/// their upper bound, which an interior screen of 512 points found for half the seeds.
+pub const FACES: f64 = 0.15;
+
 impl Optimizer for State {
     const DOC: &'static str = "Screens the box in one batch, polishes its best basins by SLSQP goal attainment, reports them";
 
@@ -28,6 +33,7 @@ impl Optimizer for State {
             parallel: instances,
             fd_step: spec.fd_step,
             seed: spec.seed,
+            faces: FACES,
         }))
     }
 
