@@ -1,5 +1,6 @@
-//! `silentblock optimize [FILE]`: the paper's problem (or a file's) solved by CMA-ES-IPOP,
-//! NSGA-II or the paper's gradient-based goal attainment; C1 and its criteria relative to C0
+//! `silentblock optimize [FILE]`: the paper's problem (or a file's) solved by a screen and
+//! SLSQP polishes (basins), CMA-ES-IPOP, NSGA-II or the paper's gradient-based goal
+//! attainment; C1 and its criteria relative to C0
 //! (the paper's Figs. 7 and 8), the figures, and with several methods a comparison; over a
 //! study's `[[events]]` (MODEL.md 5.2) also C1's criteria on each event; the explorer page of
 //! its rows (`_explore/`).

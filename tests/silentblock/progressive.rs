@@ -364,7 +364,15 @@ fn a_progressive_sweep_reports_the_bushings_at_rest_and_a_linear_one_is_unchange
 fn optimize_on_progressive_bushings_solves_the_linear_twin_and_compares_both() {
     let d = scratch("optimize");
     let file = concat!(env!("CARGO_MANIFEST_DIR"), "/sweeps/progressive.toml");
-    let common = ["--backend", "cpu", "--json", "--budget", "96"];
+    let common = [
+        "--backend",
+        "cpu",
+        "--json",
+        "--method",
+        "cmaes",
+        "--budget",
+        "96",
+    ];
     let out = d.join("prog");
     let v = run_ok(
         &[
@@ -425,6 +433,8 @@ fn a_killed_progressive_optimize_resumes_to_the_uninterrupted_answer() {
             "--backend".into(),
             "cpu".into(),
             "--json".into(),
+            "--method".into(),
+            "cmaes".into(),
             "--budget".into(),
             "160".into(),
         ]
