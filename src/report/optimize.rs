@@ -32,6 +32,11 @@ pub fn write(file: &OptimizeFile, problem: &Problem, solved: &Solved) -> Result<
         std::slice::from_ref(&solved.result),
         solved.report.front.as_ref().map(|f| (None, f)),
     )?;
+    super::plot::optimize::write_basins_figure(
+        &dir.join(super::PLOTS),
+        &file.origin,
+        solved.report.basins.as_deref().unwrap_or(&[]),
+    )?;
     if let Some(p) = &solved.per_event {
         event_figures(dir, file, problem, &solved.result, p)?;
     }

@@ -3,6 +3,7 @@
 //! C1's markers), one file a figure.
 
 mod bars;
+mod basins;
 mod convergence;
 mod criteria;
 mod events;
@@ -17,6 +18,7 @@ use plotters::coord::Shift;
 use plotters::element::ComposedElement;
 use plotters::prelude::*;
 
+pub use basins::{BASINS_FIGURE, write_basins_figure};
 pub use events::{EventBars, EventFigures, write_event_figures};
 pub use progression::{
     ModelPanel, PROGRESSION_FIGURE, ProgressionFigure, write_progression_figure,
