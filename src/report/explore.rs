@@ -5,11 +5,14 @@
 //! local file, but it can load a script).
 //!
 //! The page draws parallel coordinates over k1..k5 and the criteria (brushing on every
-//! axis), a scatter of any two columns coloured by a third with the non-dominated rows and
-//! the baseline C0 (and an optimization's C1) marked, the Sobol indices of a Saltelli
-//! sweep, and a table of the brushed rows with CSV and a `simulate` line each. More than
-//! [`MAX_DRAWN`] rows are drawn as an evenly strided sample; counts, the table and CSV are
-//! over every row. A `?brush=COLUMN:LO:HI` query applies a brush on load, and
+//! axis, each labelled with its unit, the lines fainter as more are drawn), a scatter of any
+//! two columns coloured by a third with the non-dominated rows, the baseline C0 (one per
+//! event), an optimization's C1 and a `basins` run's runner-up basins marked and labelled
+//! apart, the Sobol indices of a Saltelli sweep, and a table of the brushed rows with CSV and
+//! a `simulate` line each. Over several events an event menu shows each design's worst over
+//! them (the default), one event's rows, or every row. More than [`MAX_DRAWN`] rows are drawn
+//! as an evenly strided sample; counts, the table and CSV are over every row. A
+//! `?brush=COLUMN:LO:HI` query applies a brush on load, `?event=` picks the view, and
 //! `<pre id="sb-status">` holds the page's state as JSON, for tests.
 //!
 //! [`build`] turns a sweep's or an optimization's results into an [`Explorer`]; [`write`]
@@ -29,8 +32,59 @@ pub const PLOTLY_VERSION: &str = "2.35.2";
 /// plotly.js, minified, MIT licence (`vendor/plotly/LICENSE.txt`).
 const PLOTLY_JS: &[u8] = include_bytes!("../../vendor/plotly/plotly-2.35.2.min.js");
 
-/// The page: markup, style and the script that reads `data.js`.
+/// The page: markup and style; [`SCRIPTS`] go in at [`SCRIPTS_AT`].
 const PAGE: &str = include_str!("explore/page.html");
+
+/// Where the page's scripts go in the markup.
+const SCRIPTS_AT: &str = "<!-- silentblock: scripts -->";
+
+/// The page's scripts, in order: the views of the rows and the formats, the table, the
+/// scatter, then the page, which reads `data.js` and draws.
+const SCRIPTS: [(&str, &str); 4] = [
+    ("views.js", include_str!("explore/views.js")),
+    ("table.js", include_str!("explore/table.js")),
+    ("scatter.js", include_str!("explore/scatter.js")),
+    ("page.js", include_str!("explore/page.js")),
+];
+
+/// plotly.js 2.35's parcoords draws the lines in focus opaque (its palette's alpha is 255,
+/// blending is off and a depth test keeps one line per pixel), so 16,384 lines are a solid
+/// mass. The page's copy of plotly.min.js draws them at the alpha the page sets in
+/// `window.SILENTBLOCK_LINE_ALPHA` (page.js: fainter as more lines are drawn), blended over
+/// one another (alpha composited as "over", so a dense bundle does not darken), with no depth
+/// test but for picking. Each edit: the text, and what it becomes; each occurs once.
+const PARCOORDS_ALPHA: [(&str, &str); 3] = [
+    (
+        "p(r.unitToColor,255)",
+        "p(r.unitToColor,Math.round(255*Math.min(1,Math.max(1/255,+window.SILENTBLOCK_LINE_ALPHA||1))))",
+    ),
+    (
+        "blend:{enable:w,func:{srcRGB:\"src alpha\",dstRGB:\"one minus src alpha\",srcAlpha:1,dstAlpha:1}",
+        "blend:{enable:!T,func:{srcRGB:\"src alpha\",dstRGB:\"one minus src alpha\",srcAlpha:1,dstAlpha:\"one minus src alpha\"}",
+    ),
+    ("depth:{enable:!w,mask:!0", "depth:{enable:T,mask:!0"),
+];
+
+/// The page as written: the markup with its scripts.
+pub fn page() -> String {
+    let scripts: String = SCRIPTS
+        .iter()
+        .map(|(name, js)| format!("<script>\n// {name}\n{js}</script>\n"))
+        .collect();
+    PAGE.replacen(SCRIPTS_AT, &scripts, 1)
+}
+
+/// plotly.min.js as the page loads it: the vendored file with [`PARCOORDS_ALPHA`]'s edits.
+pub fn plotly_js() -> String {
+    let mut js = std::str::from_utf8(PLOTLY_JS)
+        .expect("the vendored plotly.js is UTF-8")
+        .to_string();
+    for (from, to) in PARCOORDS_ALPHA {
+        debug_assert_eq!(js.matches(from).count(), 1, "{from}");
+        js = js.replacen(from, to, 1);
+    }
+    js
+}
 
 /// The page draws at most this many rows (lines and points); more are strided.
 pub const MAX_DRAWN: usize = 20_000;
@@ -61,6 +115,9 @@ pub struct Column {
     /// What it is, in words.
     pub what: String,
     pub role: Role,
+    /// Whether a row's value is of its event (an event criterion), not of its design alone:
+    /// the page folds such a column to a design's worst over the events, or shows one event's.
+    pub per_event: bool,
     pub values: Vec<Option<f64>>,
 }
 
@@ -98,12 +155,31 @@ impl Labels {
     }
 }
 
-/// A design marked in the scatter (C0, C1), with its values by column key where known.
+/// How a reference is marked in the scatter.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Mark {
+    /// The baseline, a star.
+    C0,
+    /// The run's best design, a cross.
+    C1,
+    /// A runner-up basin of a `basins` run, a triangle of its own colour.
+    Basin,
+}
+
+/// A design marked in the scatter (C0, C1, a runner-up basin), with its values by column key
+/// where known.
 #[derive(Clone, Debug, Serialize)]
 pub struct Reference {
     pub name: String,
+    pub mark: Mark,
     /// Where its values come from.
     pub note: String,
+    /// The event its event criteria are of; None where they are over every event (C1's
+    /// effective criteria, a basin's) or there is one event.
+    pub event: Option<String>,
+    /// Its goal-attainment factor, where the run gives it (C1, a basin).
+    pub gamma: Option<f64>,
     pub k: [f64; 5],
     pub values: serde_json::Map<String, serde_json::Value>,
 }
@@ -206,8 +282,8 @@ pub fn write(dir: &Path, e: &Explorer) -> Result<Vec<PathBuf>, ExploreError> {
         source,
     })?;
     let files = [
-        ("index.html", PAGE.as_bytes().to_vec()),
-        ("plotly.min.js", PLOTLY_JS.to_vec()),
+        ("index.html", page().into_bytes()),
+        ("plotly.min.js", plotly_js().into_bytes()),
         ("data.js", data_js(e).into_bytes()),
     ];
     let mut out = Vec::new();
@@ -246,8 +322,26 @@ mod tests {
             head.contains(&format!("plotly.js v{PLOTLY_VERSION}")),
             "{head}"
         );
-        assert!(PAGE.contains("id=\"sb-status\""));
-        assert!(PAGE.contains("src=\"plotly.min.js\"") && PAGE.contains("src=\"data.js\""));
+        let page = page();
+        assert!(page.contains("id=\"sb-status\""));
+        assert!(page.contains("src=\"plotly.min.js\"") && page.contains("src=\"data.js\""));
+        for (name, js) in SCRIPTS {
+            assert!(page.contains(js), "{name} is in the page");
+        }
+        assert!(!page.contains(SCRIPTS_AT));
+    }
+
+    #[test]
+    fn the_parcoords_alpha_edits_each_apply_once() {
+        let vendored = std::str::from_utf8(PLOTLY_JS).unwrap();
+        let written = plotly_js();
+        for (from, to) in PARCOORDS_ALPHA {
+            assert_eq!(vendored.matches(from).count(), 1, "{from}");
+            assert_eq!(written.matches(from).count(), 0, "{from}");
+            assert_eq!(written.matches(to).count(), 1, "{to}");
+        }
+        let grown: usize = PARCOORDS_ALPHA.iter().map(|(f, t)| t.len() - f.len()).sum();
+        assert_eq!(written.len(), vendored.len() + grown);
     }
 
     #[test]
@@ -264,6 +358,7 @@ mod tests {
                 unit: "(m/s^2)^2".into(),
                 what: String::new(),
                 role: Role::Criterion,
+                per_event: true,
                 values: vec![Some(0.25), Some(f64::NAN)],
             }],
             labels: Vec::new(),
@@ -292,6 +387,7 @@ mod tests {
         let v: serde_json::Value = serde_json::from_str(json).unwrap();
         assert_eq!(v["columns"][0]["values"], serde_json::json!([0.25, null]));
         assert_eq!(v["columns"][0]["role"], "criterion");
+        assert_eq!(v["columns"][0]["per_event"], true);
         assert!(v.get("sensitivity").is_none());
     }
 }

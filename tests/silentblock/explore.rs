@@ -23,18 +23,18 @@ const BROWSERS: [&str; 4] = [
     "google-chrome-stable",
 ];
 
-fn bin() -> Command {
+pub(crate) fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_silentblock"))
 }
 
-fn dir(name: &str) -> PathBuf {
+pub(crate) fn dir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("silentblock-explore-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
     d
 }
 
-fn ok(o: &Output) {
+pub(crate) fn ok(o: &Output) {
     assert!(
         o.status.success(),
         "failed ({:?}): {}",
@@ -45,7 +45,7 @@ fn ok(o: &Output) {
 
 /// The first Chromium on PATH; None, with a message, where there is none and
 /// SILENTBLOCK_REQUIRE_BROWSER is not 1.
-fn browser(test: &str) -> Option<PathBuf> {
+pub(crate) fn browser(test: &str) -> Option<PathBuf> {
     let path = std::env::var_os("PATH").unwrap_or_default();
     let found = BROWSERS.iter().find_map(|name| {
         std::env::split_paths(&path)
@@ -66,7 +66,7 @@ fn browser(test: &str) -> Option<PathBuf> {
 /// Runs headless Chromium on `url` with `args` (its own profile in `profile`), at most two
 /// minutes; returns stdout (written to a file beside the profile: a pipe left unread would
 /// stall it).
-fn chromium(exe: &Path, profile: &Path, args: &[String], url: &str) -> String {
+pub(crate) fn chromium(exe: &Path, profile: &Path, args: &[String], url: &str) -> String {
     std::fs::create_dir_all(profile).unwrap();
     let (stdout, stderr) = (profile.join("stdout.txt"), profile.join("stderr.txt"));
     let mut child = Command::new(exe)
@@ -77,7 +77,7 @@ fn chromium(exe: &Path, profile: &Path, args: &[String], url: &str) -> String {
             "--enable-unsafe-swiftshader",
             "--use-gl=swiftshader",
             "--no-first-run",
-            "--virtual-time-budget=15000",
+            "--virtual-time-budget=60000",
         ])
         .arg(format!(
             "--user-data-dir={}",
@@ -112,7 +112,7 @@ fn chromium(exe: &Path, profile: &Path, args: &[String], url: &str) -> String {
 }
 
 /// The page's status object, from the DOM Chromium dumped.
-fn status(dom: &str) -> Value {
+pub(crate) fn status(dom: &str) -> Value {
     let start = dom
         .find("<pre id=\"sb-status\">")
         .unwrap_or_else(|| panic!("no sb-status in the page:\n{}", &dom[..dom.len().min(2000)]))
@@ -128,7 +128,7 @@ fn status(dom: &str) -> Value {
 
 /// The page at `url` loaded in headless Chromium (profile in `d`): its DOM and its status,
 /// which must report no errors and a finished load.
-fn loaded(exe: &Path, d: &Path, url: &str) -> (String, Value) {
+pub(crate) fn loaded(exe: &Path, d: &Path, url: &str) -> (String, Value) {
     let dom = chromium(exe, &d.join("profile"), &["--dump-dom".into()], url);
     let s = status(&dom);
     assert_eq!(s["errors"], serde_json::json!([]), "{s}");
@@ -137,7 +137,7 @@ fn loaded(exe: &Path, d: &Path, url: &str) -> (String, Value) {
 }
 
 /// `silentblock explore DIR`: the page it prints.
-fn explore(out: &Path) -> PathBuf {
+pub(crate) fn explore(out: &Path) -> PathBuf {
     let o = bin().arg("explore").arg(out).output().unwrap();
     ok(&o);
     let page = PathBuf::from(String::from_utf8_lossy(&o.stdout).trim());
@@ -149,7 +149,7 @@ fn explore(out: &Path) -> PathBuf {
 }
 
 /// The data the page reads, from data.js.
-fn data(out: &Path) -> Value {
+pub(crate) fn data(out: &Path) -> Value {
     let js = std::fs::read_to_string(out.join("_explore/data.js")).unwrap();
     let json = js
         .split_once("window.SILENTBLOCK_DATA = ")
@@ -163,7 +163,7 @@ fn data(out: &Path) -> Value {
 
 /// LO and HI of a brush on `values` that holds about the middle half of them, each halfway
 /// between two neighbouring values, so no value lies near a bound.
-fn middle_half(values: &[f64]) -> (f64, f64) {
+pub(crate) fn middle_half(values: &[f64]) -> (f64, f64) {
     let mut v: Vec<f64> = values.to_vec();
     v.sort_by(f64::total_cmp);
     v.dedup();
@@ -288,20 +288,7 @@ fn explorer_page_brushes_the_rows_it_should_in_headless_chromium() {
     );
 
     // A screenshot: the page's size, and far from blank.
-    let artifacts = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/test-artifacts");
-    std::fs::create_dir_all(&artifacts).unwrap();
-    let shot = artifacts.join("explore.png");
-    let _ = std::fs::remove_file(&shot);
-    chromium(
-        &exe,
-        &d.join("profile"),
-        &[
-            format!("--screenshot={}", shot.display()),
-            "--window-size=1400,1100".into(),
-            "--hide-scrollbars".into(),
-        ],
-        &url,
-    );
+    let shot = screenshot(&exe, &d, &url, "explore");
     let (width, height, pixels) = decode_rgb(&shot);
     assert_eq!((width, height), (1400, 1100));
     let background = pixels.iter().filter(|p| **p == [255, 255, 255]).count();
@@ -318,8 +305,27 @@ fn explorer_page_brushes_the_rows_it_should_in_headless_chromium() {
     );
 }
 
+/// A screenshot of the page at `url` (1400 x 1100), kept as target/test-artifacts/NAME.png.
+pub(crate) fn screenshot(exe: &Path, d: &Path, url: &str, name: &str) -> PathBuf {
+    let artifacts = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/test-artifacts");
+    std::fs::create_dir_all(&artifacts).unwrap();
+    let shot = artifacts.join(format!("{name}.png"));
+    let _ = std::fs::remove_file(&shot);
+    chromium(
+        exe,
+        &d.join("profile"),
+        &[
+            format!("--screenshot={}", shot.display()),
+            "--window-size=1400,1100".into(),
+            "--hide-scrollbars".into(),
+        ],
+        url,
+    );
+    shot
+}
+
 /// Width, height and RGB pixels of a PNG.
-fn decode_rgb(path: &Path) -> (u32, u32, Vec<[u8; 3]>) {
+pub(crate) fn decode_rgb(path: &Path) -> (u32, u32, Vec<[u8; 3]>) {
     let decoder = png::Decoder::new(std::fs::File::open(path).unwrap());
     let mut reader = decoder.read_info().unwrap();
     let mut buf = vec![0; reader.output_buffer_size()];

@@ -10,6 +10,8 @@ mod deflection;
 mod docs;
 mod evaluate;
 mod explore;
+mod explore_runs;
+mod explore_views;
 mod factor_sweep;
 mod factors;
 mod figures;

@@ -7,12 +7,12 @@ use std::collections::HashSet;
 use serde_json::{Map, Value};
 
 use super::{
-    Column, Explorer, Labels, MAX_DRAWN, PLOTLY_VERSION, Reference, Role, Sensitivity,
+    Column, Explorer, Labels, MAX_DRAWN, Mark, PLOTLY_VERSION, Reference, Role, Sensitivity,
     SensitivityEntry, Simulate,
 };
 use crate::model::Model;
-use crate::model::criteria::CriterionId;
-use crate::run::optimize::report::{Named, RunReport};
+use crate::model::criteria::{CriterionId, Source};
+use crate::run::optimize::report::{BasinReport, Named, RunReport};
 use crate::run::optimize::rows::RunRows;
 use crate::run::store::schema::FACTOR_PREFIX;
 use crate::run::store::{Table, names as cols};
@@ -32,6 +32,7 @@ fn k_columns(table: &Table) -> Result<Vec<Column>, String> {
                 unit: "kN/mm".into(),
                 what: format!("axial stiffness of rod {i}'s bushings"),
                 role: Role::K,
+                per_event: false,
                 values: values.to_vec(),
             })
         })
@@ -55,6 +56,7 @@ fn factor_columns(table: &Table, dims: &[FactorDim]) -> Vec<Column> {
                     None => "design factor".into(),
                 },
                 role: Role::Factor,
+                per_event: false,
                 values: table.f64s(name)?.to_vec(),
             })
         })
@@ -106,6 +108,7 @@ fn criterion_column(
         unit: unit.into(),
         what: c.describe().into(),
         role: Role::Criterion,
+        per_event: c.entry().source != Source::Kc,
         values,
     }))
 }
@@ -126,6 +129,7 @@ fn bushing_columns(table: &Table) -> Vec<Column> {
                     unit: unit.into(),
                     what: format!("rod {i}'s bushing {what} at rest (progressive bushings)"),
                     role: Role::Extra,
+                    per_event: false,
                     values: values.to_vec(),
                 });
             }
@@ -142,6 +146,7 @@ fn extra_u64(table: &Table, name: &str, what: &str) -> Option<Column> {
         unit: String::new(),
         what: what.into(),
         role: Role::Extra,
+        per_event: false,
         values: v.iter().map(|x| x.map(|x| x as f64)).collect(),
     })
 }
@@ -337,14 +342,17 @@ fn sweep_c0(b: &Baseline, events: usize, event_names: &[String]) -> Vec<Referenc
                 values.insert(c.name().into(), (*v * shown(*c).1).into());
             }
             let e = ev.event;
-            let name = match (events, event_names.get(e)) {
-                (1, _) => "C0".to_string(),
-                (_, Some(n)) => format!("C0 {n}"),
-                (_, None) => format!("C0 event {e}"),
+            let event = match (events, event_names.get(e)) {
+                (1, _) => None,
+                (_, Some(n)) => Some(n.clone()),
+                (_, None) => Some(format!("event {e}")),
             };
             Reference {
-                name,
+                name: event.as_ref().map_or("C0".into(), |n| format!("C0 {n}")),
+                mark: Mark::C0,
                 note: "the scenario's baseline, evaluated by the CPU reference (f64)".into(),
+                event,
+                gamma: None,
                 k: b.k_kn_per_mm,
                 values,
             }
@@ -360,8 +368,14 @@ fn k_values(k: &[f64; 5]) -> Map<String, Value> {
         .collect()
 }
 
-/// A design of a run's report (stiffnesses `k`, criteria `criteria`) as a reference.
-fn result_reference(k: [f64; 5], criteria: Option<&Named>, name: &str, note: &str) -> Reference {
+/// A design of a run's report (stiffnesses `k`, criteria `criteria`) as a reference marked
+/// `mark`, its criteria unmarked by event.
+fn result_reference(
+    k: [f64; 5],
+    criteria: Option<&Named>,
+    (name, mark): (&str, Mark),
+    note: &str,
+) -> Reference {
     let mut values = k_values(&k);
     for (c, v) in criteria.map(|n| n.0.as_slice()).unwrap_or_default() {
         if v.is_finite() {
@@ -370,41 +384,91 @@ fn result_reference(k: [f64; 5], criteria: Option<&Named>, name: &str, note: &st
     }
     Reference {
         name: name.into(),
+        mark,
         note: note.into(),
+        event: None,
+        gamma: None,
         k,
         values,
     }
 }
 
-/// C0 and C1 of a finished run's `report`, over `events` events.
+/// C0, C1 and a `basins` run's runner-up basins of a finished run's `report`, over `events`
+/// events.
 fn result_references(report: &RunReport, events: usize) -> Vec<Reference> {
     let several = events > 1;
     let mut out = Vec::new();
     if let Some(f) = &report.found {
-        out.push(result_reference(
+        let mut c0 = result_reference(
             f.c0_kN_per_mm,
             Some(&f.c0_criteria),
-            "C0",
+            ("C0", Mark::C0),
             if several {
                 "the baseline, its criteria on the first event (_result.json)"
             } else {
                 "the baseline (_result.json)"
             },
-        ));
+        );
+        c0.event = report
+            .per_event
+            .as_ref()
+            .and_then(|p| Some(p.first()?.event.clone()))
+            .filter(|_| several);
+        out.push(c0);
     }
     if let Some(k) = report.c1_kN_per_mm {
-        out.push(result_reference(
+        let mut c1 = result_reference(
             k,
             report.criteria.as_ref(),
-            "C1",
+            ("C1", Mark::C1),
             if several {
                 "the run's best design, its effective criteria over the events (_result.json)"
             } else {
                 "the run's best design (_result.json)"
             },
-        ));
+        );
+        c1.gamma = report.gamma;
+        out.push(c1);
+    }
+    if let (Some(basins), Some(f)) = (&report.basins, &report.found) {
+        out.extend(runner_ups(basins, &f.c0_criteria));
     }
     out
+}
+
+/// The runner-up basins of a `basins` run (`basins[0]` is C1), `B2`, `B3`, ..., as the text
+/// table names them: each with its criteria, its ratios to C0 times C0's `c0` (over several
+/// events, an event criterion's worst ratio times C0's value on the first event).
+fn runner_ups(basins: &[BasinReport], c0: &Named) -> Vec<Reference> {
+    let best = basins.first().map_or(f64::NAN, |b| b.gamma);
+    basins
+        .iter()
+        .enumerate()
+        .skip(1)
+        .map(|(n, b)| {
+            let criteria = Named(
+                b.relative_to_c0
+                    .0
+                    .iter()
+                    .filter_map(|(c, r)| Some((*c, r * c0.get(*c)?)))
+                    .collect(),
+            );
+            let name = format!("B{}", n + 1);
+            let note = format!(
+                "basin {} of {}: gamma {:.5} ({:+.2} % off C1), {} evaluations spent in it; its \
+                 chosen criteria as their ratios to C0 times C0's (_result.json's basins)",
+                n + 1,
+                basins.len(),
+                b.gamma,
+                100.0 * (b.gamma - best) / best.abs(),
+                b.evaluations
+            );
+            let mut r =
+                result_reference(b.k_kN_per_mm, Some(&criteria), (&name, Mark::Basin), &note);
+            r.gamma = Some(b.gamma);
+            r
+        })
+        .collect()
 }
 
 /// The explorer of an optimization read as `r`: its parts' rows, its report where the run
@@ -502,6 +566,7 @@ fn optimize_columns(r: &RunRows) -> Result<Vec<Column>, String> {
             unit: String::new(),
             what: "goal-attainment factor of the design over all events".into(),
             role: Role::Extra,
+            per_event: false,
             values: g.to_vec(),
         });
     }
@@ -519,9 +584,14 @@ fn optimize_columns(r: &RunRows) -> Result<Vec<Column>, String> {
 fn front_note(r: &RunRows) -> String {
     let members = r.front.flags.iter().filter(|&&f| f == 1).count();
     format!(
-        "non-dominated over {} ({}){}: {members} of {} rows",
+        "non-dominated over {} ({}){}{}: {members} of {} rows",
         names(&r.front.objectives),
         r.front.how,
+        if r.front.kc_in_range {
+            ", of the designs with every K&C response in range (the run's constraint)"
+        } else {
+            ""
+        },
         if r.events > 1 {
             ", a design (generation, index) on all its events, an event's criterion taken as its \
              worst over them; every row of such a design is flagged"

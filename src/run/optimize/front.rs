@@ -199,7 +199,7 @@ impl OwnFront {
 }
 
 /// Each row's feasibility: every K&C response within its range where `constrained`.
-fn feasible_rows(table: &Table, constrained: bool) -> Result<Vec<bool>, String> {
+pub fn feasible_rows(table: &Table, constrained: bool) -> Result<Vec<bool>, String> {
     let mut ok = vec![true; table.rows()];
     if !constrained {
         return Ok(ok);

@@ -32,6 +32,9 @@ pub struct RowFront {
     pub objectives: Vec<CriterionId>,
     /// Where the objectives come from, in words.
     pub how: &'static str,
+    /// Only designs with every K&C response within its range take part, as in the run's
+    /// own front (`_result.json`'s `front`, [`super::front::OwnFront`]).
+    pub kc_in_range: bool,
 }
 
 /// Reads the parts and the report of the run in `dir`.
@@ -52,7 +55,11 @@ pub fn read_dir(dir: &Path) -> Result<RunRows, OptimizeError> {
     });
     let covered = summary::covered(&table, None);
     let (objectives, how) = objectives(report.as_ref(), &covered);
-    let flags = flags(&table, &objectives).map_err(in_dir)?;
+    let kc_in_range = report
+        .as_ref()
+        .and_then(|r| r.front.as_ref())
+        .is_some_and(|f| f.kc_in_range);
+    let flags = flags(&table, &objectives, kc_in_range).map_err(in_dir)?;
     Ok(RunRows {
         table,
         report,
@@ -62,6 +69,7 @@ pub fn read_dir(dir: &Path) -> Result<RunRows, OptimizeError> {
             flags,
             objectives,
             how,
+            kc_in_range,
         },
     })
 }
@@ -91,9 +99,14 @@ fn objectives(
 
 /// Each row's flag: its design (generation, index) is non-dominated over `objectives`, a
 /// design's event criteria its worst over its rows; designs with a row not ok or a value
-/// missing take no part.
-pub fn flags(table: &Table, objectives: &[CriterionId]) -> Result<Vec<u8>, String> {
-    let designs = design_points(table, objectives, &|_| true)?;
+/// missing, or (`kc_in_range`) a K&C response out of its range, take no part.
+pub fn flags(
+    table: &Table,
+    objectives: &[CriterionId],
+    kc_in_range: bool,
+) -> Result<Vec<u8>, String> {
+    let feasible = super::front::feasible_rows(table, kc_in_range)?;
+    let designs = design_points(table, objectives, &|r| feasible[r])?;
     let points: Vec<Vec<f64>> = designs.iter().map(|d| d.point.clone()).collect();
     let mut flags = vec![0u8; table.rows()];
     for m in pareto::non_dominated(&points) {
