@@ -63,17 +63,6 @@ fn factor_columns(table: &Table, dims: &[FactorDim]) -> Vec<Column> {
         .collect()
 }
 
-/// How the explorer shows criterion `c`: its unit, and the factor from the registry's unit to
-/// it (the longitudinal compliance in mm/kN, as the CLI, the store and the figures give it,
-/// not the registry's m/N).
-fn shown(c: CriterionId) -> (&'static str, f64) {
-    if c == CriterionId::COMPLIANCE {
-        ("mm/kN", 1e6)
-    } else {
-        (c.entry().unit, 1.0)
-    }
-}
-
 /// Criterion `c` of every row of `table`, each read with the model of its row's event where
 /// `models` are given (None: a criterion that needs the model is not read).
 fn criterion_column(
@@ -91,7 +80,7 @@ fn criterion_column(
     if c.needs_model() && models.is_none() {
         return Ok(None);
     }
-    let (unit, factor) = shown(c);
+    let (unit, factor) = c.shown();
     let values = x
         .iter()
         .enumerate()
@@ -339,7 +328,7 @@ fn sweep_c0(b: &Baseline, events: usize, event_names: &[String]) -> Vec<Referenc
         .map(|ev| {
             let mut values = k_values(&b.k_kn_per_mm);
             for (c, v) in &ev.criteria {
-                values.insert(c.name().into(), (*v * shown(*c).1).into());
+                values.insert(c.name().into(), (*v * c.shown().1).into());
             }
             let e = ev.event;
             let event = match (events, event_names.get(e)) {
@@ -379,7 +368,7 @@ fn result_reference(
     let mut values = k_values(&k);
     for (c, v) in criteria.map(|n| n.0.as_slice()).unwrap_or_default() {
         if v.is_finite() {
-            values.insert(c.name().into(), (*v * shown(*c).1).into());
+            values.insert(c.name().into(), (*v * c.shown().1).into());
         }
     }
     Reference {
