@@ -3,13 +3,15 @@
 //! ranks them in `_plots/sensitivity_factors.{png,svg}`.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
-use std::time::{Duration, Instant};
+use std::process::{Command, Output};
+use std::time::Duration;
 
-use silentblock::run::store::{Table, parts};
+use silentblock::run::store::Table;
 use silentblock::run::sweep;
 
-/// Three joint coordinates of rod 4 and the body's mass, beside k1, k3 and k4.
+use crate::sweep::killed_sweep;
+
+/// Three joint coordinates of rod 4, beside k1, k3 and k4.
 const FACTORS: &str = "[[factors]]\nfield = \"vehicle.a4_mm.y\"\nlo = -3.0\nhi = 3.0\n\
                        [[factors]]\nfield = \"vehicle.b4_mm.x\"\nlo = -3.0\nhi = 3.0\n\
                        [[factors]]\nfield = \"vehicle.a4_mm.z\"\nlo = -2.0\nhi = 2.0\n";
@@ -72,24 +74,7 @@ fn a_killed_factor_sweep_resumes_to_the_rows_of_an_uninterrupted_one() {
     );
 
     let cut = d.join("cut");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_silentblock"))
-        .arg("sweep")
-        .arg(&f)
-        .arg("--out")
-        .arg(&cut)
-        .args(["--backend", "cpu"])
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    let count = |p: &Path| parts(p).map_or(0, |v| v.len());
-    let t0 = Instant::now();
-    while count(&cut) < 3 && t0.elapsed() < Duration::from_secs(120) {
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    child.kill().unwrap(); // SIGKILL: no chance to clean up
-    child.wait().unwrap();
-    let at_kill = count(&cut);
+    let at_kill = killed_sweep(&f, &cut, 3, Duration::from_secs(120));
     assert!(
         (3..40).contains(&at_kill),
         "killed mid-sweep: {at_kill} of 40 parts"

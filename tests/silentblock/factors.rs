@@ -16,7 +16,7 @@ fn model(text: &str) -> Model {
     Model::new(s.params).unwrap()
 }
 
-fn factor(field: &str, lo: f64, hi: f64, scale: &str) -> String {
+pub(crate) fn factor(field: &str, lo: f64, hi: f64, scale: &str) -> String {
     format!("[[factors]]\nfield = {field:?}\nlo = {lo:?}\nhi = {hi:?}\nscale = {scale:?}\n")
 }
 

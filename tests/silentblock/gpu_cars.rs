@@ -11,11 +11,8 @@ use silentblock::scenario;
 use silentblock::search::sample::uniform_log;
 
 use crate::batch::bits;
+use crate::factors::factor;
 use crate::gpu::agree;
-
-fn factor(field: &str, lo: f64, hi: f64, scale: &str) -> String {
-    format!("[[factors]]\nfield = {field:?}\nlo = {lo:?}\nhi = {hi:?}\nscale = {scale:?}\n")
-}
 
 /// A study of 0.25 s through the bump with sixteen factors, `head` its first lines (the
 /// progression switched on, or not); the last factor, I_xy, can make the carrier's inertia

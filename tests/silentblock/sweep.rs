@@ -62,6 +62,30 @@ fn parts(dir: &Path) -> usize {
     silentblock::run::store::parts(dir).unwrap().len()
 }
 
+/// Starts a sweep of `file` into `out` on the CPU backend and kills it with SIGKILL (no
+/// chance to clean up) once it has written `at_least` parts, or after `wait`; returns the
+/// parts present then.
+pub(crate) fn killed_sweep(file: &Path, out: &Path, at_least: usize, wait: Duration) -> usize {
+    let mut child = bin()
+        .arg("sweep")
+        .arg(file)
+        .arg("--out")
+        .arg(out)
+        .args(["--backend", "cpu"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let count = || silentblock::run::store::parts(out).map_or(0, |p| p.len());
+    let t0 = Instant::now();
+    while count() < at_least && t0.elapsed() < wait {
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    count()
+}
+
 #[test]
 fn every_shipped_sweep_file_parses() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps");
@@ -203,23 +227,7 @@ fn killed_sweep_resumes_to_the_rows_of_an_uninterrupted_one() {
     assert_eq!(parts(&whole), 60);
 
     let cut = d.join("cut");
-    let mut child = bin()
-        .arg("sweep")
-        .arg(&file)
-        .arg("--out")
-        .arg(&cut)
-        .args(["--backend", "cpu"])
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    let t0 = Instant::now();
-    while (!cut.exists() || parts(&cut) < 3) && t0.elapsed() < Duration::from_secs(60) {
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    child.kill().unwrap(); // SIGKILL: no chance to clean up
-    child.wait().unwrap();
-    let at_kill = parts(&cut);
+    let at_kill = killed_sweep(&file, &cut, 3, Duration::from_secs(60));
     assert!(
         (3..60).contains(&at_kill),
         "the run was killed mid-sweep: {at_kill} of 60 parts"
