@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use super::ReportError;
 use super::explore::{self, build};
 use super::plot::sensitivity::{
-    CriterionIndices, MAX_DIMENSIONS, MAX_FACTORS, RankedFigure, SensitivityFigure,
+    CriterionIndices, MAX_DIMENSIONS, MAX_FACTORS, RankedFigure, SensitivityFigure, ranking,
     write_ranked_figure, write_sensitivity_figure,
 };
 use super::plot::sweep::{PlotPoint, SweepFigures, write_event_figures, write_sweep_figures};
@@ -229,21 +229,24 @@ fn ranked_figure(plots: &Path, s: &Summarized) -> Result<Vec<PathBuf>, ReportErr
         .filter_map(|f| first.1.vary.iter().position(|v| *v == f.name))
         .collect();
     let total = |e: &Entry, d: usize| e.indices.total.get(d).copied().unwrap_or(f64::NAN);
-    let top = |d: usize| {
-        shown
-            .iter()
-            .map(|(_, e)| total(e, d))
-            .filter(|x| x.is_finite())
-            .fold(f64::NEG_INFINITY, f64::max)
-    };
-    let mut kept = dims.clone();
-    kept.sort_by(|&a, &b| top(b).total_cmp(&top(a)));
+    let every: Vec<&str> = dims.iter().map(|&d| first.1.vary[d].as_str()).collect();
+    let indices: Vec<(&str, Vec<f64>)> = shown
+        .iter()
+        .map(|(name, e)| (*name, dims.iter().map(|&d| total(e, d)).collect()))
+        .collect();
+    // The figure's own ranking picks the factors drawn, kept in the study's order.
+    let mut kept = ranking(&RankedFigure {
+        title: "",
+        factors: &every,
+        criteria: &indices,
+        note: "",
+    });
     kept.truncate(MAX_FACTORS);
     kept.sort_unstable();
-    let names: Vec<&str> = kept.iter().map(|&d| first.1.vary[d].as_str()).collect();
-    let criteria: Vec<(&str, Vec<f64>)> = shown
+    let names: Vec<&str> = kept.iter().map(|&i| every[i]).collect();
+    let criteria: Vec<(&str, Vec<f64>)> = indices
         .iter()
-        .map(|(name, e)| (*name, kept.iter().map(|&d| total(e, d)).collect()))
+        .map(|(name, t)| (*name, kept.iter().map(|&i| t[i]).collect()))
         .collect();
     let sens = &s.summary.sensitivity;
     let note = format!(

@@ -466,7 +466,7 @@ impl Panel {
 }
 
 mod ranked;
-pub use ranked::{MAX_FACTORS, RankedFigure, write_ranked_figure};
+pub use ranked::{MAX_FACTORS, RankedFigure, ranking, write_ranked_figure};
 
 #[cfg(test)]
 mod tests;
