@@ -174,14 +174,13 @@ fn killed_goal_attainment_run_resumes_by_replay() {
     kill_and_resume("goal", "600", 3);
 }
 
-#[test]
-fn one_and_two_threads_give_the_same_basins() {
-    let d = dir("threads-basins");
-    let args = ["--method", "basins", "--budget", "600"];
-    let a = ok(&optimize_cmd(&d.join("one"), &args, Some("1"))
+/// The run of `args` gives the same result and rows on one thread and on two.
+fn same_on_one_and_two_threads(name: &str, args: &[&str]) {
+    let d = dir(name);
+    let a = ok(&optimize_cmd(&d.join("one"), args, Some("1"))
         .output()
         .unwrap());
-    let b = ok(&optimize_cmd(&d.join("two"), &args, Some("2"))
+    let b = ok(&optimize_cmd(&d.join("two"), args, Some("2"))
         .output()
         .unwrap());
     assert_eq!(result(&a), result(&b));
@@ -189,17 +188,13 @@ fn one_and_two_threads_give_the_same_basins() {
 }
 
 #[test]
+fn one_and_two_threads_give_the_same_basins() {
+    same_on_one_and_two_threads("threads-basins", &["--method", "basins", "--budget", "600"]);
+}
+
+#[test]
 fn one_and_two_threads_give_the_same_result() {
-    let d = dir("threads");
-    let args = ["--method", "cmaes", "--budget", "96"];
-    let a = ok(&optimize_cmd(&d.join("one"), &args, Some("1"))
-        .output()
-        .unwrap());
-    let b = ok(&optimize_cmd(&d.join("two"), &args, Some("2"))
-        .output()
-        .unwrap());
-    assert_eq!(result(&a), result(&b));
-    assert!(rows(&d.join("one")).identical(&rows(&d.join("two"))));
+    same_on_one_and_two_threads("threads", &["--method", "cmaes", "--budget", "96"]);
 }
 
 /// The problem of a scenario file as `silentblock optimize` builds it: its `[[events]]` (each
