@@ -46,7 +46,20 @@ pub struct BasinsConfig {
     /// as inside (0: all inside).
     #[serde(default)]
     pub faces: f64,
+    /// A polish whose basin's best gamma has improved by no more than [`STALLED`] of it in
+    /// its last `stall` evaluations has converged and is stopped there (0: SLSQP's own
+    /// tolerances end each polish).
+    #[serde(default)]
+    pub stall: usize,
+    /// The starts at least: where the screen's best `keep` hold fewer minima, the best of
+    /// them not within two [`SAME_BASIN`] of a start are starts too (0: the minima only).
+    #[serde(default)]
+    pub starts: usize,
 }
+
+/// The relative improvement of a basin's best gamma below which a polish evaluation counts
+/// as stalled ([`BasinsConfig::stall`]).
+pub const STALLED: f64 = 1e-6;
 
 /// One basin: its best point so far and what was spent in it.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -64,6 +77,10 @@ pub struct Basin {
     /// The better basin its polish came to and stopped in, if it did.
     #[serde(default)]
     pub joined: Option<usize>,
+    /// The polish's evaluations since its best gamma last improved by more than
+    /// [`STALLED`] of it.
+    #[serde(default)]
+    pub stalled: usize,
 }
 
 impl Basin {
@@ -157,7 +174,7 @@ impl Basins {
             .filter_map(|((_, u), f)| f.map(|f| (u.clone(), f.clone(), self.gamma(&f))))
             .filter(|(_, _, g)| g.is_finite())
             .collect();
-        self.basins = cluster(points, self.config.keep);
+        self.basins = cluster(points, self.config.keep, self.config.starts);
         let starts = self
             .basins
             .iter()
@@ -178,11 +195,35 @@ impl Basins {
             let gamma = f.as_ref().map_or(f64::NAN, |f| self.gamma(f));
             let b = &mut self.basins[*k];
             b.polished += 1;
+            if gamma < b.gamma - STALLED * b.gamma.abs() {
+                b.stalled = 0;
+            } else {
+                b.stalled += 1;
+            }
             if gamma < b.gamma {
                 (b.best, b.objectives, b.gamma) = (u.clone(), f.clone().unwrap_or_default(), gamma);
             }
         }
         self.stop_repeats();
+        self.stop_stalled();
+    }
+
+    /// Stops each polish that stalled for [`BasinsConfig::stall`] evaluations: it has
+    /// converged (SLSQP, asked for a tighter tolerance than the screen can use, would go on
+    /// evaluating the same gamma), and its evaluations go to the next start.
+    fn stop_stalled(&mut self) {
+        let stall = self.config.stall;
+        let Some(polish) = &mut self.polish else {
+            return;
+        };
+        if stall == 0 {
+            return;
+        }
+        for (k, b) in self.basins.iter().enumerate() {
+            if b.polished > 0 && b.joined.is_none() && b.stalled >= stall {
+                polish.stop(k);
+            }
+        }
     }
 
     /// Stops each polish that came within [`SAME_BASIN`] of a better basin's polished best:
@@ -289,8 +330,15 @@ fn distance(a: &[f64], b: &[f64]) -> f64 {
 /// The basins of a screen `points` (u, objectives, gamma), best first: the topographical
 /// minima (Törn and Viitanen, 1994) among its best `keep` points, each a point that is
 /// better than every one of its [`neighbours`] nearest screened points and not within two
-/// [`SAME_BASIN`] of a better one; each kept point counts in the nearest minimum's basin.
-pub fn cluster(mut points: Vec<(Vec<f64>, Vec<f64>, f64)>, keep: usize) -> Vec<Basin> {
+/// [`SAME_BASIN`] of a better one; where those are fewer than `starts`, the best kept points
+/// not within two [`SAME_BASIN`] of one are basins too (SLSQP from two starts of one basin
+/// of the screen may end in two of the function's). Each kept point counts in the nearest
+/// basin.
+pub fn cluster(
+    mut points: Vec<(Vec<f64>, Vec<f64>, f64)>,
+    keep: usize,
+    starts: usize,
+) -> Vec<Basin> {
     // Stable: equal gammas keep the screen's order, and an earlier point is the better.
     points.sort_by(|a, b| a.2.total_cmp(&b.2));
     let kept = keep.clamp(1, points.len().max(1)).min(points.len());
@@ -315,6 +363,17 @@ pub fn cluster(mut points: Vec<(Vec<f64>, Vec<f64>, f64)>, keep: usize) -> Vec<B
             roots.push(i);
         }
     }
+    for i in 0..kept {
+        if roots.len() >= starts {
+            break;
+        }
+        let near = |&r: &usize| distance(&points[r].0, &points[i].0) < 2.0 * SAME_BASIN;
+        if !roots.iter().any(near) {
+            roots.push(i);
+        }
+    }
+    // Best first (the points are in gamma order).
+    roots.sort_unstable();
     let mut basins: Vec<Basin> = roots
         .iter()
         .map(|&i| Basin {
@@ -324,6 +383,7 @@ pub fn cluster(mut points: Vec<(Vec<f64>, Vec<f64>, f64)>, keep: usize) -> Vec<B
             screened: 0,
             polished: 0,
             joined: None,
+            stalled: 0,
         })
         .collect();
     for p in &points[..kept] {

@@ -174,6 +174,20 @@ fn killed_goal_attainment_run_resumes_by_replay() {
     kill_and_resume("goal", "600", 3);
 }
 
+/// Killed in its polishes (generation 1 is the screen), a basins run resumes to the same
+/// basins, C1 and hypervolume: its last generation, ended by the method and not the
+/// budget, computes the hypervolume however long the generations took.
+#[test]
+fn killed_basins_run_resumes_to_the_uninterrupted_result() {
+    let whole = kill_and_resume_with("basins", &["--method", "basins", "--budget", "2000"], 6);
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(whole.join("_result.json")).unwrap())
+            .unwrap();
+    let evaluations = v["evaluations"].as_u64().unwrap();
+    assert!(evaluations < 2000, "ended by the budget: {evaluations}");
+    assert!(v["basins"].as_array().is_some_and(|b| !b.is_empty()));
+}
+
 /// The run of `args` gives the same result and rows on one thread and on two.
 fn same_on_one_and_two_threads(name: &str, args: &[&str]) {
     let d = dir(name);

@@ -343,7 +343,10 @@ impl Loop<'_> {
         state.generation = generation;
         let tell_seconds = to.elapsed().as_secs_f64();
         let tr = Instant::now();
-        let finishing = state.evaluations >= self.budget;
+        // The last generation: the budget spent, or the method finished (a basins run
+        // whose polishes all returned); its hypervolume is computed, never the throttle's
+        // last, so the result is the same however long the generations took.
+        let finishing = state.evaluations >= self.budget || state.engine.finished();
         let hv = self
             .hypervolume
             .value(&mut state.archive, problem, evaluate_seconds, finishing);

@@ -41,6 +41,8 @@ fn with_faces(screen: usize, keep: usize, polish: usize, seed: u64, faces: f64) 
         fd_step: 1e-7,
         seed,
         faces,
+        stall: 0,
+        starts: 0,
     }
 }
 
@@ -251,10 +253,83 @@ fn a_topographical_minimum_is_better_than_its_nearest_neighbours() {
     ];
     // 8 neighbours (2 d = 4, at least 8), of 9 points: 0.3 is better than every other,
     // 0.7 is not (0.3 is better, and its neighbour).
-    let basins = cluster(points, 5);
+    let basins = cluster(points, 5, 0);
     let at: Vec<(f64, f64, usize)> = basins
         .iter()
         .map(|b| (b.best[0], b.gamma, b.screened))
         .collect();
     assert_eq!(at, vec![(0.3, 0.0, 5)]);
+}
+
+#[test]
+fn too_few_minima_are_joined_by_the_best_kept_points_away_from_every_start() {
+    // The line of the test above: one minimum (0.3) among the best 5 (0.3, 0.7, 0.8, 0.2,
+    // 0.4); asked for 3 starts, the best kept points not within two SAME_BASIN (0.1 of the
+    // diagonal: 0.141 in x) of a start join it: 0.7, then 0.8 is too near 0.7 and 0.2 and
+    // 0.4 too near 0.3, so 3 starts are not reached and 2 are given, best first.
+    let p = |x: f64, g: f64| (vec![x, 0.5], vec![g], g);
+    let points = || {
+        vec![
+            p(0.1, 3.0),
+            p(0.2, 1.0),
+            p(0.3, 0.0),
+            p(0.4, 1.5),
+            p(0.5, 2.5),
+            p(0.6, 2.0),
+            p(0.7, 0.5),
+            p(0.8, 0.8),
+            p(0.9, 4.0),
+        ]
+    };
+    let at = |basins: Vec<Basin>| -> Vec<(f64, f64, usize)> {
+        basins
+            .iter()
+            .map(|b| (b.best[0], b.gamma, b.screened))
+            .collect()
+    };
+    assert_eq!(
+        at(cluster(points(), 5, 3)),
+        vec![(0.3, 0.0, 3), (0.7, 0.5, 2)]
+    );
+    // Asked for one, the minimum alone; keeping all 9, the third start is 0.5 (2.5), not
+    // 0.6 (2.0), which is within 0.141 of 0.7.
+    assert_eq!(at(cluster(points(), 5, 1)), vec![(0.3, 0.0, 5)]);
+    let all = at(cluster(points(), 9, 3));
+    assert_eq!(
+        all.iter().map(|a| a.0).collect::<Vec<_>>(),
+        vec![0.3, 0.7, 0.5]
+    );
+}
+
+/// A well whose floor is flat to the fourth power, and rippled a little: SLSQP, its Hessian
+/// estimate vanishing there and the ripple in its differences, creeps on with gains far
+/// below a millionth of the floor's value, as it does on the robust studies' gamma.
+fn flat_floor(u: &[f64]) -> f64 {
+    let r2: f64 = u.iter().map(|x| (x - 0.6).powi(2)).sum();
+    let ripple: f64 = u.iter().map(|x| (3e3 * x).sin()).sum::<f64>();
+    0.5 + 4.0 * r2 * r2 + 1e-9 * ripple
+}
+
+#[test]
+fn a_polish_that_stalls_is_stopped_there_for_fewer_evaluations_and_the_same_answer() {
+    let spent = |b: &Basins| -> usize { b.found().iter().map(|f| f.polished).sum() };
+    let mut fewer = 0;
+    for seed in 1..=5 {
+        let long = run(config(128, 32, 2, seed), 3, flat_floor);
+        let mut c = config(128, 32, 2, seed);
+        c.stall = 18;
+        let short = run(c, 3, flat_floor);
+        let (a, b) = (&long.found()[0], &short.found()[0]);
+        // The same floor, to a millionth of its value, and never more evaluations.
+        assert!(
+            (a.gamma - b.gamma).abs() < 1e-6 * a.gamma,
+            "seed {seed}: {a:?} {b:?}"
+        );
+        assert!(distance(&b.best, &[0.6; 3]) < 0.05, "seed {seed}: {b:?}");
+        assert!(spent(&short) <= spent(&long), "seed {seed}");
+        if spent(&short) < spent(&long) {
+            fewer += 1;
+        }
+    }
+    assert!(fewer > 0, "no polish stalled long enough to be stopped");
 }

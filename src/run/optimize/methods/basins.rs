@@ -17,23 +17,36 @@ pub const SCREEN_PER_INSTANCE: usize = 128;
 /// The share of each k's range, at either end, that the screen puts on the bound
 /// (`search::basins::on_faces`): the robust studies' best basin lies where three k are at
 /// their upper bound, which an interior screen of 512 points found for half the seeds.
+/// More on the faces (0.3) fills the best quarter with points of a k at its lower bound,
+/// gamma 8 to 120, poor starts.
 pub const FACES: f64 = 0.15;
+
+/// Polishes that have stalled for this many evaluations (5 SLSQP iterations in 5-D) are
+/// stopped: on the robust problem a polish is within 1e-5 of its end after 42 to 72
+/// evaluations and went on to 200 without a gain.
+pub const STALL: usize = 30;
+
+/// Starts (and basins polished) per polish side by side: 16 on the CPU.
+pub const STARTS_PER_INSTANCE: usize = 4;
 
 impl Optimizer for State {
     const DOC: &'static str = "Screens the box in one batch, polishes its best basins by SLSQP goal attainment, reports them";
 
-    /// `instances` polishes side by side, of twice as many basins at most, after a screen
-    /// of [`SCREEN_PER_INSTANCE`] points each, the best quarter of it clustered.
+    /// `instances` polishes side by side, of [`STARTS_PER_INSTANCE`] times as many basins
+    /// (the screen's minima, else its best points away from them), after a screen of
+    /// [`SCREEN_PER_INSTANCE`] points each, the best quarter of it clustered.
     fn new(spec: &OptimizeSpec, instances: usize, _dims: usize) -> Result<Self, OptimizeError> {
         let screen = SCREEN_PER_INSTANCE * instances;
         Ok(Basins::new(BasinsConfig {
             screen,
             keep: screen / 4,
-            polish: 2 * instances,
+            polish: STARTS_PER_INSTANCE * instances,
             parallel: instances,
             fd_step: spec.fd_step,
             seed: spec.seed,
             faces: FACES,
+            stall: STALL,
+            starts: STARTS_PER_INSTANCE * instances,
         }))
     }
 
