@@ -254,7 +254,8 @@ pub enum Command {
         csv: bool,
     },
     /// The best design C1 for the multi-criteria problem (MODEL.md section 5; default: the
-    /// paper's, goal attainment by CMA-ES-IPOP), its criteria relative to C0 and its figures.
+    /// paper's, goal attainment by a screen of the box and SLSQP polishes of its basins), its
+    /// criteria relative to C0 and its figures.
     Optimize {
         /// A scenario file with an [optimize] table (default: the paper's, sweeps/paper.toml).
         file: Option<PathBuf>,

@@ -504,11 +504,12 @@ fn one_study_file_for_every_command() {
         "--backend",
         "cpu",
         "--budget",
-        "64",
+        "600",
         "--json",
     ]);
-    assert_eq!(v["method"], "cmaes");
-    assert_eq!(v["evaluations"], 64);
+    // paper.toml's method: its screen of 512, then polishes until the budget.
+    assert_eq!(v["method"], "basins");
+    assert_eq!(v["evaluations"], 600);
     assert!(json(&["kc", "--scenario", study, "--json"])["criteria"]["r1"].is_object());
     // A sweep file with an [optimize] optimizes by it.
     let other = tmp("sweep-optimize.toml");

@@ -109,7 +109,17 @@ fn a_closed_stdout_ends_every_command_quietly() {
         ("head -c 1", into_head),
     ] {
         let _ = std::fs::remove_dir_all(&optimize);
-        let args = ["optimize", "--backend", "cpu", "--budget", "64", "--out", o];
+        let args = [
+            "optimize",
+            "--method",
+            "cmaes",
+            "--backend",
+            "cpu",
+            "--budget",
+            "64",
+            "--out",
+            o,
+        ];
         assert_quiet(how, &args, run(&args));
         let dir = tmp(&format!("sweep-{}", how.len()));
         let _ = std::fs::remove_dir_all(&dir);

@@ -3,7 +3,7 @@
 //!
 //! ```toml
 //! [optimize]
-//! method = "cmaes"            # "cmaes" (CMA-ES-IPOP), "nsga2", "goal" (SLSQP), "basins" (screen + SLSQP)
+//! method = "basins"           # "basins" (screen + SLSQP polishes), "cmaes" (CMA-ES-IPOP), "nsga2", "goal" (SLSQP)
 //! methods = ["goal", "cmaes", "nsga2"]   # instead of method: compare them on one budget
 //! budget = 6000               # evaluations; left out: 1500 per instance
 //! seed = 1
@@ -38,7 +38,7 @@ use Unit::One;
 /// `scenario::table`): a new key is one line here.
 #[rustfmt::skip]
 const FIELDS: &[Field<Draft>] = &[
-    field("method", One, "\"cmaes\" (default), \"nsga2\", \"goal\" or \"basins\"", |v, d| read_methods(v, d, "method")),
+    field("method", One, "\"basins\" (default), \"cmaes\", \"nsga2\" or \"goal\"", |v, d| read_methods(v, d, "method")),
     field("methods", One, "several methods compared on one budget, e.g. [\"goal\", \"cmaes\", \"nsga2\"]", |v, d| read_methods(v, d, "methods")),
     whole("budget", 1..=MAX_BUDGET, "evaluations per method, a cap (whole number in 1..=2^40); default 1500 per instance", |d, n| d.spec.budget = Some(n)),
     whole("seed", 0..=MAX_WHOLE, "seed of every random draw (whole number in 0..=2^63 - 1); default 1", |d, n| d.spec.seed = n),
@@ -181,7 +181,7 @@ pub struct OptimizeFile {
 /// The defaults for `scenario` (its `[objectives]` criteria as NSGA-II's objectives).
 pub fn defaults(scenario: &Scenario) -> OptimizeSpec {
     OptimizeSpec {
-        methods: vec![Method::Cmaes],
+        methods: vec![Method::Basins],
         budget: None,
         seed: 1,
         instances: 0,
@@ -307,7 +307,7 @@ mod tests {
     #[test]
     fn defaults_without_a_table_and_errors_with_locations() {
         let f = parse("", "o.toml").unwrap();
-        assert_eq!(f.spec.methods, vec![Method::Cmaes]);
+        assert_eq!(f.spec.methods, vec![Method::Basins]);
         assert_eq!(f.spec.objectives.len(), 5);
         let f = parse(
             "[optimize]\nmethods = [\"goal\", \"nsga2\"]\nobjectives = [\"r4\", \"compliance\"]\nconstraints = [\"kc_in_range\"]\nbudget = 50\n",
