@@ -10,8 +10,7 @@ use crate::search::basins::{Basins, BasinsConfig};
 /// The screen, its basins and their polish.
 pub type State = Basins;
 
-/// Screened points per polish side by side: 512 on the CPU (4 polishes), 32,768 on a GPU
-/// (256).
+/// Screened points per instance: 512 on the CPU (4 instances), 32,768 on a GPU (256).
 pub const SCREEN_PER_INSTANCE: usize = 128;
 
 /// The share of each k's range, at either end, that the screen puts on the bound
@@ -26,13 +25,19 @@ pub const FACES: f64 = 0.15;
 /// evaluations and went on to 200 without a gain.
 pub const STALL: usize = 30;
 
-/// Starts (and basins polished) per polish side by side: 16 on the CPU.
+/// Starts (and basins polished) per instance: 16 on the CPU.
 pub const STARTS_PER_INSTANCE: usize = 4;
+
+/// Polishes side by side per instance: 8 on the CPU, so that a polish batch holds 48
+/// designs while starts remain (with 4, stopped polishes left batches of 16 designs on
+/// average, and a design cost 10 % more than in `goal`'s full batches of 24).
+pub const PARALLEL_PER_INSTANCE: usize = 2;
 
 impl Optimizer for State {
     const DOC: &'static str = "Screens the box in one batch, polishes its best basins by SLSQP goal attainment, reports them";
 
-    /// `instances` polishes side by side, of [`STARTS_PER_INSTANCE`] times as many basins
+    /// [`PARALLEL_PER_INSTANCE`] polishes per instance side by side, of
+    /// [`STARTS_PER_INSTANCE`] per instance basins
     /// (the screen's minima, else its best points away from them), after a screen of
     /// [`SCREEN_PER_INSTANCE`] points each, the best quarter of it clustered.
     fn new(spec: &OptimizeSpec, instances: usize, _dims: usize) -> Result<Self, OptimizeError> {
@@ -41,7 +46,7 @@ impl Optimizer for State {
             screen,
             keep: screen / 4,
             polish: STARTS_PER_INSTANCE * instances,
-            parallel: instances,
+            parallel: PARALLEL_PER_INSTANCE * instances,
             fd_step: spec.fd_step,
             seed: spec.seed,
             faces: FACES,
