@@ -236,11 +236,11 @@ fn one_answer_per_seed_and_the_state_resumes_to_it() {
     assert_eq!(bits(&a), bits(&b));
 }
 
-#[test]
-fn a_topographical_minimum_is_better_than_its_nearest_neighbours() {
-    // Two dips on a line of 2-D points, the second shallower; the best 5 are kept.
+/// Two dips on a line of 2-D points (u, objectives, gamma), the second shallower: 0.3 at 0,
+/// 0.7 at 0.5.
+fn two_dips() -> Vec<(Vec<f64>, Vec<f64>, f64)> {
     let p = |x: f64, g: f64| (vec![x, 0.5], vec![g], g);
-    let points = vec![
+    vec![
         p(0.1, 3.0),
         p(0.2, 1.0),
         p(0.3, 0.0),
@@ -250,7 +250,13 @@ fn a_topographical_minimum_is_better_than_its_nearest_neighbours() {
         p(0.7, 0.5),
         p(0.8, 0.8),
         p(0.9, 4.0),
-    ];
+    ]
+}
+
+#[test]
+fn a_topographical_minimum_is_better_than_its_nearest_neighbours() {
+    // The best 5 of the two dips are kept.
+    let points = two_dips();
     // 8 neighbours (2 d = 4, at least 8), of 9 points: 0.3 is better than every other,
     // 0.7 is not (0.3 is better, and its neighbour).
     let basins = cluster(points, 5, 0);
@@ -263,24 +269,11 @@ fn a_topographical_minimum_is_better_than_its_nearest_neighbours() {
 
 #[test]
 fn too_few_minima_are_joined_by_the_best_kept_points_away_from_every_start() {
-    // The line of the test above: one minimum (0.3) among the best 5 (0.3, 0.7, 0.8, 0.2,
+    // The two dips: one minimum (0.3) among the best 5 (0.3, 0.7, 0.8, 0.2,
     // 0.4); asked for 3 starts, the best kept points not within two SAME_BASIN (0.1 of the
     // diagonal: 0.141 in x) of a start join it: 0.7, then 0.8 is too near 0.7 and 0.2 and
     // 0.4 too near 0.3, so 3 starts are not reached and 2 are given, best first.
-    let p = |x: f64, g: f64| (vec![x, 0.5], vec![g], g);
-    let points = || {
-        vec![
-            p(0.1, 3.0),
-            p(0.2, 1.0),
-            p(0.3, 0.0),
-            p(0.4, 1.5),
-            p(0.5, 2.5),
-            p(0.6, 2.0),
-            p(0.7, 0.5),
-            p(0.8, 0.8),
-            p(0.9, 4.0),
-        ]
-    };
+    let points = two_dips;
     let at = |basins: Vec<Basin>| -> Vec<(f64, f64, usize)> {
         basins
             .iter()
