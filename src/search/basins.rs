@@ -213,12 +213,12 @@ impl Basins {
     /// evaluating the same gamma), and its evaluations go to the next start.
     fn stop_stalled(&mut self) {
         let stall = self.config.stall;
-        let Some(polish) = &mut self.polish else {
-            return;
-        };
         if stall == 0 {
             return;
         }
+        let Some(polish) = &mut self.polish else {
+            return;
+        };
         for (k, b) in self.basins.iter().enumerate() {
             if b.polished > 0 && b.joined.is_none() && b.stalled >= stall {
                 polish.stop(k);
@@ -356,19 +356,23 @@ pub fn cluster(
     };
     // A minimum within two SAME_BASIN of a better one is that one's basin (a ridge of
     // the sample, not a basin of the function).
+    let apart = |roots: &[usize], i: usize| {
+        roots
+            .iter()
+            .all(|&r| distance(&points[r].0, &points[i].0) >= 2.0 * SAME_BASIN)
+    };
     let mut roots: Vec<usize> = Vec::new();
     for i in (0..kept).filter(|&i| minimum(i)) {
-        let near = |&r: &usize| distance(&points[r].0, &points[i].0) < 2.0 * SAME_BASIN;
-        if !roots.iter().any(near) {
+        if apart(&roots, i) {
             roots.push(i);
         }
     }
+    // Too few minima: the best kept points apart from every start join them.
     for i in 0..kept {
         if roots.len() >= starts {
             break;
         }
-        let near = |&r: &usize| distance(&points[r].0, &points[i].0) < 2.0 * SAME_BASIN;
-        if !roots.iter().any(near) {
+        if apart(&roots, i) {
             roots.push(i);
         }
     }
