@@ -140,11 +140,18 @@ struct Event {
 }
 
 // stride: the step table's entries per event in this submission (end_step - first_step).
+// mode (layout.rs ChunkMode): 0 on a hardware GPU; on a software adapter 1 where the host
+// budgeted every step as a flat-road step (a pair stops before a step that could reach the
+// road, and reports it in `control`), 2 where it budgeted every step as reaching the road.
 struct Chunk {
     first_step: u32,
     end_step: u32,
     count: u32,
     stride: u32,
+    mode: u32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
 }
 
 // The road profile's start at a step's three RK4 stage times (layout.rs GpuStep).
@@ -202,6 +209,8 @@ struct CandidateState {
     rebound: u32,
     status: u32,
     diverged_step: u32,
+    // The next step to integrate (a pair can stop before a chunk's end: `Chunk::mode`).
+    next_step: u32,
 }
 
 struct KcOut {
@@ -223,12 +232,20 @@ struct KcOut {
 // (dynamics.rs road_position): the kernel does no time or position arithmetic.
 @group(0) @binding(5) var<storage, read> step_table: array<Step>;
 // The batch's events; a candidate reads its own (`Design::event`), kept in EV.
-@group(0) @binding(6) var<storage, read> events: array<Event>;
+@group(0) @binding(6) var<uniform> events: array<Event, BATCH_EVENTS>;
+// Events `events` holds (buffers.rs MAX_BATCH_EVENTS): 64 of 592 bytes, within the 64 KiB
+// uniform binding every device has. A uniform table, because the road's segments and arcs
+// are read at a per-lane event for every ray near the road (see `rays_uniform`).
+const BATCH_EVENTS: u32 = 64u;
 // The rays of the batch's cars, each car's from its `rays_at`: in `rays_uniform` where they
 // fit (RAYS_UNIFORM), else in `rays`. A SIMD CPU driver (llvmpipe) reads a uniform buffer at
 // a per-lane index as one gather, a storage buffer as a loop over the lanes.
 @group(0) @binding(7) var<storage, read> rays: array<Ray>;
 @group(0) @binding(8) var<uniform> rays_uniform: array<Ray, RAY_UNIFORM_SLOTS>;
+// What a submission on a software adapter tells the host (layout.rs GpuControl): the first
+// step a pair stopped before (mode 1; u32 max for none), and whether a pair's last step
+// could reach the road (mode 2; 0 or 1).
+@group(0) @binding(9) var<storage, read_write> control: array<atomic<u32>, 2>;
 // Rays `rays_uniform` holds (layout.rs RAY_UNIFORM_SLOTS: 64 KiB, every device's least).
 const RAY_UNIFORM_SLOTS: u32 = 2048u;
 // Whether this pipeline reads the rays from `rays_uniform`; fixed when it is made.
@@ -659,6 +676,21 @@ fn walk_road(hub: vec2<f32>, hub_vel: vec2<f32>, px: f32) -> vec2<f32> {
     return vec2<f32>(fx, fz);
 }
 
+// How far, m, a hub may move along x within one step from where it was at the step's start,
+// for `reaches_road`: its speed against the body's frame times dt, far below (1e-4 m at
+// 1 m/s and the paper's step).
+const REACH_MARGIN_M: f32 = 0.01;
+
+// Whether any right-hand side of a step could reach the road (`tire_force`'s `near`), for a
+// hub at x at the step's start and the road's start at the step's stage times `road`: the
+// window widened by REACH_MARGIN_M. A software adapter's chunks are budgeted by it
+// (schedule.rs): the road's rays cost it far more loop iterations than the flat road.
+fn reaches_road(x: f32, road: Step) -> bool {
+    let first = min(min(road.road, road.road_half), road.road_next);
+    let last = max(max(road.road, road.road_half), road.road_next);
+    return x - first > EVR.near.x - REACH_MARGIN_M && x - last < EVR.near.y + REACH_MARGIN_M;
+}
+
 // Hub force (x, z) of the tire with the road profile's start at road_x (dynamics.rs
 // tire_force): the flat road's, and with the road near what it changes.
 fn tire_force(road_x: f32, hub: vec2<f32>, hub_vel: vec2<f32>) -> vec2<f32> {
@@ -987,7 +1019,9 @@ fn bump_main(@builtin(global_invocation_id) gid: vec3<u32>) {
     var cand = designs[i];
     EV = cand.event;
     let steps = events[EV].steps;
-    if (st.status != 0u || chunk.first_step > steps) {
+    // A pair stopped short of an earlier chunk's end (mode 1) goes on from where it stopped.
+    let begin = max(chunk.first_step, st.next_step);
+    if (st.status != 0u || begin > steps) {
         return;
     }
     load_event(&cand);
@@ -1005,8 +1039,18 @@ fn bump_main(@builtin(global_invocation_id) gid: vec3<u32>) {
     var aux: Aux;
     var scratch: Aux;
     let end = min(chunk.end_step, steps + 1u);
-    for (var n = chunk.first_step; n < end; n++) {
+    var next = begin;
+    // Whether the last step taken could reach the road (modes 1 and 2 only).
+    var reached = false;
+    for (var n = begin; n < end; n++) {
         let road = step_table[row + n - chunk.first_step];
+        if (chunk.mode != 0u) {
+            reached = reaches_road(y.q.x, road);
+            if (reached && chunk.mode == 1u) {
+                atomicMin(&control[0], n);
+                break;
+            }
+        }
         let k1 = rhs(&cand, road.road, y, &aux);
         let code = divergence(y, &aux);
         if (code != 0u) {
@@ -1015,6 +1059,7 @@ fn bump_main(@builtin(global_invocation_id) gid: vec3<u32>) {
             break;
         }
         sample(&st, &aux);
+        next = n + 1u;
         if (n == steps) {
             break;
         }
@@ -1028,6 +1073,10 @@ fn bump_main(@builtin(global_invocation_id) gid: vec3<u32>) {
         }
         y = add_states(base, acc);
     }
+    if (chunk.mode == 2u && reached && next <= steps) {
+        atomicOr(&control[1], 1u);
+    }
+    st.next_step = next;
     st.y = store_state(base);
     st.y_acc = store_state(acc);
     states[i] = st;

@@ -256,3 +256,40 @@ fn a_kernel_run_cut_short_by_the_device_is_an_error_not_a_result() {
     let ok = g.evaluate(&m, &designs, &NoProgress).unwrap();
     assert!(ok[0].dynamic.is_ok());
 }
+
+/// On a software adapter each chunk is budgeted by where the pairs are (schedule.rs): chunks
+/// of flat-road steps, in which a pair stops before a step that could reach the road, then
+/// chunks of steps that reach it until no pair's last step did. Pairs stopped and resumed so
+/// give the bits of a run in short chunks within the worst-case budget, in far fewer
+/// submissions (the paper's event: 433 of its 10,001 steps reach the road).
+#[test]
+fn chunks_budgeted_by_where_the_road_is_give_the_bits_of_worst_case_chunks() {
+    let Some(mut g) =
+        gpu("chunks_budgeted_by_where_the_road_is_give_the_bits_of_worst_case_chunks")
+    else {
+        return;
+    };
+    if !g.ctx.is_software() {
+        eprintln!("skipping: chunks are budgeted on software adapters only; this one is hardware");
+        return;
+    }
+    let m = Model::paper();
+    let mut designs = uniform_log(&m.params.design, 20, 17);
+    designs.push(Design::baseline(&m.params.design));
+    let budgeted = g.evaluate(&m, &designs, &NoProgress).unwrap();
+    let budgeted_submissions = g.last_batch.submissions;
+    // Every chunk 5 steps, below the budget of steps that reach the road, unbudgeted.
+    g.options.ignore_software_limit = true;
+    g.options.steps_per_submit = Some(5);
+    let short = g.evaluate(&m, &designs, &NoProgress).unwrap();
+    let short_submissions = g.last_batch.submissions;
+    assert_eq!(short_submissions, 10_001usize.div_ceil(5));
+    for (i, (a, b)) in budgeted.iter().zip(&short).enumerate() {
+        assert!(a.dynamic.is_ok(), "design {i}: {:?}", a.dynamic);
+        assert_eq!(bits(a), bits(b), "design {i}");
+    }
+    assert!(
+        budgeted_submissions * 8 < short_submissions,
+        "{budgeted_submissions} budgeted submissions against {short_submissions}"
+    );
+}

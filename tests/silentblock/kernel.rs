@@ -4,7 +4,7 @@
 
 use naga::{BinaryOperator, Block, Expression, Function, Handle, Literal, Module, Statement};
 use silentblock::backend::gpu::SHADER;
-use silentblock::backend::gpu::buffers::RAY_UNIFORM_SLOTS;
+use silentblock::backend::gpu::buffers::{MAX_BATCH_EVENTS, RAY_UNIFORM_SLOTS};
 use silentblock::backend::gpu::layout::WORKGROUP_SIZE;
 use silentblock::model::dynamics::{
     FOLD_STEPS, N_STATE, OMEGA, Q, S_D, THETA, V_B, VX_A, VZ_A, X_A, Z_A,
@@ -43,6 +43,7 @@ fn twins() -> Vec<(&'static str, Value)> {
         ("ROAD_SEGMENTS", u(ROAD_SEGMENTS)),
         ("ROAD_ARCS", u(ROAD_ARCS)),
         ("RAY_UNIFORM_SLOTS", u(RAY_UNIFORM_SLOTS)),
+        ("BATCH_EVENTS", u(MAX_BATCH_EVENTS)),
         ("X_A", u(X_A)),
         ("Z_A", u(Z_A)),
         ("VX_A", u(VX_A)),
@@ -61,7 +62,11 @@ fn twins() -> Vec<(&'static str, Value)> {
 }
 
 /// Consts of the kernel that have no Rust twin, each with the reason: (name, why).
-const SHADER_LOCAL: &[(&str, &str)] = &[];
+const SHADER_LOCAL: &[(&str, &str)] = &[(
+    "REACH_MARGIN_M",
+    "how far a hub may move along x within one step, for a software adapter's chunk budget \
+     (schedule.rs); no physics reads it",
+)];
 
 fn module() -> Module {
     naga::front::wgsl::parse_str(SHADER).unwrap_or_else(|e| panic!("{}", e.emit_to_string(SHADER)))

@@ -9,7 +9,7 @@ use wgpu::util::DeviceExt;
 use super::GpuError;
 use super::car::{GpuCar, GpuRay};
 use super::context::GpuContext;
-use super::layout::{GpuChunk, GpuDesign, GpuEvent, GpuKc, GpuState, GpuStep};
+use super::layout::{GpuChunk, GpuControl, GpuDesign, GpuEvent, GpuKc, GpuState, GpuStep};
 
 /// Most steps one submission holds.
 pub const MAX_STEPS_PER_SUBMIT: u32 = 10_000;
@@ -27,6 +27,9 @@ pub(super) struct Fixed {
     pub chunk: wgpu::Buffer,
     pub steps: wgpu::Buffer,
     pub events: wgpu::Buffer,
+    /// A software adapter's report of each submission ([`GpuControl`]) and its read-back.
+    pub control: wgpu::Buffer,
+    pub read_control: wgpu::Buffer,
 }
 
 impl Fixed {
@@ -53,7 +56,23 @@ impl Fixed {
         let events = ctx.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("events"),
             size: (MAX_BATCH_EVENTS * std::mem::size_of::<GpuEvent>()) as u64,
-            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let control_size = std::mem::size_of::<GpuControl>() as u64;
+        let control = ctx
+            .device
+            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("control"),
+                contents: bytemuck::bytes_of(&GpuControl::CLEAR),
+                usage: wgpu::BufferUsages::STORAGE
+                    | wgpu::BufferUsages::COPY_DST
+                    | wgpu::BufferUsages::COPY_SRC,
+            });
+        let read_control = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("read control"),
+            size: control_size,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
         Self {
@@ -61,6 +80,8 @@ impl Fixed {
             chunk,
             steps,
             events,
+            control,
+            read_control,
         }
     }
 }
@@ -137,6 +158,7 @@ impl PerCandidate {
             fixed.events.as_entire_binding(),
             rays.as_entire_binding(),
             fixed.rays_uniform.as_entire_binding(),
+            fixed.control.as_entire_binding(),
         ];
         let entries: Vec<wgpu::BindGroupEntry> = entries
             .into_iter()

@@ -136,9 +136,10 @@ impl GpuContext {
                 entry(3, storage(false)),
                 entry(4, storage(false)),
                 entry(5, storage(true)),
-                entry(6, storage(true)),
+                entry(6, wgpu::BufferBindingType::Uniform),
                 entry(7, storage(true)),
                 entry(8, wgpu::BufferBindingType::Uniform),
+                entry(9, storage(false)),
             ],
         });
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {

@@ -148,7 +148,7 @@ impl GpuRoad {
 
 /// Per-submission range (uniform buffer, binding 1): samples first_step..end_step of
 /// candidates 0..count of the current sub-batch, whose step table holds `stride` entries
-/// per event (end_step - first_step), event by event.
+/// per event (end_step - first_step), event by event; `mode` a [`ChunkMode`].
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
 pub struct GpuChunk {
@@ -156,6 +156,41 @@ pub struct GpuChunk {
     pub end_step: u32,
     pub count: u32,
     pub stride: u32,
+    pub mode: u32,
+    pub _pad0: u32,
+    pub _pad1: u32,
+    pub _pad2: u32,
+}
+
+/// How the host budgeted a submission's steps (`GpuChunk::mode`; schedule.rs).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ChunkMode {
+    /// No budget: a hardware GPU.
+    Free = 0,
+    /// Every step as a flat-road step: a pair stops before a step that could reach the road
+    /// and reports its step in [`GpuControl::stopped_at`].
+    Flat = 1,
+    /// Every step as one that reaches the road: a pair whose last step could reach it says
+    /// so in [`GpuControl::reaching`].
+    Road = 2,
+}
+
+/// What a software adapter's submission tells the host (storage, binding 9), each written
+/// by atomics: the least step a pair stopped before ([`ChunkMode::Flat`]; u32::MAX for
+/// none), and 1 where a pair's last step could reach the road ([`ChunkMode::Road`]).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct GpuControl {
+    pub stopped_at: u32,
+    pub reaching: u32,
+}
+
+impl GpuControl {
+    /// Before a submission: nothing stopped, nothing reaching.
+    pub const CLEAR: Self = Self {
+        stopped_at: u32::MAX,
+        reaching: 0,
+    };
 }
 
 /// One step of a chunk (storage, binding 5, written per submission): the bump's start at
@@ -241,6 +276,9 @@ pub struct GpuState {
     /// 0 running or finished ok, else the divergence code (`DivergenceReason::code`).
     pub status: u32,
     pub diverged_step: u32,
+    /// The next step to integrate (a pair stops short of a [`ChunkMode::Flat`] chunk's end
+    /// before a step that could reach the road).
+    pub next_step: u32,
 }
 
 /// K&C responses of one candidate (storage, binding 4), rad and m/N.
@@ -262,12 +300,13 @@ const _: () = {
     assert!(std::mem::offset_of!(GpuRoad, footprint) == 32 * (ROAD_SEGMENTS + ROAD_ARCS));
     assert!(std::mem::size_of::<GpuRoad>() == 32 * (ROAD_SEGMENTS + ROAD_ARCS) + 32);
     assert!(std::mem::size_of::<GpuEvent>() == std::mem::size_of::<GpuRoad>() + 16);
-    assert!(std::mem::size_of::<GpuChunk>() == 16);
+    assert!(std::mem::size_of::<GpuChunk>() == 32);
+    assert!(std::mem::size_of::<GpuControl>() == 8);
     assert!(std::mem::size_of::<GpuReach>() == 20);
     assert!(std::mem::size_of::<GpuDesign>() == 88);
     assert!(std::mem::size_of::<GpuStep>() == 16);
     assert!(std::mem::size_of::<GpuWelford>() == 24);
-    assert!(std::mem::size_of::<GpuState>() == 284);
+    assert!(std::mem::size_of::<GpuState>() == 288);
     assert!(std::mem::size_of::<GpuKc>() == 32);
 };
 
@@ -486,7 +525,9 @@ mod tests {
             &module,
             "Chunk",
             GpuChunk,
-            [first_step, end_step, count, stride]
+            [
+                first_step, end_step, count, stride, mode, _pad0, _pad1, _pad2
+            ]
         );
         check_layout!(
             &module,
@@ -521,6 +562,7 @@ mod tests {
                 rebound,
                 status,
                 diverged_step,
+                next_step,
             ]
         );
         check_layout!(

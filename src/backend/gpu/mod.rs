@@ -119,6 +119,8 @@ pub struct BatchTimes {
     /// Car records in the batch's table, and (design, event) pairs run.
     pub records: usize,
     pub pairs: usize,
+    /// Submissions of the events' chunks (each a dispatch and a wait).
+    pub submissions: usize,
 }
 
 impl GpuBackend {
@@ -253,7 +255,7 @@ impl GpuBackend {
             dispatch(&self.ctx, &self.fixed, per, &self.ctx.kc, kc_chunk)?;
         }
         let samples = sub_batch_samples(models, pairs);
-        self.scheduler.run_event(
+        self.last_batch.submissions += self.scheduler.run_event(
             &self.ctx,
             self.ctx.bump(uniform_rays),
             &self.fixed,

@@ -4,9 +4,9 @@
 
 use std::time::Instant;
 
-use super::buffers::{Fixed, MAX_STEPS_PER_SUBMIT, PerCandidate, STEP_TABLE_ENTRIES};
+use super::buffers::{Fixed, MAX_STEPS_PER_SUBMIT, PerCandidate, STEP_TABLE_ENTRIES, read_back};
 use super::context::GpuContext;
-use super::layout::{GpuChunk, GpuStep, WORKGROUP_SIZE};
+use super::layout::{ChunkMode, GpuChunk, GpuControl, GpuStep, WORKGROUP_SIZE};
 use super::{GpuError, GpuOptions};
 use crate::backend::Progress;
 use crate::model::Model;
@@ -17,16 +17,18 @@ use crate::model::Model;
 /// stopped after about 215 samples.
 const SOFTWARE_LOOP_BUDGET: u32 = 65_535;
 
-/// Most steps one submission may hold on a software adapter: the loop iterations of one step
-/// must fit the budget, with a margin of 2. Per right-hand side (four a step): the flat-road
-/// walk (at most every ray of one side and the centre), the `once` loop of the bump and its
-/// band (at most every ray, each looping over the road's `pieces`, its segments and arcs),
-/// and the element loop; per sample the divergence check's element loop and the statistics
-/// loop. Without the road's pieces in the count, a road of 4 segments and 5 arcs lost 135 of
-/// 10,001 samples on lavapipe (caught as [`GpuError::Incomplete`]).
-pub fn software_steps_limit(ray_count: usize, pieces: usize) -> u32 {
+/// Most steps one submission may hold on a software adapter, each step budgeted as one that
+/// reaches the road (`road`) or as a flat-road step: the loop iterations of one step must fit
+/// the budget, with a margin of 2. Per right-hand side (four a step): the flat-road walk (at
+/// most every ray of one side and the centre), the `once` loop of the bump and, reaching the
+/// road, its band (at most every ray, each looping over the road's `pieces`, its segments
+/// and arcs), and the element loop; per sample the divergence check's element loop and the
+/// statistics loop. Without the road's pieces in the count, a road of 4 segments and 5 arcs
+/// lost 135 of 10,001 samples on lavapipe (caught as [`GpuError::Incomplete`]).
+pub fn software_steps_limit(ray_count: usize, pieces: usize, road: bool) -> u32 {
     let rays = ray_count as u32;
-    let per_rhs = (rays / 2 + 1) + 1 + rays * (1 + pieces as u32) + 6;
+    let band = if road { rays * (1 + pieces as u32) } else { 0 };
+    let per_rhs = (rays / 2 + 1) + 1 + band + 6;
     let per_step = 4 * per_rhs + 6 + 5 + 1;
     (SOFTWARE_LOOP_BUDGET / per_step / 2).max(1)
 }
@@ -55,6 +57,21 @@ pub(super) fn dispatch(
     }
     ctx.queue.submit([enc.finish()]);
     ctx.wait()
+}
+
+/// [`dispatch`] on a software adapter, with what the submission reports ([`GpuControl`]).
+fn dispatch_reporting(
+    ctx: &GpuContext,
+    fixed: &Fixed,
+    per: &PerCandidate,
+    pipeline: &wgpu::ComputePipeline,
+    chunk: GpuChunk,
+) -> Result<GpuControl, GpuError> {
+    ctx.queue
+        .write_buffer(&fixed.control, 0, bytemuck::bytes_of(&GpuControl::CLEAR));
+    dispatch(ctx, fixed, per, pipeline, chunk)?;
+    let control = read_back::<GpuControl>(ctx, &fixed.control, &fixed.read_control, 1)?;
+    Ok(control[0])
 }
 
 /// Chunk sizing that carries over from one sub-batch to the next, in candidate-steps: a
@@ -107,7 +124,8 @@ pub(super) struct Tally<'a> {
 impl Scheduler {
     /// Integrates the events of the `count` candidates already in `per` (of the uploaded
     /// events `models`) over their first `samples` samples, chunk by chunk, with `bump`
-    /// (the event's pipeline for where the sub-batch's rays are: `GpuContext::bump`).
+    /// (the event's pipeline for where the sub-batch's rays are: `GpuContext::bump`); returns
+    /// the submissions it took.
     #[allow(clippy::too_many_arguments)]
     pub fn run_event(
         &mut self,
@@ -120,57 +138,90 @@ impl Scheduler {
         samples: u32,
         count: u32,
         tally: &mut Tally<'_>,
-    ) -> Result<(), GpuError> {
+    ) -> Result<usize, GpuError> {
         // The step table holds every event's rows of one submission.
         let table_cap = (STEP_TABLE_ENTRIES / models.len().max(1) as u32).max(1);
-        let cap = if ctx.is_software() && !options.ignore_software_limit {
-            software_steps_limit(models[0].params.tire.ray_count, self.road_pieces)
+        let rays = models[0].params.tire.ray_count;
+        let cap = |mode: ChunkMode| {
+            match mode {
+                ChunkMode::Free => MAX_STEPS_PER_SUBMIT,
+                ChunkMode::Flat => software_steps_limit(rays, self.road_pieces, false),
+                ChunkMode::Road => software_steps_limit(rays, self.road_pieces, true),
+            }
+            .min(table_cap)
+        };
+        // A software adapter's loop limiter is met by budgeting each chunk: flat-road chunks
+        // until a pair's next step could reach the road, then chunks that reach it until no
+        // pair's last step did. The paper's event reaches the road in 432 of its 10,001 steps.
+        let mut mode = if ctx.is_software() && !options.ignore_software_limit {
+            ChunkMode::Flat
         } else {
-            MAX_STEPS_PER_SUBMIT
-        }
-        .min(table_cap);
+            ChunkMode::Free
+        };
         let mut steps = match options.steps_per_submit {
             Some(n) => n,
             None => self
                 .first_steps(count, options.target_submit_s)
-                .clamp(1.0, f64::from(cap)) as u32,
-        }
-        .clamp(1, cap);
+                .clamp(1.0, f64::from(cap(mode))) as u32,
+        };
         let mut first = 0u32;
+        let mut submissions = 0;
         while first < samples {
-            let end = first.saturating_add(steps).min(samples);
+            submissions += 1;
+            let end = first.saturating_add(steps.clamp(1, cap(mode))).min(samples);
             let table: Vec<GpuStep> = models
                 .iter()
                 .flat_map(|m| GpuStep::chunk(m, first, end))
                 .collect();
             ctx.queue
                 .write_buffer(&fixed.steps, 0, bytemuck::cast_slice(&table));
+            let chunk = GpuChunk {
+                first_step: first,
+                end_step: end,
+                count,
+                stride: end - first,
+                mode: mode as u32,
+                ..GpuChunk::default()
+            };
             let t0 = Instant::now();
-            dispatch(
-                ctx,
-                fixed,
-                per,
-                bump,
-                GpuChunk {
-                    first_step: first,
-                    end_step: end,
-                    count,
-                    stride: end - first,
-                },
-            )?;
+            // Where every pair has got to, and the next chunk's budget.
+            let (reached, next_mode) = match mode {
+                ChunkMode::Free => {
+                    dispatch(ctx, fixed, per, bump, chunk)?;
+                    (end, ChunkMode::Free)
+                }
+                ChunkMode::Flat => {
+                    let report = dispatch_reporting(ctx, fixed, per, bump, chunk)?;
+                    if report.stopped_at < end {
+                        (report.stopped_at.max(first), ChunkMode::Road)
+                    } else {
+                        (end, ChunkMode::Flat)
+                    }
+                }
+                ChunkMode::Road => {
+                    let report = dispatch_reporting(ctx, fixed, per, bump, chunk)?;
+                    let next = if report.reaching != 0 {
+                        ChunkMode::Road
+                    } else {
+                        ChunkMode::Flat
+                    };
+                    (end, next)
+                }
+            };
             let elapsed = t0.elapsed().as_secs_f64();
-            tally.done += (end - first) as u64 * count as u64;
+            tally.done += u64::from(reached - first) * u64::from(count);
             tally.progress.update(tally.done, tally.total);
             if options.steps_per_submit.is_none() {
                 let per_step = elapsed.max(1e-6) / f64::from(end - first);
                 self.last = Some((per_step, count));
-                let next = (options.target_submit_s / per_step).clamp(1.0, f64::from(cap));
+                let next = (options.target_submit_s / per_step).clamp(1.0, f64::from(cap(mode)));
                 // Grow at most 4x per submission so one slow chunk is never a surprise.
-                steps = (next as u32).min(steps.saturating_mul(4)).clamp(1, cap);
+                steps = (next as u32).min(steps.saturating_mul(4)).max(1);
             }
-            first = end;
+            first = reached;
+            mode = next_mode;
         }
-        Ok(())
+        Ok(submissions)
     }
 }
 
