@@ -261,7 +261,7 @@ fn a_kernel_run_cut_short_by_the_device_is_an_error_not_a_result() {
 /// of flat-road steps, in which a pair stops before a step that could reach the road, then
 /// chunks of steps that reach it until no pair's last step did. Pairs stopped and resumed so
 /// give the bits of a run in short chunks within the worst-case budget, in far fewer
-/// submissions (the paper's event: 433 of its 10,001 steps reach the road).
+/// submissions (the paper's event: 133, where 5-step chunks take 2,001).
 #[test]
 fn chunks_budgeted_by_where_the_road_is_give_the_bits_of_worst_case_chunks() {
     let Some(mut g) =

@@ -152,7 +152,8 @@ impl Scheduler {
         };
         // A software adapter's loop limiter is met by budgeting each chunk: flat-road chunks
         // until a pair's next step could reach the road, then chunks that reach it until no
-        // pair's last step did. The paper's event reaches the road in 432 of its 10,001 steps.
+        // pair's last step did. The paper's event runs 470 of its 10,001 steps in chunks that
+        // reach the road: 133 submissions, where the road's budget for every step took 1,001.
         let mut mode = if ctx.is_software() && !options.ignore_software_limit {
             ChunkMode::Flat
         } else {
