@@ -1,6 +1,6 @@
 //! H1, the bump event (MODEL.md section 4): the 17-state right-hand side and fixed-step RK4,
-//! generic over the float type. `shaders/bump.wgsl` follows this module (the carrier's rotation
-//! in `rotation.rs`) function by function.
+//! generic over the float type. The kernel (`shaders/rhs.wgsl`, `kinematics.wgsl`) follows this module (the carrier's
+//! rotation in `rotation.rs`) function by function.
 //!
 //! State layout: body X_a, Z_a, their rates; carrier B0 displacement q, rotation vector theta,
 //! velocity v_B, world angular velocity omega; damper stroke s_d.

@@ -1,4 +1,4 @@
-//! The kernel's facts against Rust's, read from `shaders/bump.wgsl` by naga, with no GPU: every
+//! The kernel's facts against Rust's, read from the kernel (`shaders/*.wgsl`, `SHADER`) by naga, with no GPU: every
 //! `const` of the shader, its workgroup size and its divergence codes. A change on one side
 //! fails here on a machine without Vulkan.
 
@@ -106,17 +106,17 @@ fn every_const_of_the_kernel_equals_its_rust_twin() {
         }
         let Some((_, rust)) = twins.iter().find(|(n, _)| n == name) else {
             panic!(
-                "bump.wgsl's const {name} = {value:?} has no Rust twin: add it to `twins` (or, \
+                "the kernel's const {name} = {value:?} has no Rust twin: add it to `twins` (or, \
                  with a reason, to `SHADER_LOCAL`) in tests/silentblock/kernel.rs"
             );
         };
-        assert_eq!(value, rust, "bump.wgsl's {name} against Rust's");
+        assert_eq!(value, rust, "the kernel's {name} against Rust's");
     }
     let listed = twins.iter().map(|(n, _)| *n);
     for name in listed.chain(SHADER_LOCAL.iter().map(|(n, _)| *n)) {
         assert!(
             consts.iter().any(|(n, _)| n == name),
-            "{name} is listed in tests/silentblock/kernel.rs but is no const of bump.wgsl"
+            "{name} is listed in tests/silentblock/kernel.rs but is no const of the kernel"
         );
     }
 }
@@ -153,7 +153,7 @@ fn function<'a>(module: &'a Module, name: &str) -> (Handle<Function>, &'a Functi
         .functions
         .iter()
         .find(|(_, f)| f.name.as_deref() == Some(name))
-        .unwrap_or_else(|| panic!("no function {name} in bump.wgsl"))
+        .unwrap_or_else(|| panic!("no function {name} in the kernel"))
 }
 
 /// The u32 an expression of `f` is, where it is a literal or a const.

@@ -6,8 +6,15 @@ use std::sync::{Arc, Mutex, OnceLock};
 use super::GpuError;
 use super::layout::{GpuState, WORKGROUP_SIZE};
 
-/// The kernel source, compiled into the binary.
-pub const SHADER: &str = include_str!("../../../shaders/bump.wgsl");
+/// The kernel source, compiled into the binary: one WGSL module from the files of
+/// `shaders/`, each one concern (module-scope declarations need no order).
+pub const SHADER: &str = concat!(
+    include_str!("../../../shaders/layout.wgsl"),
+    include_str!("../../../shaders/kinematics.wgsl"),
+    include_str!("../../../shaders/tire.wgsl"),
+    include_str!("../../../shaders/rhs.wgsl"),
+    include_str!("../../../shaders/bump.wgsl"),
+);
 
 /// Which adapters may be used.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -113,7 +120,7 @@ impl GpuContext {
             slot.get_or_insert_with(|| format!("device lost ({reason:?}): {msg}"));
         });
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("bump.wgsl"),
+            label: Some("silentblock kernel (shaders/*.wgsl)"),
             source: wgpu::ShaderSource::Wgsl(SHADER.into()),
         });
         let entry = |binding: u32, ty: wgpu::BufferBindingType| wgpu::BindGroupLayoutEntry {

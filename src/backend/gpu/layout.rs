@@ -1,6 +1,6 @@
 //! Every struct that crosses to the GPU, `#[repr(C)]` and bytemuck `Pod`, with explicit
 //! padding, and the one place where host types are converted into them. The WGSL side is in
-//! `shaders/bump.wgsl`; a test reads that file with naga and compares every offset.
+//! `shaders/layout.wgsl`; a test reads the kernel with naga and compares every offset.
 
 use bytemuck::{Pod, Zeroable};
 
@@ -588,6 +588,6 @@ mod tests {
             naga::valid::Capabilities::empty(),
         )
         .validate(&module)
-        .expect("bump.wgsl validates");
+        .expect("the kernel validates");
     }
 }

@@ -1,4 +1,4 @@
-//! The GPU backend: `shaders/bump.wgsl` on wgpu, one candidate per invocation.
+//! The GPU backend: the kernel of `shaders/` (`context::SHADER`) on wgpu, one candidate per invocation.
 //!
 //! The context (device, pipelines) is built once and reused ([`context`]); buffers grow as
 //! needed ([`buffers`]); a batch of any mix of cars carries each distinct car once in a
