@@ -81,11 +81,15 @@ pub(super) fn run(a: &SweepArgs) -> Result<(), CliError> {
         );
     } else {
         eprintln!(
-            "{} parts written, {} present already; {} candidates in {:.1} s: {:.1} candidates/s \
+            "{} parts written, {} present already; {} candidates{} in {:.1} s: {:.1} candidates/s \
          ({:.1} % of the time in the backend; {} backend batches of up to {} pairs)",
             report.parts_written,
             report.parts_skipped,
             report.candidates,
+            match report.reference_evaluations {
+                0 => String::new(),
+                n => format!(" and {n} evaluations of the reference design"),
+            },
             report.seconds,
             report.candidates_per_second,
             100.0 * report.evaluate_seconds / report.seconds.max(1e-12),

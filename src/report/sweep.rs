@@ -250,14 +250,18 @@ fn ranked_figure(plots: &Path, s: &Summarized) -> Result<Vec<PathBuf>, ReportErr
         .collect();
     let sens = &s.summary.sensitivity;
     let note = format!(
-        "Saltelli design, N = {} base points ({} evaluations), over {} dimensions (the rods' \
-         stiffnesses among them, not drawn here: see sensitivity.png); each cell is a design \
-         factor's total index S_Ti (Jansen) on a criterion's logarithm, the factors ranked by \
-         their largest over these criteria{}. Intervals and first-order indices are in \
-         _summary.json.",
+        "Saltelli design, N = {} base points ({} evaluations), over {} dimensions{}; each \
+         cell is a design factor's total index S_Ti (Jansen) on a criterion's logarithm, the \
+         factors ranked by their largest over these criteria{}. Intervals and first-order \
+         indices are in _summary.json.",
         sens.base,
         sens.evaluations,
         first.1.vary.len(),
+        if first.1.vary.len() > dims.len() {
+            " (the rods' stiffnesses among them, not drawn here: see sensitivity.png)"
+        } else {
+            ""
+        },
         if dims.len() > MAX_FACTORS {
             format!(
                 "; the {MAX_FACTORS} of the {} factors that rank first",

@@ -18,7 +18,9 @@
 //!   "tire_fz_std_N", "module_extension_min_mm", "module_extension_max_mm",
 //!   "bumper_engaged", "rebound_engaged", "rod_peak_tension_N": [..5],
 //!   "bushing_deflection_peak_mm": [..5], "deflection_mm",
-//!   "backend", "precision": "f64" | "f32" }
+//!   "backend", "precision": "f64" | "f32",
+//!   "relative": { "r1", .., "r5", "gamma" } }
+//!       (only a sweep with a reference design: `run::sweep::relative`)
 //! ```
 
 use serde::{Deserialize, Serialize};
@@ -240,13 +242,15 @@ pub const BRAKE_COLUMNS: [&str; 3] = [
     "brake_peak_hz",
 ];
 
-/// A design's factor values by name, in the study's order; a JSON object in rows.
+/// Numbers by name, in order; a JSON object in rows: a design's factor values
+/// ([`Named::factors_of`]), a row's values relative to a sweep's reference design.
 #[derive(Clone, Debug, Default, PartialEq)]
-pub struct FactorValues(pub Vec<(String, f64)>);
+pub struct Named(pub Vec<(String, f64)>);
 
-impl FactorValues {
-    /// The factor values of `design`; None where the study has no factors.
-    pub fn of(design: &Design, space: &DesignSpace) -> Option<Self> {
+impl Named {
+    /// The factor values of `design`, by name in the study's order; None where the study has
+    /// no factors.
+    pub fn factors_of(design: &Design, space: &DesignSpace) -> Option<Self> {
         (!space.factors.is_empty()).then(|| {
             Self(
                 space
@@ -260,7 +264,7 @@ impl FactorValues {
     }
 }
 
-impl Serialize for FactorValues {
+impl Serialize for Named {
     fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         use serde::ser::SerializeMap;
         let mut m = s.serialize_map(Some(self.0.len()))?;
@@ -271,13 +275,13 @@ impl Serialize for FactorValues {
     }
 }
 
-impl<'de> Deserialize<'de> for FactorValues {
+impl<'de> Deserialize<'de> for Named {
     fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         struct Visit;
         impl<'de> serde::de::Visitor<'de> for Visit {
-            type Value = FactorValues;
+            type Value = Named;
             fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
-                f.write_str("a map of factor names to numbers")
+                f.write_str("a map of names to numbers")
             }
             fn visit_map<A: serde::de::MapAccess<'de>>(
                 self,
@@ -287,7 +291,7 @@ impl<'de> Deserialize<'de> for FactorValues {
                 while let Some((k, v)) = a.next_entry::<String, f64>()? {
                     out.push((k, v));
                 }
-                Ok(FactorValues(out))
+                Ok(Named(out))
             }
         }
         d.deserialize_map(Visit)
@@ -307,7 +311,7 @@ pub struct ResultRow {
     /// The design factors' values in their own terms (MODEL.md 2.1), by name in file order;
     /// absent for a study without factors. In a part they are the columns `factor_<name>`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub factors: Option<FactorValues>,
+    pub factors: Option<Named>,
     pub criteria: CriteriaRow,
     /// q_x / f_x in the driving case, mm/kN.
     #[serde(rename = "longitudinal_compliance_mm_per_kN")]
@@ -326,6 +330,12 @@ pub struct ResultRow {
     /// What evaluated it, e.g. `cpu (rayon, f64)`.
     pub backend: String,
     pub precision: Precision,
+    /// The criteria relative to a sweep's reference design on the row's own car and event
+    /// (`[sweep] reference_kn_per_mm`, `run::sweep::relative`): each objective criterion's
+    /// ratio, then gamma, by name; absent without one. In a part they are the columns
+    /// `relative_<name>`, after the factors'.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub relative: Option<Named>,
 }
 
 /// Where a row's numbers came from.
@@ -361,7 +371,7 @@ impl ResultRow {
                 let u = design.to_unit(space);
                 std::array::from_fn(|i| u[i])
             },
-            factors: FactorValues::of(design, space),
+            factors: Named::factors_of(design, space),
             criteria: CriteriaRow {
                 r1: (&kc.r1).into(),
                 r2: (&kc.r2).into(),
@@ -374,6 +384,7 @@ impl ResultRow {
             dynamic: None,
             backend: source.backend.clone(),
             precision: source.precision,
+            relative: None,
         }
     }
 
@@ -508,6 +519,8 @@ pub(crate) fn full_row_template() -> ResultRow {
         }),
         backend: String::new(),
         precision: Precision::F64,
+        // In a part the relative values are columns of their own, like the factors.
+        relative: None,
     }
 }
 

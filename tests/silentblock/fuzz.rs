@@ -510,7 +510,8 @@ fn progression_lines_land_in_bushings() {
     assert!(lines[2].starts_with("progression_mm = "), "{lines:?}");
 }
 
-/// A small sweep (16 designs in parts of 8, two events) for the sweep-file fuzz.
+/// A small sweep (16 designs in parts of 8, two events, relative to a reference design) for
+/// the sweep-file fuzz.
 const SWEEP_BASE: &str = "\
 [event]
 speed_km_h = 60.0
@@ -522,6 +523,7 @@ sampler = \"sobol\"
 count = 16
 seed = 3
 batch = 8
+reference_kn_per_mm = [5.0, 8.0, 1.5, 3.0, 1.5]
 [[sweep.events]]
 speed_km_h = 40.0
 [[sweep.events]]

@@ -28,6 +28,7 @@ mod pairs;
 mod physics;
 mod pipes;
 mod progressive;
+mod relative;
 mod results_dir;
 mod roads;
 mod sweep;

@@ -9,7 +9,7 @@ use super::Problem;
 use crate::model::objectives::{Criteria, CriterionId};
 use crate::model::params::{KN_PER_MM, RODS};
 use crate::model::{Design, Model};
-use crate::run::row::FactorValues;
+use crate::run::row::Named;
 use crate::run::store::schema::FACTOR_PREFIX;
 use crate::run::store::{MissingColumn, Table, names};
 use crate::search::hypervolume::hypervolume;
@@ -24,7 +24,7 @@ pub struct Candidate {
     pub k_kn_per_mm: [f64; RODS],
     /// The design factors' values by name (MODEL.md 2.1); absent for a study without them.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub factors: Option<FactorValues>,
+    pub factors: Option<Named>,
     /// Every criterion of the registry.
     pub criteria: Criteria,
     pub gamma: f64,
@@ -185,7 +185,7 @@ pub fn candidates_at(
                 index: i,
                 k_kn_per_mm: std::array::from_fn(|j| value(k[j])),
                 factors: (!factors.is_empty()).then(|| {
-                    FactorValues(
+                    Named(
                         factor_names
                             .iter()
                             .cloned()

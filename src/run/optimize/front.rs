@@ -11,7 +11,7 @@ use super::archive::{Candidate, candidates_at};
 use super::rows::{self, DesignPoint};
 use super::{Method, OptimizeError, OptimizeSpec, Problem};
 use crate::model::criteria::CriterionId;
-use crate::run::row::{CriteriaRow, FactorValues};
+use crate::run::row::{CriteriaRow, Named};
 use crate::run::store::Table;
 use crate::search::pareto;
 
@@ -82,7 +82,7 @@ pub struct FrontPoint {
     pub k_kN_per_mm: [f64; 5],
     /// Its design factors by name (MODEL.md 2.1); absent for a study without them.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub factors: Option<FactorValues>,
+    pub factors: Option<Named>,
     /// Its objectives in registry units, in the order of [`OwnFront::objectives`].
     pub values: Vec<f64>,
     /// Them relative to C0's.

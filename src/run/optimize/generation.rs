@@ -16,7 +16,7 @@ use crate::files::Durability;
 use crate::model::Design;
 use crate::run::lock::{Access, DirLock};
 use crate::run::parts;
-use crate::run::row::{FactorValues, ResultRow, Source};
+use crate::run::row::{Named, ResultRow, Source};
 use crate::run::store::{Cell, Layout, StoreError};
 use crate::search::Score;
 
@@ -453,7 +453,7 @@ fn candidates(
             Some(Candidate {
                 index: n as u64,
                 k_kn_per_mm: e.per_event[0].design.kn_per_mm(),
-                factors: FactorValues::of(&e.per_event[0].design, &problem.model().params.design),
+                factors: Named::factors_of(&e.per_event[0].design, &problem.model().params.design),
                 criteria: r,
                 gamma: g,
                 generation,

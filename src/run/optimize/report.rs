@@ -91,7 +91,7 @@ pub struct RunReport {
     pub c1_kN_per_mm: Option<[f64; 5]>,
     /// C1's design factors by name (MODEL.md 2.1); absent for a study without them.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub c1_factors: Option<crate::run::row::FactorValues>,
+    pub c1_factors: Option<crate::run::row::Named>,
     pub criteria: Option<Named>,
     pub relative_to_c0: Option<Named>,
     /// Where the run found a C1.

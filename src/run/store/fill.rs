@@ -18,25 +18,38 @@ impl Layout {
             for (v, c) in values.iter_mut().zip(cells.iter().cloned()) {
                 v.push(c)?;
             }
-            let (row_end, factors) = (self.columns.len() - self.factors().len(), self.factors());
-            match &row.factors {
-                Some(f) if !factors.is_empty() => {
-                    let bare = ResultRow {
-                        factors: None,
-                        ..row.clone()
-                    };
-                    fill_row(self.row(), &mut values[keys..row_end], &bare)?;
-                    if f.0.len() != factors.len()
-                        || f.0.iter().zip(factors).any(|((n, _), m)| n != m)
-                    {
-                        return Err("the row's factors are not the layout's".into());
-                    }
-                    for (v, (_, x)) in values[row_end..].iter_mut().zip(&f.0) {
-                        v.push(Cell::F64(x.is_finite().then_some(*x)))?;
-                    }
+            // The factors' and the relative values' columns end the layout, each group only
+            // where the row has it.
+            let row_end = self.columns.len() - self.factors().len() - self.relative().len();
+            let bare;
+            let plain = if row.factors.is_none() && row.relative.is_none() {
+                row
+            } else {
+                bare = ResultRow {
+                    factors: None,
+                    relative: None,
+                    ..row.clone()
+                };
+                &bare
+            };
+            fill_row(self.row(), &mut values[keys..row_end], plain)?;
+            let mut at = row_end;
+            for (what, names, got) in [
+                ("factors", self.factors(), &row.factors),
+                ("relative values", self.relative(), &row.relative),
+            ] {
+                let got = match got {
+                    Some(n) if !names.is_empty() => &n.0,
+                    None if names.is_empty() => continue,
+                    _ => return Err(format!("the row's {what} are not the layout's")),
+                };
+                if got.len() != names.len() || got.iter().zip(names).any(|((n, _), m)| n != m) {
+                    return Err(format!("the row's {what} are not the layout's"));
                 }
-                None if factors.is_empty() => fill_row(self.row(), &mut values[keys..], row)?,
-                _ => return Err("the row's factors are not the layout's".into()),
+                for (v, (_, x)) in values[at..].iter_mut().zip(got) {
+                    v.push(Cell::F64(x.is_finite().then_some(*x)))?;
+                }
+                at += names.len();
             }
         }
         Ok(Table {

@@ -20,7 +20,7 @@ use parquet::file::reader::{FileReader, SerializedFileReader};
 use parquet::file::statistics::Statistics;
 
 use super::checksum::{self, Damage, Hashing};
-use super::schema::{ColType, FACTOR_PREFIX, Layout};
+use super::schema::{ColType, FACTOR_PREFIX, Layout, RELATIVE_PREFIX};
 use super::table::{MissingColumn, Table, Values};
 use super::{StoreError, parts};
 use crate::files::{Durability, temp_sibling};
@@ -269,19 +269,27 @@ impl Layout {
             {
                 return other.read_part(path);
             }
-            // The parts of a study with design factors (MODEL.md 2.1): their columns end
-            // the row's.
-            let factors: Vec<String> = names
-                .iter()
-                .rev()
-                .map_while(|n| n.strip_prefix(FACTOR_PREFIX))
-                .map(str::to_string)
-                .collect::<Vec<_>>()
-                .into_iter()
-                .rev()
-                .collect();
-            if !factors.is_empty() && self.factors() != factors.as_slice() {
-                return self.with_factors(&factors).read_part(path);
+            // The parts of a study with design factors (MODEL.md 2.1) or of a sweep with a
+            // reference design: their columns end the row's, the relative values' last.
+            let tail = |names: &[&str], prefix: &str| -> Vec<String> {
+                let mut t: Vec<String> = names
+                    .iter()
+                    .rev()
+                    .map_while(|n| n.strip_prefix(prefix))
+                    .map(str::to_string)
+                    .collect();
+                t.reverse();
+                t
+            };
+            let relative = tail(&names, RELATIVE_PREFIX);
+            let factors = tail(&names[..names.len() - relative.len()], FACTOR_PREFIX);
+            if (!factors.is_empty() || !relative.is_empty())
+                && (self.factors() != factors.as_slice() || self.relative() != relative.as_slice())
+            {
+                return self
+                    .with_factors(&factors)
+                    .with_relative(&relative)
+                    .read_part(path);
             }
         }
         if names != expected {

@@ -33,13 +33,19 @@ pub struct Layout {
     schema: SchemaRef,
     bushings: bool,
     brake: bool,
-    /// The design factors' names (MODEL.md 2.1), whose columns `factor_<name>` end the
-    /// layout; none for a study without factors, whose parts are as they always were.
+    /// The design factors' names (MODEL.md 2.1), whose columns `factor_<name>` follow the
+    /// row's; none for a study without factors, whose parts are as they always were.
     factors: Vec<String>,
+    /// The names of the values relative to a sweep's reference design (`relative_<name>`,
+    /// `run::sweep::relative`), which end the layout; none without a reference.
+    relative: Vec<String>,
 }
 
 /// The prefix of a design factor's column: `factor_a4_y`.
 pub const FACTOR_PREFIX: &str = "factor_";
+
+/// The prefix of a column relative to a sweep's reference design: `relative_gamma`.
+pub const RELATIVE_PREFIX: &str = "relative_";
 
 impl Layout {
     /// `keys` (name and type) first, then every column of [`ResultRow`] but the bushings'
@@ -54,10 +60,16 @@ impl Layout {
                 null_span: 1,
             })
             .collect();
-        Self::of(keys, false, false, Vec::new())
+        Self::of(keys, false, false, Vec::new(), Vec::new())
     }
 
-    fn of(keys: Vec<Column>, bushings: bool, brake: bool, factors: Vec<String>) -> Self {
+    fn of(
+        keys: Vec<Column>,
+        bushings: bool,
+        brake: bool,
+        factors: Vec<String>,
+        relative: Vec<String>,
+    ) -> Self {
         let n = keys.len();
         let mut columns = keys;
         columns.extend(
@@ -67,11 +79,18 @@ impl Layout {
                 .filter(|c| brake || !row::is_brake_column(&c.name))
                 .cloned(),
         );
-        columns.extend(factors.iter().map(|f| Column {
-            name: format!("{FACTOR_PREFIX}{f}"),
-            ty: ColType::F64,
-            null_span: 1,
-        }));
+        let named = |prefix: &str, names: &[String]| {
+            names
+                .iter()
+                .map(|n| Column {
+                    name: format!("{prefix}{n}"),
+                    ty: ColType::F64,
+                    null_span: 1,
+                })
+                .collect::<Vec<_>>()
+        };
+        columns.extend(named(FACTOR_PREFIX, &factors));
+        columns.extend(named(RELATIVE_PREFIX, &relative));
         let schema = Arc::new(Schema::new(
             columns
                 .iter()
@@ -85,6 +104,7 @@ impl Layout {
             bushings,
             brake,
             factors,
+            relative,
         }
     }
 
@@ -96,6 +116,7 @@ impl Layout {
             bushings,
             self.brake,
             self.factors.clone(),
+            self.relative.clone(),
         )
     }
 
@@ -107,6 +128,7 @@ impl Layout {
             self.bushings,
             brake,
             self.factors.clone(),
+            self.relative.clone(),
         )
     }
 
@@ -117,17 +139,36 @@ impl Layout {
             self.bushings,
             self.brake,
             names.to_vec(),
+            self.relative.clone(),
         )
     }
 
-    /// The design factors' names whose columns end the layout.
+    /// The same layout with a column `relative_<name>` for each of `names`, the values of a
+    /// row relative to a sweep's reference design.
+    pub fn with_relative(&self, names: &[String]) -> Self {
+        Self::of(
+            self.keys().to_vec(),
+            self.bushings,
+            self.brake,
+            self.factors.clone(),
+            names.to_vec(),
+        )
+    }
+
+    /// The design factors' names whose columns follow the row's.
     pub fn factors(&self) -> &[String] {
         &self.factors
     }
 
+    /// The names of the relative values whose columns end the layout.
+    pub fn relative(&self) -> &[String] {
+        &self.relative
+    }
+
     /// The design factors' columns.
     pub fn factor_columns(&self) -> &[Column] {
-        &self.columns[self.columns.len() - self.factors.len()..]
+        let end = self.columns.len() - self.relative.len();
+        &self.columns[end - self.factors.len()..end]
     }
 
     /// Every layout of these key columns: with and without each optional group of columns.
@@ -135,7 +176,13 @@ impl Layout {
         [(false, false), (true, false), (false, true), (true, true)]
             .into_iter()
             .map(|(bushings, brake)| {
-                Self::of(self.keys().to_vec(), bushings, brake, self.factors.clone())
+                Self::of(
+                    self.keys().to_vec(),
+                    bushings,
+                    brake,
+                    self.factors.clone(),
+                    self.relative.clone(),
+                )
             })
     }
 
@@ -156,7 +203,7 @@ impl Layout {
 
     /// The columns of the result row.
     pub fn row(&self) -> &[Column] {
-        &self.columns[self.keys..self.columns.len() - self.factors.len()]
+        &self.columns[self.keys..self.columns.len() - self.factors.len() - self.relative.len()]
     }
 
     /// Every column's name, in order.

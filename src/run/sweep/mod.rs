@@ -4,14 +4,19 @@
 //!
 //! A batch (samples `b * batch ..`) belongs to shard `b mod N`: shards need no coordination,
 //! and a part holds the same rows whichever shard or run wrote it. While the backend computes
-//! batch b + 1, a writer thread builds the rows of batch b and writes its part.
+//! batch b + 1, a writer thread builds the rows of batch b and writes its part (`write`).
+//! Where the sweep has a reference design (`relative`), the reference on each car of a batch
+//! not evaluated yet rides in the same backend batch, and every row is also given relative to
+//! it.
 
 pub mod baseline;
 pub mod dir;
 pub mod events;
+pub mod relative;
 pub mod sensitivity;
 pub mod spec;
 pub mod summary;
+mod write;
 
 use std::path::{Path, PathBuf};
 use std::sync::mpsc;
@@ -20,14 +25,14 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 use super::lock::{Access, DirLock, LockError};
-use super::row::{ResultRow, Source};
-use super::store::{Cell, ColType, Layout, StoreError, names};
+use super::row::Source;
+use super::store::{ColType, Layout, StoreError, names};
 use crate::backend::{Backend, BackendError, Evaluation, Precision, Progress, Within};
 use crate::model::params::DesignSpace;
-use crate::model::road::kinds::Place;
 use crate::model::{Design, Model};
 use crate::search::sample;
 pub use spec::{SweepFile, SweepSpec};
+use write::{Part, send_parts, write_parts};
 
 /// The manifest's name in a results directory (a leading `_`, like every file there that is
 /// not a part, so that pyarrow and pandas read the directory as a dataset).
@@ -166,6 +171,11 @@ impl Manifest {
             self.sweep.batch.to_string(),
             other.sweep.batch.to_string(),
         );
+        let reference = |m: &Manifest| match &m.sweep.reference {
+            None => "none".to_string(),
+            Some(r) => serde_json::to_string(r).expect("a reference serializes"),
+        };
+        differ("reference_kn_per_mm", reference(self), reference(other));
         if out.is_empty() && self.fingerprint != other.fingerprint {
             out.push(format!(
                 "the scenario or [sweep] table changed (fingerprint {} {here}, {} {there})",
@@ -313,6 +323,10 @@ pub struct RunReport {
     pub parts_repaired: Vec<String>,
     /// Designs evaluated by this run, times the events.
     pub candidates: usize,
+    /// Evaluations of the reference design (`[sweep] reference_kn_per_mm`), one per distinct
+    /// car and event, beside `candidates`; absent without a reference.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub reference_evaluations: usize,
     pub seconds: f64,
     /// Evaluated candidates per second of wall time (rows written included).
     pub candidates_per_second: f64,
@@ -404,6 +418,7 @@ pub fn run(
         parts_skipped: parts.present,
         parts_repaired: parts.repaired,
         candidates,
+        reference_evaluations: done.references * file.models.len(),
         seconds,
         candidates_per_second: candidates as f64 / seconds.max(1e-12),
         evaluate_seconds: done.evaluate_seconds,
@@ -411,6 +426,10 @@ pub fn run(
         backend_batches: done.backend_batches,
         largest_batch_pairs: done.largest_batch_pairs,
     })
+}
+
+fn is_zero(n: &usize) -> bool {
+    *n == 0
 }
 
 /// A run's share of the sweep's parts, once the directory is claimed.
@@ -493,6 +512,8 @@ struct Evaluated {
     written: usize,
     /// Designs evaluated (on every event).
     designs: usize,
+    /// Reference designs evaluated (on every event).
+    references: usize,
     evaluate_seconds: f64,
     backend: String,
     backend_batches: usize,
@@ -521,19 +542,22 @@ fn evaluate_parts(
     let mut out = Evaluated {
         written: 0,
         designs: 0,
+        references: 0,
         evaluate_seconds: 0.0,
         backend: source.backend.clone(),
         backend_batches: 0,
         largest_batch_pairs: 0,
     };
-    let (send, receive) = mpsc::sync_channel::<(usize, Vec<Vec<Evaluation>>)>(1);
+    let space = &file.scenario.params.design;
+    let mut references = spec.reference.map(relative::Cache::new);
+    let (send, receive) = mpsc::sync_channel::<Part>(1);
     out.written = std::thread::scope(|scope| -> Result<usize, SweepError> {
         let writer = scope.spawn(|| write_parts(file, dir, manifest, &source, receive));
         let mut failure = None;
         let models: Vec<&Model> = file.models.iter().collect();
         for group in gather(todo, |b| spec.batch_range(b).len(), models.len(), gathered) {
-            // The designs of the group's parts, part after part: one backend batch of
-            // designs x events pairs.
+            // The designs of the group's parts, part after part, then the reference on each
+            // of their cars not evaluated yet: one backend batch of designs x events pairs.
             let mut batch: Vec<Design> = Vec::new();
             let mut sizes = Vec::with_capacity(group.len());
             for &b in &group {
@@ -544,10 +568,16 @@ fn evaluate_parts(
                     None => batch.extend(designs_in(spec, range)),
                 }
             }
+            let designs = batch.len();
+            let missing = match &references {
+                Some(cache) => cache.missing(space, &batch),
+                None => Vec::new(),
+            };
+            batch.extend_from_slice(&missing);
             let inner = Within {
                 outer: progress,
                 done: out.designs,
-                size: batch.len(),
+                size: designs,
                 total,
             };
             out.backend_batches += 1;
@@ -555,18 +585,27 @@ fn evaluate_parts(
             let t = Instant::now();
             let result = backend.evaluate_events(&models, &batch, &inner);
             out.evaluate_seconds += t.elapsed().as_secs_f64();
-            let by_event = match result {
+            let mut by_event = match result {
                 Ok(by_event) => by_event,
                 Err(err) => {
                     failure = Some(SweepError::Backend(err));
                     break;
                 }
             };
-            if !send_parts(&send, &group, &sizes, &by_event) {
+            let reference = references.as_mut().map(|cache| {
+                let evals: Vec<&[Evaluation]> = by_event.iter().map(|e| &e[designs..]).collect();
+                cache.learn(&missing, &evals, &models);
+                cache.take(&batch[..designs], models.len())
+            });
+            for evals in &mut by_event {
+                evals.truncate(designs);
+            }
+            if !send_parts(&send, &group, &sizes, &by_event, reference.as_deref()) {
                 // The writer stopped: its error is returned below.
                 break;
             }
-            out.designs += batch.len();
+            out.designs += designs;
+            out.references += missing.len();
             progress.update(out.designs as u64, total as u64);
         }
         drop(send);
@@ -577,103 +616,6 @@ fn evaluate_parts(
         }
     })?;
     Ok(out)
-}
-
-/// Hands each part of a backend batch (`group`'s parts of `sizes` designs, in order;
-/// `by_event` the batch's evaluations, one list per event) to the writer; false where the
-/// writer has stopped.
-fn send_parts(
-    send: &mpsc::SyncSender<(usize, Vec<Vec<Evaluation>>)>,
-    group: &[usize],
-    sizes: &[usize],
-    by_event: &[Vec<Evaluation>],
-) -> bool {
-    let mut start = 0;
-    for (&b, &n) in group.iter().zip(sizes) {
-        let per_event: Vec<Vec<Evaluation>> = by_event
-            .iter()
-            .map(|evals| evals[start..start + n].to_vec())
-            .collect();
-        start += n;
-        if send.send((b, per_event)).is_err() {
-            return false;
-        }
-    }
-    true
-}
-
-/// Writes every part received, `_manifest.json`'s copy in each part's metadata; returns
-/// how many.
-fn write_parts(
-    file: &SweepFile,
-    dir: &Path,
-    manifest: &Manifest,
-    source: &Source,
-    receive: mpsc::Receiver<(usize, Vec<Vec<Evaluation>>)>,
-) -> Result<usize, SweepError> {
-    let metadata = vec![
-        (
-            dir::MANIFEST_KEY.to_string(),
-            serde_json::to_string(manifest).expect("a manifest serializes"),
-        ),
-        ("silentblock.backend".to_string(), source.backend.clone()),
-    ];
-    let layout = layout()
-        .with_bushings(file.models[0].progressive())
-        .with_brake(file.models[0].computes_brake_band())
-        .with_factors(
-            &file
-                .spec
-                .factors
-                .iter()
-                .map(|f| f.name.clone())
-                .collect::<Vec<_>>(),
-        );
-    let mut n = 0;
-    for (b, per_event) in receive {
-        let rows = batch_rows(file, b, &per_event, source);
-        let table = layout.table(&rows).map_err(|message| StoreError::Format {
-            path: dir.join(part_name(b)),
-            message,
-        })?;
-        layout.write_part(&dir.join(part_name(b)), &table, &metadata)?;
-        n += 1;
-    }
-    Ok(n)
-}
-
-/// The rows of batch `b`: sample by sample, each on every event.
-fn batch_rows(
-    file: &SweepFile,
-    b: usize,
-    per_event: &[Vec<Evaluation>],
-    source: &Source,
-) -> Vec<(Vec<Cell>, ResultRow)> {
-    let space = &file.scenario.params.design;
-    let range = file.spec.batch_range(b);
-    let mut rows = Vec::with_capacity(range.len() * per_event.len());
-    for (i, sample) in range.enumerate() {
-        for (e, evals) in per_event.iter().enumerate() {
-            let ev = &file.spec.events[e];
-            // The bump's height and base where the road has them (a trapezoid its height).
-            let road = file.models[e].params.event.road.kind();
-            let height = road.shares(Place::Height).then_some(ev.bump_height_mm);
-            let base = road.shares(Place::Base).then_some(ev.bump_base_mm);
-            let keys = vec![
-                Cell::U64(Some(e as u64)),
-                Cell::Str(ev.name.clone()),
-                Cell::F64(Some(ev.speed_km_h)),
-                Cell::F64(height),
-                Cell::F64(base),
-                Cell::Str(block_of(&file.spec, sample)),
-            ];
-            rows.push((
-                keys,
-                ResultRow::new(sample as u64, &evals[i], space, source),
-            ));
-        }
-    }
-    rows
 }
 
 /// Removes the temporary files of parts that a killed run left behind (only where one

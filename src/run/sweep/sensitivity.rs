@@ -1,5 +1,6 @@
-//! The Sobol sensitivity indices of a Saltelli sweep (`sampler = "saltelli"`): every criterion
-//! the summary covers, on each event where it depends on the event, on its value and on its
+//! The Sobol sensitivity indices of a Saltelli sweep (`sampler = "saltelli"`): gamma relative
+//! to the sweep's reference design where it has one (`relative`), then every criterion the
+//! summary covers, each on every event where it depends on the event, on its value and on its
 //! logarithm (`search::sensitivity` holds the estimators).
 //!
 //! The logarithm's indices come first in the report: the criteria span decades over the
@@ -11,8 +12,9 @@
 use serde::ser::{Serialize, SerializeMap, Serializer};
 
 use super::SweepSpec;
+use super::relative::GAMMA;
 use crate::model::Model;
-use crate::model::criteria::{CriterionId, Source};
+use crate::model::criteria::{COUNT, CriterionId, Source};
 use crate::run::store::Table;
 use crate::run::store::{MissingColumn, names};
 use crate::search::sample::Sampler;
@@ -26,9 +28,9 @@ pub struct Entry {
     pub indices: Indices,
 }
 
-/// Every output's indices, in report order: by criterion (registry order), each event's in
-/// event order, each as `name` and `name_log`; named `r4` with one event and `r4@<event
-/// name>` with several.
+/// Every output's indices, in report order: gamma relative to the reference design (where
+/// the sweep has one), then by criterion (registry order), each event's in event order, each
+/// as `name` and `name_log`; named `r4` with one event and `r4@<event name>` with several.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Sensitivity {
     pub entries: Vec<(String, Entry)>,
@@ -79,16 +81,21 @@ pub fn of_sweep(
         evaluations: spec.count * events,
         ..Sensitivity::default()
     };
-    for &c in criteria {
-        let values = table.require_f64s(c.entry().column)?;
-        let on_events: Vec<usize> = if c.entry().source == Source::Kc {
-            vec![0]
-        } else {
+    // Output `name` of column `values` on event `e` (each of the sweep's where `e` is None,
+    // a K&C criterion's once), read by `read`.
+    let mut push = |name: &str,
+                    values: &[Option<f64>],
+                    per_event: bool,
+                    slot: u64,
+                    read: &dyn Fn(f64, usize) -> f64| {
+        let on_events: Vec<usize> = if per_event {
             (0..events).collect()
+        } else {
+            vec![0]
         };
         for e in on_events {
-            // The criterion at every sample of the design, NaN where a row is missing or
-            // has none.
+            // The output at every sample of the design, NaN where a row is missing or has
+            // none.
             let mut f = vec![f64::NAN; spec.count];
             for row in 0..table.rows() {
                 let (Some(j), Some(ev), Some(x)) = (index[row], event[row], values[row]) else {
@@ -97,21 +104,18 @@ pub fn of_sweep(
                 if ev as usize != e || j as usize >= spec.count {
                     continue;
                 }
-                f[j as usize] = match models.and_then(|m| m.get(e)) {
-                    Some(m) => c.from_column(x, m),
-                    None => c.from_column_alone(x).unwrap_or(f64::NAN),
-                };
+                f[j as usize] = read(x, e);
             }
-            let name = if events > 1 && c.entry().source != Source::Kc {
+            let name = if events > 1 && per_event {
                 let event_name = spec.events[e]
                     .name
                     .clone()
                     .unwrap_or_else(|| format!("event {e}"));
-                format!("{c}@{event_name}")
+                format!("{name}@{event_name}")
             } else {
-                c.to_string()
+                name.to_string()
             };
-            let seed = 0x5eed ^ (c.index() as u64) << 8 ^ e as u64;
+            let seed = 0x5eed ^ slot << 8 ^ e as u64;
             let log: Vec<f64> = f
                 .iter()
                 .map(|&x| if x > 0.0 { x.ln() } else { f64::NAN })
@@ -128,6 +132,22 @@ pub fn of_sweep(
                 }
             }
         }
+    };
+    // gamma of the sweep's reference design, each event's (a slot past the registry's).
+    let gamma = format!("{}{GAMMA}", crate::run::store::schema::RELATIVE_PREFIX);
+    if spec.reference.is_some()
+        && let Some(values) = table.f64s(&gamma)
+    {
+        push(GAMMA, values, true, COUNT as u64, &|x, _| x);
+    }
+    for &c in criteria {
+        let values = table.require_f64s(c.entry().column)?;
+        let read = |x: f64, e: usize| match models.and_then(|m| m.get(e)) {
+            Some(m) => c.from_column(x, m),
+            None => c.from_column_alone(x).unwrap_or(f64::NAN),
+        };
+        let per_event = c.entry().source != Source::Kc;
+        push(c.name(), values, per_event, c.index() as u64, &read);
     }
     Ok(out)
 }

@@ -3,7 +3,8 @@
 //!
 //! ```toml
 //! [sweep]
-//! vary = ["k1", "k2", "k3", "k4", "k5"]  # the design variables sampled (default: all five)
+//! vary = ["k1", "k2", "k3", "k4", "k5"]  # the design variables sampled (default: all five;
+//!                                        #   [] where [[factors]] are: the factors alone)
 //! bounds_kn_per_mm = [0.14, 14.0]        # one pair for all, or one pair per variable
 //! fixed_kn_per_mm = [5, 8, 1.5, 3, 1.5]  # the rods not varied (default: [design] baseline)
 //! scale = "log"                          # "log" (default) or "linear"
@@ -13,6 +14,8 @@
 //! points_per_axis = 9                    # grid only: one count for all, or one per variable
 //! seed = 1
 //! batch = 1024                           # designs per part file
+//! reference_kn_per_mm = "baseline"       # every row also relative to this design on its own
+//!                                        #   car and event: k1..k5, or "baseline" (C0); none
 //! [[sweep.events]]                       # each design runs on every event (default: [event])
 //! speed_km_h = 40.0                      # each key defaults to [event]'s
 //! bump_height_mm = 30.0
@@ -34,6 +37,7 @@ use crate::search::sample::Sampler;
 
 use super::events;
 pub use super::events::{EventSpec, event_keys, event_scenario};
+use super::relative::Reference;
 
 /// The name of the sweep's table in a sweep file.
 pub const TABLE: &str = "sweep";
@@ -51,7 +55,7 @@ use Unit::{KnPerMm, One};
 /// The fields of `[sweep]`, in file order.
 #[rustfmt::skip]
 const FIELDS: &[Field<Draft>] = &[
-    field("vary", One, "the rods sampled, e.g. [\"k1\", \"k3\"]; default all five", read_vary),
+    field("vary", One, "the rods sampled, e.g. [\"k1\", \"k3\"]; default all five; [] samples the [[factors]] alone", read_vary),
     field("bounds_kn_per_mm", KnPerMm, "[lo, hi] for every varied rod, or one [lo, hi] per varied rod; default [design] bounds", read_bounds),
     field("fixed_kn_per_mm", KnPerMm, "k1..k5 of the rods not varied; default [design] baseline", read_fixed),
     field("scale", One, "\"log\" (default) or \"linear\" between the bounds", |v, d| { d.scale = v.choice(Scale::from_name, "must be \"log\" or \"linear\"")?; Ok(()) }),
@@ -61,6 +65,7 @@ const FIELDS: &[Field<Draft>] = &[
     whole("seed", 0..=MAX_WHOLE, "seed of the sampler (whole number in 0..=2^63 - 1); default 1", |d, n| d.seed = n),
     whole("batch", 1..=MAX_WHOLE, "designs per part file (a unit of resumption); default 1024", |d, n| d.batch = n.min(MAX_COUNT as u64) as usize),
     field("events", One, "[[sweep.events]] tables: the bump events every design runs on", read_events),
+    field("reference_kn_per_mm", KnPerMm, "k1..k5 of a design every row is also given relative to, on the row's own car and event, or \"baseline\" ([design] baseline C0); default none", read_reference),
 ];
 
 /// The rods' names in `vary`.
@@ -72,6 +77,8 @@ struct Draft {
     /// an event's keys.
     box_kn: [f64; 2],
     own_event: EventSpec,
+    /// The scenario's design factors: with any, `vary` may be empty.
+    factors: usize,
     vary: Vec<usize>,
     /// Where the key's value starts, the pairs, and whether one pair per rod was given.
     bounds: Option<(usize, Vec<[f64; 2]>, bool)>,
@@ -84,6 +91,7 @@ struct Draft {
     seed: u64,
     batch: usize,
     events: Vec<EventSpec>,
+    reference: Option<Reference>,
 }
 
 impl Draft {
@@ -93,6 +101,7 @@ impl Draft {
         Self {
             box_kn: space.bounds.map(|b| b / KN_PER_MM),
             own_event: EventSpec::of(&scenario.params.event),
+            factors: space.factors.len(),
             vary: (0..RODS).collect(),
             bounds: None,
             fixed: space.baseline.map(|k| k / KN_PER_MM),
@@ -103,6 +112,7 @@ impl Draft {
             seed: 1,
             batch: 1024,
             events: Vec::new(),
+            reference: None,
         }
     }
 }
@@ -114,8 +124,11 @@ fn read_vary(v: &Value<'_>, d: &mut Draft) -> Result<(), ScenarioError> {
         "must be one of \"k1\" .. \"k5\"",
         "each rod at most once",
     )?;
-    if d.vary.is_empty() {
-        return Err(v.invalid("[]".into(), "names at least one rod"));
+    if d.vary.is_empty() && d.factors == 0 {
+        return Err(v.invalid(
+            "[]".into(),
+            "names at least one rod (or the study has [[factors]], sampled alone)",
+        ));
     }
     Ok(())
 }
@@ -156,6 +169,11 @@ fn read_fixed(v: &Value<'_>, d: &mut Draft) -> Result<(), ScenarioError> {
         }
         d.fixed[i] = x;
     }
+    Ok(())
+}
+
+fn read_reference(v: &Value<'_>, d: &mut Draft) -> Result<(), ScenarioError> {
+    d.reference = Some(Reference::read(v, d.box_kn)?);
     Ok(())
 }
 
@@ -217,6 +235,10 @@ pub struct SweepSpec {
     pub batch: usize,
     /// At least one.
     pub events: Vec<EventSpec>,
+    /// The design every row is also given relative to (`relative`); absent from the manifests
+    /// of sweeps without one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reference: Option<Reference>,
     /// The scenario's design factors (MODEL.md 2.1), sampled after the varied rods; absent
     /// from the manifests of sweeps without factors.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
@@ -375,6 +397,8 @@ impl Reader<'_> {
             seed,
             batch,
             mut events,
+            reference,
+            factors: _,
         } = d;
 
         let bounds_kn_per_mm = self.bounds(bounds, box_kn, vary.len())?;
@@ -403,6 +427,7 @@ impl Reader<'_> {
             seed,
             batch,
             events,
+            reference,
         })
     }
 
@@ -417,6 +442,14 @@ impl Reader<'_> {
         let f = |k: &str| format!("[{TABLE}] {k}");
         Ok(match bounds {
             None => vec![box_kn; rods],
+            Some((pos, pairs, _)) if rods == 0 => {
+                return Err(self.invalid(
+                    pos,
+                    &f("bounds_kn_per_mm"),
+                    format!("{pairs:?}"),
+                    "bounds no rod: vary = [] samples the factors alone; leave it out".into(),
+                ));
+            }
             Some((pos, pairs, nested)) => {
                 let field = f("bounds_kn_per_mm");
                 if nested && pairs.len() != rods {

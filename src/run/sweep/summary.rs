@@ -16,6 +16,7 @@ use serde::Serialize;
 use serde::ser::{SerializeMap, SerializeStruct, Serializer};
 
 use super::baseline::{self, Baseline};
+use super::relative::{self, GammaSummary};
 use super::sensitivity::Sensitivity;
 use super::{Manifest, SweepError};
 use crate::model::Model;
@@ -142,6 +143,10 @@ pub struct Summary {
     /// The events' names, in event order, where the scenario lists its `[[events]]`.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub event_names: Vec<String>,
+    /// gamma relative to the sweep's reference design (`[sweep] reference_kn_per_mm`),
+    /// event by event; absent without one.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub relative: Option<GammaSummary>,
     /// The Sobol indices of a Saltelli sweep (`sensitivity`), by output name.
     #[serde(skip_serializing_if = "Sensitivity::is_empty")]
     pub sensitivity: Sensitivity,
@@ -369,6 +374,10 @@ pub fn summarize(
             .map(|e| e.name.clone())
             .collect::<Option<Vec<_>>>()
             .unwrap_or_default(),
+        relative: manifest
+            .sweep
+            .reference
+            .and_then(|r| relative::summary(r, table, events)),
         sensitivity,
     };
     Ok((summary, designs, flags))
@@ -597,6 +606,9 @@ pub fn text(s: &Summary) -> String {
             );
         }
     }
+    if let Some(g) = &s.relative {
+        out.push_str(&relative::text(g, &s.event_names));
+    }
     out.push_str(&super::sensitivity::text(&s.sensitivity));
     out
 }
@@ -622,7 +634,8 @@ mod tests {
             .iter()
             .map(|m| cpu.evaluate(m, &designs, &NoProgress).unwrap())
             .collect();
-        let rows = super::super::batch_rows(&file, 0, &per_event, &RowSource::of(&cpu));
+        let rows =
+            super::super::write::batch_rows(&file, 0, &per_event, None, &RowSource::of(&cpu));
         let table = super::super::layout()
             .with_brake(true)
             .table(&rows)
