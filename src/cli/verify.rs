@@ -301,8 +301,8 @@ fn print_verdict(a: &Agreement, n: usize) {
          relative, reported only)"
     );
     println!(
-        "compared {} of {n}; diverged in both {}; status mismatches {}",
-        a.compared, a.diverged, a.status_mismatches
+        "compared {} of {n}; diverged in both {}; no car in both {}; status mismatches {}",
+        a.compared, a.diverged, a.no_car, a.status_mismatches
     );
     for f in &a.failures {
         println!("FAIL: {f}");

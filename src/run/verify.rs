@@ -122,6 +122,9 @@ pub struct Agreement {
     pub compared: usize,
     /// Candidates diverged in both runs.
     pub diverged: usize,
+    /// Candidates whose car has no solution in both runs (neither their event nor their K&C
+    /// is compared).
+    pub no_car: usize,
     /// Candidates whose status differs between the runs.
     pub status_mismatches: usize,
     pub r4_max_rel_err: f64,
@@ -150,6 +153,14 @@ fn is_ok(r: &ResultRow) -> bool {
     r.dynamic
         .as_ref()
         .is_some_and(|d| d.status == crate::run::row::Status::Ok)
+}
+
+/// Whether the row's car has a solution (a design factor's value can leave it none, MODEL.md
+/// 2.1: then nothing of the row is computed).
+fn has_car(r: &ResultRow) -> bool {
+    r.dynamic
+        .as_ref()
+        .is_none_or(|d| d.status != crate::run::row::Status::NoCar)
 }
 
 fn status(r: &ResultRow) -> String {
@@ -252,10 +263,20 @@ pub fn agreement(test: &[ResultRow], reference: &[ResultRow]) -> Agreement {
         .collect();
     let mismatched: Vec<usize> = pairs
         .iter()
-        .filter(|(_, a, b)| is_ok(a) != is_ok(b))
+        .filter(|(_, a, b)| is_ok(a) != is_ok(b) || has_car(a) != has_car(b))
         .map(|(i, _, _)| *i)
         .collect();
-    let diverged = n - compared.len() - mismatched.len();
+    // Candidates whose car has a solution in both runs: their K&C outputs are compared.
+    let with_car: Vec<usize> = pairs
+        .iter()
+        .filter(|(_, a, b)| has_car(a) && has_car(b))
+        .map(|(i, _, _)| *i)
+        .collect();
+    let no_car = pairs
+        .iter()
+        .filter(|(_, a, b)| !has_car(a) && !has_car(b))
+        .count();
+    let diverged = n - compared.len() - mismatched.len() - no_car;
     if compared.is_empty() {
         failures.push(Failure::NothingCompared { n });
     }
@@ -282,9 +303,9 @@ pub fn agreement(test: &[ResultRow], reference: &[ResultRow]) -> Agreement {
     let is_kc = |name: &str| name.starts_with("criteria_") || name.starts_with("longitudinal_");
     let mut stats = Vec::new();
     for (k, &name) in names.iter().enumerate() {
-        // K&C outputs do not depend on the event: every candidate is compared.
+        // K&C outputs do not depend on the event: every candidate with a car is compared.
         let rows: Vec<usize> = if is_kc(name) {
-            (0..n).collect()
+            with_car.clone()
         } else {
             compared.clone()
         };
@@ -327,6 +348,7 @@ pub fn agreement(test: &[ResultRow], reference: &[ResultRow]) -> Agreement {
         n,
         compared: compared.len(),
         diverged,
+        no_car,
         status_mismatches: mismatched.len(),
         r4_max_rel_err: r4_max,
         r4_p99_rel_err: r4_p99,
@@ -553,6 +575,22 @@ mod tests {
             text.contains("candidate 1") && text.contains("carrier rotation"),
             "{text}"
         );
+    }
+
+    /// A car without a solution in both runs (a design factor's value) is counted, not
+    /// compared: its K&C outputs are null by design. In one run only, it is a mismatch.
+    #[test]
+    fn a_car_without_a_solution_in_both_runs_is_counted_not_compared() {
+        let mut none = eval(0.4, f64::NAN, true);
+        none.dynamic = Outcome::no_car(crate::model::outcome::CarFault::Tire);
+        let a = rows(&[eval(0.4, 0.15, true), none.clone()]);
+        let ag = agreement(&a, &a.clone());
+        assert!(ag.passes(), "{:?}", kinds(&ag));
+        assert_eq!((ag.compared, ag.no_car, ag.diverged), (1, 1, 0));
+        let b = rows(&[eval(0.4, 0.15, true), eval(0.2, 0.1, false)]);
+        let ag = agreement(&a, &b);
+        assert_eq!(ag.status_mismatches, 1);
+        assert!(kinds(&ag).contains(&"status_mismatch".to_string()));
     }
 
     #[test]
