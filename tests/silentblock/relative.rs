@@ -328,3 +328,60 @@ fn a_killed_relative_sweep_resumes_to_the_uninterrupted_rows_and_refuses_another
     }
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// The explorer of a sweep with a reference has an axis per relative value, gamma among them,
+/// beside the criteria and of each row's event, with the rows' values.
+#[test]
+fn the_explorer_has_an_axis_per_relative_value() {
+    let d = dir("explore");
+    let keys = format!(
+        "vary = []\nfixed_kn_per_mm = {C1}\nreference_kn_per_mm = \"baseline\"\nsampler = \"sobol\"\n\
+         count = 8\nseed = 2\n"
+    );
+    let f = file(&d, "s.toml", &keys, FACTORS);
+    let out = d.join("out");
+    ok(run(&f, &out, "cpu", &[]));
+    crate::explore::explore(&out);
+    let data = crate::explore::data(&out);
+    let columns = data["columns"].as_array().expect("columns");
+    let table = rows(&out);
+    for name in ["relative_r1", "relative_r4", "relative_gamma"] {
+        let c = columns
+            .iter()
+            .find(|c| c["key"] == name)
+            .unwrap_or_else(|| panic!("no axis {name}"));
+        assert_eq!(c["role"], "criterion", "{name}");
+        assert_eq!(c["per_event"], true, "{name}");
+        let values: Vec<Option<f64>> = c["values"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64())
+            .collect();
+        assert_eq!(values.len(), 16, "{name}: 8 designs on 2 events");
+        let mut want = column(&table, name).to_vec();
+        let mut got = values;
+        let key = |v: &Option<f64>| v.map(f64::to_bits);
+        want.sort_by_key(key);
+        got.sort_by_key(key);
+        assert_eq!(got, want, "{name}");
+    }
+    // Without the key, none.
+    let plain = file(
+        &d,
+        "p.toml",
+        "vary = []\nsampler = \"sobol\"\ncount = 8\n",
+        FACTORS,
+    );
+    let out = d.join("plain");
+    ok(run(&plain, &out, "cpu", &[]));
+    crate::explore::explore(&out);
+    let data = crate::explore::data(&out);
+    let keys: Vec<&str> = data["columns"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(|c| c["key"].as_str())
+        .collect();
+    assert!(!keys.iter().any(|k| k.starts_with("relative_")), "{keys:?}");
+}

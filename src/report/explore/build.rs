@@ -14,7 +14,7 @@ use crate::model::Model;
 use crate::model::criteria::{CriterionId, Source};
 use crate::run::optimize::report::{BasinReport, Named, RunReport};
 use crate::run::optimize::rows::RunRows;
-use crate::run::store::schema::FACTOR_PREFIX;
+use crate::run::store::schema::{FACTOR_PREFIX, RELATIVE_PREFIX};
 use crate::run::store::{Table, names as cols};
 use crate::run::sweep::baseline::Baseline;
 use crate::run::sweep::spec::FactorDim;
@@ -57,6 +57,34 @@ fn factor_columns(table: &Table, dims: &[FactorDim]) -> Vec<Column> {
                 },
                 role: Role::Factor,
                 per_event: false,
+                values: table.f64s(name)?.to_vec(),
+            })
+        })
+        .collect()
+}
+
+/// The rows' values relative to the sweep's reference design on their own cars
+/// (`relative_<name>`, `[sweep] reference_kn_per_mm`), each an axis beside the criteria and,
+/// like them, of its row's event.
+fn relative_columns(table: &Table) -> Vec<Column> {
+    table
+        .columns
+        .iter()
+        .filter_map(|(name, _)| {
+            let key = name.strip_prefix(RELATIVE_PREFIX)?;
+            let what = if key == crate::run::sweep::relative::GAMMA {
+                "gamma: the largest weighted ratio of the objectives to the reference design's \
+                 on the row's own car"
+                    .to_string()
+            } else {
+                format!("{key} over the reference design's {key} on the row's own car")
+            };
+            Some(Column {
+                key: name.clone(),
+                unit: "ratio".into(),
+                what,
+                role: Role::Criterion,
+                per_event: true,
                 values: table.f64s(name)?.to_vec(),
             })
         })
@@ -217,7 +245,7 @@ pub fn of_sweep(source: &str, s: &Summarized) -> Result<Explorer, String> {
 }
 
 /// A sweep's columns: the stiffnesses, the summary's criteria (those that need the models
-/// only where they are known), the event's position over several events and the bushings';
+/// only where they are known), the values relative to a reference design, the event's position over several events and the bushings';
 /// with a note naming the criteria left out for want of the models.
 fn sweep_columns(s: &Summarized) -> Result<(Vec<Column>, Vec<String>), String> {
     let (table, summary) = (&s.table, &s.summary);
@@ -230,6 +258,7 @@ fn sweep_columns(s: &Summarized) -> Result<(Vec<Column>, Vec<String>), String> {
             columns.push(col);
         }
     }
+    columns.extend(relative_columns(table));
     if summary.events > 1 {
         columns.extend(extra_u64(
             table,
