@@ -384,4 +384,5 @@ fn the_explorer_has_an_axis_per_relative_value() {
         .filter_map(|c| c["key"].as_str())
         .collect();
     assert!(!keys.iter().any(|k| k.starts_with("relative_")), "{keys:?}");
+    let _ = std::fs::remove_dir_all(&d);
 }
