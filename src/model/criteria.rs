@@ -269,8 +269,14 @@ impl CriterionId {
 /// never enters an optimizer or a statistic as a number. A criterion `model` does not compute
 /// is NaN.
 pub fn of(e: &Evaluation, model: &Model) -> Option<Criteria> {
-    let r: Criteria = std::array::from_fn(|i| CriterionId::ALL[i].value(e, model));
+    let r = every(e, model);
     finite(&r, model).then_some(r)
+}
+
+/// Every criterion of evaluation `e` of `model` as it is: NaN where the evaluation has none
+/// (a diverged event, a car without a solution) or `model` does not compute it.
+pub fn every(e: &Evaluation, model: &Model) -> Criteria {
+    std::array::from_fn(|i| CriterionId::ALL[i].value(e, model))
 }
 
 /// Whether every criterion of `r` that `model` computes is finite.

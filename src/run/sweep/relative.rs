@@ -16,7 +16,7 @@ use std::collections::HashMap;
 use serde::{Deserialize, Serialize};
 
 use crate::backend::Evaluation;
-use crate::model::criteria::{Criteria, CriterionId};
+use crate::model::criteria::{self, Criteria};
 use crate::model::objectives::Objectives;
 use crate::model::params::{DesignSpace, KN_PER_MM, RODS};
 use crate::model::{Design, Model};
@@ -101,12 +101,6 @@ pub fn names(objectives: &Objectives) -> Vec<String> {
         .collect()
 }
 
-/// Every criterion of `e` on `model`, NaN where the evaluation has none (a diverged event, a
-/// car without a solution).
-pub fn criteria(e: &Evaluation, model: &Model) -> Criteria {
-    std::array::from_fn(|i| CriterionId::ALL[i].value(e, model))
-}
-
 /// The relative values of criteria `r` against the reference's `r_ref` (in [`names`]'
 /// order); a ratio or gamma that is not finite is NaN, written as null.
 pub fn relative(objectives: &Objectives, r: &Criteria, r_ref: &Criteria) -> Named {
@@ -169,7 +163,7 @@ impl Cache {
             let per_event = by_event
                 .iter()
                 .zip(models)
-                .map(|(evals, m)| criteria(&evals[i], m))
+                .map(|(evals, m)| criteria::every(&evals[i], m))
                 .collect();
             self.known.insert(car(d), per_event);
         }
@@ -329,7 +323,7 @@ pub fn text(s: &GammaSummary, names: &[String]) -> String {
 mod tests {
     use super::*;
     use crate::backend::{Backend, CpuBackend, NoProgress, Precision};
-    use crate::model::criteria::COUNT;
+    use crate::model::criteria::{COUNT, CriterionId};
     use crate::run::optimize::problem::Problem;
 
     /// C1 of the built-in problem (README), relative to C0 by this module and by optimize's
@@ -349,8 +343,8 @@ mod tests {
         let r = problem.criteria(&e[..1]).unwrap();
         let row = relative(
             &objectives,
-            &criteria(&e[0], &model),
-            &criteria(&e[1], &model),
+            &criteria::every(&e[0], &model),
+            &criteria::every(&e[1], &model),
         );
         let gamma = problem.gamma(&r);
         assert!((0.15..0.16).contains(&gamma), "{gamma}");

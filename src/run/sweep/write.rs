@@ -131,7 +131,7 @@ pub(super) fn batch_rows(
             ];
             let mut row = ResultRow::new(sample as u64, &evals[i], space, source);
             if let Some(reference) = reference {
-                let r = relative::criteria(&evals[i], &file.models[e]);
+                let r = crate::model::criteria::every(&evals[i], &file.models[e]);
                 row.relative = Some(relative::relative(
                     &file.scenario.objectives,
                     &r,
