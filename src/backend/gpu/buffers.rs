@@ -200,6 +200,17 @@ pub(super) fn read_back<T: bytemuck::Pod>(
         .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
     enc.copy_buffer_to_buffer(src, 0, dst, 0, size);
     ctx.queue.submit([enc.finish()]);
+    map_read(ctx, dst, n)
+}
+
+/// The first `n` items of the mappable `dst`, once the work submitted before has copied them
+/// there.
+pub(super) fn map_read<T: bytemuck::Pod>(
+    ctx: &GpuContext,
+    dst: &wgpu::Buffer,
+    n: usize,
+) -> Result<Vec<T>, GpuError> {
+    let size = (n * std::mem::size_of::<T>()) as u64;
     let (tx, rx) = mpsc::channel();
     dst.map_async(wgpu::MapMode::Read, 0..size, move |r| {
         let _ = tx.send(r);

@@ -4,7 +4,7 @@
 
 use std::time::Instant;
 
-use super::buffers::{Fixed, MAX_STEPS_PER_SUBMIT, PerCandidate, STEP_TABLE_ENTRIES, read_back};
+use super::buffers::{Fixed, MAX_STEPS_PER_SUBMIT, PerCandidate, STEP_TABLE_ENTRIES, map_read};
 use super::context::GpuContext;
 use super::layout::{ChunkMode, GpuChunk, GpuControl, GpuStep, WORKGROUP_SIZE};
 use super::{GpuError, GpuOptions};
@@ -41,6 +41,34 @@ pub(super) fn dispatch(
     pipeline: &wgpu::ComputePipeline,
     chunk: GpuChunk,
 ) -> Result<(), GpuError> {
+    submit(ctx, fixed, per, pipeline, chunk, false)
+}
+
+/// [`dispatch`] on a software adapter, with what the submission reports ([`GpuControl`]),
+/// copied for reading in the same submission.
+fn dispatch_reporting(
+    ctx: &GpuContext,
+    fixed: &Fixed,
+    per: &PerCandidate,
+    pipeline: &wgpu::ComputePipeline,
+    chunk: GpuChunk,
+) -> Result<GpuControl, GpuError> {
+    ctx.queue
+        .write_buffer(&fixed.control, 0, bytemuck::bytes_of(&GpuControl::CLEAR));
+    submit(ctx, fixed, per, pipeline, chunk, true)?;
+    Ok(map_read::<GpuControl>(ctx, &fixed.read_control, 1)?[0])
+}
+
+/// One submission of `pipeline` over `chunk`, with the control words copied into their
+/// mappable twin where `report`, and the wait for it.
+fn submit(
+    ctx: &GpuContext,
+    fixed: &Fixed,
+    per: &PerCandidate,
+    pipeline: &wgpu::ComputePipeline,
+    chunk: GpuChunk,
+    report: bool,
+) -> Result<(), GpuError> {
     ctx.queue
         .write_buffer(&fixed.chunk, 0, bytemuck::bytes_of(&chunk));
     let mut enc = ctx
@@ -55,23 +83,12 @@ pub(super) fn dispatch(
         pass.set_bind_group(0, &per.bind_group, &[]);
         pass.dispatch_workgroups(chunk.count.div_ceil(WORKGROUP_SIZE), 1, 1);
     }
+    if report {
+        let size = std::mem::size_of::<GpuControl>() as u64;
+        enc.copy_buffer_to_buffer(&fixed.control, 0, &fixed.read_control, 0, size);
+    }
     ctx.queue.submit([enc.finish()]);
     ctx.wait()
-}
-
-/// [`dispatch`] on a software adapter, with what the submission reports ([`GpuControl`]).
-fn dispatch_reporting(
-    ctx: &GpuContext,
-    fixed: &Fixed,
-    per: &PerCandidate,
-    pipeline: &wgpu::ComputePipeline,
-    chunk: GpuChunk,
-) -> Result<GpuControl, GpuError> {
-    ctx.queue
-        .write_buffer(&fixed.control, 0, bytemuck::bytes_of(&GpuControl::CLEAR));
-    dispatch(ctx, fixed, per, pipeline, chunk)?;
-    let control = read_back::<GpuControl>(ctx, &fixed.control, &fixed.read_control, 1)?;
-    Ok(control[0])
 }
 
 /// Chunk sizing that carries over from one sub-batch to the next, in candidate-steps: a
