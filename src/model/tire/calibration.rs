@@ -1,6 +1,8 @@
 //! The once-per-model calibration of the ray stiffness k_r (MODEL.md 4.4): the flat-road
 //! tangent vertical stiffness at the static wheel load is the target.
 
+use std::cell::RefCell;
+
 use super::TireT;
 use crate::model::params::Tire;
 use crate::model::real::Real;
@@ -12,8 +14,27 @@ impl<T: Real> TireT<T> {
         let hub_height = self.r0 - deflection;
         let c = &self.cos;
         let r0 = self.r0;
-        self.hub_force(self.centre(), true, |j| {
-            let d = r0 - hub_height / c[j];
+        let deflection = |j: usize| r0 - hub_height / c[j];
+        // A ray's deflection falls from the centre outward (its cosine does, and division and
+        // subtraction are monotone), so the rays in contact are the rings before the first
+        // without. The rings from there on carry no force (`ray_force` is zero for a ray out
+        // of contact, whatever its neighbours), and adding their +0 changes no sum: the walk
+        // stops at that ring, which gives the whole fan's force bit for bit. (Most of the
+        // calibration's bisection has a third of the rays in contact.) The ring is found by
+        // bisection on that monotone test: the first ring of 0..centre out of contact, else
+        // the centre.
+        let centre = self.centre();
+        let (mut edge, mut out) = (0, centre);
+        while edge < out {
+            let mid = (edge + out) / 2;
+            if deflection(centre + mid) > T::zero() {
+                edge = mid + 1;
+            } else {
+                out = mid;
+            }
+        }
+        self.hub_force(edge, true, |j| {
+            let d = deflection(j);
             if d > T::zero() {
                 (d, T::zero())
             } else {
@@ -49,8 +70,29 @@ pub struct CalibrationError {
 }
 
 /// Finds k_r and delta_0 such that the flat-road force at delta_0 is the wheel load and the
-/// central-difference tangent stiffness there is the target.
+/// central-difference tangent stiffness there is the target. A batch of cars that differ
+/// elsewhere (the joints, the module) shares its tire and load: the last calibration made on
+/// this thread is given again for the same tire and load, bit for bit the same.
 pub fn calibrate(tire: &Tire, load: f64) -> Result<TireCalibration, CalibrationError> {
+    type Last = Option<(Tire, u64, Result<TireCalibration, CalibrationError>)>;
+    thread_local! {
+        static LAST: RefCell<Last> = const { RefCell::new(None) };
+    }
+    LAST.with_borrow_mut(|last| {
+        if let Some((t, l, cal)) = last
+            && t == tire
+            && *l == load.to_bits()
+        {
+            return cal.clone();
+        }
+        let cal = bisect(tire, load);
+        *last = Some((tire.clone(), load.to_bits(), cal.clone()));
+        cal
+    })
+}
+
+/// The calibration itself: a bisection on the static deflection.
+fn bisect(tire: &Tire, load: f64) -> Result<TireCalibration, CalibrationError> {
     let unit = TireT::<f64>::new(tire, 1.0, tire.unloaded_radius);
     let h = tire.calibration_step;
     let f = |d: f64| unit.flat_force(d);
@@ -85,4 +127,94 @@ pub fn calibrate(tire: &Tire, load: f64) -> Result<TireCalibration, CalibrationE
         vertical_rate: rate(d0),
         load,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::testing::paper;
+    use super::*;
+
+    /// The whole fan's walk of `flat_force`, as it was before it stopped at the contact edge.
+    fn whole_fan<T: Real>(t: &TireT<T>, deflection: T) -> T {
+        let hub_height = t.r0 - deflection;
+        t.hub_force(t.centre(), true, |j| {
+            let d = t.r0 - hub_height / t.cos[j];
+            if d > T::zero() {
+                (d, T::zero())
+            } else {
+                (T::zero(), T::zero())
+            }
+        })[1]
+    }
+
+    #[test]
+    fn the_walk_to_the_contact_edge_gives_the_whole_fans_force() {
+        let (m, t, _) = paper();
+        let unit = TireT::<f64>::new(&m.params.tire, 1.0, m.params.tire.unloaded_radius);
+        let t32 = TireT::<f32>::new(&m.params.tire, m.tire.k_r, m.tire.h0);
+        let mut edges = std::collections::BTreeSet::new();
+        // From lifted off to the hub at the road (every ray in contact), and past it.
+        for i in 0..=4000 {
+            let d = -0.01 + 0.34 * i as f64 / 4000.0;
+            for tire in [&t, &unit] {
+                assert_eq!(
+                    tire.flat_force(d).to_bits(),
+                    whole_fan(tire, d).to_bits(),
+                    "deflection {d}"
+                );
+            }
+            let d32 = d as f32;
+            assert_eq!(
+                t32.flat_force(d32).to_bits(),
+                whole_fan(&t32, d32).to_bits()
+            );
+            let hub_height = t.r0 - d;
+            edges.insert(
+                (0..=t.centre()).find(|&u| t.r0 - hub_height / t.cos[t.centre() + u] <= 0.0),
+            );
+        }
+        // No contact, every width of contact and the whole fan were met.
+        assert!(edges.contains(&Some(0)) && edges.contains(&None) && edges.len() > 50);
+    }
+
+    #[test]
+    fn a_calibration_given_again_is_the_one_made_for_that_tire_and_load() {
+        let m = crate::model::Model::paper();
+        let a = m.params.tire.clone();
+        let mut b = a.clone();
+        b.vertical_rate *= 1.1;
+        // A tire whose rate no deflection gives: an error, given again as the same error.
+        let mut bad = a.clone();
+        bad.vertical_rate = 1.0;
+        let load = m.tire.load;
+        for (tire, load) in [
+            (&a, load),
+            (&b, load),
+            (&a, load),
+            (&a, 1.05 * load),
+            (&bad, load),
+            (&bad, load),
+            (&b, load),
+        ] {
+            let cal = calibrate(tire, load);
+            assert_eq!(cal, bisect(tire, load));
+            assert_eq!(cal.is_ok(), !std::ptr::eq(tire, &bad));
+        }
+        assert_eq!(calibrate(&a, load).unwrap(), m.tire);
+        assert_ne!(calibrate(&b, load).unwrap().k_r, m.tire.k_r);
+    }
+
+    #[test]
+    fn a_ray_fan_given_again_is_the_one_of_that_count_and_half_angle() {
+        let a = crate::model::Model::paper().params.tire;
+        let mut wide = a.clone();
+        wide.ray_half_angle *= 1.1;
+        let mut fine = a.clone();
+        fine.ray_count = 241;
+        for tire in [&a, &wide, &wide, &a, &fine, &a] {
+            let fan = super::super::RayFan::of(tire);
+            assert_eq!(*fan, super::super::RayFan::new(tire));
+            assert_eq!(fan.cos.len(), tire.ray_count);
+        }
+    }
 }

@@ -1,8 +1,8 @@
 //! The flat road under the tire: the hub's force in closed form over the inner rays
 //! (`TireT::flat_road_force`), the edge of contact, and the sums the closed form holds.
 
+use super::RayFan;
 use super::TireT;
-use super::ray_angles;
 use crate::model::params::Tire;
 use crate::model::simd::{Mask, Simd};
 
@@ -95,14 +95,14 @@ impl<V: Simd> TireT<V> {
 /// and design hub height `h0`: with A_j = R0 - h0 / cos_j and B_j = 1 / cos_j (a ray's
 /// deflection is A_j - z B_j, its rate -v_z B_j),
 /// P_j = cos_j ((k_r + 2 k_ir) A_j - k_ir (A_{j-1} + A_{j+1})), Q_j likewise with B.
-pub fn flat_road_sums(tire: &Tire, k_r: f64, h0: f64) -> (Vec<f64>, Vec<f64>) {
-    let th = ray_angles(tire);
-    let centre = (th.len() - 1) / 2;
+pub fn flat_road_sums(tire: &Tire, fan: &RayFan, k_r: f64, h0: f64) -> (Vec<f64>, Vec<f64>) {
+    let cos = &fan.cos;
+    let centre = (cos.len() - 1) / 2;
     let k_ir = tire.interradial_ratio * k_r;
-    let a = |j: usize| tire.unloaded_radius - h0 / th[j].cos();
-    let b = |j: usize| 1.0 / th[j].cos();
+    let a = |j: usize| tire.unloaded_radius - h0 / cos[j];
+    let b = |j: usize| 1.0 / cos[j];
     let ring = |v: &dyn Fn(usize) -> f64, j: usize| {
-        th[j].cos() * ((k_r + 2.0 * k_ir) * v(j) - k_ir * (v(j - 1) + v(j + 1)))
+        cos[j] * ((k_r + 2.0 * k_ir) * v(j) - k_ir * (v(j - 1) + v(j + 1)))
     };
     let (mut cum_p, mut cum_q) = (Vec::with_capacity(centre), Vec::with_capacity(centre));
     for u in 0..centre {

@@ -10,6 +10,9 @@ mod rays;
 pub use calibration::{CalibrationError, TireCalibration, calibrate};
 pub use flat::flat_road_sums;
 
+use std::cell::RefCell;
+use std::rc::Rc;
+
 use super::params::Tire;
 use super::real::Real;
 use super::simd::Simd;
@@ -62,21 +65,62 @@ pub fn ray_angles(tire: &Tire) -> Vec<f64> {
         .collect()
 }
 
+/// The ray fan of a tire: libm's sine, cosine and tangent of each ray's angle. Every
+/// tire of one ray count and half-angle has the same fan, and a batch of cars builds many
+/// tires of one fan (the calibration's, the car's, each event's), so [`RayFan::of`] keeps the
+/// last fan made on its thread: the trigonometry was a third of a car's derivation.
+#[derive(Debug, PartialEq)]
+pub struct RayFan {
+    pub sin: Vec<f64>,
+    pub cos: Vec<f64>,
+    pub tan: Vec<f64>,
+}
+
+impl RayFan {
+    fn new(tire: &Tire) -> Self {
+        let theta = ray_angles(tire);
+        Self {
+            sin: theta.iter().map(|t| t.sin()).collect(),
+            cos: theta.iter().map(|t| t.cos()).collect(),
+            tan: theta.iter().map(|t| t.tan()).collect(),
+        }
+    }
+
+    /// The fan of `tire`'s ray count and half-angle, made again only where the last one made
+    /// on this thread had another.
+    pub fn of(tire: &Tire) -> Rc<Self> {
+        /// The ray count and the half-angle's bits of a fan, and the fan.
+        type Last = Option<((usize, u64), Rc<RayFan>)>;
+        thread_local! {
+            static LAST: RefCell<Last> = const { RefCell::new(None) };
+        }
+        let key = (tire.ray_count, tire.ray_half_angle.to_bits());
+        LAST.with_borrow_mut(|last| match last {
+            Some((k, fan)) if *k == key => Rc::clone(fan),
+            _ => {
+                let fan = Rc::new(Self::new(tire));
+                *last = Some((key, Rc::clone(&fan)));
+                fan
+            }
+        })
+    }
+}
+
 impl<T: Real> TireT<T> {
     /// Tire constants for a calibrated ray stiffness `k_r` and design hub height `h0`.
     pub fn new(tire: &Tire, k_r: f64, h0: f64) -> Self {
-        let th = ray_angles(tire);
+        let fan = RayFan::of(tire);
         let r0 = tire.unloaded_radius;
-        let (cum_p, cum_q) = flat_road_sums(tire, k_r, h0);
+        let (cum_p, cum_q) = flat_road_sums(tire, &fan, k_r, h0);
         Self {
             cum_p: cum_p.into_iter().map(T::c).collect(),
             cum_q: cum_q.into_iter().map(T::c).collect(),
-            sin: th.iter().map(|t| T::c(t.sin())).collect(),
-            cos: th.iter().map(|t| T::c(t.cos())).collect(),
-            flat: th.iter().map(|t| T::c(r0 * t.cos() - h0)).collect(),
-            inv_cos: th.iter().map(|t| T::c(1.0 / t.cos())).collect(),
-            tan: th.iter().map(|t| T::c(t.tan())).collect(),
-            h0_tan: th.iter().map(|t| T::c(h0 * t.tan())).collect(),
+            sin: fan.sin.iter().map(|&s| T::c(s)).collect(),
+            cos: fan.cos.iter().map(|&c| T::c(c)).collect(),
+            flat: fan.cos.iter().map(|&c| T::c(r0 * c - h0)).collect(),
+            inv_cos: fan.cos.iter().map(|&c| T::c(1.0 / c)).collect(),
+            tan: fan.tan.iter().map(|&t| T::c(t)).collect(),
+            h0_tan: fan.tan.iter().map(|&t| T::c(h0 * t)).collect(),
             r0: T::c(r0),
             h0: T::c(h0),
             k_r: T::c(k_r),
