@@ -269,6 +269,15 @@ fn explorer_page_brushes_the_rows_it_should_in_headless_chromium() {
     let (_, s) = loaded(&exe, &d, &url);
     assert_eq!(s["rows"], n, "{s}");
     assert_eq!(s["drawn"], n, "every row is drawn below 20,000: {s}");
+    // The sweep varies every k: each is an axis, none held.
+    assert_eq!(s["held"], serde_json::json!([]), "{s}");
+    let axes: Vec<&str> = s["axes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(|v| v.as_str())
+        .collect();
+    assert_eq!(axes[..5], ["k1", "k2", "k3", "k4", "k5"], "{s}");
     assert_eq!(s["brushed"], expected.len(), "{s}");
     assert_eq!(
         s["claim"],

@@ -212,3 +212,96 @@ fn the_lines_are_translucent_and_fainter_as_more_are_drawn() {
     assert!((opaque as f64) < 0.25 * inked as f64, "{p}");
     assert!(p["median_alpha"].as_u64().unwrap() < 230, "{p}");
 }
+
+/// A sweep of the joints alone (`vary = []`, 24 joint coordinates), explored at 1400 px: k1..k5
+/// are held at C1 and drawn as no axis (the page names them and their values), the 24 factors
+/// and the criteria are, and with an axis to every 35 px or so their labels are tilted, each
+/// on one line.
+#[test]
+fn a_factor_study_draws_its_factors_and_not_its_held_k() {
+    let Some(exe) = browser("a_factor_study_draws_its_factors_and_not_its_held_k") else {
+        return;
+    };
+    let d = dir("explore-factors");
+    let mut text = String::from(
+        "[event]\nduration_s = 0.1\n[sweep]\nvary = []\n\
+         fixed_kn_per_mm = [14.0, 0.9522, 3.5186, 4.8939, 2.4074]\n\
+         sampler = \"sobol\"\ncount = 16\nseed = 3\n",
+    );
+    let joints = ["a1", "a2", "a3", "a4", "a5", "a6", "b1", "b2"];
+    for j in joints {
+        for c in ["x", "y", "z"] {
+            text += &format!("[[factors]]\nfield = \"vehicle.{j}_mm.{c}\"\nlo = -1.0\nhi = 1.0\n");
+        }
+    }
+    std::fs::write(d.join("s.toml"), text).unwrap();
+    let out = d.join("out");
+    ok(&bin()
+        .current_dir(&d)
+        .args(["sweep", "s.toml", "--out"])
+        .arg(&out)
+        .args(["--backend", "cpu"])
+        .output()
+        .unwrap());
+    let page = explore(&out);
+    let view = |name: &str| {
+        let dom = super::explore::chromium(
+            &exe,
+            &d.join(name),
+            &["--dump-dom".into(), "--window-size=1400,1100".into()],
+            &format!("file://{}", page.display()),
+        );
+        let s = super::explore::status(&dom);
+        assert_eq!(s["errors"], serde_json::json!([]), "{s}");
+        (dom, s)
+    };
+    let (dom, s) = view("profile");
+    let keys = |v: &Value| -> Vec<String> {
+        v.as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_str().unwrap().to_string())
+            .collect()
+    };
+    assert_eq!(keys(&s["held"]), ["k1", "k2", "k3", "k4", "k5"], "{s}");
+    let axes = keys(&s["axes"]);
+    assert!(
+        !axes.iter().any(|a| a.len() == 2 && a.starts_with('k')),
+        "{axes:?}"
+    );
+    for j in joints {
+        assert!(axes.contains(&format!("{j}_y")), "{j}_y: {axes:?}");
+    }
+    assert!(axes.contains(&"r4".to_string()), "{axes:?}");
+    assert_eq!(
+        s["labels_tilted"],
+        true,
+        "{} axes at 1400 px: {s}",
+        axes.len()
+    );
+    assert!(
+        dom.contains("k2 = 0.9522 kN/mm"),
+        "the note gives each held k"
+    );
+    // One line per label where tilted: every axis title is the key and its unit on one line,
+    // rotated.
+    let titles: Vec<&str> = dom
+        .split("<text class=\"axis-title\"")
+        .skip(1)
+        .map(|t| &t[..t.find('>').unwrap()])
+        .collect();
+    assert_eq!(titles.len(), axes.len(), "an axis title per axis");
+    assert!(
+        titles
+            .iter()
+            .all(|t| !t.contains("&lt;br") && t.contains("rotate(-35)")),
+        "{titles:?}"
+    );
+    assert!(
+        titles
+            .iter()
+            .any(|t| t.contains("data-unformatted=\"a4_y (mm)\"")),
+        "{titles:?}"
+    );
+    let _ = std::fs::remove_dir_all(&d);
+}

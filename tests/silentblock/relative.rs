@@ -341,9 +341,38 @@ fn the_explorer_has_an_axis_per_relative_value() {
     let f = file(&d, "s.toml", &keys, FACTORS);
     let out = d.join("out");
     ok(run(&f, &out, "cpu", &[]));
-    crate::explore::explore(&out);
+    let page = crate::explore::explore(&out);
     let data = crate::explore::data(&out);
     let columns = data["columns"].as_array().expect("columns");
+    // k1..k5 are held at C1 (`vary = []`): no axis of theirs in the page, a note naming them
+    // with their values; the factors and the relative values are axes.
+    if let Some(exe) = crate::explore::browser("the_explorer_has_an_axis_per_relative_value") {
+        let (dom, s) = crate::explore::loaded(&exe, &d, &format!("file://{}", page.display()));
+        let held: Vec<&str> = s["held"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter_map(|v| v.as_str())
+            .collect();
+        assert_eq!(held, ["k1", "k2", "k3", "k4", "k5"], "{s}");
+        let axes: Vec<&str> = s["axes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter_map(|v| v.as_str())
+            .collect();
+        assert!(!axes.iter().any(|a| a.starts_with('k')), "{axes:?}");
+        assert!(
+            axes.contains(&"relative_gamma") && axes.contains(&"r4"),
+            "{axes:?}"
+        );
+        let factors = columns.iter().filter(|c| c["role"] == "factor").count();
+        assert!(factors > 0 && axes.len() > factors, "{axes:?}");
+        assert!(
+            dom.contains("held at one value, so not drawn as axes (in the table): k1 = 14 kN/mm"),
+            "the note names k1 at its 14 kN/mm"
+        );
+    }
     let table = rows(&out);
     for name in ["relative_r1", "relative_r4", "relative_gamma"] {
         let c = columns

@@ -25,7 +25,10 @@
   var fmtTick = SB.fmtTick;
   function unitOf(c) { return c.unit ? ' (' + c.unit + ')' : ''; }
   // An axis' label: the key over its unit (and log), on two lines so that many axes fit.
-  function axisLabel(c) { return c.key + '<br>' + (c.unit ? '(' + c.unit + ')' : '') + (c.scale.log ? ' (log)' : ''); }
+  // An axis' label: its key over its unit, or both on one line where the labels are tilted.
+  function axisLabel(c) { return c.key + (tilted() ? ' ' : '<br>') + (c.unit ? '(' + c.unit + ')' : '') + (c.scale.log ? ' (log)' : ''); }
+  // What a brush is kept by across views: the column and its scale.
+  function axisId(c) { return c.key + (c.scale.log ? ' (log)' : ''); }
   function toCoord(c, v) { return c.scale.log ? Math.log10(Math.max(v, c.scale.floor)) : v; }
 
   // ---- header ---------------------------------------------------------------------------
@@ -43,7 +46,7 @@
   }
 
   // ---- the view: its rows, columns, axes and menus ----------------------------------------
-  var V, N, byKey, axes, numeric, stride, T, brushes = [], order = [];
+  var V, N, byKey, axes, held = [], numeric, stride, T, brushes = [], order = [];
   var gdPc = $('sb-parcoords'), gdSc = $('sb-scatter');
   function fill(select, chosen) {
     select.innerHTML = '';
@@ -59,6 +62,11 @@
   function renderNotes() {
     var notes = (D.notes || []).slice();
     if (V.what) notes.unshift('shown: ' + V.what);
+    if (held.length) {
+      notes.push('held at one value, so not drawn as axes (in the table): ' + held.map(function (c) {
+        return c.key + ' = ' + String(Number(c.values.filter(function (v) { return v != null && isFinite(v); })[0].toPrecision(4))) + (c.unit ? ' ' + c.unit : '');
+      }).join(', '));
+    }
     axes.concat(numeric).forEach(function (c) {
       if (c.scale.log && c.scale.clamped > 0) {
         notes.push(c.key + ': ' + c.scale.clamped + ' values below ' + fmtTick(c.scale.floor) +
@@ -74,15 +82,20 @@
     var next = SB.view(D, key);
     if (!next) return false;
     var kept = {};
-    (axes || []).forEach(function (c, i) { if (brushes[i]) kept[axisLabel(c)] = brushes[i]; });
+    (axes || []).forEach(function (c, i) { if (brushes[i]) kept[axisId(c)] = brushes[i]; });
     var q = new URLSearchParams(window.location.search);
     var chosen = V ? { x: $('sb-x').value, y: $('sb-y').value, c: $('sb-color').value }
       : { x: q.get('x'), y: q.get('y'), c: q.get('color') };
     V = next; N = V.rows; byKey = {};
     V.columns.forEach(function (c) { SB.scale(c); byKey[c.key] = c; });
-    axes = V.columns.filter(function (c) { return (c.role === 'k' || c.role === 'factor' || c.role === 'criterion') && !c.scale.empty; });
+    // A design variable the rows hold at one value (k of a sweep that varies factors alone,
+    // `vary = []`) says nothing as an axis: it is named in the notes and kept in the table.
+    held = V.columns.filter(function (c) { return (c.role === 'k' || c.role === 'factor') && c.scale.constant; });
+    axes = V.columns.filter(function (c) { return (c.role === 'k' || c.role === 'factor' || c.role === 'criterion') && !c.scale.empty && held.indexOf(c) < 0; });
+    status.axes = axes.map(function (c) { return c.key; });
+    status.held = held.map(function (c) { return c.key; });
     numeric = V.columns.filter(function (c) { return !c.scale.empty; });
-    brushes = axes.map(function (c) { return kept[axisLabel(c)] || null; });
+    brushes = axes.map(function (c) { return kept[axisId(c)] || null; });
     if (order.length !== axes.length) order = axes.map(function (c, i) { return i; });
     stride = N > MAX_DRAWN ? Math.ceil(N / MAX_DRAWN) : 1;
     T = SB.table(D, V);
@@ -247,7 +260,7 @@
       meta: { line_alpha: window.SILENTBLOCK_LINE_ALPHA },
       line: { color: drawn.map(function (r) { return colour.coordOf(col, r); }), colorscale: 'Viridis',
               cmin: colour.cmin(col), cmax: colour.cmax(col), showscale: true, colorbar: colour.colorbar(col) },
-      labelangle: 0, labelfont: { size: 12 }, tickfont: { size: 10 }, rangefont: { size: 9 },
+      labelangle: tilted() ? LABEL_TILT : 0, labelfont: { size: 12 }, tickfont: { size: 10 }, rangefont: { size: 9 },
       dimensions: order.map(function (i) {
         var c = axes[i];
         var d = { label: axisLabel(c), values: drawn.map(function (r) { return c.coord[r]; }),
@@ -258,6 +271,11 @@
     };
   }
   var pcLayout = { margin: { l: 60, r: 90, t: 66, b: 24 }, font: { size: 11 } };
+  // Axes closer than a label's width (a factor study has dozens) get their labels tilted,
+  // which the top margin then makes room for.
+  var LABEL_TILT = -35, MIN_LABEL_GAP = 72;
+  function tilted() { return axes.length > 1 && (gdPc.clientWidth || 1200) / axes.length < MIN_LABEL_GAP; }
+  function layoutPc() { pcLayout.margin.t = tilted() ? 150 : 66; status.labels_tilted = tilted(); return pcLayout; }
 
   // ---- scatter, table, counts ---------------------------------------------------------------
   function rowText(r) {
@@ -337,7 +355,7 @@
     return drawScatter();
   }
   function drawParcoords() {
-    return Plotly.react(gdPc, [parcoordsTrace()], pcLayout, CONFIG).then(relabelParcoords);
+    return Plotly.react(gdPc, [parcoordsTrace()], layoutPc(), CONFIG).then(relabelParcoords);
   }
   function redrawParcoords() {
     readBrushes();
@@ -380,7 +398,7 @@
   status.plot_start_ms = Math.round(performance.now());
   publish();
   var restyled = Promise.resolve();
-  Plotly.newPlot(gdPc, [parcoordsTrace()], pcLayout, CONFIG).then(function () {
+  Plotly.newPlot(gdPc, [parcoordsTrace()], layoutPc(), CONFIG).then(function () {
     status.first_draw_ms = Math.round(performance.now());
     relabelParcoords();
     gdPc.on('plotly_restyle', function () { restyled = onRestyle(); });

@@ -30,7 +30,7 @@
     if (!log) {
       // A constant column gets an axis around its value.
       var pad = min === max ? (Math.abs(min) * 0.1 || 1) : 0;
-      return { log: false, lo: min - pad, hi: max + pad };
+      return { log: false, lo: min - pad, hi: max + pad, constant: min === max };
     }
     var lowest = Math.max(minPos, max * Math.pow(10, -MAX_LOG_DECADES));
     var floor = min < lowest ? Math.pow(10, Math.floor(Math.log10(lowest) - 1)) : lowest;
