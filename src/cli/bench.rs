@@ -139,11 +139,12 @@ fn print_gpu(g: &GpuVsCpu, n: usize) {
     println!("ratio gpu/cpu {:.3}", g.ratio);
     let b = &g.gpu_batch;
     println!(
-        "gpu batch {:.3} s, {} pairs, {} car records, {} submissions: cars derived {:.3} s, \
-         tables and pairs uploaded {:.3} s ({:.2} % of the batch)",
+        "gpu batch {:.3} s, {} pairs, {} car records ({} ray tables), {} submissions: cars \
+         derived {:.3} s, tables and pairs uploaded {:.3} s ({:.2} % of the batch)",
         b.total_s,
         b.pairs,
         b.records,
+        b.ray_tables,
         b.submissions,
         b.cars_s,
         b.upload_s,

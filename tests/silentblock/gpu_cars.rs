@@ -158,3 +158,48 @@ fn the_kernel_runs_a_batch_of_distinct_cars_as_each_car_alone() {
         }
     }
 }
+
+/// Cars that differ in their joints alone share their tire's rays: the batch's table holds one
+/// ray table per distinct tire (on lavapipe then the uniform one), and every candidate still
+/// gets what its car alone gives, bit for bit. Here 12 cars on three tire rates: 12 records,
+/// 3 ray tables.
+#[test]
+fn cars_of_one_tire_share_its_ray_table() {
+    let Some(mut g) = crate::common::gpu("cars_of_one_tire_share_its_ray_table") else {
+        return;
+    };
+    let text = String::from("[event]\nduration_s = 0.25\n")
+        + &factor("vehicle.a4_mm.y", -4.0, 4.0, "linear")
+        + &factor("vehicle.b2_mm.x", -3.0, 3.0, "linear")
+        + &factor("tire.vertical_rate_n_per_mm", 220.0, 340.0, "linear");
+    let s = scenario::parse(&text, "joints.toml").unwrap_or_else(|e| panic!("{e}"));
+    let m = Model::new(s.params).unwrap();
+    let space = &m.params.design;
+    let ds: Vec<Design> = uniform_log(space, 12, 5)
+        .into_iter()
+        .enumerate()
+        .map(|(i, d)| {
+            let mut f = d.factors().to_vec();
+            f[2] = [240.0, 280.0, 320.0][i % 3];
+            d.with_factors(f)
+        })
+        .collect();
+    let batch = g.evaluate(&m, &ds, &NoProgress).unwrap();
+    assert_eq!(g.last_batch.records, 12);
+    assert_eq!(g.last_batch.ray_tables, 3);
+    for (d, design) in ds.iter().enumerate() {
+        let car = m.car(design).unwrap();
+        let alone = g
+            .evaluate(&car, &[Design::unchecked(*design.k())], &NoProgress)
+            .unwrap()
+            .remove(0);
+        assert_eq!(g.last_batch.ray_tables, 1);
+        assert!(batch[d].dynamic.outputs().is_some(), "design {d} runs");
+        assert_eq!(bits(&batch[d].dynamic), bits(&alone.dynamic), "design {d}");
+        assert_eq!(
+            format!("{:?}", batch[d].kc),
+            format!("{:?}", alone.kc),
+            "design {d}"
+        );
+    }
+}

@@ -50,28 +50,40 @@ pub(super) fn pairs<'a>(group: &[usize], cars: &'a [Cars], table: &CarTable) -> 
 }
 
 /// `pairs` cut into consecutive sub-batches of at most `fit.candidates` pairs whose distinct
-/// records and their rays fit `fit.cars` and `fit.rays`.
+/// records fit `fit.cars` and whose distinct ray tables fit `fit.rays`.
 pub(super) fn cut(pairs: &[Pair], table: &CarTable, fit: Capacity) -> Vec<Range<usize>> {
     let mut out = Vec::new();
     let mut start = 0;
     let mut used = vec![false; table.len()];
+    let mut used_sets = vec![false; table.ray_sets()];
     let mut list: Vec<usize> = Vec::new();
+    let mut sets: Vec<usize> = Vec::new();
     let mut rays = 0;
     for (i, p) in pairs.iter().enumerate() {
         let r = p.record as usize;
-        let more = if used[r] { 0 } else { table.rays_of(p.record) };
+        let s = table.ray_set(p.record);
+        let more = if used_sets[s as usize] {
+            0
+        } else {
+            table.set_rays(s)
+        };
         let full = i - start == fit.candidates
             || (!used[r] && (list.len() == fit.cars || rays + more > fit.rays));
         if full && i > start {
             out.push(start..i);
             start = i;
             list.drain(..).for_each(|r| used[r] = false);
+            sets.drain(..).for_each(|s| used_sets[s] = false);
             rays = 0;
         }
         if !used[r] {
             used[r] = true;
             list.push(r);
-            rays += table.rays_of(p.record);
+        }
+        if !used_sets[s as usize] {
+            used_sets[s as usize] = true;
+            sets.push(s as usize);
+            rays += table.set_rays(s);
         }
     }
     if start < pairs.len() {

@@ -228,38 +228,48 @@ impl GpuCar {
     }
 }
 
-/// One distinct car on one event, as the device takes it: its record (`rays_at` 0) and rays,
-/// and the reach of the event on it.
+/// One distinct car on one event, as the device takes it: its record (`rays_at` 0) and rays
+/// with their bytes' hash, and the reach of the event on it.
 struct Derived {
     car: GpuCar,
     rays: Vec<GpuRay>,
+    rays_hash: u64,
     reach: GpuReach,
 }
 
 impl Derived {
     fn new(model: &Model) -> Self {
         let m = ModelT::<f32>::new(model);
+        let rays = rays_of(&m);
+        let mut h = std::hash::DefaultHasher::new();
+        std::hash::Hasher::write(&mut h, bytemuck::cast_slice::<GpuRay, u8>(&rays));
         Self {
             car: GpuCar::new(model, &m, 0),
-            rays: rays_of(&m),
+            rays_hash: std::hash::Hasher::finish(&h),
+            rays,
             reach: GpuReach::new(&m),
         }
     }
 }
 
-/// Whether a record and its rays are `d`'s, bit for bit (0.0 is not -0.0, NaN is itself).
-fn same_bytes(car: &GpuCar, rays: &[GpuRay], d: &Derived) -> bool {
-    bytemuck::bytes_of(car) == bytemuck::bytes_of(&d.car)
-        && bytemuck::cast_slice::<GpuRay, u8>(rays) == bytemuck::cast_slice::<GpuRay, u8>(&d.rays)
+/// The same bytes (0.0 is not -0.0, NaN is itself).
+fn same_rays(a: &[GpuRay], b: &[GpuRay]) -> bool {
+    bytemuck::cast_slice::<GpuRay, u8>(a) == bytemuck::cast_slice::<GpuRay, u8>(b)
 }
 
 /// The distinct cars of a batch: their records, and for each event and each distinct car of
 /// the batch's designs ([`Cars::of`]) its record and reach, None where the car has no
 /// solution (its pairs are flagged on the host, never dispatched). A car's record is shared
-/// by every event whose constants for it are the same bytes.
+/// by every event whose constants for it are the same bytes, and a ray table by every record
+/// whose tire's are: the cars of a study whose factors leave the tire and the wheel load
+/// alone (the joints, the module) share one, which a sub-batch then holds once (on lavapipe
+/// in the uniform ray table, `RAY_UNIFORM_SLOTS`).
 pub struct CarTable {
-    /// Each record with its rays (`rays_at` set when a sub-batch's table is built).
-    records: Vec<(GpuCar, Vec<GpuRay>)>,
+    /// Each record with its ray table's index in `ray_sets` (`rays_at` set when a
+    /// sub-batch's table is built).
+    records: Vec<(GpuCar, u32)>,
+    /// The distinct ray tables.
+    ray_sets: Vec<Vec<GpuRay>>,
     /// `[e][c]`: the record and the reach of distinct car `c` on event `e`.
     pub of: Vec<Vec<Option<(u32, GpuReach)>>>,
 }
@@ -277,27 +287,46 @@ impl CarTable {
                     .collect()
             })
             .collect();
-        let mut records: Vec<(GpuCar, Vec<GpuRay>)> = Vec::new();
+        let mut records: Vec<(GpuCar, u32)> = Vec::new();
+        let mut ray_sets: Vec<Vec<GpuRay>> = Vec::new();
+        // The ray tables by their bytes' hash.
+        let mut sets_by_hash: std::collections::HashMap<u64, Vec<u32>> = Default::default();
         let mut of = vec![vec![None; distinct]; cars.len()];
         for (c, per_event) in derived.into_iter().enumerate() {
             // This car's records so far, shared with a later event of the same bytes.
             let first = records.len();
             for (e, d) in per_event.into_iter().enumerate() {
                 let Some(d) = d else { continue };
-                let own = records[first..]
+                let same_hash = sets_by_hash.entry(d.rays_hash).or_default();
+                let set = match same_hash
                     .iter()
-                    .position(|(car, rays)| same_bytes(car, rays, &d));
+                    .find(|&&s| same_rays(&ray_sets[s as usize], &d.rays))
+                {
+                    Some(&s) => s,
+                    None => {
+                        ray_sets.push(d.rays);
+                        same_hash.push((ray_sets.len() - 1) as u32);
+                        (ray_sets.len() - 1) as u32
+                    }
+                };
+                let own = records[first..].iter().position(|(car, s)| {
+                    *s == set && bytemuck::bytes_of(car) == bytemuck::bytes_of(&d.car)
+                });
                 let index = match own {
                     Some(i) => first + i,
                     None => {
-                        records.push((d.car, d.rays));
+                        records.push((d.car, set));
                         records.len() - 1
                     }
                 };
                 of[e][c] = Some((index as u32, d.reach));
             }
         }
-        Self { records, of }
+        Self {
+            records,
+            ray_sets,
+            of,
+        }
     }
 
     /// Records in the table.
@@ -310,21 +339,36 @@ impl CarTable {
         self.records.is_empty()
     }
 
-    /// Rays of the record `r`.
-    pub fn rays_of(&self, r: u32) -> usize {
-        self.records[r as usize].1.len()
+    /// Distinct ray tables of the records.
+    pub fn ray_sets(&self) -> usize {
+        self.ray_sets.len()
+    }
+
+    /// The ray table of record `r` (its index among [`CarTable::ray_sets`]).
+    pub fn ray_set(&self, r: u32) -> u32 {
+        self.records[r as usize].1
+    }
+
+    /// Rays of ray table `s`.
+    pub fn set_rays(&self, s: u32) -> usize {
+        self.ray_sets[s as usize].len()
     }
 
     /// The device's tables for the records `used` (in that order, distinct): the records with
-    /// their `rays_at` into the ray table, and the rays.
+    /// their `rays_at` into the ray table, and the rays, each ray table the records use once.
     pub fn upload(&self, used: &[u32]) -> (Vec<GpuCar>, Vec<GpuRay>) {
         let mut cars = Vec::with_capacity(used.len());
         let mut rays = Vec::new();
+        let mut at = vec![u32::MAX; self.ray_sets.len()];
         for &r in used {
-            let (car, own) = &self.records[r as usize];
+            let (car, set) = &self.records[r as usize];
+            let s = *set as usize;
+            if at[s] == u32::MAX {
+                at[s] = rays.len() as u32;
+                rays.extend_from_slice(&self.ray_sets[s]);
+            }
             let mut car = *car;
-            car.body.rays_at = rays.len() as u32;
-            rays.extend_from_slice(own);
+            car.body.rays_at = at[s];
             cars.push(car);
         }
         (cars, rays)

@@ -116,8 +116,10 @@ pub struct BatchTimes {
     pub upload_s: f64,
     /// The whole batch, these included.
     pub total_s: f64,
-    /// Car records in the batch's table, and (design, event) pairs run.
+    /// Car records in the batch's table, their distinct ray tables, and (design, event)
+    /// pairs run.
     pub records: usize,
+    pub ray_tables: usize,
     pub pairs: usize,
     /// Submissions of the events' chunks (each a dispatch and a wait).
     pub submissions: usize,
@@ -309,6 +311,7 @@ impl GpuBackend {
         self.last_batch = BatchTimes {
             cars_s: t0.elapsed().as_secs_f64(),
             records: table.len(),
+            ray_tables: table.ray_sets(),
             ..BatchTimes::default()
         };
         let events: Vec<usize> = (0..models.len()).collect();
