@@ -126,6 +126,19 @@ pub(crate) fn status(dom: &str) -> Value {
     serde_json::from_str(&text).unwrap_or_else(|e| panic!("sb-status is not JSON ({e}): {text}"))
 }
 
+/// The strings of a JSON array of the page's status (`axes`, `held`).
+pub(crate) fn strings(v: &Value) -> Vec<String> {
+    v.as_array()
+        .unwrap_or_else(|| panic!("not an array: {v}"))
+        .iter()
+        .map(|x| {
+            x.as_str()
+                .unwrap_or_else(|| panic!("not a string: {x}"))
+                .to_string()
+        })
+        .collect()
+}
+
 /// The page at `url` loaded in headless Chromium (profile in `d`): its DOM and its status,
 /// which must report no errors and a finished load.
 pub(crate) fn loaded(exe: &Path, d: &Path, url: &str) -> (String, Value) {
@@ -271,13 +284,11 @@ fn explorer_page_brushes_the_rows_it_should_in_headless_chromium() {
     assert_eq!(s["drawn"], n, "every row is drawn below 20,000: {s}");
     // The sweep varies every k: each is an axis, none held.
     assert_eq!(s["held"], serde_json::json!([]), "{s}");
-    let axes: Vec<&str> = s["axes"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .filter_map(|v| v.as_str())
-        .collect();
-    assert_eq!(axes[..5], ["k1", "k2", "k3", "k4", "k5"], "{s}");
+    assert_eq!(
+        strings(&s["axes"])[..5],
+        ["k1", "k2", "k3", "k4", "k5"],
+        "{s}"
+    );
     assert_eq!(s["brushed"], expected.len(), "{s}");
     assert_eq!(
         s["claim"],

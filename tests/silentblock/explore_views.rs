@@ -256,15 +256,9 @@ fn a_factor_study_draws_its_factors_and_not_its_held_k() {
         (dom, s)
     };
     let (dom, s) = view("profile");
-    let keys = |v: &Value| -> Vec<String> {
-        v.as_array()
-            .unwrap()
-            .iter()
-            .map(|x| x.as_str().unwrap().to_string())
-            .collect()
-    };
-    assert_eq!(keys(&s["held"]), ["k1", "k2", "k3", "k4", "k5"], "{s}");
-    let axes = keys(&s["axes"]);
+    let strings = super::explore::strings;
+    assert_eq!(strings(&s["held"]), ["k1", "k2", "k3", "k4", "k5"], "{s}");
+    let axes = strings(&s["axes"]);
     assert!(
         !axes.iter().any(|a| a.len() == 2 && a.starts_with('k')),
         "{axes:?}"

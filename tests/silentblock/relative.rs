@@ -348,22 +348,12 @@ fn the_explorer_has_an_axis_per_relative_value() {
     // with their values; the factors and the relative values are axes.
     if let Some(exe) = crate::explore::browser("the_explorer_has_an_axis_per_relative_value") {
         let (dom, s) = crate::explore::loaded(&exe, &d, &format!("file://{}", page.display()));
-        let held: Vec<&str> = s["held"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .filter_map(|v| v.as_str())
-            .collect();
-        assert_eq!(held, ["k1", "k2", "k3", "k4", "k5"], "{s}");
-        let axes: Vec<&str> = s["axes"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .filter_map(|v| v.as_str())
-            .collect();
+        let strings = crate::explore::strings;
+        assert_eq!(strings(&s["held"]), ["k1", "k2", "k3", "k4", "k5"], "{s}");
+        let axes = strings(&s["axes"]);
         assert!(!axes.iter().any(|a| a.starts_with('k')), "{axes:?}");
         assert!(
-            axes.contains(&"relative_gamma") && axes.contains(&"r4"),
+            axes.iter().any(|a| a == "relative_gamma") && axes.iter().any(|a| a == "r4"),
             "{axes:?}"
         );
         let factors = columns.iter().filter(|c| c["role"] == "factor").count();
