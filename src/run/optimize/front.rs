@@ -11,8 +11,7 @@ use super::archive::{Candidate, candidates_at};
 use super::rows::{self, DesignPoint};
 use super::{Method, OptimizeError, OptimizeSpec, Problem};
 use crate::model::criteria::CriterionId;
-use crate::run::row::{CriteriaRow, Named};
-use crate::run::store::Table;
+use crate::run::row::Named;
 use crate::search::pareto;
 
 /// How the knee is chosen, in words (the figure's notes and docs/results-directories.md say
@@ -100,7 +99,7 @@ impl OwnFront {
         let table = super::layout().read_dir(dir)?;
         let objectives: Vec<CriterionId> = spec.objectives.clone();
         let in_dir = |m: String| OptimizeError::Rows(format!("{}: {m}", dir.display()));
-        let feasible = feasible_rows(&table, spec.kc_in_range).map_err(in_dir)?;
+        let feasible = rows::feasible_rows(&table, spec.kc_in_range).map_err(in_dir)?;
         let designs = rows::design_points(&table, &objectives, &|r| feasible[r]).map_err(in_dir)?;
         let c0: Vec<f64> = objectives.iter().map(|c| problem.c0()[c.index()]).collect();
         let mut front = Self::of_designs(&objectives, spec.kc_in_range, &designs, c0);
@@ -196,23 +195,6 @@ impl OwnFront {
         }
         out
     }
-}
-
-/// Each row's feasibility: every K&C response within its range where `constrained`.
-pub fn feasible_rows(table: &Table, constrained: bool) -> Result<Vec<bool>, String> {
-    let mut ok = vec![true; table.rows()];
-    if !constrained {
-        return Ok(ok);
-    }
-    for c in CriteriaRow::criteria() {
-        let column = table
-            .require_bools(&CriteriaRow::column(c, "in_range"))
-            .map_err(|e| e.to_string())?;
-        for (o, v) in ok.iter_mut().zip(column) {
-            *o &= *v == Some(true);
-        }
-    }
-    Ok(ok)
 }
 
 /// [`KNEE_RULE`] over `front` (sorted by its first objective); None unless two objectives.

@@ -7,7 +7,7 @@ use std::path::Path;
 
 use super::{OptimizeError, RunReport};
 use crate::model::criteria::{CriterionId, Source};
-use crate::run::row::Status;
+use crate::run::row::{CriteriaRow, Status};
 use crate::run::store::{MissingColumn, Table, names};
 use crate::run::sweep::summary;
 use crate::search::pareto;
@@ -105,7 +105,7 @@ pub fn flags(
     objectives: &[CriterionId],
     kc_in_range: bool,
 ) -> Result<Vec<u8>, String> {
-    let feasible = super::front::feasible_rows(table, kc_in_range)?;
+    let feasible = feasible_rows(table, kc_in_range)?;
     let designs = design_points(table, objectives, &|r| feasible[r])?;
     let points: Vec<Vec<f64>> = designs.iter().map(|d| d.point.clone()).collect();
     let mut flags = vec![0u8; table.rows()];
@@ -115,6 +115,23 @@ pub fn flags(
         }
     }
     Ok(flags)
+}
+
+/// Each row's feasibility: every K&C response within its range where `constrained`.
+pub fn feasible_rows(table: &Table, constrained: bool) -> Result<Vec<bool>, String> {
+    let mut ok = vec![true; table.rows()];
+    if !constrained {
+        return Ok(ok);
+    }
+    for c in CriteriaRow::criteria() {
+        let column = table
+            .require_bools(&CriteriaRow::column(c, "in_range"))
+            .map_err(|e| e.to_string())?;
+        for (o, v) in ok.iter_mut().zip(column) {
+            *o &= *v == Some(true);
+        }
+    }
+    Ok(ok)
 }
 
 /// A design of the rows and its point over some objectives.
