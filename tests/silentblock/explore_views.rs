@@ -297,5 +297,19 @@ fn a_factor_study_draws_its_factors_and_not_its_held_k() {
             .any(|t| t.contains("data-unformatted=\"a4_y (mm)\"")),
         "{titles:?}"
     );
+    // Their extents in three digits and an SI prefix, which fit the axes' spacing.
+    let extents: Vec<&str> = dom
+        .split("axis-extent-text\"")
+        .skip(1)
+        .map(|t| {
+            let t = &t[t.find('>').unwrap() + 1..];
+            &t[..t.find('<').unwrap()]
+        })
+        .collect();
+    assert_eq!(extents.len(), 2 * axes.len(), "{extents:?}");
+    assert!(
+        extents.iter().all(|e| e.chars().count() <= 6),
+        "{extents:?}"
+    );
     let _ = std::fs::remove_dir_all(&d);
 }

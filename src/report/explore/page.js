@@ -266,6 +266,8 @@
         var d = { label: axisLabel(c), values: drawn.map(function (r) { return c.coord[r]; }),
                   range: [c.scale.lo, c.scale.hi === c.scale.lo ? c.scale.lo + 1 : c.scale.hi], multiselect: true };
         if (brushes[i]) d.constraintrange = brushes[i].length === 1 ? brushes[i][0] : brushes[i];
+        // Axes this close have room for three digits (and an SI prefix) in their ticks and extents.
+        if (tilted()) d.tickformat = '.3~s';
         return d;
       })
     };
