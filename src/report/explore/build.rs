@@ -245,8 +245,9 @@ pub fn of_sweep(source: &str, s: &Summarized) -> Result<Explorer, String> {
 }
 
 /// A sweep's columns: the stiffnesses, the summary's criteria (those that need the models
-/// only where they are known), the values relative to a reference design, the event's position over several events and the bushings';
-/// with a note naming the criteria left out for want of the models.
+/// only where they are known), the values relative to a reference design, the event's
+/// position over several events and the bushings'; with a note naming the criteria left out
+/// for want of the models.
 fn sweep_columns(s: &Summarized) -> Result<(Vec<Column>, Vec<String>), String> {
     let (table, summary) = (&s.table, &s.summary);
     let models = s.models.as_deref();

@@ -24,9 +24,9 @@
   status.rows = D.rows;
   var fmtTick = SB.fmtTick;
   function unitOf(c) { return c.unit ? ' (' + c.unit + ')' : ''; }
-  // An axis' label: the key over its unit (and log), on two lines so that many axes fit.
-  // An axis' label: its key over its unit, or both on one line where the labels are tilted.
-  function axisLabel(c) { return c.key + (tilted() ? ' ' : '<br>') + (c.unit ? '(' + c.unit + ')' : '') + (c.scale.log ? ' (log)' : ''); }
+  // An axis' label: its key over its unit (and log), on two lines so that many axes fit, or
+  // on one line where the plot's labels are tilted.
+  function axisLabel(c) { return c.key + (tilt ? ' ' : '<br>') + (c.unit ? '(' + c.unit + ')' : '') + (c.scale.log ? ' (log)' : ''); }
   // What a brush is kept by across views: the column and its scale.
   function axisId(c) { return c.key + (c.scale.log ? ' (log)' : ''); }
   function toCoord(c, v) { return c.scale.log ? Math.log10(Math.max(v, c.scale.floor)) : v; }
@@ -46,7 +46,7 @@
   }
 
   // ---- the view: its rows, columns, axes and menus ----------------------------------------
-  var V, N, byKey, axes, held = [], numeric, stride, T, brushes = [], order = [];
+  var V, N, byKey, axes, held = [], numeric, stride, T, brushes = [], order = [], tilt = false;
   var gdPc = $('sb-parcoords'), gdSc = $('sb-scatter');
   function fill(select, chosen) {
     select.innerHTML = '';
@@ -253,6 +253,8 @@
 
   // ---- parallel coordinates ---------------------------------------------------------------
   function parcoordsTrace() {
+    // Decided once per drawing: the labels drawn and those the brushes are matched by agree.
+    tilt = tilted();
     var col = colourOf();
     return {
       type: 'parcoords',
@@ -260,24 +262,24 @@
       meta: { line_alpha: window.SILENTBLOCK_LINE_ALPHA },
       line: { color: drawn.map(function (r) { return colour.coordOf(col, r); }), colorscale: 'Viridis',
               cmin: colour.cmin(col), cmax: colour.cmax(col), showscale: true, colorbar: colour.colorbar(col) },
-      labelangle: tilted() ? LABEL_TILT : 0, labelfont: { size: 12 }, tickfont: { size: 10 }, rangefont: { size: 9 },
+      labelangle: tilt ? LABEL_TILT : 0, labelfont: { size: 12 }, tickfont: { size: 10 }, rangefont: { size: 9 },
       dimensions: order.map(function (i) {
         var c = axes[i];
         var d = { label: axisLabel(c), values: drawn.map(function (r) { return c.coord[r]; }),
                   range: [c.scale.lo, c.scale.hi === c.scale.lo ? c.scale.lo + 1 : c.scale.hi], multiselect: true };
         if (brushes[i]) d.constraintrange = brushes[i].length === 1 ? brushes[i][0] : brushes[i];
         // Axes this close have room for three digits (and an SI prefix) in their ticks and extents.
-        if (tilted()) d.tickformat = '.3~s';
+        if (tilt) d.tickformat = '.3~s';
         return d;
       })
     };
   }
   var pcLayout = { margin: { l: 60, r: 90, t: 66, b: 24 }, font: { size: 11 } };
   // Axes closer than a label's width (a factor study has dozens) get their labels tilted,
-  // which the top margin then makes room for.
+  // which the top margin then makes room for (`tilt`, set by the trace, which is built first).
   var LABEL_TILT = -35, MIN_LABEL_GAP = 72;
   function tilted() { return axes.length > 1 && (gdPc.clientWidth || 1200) / axes.length < MIN_LABEL_GAP; }
-  function layoutPc() { pcLayout.margin.t = tilted() ? 150 : 66; status.labels_tilted = tilted(); return pcLayout; }
+  function layoutPc() { pcLayout.margin.t = tilt ? 150 : 66; status.labels_tilted = tilt; return pcLayout; }
 
   // ---- scatter, table, counts ---------------------------------------------------------------
   function rowText(r) {
