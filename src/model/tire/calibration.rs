@@ -74,21 +74,12 @@ pub struct CalibrationError {
 /// elsewhere (the joints, the module) shares its tire and load: the last calibration made on
 /// this thread is given again for the same tire and load, bit for bit the same.
 pub fn calibrate(tire: &Tire, load: f64) -> Result<TireCalibration, CalibrationError> {
-    type Last = Option<(Tire, u64, Result<TireCalibration, CalibrationError>)>;
+    /// The tire and the load's bits of a calibration, and the calibration.
+    type Last = Option<((Tire, u64), Result<TireCalibration, CalibrationError>)>;
     thread_local! {
         static LAST: RefCell<Last> = const { RefCell::new(None) };
     }
-    LAST.with_borrow_mut(|last| {
-        if let Some((t, l, cal)) = last
-            && t == tire
-            && *l == load.to_bits()
-        {
-            return cal.clone();
-        }
-        let cal = bisect(tire, load);
-        *last = Some((tire.clone(), load.to_bits(), cal.clone()));
-        cal
-    })
+    super::again(&LAST, (tire.clone(), load.to_bits()), || bisect(tire, load))
 }
 
 /// The calibration itself: a bisection on the static deflection.

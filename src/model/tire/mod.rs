@@ -95,15 +95,28 @@ impl RayFan {
             static LAST: RefCell<Last> = const { RefCell::new(None) };
         }
         let key = (tire.ray_count, tire.ray_half_angle.to_bits());
-        LAST.with_borrow_mut(|last| match last {
-            Some((k, fan)) if *k == key => Rc::clone(fan),
-            _ => {
-                let fan = Rc::new(Self::new(tire));
-                *last = Some((key, Rc::clone(&fan)));
-                fan
-            }
-        })
+        again(&LAST, key, || Rc::new(Self::new(tire)))
     }
+}
+
+/// What `make` gives for `key`, made again only where the last value kept in `last` (one
+/// thread's) was made for another key: a batch of cars asks for one tire's values over and
+/// over, and the value for a key is always the same.
+fn again<K: PartialEq, V: Clone>(
+    last: &'static std::thread::LocalKey<RefCell<Option<(K, V)>>>,
+    key: K,
+    make: impl FnOnce() -> V,
+) -> V {
+    last.with_borrow_mut(|last| {
+        if let Some((k, v)) = last
+            && *k == key
+        {
+            return v.clone();
+        }
+        let v = make();
+        *last = Some((key, v.clone()));
+        v
+    })
 }
 
 impl<T: Real> TireT<T> {
